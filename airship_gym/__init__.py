@@ -1,0 +1,30 @@
+"""airship-gym: Gymnasium environments for airship glide control and PVTOL tracking.
+
+Importing the package registers the environments:
+
+* ``airship_gym/PVTOLTrack-v0`` -- planar V/STOL aircraft tracking a circle or a maneuver
+  (Zhu & Chen 2019).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+__version__ = "0.1.0"
+
+ENV_IDS = (
+    "airship_gym/PVTOLTrack-v0",
+)
+
+
+def _register() -> None:
+    registry = gym.envs.registration.registry
+    if "airship_gym/PVTOLTrack-v0" not in registry:
+        gym.register(
+            id="airship_gym/PVTOLTrack-v0",
+            entry_point="airship_gym.envs.pvtol_track:PVTOLTrackEnv",
+            disable_env_checker=False,
+        )
+
+
+_register()

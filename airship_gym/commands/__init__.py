@@ -1,0 +1,1 @@
+"""Subcommands of the ``airship-gym`` console script (one module each)."""

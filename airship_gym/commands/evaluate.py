@@ -1,0 +1,69 @@
+"""``airship-gym evaluate``: score a baseline (or a saved model) with the shared metrics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from airship_gym.commands.output import markdown_table, print_json
+
+
+def parse_json_dict(name: str, text: str | None) -> dict[str, Any]:
+    """Parse a ``--*-kwargs`` JSON object, naming the flag on error."""
+    if not text:
+        return {}
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{name} is not valid JSON: {exc}") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{name} must be a JSON object, got {type(value).__name__}")
+    return value
+
+
+def resolve_policy(name: str, policy_kwargs: dict[str, Any]):
+    """A ``make_policy(env)`` for a baseline name or a saved model path."""
+    from baselines import BASELINES, make_baseline
+
+    if name in BASELINES:
+        return lambda env: make_baseline(name, env, **policy_kwargs)
+    from airship_gym.models import load_model_policy
+
+    return lambda env: load_model_policy(name, env, **policy_kwargs)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("evaluate", help="evaluate a policy and print the shared metrics")
+    p.add_argument("--env", required=True, help="env id, e.g. airship_gym/PVTOLTrack-v0")
+    p.add_argument("--policy", required=True, help="baseline name or path to a saved model")
+    p.add_argument("--env-kwargs", default=None, help="JSON object of env kwargs")
+    p.add_argument("--policy-kwargs", default=None, help="JSON object of policy options")
+    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"), default=None)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import airship_gym  # noqa: F401  (registers the envs)
+    from airship_gym.evaluation import evaluate
+
+    env_kwargs = parse_json_dict("--env-kwargs", args.env_kwargs)
+    policy_kwargs = parse_json_dict("--policy-kwargs", args.policy_kwargs)
+    result = evaluate(
+        args.env,
+        resolve_policy(args.policy, policy_kwargs),
+        env_kwargs=env_kwargs,
+        episodes=args.episodes,
+        seed=args.seed,
+        window=tuple(args.window) if args.window else None,
+    )
+    mean = result["mean"]
+    if args.json:
+        print_json({"env_id": args.env, "policy": args.policy, **mean,
+                    "per_episode": result["episodes"]})
+    else:
+        print(markdown_table(["metric", "value"], list(mean.items())))
+    return 0

@@ -1,0 +1,118 @@
+"""One evaluator for every policy: run episodes, score them with :mod:`airship_gym.metrics`.
+
+A policy is anything with SB3's ``predict`` (analytic baselines and trained models alike).
+Each env's unwrapped class provides ``episode_metrics(infos, actions, rewards, window)``,
+which delegates to the shared metrics module, so the reward the agent trained on and the
+numbers in the table come from the same code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from airship_gym.policy import Policy
+
+
+@dataclass
+class EpisodeRecord:
+    """Everything one episode produced, one entry per env step."""
+
+    seed: int
+    observations: list[np.ndarray] = field(default_factory=list)
+    actions: list[np.ndarray] = field(default_factory=list)
+    rewards: list[float] = field(default_factory=list)
+    infos: list[dict[str, Any]] = field(default_factory=list)
+    terminated: bool = False
+    truncated: bool = False
+
+
+def run_episode(
+    env: gym.Env, policy: Policy, seed: int, deterministic: bool = True
+) -> EpisodeRecord:
+    """Roll out one episode of ``policy`` in ``env`` from ``reset(seed=seed)``."""
+    obs, info = env.reset(seed=seed)
+    record = EpisodeRecord(seed=seed)
+    record.observations.append(obs)
+    state: Any = None
+    start = np.array([True])
+    while True:
+        action, state = policy.predict(
+            obs, state=state, episode_start=start, deterministic=deterministic
+        )
+        start = np.array([False])
+        obs, reward, terminated, truncated, info = env.step(action)
+        record.observations.append(obs)
+        record.actions.append(np.asarray(action, dtype=np.float32))
+        record.rewards.append(float(reward))
+        record.infos.append(info)
+        if terminated or truncated:
+            record.terminated, record.truncated = bool(terminated), bool(truncated)
+            return record
+
+
+def episode_metrics(
+    env: gym.Env, record: EpisodeRecord, window: tuple[float, float] | None = None
+) -> dict[str, Any]:
+    """The shared metrics of one recorded episode (the env decides which apply)."""
+    metrics = env.unwrapped.episode_metrics(  # type: ignore[attr-defined]
+        record.infos, np.asarray(record.actions), np.asarray(record.rewards), window
+    )
+    return {"seed": record.seed, **metrics}
+
+
+def aggregate(episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean of each scalar metric over episodes; booleans become rates (``diverged`` -> share)."""
+    out: dict[str, Any] = {"episodes": len(episodes)}
+    keys = [k for k in episodes[0] if k != "seed"] if episodes else []
+    for k in keys:
+        vals = [e[k] for e in episodes]
+        if all(isinstance(v, bool) for v in vals):
+            out[k] = float(np.mean(vals))
+        elif all(isinstance(v, (int, float)) for v in vals):
+            out[k] = float(np.mean(vals))
+        else:  # lists (e.g. per-segment errors): element-wise mean
+            out[k] = np.mean(np.asarray(vals, dtype=float), axis=0).tolist()
+    return out
+
+
+def evaluate(
+    env_id: str,
+    make_policy: Callable[[gym.Env], Policy],
+    env_kwargs: dict[str, Any] | None = None,
+    episodes: int = 1,
+    seed: int = 0,
+    window: tuple[float, float] | None = None,
+    deterministic: bool = True,
+    keep_records: bool = False,
+) -> dict[str, Any]:
+    """Evaluate a policy on ``episodes`` episodes with seeds ``seed, seed+1, ...``.
+
+    Returns ``{"env_id", "episodes": [per-episode metrics], "mean": {...}}`` and, with
+    ``keep_records``, the raw :class:`EpisodeRecord` list under ``"records"``.
+    """
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        policy = make_policy(env)
+        per_episode, records = [], []
+        for i in range(episodes):
+            rec = run_episode(env, policy, seed=seed + i, deterministic=deterministic)
+            per_episode.append(episode_metrics(env, rec, window))
+            if keep_records:
+                records.append(rec)
+    finally:
+        env.close()
+    result: dict[str, Any] = {
+        "env_id": env_id,
+        "episodes": per_episode,
+        "mean": aggregate(per_episode),
+    }
+    if keep_records:
+        result["records"] = records
+    return result

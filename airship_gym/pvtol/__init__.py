@@ -1,0 +1,1 @@
+"""PVTOL aircraft (Zhu & Chen 2019): pure dynamics and references, no gym."""

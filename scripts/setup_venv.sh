@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Create .venv and install airship-gym with every extra the tests and the main job need.
+# torch==2.13.0 (CPU build) is installed first so the `train` extra's range is already met
+# and pip never pulls a multi-GB CUDA build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY="${PYTHON:-python3}"
+if [ ! -x .venv/bin/python ]; then
+  "$PY" -m venv .venv
+fi
+STAMP=.venv/.airship-gym-installed
+if [ ! -f "$STAMP" ] || [ pyproject.toml -nt "$STAMP" ]; then
+  .venv/bin/python -m pip install --quiet --upgrade pip
+  .venv/bin/python -m pip install --quiet "torch==2.13.0"
+  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev]"
+  touch "$STAMP"
+fi
