@@ -29,6 +29,19 @@ class AirshipParameters:
     vertical ballast offset [m]; aerodynamic coefficients ``C_*`` of eq (4) [-].
     ``J_w`` (kinetic-energy tensor of the displaced air, eq 8) is not given either: default 0,
     so J_wf = J_f.
+
+    6-DOF additions (not used by the longitudinal model): ``C_Ydelta, C_Zdelta, C_ldelta,
+    C_mdelta, C_ndelta`` multiply u_delta = (d_el + d_er, d_el - d_er, d_rb + d_rt,
+    d_rb - d_rt) in eq (4) [1/rad]. The paper gives no values (it points to Gomes & Ramos 1998
+    and Roskam 1971); the defaults are *plausible placeholders scaled to Table 1*, not data:
+    force derivatives 10 % of the hull slope per unit u_delta (C_Zdelta = 0.1 C_Z1,
+    C_Ydelta = -0.1 C_Y1: a trailing-edge-left rudder pushes the tail to starboard), moment
+    derivatives = force derivative x tail arm / A^(1/3) = 1.134 (a fineness-4 hull of
+    500 m^3 is ~20 m long, control surfaces ~9 m aft of the CB), so C_mdelta = 1.134 C_Zdelta
+    (nose down) and C_ndelta = -1.134 C_Ydelta (nose left); C_ldelta = 0.1 |C_l1|, with the
+    surface sign conventions chosen so that positive differential elevator and rudder both
+    roll starboard-down. ``r_p`` is the thrust point (default: the CB; thrust is off by
+    default anyway).
     """
 
     g: float = 9.8
@@ -56,6 +69,19 @@ class AirshipParameters:
     J_w: tuple[float, float, float] = (0.0, 0.0, 0.0)
     K1: tuple[float, float, float] = (-300.0, -300.0, -300.0)
     K2: tuple[float, float, float] = (-300.0, -300.0, -300.0)
+    # 6-DOF model only (airship_gym.airship.sixdof): control-surface derivatives of eq (4)
+    # per unit u_delta [1/rad] and the thruster position r_p [m]. Not in Table 1:
+    # placeholders, see the class docstring.
+    C_Ydelta: float = 0.4922
+    C_Zdelta: float = -0.9844
+    C_ldelta: float = 0.1550
+    C_mdelta: float = -1.116
+    C_ndelta: float = -0.5582
+    r_p: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # Model choice, not data: which wind Munk moment the pitch equation uses (see
+    # airship_gym.airship.longitudinal). "air-relative" (default, Galilean invariant):
+    # (M_f V_a) x V_a; "paper": eq (23)'s (M V - M_wf V_w) x V as printed (typo-corrected).
+    wind_munk_moment: str = "air-relative"
 
     def __post_init__(self) -> None:
         for name in ("g", "m_y", "m_j", "m_w", "volume", "rho"):
@@ -68,6 +94,8 @@ class AirshipParameters:
                 if len(value) != 3 or not all(np.isfinite(v) for v in value):
                     raise ValueError(f"{f.name} must be 3 finite numbers, got {value!r}")
                 object.__setattr__(self, f.name, tuple(float(v) for v in value))
+            elif isinstance(value, str):
+                continue  # model choices, validated below
             elif not np.isfinite(value):
                 raise ValueError(f"{f.name} must be finite, got {value!r}")
         for name in ("M_f", "J_f"):
@@ -78,6 +106,11 @@ class AirshipParameters:
                 raise ValueError(f"{name} entries must be >= 0, got {getattr(self, name)!r}")
         if self.r_y3 < 0:
             raise ValueError(f"r_y3 must be >= 0 (ballast below the CB), got {self.r_y3}")
+        if self.wind_munk_moment not in ("air-relative", "paper"):
+            raise ValueError(
+                "wind_munk_moment must be one of ['air-relative', 'paper'], "
+                f"got {self.wind_munk_moment!r}"
+            )
         if self.C_X1 == 0:
             raise ValueError("C_X1 must be non-zero (eq 42 divides by it)")
 

@@ -1,0 +1,85 @@
+"""Aerodynamic force and moment of the airship, eqs (1)-(5) of Liu, Wu & Hu (2010).
+
+Frames and signs are those of :mod:`airship_gym.airship.parameters`. All functions are numpy
+elementwise: scalars, or arrays of any (broadcastable) shape, in and out.
+
+Choices made where the print leaves room (stated once, used everywhere):
+
+* Velocity frame: its first axis is along the air-relative velocity V_a; in the longitudinal
+  plane the body components of F_A are ``X_a cos(alpha) - Z_a sin(alpha)`` (forward) and
+  ``X_a sin(alpha) + Z_a cos(alpha)`` (down), as eq (31) uses them. With Table 1 (C_X < 0,
+  C_Z1 < 0) X_a is a drag and Z_a a lift.
+* Quadratic rotational damping: eq (3) prints ``Omega K2 Omega``, which as a quadratic form
+  has a single sign whatever the rotation direction. We use ``K2 Omega|Omega|`` componentwise
+  (Fossen's quadratic damping): with K2 < 0 it opposes the rotation, as the linear K1 term.
+* Viscous terms use the *air-relative* rate Omega_a = Omega - Omega_w (section 2.4.1), not the
+  Omega printed in eq (3): the damping of ref. [10] is for still air, and the paper's own
+  added-mass energies (7)-(8) are written in the air-relative x_a. The two agree whenever the
+  air does not rotate (Omega_w = 0: every wind the paper simulates, a uniform flow).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from airship_gym.airship.parameters import AirshipParameters
+
+ArrayLike = float | np.ndarray
+
+
+def air_relative(
+    u: ArrayLike, w: ArrayLike, u_w: ArrayLike, w_w: ArrayLike
+) -> tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]:
+    """Air-relative body velocity: ``(u_a, w_a, V_a, alpha)`` [m/s, m/s, m/s, rad].
+
+    V_a = V - V_w (section 2.2); alpha = atan2(w_a, u_a), positive with the relative wind
+    from below (w_a > 0, e3 down). At V_a = 0, alpha = 0 (and Q = 0, so no force).
+    """
+    u_a = u - u_w  # section 2.2: V_a = V - V_w
+    w_a = w - w_w
+    V_a = np.hypot(u_a, w_a)
+    alpha = np.arctan2(w_a, u_a)
+    return u_a, w_a, V_a, alpha
+
+
+def dynamic_pressure(params: AirshipParameters, V_a: ArrayLike) -> ArrayLike:
+    """Q = 0.5 rho V_a^2 [Pa] (eq 5)."""
+    return 0.5 * params.rho * V_a * V_a  # eq (5)
+
+
+def aerodynamic_coefficients(
+    params: AirshipParameters, alpha: ArrayLike, beta: ArrayLike = 0.0, phi: ArrayLike = 0.0
+) -> tuple[ArrayLike, ...]:
+    """``(C_X, C_Y, C_Z, C_l, C_m, C_n)`` of eq (4) with the control surfaces neutral.
+
+    The elevator/rudder terms of eq (4) (C_Yδ ... C_nδ, not in Table 1) are added on top of
+    these by :func:`airship_gym.airship.aero_6dof.aerodynamic_coefficients_6dof`.
+    """
+    C_X = params.C_X0 + params.C_X1 * (alpha * alpha + beta * beta)  # eq (4): C_X
+    C_Y = params.C_Y0 + params.C_Y1 * (phi + beta)  # eq (4): C_Y
+    C_Z = params.C_Z0 + params.C_Z1 * (alpha + phi)  # eq (4): C_Z
+    C_l = params.C_l0 + params.C_l1 * phi  # eq (4): C_l
+    C_m = params.C_m0 + params.C_m1 * alpha  # eq (4): C_m
+    C_n = params.C_n0 + params.C_n1 * beta  # eq (4): C_n
+    return C_X, C_Y, C_Z, C_l, C_m, C_n
+
+
+def longitudinal_aero(
+    params: AirshipParameters, u_a: ArrayLike, w_a: ArrayLike, q_a: ArrayLike
+) -> tuple[ArrayLike, ArrayLike, ArrayLike]:
+    """Longitudinal aerodynamics ``(X_a, Z_a, M_a)`` [N, N, N m] (eqs 1-5, beta = phi = 0).
+
+    ``X_a`` (drag) and ``Z_a`` (lift) are *velocity-frame* components (eq 1); ``M_a`` is the
+    body pitching moment including viscous damping (eq 3). ``q_a`` is the air-relative pitch
+    rate q - q_w (= q in air that does not rotate).
+    """
+    V_a = np.hypot(u_a, w_a)
+    alpha = np.arctan2(w_a, u_a)
+    Q = dynamic_pressure(params, V_a)
+    C_X, _, C_Z, _, C_m, _ = aerodynamic_coefficients(params, alpha)
+    area = params.volume ** (2.0 / 3.0)  # eq (1): reference area A^(2/3)
+    X_a = Q * area * C_X  # eq (1): drag (velocity frame)
+    Z_a = Q * area * C_Z  # eq (1): lift (velocity frame)
+    # eq (3): M_a = Q A C_m + K12 q_a + K22 q_a|q_a| (quadratic term signed, see module doc)
+    M_a = Q * params.volume * C_m + params.K1[1] * q_a + params.K2[1] * q_a * np.abs(q_a)
+    return X_a, Z_a, M_a
