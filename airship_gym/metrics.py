@@ -16,6 +16,7 @@ Conventions
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -63,17 +64,19 @@ def window_mask(times: np.ndarray, window: tuple[float, float] | None) -> np.nda
 
 
 # --------------------------------------------------------------------------- PVTOL
-def pvtol_step_reward(
-    error_y: float, error_z: float, action: np.ndarray, dt: float
-) -> float:
+def pvtol_step_reward(error_y: Any, error_z: Any, action: Sequence[Any], dt: float) -> Any:
     """PVTOL per-step reward: ``-dt * (||e|| + 0.01 ||a||^2)``.
 
     ``||e||`` is the Euclidean position error and ``a`` the normalized action in [-1, 1]^2, so
     a policy that tracks with error 0.05 everywhere earns about ``-0.05`` per simulated
     second; the effort term costs at most ``0.02`` per second at full deflection.
+
+    Works on plain floats (the single env's hot path: no numpy calls) and on arrays for a
+    batch: pass ``action`` as its two component arrays (``actions.T`` of an ``(N, 2)`` batch).
     """
-    a = np.asarray(action, dtype=float)
-    return -dt * (float(np.hypot(error_y, error_z)) + PVTOL_EFFORT_WEIGHT * float(a @ a))
+    a1, a2 = action[0], action[1]
+    distance = (error_y * error_y + error_z * error_z) ** 0.5
+    return -dt * (distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2))
 
 
 def pvtol_termination_penalty(time_left: float, error_limit: float) -> float:
@@ -114,6 +117,116 @@ def summarize_pvtol_episode(
         "rms_error_z": rms(ez),
         "max_error_z": max_abs(ez),
         "max_abs_phi": max_abs(np.asarray(phi, dtype=float)[mask]),
+        "control_effort": float(np.mean(np.sum(acts**2, axis=1))) if acts.size else 0.0,
+        "episode_return": float(np.sum(rewards)),
+        "diverged": bool(diverged),
+    }
+
+
+# --------------------------------------------------------------------------- Airship glide
+# Per-step cost terms of the glide reward, each |error| / scale saturated at 1, so a lost
+# airship costs at most GLIDE_LOSS_COST_RATE per simulated second.
+GLIDE_ANGLE_SCALE_DEG = 10.0
+"""Glide-angle error [deg] at which the glide-angle cost term saturates (at 1)."""
+GLIDE_SPEED_SCALE = 0.2
+"""Airspeed error [m/s] at which the speed cost term saturates."""
+GLIDE_PATH_SCALE = 20.0
+"""Distance from the desired inertial path [m] at which the path cost term saturates."""
+GLIDE_EFFORT_WEIGHT = 0.01
+"""Weight of ``||a||^2`` (normalized action) in the glide reward."""
+
+
+def glide_loss_cost_rate(action_dim: int) -> float:
+    """Largest possible glide cost per second: three saturated terms plus full deflection."""
+    return 3.0 + GLIDE_EFFORT_WEIGHT * action_dim
+
+
+def glide_step_reward(
+    glide_angle_error_deg: float,
+    speed_error: float,
+    path_deviation: float,
+    action: tuple[float, ...],
+    dt: float,
+) -> float:
+    """Glide per-step reward ``-dt * (c_xi + c_V + c_path + 0.01 ||a||^2)``.
+
+    ``c_xi = min(|e_xi| / 10 deg, 1)``, ``c_V = min(|e_V| / 0.2 m/s, 1)``,
+    ``c_path = min(|d| / 20 m, 1)``; ``a`` is the normalized action. Tracking within 1 deg,
+    0.02 m/s and 2 m costs about 0.3 per simulated second. Pure Python (called every step).
+    """
+    cost = (
+        min(abs(glide_angle_error_deg) / GLIDE_ANGLE_SCALE_DEG, 1.0)
+        + min(abs(speed_error) / GLIDE_SPEED_SCALE, 1.0)
+        + min(abs(path_deviation) / GLIDE_PATH_SCALE, 1.0)
+        + GLIDE_EFFORT_WEIGHT * sum(a * a for a in action)
+    )
+    return -dt * cost
+
+
+def glide_termination_penalty(time_left: float, action_dim: int) -> float:
+    """Reward charged once when the airship leaves its envelope: the worst cost for the time left.
+
+    Each step costs at most :func:`glide_loss_cost_rate` per second, so with this penalty
+    ending an episode early is never better than flying on, however badly.
+    """
+    return -max(time_left, 0.0) * glide_loss_cost_rate(action_dim)
+
+
+def segment_end_errors(
+    times: np.ndarray,
+    values: np.ndarray,
+    segment_end_times: Sequence[float],
+    targets: Sequence[float],
+) -> list[float]:
+    """``value - target`` at each segment's end (last sample with time <= end; nan if none)."""
+    times = np.asarray(times, dtype=float)
+    values = np.asarray(values, dtype=float)
+    out = []
+    for end, target in zip(segment_end_times, targets, strict=True):
+        idx = np.flatnonzero(times <= end + 1e-9)
+        ok = idx.size and times[idx[-1]] > end - 1e-6 * max(1.0, abs(end))
+        out.append(float(values[idx[-1]] - target) if ok else float("nan"))
+    return out
+
+
+def summarize_glide_episode(
+    times: np.ndarray,
+    glide_angle_error_deg: np.ndarray,
+    glide_angle_deg: np.ndarray,
+    airspeed: np.ndarray,
+    path_deviation: np.ndarray,
+    actions: np.ndarray,
+    rewards: np.ndarray,
+    diverged: bool,
+    segment_end_times: Sequence[float],
+    segment_glide_angles_deg: Sequence[float],
+    segment_airspeeds: Sequence[float],
+    window: tuple[float, float] | None = None,
+) -> dict[str, float | bool | list[float]]:
+    """Episode metrics for glide-path following (keys of ``airship-gym evaluate --json``).
+
+    ``final_glide_angle_error_deg`` / ``final_speed_error``: per segment, actual minus target
+    at the segment's end (nan for a segment the episode did not reach; not windowed).
+    ``glide_angle_error_deg`` is against the target in force at each sample (so it includes
+    the transients after each switch). Path metrics are distances [m] to the desired inertial
+    path. Windowed like :func:`summarize_pvtol_episode`; ``episode_return`` is the whole
+    episode's.
+    """
+    times = np.asarray(times, dtype=float)
+    mask = window_mask(times, window)
+    acts = np.asarray(actions, dtype=float).reshape(len(times), -1)[mask]
+    dev = np.asarray(path_deviation, dtype=float)[mask]
+    return {
+        "final_glide_angle_error_deg": segment_end_errors(
+            times, glide_angle_deg, segment_end_times, segment_glide_angles_deg
+        ),
+        "final_speed_error": segment_end_errors(
+            times, airspeed, segment_end_times, segment_airspeeds
+        ),
+        "rms_glide_angle_error_deg": rms(np.asarray(glide_angle_error_deg, dtype=float)[mask]),
+        "max_path_deviation": max_abs(dev),
+        "rms_path_deviation": rms(dev),
+        "max_abs_action": max_abs(acts),
         "control_effort": float(np.mean(np.sum(acts**2, axis=1))) if acts.size else 0.0,
         "episode_return": float(np.sum(rewards)),
         "diverged": bool(diverged),

@@ -1,0 +1,539 @@
+"""PVTOL trajectory tracking env (Zhu & Chen 2019, Acta Automatica Sinica 45(6)).
+
+A thin Gymnasium layer over :mod:`airship_gym.pvtol.dynamics` (eq 5, RK4 with zero-order-hold
+input), :mod:`airship_gym.pvtol.references` (circle, Sim-2 maneuver) and
+:mod:`airship_gym.pvtol.disturbance`; the reward comes from :mod:`airship_gym.metrics`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from airship_gym import metrics
+from airship_gym.pvtol.disturbance import ForceDisturbance
+from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_step
+from airship_gym.pvtol.references import REFERENCES, make_reference
+from airship_gym.validation import (
+    check_choice,
+    check_interval,
+    check_nonnegative,
+    check_positive,
+    check_range,
+    check_vector,
+)
+
+PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
+"""x(0) of the paper's simulations (sec 3)."""
+
+_DIVERGENCE_LIMIT = 1e6
+"""A state component beyond this magnitude (or non-finite) counts as diverged."""
+
+
+def _piecewise_to_control(a: float, low: float, trim: float, high: float) -> float:
+    """Normalized action in [-1, 1] (already clipped) to physical input."""
+    return trim + a * (high - trim) if a >= 0.0 else trim + a * (trim - low)
+
+
+class PVTOLTrackEnv(gym.Env):
+    """Planar V/STOL aircraft tracking a circle or a maneuvering circle.
+
+    ## Description
+
+    The normalized PVTOL model of Zhu & Chen (2019), eq (5):
+
+        y'' = -u1 sin(phi) + eps u2 cos(phi) + d_y,
+        z'' =  u1 cos(phi) + eps u2 sin(phi) - 1 + d_z,
+        phi'' = u2,
+
+    with positions divided by g (``y = -Y/g``, ``z = -Z/g``; ``z`` up), thrust-to-weight ratio
+    ``u1`` (hover trim 1), roll acceleration ``u2`` [rad/s^2] and the roll-moment / lateral-force
+    coupling ``eps`` that makes the system non-minimum phase (unstable zero dynamics
+    ``phi'' = sin(phi)/eps``, eq 7). The aircraft must follow ``(y_d(t), z_d(t))``: the circle
+    ``y_d = R cos(omega t), z_d = R sin(omega t)`` (Sim 1) or the Sim-2 maneuver, which switches
+    to radius ``radius2`` and rate ``omega2`` at ``switch_time``. The state is integrated with
+    classical RK4 (``substeps`` per control period ``dt``), input and disturbance held over the
+    period. Units, frames and signs: :mod:`airship_gym.pvtol.dynamics`.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: normalized ``(a1, a2)`` for ``(u1, u2)``. Each channel is
+    piecewise linear with ``a = 0`` the hover trim ``(u1, u2) = (1, 0)``, ``a = +1`` the upper
+    and ``a = -1`` the lower bound of ``u1_bounds`` / ``u2_bounds``:
+    ``u = trim + a (high - trim)`` for ``a >= 0``, ``u = trim + a (trim - low)`` for ``a < 0``.
+    :meth:`action_to_control` / :meth:`control_to_action` implement the map (vectorized over
+    leading dims). Actions outside [-1, 1] are clipped; the reward's effort term uses the
+    clipped action. A NaN/inf action raises ``ValueError``.
+
+    ## Observation Space
+
+    ``Box((14,), float32)``; errors are *actual minus desired*:
+
+    | index | observation                                  | min          | max         |
+    |-------|----------------------------------------------|--------------|-------------|
+    | 0     | ``e_y = y - y_d``                            | -max_pos_err | max_pos_err |
+    | 1     | ``e_z = z - z_d``                            | -max_pos_err | max_pos_err |
+    | 2     | ``y' - y_d'``                                | -v_max       | v_max       |
+    | 3     | ``z' - z_d'``                                | -v_max       | v_max       |
+    | 4     | ``sin(phi)``                                 | -1           | 1           |
+    | 5     | ``cos(phi)``                                 | -1           | 1           |
+    | 6     | ``phi'`` [rad/s]                             | -1e6         | 1e6         |
+    | 7     | ``y_d''`` (reference acceleration)           | -max R w^2   | max R w^2   |
+    | 8     | ``z_d''``                                    | -max R w^2   | max R w^2   |
+    | 9     | ``sin(phase)`` of the reference point        | -1           | 1           |
+    | 10    | ``cos(phase)``                               | -1           | 1           |
+    | 11    | ``omega``, current reference rate [rad/s]    | 0            | max omega   |
+    | 12    | ``R``, current reference radius              | 0            | max R       |
+    | 13    | ``t / episode_duration``                     | 0            | 1           |
+
+    ``max_pos_err`` is ``max_position_error``; indices 0-1 are clipped to it, which only binds on
+    the terminating step. Maxima are over the reference's segments (7, 8, 11, 12);
+    ``v_max = 1e6 + max R omega`` follows from the divergence limit 1e6 on the state (below).
+
+    ## Rewards
+
+    Each step ``metrics.pvtol_step_reward(e_y, e_z, a, dt) = -dt (||e|| + 0.01 ||a||^2)``
+    (errors after the step, ``a`` the clipped normalized action). When the aircraft is lost
+    (terminated) ``metrics.pvtol_termination_penalty(time_left, max_position_error)`` is added,
+    so leaving early never raises the return.
+
+    ## Starting State
+
+    ``initial_state`` (default the paper's ``x(0) = (1.5, 0, -0.5, 0.2, 0.28, 0)``), plus, if
+    ``initial_state_noise`` is given, independent uniform offsets in ``[-w_i, w_i]`` per
+    component drawn from ``self.np_random``. ``reset(options={"initial_state": x0})`` overrides
+    the initial state for one episode. With gusts on, the episode's gust path is drawn at reset.
+
+    ## Episode End
+
+    * Terminated: ``||(e_y, e_z)|| > max_position_error`` (default 5, i.e. 5 reference radii
+      and 7x the paper's initial error 0.71; the paper's controller stays below 0.77),
+      or ``|phi| > max_abs_phi`` (default pi/2: beyond it the thrust points below the horizon
+      and altitude cannot be held; the paper's controller stays below 0.50 rad), or the state is
+      non-finite or exceeds 1e6 (``info["diverged"] = True``; the observation and
+      ``info["state"]`` are then the last finite ones).
+    * Truncated: ``t`` reaches ``episode_duration`` after exactly
+      ``round(episode_duration / dt)`` steps. The env counts time itself (no ``TimeLimit``
+      wrapper is registered).
+
+    ## Arguments
+
+    | parameter                | type         | default     | description                         |
+    |--------------------------|--------------|-------------|-------------------------------------|
+    | ``epsilon``              | float > 0    | 0.5         | coupling eps of eq (5)              |
+    | ``reference``            | str          | "circle"    | "circle" Sim 1, "maneuver" Sim 2   |
+    | ``radius``               | float > 0    | 1.0         | circle radius R                     |
+    | ``omega``                | float > 0    | 0.1         | circle rate [rad/s]                 |
+    | ``switch_time``          | float >= 0   | 60.0        | maneuver switch instant [s]         |
+    | ``radius2``              | float > 0    | 1.2         | radius after the switch             |
+    | ``omega2``               | float > 0    | 0.2         | rate after the switch [rad/s]       |
+    | ``continuous_phase``     | bool         | False       | 2nd circle starts at 1st's phase    |
+    | ``initial_state``        | 6 floats     | paper x(0)  | (y, y', z, z', phi, phi')           |
+    | ``initial_state_noise``  | 6 floats >=0 | None        | uniform half-widths per component   |
+    | ``dt``                   | float > 0    | 0.01        | control period [s]                  |
+    | ``substeps``             | int >= 1     | 1           | RK4 steps per control period        |
+    | ``episode_duration``     | float > 0    | 120.0       | a multiple of ``dt`` [s]            |
+    | ``u1_bounds``            | (low, high)  | (-1.0, 4.0) | thrust/weight range, contains 1     |
+    | ``u2_bounds``            | (low, high)  | (-10, 10)   | roll accel. [rad/s^2], contains 0   |
+    | ``disturbance_constant`` | 2 floats     | (0, 0)      | constant (d_y, d_z) [g]             |
+    | ``gust_intensity``       | float >= 0   | 0.0         | stationary std of OU gusts [g]      |
+    | ``gust_time_constant``   | float > 0    | 1.0         | gust correlation time [s]           |
+    | ``max_position_error``   | float > 0    | 5.0         | loss limit on ``||e||``             |
+    | ``max_abs_phi``          | (0, pi]      | pi/2        | loss limit on ``|phi|`` [rad]       |
+    | ``render_mode``          | str or None  | None        | "rgb_array" or "human"              |
+
+    Default ``substeps = 1``: against DOP853 (rtol 1e-10) over the 120 s closed loop the RK4
+    state stays within 2e-10 relative. Default input bounds: the paper's controller (eqs 13,
+    27, 29, 31; LQR gain of sec 3; eta_d = 0; both readings of the k1/k2 assignment; Sim 1 and
+    Sim 2; eps in 0.2..0.8) needs ``u1`` in [-0.26, 2.89] (negative thrust right after the
+    Sim-2 jump with eq (27) as printed) and ``|u2| <= 6.2`` (2.0 at eps = 0.5), so the bounds
+    leave margin and the nominal controller never saturates. Pass ``u1_bounds=(0, 4)`` for a
+    physical non-negative thrust.
+
+    ## Vectorized environment
+
+    ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=8, vectorization_mode="sync")``
+    (or ``"async"``; the env pickles).
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+
+    def __init__(
+        self,
+        epsilon: float = 0.5,
+        reference: str = "circle",
+        radius: float = 1.0,
+        omega: float = 0.1,
+        switch_time: float = 60.0,
+        radius2: float = 1.2,
+        omega2: float = 0.2,
+        continuous_phase: bool = False,
+        initial_state: Sequence[float] = PAPER_INITIAL_STATE,
+        initial_state_noise: Sequence[float] | None = None,
+        dt: float = 0.01,
+        substeps: int = 1,
+        episode_duration: float = 120.0,
+        u1_bounds: Sequence[float] = (-1.0, 4.0),
+        u2_bounds: Sequence[float] = (-10.0, 10.0),
+        disturbance_constant: Sequence[float] = (0.0, 0.0),
+        gust_intensity: float = 0.0,
+        gust_time_constant: float = 1.0,
+        max_position_error: float = 5.0,
+        max_abs_phi: float = math.pi / 2,
+        render_mode: str | None = None,
+    ) -> None:
+        self.epsilon = check_positive("epsilon", epsilon)
+        check_choice("reference", reference, list(REFERENCES))
+        if not isinstance(continuous_phase, (bool, np.bool_)):
+            raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
+        ref_fields: dict[str, Any] = {
+            "radius": check_positive("radius", radius),
+            "omega": check_positive("omega", omega),
+        }
+        maneuver_fields = {
+            "switch_time": check_nonnegative("switch_time", switch_time),
+            "radius2": check_positive("radius2", radius2),
+            "omega2": check_positive("omega2", omega2),
+            "continuous_phase": bool(continuous_phase),
+        }
+        if reference == "maneuver":
+            ref_fields.update(maneuver_fields)
+        self.reference_name = reference
+        self.reference = make_reference(reference, **ref_fields)
+
+        self.dt = check_positive("dt", dt)
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
+            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        if substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        self.substeps = int(substeps)
+        self.episode_duration = check_positive("episode_duration", episode_duration)
+        n_steps = round(self.episode_duration / self.dt)
+        if n_steps < 1 or abs(n_steps * self.dt - self.episode_duration) > 1e-6 * self.dt:
+            raise ValueError(
+                f"episode_duration must be a positive multiple of dt={self.dt}, "
+                f"got {episode_duration!r}"
+            )
+        self.n_steps = int(n_steps)
+
+        self.u1_bounds = check_interval("u1_bounds", u1_bounds)
+        self.u2_bounds = check_interval("u2_bounds", u2_bounds)
+        for name, (low, high), trim in (
+            ("u1_bounds", self.u1_bounds, HOVER_CONTROL[0]),
+            ("u2_bounds", self.u2_bounds, HOVER_CONTROL[1]),
+        ):
+            if not low < trim < high:
+                raise ValueError(
+                    f"{name} must satisfy low < {trim} < high (contain the hover trim), "
+                    f"got {(low, high)}"
+                )
+        self.disturbance = ForceDisturbance(
+            constant=disturbance_constant,  # type: ignore[arg-type]
+            gust_intensity=gust_intensity,
+            gust_time_constant=gust_time_constant,
+        )
+        self.max_position_error = check_positive("max_position_error", max_position_error)
+        check_positive("max_abs_phi", max_abs_phi)
+        self.max_abs_phi = check_range("max_abs_phi", max_abs_phi, 0.0, math.pi)
+
+        self.initial_state = check_vector("initial_state", initial_state, 6)
+        if initial_state_noise is None:
+            self.initial_state_noise: tuple[float, ...] | None = None
+        else:
+            noise = check_vector("initial_state_noise", initial_state_noise, 6)
+            for i, w in enumerate(noise):
+                check_nonnegative(f"initial_state_noise[{i}]", w)
+            self.initial_state_noise = noise
+        self._check_start("initial_state", self.initial_state, self.initial_state_noise)
+
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, self.metadata["render_modes"])
+        self.render_mode = render_mode
+
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        segments = [(self.reference.radius, self.reference.omega)]
+        if reference == "maneuver":
+            segments.append((self.reference.radius2, self.reference.omega2))
+        acc = max(r * w * w for r, w in segments)
+        rate = _DIVERGENCE_LIMIT  # non-diverged states are below it (see step)
+        vel = rate + max(r * w for r, w in segments)
+        e = self.max_position_error
+        low = [-e, -e, -vel, -vel, -1, -1, -rate, -acc, -acc, -1, -1, 0.0, 0.0, 0.0]
+        high = [e, e, vel, vel, 1, 1, rate, acc, acc, 1, 1,
+                max(w for _, w in segments), max(r for r, _ in segments), 1.0]
+        self.observation_space = spaces.Box(
+            np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32
+        )
+        # precomputed for the hot path
+        self._a_scale = (
+            (HOVER_CONTROL[0] - self.u1_bounds[0], self.u1_bounds[1] - HOVER_CONTROL[0]),
+            (HOVER_CONTROL[1] - self.u2_bounds[0], self.u2_bounds[1] - HOVER_CONTROL[1]),
+        )
+
+        self.state: tuple[float, ...] = self.initial_state
+        self.time = 0.0
+        self._step_count = 0
+        self._disturbance_path: list[list[float]] | None = None
+        self._last_obs: np.ndarray | None = None
+        self._ref_pos = (0.0, 0.0)
+        self._trace: list[tuple[float, float]] = []
+        self._figure: Any = None
+        self._artists: dict[str, Any] = {}
+
+    # ----------------------------------------------------------------- validation
+    def _check_start(
+        self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
+    ) -> None:
+        """Reject initial states (with the worst noise) that are already lost."""
+        w = noise or (0.0,) * 6
+        r = self.reference.sample(0.0)
+        ey = abs(x0[0] - r.y[0]) + w[0]
+        ez = abs(x0[2] - r.z[0]) + w[2]
+        if math.hypot(ey, ez) >= self.max_position_error:
+            raise ValueError(
+                f"{name} (with initial_state_noise) must start within max_position_error="
+                f"{self.max_position_error} of the reference, worst case {math.hypot(ey, ez):.3g}"
+            )
+        if abs(x0[4]) + w[4] >= self.max_abs_phi:
+            raise ValueError(
+                f"{name}[4] (phi, with initial_state_noise) must satisfy |phi| < max_abs_phi="
+                f"{self.max_abs_phi}, worst case {abs(x0[4]) + w[4]:.3g}"
+            )
+
+    # ------------------------------------------------------------ action mapping
+    def action_to_control(self, action: np.ndarray) -> np.ndarray:
+        """Normalized action(s) ``(..., 2)`` to physical ``(u1, u2)``; clips to [-1, 1] first."""
+        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        trim = np.asarray(HOVER_CONTROL)
+        below = np.array([s[0] for s in self._a_scale])
+        above = np.array([s[1] for s in self._a_scale])
+        return trim + a * np.where(a >= 0.0, above, below)
+
+    def control_to_action(self, control: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`action_to_control` for ``(..., 2)`` inputs, clipped to [-1, 1]."""
+        du = np.asarray(control, dtype=np.float64) - np.asarray(HOVER_CONTROL)
+        below = np.array([s[0] for s in self._a_scale])
+        above = np.array([s[1] for s in self._a_scale])
+        return np.clip(du / np.where(du >= 0.0, above, below), -1.0, 1.0)
+
+    # ---------------------------------------------------------------- core loop
+    def _observe(self, x: tuple[float, ...], t: float, frac: float) -> np.ndarray:
+        r = self.reference.sample(t)
+        ry, rz = r.y, r.z
+        lim = self.max_position_error
+        e_y = min(max(x[0] - ry[0], -lim), lim)
+        e_z = min(max(x[2] - rz[0], -lim), lim)
+        phi = x[4]
+        self._ref_pos = (ry[0], rz[0])
+        return np.array(
+            (e_y, e_z, x[1] - ry[1], x[3] - rz[1], math.sin(phi), math.cos(phi), x[5],
+             ry[2], rz[2], math.sin(r.phase), math.cos(r.phase), r.omega, r.radius, frac),
+            dtype=np.float32,
+        )
+
+    def _info(self, control: tuple[float, float], diverged: bool) -> dict[str, Any]:
+        x = self.state
+        y_d, z_d = self._ref_pos
+        # one allocation; the four arrays are views of a fresh buffer each step
+        buf = np.array((*x, y_d, z_d, x[0] - y_d, x[2] - z_d, *control))
+        return {
+            "time": self.time,
+            "state": buf[0:6],
+            "reference": buf[6:8],
+            "tracking_error": buf[8:10],
+            "control": buf[10:12],
+            "phi": x[4],
+            "diverged": diverged,
+        }
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode; ``options={"initial_state": x0}`` overrides the initial state."""
+        super().reset(seed=seed)
+        x0 = self.initial_state
+        if options and "initial_state" in options:
+            x0 = check_vector("options['initial_state']", options["initial_state"], 6)
+            self._check_start("options['initial_state']", x0, self.initial_state_noise)
+        if self.initial_state_noise is not None:
+            w = np.asarray(self.initial_state_noise)
+            x0 = tuple((np.asarray(x0) + self.np_random.uniform(-w, w)).tolist())
+        self.state = tuple(float(v) for v in x0)
+        self.time = 0.0
+        self._step_count = 0
+        if self.disturbance.is_zero:
+            self._disturbance_path = None
+        else:
+            self._disturbance_path = self.disturbance.sample_path(
+                self.np_random, self.n_steps, self.dt
+            ).tolist()
+        obs = self._observe(self.state, 0.0, 0.0)
+        self._last_obs = obs
+        if self.render_mode is not None:
+            self._trace = [(self.state[0], self.state[2])]
+            if self.render_mode == "human":
+                self.render()
+        return obs, self._info(HOVER_CONTROL, False)
+
+    def step(
+        self, action: np.ndarray
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._last_obs is None:
+            raise RuntimeError("call reset() before step()")
+        if isinstance(action, np.ndarray) and action.shape == (2,):
+            a1, a2 = action.tolist()
+        else:
+            arr = np.asarray(action, dtype=np.float64)
+            if arr.shape != (2,):
+                raise ValueError(f"action must have shape (2,), got {arr.shape}")
+            a1, a2 = arr.tolist()
+        if not (math.isfinite(a1) and math.isfinite(a2)):
+            raise ValueError(f"action must be finite, got {action!r}")
+        a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
+        a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
+        (b1, t1), (b2, t2) = self._a_scale
+        u = (
+            HOVER_CONTROL[0] + a1 * (t1 if a1 >= 0.0 else b1),
+            HOVER_CONTROL[1] + a2 * (t2 if a2 >= 0.0 else b2),
+        )
+        k = self._step_count
+        d = (0.0, 0.0) if self._disturbance_path is None else self._disturbance_path[k]
+        x_new = rk4_step(self.state, u, self.epsilon, self.dt, self.substeps, d)
+        k += 1
+        self._step_count = k
+        self.time = t = k * self.dt
+        time_left = self.episode_duration - t
+        lim = _DIVERGENCE_LIMIT
+        total = sum(x_new)  # NaN if any component is NaN (max/min may skip a NaN)
+        diverged = not (-lim < min(x_new) and max(x_new) < lim and total == total)
+        if diverged:  # keep the last finite state and observation (within bounds)
+            x = self.state
+            obs = self._last_obs
+            self._observe(x, t, k / self.n_steps)  # only for the reference at time t
+            y_d, z_d = self._ref_pos
+            e_y, e_z = x[0] - y_d, x[2] - z_d
+            terminated = True
+        else:
+            self.state = x = x_new
+            obs = self._observe(x, t, k / self.n_steps)
+            self._last_obs = obs
+            y_d, z_d = self._ref_pos
+            e_y, e_z = x[0] - y_d, x[2] - z_d
+            terminated = (
+                e_y * e_y + e_z * e_z > self.max_position_error**2
+                or abs(x[4]) > self.max_abs_phi
+            )
+        reward = metrics.pvtol_step_reward(e_y, e_z, (a1, a2), self.dt)
+        if terminated:
+            reward += metrics.pvtol_termination_penalty(time_left, self.max_position_error)
+        truncated = not terminated and k >= self.n_steps
+        if self.render_mode is not None:
+            self._trace.append((x[0], x[2]))
+            if self.render_mode == "human":
+                self.render()
+        return obs, float(reward), bool(terminated), truncated, self._info(u, diverged)
+
+    # ----------------------------------------------------------------- metrics
+    def episode_metrics(
+        self,
+        infos: Sequence[dict[str, Any]],
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        window: tuple[float, float] | None = None,
+    ) -> dict[str, float | bool]:
+        """Shared PVTOL metrics (:func:`airship_gym.metrics.summarize_pvtol_episode`)."""
+        times = np.array([i["time"] for i in infos], dtype=float)
+        errors = np.array([i["tracking_error"] for i in infos], dtype=float).reshape(-1, 2)
+        phi = np.array([i["phi"] for i in infos], dtype=float)
+        return metrics.summarize_pvtol_episode(
+            times, errors[:, 0], errors[:, 1], phi, np.asarray(actions), np.asarray(rewards),
+            any(bool(i["diverged"]) for i in infos), window,
+        )
+
+    # ---------------------------------------------------------------- rendering
+    def _draw(self, fig: Any) -> None:
+        """Create (first call) or update the artists on ``fig``."""
+        y, _, z, _, phi, _ = self.state
+        if not self._artists:
+            ax = fig.add_subplot(1, 1, 1)
+            ref = self.reference
+            th = np.linspace(0.0, 2.0 * np.pi, 200)
+            radii = [ref.radius] + ([ref.radius2] if self.reference_name == "maneuver" else [])
+            for i, rad in enumerate(radii):
+                ax.plot(rad * np.cos(th), rad * np.sin(th), "--", color="0.6" if i else "0.4",
+                        lw=1, label="reference" if i == 0 else None)
+            lim = max(max(radii), abs(self.initial_state[0]), abs(self.initial_state[2])) + 0.8
+            ax.set_xlim(-lim, lim)
+            ax.set_ylim(-lim, lim)
+            ax.set_aspect("equal")
+            ax.set_xlabel("y")
+            ax.set_ylabel("z")
+            (trace,) = ax.plot([], [], "-", color="tab:blue", lw=1.2, label="trace")
+            (target,) = ax.plot([], [], "o", color="tab:red", ms=4, label="y_d, z_d")
+            (wing,) = ax.plot([], [], "-", color="k", lw=3, solid_capstyle="round")
+            thrust = ax.annotate("", xy=(0, 0), xytext=(0, 0),
+                                 arrowprops={"arrowstyle": "->", "color": "tab:orange", "lw": 2})
+            title = ax.set_title("")
+            ax.legend(loc="upper right", fontsize=7)
+            self._artists = {"trace": trace, "target": target, "wing": wing,
+                             "thrust": thrust, "title": title, "scale": 0.12 * lim}
+        art = self._artists
+        s = art["scale"]
+        # body axes: wing along (cos phi, sin phi), thrust along (-sin phi, cos phi) (eq 5)
+        cy, sy = math.cos(phi), math.sin(phi)
+        art["wing"].set_data([y - 1.5 * s * cy, y + 1.5 * s * cy],
+                             [z - 1.5 * s * sy, z + 1.5 * s * sy])
+        art["thrust"].xy = (y - 2.0 * s * sy, z + 2.0 * s * cy)
+        art["thrust"].set_position((y, z))
+        if self._trace:
+            ty, tz = zip(*self._trace, strict=True)
+            art["trace"].set_data(ty, tz)
+        r = self.reference.sample(self.time)
+        art["target"].set_data([r.y[0]], [r.z[0]])
+        art["title"].set_text(f"t = {self.time:6.2f} s   phi = {phi:+.3f} rad")
+
+    def render(self) -> np.ndarray | None:
+        """``rgb_array``: an (H, W, 3) uint8 frame; ``human``: update a pyplot window."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
+            return None
+        if self.render_mode == "rgb_array":
+            from airship_gym.rendering import agg_figure, figure_to_rgb_array
+
+            if self._figure is None:
+                self._figure = agg_figure()
+            self._draw(self._figure)
+            return figure_to_rgb_array(self._figure)
+        import matplotlib.pyplot as plt
+
+        if self._figure is None:
+            plt.ion()
+            self._figure = plt.figure(figsize=(5, 5))
+        self._draw(self._figure)
+        self._figure.canvas.draw_idle()
+        plt.pause(1.0 / self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._figure is not None:
+            if self.render_mode == "human":
+                import matplotlib.pyplot as plt
+
+                plt.close(self._figure)
+            self._figure = None
+            self._artists = {}
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_figure"] = None  # figures are rebuilt on the next render()
+        state["_artists"] = {}
+        return state

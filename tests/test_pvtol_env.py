@@ -1,0 +1,264 @@
+"""Properties of the PVTOLTrack-v0 env: API conformance, determinism, limits, validation."""
+
+from __future__ import annotations
+
+import math
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import airship_gym  # noqa: F401  (registers the env)
+from airship_gym.envs.pvtol_track import PVTOLTrackEnv
+
+ENV_ID = "airship_gym/PVTOLTrack-v0"
+
+OPTION_SETS = [
+    {},
+    {"reference": "maneuver"},
+    {"reference": "maneuver", "continuous_phase": True, "substeps": 2},
+    {"initial_state_noise": (0.1, 0.05, 0.1, 0.05, 0.05, 0.05),
+     "gust_intensity": 0.05, "disturbance_constant": (0.01, -0.02)},
+]
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_gymnasium_and_sb3_env_checkers_pass_without_warnings(kwargs: dict) -> None:
+    from gymnasium.utils.env_checker import check_env as gym_check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make(ENV_ID, **kwargs).unwrapped, skip_render_check=True)
+        sb3_check_env(PVTOLTrackEnv(**kwargs), warn=True)
+
+
+def _rollout(env: gym.Env, seed: int, n: int) -> tuple[list[np.ndarray], list[float]]:
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(123)
+    observations, rewards = [obs], []
+    for _ in range(n):
+        obs, r, term, trunc, _ = env.step(rng.uniform(-0.3, 0.3, 2).astype(np.float32))
+        observations.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            break
+    return observations, rewards
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_same_seed_gives_identical_episodes(kwargs: dict) -> None:
+    a = _rollout(gym.make(ENV_ID, **kwargs), seed=7, n=200)
+    b = _rollout(gym.make(ENV_ID, **kwargs), seed=7, n=200)
+    assert len(a[0]) == len(b[0]) > 1
+    assert all(np.array_equal(x, y) for x, y in zip(a[0], b[0], strict=True))
+    assert a[1] == b[1]
+
+
+def test_different_seeds_differ_when_noise_is_on() -> None:
+    kwargs = OPTION_SETS[-1]
+    a = _rollout(gym.make(ENV_ID, **kwargs), seed=1, n=50)
+    b = _rollout(gym.make(ENV_ID, **kwargs), seed=2, n=50)
+    assert not np.array_equal(a[0][-1], b[0][-1])
+
+
+def test_pickle_round_trip_mid_episode_continues_identically() -> None:
+    env = PVTOLTrackEnv(gust_intensity=0.05, render_mode="rgb_array")
+    env.reset(seed=3)
+    for _ in range(50):
+        env.step(np.array([0.1, -0.05], dtype=np.float32))
+    env.render()  # a cached figure must not break pickling
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(50):
+        a = np.array([0.05, 0.02], dtype=np.float32)
+        o1, r1, *_ = env.step(a)
+        o2, r2, *_ = clone.step(a)
+        assert np.array_equal(o1, o2) and r1 == r2
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_action_raises_naming_the_action(bad: float) -> None:
+    env = PVTOLTrackEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.array([0.0, bad], dtype=np.float32))
+
+
+def test_out_of_range_action_is_clipped() -> None:
+    env1, env2 = PVTOLTrackEnv(), PVTOLTrackEnv()
+    env1.reset(seed=0)
+    env2.reset(seed=0)
+    o1, r1, _, _, i1 = env1.step(np.array([5.0, -7.0], dtype=np.float32))
+    o2, r2, *_ = env2.step(np.array([1.0, -1.0], dtype=np.float32))
+    assert np.array_equal(o1, o2) and r1 == r2
+    np.testing.assert_array_equal(i1["control"], [env1.u1_bounds[1], env1.u2_bounds[0]])
+
+
+def test_action_map_puts_trim_at_zero_and_bounds_at_plus_minus_one() -> None:
+    env = PVTOLTrackEnv(u1_bounds=(0.0, 4.0), u2_bounds=(-5.0, 20.0))
+    a = np.array([[0.0, 0.0], [1.0, 1.0], [-1.0, -1.0], [0.5, -0.5], [3.0, -3.0]])
+    u = env.action_to_control(a)
+    np.testing.assert_allclose(u, [[1, 0], [4, 20], [0, -5], [2.5, -2.5], [4, -5]])
+    np.testing.assert_allclose(env.control_to_action(u[:4]), a[:4], atol=1e-15)
+    np.testing.assert_array_equal(env.control_to_action(np.array([100.0, -100.0])), [1, -1])
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.3, -0.7], dtype=np.float32))
+    np.testing.assert_array_equal(
+        info["control"], env.action_to_control(np.array([0.3, -0.7], dtype=np.float32))
+    )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "action"),
+    [({}, (1.0, 1.0)), ({"max_abs_phi": 0.3}, (0.0, 1.0)), ({"max_position_error": 1.0}, (-1, 0))],
+)
+def test_loss_terminates_with_penalty_and_finite_observation(kwargs: dict, action) -> None:
+    env = PVTOLTrackEnv(**kwargs)
+    obs, _ = env.reset(seed=0)
+    for _ in range(env.n_steps):
+        obs, reward, terminated, truncated, info = env.step(np.array(action, dtype=np.float32))
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert reward < -env.max_position_error * (env.episode_duration - info["time"]) + 1e-9
+
+
+def test_divergence_sets_info_flag_and_keeps_last_finite_observation() -> None:
+    env = PVTOLTrackEnv(u2_bounds=(-1e306, 1e306))
+    obs0, _ = env.reset(seed=0)
+    state0 = env.state
+    obs, reward, terminated, truncated, info = env.step(np.array([0.0, 1.0], dtype=np.float32))
+    assert terminated and not truncated and info["diverged"]
+    assert np.array_equal(obs, obs0) and env.state == state0
+    assert math.isfinite(reward)
+    assert all(np.all(np.isfinite(info[k])) for k in ("state", "tracking_error", "reference"))
+
+
+def test_truncation_exactly_at_episode_duration() -> None:
+    env = PVTOLTrackEnv(episode_duration=1.0, dt=0.02)
+    env.reset(seed=0)
+    steps = 0
+    while True:
+        obs, _, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+        steps += 1
+        if terminated or truncated:
+            break
+    assert truncated and not terminated
+    assert steps == 50 and info["time"] == pytest.approx(1.0) and obs[13] == 1.0
+
+
+def test_info_keys_and_physical_values() -> None:
+    env = PVTOLTrackEnv()
+    obs, info = env.reset(seed=0)
+    keys = {"time", "state", "reference", "tracking_error", "control", "phi", "diverged"}
+    assert set(info) == keys
+    np.testing.assert_array_equal(info["state"], (1.5, 0.0, -0.5, 0.2, 0.28, 0.0))
+    obs, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert set(info) == keys
+    np.testing.assert_allclose(obs[:2], info["tracking_error"], rtol=1e-6)
+    np.testing.assert_allclose(info["state"][[0, 2]] - info["reference"], info["tracking_error"])
+    assert info["time"] == env.time == pytest.approx(0.01)
+    assert info["phi"] == env.state[4]
+
+
+BAD_KWARGS = [
+    ("epsilon", 0.0), ("epsilon", float("nan")), ("reference", "square"), ("radius", -1.0),
+    ("omega", 0.0), ("switch_time", -5.0), ("radius2", 0.0), ("omega2", -0.2),
+    ("continuous_phase", "no"), ("initial_state", (1.0, 2.0)),
+    ("initial_state", (9.0, 0, 0, 0, 0, 0)), ("initial_state", (1.5, 0, -0.5, 0.2, 2.0, 0)),
+    ("initial_state_noise", (0.1,) * 5), ("initial_state_noise", (-0.1,) + (0.0,) * 5),
+    ("initial_state_noise", (10.0,) + (0.0,) * 5), ("dt", 0.0), ("dt", 0.007),
+    ("substeps", 0), ("substeps", 1.5), ("episode_duration", -1.0),
+    ("u1_bounds", (2.0, 4.0)), ("u1_bounds", (4.0, 0.0)), ("u2_bounds", (0.0, 20.0)),
+    ("u2_bounds", (-np.inf, 1.0)), ("disturbance_constant", (0.0, np.nan)),
+    ("gust_intensity", -0.1), ("gust_time_constant", 0.0), ("max_position_error", 0.0),
+    ("max_abs_phi", 0.0), ("max_abs_phi", 4.0), ("render_mode", "ansi"),
+]
+
+
+@pytest.mark.parametrize(("field", "value"), BAD_KWARGS)
+def test_every_kwarg_is_validated_naming_the_field(field: str, value) -> None:
+    expected = "initial_state" if field == "initial_state_noise" else field
+    with pytest.raises(ValueError, match=expected):
+        PVTOLTrackEnv(**{field: value})
+
+
+def test_reset_option_initial_state_is_used_and_validated() -> None:
+    env = PVTOLTrackEnv()
+    _, info = env.reset(seed=0, options={"initial_state": (1.0, 0, 0, 0, 0, 0)})
+    np.testing.assert_array_equal(info["state"], (1.0, 0, 0, 0, 0, 0))
+    with pytest.raises(ValueError, match="initial_state"):
+        env.reset(options={"initial_state": (1.0, 0, 0)})
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    epsilon=st.floats(0.05, 2.0),
+    reference=st.sampled_from(["circle", "maneuver"]),
+    radius=st.floats(0.1, 3.0),
+    omega=st.floats(0.01, 2.0),
+    switch_time=st.floats(0.0, 1.0),
+    gust=st.floats(0.0, 1.0),
+    substeps=st.integers(1, 3),
+    seed=st.integers(0, 2**31 - 1),
+    actions=st.lists(
+        st.tuples(st.floats(-3, 3), st.floats(-3, 3)), min_size=1, max_size=150
+    ),
+)
+def test_random_configs_and_actions_never_give_non_finite_observations(
+    epsilon, reference, radius, omega, switch_time, gust, substeps, seed, actions
+) -> None:
+    env = PVTOLTrackEnv(
+        epsilon=epsilon, reference=reference, radius=radius, omega=omega,
+        switch_time=switch_time, gust_intensity=gust, substeps=substeps,
+        initial_state=(radius, 0.0, 0.0, 0.0, 0.0, 0.0),
+        initial_state_noise=(0.1, 0.1, 0.1, 0.1, 0.1, 0.1),
+    )
+    obs, _ = env.reset(seed=seed)
+    for a in actions:
+        obs, r, terminated, truncated, _ = env.step(np.array(a, dtype=np.float32))
+        assert np.all(np.isfinite(obs)) and math.isfinite(r)
+        assert env.observation_space.contains(obs)
+        if terminated or truncated:
+            break
+
+
+def test_render_returns_rgb_frame() -> None:
+    env = PVTOLTrackEnv(reference="maneuver", render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(np.array([0.0, 0.1], dtype=np.float32))
+    frame = env.render()
+    assert isinstance(frame, np.ndarray) and frame.dtype == np.uint8
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.shape[0] > 100
+    assert frame.std() > 0  # something was drawn
+    env.close()
+
+
+def test_episode_metrics_has_the_shared_keys() -> None:
+    env = PVTOLTrackEnv(episode_duration=0.5)
+    env.reset(seed=0)
+    infos, actions, rewards = [], [], []
+    while True:
+        a = np.array([0.01, 0.0], dtype=np.float32)
+        _, r, terminated, truncated, info = env.step(a)
+        infos.append(info)
+        actions.append(a)
+        rewards.append(r)
+        if terminated or truncated:
+            break
+    m = env.episode_metrics(infos, np.array(actions), np.array(rewards), None)
+    assert set(m) == {
+        "rms_tracking_error", "max_tracking_error", "rms_error_y", "max_error_y", "rms_error_z",
+        "max_error_z", "max_abs_phi", "control_effort", "episode_return", "diverged",
+    }
+    assert m["episode_return"] == pytest.approx(sum(rewards))
+    assert m["diverged"] is False
+    assert m["max_tracking_error"] == pytest.approx(
+        max(np.hypot(*i["tracking_error"]) for i in infos)
+    )
