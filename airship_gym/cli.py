@@ -14,6 +14,7 @@ import sys
 COMMAND_MODULES = [
     "airship_gym.commands.demo",
     "airship_gym.commands.evaluate",
+    "airship_gym.commands.reproduce",
 ]
 
 

@@ -1,0 +1,242 @@
+"""Controller math shared by the PVTOL baselines (Zhu & Chen 2019, sec 2).
+
+One source of truth for the equations every PVTOL policy uses:
+
+* :func:`error_coordinates` -- the coordinate transform eq (12) into external errors
+  ``e = (e1..e4)`` and internal states ``eta = (eta1, eta2)``;
+* :func:`error_dynamics` -- eq (14) (used by the tests to pin eq 12 against eq 5);
+* :func:`pseudo_controls` / :func:`inputs_from_pseudo_controls` -- eq (13) and its inverse
+  eq (31);
+* :func:`nonminimum_phase_linearization`, :func:`lqr_design` -- the LQR of eqs (28)-(29);
+* :func:`internal_error_nonlinearity` -- ``Omega = (alpha1, alpha2 - beta)`` of eqs (17), (24);
+* :func:`high_gain_z` -- the minimum-phase loop eq (27);
+* :class:`PVTOLBaseline` -- the policy plumbing (observation decoding, time, action mapping)
+  the five baselines share.
+
+Every controller quantity uses the *model* coupling ``epsilon`` (``model_epsilon`` option),
+which defaults to the env's declared one, so model/plant mismatch can be studied.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from airship_gym.policy import AnalyticPolicy
+
+PAPER_EPSILON = 0.5
+"""Coupling used throughout the paper's simulations (sec 3)."""
+PAPER_LQR_Q = (10.0, 0.02, 0.02, 0.02)
+"""Diagonal of the LQR state weight that reproduces the printed gains (sec 3, with R = 1)."""
+PAPER_LQR_R = 1.0
+PAPER_LQR_GAIN = (-3.1623, 5.3487, 8.7283, 12.3428)
+"""``[k1^, k2^, k3^, k4^]`` printed in sec 3 for ``epsilon = 0.5``."""
+PAPER_Z_GAINS = (1.5, 4.0)
+"""``(k1, k2)`` printed in sec 3 for the high-gain loop eq (27)."""
+
+
+# --------------------------------------------------------------------- coordinates
+def error_coordinates(
+    x: np.ndarray, y_ref: tuple[float, float], z_ref: tuple[float, float], epsilon: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eq (12): state ``x = (y, y', z, z', phi, phi')`` -> ``(e1..e4)``, ``(eta1, eta2)``.
+
+    ``y_ref = (y_d, y_d')`` and ``z_ref = (z_d, z_d')``.
+    """
+    e = np.array([x[0] - y_ref[0], x[1] - y_ref[1], x[2] - z_ref[0], x[3] - z_ref[1]])
+    return e, internal_coordinates(e, x[4], x[5], epsilon)
+
+
+def internal_coordinates(e: np.ndarray, phi: float, phi_dot: float, epsilon: float) -> np.ndarray:
+    """Eq (12), last two rows: ``eta1 = x5``, ``eta2 = eps x6 - e2 cos x5 - e4 sin x5``."""
+    return np.array([phi, epsilon * phi_dot - e[1] * math.cos(phi) - e[3] * math.sin(phi)])
+
+
+def error_dynamics(
+    e: np.ndarray, eta: np.ndarray, v: np.ndarray, yd_dd: float, zd_dd: float, epsilon: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eq (14): ``(de/dt, deta/dt)`` for pseudo-controls ``v = (v1, v2)``."""
+    c, s = math.cos(eta[0]), math.sin(eta[0])
+    eta1_dot = (eta[1] + e[1] * c + e[3] * s) / epsilon  # eq (14), row 5
+    eta2_dot = (
+        eta1_dot * (e[1] * s - e[3] * c) + yd_dd * c + (1.0 + zd_dd) * s  # eq (14), row 6
+    )
+    return np.array([e[1], v[0], e[3], v[1]]), np.array([eta1_dot, eta2_dot])
+
+
+def pseudo_controls(
+    u: np.ndarray, phi: float, yd_dd: float, zd_dd: float, epsilon: float
+) -> np.ndarray:
+    """Eq (13): physical inputs ``(u1, u2)`` -> pseudo-controls ``(v1, v2) = (e2', e4')``."""
+    c, s = math.cos(phi), math.sin(phi)
+    return np.array([
+        u[1] * epsilon * c - u[0] * s - yd_dd,  # eq (13), v1
+        u[0] * c + u[1] * epsilon * s - 1.0 - zd_dd,  # eq (13), v2
+    ])
+
+
+def inputs_from_pseudo_controls(
+    v: np.ndarray, phi: float, yd_dd: float, zd_dd: float, epsilon: float
+) -> np.ndarray:
+    """Eq (31): pseudo-controls ``(v1, v2)`` -> physical inputs ``(u1, u2)``."""
+    c, s = math.cos(phi), math.sin(phi)
+    ay = v[0] + yd_dd
+    az = v[1] + zd_dd + 1.0
+    return np.array([
+        az * c - ay * s,  # eq (31), u1
+        (az * s + ay * c) / epsilon,  # eq (31), u2
+    ])
+
+
+# ------------------------------------------------------- non-minimum-phase subsystem
+def internal_matrix(epsilon: float) -> np.ndarray:
+    """Eq (22): ``Q1 = A_phi = [[0, 1/eps], [1, 0]]``, the linear part of eqs (16), (19)."""
+    return np.array([[0.0, 1.0 / epsilon], [1.0, 0.0]])
+
+
+def nonminimum_phase_linearization(epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, b)`` of eq (28) for ``z = (e1, e2, d_eta1, d_eta2)`` (linear part of eq 26)."""
+    a = np.zeros((4, 4))
+    a[0, 1] = 1.0  # eq (26): e1' = e2
+    a[2, 1] = a[2, 3] = 1.0 / epsilon  # eq (26): d_eta1' = e2/eps + d_eta2/eps (+ alpha1)
+    a[3, 2] = 1.0  # eq (26): d_eta2' = d_eta1 (+ alpha2 - beta)
+    b = np.array([[0.0], [1.0], [0.0], [0.0]])  # eq (26): e2' = v1
+    return a, b
+
+
+@dataclass(frozen=True)
+class LQRDesign:
+    """The LQR of eq (29): gain ``k = R^-1 b^T P`` and the Riccati solution ``P``."""
+
+    epsilon: float
+    gain: np.ndarray
+    riccati: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+
+
+def lqr_design(
+    epsilon: float,
+    q: tuple[float, ...] = PAPER_LQR_Q,
+    r: float = PAPER_LQR_R,
+) -> LQRDesign:
+    """Solve ``A^T P + P A + Q - P b R^-1 b^T P = 0`` (eq 29) for the model ``epsilon``."""
+    a, b = nonminimum_phase_linearization(epsilon)
+    p = scipy.linalg.solve_continuous_are(a, b, np.diag(q), np.array([[r]]))
+    gain = (b.T @ p / r).ravel()  # eq (29): k^ = R^-1 B^T P
+    return LQRDesign(epsilon, gain, p, a, b)
+
+
+def internal_error_nonlinearity(
+    e: np.ndarray, eta: np.ndarray, eta1_d: float, yd_dd: float, zd_dd: float, epsilon: float
+) -> np.ndarray:
+    """``Omega = (alpha1, alpha2 - beta)``, the nonlinear part of eq (28) (eqs 17, 19, 24)."""
+    c, s = math.cos(eta[0]), math.sin(eta[0])
+    alpha1 = (e[1] * c + e[3] * s - e[1]) / epsilon  # eq (17)
+    alpha2 = (
+        (eta[1] + e[1] * c + e[3] * s) * (e[1] * s - e[3] * c) / epsilon
+        + yd_dd * c + (1.0 + zd_dd) * s - eta[0]  # eq (17)
+    )
+    return np.array([alpha1, alpha2 - ideal_internal_forcing(eta1_d, yd_dd, zd_dd)])
+
+
+def ideal_internal_forcing(eta1_d: float, yd_dd: float, zd_dd: float) -> float:
+    """``beta`` of eq (19): ``y_d'' cos(eta1d) + (1 + z_d'') sin(eta1d) - eta1d``."""
+    return yd_dd * math.cos(eta1_d) + (1.0 + zd_dd) * math.sin(eta1_d) - eta1_d  # eq (19)
+
+
+def high_gain_z(e3: float, e4: float, gains: tuple[float, float] = PAPER_Z_GAINS) -> float:
+    """Minimum-phase loop eq (27), ``v2 = -k1 e3 - k2 e4``.
+
+    ``gains = (k1, k2)`` as printed (1.5, 4). We follow the polynomial statement under
+    eq (27), ``p^2 + k2 p + k1`` (k1 on the error, k2 on its rate); the print of eq (27)
+    itself swaps them (``-k1 e4 - k2 e3``) -- both assignments are Hurwitz, the polynomial one
+    is overdamped (poles -0.42, -3.58) and is the usual convention; pass ``(4.0, 1.5)`` for
+    the literal print (poles -0.75 +- 1.85j).
+    """
+    k1, k2 = gains
+    return -k1 * e3 - k2 * e4  # eq (27), with the polynomial's k1/k2 assignment
+
+
+# ------------------------------------------------------------------ policy plumbing
+@dataclass
+class PVTOLStep:
+    """One decoded observation: time, eq (12) coordinates and the reference sample."""
+
+    t: float
+    e: np.ndarray
+    eta: np.ndarray
+    phi: float
+    phi_dot: float
+    ref: Any
+
+
+class PVTOLBaseline(AnalyticPolicy):
+    """Shared plumbing of the PVTOL baselines.
+
+    Reads only the observation and the env's declared parameters: ``epsilon``, ``dt``,
+    ``episode_duration``, ``reference`` and the action mapping ``control_to_action``. Time is
+    reconstructed from ``obs[13] * episode_duration`` and snapped to the ``dt`` grid (the
+    float32 observation holds it only to ~1e-5 s), then the exact reference derivatives are
+    taken from ``reference.sample(t)``; ``phi = atan2(obs[4], obs[5])``.
+    """
+
+    obs_shape = (14,)
+
+    def __init__(
+        self,
+        epsilon: float,
+        dt: float,
+        episode_duration: float,
+        reference: Any,
+        control_to_action: Any,
+        model_epsilon: float | None = None,
+    ) -> None:
+        self.plant_epsilon = float(epsilon)
+        self.epsilon = float(epsilon if model_epsilon is None else model_epsilon)
+        if not self.epsilon > 0.0:
+            raise ValueError(f"model_epsilon must be > 0, got {model_epsilon!r}")
+        self.dt = float(dt)
+        self.episode_duration = float(episode_duration)
+        self.reference = reference
+        self.control_to_action = control_to_action
+
+    @classmethod
+    def env_parameters(cls, env: Any) -> dict[str, Any]:
+        """The declared parameters of ``env`` (possibly wrapped) a baseline may use."""
+        u = env.unwrapped
+        return {
+            "epsilon": u.epsilon,
+            "dt": u.dt,
+            "episode_duration": u.episode_duration,
+            "reference": u.reference,
+            "control_to_action": u.control_to_action,
+        }
+
+    @classmethod
+    def from_env(cls, env: Any, **options: Any) -> PVTOLBaseline:
+        """Build the policy for ``env`` (options: ``model_epsilon`` and the class's own)."""
+        return cls(**cls.env_parameters(env), **options)
+
+    def time(self, observation: np.ndarray) -> float:
+        """Env time of ``observation``, snapped to the ``dt`` grid."""
+        t = float(observation[13]) * self.episode_duration
+        return round(t / self.dt) * self.dt
+
+    def decode(self, observation: np.ndarray) -> PVTOLStep:
+        """Eq (12) coordinates of one observation (with the model ``epsilon``)."""
+        o = observation
+        e = np.array([o[0], o[2], o[1], o[3]], dtype=float)  # (e_y, e_y', e_z, e_z')
+        phi = math.atan2(float(o[4]), float(o[5]))
+        t = self.time(o)
+        eta = internal_coordinates(e, phi, float(o[6]), self.epsilon)
+        return PVTOLStep(t, e, eta, phi, float(o[6]), self.reference.sample(t))
+
+    def action(self, u: np.ndarray) -> np.ndarray:
+        """Physical ``(u1, u2)`` -> normalized action, clipped to [-1, 1]."""
+        a = np.asarray(self.control_to_action(np.asarray(u, dtype=float)), dtype=float)
+        return np.clip(a, -1.0, 1.0)
