@@ -7,7 +7,7 @@ with ``w = u1 - eps phi'^2`` eq (5) becomes ``y_f'' = -w sin(phi)``, ``z_f'' = w
 with decoupling matrix ``[[-sin, -w cos], [cos, -w sin]]`` (determinant ``w``), and a linear
 fourth-order loop tracks the flat reference exactly (needs reference derivatives to order 4).
 
-Flat reference (option ``flat_reference``):
+Flat reference (option ``flat_reference``, default ``"exact-iid"``):
 
 * ``"output"`` (MDP 1996): ``(y_d, z_d + eps)``, i.e. track the flat output as if ``phi = 0``;
   the physical output then keeps the bounded error ``y - y_d = eps sin(phi)``;
@@ -58,14 +58,15 @@ class ExtensionState:
 class FlatnessPolicy(PVTOLBaseline):
     """Exact tracking of the flat output through dynamic extension.
 
-    Options: ``model_epsilon``, ``flat_reference`` ("output" | "exact-iid", default
-    "output"), ``pole`` (1.0: the error dynamics ``(s + pole)^4``), ``iid_points`` (64).
+    Options: ``model_epsilon``, ``flat_reference`` ("exact-iid" | "output", default
+    "exact-iid": exact tracking of the physical output), ``pole`` (1.0: the error dynamics
+    ``(s + pole)^4``), ``iid_points`` (64).
     """
 
     def __init__(
         self,
         *,
-        flat_reference: str = "output",
+        flat_reference: str = "exact-iid",
         pole: float = 1.0,
         iid_points: int = 64,
         **params: Any,

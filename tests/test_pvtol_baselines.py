@@ -124,15 +124,16 @@ def test_exact_iid_lqr_much_smaller_than_iid_lqr(circle_results):
         "rms_error_y"] / 100
 
 
-def test_flatness_tracks(circle_results):
-    # the flat output tracks exactly; the physical output keeps eps sin(phi) ~ 5e-3
-    assert circle_results["flatness"]["rms_error_y"] < 0.006
+def test_flatness_tracks_the_physical_output_exactly(circle_results):
+    # default flat reference: the flat image of the exact IID trajectory
+    assert circle_results["flatness"]["rms_error_y"] < 1e-5
 
 
-def test_flatness_with_exact_iid_reference_tracks_exactly():
-    m = evaluate(ENV_ID, lambda env: make_baseline("flatness", env, flat_reference="exact-iid"),
+def test_flatness_on_the_flat_output_keeps_the_eps_sin_phi_offset():
+    # MDP 1996 reading: the flat output tracks exactly, y - y_d = eps sin(phi) ~ 5e-3 remains
+    m = evaluate(ENV_ID, lambda env: make_baseline("flatness", env, flat_reference="output"),
                  env_kwargs={"episode_duration": 40.0}, window=(30.0, 40.0))["mean"]
-    assert m["rms_error_y"] < 1e-5
+    assert 1e-3 < m["rms_error_y"] < 0.006
 
 
 def _observations(n=40):
