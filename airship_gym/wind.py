@@ -1,0 +1,239 @@
+"""Wind in the longitudinal plane: a constant mean wind plus seeded gusts.
+
+Convention (stated once, used by the whole package): the wind is the velocity of the air in
+the inertial frame {o} (i forward-horizontal, k *down*, see
+:mod:`airship_gym.airship.parameters`), given by a speed and the direction the air moves
+*toward*, ``angle_deg`` measured from the forward horizontal i, **positive downward** (toward
+k)::
+
+    W1 = speed cos(angle),  W3 = speed sin(angle)      (inertial components, W3 down)
+
+so 0 deg is a tailwind, 180 deg a headwind, 90 deg a downdraft, -90 deg an updraft. The
+paper's Table-3 wind (blowing backward, 25 deg below the horizontal) is 155 deg.
+
+Gusts are added to the inertial components and depend on time only (uniform in space, so
+the air does not rotate: q_w = 0):
+
+* ``"dryden"``: Dryden turbulence, longitudinal (along i) with the first-order shaping
+  filter sigma sqrt(2 T) / (1 + T s) and vertical (along k) with the second-order filter
+  (1 + sqrt(3) T s) / (1 + T s)^2, T = L / V (L = ``gust_length_scale``, V =
+  ``airspeed_for_gusts``), both scaled to a stationary standard deviation sigma
+  (``gust_intensity``). Filters are discretized exactly (x_{k+1} = Phi x_k + N(0, P - Phi P
+  Phi^T), P the stationary covariance) on the fixed grid t_k = k ``gust_sample_time``, the
+  first sample drawn from the stationary law; between samples the gust is linear in time and
+  its rate is the secant slope, so the rate integrates exactly to the gust (Dryden gusts have
+  no finite derivative; the rate's variance grows as the sample time shrinks).
+* ``"one-minus-cosine"``: discrete gusts W = (A/2)(1 - cos(2 pi (t - t0)/D)), duration
+  D = 2 L / V, each with components A ~ N(0, sigma^2) along i and k, separated by gaps drawn
+  from an exponential law of mean D; the rate is analytic.
+
+Samples are generated lazily and kept, so the wind is a function of time fixed by the seed:
+it does not depend on how (or in which order) the caller steps its integrator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from airship_gym.validation import check_choice, check_finite, check_nonnegative, check_positive
+
+GUST_KINDS = ("dryden", "one-minus-cosine")
+BODY_WIND_NAMES = ("u_w", "w_w", "q_w", "du_w", "dw_w", "dq_w")
+"""Layout of :func:`body_wind` (= the wind sample of
+:func:`airship_gym.airship.longitudinal.longitudinal_rhs`)."""
+
+
+def wind_vector(speed: float, angle_deg: float) -> tuple[float, float]:
+    """Inertial components ``(W1, W3)`` [m/s] (W3 down) of a wind of ``speed`` toward
+    ``angle_deg`` below the forward horizontal (module convention)."""
+    a = math.radians(angle_deg)
+    return speed * math.cos(a), speed * math.sin(a)
+
+
+def body_wind(inertial_sample: np.ndarray, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Body-frame wind sample ``(u_w, w_w, q_w, du_w, dw_w, dq_w)`` for the eq-(31) rhs.
+
+    ``inertial_sample`` is ``(W1, W3, dW1, dW3)`` (shape (4,) or (N, 4)); ``theta``, ``q``
+    scalars or (N,). V_w = R^T W, and its body-frame rate is
+    d/dt(R^T W) = -Omega x (R^T W) + R^T dW/dt (eq 6: R' = R Omega^), i.e.
+    du_w = -q w_w + (R^T W')_1, dw_w = q u_w + (R^T W')_3. q_w = dq_w = 0 (uniform wind).
+    """
+    s = np.asarray(inertial_sample, dtype=float)
+    W1, W3, dW1, dW3 = (s[..., i] for i in range(4))
+    c, sn = np.cos(theta), np.sin(theta)
+    u_w = c * W1 - sn * W3  # R^T W, R the pitch rotation of eq (6) (k down)
+    w_w = sn * W1 + c * W3
+    du_w = -q * w_w + (c * dW1 - sn * dW3)  # -Omega x V_w + R^T W'
+    dw_w = q * u_w + (sn * dW1 + c * dW3)
+    zero = np.zeros_like(u_w)
+    return np.stack(np.broadcast_arrays(u_w, w_w, zero, du_w, dw_w, zero), axis=-1)
+
+
+def inertial_from_body(u_w: np.ndarray, w_w: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Inverse of the velocity part of :func:`body_wind`: ``(W1, W3) = R (u_w, w_w)``."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack(np.broadcast_arrays(c * u_w + s * w_w, -s * u_w + c * w_w), axis=-1)
+
+
+def _psd_sqrt(S: np.ndarray) -> np.ndarray:
+    """A matrix L with L L^T = S for symmetric positive semi-definite S (robust to round-off)."""
+    vals, vecs = np.linalg.eigh(0.5 * (S + S.T))
+    return vecs * np.sqrt(np.clip(vals, 0.0, None))
+
+
+def _dryden_filters(T: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """(A, B, C, P) of the unit-variance Dryden filters (longitudinal, vertical).
+
+    ``x' = A x + B n`` (n unit-intensity white noise), output ``C x`` of stationary variance
+    1, stationary state covariance ``P``.
+    """
+    # longitudinal: 1 / (1 + T s)
+    lon = (np.array([[-1.0 / T]]), np.array([[1.0]]), np.array([[1.0 / T]]))
+    # vertical: (1 + sqrt(3) T s) / (1 + T s)^2, controllable canonical form
+    ver = (
+        np.array([[0.0, 1.0], [-1.0 / T**2, -2.0 / T]]),
+        np.array([[0.0], [1.0]]),
+        np.array([[1.0 / T**2, math.sqrt(3.0) / T]]),
+    )
+    filters = []
+    for A, B, C in (lon, ver):
+        P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)  # A P + P A^T + B B^T = 0
+        gain = 1.0 / math.sqrt(float((C @ P @ C.T)[0, 0]))
+        filters.append((A, B * gain, C, P * gain**2))
+    return filters
+
+
+@dataclass(frozen=True)
+class WindModel:
+    """Constant wind plus seeded gusts in the longitudinal plane (see the module doc).
+
+    Arguments: ``speed`` [m/s] and ``angle_deg`` (direction the air moves toward, positive
+    below the forward horizontal) of the mean wind; ``gust_intensity`` sigma [m/s] (0: no
+    gusts); ``gust_length_scale`` L [m]; ``airspeed_for_gusts`` V [m/s] (time scale L/V);
+    ``kind`` in :data:`GUST_KINDS`; ``gust_sample_time`` [s] (Dryden grid).
+
+    Call :meth:`reset` with a ``np.random.Generator`` before sampling gusts; then
+    :meth:`inertial` gives ``(W1, W3, dW1, dW3)`` at any time t >= 0 (shape (4,), or
+    (num_envs, 4) after ``reset(rng, num_envs)``) and :meth:`body` the eq-(31) sample.
+    """
+
+    speed: float = 0.0
+    angle_deg: float = 0.0
+    gust_intensity: float = 0.0
+    gust_length_scale: float = 50.0
+    airspeed_for_gusts: float = 2.0
+    kind: str = "dryden"
+    gust_sample_time: float = 0.1
+    _state: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "speed", check_nonnegative("speed", self.speed))
+        object.__setattr__(self, "angle_deg", check_finite("angle_deg", self.angle_deg))
+        object.__setattr__(
+            self, "gust_intensity", check_nonnegative("gust_intensity", self.gust_intensity)
+        )
+        for name in ("gust_length_scale", "airspeed_for_gusts", "gust_sample_time"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        check_choice("kind", self.kind, GUST_KINDS)
+
+    @property
+    def mean(self) -> tuple[float, float]:
+        """Inertial components ``(W1, W3)`` of the constant wind [m/s]."""
+        return wind_vector(self.speed, self.angle_deg)
+
+    @property
+    def time_constant(self) -> float:
+        """Gust time scale L / V [s]."""
+        return self.gust_length_scale / self.airspeed_for_gusts
+
+    @property
+    def has_gusts(self) -> bool:
+        return self.gust_intensity > 0.0
+
+    def reset(self, rng: np.random.Generator, num_envs: int | None = None) -> None:
+        """Start a new gust history drawn from ``rng`` (``num_envs`` independent ones)."""
+        if not isinstance(rng, np.random.Generator):
+            raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        shape = () if num_envs is None else (int(check_positive("num_envs", num_envs)),)
+        st: dict = {"rng": rng, "shape": shape}
+        if self.kind == "dryden":
+            h = self.gust_sample_time
+            st["filters"], st["x"] = [], []
+            for A, _, C, P in _dryden_filters(self.time_constant):
+                Phi = scipy.linalg.expm(A * h)
+                Qd = P - Phi @ P @ Phi.T  # exact discretization of the stationary process
+                st["filters"].append((Phi, _psd_sqrt(Qd), C * self.gust_intensity))
+                # first state from the stationary law: the gust is stationary from t = 0
+                st["x"].append(rng.standard_normal((*shape, len(A))) @ _psd_sqrt(P).T)
+            st["samples"] = [self._dryden_output(st)]
+        else:
+            st["gusts"] = []  # (t0, amplitude (…, 2)) per gust, in time order
+            st["t_end"] = 0.0
+        self._state.clear()
+        self._state.update(st)
+
+    @staticmethod
+    def _dryden_output(st: dict) -> np.ndarray:
+        return np.stack([(x @ C.T)[..., 0] for x, (_, _, C) in zip(st["x"], st["filters"],
+                                                                   strict=True)], axis=-1)
+
+    def _dryden(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        st = self._state
+        h = self.gust_sample_time
+        k = math.floor(t / h)
+        samples = st["samples"]
+        while len(samples) < k + 2:
+            rng = st["rng"]
+            st["x"] = [
+                x @ Phi.T + rng.standard_normal(x.shape) @ L.T
+                for x, (Phi, L, _) in zip(st["x"], st["filters"], strict=True)
+            ]
+            samples.append(self._dryden_output(st))
+        g0, g1 = samples[k], samples[k + 1]
+        frac = t / h - k
+        return g0 + frac * (g1 - g0), (g1 - g0) / h  # linear between samples, secant rate
+
+    def _one_minus_cosine(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        st = self._state
+        D = 2.0 * self.time_constant  # duration 2 L / V (gradient distance L)
+        rng = st["rng"]
+        while st["t_end"] <= t:
+            t0 = st["t_end"] + rng.exponential(D)
+            amp = self.gust_intensity * rng.standard_normal((*st["shape"], 2))
+            st["gusts"].append((t0, amp))
+            st["t_end"] = t0 + D
+        g = np.zeros((*st["shape"], 2))
+        dg = np.zeros((*st["shape"], 2))
+        for t0, amp in reversed(st["gusts"]):
+            if t0 <= t <= t0 + D:
+                ph = 2.0 * math.pi * (t - t0) / D
+                g = 0.5 * amp * (1.0 - math.cos(ph))
+                dg = 0.5 * amp * math.sin(ph) * 2.0 * math.pi / D
+                break
+            if t0 + D < t:
+                break
+        return g, dg
+
+    def inertial(self, t: float) -> np.ndarray:
+        """``(W1, W3, dW1, dW3)`` [m/s, m/s^2] at time ``t`` >= 0 (inertial frame, W3 down)."""
+        t = check_nonnegative("t", t)
+        W1, W3 = self.mean
+        if not self.has_gusts:
+            return np.array([W1, W3, 0.0, 0.0])
+        if not self._state:
+            raise ValueError("WindModel with gusts needs reset(rng) before sampling")
+        g, dg = self._dryden(t) if self.kind == "dryden" else self._one_minus_cosine(t)
+        out = np.empty((*self._state["shape"], 4))
+        out[..., 0] = W1 + g[..., 0]
+        out[..., 1] = W3 + g[..., 1]
+        out[..., 2] = dg[..., 0]
+        out[..., 3] = dg[..., 1]
+        return out
+
+    def body(self, t: float, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """The eq-(31) body-frame sample at time ``t`` for pitch ``theta`` and rate ``q``."""
+        return body_wind(self.inertial(t), theta, q)
