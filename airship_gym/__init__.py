@@ -4,6 +4,8 @@ Importing the package registers the environments:
 
 * ``airship_gym/PVTOLTrack-v0`` -- planar V/STOL aircraft tracking a circle or a maneuver
   (Zhu & Chen 2019).
+* ``airship_gym/AirshipGlide-v0`` -- airship following a glide-path schedule with ballast and
+  balloonet only (Liu, Wu & Hu 2010).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ __version__ = "0.1.0"
 
 ENV_IDS = (
     "airship_gym/PVTOLTrack-v0",
+    "airship_gym/AirshipGlide-v0",
 )
 
 
@@ -23,6 +26,12 @@ def _register() -> None:
         gym.register(
             id="airship_gym/PVTOLTrack-v0",
             entry_point="airship_gym.envs.pvtol_track:PVTOLTrackEnv",
+            disable_env_checker=False,
+        )
+    if "airship_gym/AirshipGlide-v0" not in registry:
+        gym.register(
+            id="airship_gym/AirshipGlide-v0",
+            entry_point="airship_gym.envs.airship_glide:AirshipGlideEnv",
             disable_env_checker=False,
         )
 

@@ -1,0 +1,795 @@
+"""Airship glide-path following by ballast and balloonet only (Liu, Wu & Hu 2010, secs 3-4).
+
+A thin Gymnasium layer over the longitudinal models (:mod:`airship_gym.airship.transformed`,
+eqs 35-38, and :mod:`airship_gym.airship.longitudinal`, eq 31), the equilibrium design
+(:mod:`airship_gym.airship.equilibrium`, eqs 39-49), the glide-path schedule
+(:mod:`airship_gym.airship.glide_path`, sec 3.1) and the wind (:mod:`airship_gym.wind`); the
+reward comes from :mod:`airship_gym.metrics`.
+
+Fast path: the shared right-hand sides are numpy-elementwise (~0.2 ms per call for one
+state), which would make a step ~40x slower than CartPole. :func:`_scalar_rhs` below is a
+pure-Python transcription of exactly those functions for one state, integrated with a scalar
+RK4; ``tests/test_glide_env.py`` pins it to the shared rhs and to
+:func:`airship_gym.integrators.rk4_step` (agreement to round-off), and setting
+``env.unwrapped.use_fast_path = False`` steps the shared numpy functions instead.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from airship_gym import metrics
+from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG, glide_equilibrium_in_wind
+from airship_gym.airship.glide_path import (
+    GlideSchedule,
+    build_glide_schedule,
+    ground_velocity,
+    signed_path_deviation,
+)
+from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_rhs
+from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.transformed import (
+    TRANSFORMED_STATE_NAMES,
+    to_transformed_state,
+    transformed_rhs,
+)
+from airship_gym.integrators import rk4_step
+from airship_gym.validation import (
+    check_choice,
+    check_finite,
+    check_interval,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
+from airship_gym.wind import GUST_KINDS, WindModel, body_wind
+
+PAPER_PATH_DEG = (20.0, -20.0, 30.0, -30.0)
+"""Section 4's glide path: four steady segments (Table 2)."""
+ACTION_MODES = ("acceleration", "force")
+
+# Observation scales (the observation table of AirshipGlideEnv divides by these).
+THETA_SCALE = 0.5  # rad
+Q_SCALE = 0.1  # rad/s
+ANGLE_SCALE = 0.5  # rad, glide angles
+BALLAST_RATE_SCALE = 0.5  # m/s
+BALLOONET_RATE_SCALE = 10.0  # kg/s
+OBS_DIM = 20
+State = Sequence[float]
+OBS_BOUND = 100.0
+"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
+
+
+class AirshipGlideEnv(gym.Env):
+    """Airship following a glide-path schedule with ballast motion and balloonet mass only.
+
+    ## Description
+
+    The longitudinal airship of Liu, Wu & Hu (2010) (Table 1 parameters, no thrust, no
+    control surfaces) glides along a schedule of steady segments, by default section 4's
+    path xi = 20, -20, 30, -30 deg at airspeed 2 m/s. Each segment's target is the
+    equilibrium glide of section 3.3 (eqs 42-49: pitch, body velocity, ballast position
+    r_y1e, balloonet mass m_qe; Table 2). The airship starts at the first segment's
+    equilibrium. At each segment boundary the targets switch to the next equilibrium; the
+    *planned* references of section 3.1 move r_y1 and m_q to it in ``transition_time`` t_z
+    (constant acceleration then deceleration), which the ``planned-transition`` baseline
+    follows; a policy may move the masses any way it likes. The ballast's vertical offset
+    r_y3 = 3 m is fixed in the default ``"acceleration"`` mode (the transformed model,
+    eqs 35-38, with inputs U_y1 = r_y1'' and U_b = m_q''); ``"force"`` mode exposes eq (31)'s
+    raw inputs (ballast force u_y1, u_y3 and balloonet rate u_b). The state is integrated by
+    classical RK4 (``substeps`` per control period ``dt``), the input held over the period.
+
+    In wind (constant ``wind_speed`` toward ``wind_angle_deg``, convention of
+    :mod:`airship_gym.wind`, plus optional seeded gusts) the targets are air-relative, the
+    paper's design of section 4.1 (V_a keeps its magnitude and direction): the equilibria are
+    those of still air, and the desired inertial path uses the ground velocity
+    V_a + mean wind. Frames: b1 forward-horizontal, b3 down; theta nose-up; glide angle
+    xi = theta - alpha (air-relative), positive climbing.
+
+    ## Action Space
+
+    ``Box(-1, 1, (k,), float32)`` mapped linearly to symmetric physical bounds:
+
+    * ``"acceleration"`` (k = 2): ``(U_y1, U_b) = a * (max_ballast_acceleration,
+      max_balloonet_acceleration)`` [m/s^2, kg/s^2]; U_y3 = 0.
+    * ``"force"`` (k = 3): ``(u_y1, u_y3, u_b) = a * (max_ballast_force, max_ballast_force,
+      max_balloonet_rate)`` [N, N, kg/s].
+
+    :meth:`action_to_control` / :meth:`control_to_action` implement the map (vectorized).
+    Actions outside [-1, 1] are clipped (the effort term uses the clipped action); a NaN/inf
+    action raises ``ValueError``.
+
+    ## Observation Space
+
+    ``Box((20,), float32)``. ``V`` = the ``airspeed`` argument; ``m_mid``, ``m_half`` = centre
+    and half-width of ``balloonet_mass_range``; "target" = the current segment's equilibrium.
+
+    | index | observation                                          | unit   | min  | max |
+    |-------|------------------------------------------------------|--------|------|-----|
+    | 0     | pitch theta / 0.5                                    | rad    |  -B  |  B  |
+    | 1     | pitch rate q / 0.1                                   | rad/s  |  -B  |  B  |
+    | 2     | body velocity u (ground-relative, forward) / V       | m/s    |  -B  |  B  |
+    | 3     | body velocity w (ground-relative, down) / V          | m/s    |  -B  |  B  |
+    | 4     | airspeed V_a / V                                     | m/s    |  -B  |  B  |
+    | 5     | air-relative glide angle xi / 0.5                    | rad    |  -B  |  B  |
+    | 6     | ballast position r_y1 / ballast_travel               | m      |  -B  |  B  |
+    | 7     | ballast velocity r_y1' / 0.5                         | m/s    |  -B  |  B  |
+    | 8     | balloonet mass (m_q - m_mid) / m_half                | kg     |  -B  |  B  |
+    | 9     | balloonet rate m_q' / 10                             | kg/s   |  -B  |  B  |
+    | 10    | (r_y3 - params.r_y3) / ballast_vertical_travel       | m      |  -B  |  B  |
+    | 11    | ballast vertical velocity r_y3' / 0.5                | m/s    |  -B  |  B  |
+    | 12    | target glide angle xi_e / 0.5                        | rad    |  -B  |  B  |
+    | 13    | target airspeed / V                                  | m/s    | 0    |  B  |
+    | 14    | next segment's glide angle / 0.5 (= 12 on the last)  | rad    |  -B  |  B  |
+    | 15    | next segment's airspeed / V                          | m/s    | 0    |  B  |
+    | 16    | time to the next switch / segment_duration           | s      | 0    | 1   |
+    | 17    | (r_y1 - r_y1e) / ballast_travel                      | m      |  -B  |  B  |
+    | 18    | (m_q - m_qe) / m_half                                | kg     |  -B  |  B  |
+    | 19    | signed distance to the desired path / 20 (+ above)   | m      |  -B  |  B  |
+
+    Entries are clipped to [-100, 100] (the observation space's bounds, shown as -B/B); inside
+    the envelope they are O(1). In ``"force"`` mode m_q' (index 9) is the last applied u_b (0
+    after reset); in ``"acceleration"`` mode indices 10-11 are 0.
+
+    ## Rewards
+
+    :func:`airship_gym.metrics.glide_step_reward`: per step
+    ``-dt * (min(|e_xi|/10 deg, 1) + min(|e_V|/0.2 m/s, 1) + min(|d|/20 m, 1) + 0.01 ||a||^2)``
+    with the glide-angle and airspeed errors against the target in force and ``d`` the
+    distance to the desired inertial path. On termination
+    :func:`airship_gym.metrics.glide_termination_penalty` charges the worst per-second cost
+    for the time left, so ending early never pays.
+
+    ## Starting State
+
+    The first segment's equilibrium (Table 2's first column by default) at b = (0, 0),
+    exactly; ``reset`` is deterministic except for the gust history, drawn from the seed.
+    ``options={"state": x}`` starts from ``x`` instead (layout :attr:`state_names`).
+
+    ## Episode End
+
+    * Termination: |theta| > ``max_abs_theta_deg``; |r_y1| > ``ballast_travel``; m_q
+      outside ``balloonet_mass_range``; (force mode) |r_y3 - params.r_y3| >
+      ``ballast_vertical_travel``; a non-finite state (``info["diverged"] = True``, the last
+      finite observation is returned).
+    * Truncation: at the end of the last segment (``len(path) * segment_duration``).
+
+    ## Arguments
+
+    | parameter                    | type        | default        | description              |
+    |------------------------------|-------------|----------------|--------------------------|
+    | ``path``                     | floats      | (20,-20,30,-30)| glide angles [deg] (1)   |
+    | ``airspeed``                 | float       | 2.0            | target V_a [m/s]         |
+    | ``segment_duration``         | float       | 150.0          | per segment [s] (2)      |
+    | ``transition_time``          | float       | 10.0           | t_z [s], <= segment      |
+    | ``wind_speed``               | float       | 0.0            | mean wind [m/s]          |
+    | ``wind_angle_deg``           | float       | 155.0          | wind direction (3)       |
+    | ``gust_intensity``           | float       | 0.0            | gust sigma [m/s], 0: off |
+    | ``gust_length_scale``        | float       | 50.0           | gust length L [m]        |
+    | ``gust_kind``                | str         | "dryden"       | or "one-minus-cosine"    |
+    | ``dt``                       | float       | 0.25           | control period [s]       |
+    | ``substeps``                 | int         | 1              | RK4 steps per period     |
+    | ``action_mode``              | str         | "acceleration" | or "force"               |
+    | ``max_ballast_acceleration`` | float       | 5.0            | U_y1 bound [m/s^2] (4)   |
+    | ``max_balloonet_acceleration``| float      | 50.0           | U_b bound [kg/s^2] (4)   |
+    | ``max_ballast_force``        | float       | 1000.0         | u_y1, u_y3 bound [N] (4) |
+    | ``max_balloonet_rate``       | float       | 30.0           | u_b bound [kg/s] (4)     |
+    | ``ballast_travel``           | float       | 3.0            | r_y1 limit [m]           |
+    | ``ballast_vertical_travel``  | float       | 0.5            | r_y3 - r_y3e limit [m]   |
+    | ``balloonet_mass_range``     | (low, high) | (0, 150)       | allowed m_q [kg]         |
+    | ``max_abs_theta_deg``        | float       | 60.0           | pitch limit [deg]        |
+    | ``params``                   | params/dict | Table 1        | or overrides of Table 1  |
+    | ``render_mode``              | str or None | None           | "rgb_array"              |
+
+    (1) each feasible (eq 44: |xi| >= 8.98 deg for Table 1) with its trim inside the ballast
+    travel and balloonet range; (2) the slowest closed-loop mode (airspeed) decays with a
+    time constant of ~37 s: 150 s after each switch of the paper's path both baselines are
+    within 0.05 deg and 0.015 m/s of the segment's targets; (3) direction the air moves
+    toward, degrees below the forward horizontal (:mod:`airship_gym.wind`; 155 = Table 3's
+    wind); (4) acceleration bounds in "acceleration" mode, force/rate bounds in "force" mode.
+    The bounds leave >= 1.7x margin over the largest command of the baselines on the paper's
+    path (pd with |w| = 1: U_y1 2.9 m/s^2, U_b 25 kg/s^2; force mode 260 N, 14 kg/s). With
+    |w| = 0.1 the pd baseline overshoots to theta ~ 67 deg and |r_y1| ~ 3.3 m and leaves the
+    default envelope in the third segment (``ballast_travel=4, max_abs_theta_deg=89``
+    completes it).
+
+    ## Vectorized environment
+
+    ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=8, vectorization_mode="sync")``.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    use_fast_path: bool = True
+    """Step with the scalar transcription of the rhs (False: the shared numpy functions)."""
+
+    def __init__(
+        self,
+        path: Sequence[float] = PAPER_PATH_DEG,
+        airspeed: float = 2.0,
+        segment_duration: float = 150.0,
+        transition_time: float = 10.0,
+        wind_speed: float = 0.0,
+        wind_angle_deg: float = TABLE3_WIND_ANGLE_DEG,
+        gust_intensity: float = 0.0,
+        gust_length_scale: float = 50.0,
+        gust_kind: str = "dryden",
+        dt: float = 0.25,
+        substeps: int = 1,
+        action_mode: str = "acceleration",
+        max_ballast_acceleration: float = 5.0,
+        max_balloonet_acceleration: float = 50.0,
+        max_ballast_force: float = 1000.0,
+        max_balloonet_rate: float = 30.0,
+        ballast_travel: float = 3.0,
+        ballast_vertical_travel: float = 0.5,
+        balloonet_mass_range: Sequence[float] = (0.0, 150.0),
+        max_abs_theta_deg: float = 60.0,
+        params: AirshipParameters | dict | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        super().__init__()
+        self.params = _resolve_params(params)
+        self.airspeed = check_positive("airspeed", airspeed)
+        self.segment_duration = check_positive("segment_duration", segment_duration)
+        self.transition_time = check_range(
+            "transition_time", transition_time, 0.0, self.segment_duration
+        )
+        if self.transition_time == 0.0:
+            raise ValueError(f"transition_time must be > 0, got {transition_time!r}")
+        self.dt = check_positive("dt", dt)
+        if self.dt > self.transition_time:
+            raise ValueError(f"dt must be <= transition_time ({self.transition_time}), got {dt}")
+        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        self.substeps = int(substeps)
+        self.action_mode = check_choice("action_mode", action_mode, ACTION_MODES)
+        self.ballast_travel = check_positive("ballast_travel", ballast_travel)
+        self.ballast_vertical_travel = check_positive(
+            "ballast_vertical_travel", ballast_vertical_travel
+        )
+        self.balloonet_mass_range = check_interval("balloonet_mass_range", balloonet_mass_range)
+        if self.balloonet_mass_range[0] < 0.0:
+            raise ValueError(
+                f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}"
+            )
+        self.max_abs_theta_deg = check_range("max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0)
+        if self.max_abs_theta_deg == 0.0:
+            raise ValueError(f"max_abs_theta_deg must be > 0, got {max_abs_theta_deg!r}")
+        if self.action_mode == "acceleration":
+            bounds = (
+                check_positive("max_ballast_acceleration", max_ballast_acceleration),
+                check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
+            )
+        else:
+            force = check_positive("max_ballast_force", max_ballast_force)
+            bounds = (force, force, check_positive("max_balloonet_rate", max_balloonet_rate))
+        self.control_bounds = bounds
+        self.wind = WindModel(
+            speed=check_nonnegative("wind_speed", wind_speed),
+            angle_deg=check_finite("wind_angle_deg", wind_angle_deg),
+            gust_intensity=check_nonnegative("gust_intensity", gust_intensity),
+            gust_length_scale=check_positive("gust_length_scale", gust_length_scale),
+            airspeed_for_gusts=self.airspeed,
+            kind=check_choice("gust_kind", gust_kind, GUST_KINDS),
+        )
+        self.path = _check_path(path)
+        self.schedule: GlideSchedule = build_glide_schedule(
+            self.path, self.airspeed, self.segment_duration, self.transition_time,
+            self.params, wind_velocity=self.wind.mean,
+        )
+        for seg in self.schedule.segments:
+            if abs(seg.r_y1) > self.ballast_travel:
+                raise ValueError(
+                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs r_y1 = {seg.r_y1:.4g} m,"
+                    f" outside ballast_travel = {self.ballast_travel} m"
+                )
+            lo, hi = self.balloonet_mass_range
+            if not lo <= seg.m_q <= hi:
+                raise ValueError(
+                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs m_q = {seg.m_q:.4g} kg,"
+                    f" outside balloonet_mass_range = {self.balloonet_mass_range}"
+                )
+        self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
+
+        self.state_names = (
+            TRANSFORMED_STATE_NAMES if self.action_mode == "acceleration" else STATE_NAMES
+        )
+        k = len(bounds)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(k,), dtype=np.float32)
+        low = np.full(OBS_DIM, -OBS_BOUND, dtype=np.float32)
+        high = np.full(OBS_DIM, OBS_BOUND, dtype=np.float32)
+        low[[13, 15, 16]] = 0.0
+        high[16] = 1.0
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+
+        self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
+        self._consts = _scalar_constants(self.params)
+        if scalar_rhs_mismatch(self.params, self.action_mode == "acceleration") > 1e-9:
+            # the shared physics changed under the transcription: stay correct, run slower
+            warnings.warn(
+                "AirshipGlideEnv: the scalar fast path disagrees with the shared rhs; "
+                "stepping the shared numpy functions (slower)", stacklevel=2,
+            )
+            self.use_fast_path = False
+        self._targets = tuple(
+            (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
+            for g in self.schedule.segments
+        )
+        self._legs = self.schedule.legs
+        self._mean_wind_sample = (*self.wind.mean, 0.0, 0.0)
+        self._has_wind = self.wind.has_gusts or self.wind.speed > 0.0
+        self._m_mid = 0.5 * sum(self.balloonet_mass_range)
+        self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
+        self._state: State = ()
+        self._step_count = 0
+        self._mdot_q = 0.0  # force mode: the last u_b
+        self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
+        self._flown: list[tuple[float, float]] = []
+        self._figure = None
+
+    # ------------------------------------------------------------------ public helpers
+    @property
+    def time(self) -> float:
+        """Simulated time [s] since reset."""
+        return self._step_count * self.dt
+
+    @property
+    def state(self) -> np.ndarray:
+        """Physical state (layout :attr:`state_names`: eq 31 in force mode, else eqs 35-38)."""
+        return np.array(self._state)
+
+    def action_to_control(self, action: np.ndarray) -> np.ndarray:
+        """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        return a * np.asarray(self.control_bounds)
+
+    def control_to_action(self, control: np.ndarray) -> np.ndarray:
+        """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
+        u = np.asarray(control, dtype=float) / np.asarray(self.control_bounds)
+        return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+    def wind_sample(self, t: float, theta: float, q: float) -> np.ndarray:
+        """The rhs's body-frame wind ``(u_w, w_w, q_w, du_w, dw_w, dq_w)`` at time ``t``."""
+        return body_wind(self.wind.inertial(t), theta, q)
+
+    # ------------------------------------------------------------------ gym API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.wind.reset(self.np_random)
+        x = self._trim_state(self.wind.inertial(0.0))
+        if self.action_mode == "acceleration":
+            x = to_transformed_state(x, self.params)
+        if options and "state" in options:
+            x = np.asarray(options["state"], dtype=float)
+            if x.shape != (len(self.state_names),) or not np.all(np.isfinite(x)):
+                raise ValueError(
+                    f"options['state'] must be {len(self.state_names)} finite numbers "
+                    f"({', '.join(self.state_names)}), got {options['state']!r}"
+                )
+        self._state = tuple(float(v) for v in x)
+        self._step_count = 0
+        self._mdot_q = 0.0
+        self._flown = [(self._state[-2], self._state[-1])]
+        obs, info = self._observe(control=(0.0,) * len(self.control_bounds), diverged=False)
+        self._last_obs = obs
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if not self._state:
+            raise RuntimeError("call reset() before step()")
+        a = _checked_action(action, len(self.control_bounds))
+        control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
+        new = self._integrate(self._step_count * self.dt, control)
+        self._step_count += 1
+        diverged = not all(map(math.isfinite, new))
+        if diverged:
+            info = self._info(self._state, control, diverged=True)
+            time_left = self.schedule.duration - self.time
+            reward = -self.dt * metrics.glide_loss_cost_rate(len(a))
+            reward += metrics.glide_termination_penalty(time_left, len(a))
+            return self._last_obs.copy(), reward, True, False, info
+        self._state = new
+        if self.action_mode == "force":
+            self._mdot_q = control[2]
+        self._flown.append((new[-2], new[-1]))
+        obs, info = self._observe(control, diverged=False)
+        self._last_obs = obs
+        reward = metrics.glide_step_reward(
+            info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"],
+            a, self.dt,
+        )
+        terminated = self._left_envelope(new)
+        truncated = (not terminated) and self._step_count >= self._n_steps
+        if terminated:
+            reward += metrics.glide_termination_penalty(
+                self.schedule.duration - self.time, len(a)
+            )
+        return obs, reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ internals
+    def _trim_state(self, wind_sample: np.ndarray) -> np.ndarray:
+        """Eq-(31) state of the first segment's air-relative trim in the wind ``(W1, W3, ..)``."""
+        seg = self.schedule.segments[0]
+        W1, W3 = float(wind_sample[0]), float(wind_sample[1])
+        if W1 == 0.0 and W3 == 0.0:
+            eq = seg.equilibrium
+        else:  # same air-relative trim; ground velocity V_a + W (section 4.1's design)
+            v1, v3 = ground_velocity(seg.glide_angle_deg, seg.airspeed, (W1, W3))
+            eq = glide_equilibrium_in_wind(
+                math.degrees(math.atan2(-v3, v1)), math.hypot(v1, v3), math.hypot(W1, W3),
+                math.degrees(math.atan2(W3, W1)), self.params,
+            )
+        x = eq.to_state(self.params)
+        x[9:11] = seg.start_position
+        return x
+
+    def _integrate(self, t0: float, control: tuple[float, ...]) -> State:
+        """One control period of RK4 from ``self._state`` with ``control`` held."""
+        accel = self.action_mode == "acceleration"
+        if accel:
+            inputs = (control[0], 0.0, control[1])  # U_y3 = 0: r_y3 fixed
+        else:
+            inputs = control
+        if self.use_fast_path:
+            if self.wind.has_gusts:
+                def inertial(t: float) -> tuple[float, ...]:
+                    return tuple(self.wind.inertial(t).tolist())
+            else:
+                inertial = self._mean_wind_sample
+            return _scalar_rk4(
+                self._state, inputs, self._consts, accel, inertial, t0, self.dt, self.substeps
+            )
+        rhs = transformed_rhs if accel else longitudinal_rhs
+        u_arr = np.asarray(inputs, dtype=float)
+
+        def f(t: float, x: np.ndarray) -> np.ndarray:
+            wind = body_wind(self.wind.inertial(t), x[0], x[1])
+            return rhs(x, u_arr, self.params, wind)
+
+        with np.errstate(all="ignore"):
+            x = rk4_step(f, t0, np.asarray(self._state), self.dt, self.substeps)
+        return x.tolist()
+
+    def _air_relative(self, s: State) -> tuple[float, float]:
+        """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad]."""
+        theta, u, w = s[0], s[2], s[3]
+        if self._has_wind:
+            W1, W3 = self._wind_now()
+            c, sn = math.cos(theta), math.sin(theta)
+            u -= c * W1 - sn * W3  # V_a = V - R^T W (section 2.2)
+            w -= sn * W1 + c * W3
+        return math.hypot(u, w), theta - math.atan2(w, u)
+
+    def _wind_now(self) -> tuple[float, float]:
+        if not self.wind.has_gusts:
+            return self.wind.mean
+        s = self.wind.inertial(self.time)
+        return float(s[0]), float(s[1])
+
+    def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
+        """(r_y1, r_y1', m_q, m_q', r_y3, r_y3') from either state layout."""
+        if self.action_mode == "acceleration":
+            return s[4], s[6], s[8], s[9], s[5], s[7]
+        q, u, w, r1, r3, G1, G3 = s[1], s[2], s[3], s[4], s[5], s[6], s[7]
+        m_y = self.params.m_y
+        # eq (31): r_y' = Gamma_y/m_y - V + r_y x Omega (longitudinal components)
+        return r1, G1 / m_y - u - r3 * q, s[8], self._mdot_q, r3, G3 / m_y - w + r1 * q
+
+    def _observe(
+        self, control: tuple[float, ...], diverged: bool
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        s = self._state
+        info = self._info(s, control, diverged)
+        V = self.airspeed
+        r1, dr1, mq, dmq, r3, dr3 = self._internal(s)
+        idx = info["segment"]
+        xi_e, v_e, r1_e, mq_e, end = self._targets[idx]
+        xi_n, v_n = self._targets[min(idx + 1, len(self._targets) - 1)][:2]
+        last = idx == len(self._targets) - 1
+        to_switch = 0.0 if last else min(max((end - info["time"]) / self.segment_duration,
+                                             0.0), 1.0)
+        values = [
+            s[0] / THETA_SCALE, s[1] / Q_SCALE, s[2] / V, s[3] / V,
+            info["airspeed"] / V, info["glide_angle_rad"] / ANGLE_SCALE,
+            r1 / self.ballast_travel, dr1 / BALLAST_RATE_SCALE,
+            (mq - self._m_mid) / self._m_half, dmq / BALLOONET_RATE_SCALE,
+            (r3 - self.params.r_y3) / self.ballast_vertical_travel, dr3 / BALLAST_RATE_SCALE,
+            xi_e / ANGLE_SCALE, v_e / V, xi_n / ANGLE_SCALE, v_n / V, to_switch,
+            (r1 - r1_e) / self.ballast_travel, (mq - mq_e) / self._m_half,
+            info["path_deviation"] / metrics.GLIDE_PATH_SCALE,
+        ]
+        if not (max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND):  # far outside
+            values = [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
+        return np.array(values, dtype=np.float32), info
+
+    def _info(
+        self, s: State, control: tuple[float, ...], diverged: bool
+    ) -> dict[str, Any]:
+        t = self._step_count * self.dt
+        idx = min(int(t / self.segment_duration + 1e-9), len(self._targets) - 1)
+        seg = self.schedule.segments[idx]
+        V_a, xi = self._air_relative(s)
+        xi_deg = math.degrees(xi)
+        return {
+            "time": t,
+            "state": np.array(s),
+            "segment": idx,
+            "target_glide_angle_deg": seg.glide_angle_deg,
+            "target_airspeed": seg.airspeed,
+            "target_r_y1": seg.r_y1,
+            "target_m_q": seg.m_q,
+            "glide_angle_deg": xi_deg,
+            "glide_angle_rad": xi,
+            "airspeed": V_a,
+            "glide_angle_error_deg": xi_deg - seg.glide_angle_deg,
+            "airspeed_error": V_a - seg.airspeed,
+            "position": (s[-2], s[-1]),
+            "path_deviation": signed_path_deviation(s[-2], s[-1], self._legs),
+            "control": control,
+            "diverged": diverged,
+        }
+
+    def _left_envelope(self, s: State) -> bool:
+        r1, _, mq, _, r3, _ = self._internal(s)
+        lo, hi = self.balloonet_mass_range
+        return (
+            abs(math.degrees(s[0])) > self.max_abs_theta_deg
+            or abs(r1) > self.ballast_travel
+            or not lo <= mq <= hi
+            or abs(r3 - self.params.r_y3) > self.ballast_vertical_travel
+        )
+
+    # ------------------------------------------------------------------ metrics
+    def episode_metrics(
+        self,
+        infos: Sequence[dict[str, Any]],
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        window: tuple[float, float] | None = None,
+    ) -> dict[str, Any]:
+        """Shared glide metrics of one episode (:func:`metrics.summarize_glide_episode`)."""
+        segs = self.schedule.segments
+        return metrics.summarize_glide_episode(
+            times=np.array([i["time"] for i in infos]),
+            glide_angle_error_deg=np.array([i["glide_angle_error_deg"] for i in infos]),
+            glide_angle_deg=np.array([i["glide_angle_deg"] for i in infos]),
+            airspeed=np.array([i["airspeed"] for i in infos]),
+            path_deviation=np.array([i["path_deviation"] for i in infos]),
+            actions=np.asarray(actions),
+            rewards=np.asarray(rewards),
+            diverged=any(i["diverged"] for i in infos),
+            segment_end_times=[s.end_time for s in segs],
+            segment_glide_angles_deg=[s.glide_angle_deg for s in segs],
+            segment_airspeeds=[s.airspeed for s in segs],
+            window=window,
+        )
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array" or not self._state:
+            return None
+        from matplotlib.patches import Ellipse
+
+        from airship_gym.rendering import agg_figure, figure_to_rgb_array
+
+        if self._figure is None:
+            self._figure = agg_figure(720, 360)
+        fig = self._figure
+        fig.clear()
+        ax_path, ax_hull = fig.subplots(1, 2, gridspec_kw={"width_ratios": [2, 1]})
+        v = self.schedule.path_vertices
+        flown = np.asarray(self._flown)
+        ax_path.plot(v[:, 0], -v[:, 1], "k--", lw=1, label="desired")
+        ax_path.plot(flown[:, 0], -flown[:, 1], "b-", lw=1.5, label="flown")
+        ax_path.plot(flown[-1, 0], -flown[-1, 1], "bo", ms=4)
+        ax_path.set_xlabel("b1 [m]")
+        ax_path.set_ylabel("altitude -b3 [m]")
+        ax_path.set_title(f"t = {self.time:.1f} s, segment {self._info_segment()}")
+        ax_path.legend(loc="best", fontsize=7)
+        ax_path.set_aspect("equal", adjustable="datalim")
+        # hull (ellipsoid of the hull volume, fineness 4) at attitude theta, ballast dot
+        theta = self._state[0]
+        r1, _, _, _, r3, _ = self._internal(self._state)
+        semi_b = (3.0 * self.params.volume / (16.0 * math.pi)) ** (1.0 / 3.0)
+        ax_hull.add_patch(Ellipse((0.0, 0.0), 8.0 * semi_b, 2.0 * semi_b,
+                                  angle=math.degrees(theta), fc="0.85", ec="k"))
+        c, s = math.cos(theta), math.sin(theta)
+        # ballast in the inertial frame: R r_y (eq 6), shown with altitude up
+        ax_hull.plot([r1 * c + r3 * s], [-(-r1 * s + r3 * c)], "rs", ms=6, label="ballast")
+        xi = math.radians(self.schedule.segments[self._info_segment()].glide_angle_deg)
+        ax_hull.arrow(0, 0, 6 * math.cos(xi), 6 * math.sin(xi), color="g", width=0.15)
+        ax_hull.set_xlim(-10, 10)
+        ax_hull.set_ylim(-10, 10)
+        ax_hull.set_aspect("equal")
+        ax_hull.set_title(f"theta = {math.degrees(theta):.1f} deg", fontsize=9)
+        ax_hull.legend(loc="lower right", fontsize=7)
+        fig.tight_layout()
+        return figure_to_rgb_array(fig)
+
+    def _info_segment(self) -> int:
+        return self.schedule.segment_index(self.time)
+
+    def close(self) -> None:
+        self._figure = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_figure"] = None  # matplotlib figures are rebuilt on demand
+        return state
+
+
+# ---------------------------------------------------------------------- configuration
+def _resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters:
+    if params is None:
+        return TABLE1
+    if isinstance(params, AirshipParameters):
+        return params
+    if isinstance(params, dict):
+        try:
+            return replace(TABLE1, **params)
+        except TypeError as exc:
+            raise ValueError(f"params: {exc}") from None
+    raise ValueError(f"params must be AirshipParameters, a dict or None, got {params!r}")
+
+
+def _check_path(path: Sequence[float]) -> tuple[float, ...]:
+    try:
+        angles = tuple(float(a) for a in path)
+    except (TypeError, ValueError):
+        raise ValueError(f"path must be a sequence of glide angles [deg], got {path!r}") from None
+    if not angles:
+        raise ValueError("path must hold at least one glide angle, got ()")
+    for i, a in enumerate(angles):
+        check_range(f"path[{i}]", a, -90.0, 90.0)
+    return angles
+
+
+def _checked_action(action: Any, k: int) -> tuple[float, ...]:
+    """The action as k floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
+    try:
+        if isinstance(action, np.ndarray) and action.ndim == 1:
+            vals = action.tolist()
+        else:
+            vals = np.asarray(action, dtype=np.float64).ravel().tolist()
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be {k} finite numbers, got {action!r}") from None
+    if len(vals) != k:
+        raise ValueError(f"action must have {k} entries, got {len(vals)}")
+    if not all(map(math.isfinite, vals)):
+        raise ValueError(f"action must be finite, got {vals}")
+    return tuple([-1.0 if v < -1.0 else (1.0 if v > 1.0 else float(v)) for v in vals])
+
+
+# ---------------------------------------------------------------------- scalar fast path
+# A transcription, for one state of Python floats, of longitudinal_forces / longitudinal_rhs
+# (eq 31) and transformed_rhs (eqs 35-38). Pinned to them by tests/test_glide_env.py.
+def _scalar_constants(p: AirshipParameters) -> tuple[float, ...]:
+    M, J, Mwf, Jwf = p.M, p.J, p.M_wf, p.J_wf
+    m_y = p.m_y
+    d1 = (m_y + M[0]) / (m_y * M[0])  # eq (33): d1
+    d3 = (m_y + M[2]) / (m_y * M[2])  # eq (33): d3
+    return tuple(float(v) for v in (
+        m_y, M[0], M[2], Mwf[0], Mwf[2], Jwf[1], J[1], p.g, p.m_j + m_y - p.m_w, p.rho,
+        p.volume ** (2.0 / 3.0), p.volume, p.C_X0, p.C_X1, p.C_Z0, p.C_Z1, p.C_m0, p.C_m1,
+        p.K1[1], p.K2[1], d1, d3, p.M_f[2] - p.M_f[0],
+        1.0 if p.wind_munk_moment == "paper" else 0.0,
+    ))
+
+
+def scalar_rhs_mismatch(params: AirshipParameters, accel: bool, n: int = 3) -> float:
+    """Largest relative difference between :func:`_scalar_rhs` and the shared rhs on ``n``
+    fixed pseudo-random states, inputs and winds (0 up to round-off when they agree)."""
+    rng = np.random.default_rng(12345)
+    c = _scalar_constants(params)
+    names = TRANSFORMED_STATE_NAMES if accel else STATE_NAMES
+    worst = 0.0
+    for _ in range(n):
+        x = rng.normal(0.0, 1.0, len(names))
+        x[2] += 2.0  # forward flight
+        U = rng.normal(0.0, 1.0, 3)
+        W = rng.normal(0.0, 0.5, 4)
+        fast = np.array(_scalar_rhs(tuple(x), tuple(U), c, accel, tuple(W)))
+        shared_rhs = transformed_rhs if accel else longitudinal_rhs
+        ref = shared_rhs(x, U, params, body_wind(W, x[0], x[1]))
+        worst = max(worst, float(np.max(np.abs(fast - ref) / (1.0 + np.abs(ref)))))
+    return worst
+
+
+def _scalar_rhs(
+    s: Sequence[float], U: Sequence[float], c: tuple[float, ...], accel: bool,
+    W: Sequence[float],
+) -> tuple[float, ...]:
+    """Time derivative of one state (transformed if ``accel`` else eq 31) for inertial wind
+    sample ``W = (W1, W3, dW1, dW3)``."""
+    (m_y, M1, M3, Mwf1, Mwf3, _Jwf2, J2, g, m_rest, rho, area, vol,
+     CX0, CX1, CZ0, CZ1, Cm0, Cm1, K1, K2, d1, d3, dMf, paper_munk) = c
+    theta, q, u, w, r1, r3 = s[0], s[1], s[2], s[3], s[4], s[5]
+    if accel:
+        dr1, dr3, m_q, dm_q = s[6], s[7], s[8], s[9]
+        G1 = m_y * (u + dr1 + r3 * q)  # Gamma_y = m_y (V + r_y' + Omega x r_y)
+        G3 = m_y * (w + dr3 - r1 * q)
+    else:
+        G1, G3, m_q = s[6], s[7], s[8]
+        dr1 = G1 / m_y - u - r3 * q  # eq (31): r_y1'
+        dr3 = G3 / m_y - w + r1 * q  # eq (31): r_y3'
+    ct, st = math.cos(theta), math.sin(theta)
+    W1, W3, dW1, dW3 = W
+    u_w = ct * W1 - st * W3  # body wind R^T W (wind.body_wind)
+    w_w = st * W1 + ct * W3
+    du_w = -q * w_w + (ct * dW1 - st * dW3)
+    dw_w = q * u_w + (st * dW1 + ct * dW3)
+    u_a, w_a = u - u_w, w - w_w  # section 2.2
+    V_a = math.hypot(u_a, w_a)
+    alpha = math.atan2(w_a, u_a)
+    Q = 0.5 * rho * V_a * V_a  # eq (5)
+    X_a = Q * area * (CX0 + CX1 * alpha * alpha)  # eqs (1), (4)
+    Z_a = Q * area * (CZ0 + CZ1 * alpha)
+    M_a = Q * vol * (Cm0 + Cm1 * alpha) + K1 * q + K2 * q * abs(q)  # eq (3), q_w = 0
+    ca, sa = (u_a / V_a, w_a / V_a) if V_a > 0.0 else (1.0, 0.0)  # cos, sin of alpha
+    mg = (m_rest + m_q) * g  # m_bar g
+    X_u = -M3 * w * q + Mwf3 * w_w * q - G3 * q + Mwf1 * du_w + X_a * ca - Z_a * sa - mg * st
+    X_w = M1 * u * q - Mwf1 * u_w * q + G1 * q + Mwf3 * dw_w + X_a * sa + Z_a * ca + mg * ct
+    if paper_munk:  # params.wind_munk_moment == "paper": eq (31) as printed (typo fixed)
+        munk = (M3 - M1) * u * w - Mwf3 * w_w * u + Mwf1 * u_w * w
+    else:  # "air-relative" (longitudinal.py's deviation): (M_f3 - M_f1) u_a w_a
+        munk = dMf * u_a * w_a
+    Y_q = munk + M_a - (r1 * G1 + r3 * G3) * q - m_y * g * (r3 * st + r1 * ct)
+    db1, db3 = u * ct + w * st, -u * st + w * ct  # eq (6)
+    U1, U3, Ub = U
+    if not accel:  # eq (31)
+        return (q, (Y_q + r1 * U3 - r3 * U1) / J2, (X_u - U1) / M1, (X_w - U3) / M3,
+                dr1, dr3, U1, U3, Ub, db1, db3)
+    b1, b3, sc = r1 * r1 / J2, r3 * r3 / J2, r1 * r3 / J2  # eq (33)
+    det = (d1 + b3) * (d3 + b1) - sc * sc
+    a1 = dr3 * q + U1
+    a3 = dr1 * q - U3
+    du = ((d3 + m_y * d3 * b3 + b1) / m_y * X_u - sc / M3 * X_w - d3 * r3 / J2 * Y_q
+          - (d3 + b1) * a1 + sc * a3) / (M1 * det)  # eq (35), signs as transformed.py
+    dw = (-sc / M1 * X_u + (d1 + m_y * d1 * b1 + b3) / m_y * X_w + d1 * r1 / J2 * Y_q
+          + (d1 + b3) * a3 - sc * a1) / (M3 * det)  # eq (36)
+    dq = (-d3 * r3 / M1 * X_u + d1 * r1 / M3 * X_w + d1 * d3 * Y_q
+          - d1 * r1 * a3 - d3 * r3 * a1) / (J2 * det)  # eq (37)
+    return (q, dq, du, dw, dr1, dr3, U1, U3, dm_q, Ub, db1, db3)  # eq (38)
+
+
+def _scalar_rk4(
+    x: State, U: Sequence[float], c: tuple[float, ...], accel: bool,
+    inertial: Any, t: float, dt: float, substeps: int,
+) -> State:
+    """Classical RK4 (as :func:`airship_gym.integrators.rk4_step`) on a tuple state.
+
+    ``inertial`` is the wind sample ``(W1, W3, dW1, dW3)`` (constant) or a function of time.
+    """
+    h = dt / substeps
+    h2, h6 = 0.5 * h, h / 6.0
+    constant = isinstance(inertial, tuple)
+    try:
+        for i in range(substeps):
+            ti = t + i * h
+            if constant:
+                w0 = wm = w1 = inertial
+            else:
+                w0, wm, w1 = inertial(ti), inertial(ti + h2), inertial(ti + h)
+            k1 = _scalar_rhs(x, U, c, accel, w0)
+            k2 = _scalar_rhs([a + h2 * b for a, b in zip(x, k1, strict=False)], U, c, accel, wm)
+            k3 = _scalar_rhs([a + h2 * b for a, b in zip(x, k2, strict=False)], U, c, accel, wm)
+            k4 = _scalar_rhs([a + h * b for a, b in zip(x, k3, strict=False)], U, c, accel, w1)
+            x = [a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+                 for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=False)]
+    except (OverflowError, ValueError, ZeroDivisionError):
+        return (math.nan,) * len(x)
+    return x

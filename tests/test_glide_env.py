@@ -1,0 +1,269 @@
+"""AirshipGlide-v0: API conformance, fixed point, determinism, validation, fast path."""
+
+import math
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import airship_gym  # noqa: F401  (registers the envs)
+from airship_gym.airship.longitudinal import longitudinal_rhs
+from airship_gym.airship.parameters import TABLE1
+from airship_gym.airship.transformed import transformed_rhs
+from airship_gym.envs.airship_glide import (
+    AirshipGlideEnv,
+    _scalar_constants,
+    _scalar_rhs,
+    scalar_rhs_mismatch,
+)
+from airship_gym.integrators import rk4_step
+from airship_gym.wind import body_wind
+
+ENV_ID = "airship_gym/AirshipGlide-v0"
+OPTION_SETS = [
+    {},
+    {"action_mode": "force"},
+    {"wind_speed": 0.5},
+    {"wind_speed": 0.5, "gust_intensity": 0.1},
+    {"gust_intensity": 0.1, "gust_kind": "one-minus-cosine", "action_mode": "force"},
+]
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_check_env_passes_without_warnings(kwargs):
+    from gymnasium.utils.env_checker import check_env as gym_check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make(ENV_ID, **kwargs).unwrapped, skip_render_check=True)
+        sb3_check_env(gym.make(ENV_ID, **kwargs), warn=True)
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"action_mode": "force"}, {"wind_speed": 0.5}])
+def test_equilibrium_is_fixed_point_for_100_s(kwargs):
+    env = gym.make(ENV_ID, **kwargs)
+    _, info0 = env.reset(seed=0)
+    assert info0["glide_angle_deg"] == pytest.approx(20.0, abs=1e-9)
+    assert info0["airspeed"] == pytest.approx(2.0, abs=1e-12)
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    for _ in range(round(100.0 / env.unwrapped.dt)):
+        _, _, terminated, truncated, info = env.step(zero)
+        assert not (terminated or truncated)
+    dyn = slice(0, -2)  # everything but the inertial position (b1, b3)
+    np.testing.assert_allclose(info["state"][dyn], info0["state"][dyn], atol=1e-9)
+    assert abs(info["glide_angle_error_deg"]) < 1e-9 and abs(info["airspeed_error"]) < 1e-9
+    assert abs(info["path_deviation"]) < 1e-6
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_seeded_episodes_are_deterministic(kwargs):
+    def rollout(seed):
+        env = gym.make(ENV_ID, **kwargs)
+        env.action_space.seed(seed)
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for _ in range(100):
+            obs, r, term, trunc, _ = env.step(0.2 * env.action_space.sample())
+            out.append(np.append(obs, r))
+            if term or trunc:
+                break
+        return out
+
+    a, b = rollout(3), rollout(3)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+
+
+def test_env_pickles_mid_episode():
+    env = gym.make(ENV_ID, gust_intensity=0.1, wind_speed=0.3)
+    env.reset(seed=1)
+    for _ in range(20):
+        env.step(np.array([0.1, -0.1], dtype=np.float32))
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(20):
+        o1 = env.step(np.array([0.2, 0.1], dtype=np.float32))[0]
+        o2 = clone.step(np.array([0.2, 0.1], dtype=np.float32))[0]
+        np.testing.assert_array_equal(o1, o2)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"path": (20.0, 5.0)}, r"path\[1\]"),
+        ({"path": (20.0, 95.0)}, r"path\[1\]"),
+        ({"path": ()}, "path"),
+        ({"airspeed": 0.0}, "airspeed"),
+        ({"segment_duration": -1.0}, "segment_duration"),
+        ({"transition_time": 0.0}, "transition_time"),
+        ({"transition_time": 500.0}, "transition_time"),
+        ({"wind_speed": -0.1}, "wind_speed"),
+        ({"wind_angle_deg": math.nan}, "wind_angle_deg"),
+        ({"gust_intensity": -1.0}, "gust_intensity"),
+        ({"gust_length_scale": 0.0}, "gust_length_scale"),
+        ({"gust_kind": "karman"}, "gust_kind"),
+        ({"dt": 0.0}, "dt"),
+        ({"substeps": 0}, "substeps"),
+        ({"action_mode": "thrust"}, "action_mode"),
+        ({"max_ballast_acceleration": 0.0}, "max_ballast_acceleration"),
+        ({"max_balloonet_acceleration": -1.0}, "max_balloonet_acceleration"),
+        ({"action_mode": "force", "max_ballast_force": 0.0}, "max_ballast_force"),
+        ({"action_mode": "force", "max_balloonet_rate": math.inf}, "max_balloonet_rate"),
+        ({"ballast_travel": 0.5}, r"path\[0\].*ballast_travel"),
+        ({"ballast_vertical_travel": 0.0}, "ballast_vertical_travel"),
+        ({"balloonet_mass_range": (60.0, 150.0)}, r"path\[0\].*balloonet_mass_range"),
+        ({"balloonet_mass_range": (10.0, 5.0)}, "balloonet_mass_range"),
+        ({"max_abs_theta_deg": 0.0}, "max_abs_theta_deg"),
+        ({"params": {"m_y": -1.0}}, "m_y"),
+        ({"params": {"no_such_field": 1.0}}, "params"),
+        ({"render_mode": "human"}, "render_mode"),
+    ],
+)
+def test_bad_kwargs_name_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        AirshipGlideEnv(**kwargs)
+
+
+@pytest.mark.parametrize("bad", [[math.nan, 0.0], [0.0, math.inf], [0.0]])
+def test_bad_action_raises_value_error(bad):
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.unwrapped.step(np.array(bad))
+
+
+def test_out_of_range_action_is_clipped():
+    env = AirshipGlideEnv()
+    env.reset(seed=0)
+    info = env.step(np.array([7.0, -3.0]))[-1]
+    assert info["control"] == (env.control_bounds[0], -env.control_bounds[1])
+    np.testing.assert_allclose(env.control_to_action(env.action_to_control([[0.3, -0.5]])),
+                               [[0.3, -0.5]], rtol=1e-6)
+
+
+def test_divergence_terminates_with_diverged_flag():
+    env = AirshipGlideEnv()
+    env.reset(seed=0)
+    x = env.state
+    x[2] = 1e200  # absurd forward speed: the dynamic pressure overflows
+    env.reset(seed=0, options={"state": x})
+    obs, reward, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+    assert terminated and not truncated and info["diverged"]
+    assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+    assert reward < -3.0 * (env.schedule.duration - env.time)  # the termination penalty
+
+
+def test_leaving_envelope_terminates_and_costs_more_than_flying_on():
+    env = AirshipGlideEnv()
+    env.reset(seed=0)
+    total, terminated = 0.0, False
+    while not terminated:
+        _, r, terminated, truncated, info = env.step(np.array([1.0, 0.0], dtype=np.float32))
+        total += r
+        assert not truncated
+    assert not info["diverged"] and abs(info["state"][4]) > env.ballast_travel
+    assert total < -3.0 * env.schedule.duration + 1.0  # no better than the worst full episode
+
+
+@pytest.mark.parametrize("accel", [True, False])
+@pytest.mark.parametrize("munk", ["air-relative", "paper"])
+def test_scalar_fast_path_matches_shared_rhs(accel, munk):
+    from dataclasses import replace
+
+    params = replace(TABLE1, wind_munk_moment=munk)
+    assert scalar_rhs_mismatch(params, accel, n=20) < 1e-12
+    rng = np.random.default_rng(0)
+    c = _scalar_constants(params)
+    n = 12 if accel else 11
+    for _ in range(10):
+        x = rng.normal(0.0, 1.0, n) + np.r_[0, 0, 2.0, np.zeros(n - 3)]
+        U, W = rng.normal(0.0, 1.0, 3), rng.normal(0.0, 0.5, 4)
+        rhs = transformed_rhs if accel else longitudinal_rhs
+        ref = rhs(x, U, params, body_wind(W, x[0], x[1]))
+        np.testing.assert_allclose(_scalar_rhs(tuple(x), tuple(U), c, accel, tuple(W)), ref,
+                                   rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_fast_path_steps_match_shared_rk4(kwargs):
+    fast, shared = AirshipGlideEnv(**kwargs), AirshipGlideEnv(**kwargs)
+    shared.use_fast_path = False
+    fast.reset(seed=4)
+    shared.reset(seed=4)
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        a = rng.uniform(-0.3, 0.3, fast.action_space.shape)
+        fast.step(a)
+        shared.step(a)
+    np.testing.assert_allclose(fast.state, shared.state, rtol=1e-10, atol=1e-10)
+    # and the shared path is the shared integrator on the shared rhs
+    x0 = shared.state
+    u = np.array([0.1, 0.0, 0.2]) if fast.action_mode == "acceleration" else np.zeros(3)
+    a = np.array([0.1 / fast.control_bounds[0], 0.2 / fast.control_bounds[1]]) \
+        if fast.action_mode == "acceleration" else np.zeros(3)
+    rhs = transformed_rhs if fast.action_mode == "acceleration" else longitudinal_rhs
+    t0 = shared.time
+    shared.step(a)
+    expected = rk4_step(lambda t, x: rhs(x, u, shared.params,
+                                         shared.wind_sample(t, x[0], x[1])),
+                        t0, x0, shared.dt, shared.substeps)
+    np.testing.assert_allclose(shared.state, expected, rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    path=st.lists(st.sampled_from([-40.0, -30.0, -20.0, -12.0, 12.0, 20.0, 30.0, 40.0]),
+                  min_size=1, max_size=3),
+    airspeed=st.floats(1.0, 3.0),
+    wind=st.floats(0.0, 0.8),
+    angle=st.floats(-180.0, 180.0),
+    gust=st.sampled_from([0.0, 0.2]),
+    mode=st.sampled_from(["acceleration", "force"]),
+    dt=st.sampled_from([0.1, 0.5]),
+    seed=st.integers(0, 2**16),
+)
+def test_random_configs_and_actions_never_yield_nonfinite_obs(
+    path, airspeed, wind, angle, gust, mode, dt, seed
+):
+    try:
+        env = AirshipGlideEnv(path=path, airspeed=airspeed, wind_speed=wind,
+                              wind_angle_deg=angle, gust_intensity=gust, action_mode=mode,
+                              dt=dt, segment_duration=20.0, transition_time=5.0)
+    except ValueError:
+        return  # an infeasible trim for this airspeed: rejected by validation, fine
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed)
+    assert np.all(np.isfinite(obs))
+    for _ in range(60):
+        obs, r, term, trunc, _ = env.step(env.action_space.sample())
+        assert np.all(np.isfinite(obs)) and math.isfinite(r)
+        if term or trunc:
+            break
+
+
+def test_render_rgb_array_is_an_image():
+    env = gym.make(ENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.array([0.1, 0.1], dtype=np.float32))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 0
+
+
+def test_episode_metrics_report_per_segment_end_errors():
+    from airship_gym.evaluation import episode_metrics, run_episode
+    from baselines import make_baseline
+
+    env = gym.make(ENV_ID, path=(20.0, -20.0), segment_duration=60.0)
+    rec = run_episode(env, make_baseline("pd", env), seed=0)
+    m = episode_metrics(env, rec)
+    assert len(m["final_glide_angle_error_deg"]) == 2 and len(m["final_speed_error"]) == 2
+    assert m["final_glide_angle_error_deg"][0] == pytest.approx(0.0, abs=1e-9)
+    assert not m["diverged"] and m["max_abs_action"] <= 1.0
+    for key in ("rms_glide_angle_error_deg", "max_path_deviation", "rms_path_deviation",
+                "episode_return"):
+        assert math.isfinite(m[key])
