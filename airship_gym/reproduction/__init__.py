@@ -13,6 +13,7 @@ from types import ModuleType
 
 TARGETS: dict[str, str] = {
     "pvtol": "airship_gym.reproduction.pvtol",  # Zhu & Chen 2019, Sims 1-3 and the eps sweep
+    "airship": "airship_gym.reproduction.airship",  # Liu, Wu & Hu 2010, Tables 2-3, Figs 4-8
 }
 
 

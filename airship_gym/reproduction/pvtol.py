@@ -14,12 +14,20 @@ scored with the shared metrics over the whole episode and the steady-state windo
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
+
+from airship_gym.reproduction.report import (
+    RunSpec,
+    new_figure,
+    progress_bar,
+    run_baseline,
+    save_figure,
+    write_report,
+)
 
 ENV_ID = "airship_gym/PVTOLTrack-v0"
 DEFAULT_OUT = os.path.join("results", "reproduce", "pvtol")
@@ -58,17 +66,6 @@ def window_key(window: tuple[float, float] | None) -> str:
     return "all" if window is None else f"[{window[0]:g},{window[1]:g})"
 
 
-@dataclass
-class RunSpec:
-    """One episode: a policy on one env configuration."""
-
-    group: str
-    label: str
-    policy: str
-    env_kwargs: dict[str, Any]
-    policy_kwargs: dict[str, Any] = field(default_factory=dict)
-
-
 def run_specs(cfg: PVTOLReproductionConfig) -> list[RunSpec]:
     """Every episode the reproduction needs."""
     base = {"dt": cfg.dt, "episode_duration": cfg.episode_duration, "epsilon": cfg.epsilon,
@@ -101,12 +98,9 @@ def run_one(spec: RunSpec, windows: tuple[tuple[float, float], ...]) -> dict[str
     """Evaluate one spec; metrics per window and the trace."""
     import gymnasium as gym
 
-    from airship_gym.evaluation import episode_metrics, evaluate
-    from baselines import make_baseline
+    from airship_gym.evaluation import episode_metrics
 
-    res = evaluate(ENV_ID, lambda env: make_baseline(spec.policy, env, **spec.policy_kwargs),
-                   env_kwargs=spec.env_kwargs, keep_records=True)
-    record = res["records"][0]
+    _, record = run_baseline(ENV_ID, spec.policy, spec.env_kwargs, spec.policy_kwargs)
     env = gym.make(ENV_ID, **spec.env_kwargs)
     try:
         metrics = {window_key(w): episode_metrics(env, record, w)
@@ -138,16 +132,10 @@ def run(cfg: PVTOLReproductionConfig, out_dir: str, progress: bool = True) -> di
     """Run everything, write figures, ``pvtol.md`` and ``pvtol.json`` into ``out_dir``."""
     import airship_gym  # noqa: F401  (registers the env)
 
-    try:  # tqdm comes with the ``train`` extra; without it, no progress bar
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        def tqdm(items: Any, **_: Any) -> Any:
-            return items
-
     os.makedirs(out_dir, exist_ok=True)
     specs = run_specs(cfg)
     runs: dict[str, dict[str, dict[str, Any]]] = {}
-    for spec in tqdm(specs, desc="reproduce pvtol", unit="episode", disable=not progress):
+    for spec in progress_bar(specs, "reproduce pvtol", "episode", enabled=progress):
         runs.setdefault(spec.group, {})[spec.label] = run_one(spec, cfg.windows)
     figures = write_figures(runs, out_dir)
     result = {
@@ -164,12 +152,7 @@ def run(cfg: PVTOLReproductionConfig, out_dir: str, progress: bool = True) -> di
         "figures": figures,
         "out_dir": out_dir,
     }
-    from airship_gym.commands.output import to_jsonable
-
-    with open(os.path.join(out_dir, "pvtol.json"), "w") as fh:
-        json.dump(to_jsonable(result), fh, indent=2, allow_nan=False)
-    with open(os.path.join(out_dir, "pvtol.md"), "w") as fh:
-        fh.write(markdown(result) + "\n")
+    write_report(result, markdown(result), out_dir, "pvtol")
     return result
 
 
@@ -215,22 +198,8 @@ def markdown(result: dict[str, Any]) -> str:
 
 
 # ---------------------------------------------------------------------- figures
-def _save(fig: Any, path: str, files: list[str]) -> None:
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    files.append(path)
-
-
 def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> list[str]:
     """PNG figures like the paper's: errors, Y/Z tracks, the plane, phi; the eps sweep."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    def figure(rows: int, cols: int = 1, size: tuple[float, float] = (8.0, 6.0)) -> Any:
-        fig = Figure(figsize=size)
-        FigureCanvasAgg(fig)
-        return fig, fig.subplots(rows, cols, squeeze=False)
-
     files: list[str] = []
     for sim in ("sim1", "sim2", "sim3"):
         group = runs.get(sim)
@@ -238,7 +207,7 @@ def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> l
             continue
         traces = {label: r["trace"] for label, r in group.items()}
         first = next(iter(traces.values()))
-        fig, ax = figure(3)
+        fig, ax = new_figure(3)
         for label, tr in traces.items():
             ax[0, 0].plot(tr["t"], tr["e_y"], label=label)
             ax[1, 0].plot(tr["t"], tr["e_z"], label=label)
@@ -249,9 +218,9 @@ def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> l
         ax[2, 0].set_xlabel("t [s]")
         ax[0, 0].legend(fontsize=8)
         ax[0, 0].set_title(f"{sim}: tracking errors")
-        _save(fig, os.path.join(out_dir, f"{sim}_errors.png"), files)
+        save_figure(fig, os.path.join(out_dir, f"{sim}_errors.png"), files)
 
-        fig, ax = figure(2)
+        fig, ax = new_figure(2)
         for i, key in enumerate(("y", "z")):
             ax[i, 0].plot(first["t"], first[f"{key}_d"], "k--", label="reference")
             for label, tr in traces.items():
@@ -261,9 +230,9 @@ def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> l
         ax[1, 0].set_xlabel("t [s]")
         ax[0, 0].legend(fontsize=8)
         ax[0, 0].set_title(f"{sim}: Y and Z tracks vs reference")
-        _save(fig, os.path.join(out_dir, f"{sim}_tracks.png"), files)
+        save_figure(fig, os.path.join(out_dir, f"{sim}_tracks.png"), files)
 
-        fig, ax = figure(1, 1, (6.0, 6.0))
+        fig, ax = new_figure(1, 1, (6.0, 6.0))
         ax[0, 0].plot(first["y_d"], first["z_d"], "k--", label="reference")
         for label, tr in traces.items():
             ax[0, 0].plot(tr["y"], tr["z"], label=label)
@@ -273,9 +242,9 @@ def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> l
         ax[0, 0].grid(True)
         ax[0, 0].legend(fontsize=8)
         ax[0, 0].set_title(f"{sim}: trajectory in the plane")
-        _save(fig, os.path.join(out_dir, f"{sim}_plane.png"), files)
+        save_figure(fig, os.path.join(out_dir, f"{sim}_plane.png"), files)
 
-        fig, ax = figure(1, 1, (8.0, 3.5))
+        fig, ax = new_figure(1, 1, (8.0, 3.5))
         for label, tr in traces.items():
             ax[0, 0].plot(tr["t"], tr["phi"], label=label)
         ax[0, 0].set_xlabel("t [s]")
@@ -283,12 +252,12 @@ def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> l
         ax[0, 0].grid(True)
         ax[0, 0].legend(fontsize=8)
         ax[0, 0].set_title(f"{sim}: roll angle")
-        _save(fig, os.path.join(out_dir, f"{sim}_phi.png"), files)
+        save_figure(fig, os.path.join(out_dir, f"{sim}_phi.png"), files)
 
     sweeps = [g for g in ("sweep_redesigned", "sweep_fixed_design") if runs.get(g)]
     if sweeps:
         for key, ylabel in (("y", "y"), ("phi", "phi [rad]")):
-            fig, ax = figure(len(sweeps), 1, (8.0, 3.5 * len(sweeps)))
+            fig, ax = new_figure(len(sweeps), 1, (8.0, 3.5 * len(sweeps)))
             for i, g in enumerate(sweeps):
                 traces = {label: r["trace"] for label, r in runs[g].items()}
                 if key == "y":
@@ -301,5 +270,5 @@ def write_figures(runs: dict[str, dict[str, dict[str, Any]]], out_dir: str) -> l
                 ax[i, 0].legend(fontsize=8)
                 ax[i, 0].set_title(g.replace("_", " "))
             ax[-1, 0].set_xlabel("t [s]")
-            _save(fig, os.path.join(out_dir, f"eps_sweep_{key}.png"), files)
+            save_figure(fig, os.path.join(out_dir, f"eps_sweep_{key}.png"), files)
     return files
