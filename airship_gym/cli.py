@@ -14,6 +14,9 @@ import sys
 COMMAND_MODULES = [
     "airship_gym.commands.demo",
     "airship_gym.commands.evaluate",
+    "airship_gym.commands.train",
+    "airship_gym.commands.compare",
+    "airship_gym.commands.benchmark",
     "airship_gym.commands.equilibrium",
     "airship_gym.commands.linearize",
     "airship_gym.commands.reproduce",

@@ -231,3 +231,93 @@ def summarize_glide_episode(
         "episode_return": float(np.sum(rewards)),
         "diverged": bool(diverged),
     }
+
+
+# --------------------------------------------------------------------------- Airship 6-DOF
+# The 3-D path-following reward adds a heading term to the glide terms; the path term uses the
+# 3-D distance to the desired path (airship_gym.airship.path_3d).
+SIXDOF_HEADING_SCALE_DEG = 20.0
+"""Heading error [deg] at which the heading cost term saturates."""
+
+
+def sixdof_loss_cost_rate(action_dim: int) -> float:
+    """Largest possible 6-DOF cost per second: four saturated terms plus full deflection."""
+    return 4.0 + GLIDE_EFFORT_WEIGHT * action_dim
+
+
+def sixdof_step_reward(
+    glide_angle_error_deg: float,
+    speed_error: float,
+    path_distance: float,
+    heading_error_deg: float,
+    action: tuple[float, ...],
+    dt: float,
+) -> float:
+    """6-DOF per-step reward: :func:`glide_step_reward` (with the 3-D path distance) minus
+    ``dt * min(|e_psi| / 20 deg, 1)``. Pure Python (called every step)."""
+    return glide_step_reward(glide_angle_error_deg, speed_error, path_distance, action, dt) - (
+        dt * min(abs(heading_error_deg) / SIXDOF_HEADING_SCALE_DEG, 1.0)
+    )
+
+
+def sixdof_termination_penalty(time_left: float, action_dim: int) -> float:
+    """Worst 6-DOF cost for the time left (as :func:`glide_termination_penalty`)."""
+    return -max(time_left, 0.0) * sixdof_loss_cost_rate(action_dim)
+
+
+def summarize_sixdof_episode(
+    times: np.ndarray,
+    glide_angle_error_deg: np.ndarray,
+    glide_angle_deg: np.ndarray,
+    airspeed: np.ndarray,
+    path_distance: np.ndarray,
+    lateral_deviation: np.ndarray,
+    vertical_deviation: np.ndarray,
+    heading_error_deg: np.ndarray,
+    heading_deg: np.ndarray,
+    roll_deg: np.ndarray,
+    actions: np.ndarray,
+    rewards: np.ndarray,
+    diverged: bool,
+    segment_end_times: Sequence[float],
+    segment_glide_angles_deg: Sequence[float],
+    segment_airspeeds: Sequence[float],
+    segment_headings_deg: Sequence[float],
+    window: tuple[float, float] | None = None,
+) -> dict[str, float | bool | list[float]]:
+    """Episode metrics for 3-D path following (keys of ``airship-gym evaluate --json``).
+
+    The glide keys of :func:`summarize_glide_episode`, with ``max/rms_path_deviation`` the
+    3-D distance [m] to the desired path, plus ``rms/max_lateral_deviation`` and
+    ``rms/max_vertical_deviation`` [m] (components on the nearest leg), ``rms/max
+    _heading_error_deg`` (yaw minus the heading in force, wrapped), ``final_heading_error_deg``
+    (per segment, yaw ``heading_deg`` minus the segment's heading at its end, wrapped to
+    [-180, 180), like the glide ``final_*`` keys) and ``max_abs_roll_deg``.
+    """
+    times = np.asarray(times, dtype=float)
+    mask = window_mask(times, window)
+    out = summarize_glide_episode(
+        times, glide_angle_error_deg, glide_angle_deg, airspeed, path_distance, actions,
+        rewards, diverged, segment_end_times, segment_glide_angles_deg, segment_airspeeds,
+        window,
+    )
+    lat = np.asarray(lateral_deviation, dtype=float)[mask]
+    ver = np.asarray(vertical_deviation, dtype=float)[mask]
+    head = np.asarray(heading_error_deg, dtype=float)
+    tail = {k: out.pop(k) for k in ("max_abs_action", "control_effort", "episode_return",
+                                    "diverged")}
+    out.update({
+        "final_heading_error_deg": [
+            (e + 180.0) % 360.0 - 180.0 for e in segment_end_errors(
+                times, heading_deg, segment_end_times, segment_headings_deg)
+        ],
+        "rms_heading_error_deg": rms(head[mask]),
+        "max_heading_error_deg": max_abs(head[mask]),
+        "rms_lateral_deviation": rms(lat),
+        "max_lateral_deviation": max_abs(lat),
+        "rms_vertical_deviation": rms(ver),
+        "max_vertical_deviation": max_abs(ver),
+        "max_abs_roll_deg": max_abs(np.asarray(roll_deg, dtype=float)[mask]),
+        **tail,
+    })
+    return out

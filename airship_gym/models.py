@@ -1,34 +1,246 @@
-"""Loading saved stable-baselines3 models as :class:`airship_gym.policy.Policy` objects."""
+"""Saved stable-baselines3 models as :class:`airship_gym.policy.Policy` objects.
+
+A trained model is scored by the same evaluator as a baseline, on the *raw* env: the
+:class:`ModelPolicy` returned by :func:`load_model_policy` applies the saved ``VecNormalize``
+observation statistics (``training=False``, ``norm_reward=False``) and, for a residual model,
+adds the agent's correction to its baseline's action exactly as the training wrapper did
+(:func:`residual_action`, the one definition both use).
+
+Files of a model ``DIR/NAME.zip`` (written by ``train.train``, each atomically):
+
+* ``NAME.zip`` -- the SB3 model;
+* ``NAME.json`` -- metadata written last (its presence marks the set complete): ``algo``,
+  ``env_id``, ``env_kwargs``, ``num_timesteps``, ``vecnormalize`` (file name or null),
+  ``replay_buffer`` (checkpoints of off-policy runs), ``residual`` (null or
+  ``{"baseline", "scale", "options"}``);
+* the ``VecNormalize`` pickle named in the metadata.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
+import pickle
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 ALGORITHMS = ("ppo", "sac")
+MODEL_FILE = "model.zip"
+"""Name of the final model inside a run directory (``load_model_policy(DIR)`` loads it)."""
 
 
-def load_model_policy(path: str, env: Any = None, algo: str | None = None, **_: Any) -> Any:
-    """Load an SB3 model zip (PPO or SAC, from ``algo`` or the file name) as a policy.
+# --------------------------------------------------------------------------- atomic files
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success ``os.replace`` it onto ``path``.
 
-    Raises ``ValueError`` for a missing, unreadable or unknown model file.
+    The temporary name keeps the suffix (SB3 appends ``.zip``/``.pkl`` otherwise) and starts
+    with a dot, so a killed writer never leaves a truncated file under the final name.
     """
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.with_name(f".{final.stem}.tmp{os.getpid()}{final.suffix}")
+    try:
+        yield tmp
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, final)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def plain_json(value: Any) -> Any:
+    """``value`` with numpy types, tuples and paths made plain JSON; NaN/inf -> None."""
+    if isinstance(value, dict):
+        return {str(k): plain_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [plain_json(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
+    """Write ``obj`` as strict, indented JSON to ``path`` atomically (NaN -> null)."""
+    atomic_write_text(path, json.dumps(plain_json(obj), indent=2, allow_nan=False) + "\n")
+
+
+def read_json(path: str | os.PathLike[str], what: str = "file") -> dict[str, Any]:
+    """Read a JSON object; ``ValueError`` naming ``what`` when it is unreadable."""
+    try:
+        value = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{what} {str(path)!r} is unreadable: {exc}") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{what} {str(path)!r} is not a JSON object")
+    return value
+
+
+# --------------------------------------------------------------------------- metadata
+def metadata_path(model_path: str | os.PathLike[str]) -> Path:
+    """The metadata JSON next to a model zip (``model.zip`` -> ``model.json``)."""
+    return Path(model_path).with_suffix(".json")
+
+
+def resolve_model_path(path: str | os.PathLike[str]) -> Path:
+    """A model zip from a zip path or a run directory (its ``model.zip``)."""
     p = Path(path)
+    if p.is_dir():
+        p = p / MODEL_FILE
     if not p.is_file():
-        raise ValueError(f"policy {path!r} is neither a baseline name nor a model file")
+        raise ValueError(f"policy {str(path)!r} is neither a baseline name nor a model file")
+    return p
+
+
+def read_model_metadata(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Metadata of a model (an empty dict for a bare SB3 zip without one)."""
+    meta = metadata_path(resolve_model_path(path))
+    return read_json(meta, "model metadata") if meta.is_file() else {}
+
+
+# --------------------------------------------------------------------------- policies
+def residual_action(base: np.ndarray, agent: np.ndarray, scale: float) -> np.ndarray:
+    """Residual RL action: ``clip(base + scale * clip(agent, -1, 1), -1, 1)`` (float32)."""
+    a = np.clip(np.asarray(agent, dtype=np.float64), -1.0, 1.0)
+    out = np.clip(np.asarray(base, dtype=np.float64) + scale * a, -1.0, 1.0)
+    return out.astype(np.float32)
+
+
+class ModelPolicy:
+    """An SB3 model acting on raw observations, as the evaluator expects of a policy.
+
+    ``obs_normalizer`` is the training run's ``VecNormalize`` (frozen) or None; with
+    ``baseline`` the action is :func:`residual_action` of the baseline's action for the same
+    raw observation (its controller state is this policy's ``state``) and the agent's.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        obs_normalizer: Any = None,
+        baseline: Any = None,
+        residual_scale: float = 1.0,
+        metadata: dict[str, Any] | None = None,
+    ) -> None:
+        self.model = model
+        self.obs_normalizer = obs_normalizer
+        self.baseline = baseline
+        self.residual_scale = float(residual_scale)
+        self.metadata = dict(metadata or {})
+
+    def agent_action(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        """The network's own action for raw observation(s) (normalized as in training)."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.obs_normalizer is not None:
+            obs = np.asarray(self.obs_normalizer.normalize_obs(obs), dtype=np.float32)
+        action, _ = self.model.predict(obs, deterministic=deterministic)
+        return np.asarray(action, dtype=np.float32)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        agent = self.agent_action(observation, deterministic)
+        if self.baseline is None:
+            return agent, None
+        base, state = self.baseline.predict(observation, state, episode_start, deterministic)
+        return residual_action(base, agent, self.residual_scale), state
+
+
+def _load_sb3(path: Path, algo: str | None) -> tuple[Any, str]:
     try:
         import stable_baselines3 as sb3
     except ImportError as exc:  # pragma: no cover - depends on the install
         raise ValueError("loading a model needs the 'train' extra (stable-baselines3)") from exc
-    names = [algo.lower()] if algo else [a for a in ALGORITHMS if a in p.name.lower()] or list(
+    if algo is not None and algo.lower() not in ALGORITHMS:
+        raise ValueError(f"algo must be one of {list(ALGORITHMS)}, got {algo!r}")
+    names = [algo.lower()] if algo else [a for a in ALGORITHMS if a in path.name.lower()] or list(
         ALGORITHMS
     )
     errors = []
     for name in names:
-        if name not in ALGORITHMS:
-            raise ValueError(f"algo must be one of {list(ALGORITHMS)}, got {algo!r}")
         try:
-            return getattr(sb3, name.upper()).load(str(p), device="cpu")
+            return getattr(sb3, name.upper()).load(str(path), device="cpu"), name
         except Exception as exc:
-            errors.append(f"{name}: {exc}")
-    raise ValueError(f"could not load model {path!r}: " + "; ".join(errors))
+            errors.append(f"{name}: {type(exc).__name__}: {exc}")
+    raise ValueError(f"could not load model {str(path)!r} (corrupted?): " + "; ".join(errors))
+
+
+def _load_vecnormalize(path: Path, env: Any) -> Any:
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    if not path.is_file():
+        raise ValueError(f"VecNormalize statistics {str(path)!r} are missing")
+    try:
+        if env is not None:
+            vecnorm = VecNormalize.load(str(path), DummyVecEnv([lambda: env]))
+        else:
+            with open(path, "rb") as fh:
+                vecnorm = pickle.load(fh)
+    except Exception as exc:
+        raise ValueError(f"VecNormalize statistics {str(path)!r} are unreadable: {exc}") from None
+    vecnorm.training = False
+    vecnorm.norm_reward = False
+    return vecnorm
+
+
+def load_model_policy(
+    path: str | os.PathLike[str], env: Any = None, algo: str | None = None, **baseline_options: Any
+) -> ModelPolicy:
+    """Load a saved model (zip, or a run directory's ``model.zip``) as a :class:`ModelPolicy`.
+
+    ``env`` is the raw env it will act in (used for the VecNormalize spaces and to build a
+    residual model's baseline; its id must match the model's). ``baseline_options`` (e.g.
+    ``model_epsilon``) go to a residual model's baseline and are ignored otherwise, so a
+    suite condition's policy options apply to baselines and residual models alike.
+
+    Raises ``ValueError`` for a missing, corrupted or mismatched model.
+    """
+    model_path = resolve_model_path(path)
+    meta = read_model_metadata(model_path)
+    spec_id = getattr(getattr(env, "spec", None), "id", None)
+    if meta.get("env_id") and spec_id is not None and spec_id != meta["env_id"]:
+        raise ValueError(f"model {str(path)!r} was trained on {meta['env_id']}, not {spec_id}")
+    model, algo_name = _load_sb3(model_path, algo or meta.get("algo"))
+    if env is not None and model.observation_space.shape != env.observation_space.shape:
+        raise ValueError(
+            f"model {str(path)!r} expects observations of shape "
+            f"{model.observation_space.shape}, env gives {env.observation_space.shape}"
+        )
+    vecnorm = None
+    if meta.get("vecnormalize"):
+        vecnorm = _load_vecnormalize(model_path.parent / meta["vecnormalize"], env)
+    baseline, scale = None, 1.0
+    residual = meta.get("residual")
+    if residual:
+        if env is None:
+            raise ValueError(f"residual model {str(path)!r} needs the env to build its baseline")
+        from baselines import make_baseline
+
+        options = {**residual.get("options", {}), **baseline_options}
+        baseline = make_baseline(residual["baseline"], env, **options)
+        scale = float(residual["scale"])
+    return ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name})

@@ -29,12 +29,27 @@ the air does not rotate: q_w = 0):
 
 Samples are generated lazily and kept, so the wind is a function of time fixed by the seed:
 it does not depend on how (or in which order) the caller steps its integrator.
+
+3-D extension (for the 6-DOF model, :mod:`airship_gym.airship.sixdof`): inertial frame i
+forward (north), j starboard (east), k down. :class:`WindModel3D` adds the horizontal
+direction ``heading_deg`` (azimuth of the vertical plane the air moves in, from i toward j,
+i.e. clockwise seen from above); ``angle_deg`` is the inclination *in that plane*, with the
+2-D meaning, so ``heading_deg = 0`` is exactly the longitudinal wind with W2 = 0::
+
+    W1 = speed cos(angle) cos(heading),  W2 = speed cos(angle) sin(heading),
+    W3 = speed sin(angle)
+
+(:func:`wind_vector_3d`). Gusts get a third, lateral component along j (Dryden: the
+second-order filter of the vertical gust, MIL-F-8785C's lateral form; 1-cosine: a third
+N(0, sigma^2) amplitude). :func:`body_wind_3d` turns the inertial sample into the 6-DOF rhs's
+body-frame sample.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import scipy.linalg
@@ -121,6 +136,8 @@ class WindModel:
     (num_envs, 4) after ``reset(rng, num_envs)``) and :meth:`body` the eq-(31) sample.
     """
 
+    _gust_axes: ClassVar[int] = 2  # gust components: (i, k); WindModel3D: (i, j, k)
+
     speed: float = 0.0
     angle_deg: float = 0.0
     gust_intensity: float = 0.0
@@ -163,7 +180,7 @@ class WindModel:
         if self.kind == "dryden":
             h = self.gust_sample_time
             st["filters"], st["x"] = [], []
-            for A, _, C, P in _dryden_filters(self.time_constant):
+            for A, _, C, P in self._gust_filters():
                 Phi = scipy.linalg.expm(A * h)
                 Qd = P - Phi @ P @ Phi.T  # exact discretization of the stationary process
                 st["filters"].append((Phi, _psd_sqrt(Qd), C * self.gust_intensity))
@@ -175,6 +192,10 @@ class WindModel:
             st["t_end"] = 0.0
         self._state.clear()
         self._state.update(st)
+
+    def _gust_filters(self) -> list[tuple[np.ndarray, ...]]:
+        """Dryden filters, one per gust component (longitudinal i, vertical k)."""
+        return _dryden_filters(self.time_constant)
 
     @staticmethod
     def _dryden_output(st: dict) -> np.ndarray:
@@ -203,11 +224,11 @@ class WindModel:
         rng = st["rng"]
         while st["t_end"] <= t:
             t0 = st["t_end"] + rng.exponential(D)
-            amp = self.gust_intensity * rng.standard_normal((*st["shape"], 2))
+            amp = self.gust_intensity * rng.standard_normal((*st["shape"], self._gust_axes))
             st["gusts"].append((t0, amp))
             st["t_end"] = t0 + D
-        g = np.zeros((*st["shape"], 2))
-        dg = np.zeros((*st["shape"], 2))
+        g = np.zeros((*st["shape"], self._gust_axes))
+        dg = np.zeros((*st["shape"], self._gust_axes))
         for t0, amp in reversed(st["gusts"]):
             if t0 <= t <= t0 + D:
                 ph = 2.0 * math.pi * (t - t0) / D
@@ -237,3 +258,87 @@ class WindModel:
     def body(self, t: float, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The eq-(31) body-frame sample at time ``t`` for pitch ``theta`` and rate ``q``."""
         return body_wind(self.inertial(t), theta, q)
+
+
+# --------------------------------------------------------------------------- 3-D extension
+BODY_WIND_3D_NAMES = (
+    "u_w", "v_w", "w_w", "p_w", "q_w", "r_w", "du_w", "dv_w", "dw_w", "dp_w", "dq_w", "dr_w",
+)
+"""Layout of :func:`body_wind_3d` (= :data:`airship_gym.airship.sixdof.WIND_NAMES`)."""
+
+
+def wind_vector_3d(speed: float, angle_deg: float, heading_deg: float = 0.0) -> tuple[float, ...]:
+    """Inertial components ``(W1, W2, W3)`` [m/s] (W3 down) of a wind of ``speed`` moving
+    toward azimuth ``heading_deg`` (from i toward j) at ``angle_deg`` below the horizontal in
+    that vertical plane (module convention; ``heading_deg = 0`` is :func:`wind_vector`)."""
+    W_h, W3 = wind_vector(speed, angle_deg)  # in the vertical plane of the heading
+    h = math.radians(heading_deg)
+    return W_h * math.cos(h), W_h * math.sin(h), W3
+
+
+def body_wind_3d(inertial_sample: np.ndarray, R: np.ndarray, Omega: np.ndarray) -> np.ndarray:
+    """Body-frame 6-DOF wind sample (:data:`BODY_WIND_3D_NAMES`) of a uniform wind.
+
+    ``inertial_sample`` is ``(W1, W2, W3, dW1, dW2, dW3)`` (shape (6,) or (N, 6)), ``R``
+    (body -> inertial, (3, 3) or (N, 3, 3)) and ``Omega`` ((3,) or (N, 3)) the body attitude
+    and rate. V_w = R^T W with body-frame rate d/dt(R^T W) = -Omega x V_w + R^T W' (eq 6:
+    R' = R Omega^); Omega_w = Omega_w' = 0 (uniform wind). In the vertical plane it is
+    :func:`body_wind` embedded by :func:`airship_gym.airship.sixdof.from_longitudinal_wind`.
+    """
+    s = np.asarray(inertial_sample, dtype=float)
+    R = np.asarray(R, dtype=float)
+    Om = np.asarray(Omega, dtype=float)
+    Rt = np.swapaxes(R, -1, -2)
+    V_w = np.einsum("...ij,...j->...i", Rt, s[..., 0:3])  # R^T W
+    Om_w = np.broadcast_to(Om, np.broadcast_shapes(Om.shape, V_w.shape))
+    rate = np.cross(V_w, Om_w) + np.einsum("...ij,...j->...i", Rt, s[..., 3:6])  # -Om x V_w
+    z = np.zeros_like(V_w)
+    return np.concatenate([V_w, z, rate, z], axis=-1)
+
+
+def inertial_from_body_3d(V_w: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Inverse of the velocity part of :func:`body_wind_3d`: ``W = R V_w``."""
+    return np.einsum("...ij,...j->...i", np.asarray(R, float), np.asarray(V_w, float))
+
+
+@dataclass(frozen=True)
+class WindModel3D(WindModel):
+    """3-D constant wind plus seeded gusts (module doc, "3-D extension").
+
+    Arguments as :class:`WindModel` plus ``heading_deg``, the azimuth of the mean wind's
+    vertical plane (from i toward j). :meth:`inertial` gives ``(W1, W2, W3, dW1, dW2, dW3)``
+    (shape (6,), or (num_envs, 6)); :meth:`body` the 6-DOF body-frame sample.
+    """
+
+    heading_deg: float = 0.0
+
+    _gust_axes: ClassVar[int] = 3
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "heading_deg", check_finite("heading_deg", self.heading_deg))
+
+    @property
+    def mean(self) -> tuple[float, ...]:  # type: ignore[override]
+        """Inertial components ``(W1, W2, W3)`` of the constant wind [m/s]."""
+        return wind_vector_3d(self.speed, self.angle_deg, self.heading_deg)
+
+    def _gust_filters(self) -> list[tuple[np.ndarray, ...]]:
+        """Dryden filters along (i, j, k): longitudinal, lateral (vertical form), vertical."""
+        lon, ver = _dryden_filters(self.time_constant)
+        return [lon, ver, ver]
+
+    def inertial(self, t: float) -> np.ndarray:
+        """``(W1, W2, W3, dW1, dW2, dW3)`` [m/s, m/s^2] at time ``t`` >= 0 (W3 down)."""
+        t = check_nonnegative("t", t)
+        W = np.array(self.mean)
+        if not self.has_gusts:
+            return np.concatenate([W, np.zeros(3)])
+        if not self._state:
+            raise ValueError("WindModel3D with gusts needs reset(rng) before sampling")
+        g, dg = self._dryden(t) if self.kind == "dryden" else self._one_minus_cosine(t)
+        return np.concatenate([W + g, dg], axis=-1)
+
+    def body(self, t: float, R: np.ndarray, Omega: np.ndarray) -> np.ndarray:  # type: ignore[override]
+        """The 6-DOF body-frame sample at time ``t`` for attitude ``R`` and rate ``Omega``."""
+        return body_wind_3d(self.inertial(t), R, Omega)

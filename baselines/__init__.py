@@ -24,6 +24,7 @@ BASELINES: dict[str, tuple[str, str]] = {
     "flatness": (PVTOL_ID, "baselines.pvtol_flatness:FlatnessPolicy"),
     "planned-transition": (GLIDE_ID, "baselines.glide_planned:PlannedTransitionPolicy"),
     "pd": (GLIDE_ID, "baselines.glide_pd:PDPolicy"),
+    "pd-heading": (SIXDOF_ID, "baselines.sixdof_pd_heading:PDHeadingPolicy"),
 }
 
 

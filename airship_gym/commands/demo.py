@@ -1,40 +1,130 @@
-"""``airship-gym demo``: the README's main job -- evaluate every baseline on each env's default."""
+"""``airship-gym demo``: the README's main job.
+
+1. every baseline on each env's default (one episode, seed 0): the metrics table;
+2. a short PPO run on PVTOL (:data:`DEMO_TIMESTEPS` steps, a few minutes on 2 cores; a
+   finished run in ``OUT/ppo-pvtol`` is reused, a cut one resumed);
+3. the comparison of that model against the PVTOL baselines on the ``demo`` suite: the
+   table printed, CSV/JSON and plots written under ``OUT`` (default ``results/demo``).
+
+``--quick`` shrinks all three to seconds (2 s episodes, 2k PPO steps, ``smoke`` suite).
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
+from typing import Any
 
 from airship_gym.commands.output import markdown_table, print_json
 
+PVTOL_ID = "airship_gym/PVTOLTrack-v0"
+GLIDE_ID = "airship_gym/AirshipGlide-v0"
+
 DEMO_KEYS = {
-    "airship_gym/PVTOLTrack-v0": [
+    PVTOL_ID: [
         "rms_tracking_error", "max_tracking_error", "rms_error_y", "rms_error_z",
         "max_abs_phi", "control_effort", "episode_return", "diverged",
     ],
+    GLIDE_ID: [
+        "rms_glide_angle_error_deg", "final_glide_angle_error_deg", "final_speed_error",
+        "max_path_deviation", "max_abs_action", "episode_return", "diverged",
+    ],
 }
+QUICK_ENV_KWARGS = {PVTOL_ID: {"episode_duration": 2.0}, GLIDE_ID: {"segment_duration": 5.0,
+                                                             "transition_time": 2.0}}
+
+DEMO_TIMESTEPS = 300_000
+"""PPO budget of the demo: ~2-4 min at 1.5-2.5k steps/s (8 envs, one torch thread)."""
+DEMO_TRAIN_KWARGS = {"episode_duration": 40.0,
+                     "initial_state_noise": [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]}
+"""Training episodes of the demo: the demo suite's 40 s, random starts around x(0)."""
+QUICK_TIMESTEPS = 2048
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("demo", help="evaluate the baselines on the built-in defaults")
+    p = sub.add_parser("demo", help="baselines, a short PPO run and the comparison table")
+    p.add_argument("--quick", action="store_true", help="seconds-long version (tests)")
+    p.add_argument("--out", default="results/demo", help="plots, tables and the PPO run")
+    p.add_argument("--timesteps", type=int, default=None,
+                   help=f"PPO budget (default {DEMO_TIMESTEPS}, {QUICK_TIMESTEPS} with --quick)")
+    p.add_argument("--no-train", action="store_true", help="baselines table only")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    import airship_gym  # noqa: F401
+def baseline_report(quick: bool, show: bool) -> dict[str, dict[str, Any]]:
+    """Every baseline on each registered env's default kwargs (seed 0)."""
+    import airship_gym
     from airship_gym.evaluation import evaluate
     from baselines import baseline_names, make_baseline
 
-    report: dict[str, dict] = {}
+    report: dict[str, dict[str, Any]] = {}
     for env_id, keys in DEMO_KEYS.items():
+        if env_id not in airship_gym.ENV_IDS:
+            continue
+        kwargs = QUICK_ENV_KWARGS[env_id] if quick else {}
         rows = []
         for name in baseline_names(env_id):
-            res = evaluate(env_id, lambda env, n=name: make_baseline(n, env))["mean"]
-            report.setdefault(env_id, {})[name] = res
-            rows.append([name, *[res[k] for k in keys]])
-        if not args.json:
-            print(f"\n## {env_id} (default kwargs, seed 0)\n")
+            res = evaluate(env_id, lambda env, n=name: make_baseline(n, env), env_kwargs=kwargs)
+            report.setdefault(env_id, {})[name] = res["mean"]
+            rows.append([name, *[res["mean"].get(k) for k in keys]])
+        if show:
+            print(f"\n## {env_id} baselines ({kwargs or 'default kwargs'}, seed 0)\n")
             print(markdown_table(["policy", *keys], rows))
+    return report
+
+
+def train_demo_model(out: Path, quick: bool, timesteps: int | None) -> dict[str, Any]:
+    """Train (or reuse / resume) the demo's PPO run in ``out/ppo-pvtol``."""
+    from train.config import build_config, load_hyperparams
+    from train.train import run_status, train
+
+    run_dir = out / "ppo-pvtol"
+    env_kwargs = QUICK_ENV_KWARGS[PVTOL_ID] if quick else DEMO_TRAIN_KWARGS
+    steps = timesteps or (QUICK_TIMESTEPS if quick else DEMO_TIMESTEPS)
+    overrides: dict[str, Any] = {"eval_window": None if quick else [20.0, 40.0],
+                                 "eval_freq": max(steps // 6, 1024),
+                                 "checkpoint_freq": max(steps // 6, 1024)}
+    if quick:
+        overrides.update(n_steps=128)
+    cfg = build_config("ppo", PVTOL_ID, load_hyperparams("ppo", PVTOL_ID), overrides,
+                       seed=0, timesteps=steps, env_kwargs=env_kwargs)
+    status = run_status(run_dir, steps)
+    print(f"\n## PPO on {PVTOL_ID}: {steps} timesteps, {cfg.n_envs} envs, "
+          f"1 torch thread ({'reusing the finished run' if status == 'complete' else status}"
+          f" in {run_dir})\n", file=sys.stderr)
+    return train(cfg, run_dir, resume=status != "new", progress_bar=not quick)
+
+
+def run(args: argparse.Namespace) -> int:
+    report: dict[str, Any] = {"baselines": baseline_report(args.quick, show=not args.json)}
+    if not args.no_train:
+        from airship_gym import suites
+        from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
+        from baselines import baseline_names
+
+        out = Path(args.out)
+        summary = train_demo_model(out, args.quick, args.timesteps)
+        if summary["exit_code"] != 0:
+            print("demo: training interrupted; rerun to resume it", file=sys.stderr)
+            return int(summary["exit_code"])
+        suite_name = "smoke" if args.quick else "demo"
+        specs = [PolicySpec.baseline(n) for n in baseline_names(PVTOL_ID)]
+        specs.append(PolicySpec.model(f"ppo={out / 'ppo-pvtol'}"))
+        result = compare(PVTOL_ID, specs, suites.suite(PVTOL_ID, suite_name),
+                         progress=not args.json, suite_name=suite_name)
+        written = write_outputs(result, out / "comparison")
+        report["training"] = summary
+        report["comparison"] = {"suite": suite_name, "summary": result["summary"],
+                                "files": [str(p) for p in written]}
+        if not args.json:
+            rate = summary.get("steps_per_second")
+            print(f"\n## PPO ({summary['num_timesteps']} steps"
+                  + (f", {rate:.0f} steps/s" if rate else "")
+                  + f") vs the baselines on the `{suite_name}` suite\n")
+            print(markdown_tables(result))
+            print(f"\nplots and per-episode CSV/JSON: {out / 'comparison'}")
     if args.json:
         print_json(report)
     return 0

@@ -1,0 +1,45 @@
+"""``airship-gym compare``: baselines and trained models on a fixed-seed suite, one evaluator."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("compare", help="compare models and baselines on an evaluation suite")
+    p.add_argument("--env", required=True, help="env id, e.g. airship_gym/PVTOLTrack-v0")
+    p.add_argument("--models", nargs="*", default=[], metavar="[LABEL=]PATH",
+                   help="model zips or run directories")
+    p.add_argument("--baselines", nargs="*", default=None, metavar="NAME",
+                   help="baseline names (default: every baseline of the env; none: --baselines)")
+    p.add_argument("--suite", default="full", help="full | demo | smoke (airship_gym.suites)")
+    p.add_argument("--conditions", nargs="*", default=None, help="subset of the suite")
+    p.add_argument("--episodes", type=int, default=None, help="at most N seeds per condition")
+    p.add_argument("--out", default=None, help="write CSV/JSON/markdown/plots here")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes")
+    p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from airship_gym import suites
+    from airship_gym.commands.output import print_json
+    from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
+    from baselines import baseline_names
+
+    names = baseline_names(args.env) if args.baselines is None else args.baselines
+    specs = [PolicySpec.baseline(n) for n in names] + [PolicySpec.model(m) for m in args.models]
+    conditions = suites.select(suites.suite(args.env, args.suite), args.conditions)
+    if args.episodes is not None and args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    result = compare(args.env, specs, conditions, episodes=args.episodes, jobs=args.jobs,
+                     progress=not args.no_progress, suite_name=args.suite)
+    if args.out:
+        write_outputs(result, args.out, plots=not args.no_plots)
+    if args.json:
+        print_json({k: v for k, v in result.items() if k != "trajectories"})
+    else:
+        print(markdown_tables(result))
+    return 0

@@ -1,0 +1,638 @@
+"""Airship 3-D path following on the full 6-DOF model (Liu, Wu & Hu 2010, sections 2-4).
+
+A thin Gymnasium layer over the feedback-transformed 6-DOF model
+(:func:`airship_gym.airship.sixdof.transformed_sixdof_rhs`, eqs 24-30, stepped through its
+scalar transcription :mod:`airship_gym.airship.sixdof_fast`), the equilibrium design
+(:mod:`airship_gym.airship.equilibrium`, eqs 39-49), the 3-D glide path
+(:mod:`airship_gym.airship.path_3d`) and the 3-D wind (:class:`airship_gym.wind.WindModel3D`);
+the reward comes from :mod:`airship_gym.metrics`. Conventions follow the glide env
+(:mod:`airship_gym.envs.airship_glide`) wherever both apply.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from airship_gym import metrics
+from airship_gym.airship import sixdof as sd
+from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
+from airship_gym.airship.path_3d import Path3D, build_path_3d, path_deviation_3d, wrap_angle
+from airship_gym.airship.sixdof_fast import fast_rhs_mismatch, rk4_step_fast, sixdof_constants
+from airship_gym.envs.airship_glide import (
+    PAPER_PATH_DEG,
+    _check_path,
+    _checked_action,
+    _resolve_params,
+)
+from airship_gym.integrators import rk4_step
+from airship_gym.validation import (
+    check_choice,
+    check_finite,
+    check_interval,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
+from airship_gym.wind import GUST_KINDS, WindModel3D, body_wind_3d
+
+PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
+"""Default headings of the four segments: a +30 deg turn at every switch."""
+
+# Observation scales (the observation table of Airship6DOFEnv divides by these); the shared
+# ones have the glide env's values.
+ANGLE_SCALE = 0.5  # rad: roll, pitch, heading error, glide angles, sideslip
+RATE_SCALE = 0.1  # rad/s: p, q, r
+BALLAST_RATE_SCALE = 0.5  # m/s
+BALLOONET_RATE_SCALE = 10.0  # kg/s
+PATH_SCALE = metrics.GLIDE_PATH_SCALE  # m
+OBS_DIM = 30
+OBS_BOUND = 100.0
+"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
+DIVERGENCE_LIMIT = 1e6
+"""A state component beyond this magnitude (or non-finite) counts as diverged."""
+
+
+class Airship6DOFEnv(gym.Env):
+    """Airship following a 3-D path of glide segments with heading changes, in 3-D wind.
+
+    ## Description
+
+    The 6-DOF airship of Liu, Wu & Hu (2010) (eq 23 in its feedback-transformed form, eqs
+    24-30: Table 1 parameters, ballast on a 2-D or 3-D track, balloonet, elevators, rudders,
+    thrust off) follows a path of steady glide segments, by default section 4's schedule
+    xi = 20, -20, 30, -30 deg at airspeed 2 m/s on headings 0, 30, 60, 90 deg (a +30 deg turn
+    at every switch). Segment i's target is the equilibrium glide of section 3.3 (Table 2:
+    pitch, body velocity, ballast r_y1e, balloonet mass m_qe) yawed to psi_i; the desired
+    inertial path is the polyline of those glides (plus the mean wind), see
+    :mod:`airship_gym.airship.path_3d`. The airship starts at the first segment's
+    equilibrium; the glide itself needs only the ballast and the balloonet (the paper's
+    point), turning needs the rudder (or lateral ballast). Ballast and balloonet inputs are
+    accelerations (U_y = r_y'', U_b = m_q'', eqs 28-29); the state is integrated by
+    classical RK4 (``substeps`` per control period ``dt``, inputs held) and R is projected
+    back onto SO(3) after each period.
+
+    Wind (:class:`airship_gym.wind.WindModel3D`): ``wind_speed`` toward ``wind_angle_deg``
+    below the horizontal in the vertical plane of azimuth ``wind_heading_deg``, plus seeded
+    3-axis gusts. Targets are air-relative (section 4.1's design, as in the glide env).
+    Frames: inertial b1 north, b2 east, b3 down; body e1 forward, e2 starboard, e3 down; RPY
+    (phi, theta, psi) z-y-x; xi = air-relative flight-path angle (climbing > 0).
+
+    ## Action Space
+
+    ``Box(-1, 1, (k,), float32)``, mapped linearly to symmetric bounds, in this order:
+
+    | entry            | physical input                               | bound                    |
+    |------------------|----------------------------------------------|--------------------------|
+    | U_y1, U_y2 [, U_y3] | ballast acceleration r_y'' [m/s^2] (1)    | max_ballast_acceleration |
+    | U_b              | balloonet mass acceleration m_q'' [kg/s^2]   | max_balloonet_acceleration |
+    | delta_e          | elevator deflection, both surfaces [rad] (2) | max_elevator_deg         |
+    | delta_r          | rudder deflection, both surfaces [rad] (2)   | max_rudder_deg           |
+    | [u_p1]           | forward thrust at params.r_p [N] (3)         | max_thrust               |
+
+    k = 5 by default, +1 with ``ballast_axes=3``, +1 with ``thrust=True``. (1) with
+    ``ballast_axes=2`` U_y3 = 0 and r_y3 stays at params.r_y3; (2) section 2.2's inputs are
+    u_dea = 2 delta_e, u_ded = 0, u_dra = 2 delta_r, u_drd = 0 (the surfaces of a pair move
+    together); with Table 1's placeholder derivatives positive delta_e pitches nose-down and
+    positive delta_r yaws nose-left; (3) only with ``thrust=True``.
+    :meth:`action_to_control` / :meth:`control_to_action` implement the map; actions outside
+    [-1, 1] are clipped (the effort term uses the clipped action); NaN/inf raises ValueError.
+
+    ## Observation Space
+
+    ``Box((30,), float32)``. ``V`` = the ``airspeed`` argument; ``m_mid``, ``m_half`` = centre
+    and half-width of ``balloonet_mass_range``; "target" = the current segment's.
+
+    | index | observation                                          | unit   | min  | max |
+    |-------|------------------------------------------------------|--------|------|-----|
+    | 0     | roll phi / 0.5                                       | rad    |  -B  |  B  |
+    | 1     | pitch theta / 0.5                                    | rad    |  -B  |  B  |
+    | 2     | heading error wrap(psi - psi_e) / 0.5                | rad    |  -B  |  B  |
+    | 3-5   | body velocity u, v, w (ground-relative) / V          | m/s    |  -B  |  B  |
+    | 6-8   | body rates p, q, r / 0.1                             | rad/s  |  -B  |  B  |
+    | 9     | airspeed V_a / V                                     | m/s    |  -B  |  B  |
+    | 10    | air-relative flight-path angle xi / 0.5              | rad    |  -B  |  B  |
+    | 11    | sideslip beta / 0.5                                  | rad    |  -B  |  B  |
+    | 12    | ballast r_y1 / ballast_travel                        | m      |  -B  |  B  |
+    | 13    | ballast r_y2 / ballast_lateral_travel                | m      |  -B  |  B  |
+    | 14    | (r_y3 - params.r_y3) / ballast_vertical_travel       | m      |  -B  |  B  |
+    | 15-17 | ballast velocity r_y' / 0.5                          | m/s    |  -B  |  B  |
+    | 18    | balloonet mass (m_q - m_mid) / m_half                | kg     |  -B  |  B  |
+    | 19    | balloonet rate m_q' / 10                             | kg/s   |  -B  |  B  |
+    | 20    | target glide angle xi_e / 0.5                        | rad    |  -B  |  B  |
+    | 21    | target airspeed / V                                  | m/s    | 0    |  B  |
+    | 22    | next segment's glide angle / 0.5 (= 20 on the last)  | rad    |  -B  |  B  |
+    | 23    | next segment's airspeed / V                          | m/s    | 0    |  B  |
+    | 24    | next heading change wrap(psi_next - psi_e) / 0.5     | rad    |  -B  |  B  |
+    | 25    | time to the next switch / segment_duration           | s      | 0    | 1   |
+    | 26    | (r_y1 - r_y1e) / ballast_travel                      | m      |  -B  |  B  |
+    | 27    | (m_q - m_qe) / m_half                                | kg     |  -B  |  B  |
+    | 28    | lateral path deviation / 20 (+ starboard of path)    | m      |  -B  |  B  |
+    | 29    | vertical path deviation / 20 (+ above the path)      | m      |  -B  |  B  |
+
+    Entries are clipped to [-100, 100] (shown as -B/B). Indices 0, 1, 3, 5, 7, 9, 10, 12, 15,
+    18-23, 25-27 are the glide env's (20-dim) observation quantities with the same scales.
+
+    ## Rewards
+
+    :func:`airship_gym.metrics.sixdof_step_reward`: per step ``-dt * (min(|e_xi|/10 deg, 1) +
+    min(|e_V|/0.2 m/s, 1) + min(d/20 m, 1) + min(|e_psi|/20 deg, 1) + 0.01 ||a||^2)`` with
+    the glide-angle, airspeed and heading errors against the segment in force and d the 3-D
+    distance to the desired path. On termination
+    :func:`airship_gym.metrics.sixdof_termination_penalty` charges the worst per-second cost
+    for the time left, so ending early never pays.
+
+    ## Starting State
+
+    The first segment's equilibrium yawed to its heading, at b = 0, exactly (in wind: the
+    air-relative trim, V = V_a + R^T W). ``reset`` is deterministic except for the gust
+    history, drawn from the seed; ``options={"state": z}`` starts from ``z`` instead (26
+    numbers, :data:`airship_gym.airship.sixdof.TRANSFORMED_STATE_NAMES`).
+
+    ## Episode End
+
+    * Termination: |theta| > ``max_abs_theta_deg``; |phi| > ``max_abs_roll_deg``;
+      |r_y1| > ``ballast_travel``; |r_y2| > ``ballast_lateral_travel``;
+      |r_y3 - params.r_y3| > ``ballast_vertical_travel``; m_q outside
+      ``balloonet_mass_range``; a non-finite state or one beyond 1e6
+      (``info["diverged"] = True``; the last finite observation is returned).
+    * Truncation: at the end of the last segment (``len(path) * segment_duration``).
+
+    ## Arguments
+
+    | parameter                     | type        | default         | description             |
+    |-------------------------------|-------------|-----------------|-------------------------|
+    | ``path``                      | floats      | (20,-20,30,-30) | glide angles [deg] (1)  |
+    | ``headings_deg``              | floats      | (0,30,60,90)    | one per segment [deg]   |
+    | ``airspeed``                  | float       | 2.0             | target V_a [m/s]        |
+    | ``segment_duration``          | float       | 150.0           | per segment [s]         |
+    | ``transition_time``           | float       | 10.0            | t_z [s], <= segment     |
+    | ``wind_speed``                | float       | 0.0             | mean wind [m/s]         |
+    | ``wind_angle_deg``            | float       | 155.0           | inclination (2)         |
+    | ``wind_heading_deg``          | float       | 0.0             | azimuth (2)             |
+    | ``gust_intensity``            | float       | 0.0             | gust sigma [m/s]        |
+    | ``gust_length_scale``         | float       | 50.0            | gust length L [m]       |
+    | ``gust_kind``                 | str         | "dryden"        | or "one-minus-cosine"   |
+    | ``dt``                        | float       | 0.25            | control period [s]      |
+    | ``substeps``                  | int         | 1               | RK4 steps per period    |
+    | ``ballast_axes``              | int         | 2               | 2 or 3 (U_y3 action)    |
+    | ``thrust``                    | bool        | False           | add the u_p1 action     |
+    | ``max_ballast_acceleration``  | float       | 5.0             | [m/s^2]                 |
+    | ``max_balloonet_acceleration``| float       | 50.0            | [kg/s^2]                |
+    | ``max_elevator_deg``          | float       | 20.0            | per surface [deg]       |
+    | ``max_rudder_deg``            | float       | 20.0            | per surface [deg]       |
+    | ``max_thrust``                | float       | 50.0            | [N]                     |
+    | ``ballast_travel``            | float       | 3.0             | r_y1 limit [m]          |
+    | ``ballast_lateral_travel``    | float       | 1.0             | r_y2 limit [m]          |
+    | ``ballast_vertical_travel``   | float       | 0.5             | r_y3 - r_y3e limit [m]  |
+    | ``balloonet_mass_range``      | (low, high) | (0, 150)        | allowed m_q [kg]        |
+    | ``max_abs_theta_deg``         | float       | 60.0            | pitch limit [deg]       |
+    | ``max_abs_roll_deg``          | float       | 45.0            | roll limit [deg]        |
+    | ``params``                    | params/dict | Table 1         | or overrides of Table 1 |
+    | ``render_mode``               | str or None | None            | "rgb_array"             |
+
+    (1) each feasible (eq 44) with its trim inside the ballast travel and balloonet range, as
+    in the glide env; (2) :mod:`airship_gym.wind` (155 deg with azimuth 0 = Table 3's wind,
+    blowing backward and down along the first segment).
+
+    ## Vectorized environment
+
+    ``gym.make_vec("airship_gym/Airship6DOF-v0", num_envs=4, vectorization_mode="sync")``.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    use_fast_path: bool = True
+    """Step with :mod:`airship_gym.airship.sixdof_fast` (False: the shared numpy rhs)."""
+
+    def __init__(
+        self,
+        path: Sequence[float] = PAPER_PATH_DEG,
+        headings_deg: Sequence[float] = PAPER_HEADINGS_DEG,
+        airspeed: float = 2.0,
+        segment_duration: float = 150.0,
+        transition_time: float = 10.0,
+        wind_speed: float = 0.0,
+        wind_angle_deg: float = TABLE3_WIND_ANGLE_DEG,
+        wind_heading_deg: float = 0.0,
+        gust_intensity: float = 0.0,
+        gust_length_scale: float = 50.0,
+        gust_kind: str = "dryden",
+        dt: float = 0.25,
+        substeps: int = 1,
+        ballast_axes: int = 2,
+        thrust: bool = False,
+        max_ballast_acceleration: float = 5.0,
+        max_balloonet_acceleration: float = 50.0,
+        max_elevator_deg: float = 20.0,
+        max_rudder_deg: float = 20.0,
+        max_thrust: float = 50.0,
+        ballast_travel: float = 3.0,
+        ballast_lateral_travel: float = 1.0,
+        ballast_vertical_travel: float = 0.5,
+        balloonet_mass_range: Sequence[float] = (0.0, 150.0),
+        max_abs_theta_deg: float = 60.0,
+        max_abs_roll_deg: float = 45.0,
+        params: Any = None,
+        render_mode: str | None = None,
+    ) -> None:
+        super().__init__()
+        self.params = _resolve_params(params)
+        self.airspeed = check_positive("airspeed", airspeed)
+        self.segment_duration = check_positive("segment_duration", segment_duration)
+        self.transition_time = check_range(
+            "transition_time", transition_time, 0.0, self.segment_duration
+        )
+        if self.transition_time == 0.0:
+            raise ValueError(f"transition_time must be > 0, got {transition_time!r}")
+        self.dt = check_positive("dt", dt)
+        if self.dt > self.transition_time:
+            raise ValueError(f"dt must be <= transition_time ({self.transition_time}), got {dt}")
+        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+        self.substeps = int(substeps)
+        self.ballast_axes = check_choice("ballast_axes", ballast_axes, (2, 3))
+        if not isinstance(thrust, (bool, np.bool_)):
+            raise ValueError(f"thrust must be True or False, got {thrust!r}")
+        self.thrust = bool(thrust)
+        for name, value in (("ballast_travel", ballast_travel),
+                            ("ballast_lateral_travel", ballast_lateral_travel),
+                            ("ballast_vertical_travel", ballast_vertical_travel)):
+            setattr(self, name, check_positive(name, value))
+        self.balloonet_mass_range = check_interval("balloonet_mass_range", balloonet_mass_range)
+        if self.balloonet_mass_range[0] < 0.0:
+            raise ValueError(
+                f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}"
+            )
+        self.max_abs_theta_deg = check_range("max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0)
+        self.max_abs_roll_deg = check_range("max_abs_roll_deg", max_abs_roll_deg, 0.0, 90.0)
+        for name in ("max_abs_theta_deg", "max_abs_roll_deg"):
+            if getattr(self, name) == 0.0:
+                raise ValueError(f"{name} must be > 0, got 0")
+        a_y = check_positive("max_ballast_acceleration", max_ballast_acceleration)
+        bounds = [a_y] * self.ballast_axes + [
+            check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
+            math.radians(check_range("max_elevator_deg", max_elevator_deg, 0.0, 45.0)),
+            math.radians(check_range("max_rudder_deg", max_rudder_deg, 0.0, 45.0)),
+        ]
+        if min(bounds) <= 0.0:
+            raise ValueError("max_elevator_deg and max_rudder_deg must be > 0")
+        if self.thrust:
+            bounds.append(check_positive("max_thrust", max_thrust))
+        self.control_bounds = tuple(bounds)
+        self.wind = WindModel3D(
+            speed=check_nonnegative("wind_speed", wind_speed),
+            angle_deg=check_finite("wind_angle_deg", wind_angle_deg),
+            heading_deg=check_finite("wind_heading_deg", wind_heading_deg),
+            gust_intensity=check_nonnegative("gust_intensity", gust_intensity),
+            gust_length_scale=check_positive("gust_length_scale", gust_length_scale),
+            airspeed_for_gusts=self.airspeed,
+            kind=check_choice("gust_kind", gust_kind, GUST_KINDS),
+        )
+        self.path = _check_path(path)
+        self.schedule: Path3D = build_path_3d(
+            self.path, headings_deg, self.airspeed, self.segment_duration,
+            self.transition_time, self.params, wind_velocity=self.wind.mean,
+        )
+        self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
+        lo, hi = self.balloonet_mass_range
+        for seg in self.schedule.segments:
+            if abs(seg.r_y1) > self.ballast_travel:
+                raise ValueError(
+                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs r_y1 = {seg.r_y1:.4g} m,"
+                    f" outside ballast_travel = {self.ballast_travel} m"
+                )
+            if not lo <= seg.m_q <= hi:
+                raise ValueError(
+                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs m_q = {seg.m_q:.4g} kg,"
+                    f" outside balloonet_mass_range = {self.balloonet_mass_range}"
+                )
+        self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
+
+        self.state_names = sd.TRANSFORMED_STATE_NAMES
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(bounds),), dtype=np.float32)
+        low = np.full(OBS_DIM, -OBS_BOUND, dtype=np.float32)
+        high = np.full(OBS_DIM, OBS_BOUND, dtype=np.float32)
+        low[[21, 23, 25]] = 0.0
+        high[25] = 1.0
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+
+        self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
+        self._consts = sixdof_constants(self.params)
+        if fast_rhs_mismatch(self.params) > 1e-9:
+            warnings.warn(  # the shared physics changed under the transcription
+                "Airship6DOFEnv: the scalar fast path disagrees with the shared rhs; "
+                "stepping the shared numpy functions (slower)", stacklevel=2,
+            )
+            self.use_fast_path = False
+        self._segments = tuple(
+            (math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi)
+            for s, psi in zip(self.schedule.segments, self.schedule.headings, strict=True)
+        )
+        self._legs = self.schedule.legs
+        self._mean_wind = (*self.wind.mean, 0.0, 0.0, 0.0)
+        self._m_mid = 0.5 * (lo + hi)
+        self._m_half = 0.5 * (hi - lo)
+        self._state: list[float] = []
+        self._wind_memo: dict[float, tuple[float, ...]] = {}
+        self._step_count = 0
+        self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
+        self._flown: list[tuple[float, float, float]] = []
+        self._figure = None
+
+    # ------------------------------------------------------------------ public helpers
+    @property
+    def time(self) -> float:
+        """Simulated time [s] since reset."""
+        return self._step_count * self.dt
+
+    @property
+    def state(self) -> np.ndarray:
+        """Transformed 6-DOF state (26,), layout :attr:`state_names`."""
+        return np.array(self._state)
+
+    def action_to_control(self, action: np.ndarray) -> np.ndarray:
+        """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        return a * np.asarray(self.control_bounds)
+
+    def control_to_action(self, control: np.ndarray) -> np.ndarray:
+        """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
+        u = np.asarray(control, dtype=float) / np.asarray(self.control_bounds)
+        return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+    def model_inputs(self, control: Sequence[float]) -> tuple[float, ...]:
+        """Physical control -> the 11 inputs of ``transformed_sixdof_rhs`` (action table)."""
+        n = self.ballast_axes
+        U_y = (control[0], control[1], control[2] if n == 3 else 0.0)
+        U_b, d_e, d_r = control[n], control[n + 1], control[n + 2]
+        u_p1 = control[n + 3] if self.thrust else 0.0
+        # section 2.2: u_dea = d_el + d_er = 2 d_e, u_dra = d_rb + d_rt = 2 d_r
+        return (2.0 * d_e, 0.0, 2.0 * d_r, 0.0, u_p1, 0.0, 0.0, *U_y, U_b)
+
+    def wind_sample(self, t: float) -> tuple[float, ...]:
+        """Inertial wind ``(W1, W2, W3, dW1, dW2, dW3)`` at time ``t``."""
+        if not self.wind.has_gusts:
+            return self._mean_wind
+        memo = self._wind_memo  # the gust is a fixed function of t: RK4 stages repeat times
+        if t not in memo:
+            if len(memo) > 8:
+                memo.clear()
+            memo[t] = tuple(self.wind.inertial(t).tolist())
+        return memo[t]
+
+    # ------------------------------------------------------------------ gym API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.wind.reset(self.np_random)
+        self._wind_memo.clear()
+        if options and "state" in options:
+            z = np.asarray(options["state"], dtype=float)
+            if z.shape != (len(self.state_names),) or not np.all(np.isfinite(z)):
+                raise ValueError(
+                    f"options['state'] must be {len(self.state_names)} finite numbers "
+                    f"({', '.join(self.state_names)}), got {options['state']!r}"
+                )
+        else:
+            z = self.trim_state(self.wind_sample(0.0))
+        self._state = [float(v) for v in z]
+        self._step_count = 0
+        self._flown = [tuple(self._state[9:12])]
+        obs, info = self._observe((0.0,) * len(self.control_bounds), diverged=False)
+        self._last_obs = obs
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if not self._state:
+            raise RuntimeError("call reset() before step()")
+        a = _checked_action(action, len(self.control_bounds))
+        control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
+        new = self._integrate(self._step_count * self.dt, self.model_inputs(control))
+        self._step_count += 1
+        if not all(-DIVERGENCE_LIMIT < v < DIVERGENCE_LIMIT for v in new):  # also catches nan
+            info = self._info(self._state, control, diverged=True)
+            reward = -self.dt * metrics.sixdof_loss_cost_rate(len(a))
+            reward += metrics.sixdof_termination_penalty(self.schedule.duration - self.time,
+                                                         len(a))
+            return self._last_obs.copy(), reward, True, False, info
+        self._state = new
+        self._flown.append((new[9], new[10], new[11]))
+        obs, info = self._observe(control, diverged=False)
+        self._last_obs = obs
+        reward = metrics.sixdof_step_reward(
+            info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"],
+            info["heading_error_deg"], a, self.dt,
+        )
+        terminated = self._left_envelope(new, info)
+        truncated = (not terminated) and self._step_count >= self._n_steps
+        if terminated:
+            reward += metrics.sixdof_termination_penalty(self.schedule.duration - self.time,
+                                                         len(a))
+        return obs, reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ internals
+    def trim_state(self, wind: Sequence[float] = (0.0,) * 6) -> np.ndarray:
+        """Transformed state of the first segment's air-relative trim in inertial wind
+        ``(W1, W2, W3, ...)``: the Table-2 equilibrium yawed to psi_0, V = V_a + R^T W."""
+        seg, psi = self.schedule.segments[0], self.schedule.headings[0]
+        eq = seg.equilibrium
+        R = sd.rotation_from_rpy(0.0, eq.theta, psi)
+        V = np.array([eq.u, 0.0, eq.w]) + R.T @ np.asarray(wind[:3], dtype=float)
+        x = sd.make_state(self.params, rpy=(0.0, eq.theta, psi), b=(0.0, 0.0, 0.0), V=V,
+                          r_y=(eq.r_y1, 0.0, eq.r_y3), m_q=eq.m_q)
+        return sd.to_transformed_state(x, self.params)
+
+    def _integrate(self, t0: float, inputs: tuple[float, ...]) -> list[float]:
+        """One control period of RK4 (inputs held) and the SO(3) projection."""
+        wind = self.wind_sample if self.wind.has_gusts else self._mean_wind
+        if self.use_fast_path:
+            return rk4_step_fast(self._state, inputs, self._consts, wind, t0, self.dt,
+                                 self.substeps)
+        u = np.asarray(inputs, dtype=float)
+
+        def f(t: float, z: np.ndarray) -> np.ndarray:
+            W = np.asarray(wind(t) if callable(wind) else wind)
+            w = body_wind_3d(W, sd.attitude(z), z[15:18])
+            return sd.transformed_sixdof_rhs(z, u, self.params, w)
+
+        with np.errstate(all="ignore"):
+            z = rk4_step(f, t0, np.asarray(self._state), self.dt, self.substeps)
+            return sd.renormalize_attitude(z).tolist()
+
+    def _observe(
+        self, control: tuple[float, ...], diverged: bool
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        s = self._state
+        info = self._info(s, control, diverged)
+        V = self.airspeed
+        idx = info["segment"]
+        xi_e, v_e, r1_e, mq_e, end, psi_e = self._segments[idx]
+        nxt = self._segments[min(idx + 1, len(self._segments) - 1)]
+        last = idx == len(self._segments) - 1
+        to_switch = 0.0 if last else min(max((end - info["time"]) / self.segment_duration,
+                                             0.0), 1.0)
+        rad = math.radians
+        values = [
+            rad(info["roll_deg"]) / ANGLE_SCALE, rad(info["pitch_deg"]) / ANGLE_SCALE,
+            rad(info["heading_error_deg"]) / ANGLE_SCALE,
+            s[12] / V, s[13] / V, s[14] / V,
+            s[15] / RATE_SCALE, s[16] / RATE_SCALE, s[17] / RATE_SCALE,
+            info["airspeed"] / V, info["glide_angle_rad"] / ANGLE_SCALE,
+            rad(info["sideslip_deg"]) / ANGLE_SCALE,
+            s[18] / self.ballast_travel, s[19] / self.ballast_lateral_travel,
+            (s[20] - self.params.r_y3) / self.ballast_vertical_travel,
+            s[21] / BALLAST_RATE_SCALE, s[22] / BALLAST_RATE_SCALE, s[23] / BALLAST_RATE_SCALE,
+            (s[24] - self._m_mid) / self._m_half, s[25] / BALLOONET_RATE_SCALE,
+            xi_e / ANGLE_SCALE, v_e / V, nxt[0] / ANGLE_SCALE, nxt[1] / V,
+            wrap_angle(nxt[5] - psi_e) / ANGLE_SCALE, to_switch,
+            (s[18] - r1_e) / self.ballast_travel, (s[24] - mq_e) / self._m_half,
+            info["lateral_deviation"] / PATH_SCALE, info["vertical_deviation"] / PATH_SCALE,
+        ]
+        if not max(map(abs, values)) <= OBS_BOUND:  # far outside the envelope (or nan)
+            values = [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
+        return np.array(values, dtype=np.float32), info
+
+    def _info(
+        self, s: Sequence[float], control: tuple[float, ...], diverged: bool
+    ) -> dict[str, Any]:
+        t = self._step_count * self.dt
+        idx = min(int(t / self.segment_duration + 1e-9), len(self._segments) - 1)
+        seg = self.schedule.segments[idx]
+        psi_e = self._segments[idx][5]
+        R = s[0:9]
+        W = self.wind_sample(t)
+        # V_a = V - R^T W (section 2.2), body frame; its inertial direction gives xi
+        Va = [s[12 + i] - (R[i] * W[0] + R[3 + i] * W[1] + R[6 + i] * W[2]) for i in range(3)]
+        V_a = math.hypot(Va[0], Va[1], Va[2])
+        down = R[6] * Va[0] + R[7] * Va[1] + R[8] * Va[2]
+        xi = math.asin(max(-1.0, min(1.0, -down / V_a))) if V_a > 0.0 else 0.0
+        beta = math.atan2(Va[1], math.hypot(Va[0], Va[2]))  # aero_6dof.wind_axes
+        phi = math.atan2(R[7], R[8])  # rotations.rpy_from_rotation
+        theta = math.asin(max(-1.0, min(1.0, -R[6])))
+        psi = math.atan2(R[3], R[0])
+        dev = path_deviation_3d(s[9], s[10], s[11], self._legs)
+        xi_deg = math.degrees(xi)
+        return {
+            "time": t,
+            "state": np.array(s),
+            "segment": idx,
+            "target_glide_angle_deg": seg.glide_angle_deg,
+            "target_airspeed": seg.airspeed,
+            "target_r_y1": seg.r_y1,
+            "target_m_q": seg.m_q,
+            "target_heading_deg": math.degrees(psi_e),
+            "glide_angle_deg": xi_deg,
+            "glide_angle_rad": xi,
+            "airspeed": V_a,
+            "glide_angle_error_deg": xi_deg - seg.glide_angle_deg,
+            "airspeed_error": V_a - seg.airspeed,
+            "roll_deg": math.degrees(phi),
+            "pitch_deg": math.degrees(theta),
+            "heading_deg": math.degrees(psi),
+            "heading_error_deg": math.degrees(wrap_angle(psi - psi_e)),
+            "sideslip_deg": math.degrees(beta),
+            "position": (s[9], s[10], s[11]),
+            "path_deviation": dev.distance,
+            "lateral_deviation": dev.lateral,
+            "vertical_deviation": dev.vertical,
+            "control": control,
+            "diverged": diverged,
+        }
+
+    def _left_envelope(self, s: Sequence[float], info: dict[str, Any]) -> bool:
+        lo, hi = self.balloonet_mass_range
+        return (
+            abs(info["pitch_deg"]) > self.max_abs_theta_deg
+            or abs(info["roll_deg"]) > self.max_abs_roll_deg
+            or abs(s[18]) > self.ballast_travel
+            or abs(s[19]) > self.ballast_lateral_travel
+            or abs(s[20] - self.params.r_y3) > self.ballast_vertical_travel
+            or not lo <= s[24] <= hi
+        )
+
+    # ------------------------------------------------------------------ metrics
+    def episode_metrics(
+        self,
+        infos: Sequence[dict[str, Any]],
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        window: tuple[float, float] | None = None,
+    ) -> dict[str, Any]:
+        """Shared 6-DOF metrics of one episode (:func:`metrics.summarize_sixdof_episode`)."""
+        segs = self.schedule.segments
+
+        def col(key: str) -> np.ndarray:
+            return np.array([i[key] for i in infos], dtype=float)
+
+        return metrics.summarize_sixdof_episode(
+            times=col("time"), glide_angle_error_deg=col("glide_angle_error_deg"),
+            glide_angle_deg=col("glide_angle_deg"), airspeed=col("airspeed"),
+            path_distance=col("path_deviation"), lateral_deviation=col("lateral_deviation"),
+            vertical_deviation=col("vertical_deviation"),
+            heading_error_deg=col("heading_error_deg"), heading_deg=col("heading_deg"),
+            roll_deg=col("roll_deg"),
+            actions=np.asarray(actions), rewards=np.asarray(rewards),
+            diverged=any(i["diverged"] for i in infos),
+            segment_end_times=[s.end_time for s in segs],
+            segment_glide_angles_deg=[s.glide_angle_deg for s in segs],
+            segment_airspeeds=[s.airspeed for s in segs],
+            segment_headings_deg=self.headings_deg,
+            window=window,
+        )
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> np.ndarray | None:
+        """Top view (b2 east, b1 north) and profile (altitude vs horizontal distance flown)."""
+        if self.render_mode != "rgb_array" or not self._state:
+            return None
+        from airship_gym.rendering import agg_figure, figure_to_rgb_array
+
+        if self._figure is None:
+            self._figure = agg_figure(720, 360)
+        fig = self._figure
+        fig.clear()
+        ax_top, ax_side = fig.subplots(1, 2)
+        v = np.array(self.schedule.vertices)
+        flown = np.asarray(self._flown)
+        ax_top.plot(v[:, 1], v[:, 0], "k--", lw=1, label="desired")
+        ax_top.plot(flown[:, 1], flown[:, 0], "b-", lw=1.5, label="flown")
+        psi = math.atan2(self._state[3], self._state[0])
+        b = flown[-1]
+        ax_top.arrow(b[1], b[0], 8 * math.sin(psi), 8 * math.cos(psi), color="g", width=0.8)
+        ax_top.set_xlabel("b2 east [m]")
+        ax_top.set_ylabel("b1 north [m]")
+        ax_top.set_aspect("equal", adjustable="datalim")
+        ax_top.set_title(f"top view, t = {self.time:.1f} s", fontsize=9)
+        ax_top.legend(loc="best", fontsize=7)
+        along_v = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(v[:, :2], axis=0).T))])
+        along_f = np.concatenate(
+            [[0.0], np.cumsum(np.hypot(*np.diff(flown[:, :2], axis=0).T))])
+        ax_side.plot(along_v, -v[:, 2], "k--", lw=1)
+        ax_side.plot(along_f, -flown[:, 2], "b-", lw=1.5)
+        ax_side.set_xlabel("horizontal distance [m]")
+        ax_side.set_ylabel("altitude -b3 [m]")
+        info = self._info(self._state, (0.0,), False)
+        ax_side.set_title(
+            f"profile, seg {info['segment']}: phi {info['roll_deg']:.1f}, theta "
+            f"{info['pitch_deg']:.1f}, psi {info['heading_deg']:.1f} deg", fontsize=9)
+        fig.tight_layout()
+        return figure_to_rgb_array(fig)
+
+    def close(self) -> None:
+        self._figure = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_figure"] = None  # matplotlib figures are rebuilt on demand
+        return state

@@ -1,0 +1,155 @@
+"""Fixed-seed evaluation suites: the conditions every policy is compared on.
+
+A suite is an ordered list of named :class:`Condition` s for one env id. A condition fixes
+the env kwargs, the seeds (one episode each, ``reset(seed=s)``), the time window of the error
+metrics, and ``baseline_kwargs`` -- options given to every analytic baseline *and* to a
+residual model's baseline (e.g. ``model_epsilon=0.5``: the controller designed for the
+nominal plant while the plant's ε differs). Learned models get no options: they act on what
+they observe. Deterministic conditions have one seed (policies are deterministic, so more
+seeds would repeat the same episode); randomized ones (gusts, random starts) have ten.
+
+Suites per env: ``full`` (the benchmark), ``demo`` (short episodes, the README's main job)
+and ``smoke`` (seconds, for tests).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+PVTOL_ID = "airship_gym/PVTOLTrack-v0"
+GLIDE_ID = "airship_gym/AirshipGlide-v0"
+
+
+@dataclass(frozen=True)
+class Headline:
+    """The metric a table ranks by: ``metric`` (per-episode key), ``failure`` (bool key)."""
+
+    metric: str
+    failure: str = "failed"
+    lower_is_better: bool = True
+
+
+HEADLINES = {
+    PVTOL_ID: Headline("rms_tracking_error"),
+    GLIDE_ID: Headline("rms_glide_angle_error_deg"),
+}
+
+
+def headline(env_id: str) -> Headline:
+    """The headline metric of ``env_id`` (episode return, higher better, for other envs)."""
+    return HEADLINES.get(env_id, Headline("episode_return", lower_is_better=False))
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One column of the comparison table."""
+
+    name: str
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    seeds: tuple[int, ...] = (0,)
+    baseline_kwargs: dict[str, Any] = field(default_factory=dict)
+    window: tuple[float, float] | None = None
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.name or any(c.isspace() for c in self.name):
+            raise ValueError(f"condition name must be a non-empty word, got {self.name!r}")
+        if not self.seeds:
+            raise ValueError(f"condition {self.name!r} needs at least one seed")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"condition {self.name!r} repeats a seed: {self.seeds}")
+
+
+RANDOM_SEEDS = tuple(range(10))
+
+PVTOL_RANDOM_START = (0.5, 0.2, 0.5, 0.2, 0.2, 0.1)
+"""Half-widths of the uniform initial-state offsets of ``random-start`` (y, y', z, z', φ, φ')."""
+
+PVTOL_ACTUATOR_LIMITS = {"u1_bounds": (0.8, 1.2), "u2_bounds": (-0.4, 0.4)}
+"""Tight bounds: the paper's controller needs u1 ∈ [0.95, 1.42], |u2| ≤ 0.56 on the nominal
+circle from x(0) (measured); with these both channels saturate in the initial transient and
+both iid-lqr and min-norm lose the aircraft (t ≈ 9 s and 5 s, measured)."""
+
+GLIDE_ACTUATOR_LIMITS = {"max_ballast_acceleration": 0.05, "max_balloonet_acceleration": 0.5}
+"""Tight bounds (defaults 5 m/s², 50 kg/s²): planned-transition commands up to 0.12 m/s² and
+1 kg/s² on the paper's path (measured); with these both baselines saturate and leave the
+envelope in the last segment (measured)."""
+
+PVTOL_TRANSIENT = 20.0
+"""Error metrics of the PVTOL suites start here [s]: tracking, not the initial transient
+from the paper's x(0) (error 0.71 at t = 0); the maneuver's switch (t = 60 s) stays inside."""
+
+
+def _pvtol_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
+    kw = {} if duration is None else {"episode_duration": duration}
+    window = (PVTOL_TRANSIENT, duration or 120.0) if (duration or 120.0) > PVTOL_TRANSIENT else None
+    conditions = [
+        Condition("nominal", {**kw}, window=window,
+                  description="paper circle R=1, ω=0.1, ε=0.5, x(0) of the paper"),
+        Condition("maneuver", {**kw, "reference": "maneuver"}, window=window,
+                  description="Sim 2: switch to R=1.2, ω=0.2 at t=60 s"),
+        *[
+            Condition(f"eps-{eps}", {**kw, "epsilon": eps}, baseline_kwargs={"model_epsilon": 0.5},
+                      window=window,
+                      description=f"plant ε={eps}, controllers designed at ε=0.5")
+            for eps in (0.3, 0.7, 0.8)
+        ],
+        Condition("gusts", {**kw, "gust_intensity": 0.1}, seeds=seeds, window=window,
+                  description="OU force gusts, std 0.1 g, τ=1 s"),
+        Condition("actuator-limits", {**kw, **PVTOL_ACTUATOR_LIMITS}, window=window,
+                  description="u1 ∈ [0.8, 1.2], u2 ∈ [-0.4, 0.4]"),
+        Condition("random-start", {**kw, "initial_state_noise": PVTOL_RANDOM_START},
+                  seeds=seeds, window=window,
+                  description="x(0) ± uniform (0.5, 0.2, 0.5, 0.2, 0.2, 0.1)"),
+    ]
+    return [c for c in conditions if names is None or c.name in names]
+
+
+def _glide_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
+    kw: dict[str, Any] = {} if duration is None else {"segment_duration": duration}
+    if duration is not None and duration <= 10.0:  # default transition_time is 10 s
+        kw["transition_time"] = duration / 2
+    conditions = [
+        Condition("nominal", {**kw}, description="paper path 20°, -20°, 30°, -30° at 2 m/s"),
+        Condition("wind", {**kw, "wind_speed": 0.5},
+                  description="constant 0.5 m/s wind (the paper's Sec 4.1 case)"),
+        Condition("gusts", {**kw, "wind_speed": 0.5, "gust_intensity": 0.2}, seeds=seeds,
+                  description="0.5 m/s wind with Dryden gusts, σ = 0.2 m/s"),
+        Condition("random-path", {**kw, "path": (15.0, -25.0, 25.0, -15.0), "airspeed": 2.5},
+                  description="other feasible glide angles and speed"),
+        Condition("actuator-limits", {**kw, **GLIDE_ACTUATOR_LIMITS},
+                  description="U_y1 ≤ 0.05 m/s², U_b ≤ 0.5 kg/s²"),
+    ]
+    return [c for c in conditions if names is None or c.name in names]
+
+
+def suite(env_id: str, name: str = "full") -> list[Condition]:
+    """The conditions of suite ``name`` (``full``, ``demo``, ``smoke``) for ``env_id``."""
+    builders = {PVTOL_ID: _pvtol_suite, GLIDE_ID: _glide_suite}
+    if env_id not in builders:
+        raise ValueError(f"no evaluation suite for {env_id!r}; suites exist for {sorted(builders)}")
+    if name == "full":
+        return builders[env_id](None, RANDOM_SEEDS, None)
+    if name == "demo":
+        demo_names = {"nominal", "eps-0.8", "actuator-limits", "random-start"}
+        return builders[env_id](40.0 if env_id == PVTOL_ID else 60.0, (0, 1, 2), demo_names)
+    if name == "smoke":
+        return builders[env_id](2.0 if env_id == PVTOL_ID else 5.0, (0, 1), {"nominal", "gusts"})
+    raise ValueError(f"suite must be one of {list(SUITE_NAMES)}, got {name!r}")
+
+
+SUITE_NAMES = ("full", "demo", "smoke")
+SUITE_ENV_IDS = (PVTOL_ID, GLIDE_ID)
+"""Env ids with suites (``Airship6DOF-v0`` landed after this module; its suite is pending)."""
+
+
+def select(conditions: list[Condition], names: list[str] | None) -> list[Condition]:
+    """The conditions named in ``names`` (all when None), in suite order; unknown -> error."""
+    if not names:
+        return conditions
+    known = {c.name for c in conditions}
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"unknown condition(s) {unknown}; the suite has {sorted(known)}")
+    return [c for c in conditions if c.name in names]

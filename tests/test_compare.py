@@ -1,0 +1,117 @@
+"""Comparison: baselines and a saved model scored by one evaluator on a suite; outputs; CLI."""
+
+import json
+
+import gymnasium as gym
+import pytest
+
+from airship_gym import suites
+from airship_gym.cli import main
+from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
+from train.config import build_config, load_hyperparams
+from train.train import train
+
+PVTOL = "airship_gym/PVTOLTrack-v0"
+
+
+@pytest.fixture(scope="module")
+def model_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ppo")
+    cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL),
+                       {"n_steps": 32, "batch_size": 64, "n_epochs": 1, "eval_freq": 256,
+                        "eval_window": None}, timesteps=512,
+                       env_kwargs={"episode_duration": 2.0})
+    train(cfg, out, progress_bar=False)
+    return out
+
+
+def test_model_and_baselines_are_scored_on_the_same_seeds(model_dir, tmp_path):
+    conditions = suites.suite(PVTOL, "smoke")
+    specs = [PolicySpec.baseline("iid-lqr"), PolicySpec.model(f"ppo={model_dir}")]
+    result = compare(PVTOL, specs, conditions, progress=False, cache_dir=tmp_path / "cache")
+    by = {(r["policy"], r["condition"], r["seed"]) for r in result["episodes"]}
+    for c in conditions:
+        for s in c.seeds:
+            assert {("iid-lqr", c.name, s), ("ppo", c.name, s)} <= by
+    cell = result["summary"]["ppo"]["nominal"]
+    assert set(cell) >= {"mean", "std", "failure_rate", "cvar10", "episodes"}
+    table = markdown_tables(result)
+    assert "rms_tracking_error" in table and "| ppo |" in table and "CVaR" in table
+    written = {p.name for p in write_outputs(result, tmp_path / "out")}
+    assert {"episodes.csv", "episodes.json", "summary.json", "table.md",
+            "metric_by_condition.png", "trajectories_nominal.png",
+            "learning_curves.png"} <= written
+    again = compare(PVTOL, specs, conditions, progress=False, cache_dir=tmp_path / "cache")
+    assert again["summary"] == result["summary"]  # served from the cache
+
+
+def test_model_policy_matches_the_evaluate_command(model_dir, capsys):
+    from airship_gym.evaluation import evaluate
+    from airship_gym.models import load_model_policy
+
+    kw = {"episode_duration": 2.0}
+    direct = evaluate(PVTOL, lambda env: load_model_policy(model_dir, env), env_kwargs=kw)
+    assert main(["evaluate", "--env", PVTOL, "--policy", str(model_dir),
+                 "--env-kwargs", json.dumps(kw), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["rms_tracking_error"] == pytest.approx(direct["mean"]["rms_tracking_error"])
+
+
+def test_compare_cli_json_and_bad_model_path(model_dir, capsys, tmp_path):
+    rc = main(["compare", "--env", PVTOL, "--suite", "smoke", "--conditions", "nominal",
+               "--baselines", "min-norm", "--models", str(model_dir), "--no-progress",
+               "--no-plots", "--out", str(tmp_path), "--json"])
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["summary"]) == {"min-norm", model_dir.name}
+    assert (tmp_path / "episodes.csv").read_text().count("\n") == 3  # header + 2 episodes
+    rc = main(["compare", "--env", PVTOL, "--suite", "smoke", "--models",
+               str(tmp_path / "missing.zip"), "--no-progress"])
+    assert rc == 2
+    assert "neither a baseline name nor a model file" in capsys.readouterr().err
+
+
+def test_model_on_the_wrong_env_is_a_clear_error(model_dir):
+    from airship_gym.models import load_model_policy
+
+    env = gym.make("airship_gym/AirshipGlide-v0")
+    with pytest.raises(ValueError, match="trained on"):
+        load_model_policy(model_dir, env)
+
+
+def test_demo_quick_trains_compares_and_plots(tmp_path, capsys):
+    assert main(["demo", "--quick", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "| ppo |" in out and "failures" in out
+    assert (tmp_path / "comparison" / "metric_by_condition.png").is_file()
+    assert (tmp_path / "ppo-pvtol" / "model.json").is_file()
+
+
+def test_benchmark_dry_run_lists_the_plan(tmp_path, capsys):
+    assert main(["benchmark", "--dry-run", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 14 and all(line.startswith("[new]") for line in lines)
+    assert sum("--residual-on" in line for line in lines) == 4
+
+
+@pytest.mark.slow
+def test_benchmark_smoke_runs_resumes_and_writes_docs(tmp_path):
+    from train.benchmark import run_benchmark
+
+    kw = {"out": tmp_path / "runs", "results": tmp_path / "results",
+          "doc": tmp_path / "benchmarks.md", "budget_scale": 0.002, "jobs": 2,
+          "env_ids": [PVTOL], "suite_name": "smoke", "params": ["eval_window=null"],
+          "env_kwargs": {PVTOL: {"episode_duration": 2.0}}, "progress": False}
+    assert run_benchmark(**kw) == 0
+    doc = (tmp_path / "benchmarks.md").read_text()
+    assert "training-benchmark:begin" in doc and "ppo-res-iid-lqr-s1" in doc
+    assert (tmp_path / "results" / "pvtoltrack" / "summary.json").is_file()
+    assert run_benchmark(**kw) == 0  # everything complete: skipped, compare from cache
+
+
+@pytest.mark.slow
+def test_benchmark_cli_budget_scale_001(tmp_path):
+    rc = main(["benchmark", "--budget-scale", "0.01", "--envs", PVTOL, "--suite", "smoke",
+               "--out", str(tmp_path / "runs"), "--results", str(tmp_path / "res"),
+               "--doc", str(tmp_path / "b.md"), "--no-progress"])
+    assert rc == 0

@@ -1,0 +1,290 @@
+"""Airship6DOF-v0: API conformance, fixed point, planar consistency, fast path, validation."""
+
+import math
+import pickle
+import warnings
+from dataclasses import replace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import airship_gym  # noqa: F401  (registers the envs)
+from airship_gym.airship import sixdof as sd
+from airship_gym.airship.parameters import TABLE1
+from airship_gym.airship.path_3d import build_path_3d, path_deviation_3d
+from airship_gym.airship.sixdof_fast import (
+    fast_rhs_mismatch,
+    rk4_step_fast,
+    sixdof_constants,
+    sixdof_rhs_fast,
+    transformed_rhs_fast,
+)
+from airship_gym.envs.airship_6dof import Airship6DOFEnv
+from airship_gym.wind import body_wind_3d
+
+ENV_ID = "airship_gym/Airship6DOF-v0"
+OPTION_SETS = [
+    {},
+    {"ballast_axes": 3, "thrust": True},
+    {"wind_speed": 0.5, "wind_heading_deg": 70.0},
+    {"wind_speed": 0.3, "gust_intensity": 0.1},
+    {"gust_intensity": 0.1, "gust_kind": "one-minus-cosine", "headings_deg": (0, -45, 0, 45)},
+]
+SHORT = {"segment_duration": 30.0, "transition_time": 5.0}
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_check_env_passes_without_warnings(kwargs):
+    from gymnasium.utils.env_checker import check_env as gym_check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make(ENV_ID, **kwargs).unwrapped, skip_render_check=True)
+        sb3_check_env(gym.make(ENV_ID, **kwargs), warn=True)
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"wind_speed": 0.5, "wind_heading_deg": 120.0},
+                                    {"headings_deg": (-100.0, 0, 0, 0)}])
+def test_yawed_equilibrium_is_fixed_point_for_60_s(kwargs):
+    env = gym.make(ENV_ID, **kwargs)
+    _, info0 = env.reset(seed=0)
+    assert info0["glide_angle_deg"] == pytest.approx(20.0, abs=1e-9)
+    assert info0["airspeed"] == pytest.approx(2.0, abs=1e-12)
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    for _ in range(round(60.0 / env.unwrapped.dt)):
+        _, _, terminated, truncated, info = env.step(zero)
+        assert not (terminated or truncated)
+    dyn = np.r_[0:9, 12:26]  # everything but the inertial position
+    np.testing.assert_allclose(info["state"][dyn], info0["state"][dyn], atol=1e-9)
+    assert abs(info["glide_angle_error_deg"]) < 1e-8 and abs(info["heading_error_deg"]) < 1e-8
+    assert info["path_deviation"] < 1e-6
+
+
+def _planar_and_6dof_runs(substeps: int) -> tuple[dict, dict]:
+    """Same small random ballast/balloonet actions in AirshipGlide-v0 and (headings 0)
+    Airship6DOF-v0 for 30 s; the last infos."""
+    kw = {"path": (20.0, -20.0), "substeps": substeps, **SHORT}
+    glide = gym.make("airship_gym/AirshipGlide-v0", **kw)
+    six = gym.make(ENV_ID, headings_deg=(0.0, 0.0), **kw)
+    glide.reset(seed=0)
+    six.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(120):
+        a = rng.uniform(-0.02, 0.02, 2).astype(np.float32)
+        ig = glide.step(a)[-1]
+        i6 = six.step(np.array([a[0], 0.0, a[1], 0.0, 0.0], dtype=np.float32))[-1]
+    return ig, i6
+
+
+def _planar_difference(ig: dict, i6: dict) -> float:
+    g, s = ig["state"], i6["state"]
+    # glide transformed state: theta q u w r_y1 r_y3 rdot_y1 rdot_y3 m_q mdot_q b1 b3
+    return float(np.max(np.abs(s[[16, 12, 14, 18, 20, 21, 23, 24, 25, 9, 11]]
+                               - g[[1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]])))
+
+
+def test_straight_glide_matches_the_planar_glide_env():
+    """Headings 0, no lateral input: the 6-DOF env reproduces AirshipGlide-v0.
+
+    The right-hand sides agree to round-off (tests/test_airship_sixdof.py); the trajectories
+    differ only by RK4's truncation error, which depends on the coordinates (R integrated as
+    a matrix vs theta as an angle): O(h^4), so halving the step divides it by ~16.
+    """
+    ig, i6 = _planar_and_6dof_runs(1)
+    diff1 = _planar_difference(ig, i6)
+    assert diff1 < 1e-6
+    assert _planar_difference(*_planar_and_6dof_runs(2)) < diff1 / 8.0
+    s = i6["state"]
+    assert i6["pitch_deg"] == pytest.approx(math.degrees(ig["state"][0]), abs=1e-5)
+    np.testing.assert_array_equal(s[[10, 13, 15, 17, 19, 22]], 0.0)
+    for key in ("glide_angle_deg", "airspeed"):
+        assert i6[key] == pytest.approx(ig[key], abs=1e-6)
+    assert i6["path_deviation"] == pytest.approx(abs(ig["path_deviation"]), abs=1e-5)
+
+
+@pytest.mark.parametrize("kwargs", OPTION_SETS[:4])
+def test_seeded_episodes_are_deterministic(kwargs):
+    def rollout(seed):
+        env = gym.make(ENV_ID, **kwargs)
+        env.action_space.seed(seed)
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        for _ in range(60):
+            obs, r, term, trunc, _ = env.step(0.2 * env.action_space.sample())
+            out.append(np.append(obs, r))
+            if term or trunc:
+                break
+        return out
+
+    a, b = rollout(3), rollout(3)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+
+
+def test_env_pickles_mid_episode():
+    env = gym.make(ENV_ID, gust_intensity=0.1, wind_speed=0.3)
+    env.reset(seed=1)
+    a = np.array([0.1, -0.1, 0.1, 0.0, 0.3], dtype=np.float32)
+    for _ in range(10):
+        env.step(a)
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(10):
+        np.testing.assert_array_equal(env.step(a)[0], clone.step(a)[0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"path": (20.0, 5.0), "headings_deg": (0, 0)}, r"path\[1\]"),
+        ({"path": ()}, "path"),
+        ({"headings_deg": (0.0, 30.0)}, "headings_deg"),
+        ({"headings_deg": (0.0, 30.0, math.nan, 0.0)}, r"headings_deg\[2\]"),
+        ({"airspeed": 0.0}, "airspeed"),
+        ({"transition_time": 0.0}, "transition_time"),
+        ({"wind_speed": -0.1}, "wind_speed"),
+        ({"wind_heading_deg": math.inf}, "wind_heading_deg"),
+        ({"gust_kind": "karman"}, "gust_kind"),
+        ({"dt": 0.0}, "dt"),
+        ({"substeps": 1.5}, "substeps"),
+        ({"ballast_axes": 1}, "ballast_axes"),
+        ({"thrust": "yes"}, "thrust"),
+        ({"thrust": True, "max_thrust": -1.0}, "max_thrust"),
+        ({"max_rudder_deg": 60.0}, "max_rudder_deg"),
+        ({"max_elevator_deg": 0.0}, "max_elevator_deg"),
+        ({"ballast_travel": 0.5}, r"path\[0\].*ballast_travel"),
+        ({"ballast_lateral_travel": 0.0}, "ballast_lateral_travel"),
+        ({"balloonet_mass_range": (60.0, 150.0)}, r"path\[0\].*balloonet_mass_range"),
+        ({"max_abs_roll_deg": 0.0}, "max_abs_roll_deg"),
+        ({"params": {"m_y": -1.0}}, "m_y"),
+        ({"render_mode": "human"}, "render_mode"),
+    ],
+)
+def test_bad_kwargs_name_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        Airship6DOFEnv(**kwargs)
+
+
+@pytest.mark.parametrize("bad", [[math.nan, 0, 0, 0, 0], [0, 0, 0, 0, math.inf], [0.0, 0.0]])
+def test_bad_action_raises_value_error(bad):
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.unwrapped.step(np.array(bad))
+
+
+def test_action_map_and_clipping():
+    env = Airship6DOFEnv(ballast_axes=3, thrust=True)
+    env.reset(seed=0)
+    info = env.step(np.array([7.0, -3.0, 0.0, 0.0, 0.0, 1.0, 0.0]))[-1]
+    assert info["control"][:2] == (env.control_bounds[0], -env.control_bounds[1])
+    u = env.model_inputs((1.0, 2.0, 3.0, 4.0, 0.1, 0.2, 30.0))
+    assert u == (0.2, 0.0, 0.4, 0.0, 30.0, 0.0, 0.0, 1.0, 2.0, 3.0, 4.0)
+    np.testing.assert_allclose(env.control_to_action(env.action_to_control([[0.3, -0.5] * 3
+                                                                             + [0.1]])),
+                               [[0.3, -0.5] * 3 + [0.1]], rtol=1e-6)
+
+
+def test_divergence_terminates_with_diverged_flag():
+    env = Airship6DOFEnv()
+    env.reset(seed=0)
+    z = env.state
+    z[12] = 1e200  # absurd forward speed: the dynamic pressure overflows
+    env.reset(seed=0, options={"state": z})
+    obs, reward, terminated, truncated, info = env.step(np.zeros(5, dtype=np.float32))
+    assert terminated and not truncated and info["diverged"]
+    assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+    assert reward < -4.0 * (env.schedule.duration - env.time)
+
+
+def test_leaving_envelope_terminates_and_costs_more_than_flying_on():
+    env = Airship6DOFEnv(**SHORT)
+    env.reset(seed=0)
+    total, terminated = 0.0, False
+    while not terminated:
+        _, r, terminated, truncated, info = env.step(np.array([0, 1.0, 0, 0, 0], np.float32))
+        total += r
+        assert not truncated
+    assert not info["diverged"] and abs(info["state"][19]) > env.ballast_lateral_travel
+    assert total < -4.0 * env.schedule.duration + 1.0
+
+
+@pytest.mark.parametrize("munk", ["air-relative", "paper"])
+def test_fast_rhs_matches_shared_rhs_at_random_states(munk):
+    params = replace(TABLE1, wind_munk_moment=munk, r_p=(-3.0, 0.2, 1.0))
+    assert fast_rhs_mismatch(params, n=30, seed=7) < 1e-12
+    c = sixdof_constants(params)
+    rng = np.random.default_rng(2)
+    x = sd.make_state(params, rpy=(0.3, -0.4, 2.0), V=(1.5, 0.4, -0.3), Omega=(0.1, -0.05, 0.2),
+                      r_y=(0.5, 0.3, 2.5), rdot_y=(0.1, -0.2, 0.05), m_q=70.0)
+    u, W = rng.normal(size=11), rng.normal(size=6)
+    wind = body_wind_3d(W, sd.attitude(x), x[15:18])
+    np.testing.assert_allclose(sixdof_rhs_fast(list(x), list(u), c, list(W)),
+                               sd.sixdof_rhs(x, u, params, wind), rtol=1e-12, atol=1e-12)
+    z = sd.to_transformed_state(x, params, mdot_q=0.3)
+    np.testing.assert_allclose(transformed_rhs_fast(list(z), list(u), c, list(W)),
+                               sd.transformed_sixdof_rhs(z, u, params, wind),
+                               rtol=1e-12, atol=1e-12)
+    # one step equals sixdof_step (RK4 + SO(3) projection), still air
+    np.testing.assert_allclose(
+        rk4_step_fast(list(z), list(u), c, [0.0] * 6, 0.0, 0.25, 2),
+        sd.sixdof_step(z, u, params, 0.25, 2, transformed=True), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"wind_speed": 0.4, "gust_intensity": 0.2}])
+def test_fast_path_steps_match_shared_numpy_path(kwargs):
+    fast, shared = Airship6DOFEnv(**kwargs), Airship6DOFEnv(**kwargs)
+    shared.use_fast_path = False
+    fast.reset(seed=4)
+    shared.reset(seed=4)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        a = rng.uniform(-0.3, 0.3, fast.action_space.shape)
+        fast.step(a)
+        shared.step(a)
+    np.testing.assert_allclose(fast.state, shared.state, rtol=1e-10, atol=1e-10)
+
+
+def test_attitude_stays_orthonormal_over_an_episode_with_turns():
+    env = Airship6DOFEnv(**SHORT)
+    env.reset(seed=0)
+    a = np.array([0.0, 0.05, 0.0, 0.0, 0.4], dtype=np.float32)
+    for _ in range(400):
+        info = env.step(a)[-1]
+    R = info["state"][:9].reshape(3, 3)
+    assert np.max(np.abs(R.T @ R - np.eye(3))) < 1e-12
+
+
+def test_path_deviation_components():
+    path = build_path_3d((20.0, -20.0), (0.0, 90.0), 2.0, 10.0, 5.0, TABLE1)
+    legs = path.legs
+    x0, y0, z0, dx, dy, dz = legs[0]
+    mid = np.array([x0 + dx / 2, y0 + dy / 2, z0 + dz / 2])
+    d = path_deviation_3d(*(mid + np.array([0.0, 3.0, 0.0])), legs)  # 3 m to starboard (east)
+    assert d.distance == pytest.approx(3.0) and d.lateral == pytest.approx(3.0)
+    assert d.vertical == pytest.approx(0.0, abs=1e-12) and d.leg == 0
+    d = path_deviation_3d(*(mid + np.array([0.0, 0.0, -2.0])), legs)  # 2 m up (b3 down)
+    assert d.vertical > 0 and d.lateral == pytest.approx(0.0, abs=1e-12)
+    assert d.distance == pytest.approx(2.0 * np.cos(np.radians(20.0)))
+    end = np.array(path.vertices[-1])
+    assert path_deviation_3d(*end, legs).distance == pytest.approx(0.0, abs=1e-12)
+    psi, rate, _ = path.planned_heading(10.0 + 2.5)  # mid-turn
+    assert psi == pytest.approx(np.radians(45.0)) and rate > 0
+
+
+def test_render_rgb_array_is_an_image():
+    env = gym.make(ENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.array([0.1, 0.1, 0.1, 0.0, 0.2], dtype=np.float32))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 0
+
+
+def test_vector_env_runs():
+    envs = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="sync")
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 30)
+    obs, *_ = envs.step(np.zeros((2, 5), dtype=np.float32))
+    assert np.all(np.isfinite(obs))

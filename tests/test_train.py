@@ -1,0 +1,198 @@
+"""Training: config merging, smoke runs that save/reload, resume, residual wrapper, errors."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from airship_gym.models import atomic_path, load_model_policy, residual_action
+from train.config import build_config, load_hyperparams, parse_overrides
+from train.train import run_status, train
+
+PVTOL = "airship_gym/PVTOLTrack-v0"
+GLIDE = "airship_gym/AirshipGlide-v0"
+SHORT = {PVTOL: {"episode_duration": 2.0}, GLIDE: {"segment_duration": 5.0,
+                                                   "transition_time": 2.0}}
+FAST = {  # a ~1-2k-step smoke run: small rollouts, frequent evals and checkpoints
+    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 2, "eval_freq": 512,
+            "checkpoint_freq": 512, "eval_window": None},
+    "sac": {"learning_starts": 100, "batch_size": 64, "eval_freq": 300, "checkpoint_freq": 300,
+            "eval_window": None, "policy_kwargs": {"net_arch": [32, 32]}},
+}
+
+
+def smoke_config(algo, env_id, steps, **kw):
+    return build_config(algo, env_id, load_hyperparams(algo, env_id), FAST[algo], seed=0,
+                        timesteps=steps, env_kwargs=SHORT[env_id], **kw)
+
+
+def test_overrides_nest_and_parse_yaml():
+    assert parse_overrides(["gamma=0.9", "policy_kwargs.net_arch=[8, 8]", "normalize=false"]) \
+        == {"gamma": 0.9, "policy_kwargs": {"net_arch": [8, 8]}, "normalize": False}
+    with pytest.raises(ValueError, match="key=value"):
+        parse_overrides(["gamma"])
+
+
+def test_config_splits_run_keys_from_sb3_kwargs():
+    cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), {"n_steps": 32},
+                       timesteps=1000, n_envs=2, env_kwargs={"epsilon": 0.6})
+    assert cfg.n_envs == 2 and cfg.total_timesteps == 1000
+    assert cfg.algo_kwargs["n_steps"] == 32 and "n_envs" not in cfg.algo_kwargs
+    assert cfg.env_kwargs["epsilon"] == 0.6 and "initial_state_noise" in cfg.env_kwargs
+    with pytest.raises(ValueError, match="no block"):
+        load_hyperparams("ppo", "CartPole-v1")
+
+
+@pytest.mark.parametrize("env_id", [PVTOL, GLIDE])
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_smoke_training_saves_and_reloads(tmp_path, algo, env_id):
+    steps = 1024 if algo == "ppo" else 400
+    summary = train(smoke_config(algo, env_id, steps), tmp_path / "run", progress_bar=False)
+    assert summary["status"] == "complete" and summary["num_timesteps"] >= steps
+    assert run_status(tmp_path / "run") == "complete"
+    meta = json.loads((tmp_path / "run" / "model.json").read_text())
+    assert meta["algo"] == algo and meta["vecnormalize"] == "model_vecnormalize.pkl"
+    n = summary["num_timesteps"]
+    names = {p.name for p in (tmp_path / "run" / "checkpoints").iterdir()}
+    assert {f"ckpt_{n}_steps.zip", f"ckpt_vecnormalize_{n}_steps.pkl",
+            f"ckpt_{n}_steps.json"} <= names
+    assert (f"ckpt_replay_buffer_{n}_steps.pkl" in names) == (algo == "sac")
+    assert not [x for x in names if x.startswith(".")]  # no temp file left behind
+    curve = (tmp_path / "run" / "learning_curve.csv").read_text().splitlines()
+    assert curve[0].startswith("timesteps,") and len(curve) >= 3
+    env = gym.make(env_id, **SHORT[env_id])
+    policy = load_model_policy(tmp_path / "run", env)
+    obs, _ = env.reset(seed=0)
+    action, _ = policy.predict(obs)
+    assert action.shape == env.action_space.shape and np.all(np.abs(action) <= 1)
+
+
+def test_ppo_sigterm_checkpoints_and_resume_continues_the_count(tmp_path):
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "train.train", "--algo", "ppo", "--env", PVTOL,
+           "--env-kwargs", json.dumps(SHORT[PVTOL]), "--timesteps", "1000000",
+           "--no-progress-bar", "--out", str(out)]
+    for k, v in FAST["ppo"].items():
+        cmd += ["-p", f"{k}={json.dumps(v)}"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 90
+    while not list((out / "checkpoints").glob("ckpt_*_steps.json")):
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.monotonic() < deadline, "no checkpoint within 90 s"
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+    assert run_status(out) == "partial"
+    cut = max(int(p.name.split("_")[1]) for p in (out / "checkpoints").glob("ckpt_*_steps.json"))
+    assert cut > 0
+    summary = train(*_resume_args(out, cut + 1024), resume=True, progress_bar=False)
+    assert summary["status"] == "complete"
+    assert summary["num_timesteps"] >= cut + 1024
+    assert summary["steps_this_session"] == summary["num_timesteps"] - cut
+    times = [float(r.split(",")[0]) for r in
+             (out / "learning_curve.csv").read_text().splitlines()[1:]]
+    assert times == sorted(times) and times[-1] == summary["num_timesteps"]
+
+
+def _resume_args(out, total):
+    from airship_gym.models import read_json
+    from train.config import TrainConfig
+
+    cfg = TrainConfig.from_dict(read_json(out / "run.json"))
+    cfg.total_timesteps = total
+    return cfg, out
+
+
+def test_starting_over_an_existing_run_needs_resume(tmp_path):
+    cfg = smoke_config("ppo", PVTOL, 256)
+    train(cfg, tmp_path, progress_bar=False)
+    with pytest.raises(ValueError, match="--resume"):
+        train(cfg, tmp_path, progress_bar=False)
+    again = train(cfg, tmp_path, resume=True, progress_bar=False)  # already complete: no-op
+    assert again["status"] == "complete"
+
+
+def test_residual_wrapper_with_zero_agent_action_is_the_baseline():
+    from baselines import make_baseline
+    from train.residual import ResidualActionWrapper
+
+    wrapped = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", scale=0.3)
+    plain = gym.make(PVTOL, **SHORT[PVTOL])
+    base = make_baseline("iid-lqr", plain)
+    obs_w, _ = wrapped.reset(seed=3)
+    obs_p, _ = plain.reset(seed=3)
+    state, start = None, np.array([True])
+    for _ in range(150):
+        action, state = base.predict(obs_p, state, start)
+        start = np.array([False])
+        obs_p, r_p, *_ = plain.step(action)
+        obs_w, r_w, *_ = wrapped.step(np.zeros(2, dtype=np.float32))
+        np.testing.assert_array_equal(obs_w, obs_p)
+        assert r_w == r_p
+
+
+def test_residual_action_is_bounded_and_scaled():
+    np.testing.assert_allclose(residual_action(np.array([0.5, -0.9]), np.array([1.0, -5.0]),
+                                               0.2), [0.7, -1.0], rtol=1e-6)
+
+
+def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
+    from train.residual import ResidualActionWrapper
+
+    cfg = smoke_config("ppo", PVTOL, 256, residual_on="iid-lqr")
+    train(cfg, tmp_path, progress_bar=False)
+    policy = load_model_policy(tmp_path, gym.make(PVTOL, **SHORT[PVTOL]))
+    assert policy.baseline is not None and policy.residual_scale == cfg.residual["scale"]
+    raw = gym.make(PVTOL, **SHORT[PVTOL])
+    wrapped = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr",
+                                    cfg.residual["scale"])
+    obs_r, _ = raw.reset(seed=1)
+    obs_w, _ = wrapped.reset(seed=1)
+    state, start = None, np.array([True])
+    for _ in range(100):
+        action, state = policy.predict(obs_r, state, start)
+        start = np.array([False])
+        obs_r, *_ = raw.step(action)
+        obs_w, *_ = wrapped.step(policy.agent_action(obs_w))
+        np.testing.assert_allclose(obs_r, obs_w, rtol=1e-6, atol=1e-7)
+
+
+def test_missing_or_corrupted_model_is_a_clear_error(tmp_path):
+    env = gym.make(PVTOL, **SHORT[PVTOL])
+    with pytest.raises(ValueError, match="neither a baseline name nor a model file"):
+        load_model_policy(tmp_path / "nope.zip", env)
+    bad = tmp_path / "ppo_model.zip"
+    bad.write_bytes(b"not a zip at all")
+    with pytest.raises(ValueError, match="could not load model"):
+        load_model_policy(bad, env)
+    bad.with_suffix(".json").write_text("{truncated")
+    with pytest.raises(ValueError, match=r"metadata .* unreadable"):
+        load_model_policy(bad, env)
+
+
+def test_atomic_path_leaves_no_partial_file(tmp_path):
+    target = tmp_path / "out.json"
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("killed")
+    assert not target.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_torch_uses_one_thread_in_training(tmp_path):
+    import torch
+
+    train(smoke_config("ppo", PVTOL, 128), tmp_path, progress_bar=False)
+    assert torch.get_num_threads() == 1
+
+
+def test_train_cli_parses_and_reports_bad_input(capsys):
+    from train.train import main
+
+    assert main(["--algo", "ppo", "--env", PVTOL, "--env-kwargs", "{bad"]) == 2
+    assert "--env-kwargs" in capsys.readouterr().err
+    assert main(["--resume", "/nonexistent/run"]) == 2

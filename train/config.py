@@ -1,0 +1,206 @@
+"""Training configuration: RL-Zoo-style YAML hyperparameters, CLI overrides, SB3 kwargs.
+
+``train/hyperparams/{ppo,sac}.yml`` hold one block per env id. A block mixes the algorithm's
+constructor arguments (``n_steps``, ``batch_size``, ``learning_rate``, ``gamma``,
+``policy_kwargs``, ...) with the run keys of :data:`RUN_KEYS` (``n_envs``, ``n_timesteps``,
+``normalize``, evaluation and checkpoint cadence, residual settings). ``-p key=value``
+overrides any key (values parsed as YAML; ``policy_kwargs.net_arch=[64,64]`` sets a nested
+key). Schedules are written ``lin_3e-4`` (linear decay to 0), activations by name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+
+RUN_KEYS = {
+    "n_envs": 1,
+    "n_timesteps": 100_000,
+    "policy": "MlpPolicy",
+    "normalize": False,
+    "normalize_kwargs": {},
+    "env_kwargs": {},
+    "eval_freq": 10_000,
+    "eval_episodes": 3,
+    "eval_seed": 10_000,
+    "eval_env_kwargs": {},
+    "eval_window": None,
+    "checkpoint_freq": 50_000,
+    "residual_scale": 0.2,
+    "residual_options": {},
+}
+"""Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
+
+ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu")
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
+    """The block of ``env_id`` in ``path`` (default ``train/hyperparams/<algo>.yml``)."""
+    file = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
+    try:
+        table = yaml.safe_load(file.read_text(encoding="utf-8")) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"hyperparameter file {str(file)!r} is unreadable: {exc}") from None
+    if env_id not in table:
+        raise ValueError(
+            f"{file.name} has no block for {env_id!r} (has: {sorted(table)}); add one or pass "
+            "--hyperparams FILE"
+        )
+    return dict(table[env_id])
+
+
+def parse_overrides(items: list[str] | None) -> dict[str, Any]:
+    """``["a=1", "policy_kwargs.net_arch=[64,64]"]`` -> nested dict (values parsed as YAML)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"-p expects key=value, got {item!r}")
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ValueError(f"-p {key}: value {text!r} is not valid YAML: {exc}") from None
+        node = out
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out
+
+
+def deep_merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+    """``base`` updated by ``extra``, merging nested dicts."""
+    out = dict(base)
+    for k, v in extra.items():
+        nested = isinstance(v, dict) and isinstance(out.get(k), dict)
+        out[k] = deep_merge(out[k], v) if nested else v
+    return out
+
+
+@dataclass
+class TrainConfig:
+    """Everything a run needs; saved as ``run.json`` so ``--resume`` rebuilds it exactly."""
+
+    algo: str
+    env_id: str
+    seed: int = 0
+    total_timesteps: int = 100_000
+    n_envs: int = 1
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    policy: str = "MlpPolicy"
+    algo_kwargs: dict[str, Any] = field(default_factory=dict)
+    normalize: bool = False
+    normalize_kwargs: dict[str, Any] = field(default_factory=dict)
+    eval_freq: int = 10_000
+    eval_episodes: int = 3
+    eval_seed: int = 10_000
+    eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
+    eval_window: tuple[float, float] | None = None
+    checkpoint_freq: int = 50_000
+    residual: dict[str, Any] | None = None
+    torch_threads: int = 1
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
+        names = set(cls.__dataclass_fields__)
+        unknown = set(data) - names
+        if unknown:
+            raise ValueError(f"run config has unknown keys {sorted(unknown)}")
+        data = dict(data)
+        if data.get("eval_window"):
+            data["eval_window"] = tuple(data["eval_window"])
+        return cls(**data)
+
+
+def build_config(
+    algo: str,
+    env_id: str,
+    hyperparams: dict[str, Any],
+    overrides: dict[str, Any] | None = None,
+    *,
+    seed: int = 0,
+    timesteps: int | None = None,
+    n_envs: int | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    residual_on: str | None = None,
+) -> TrainConfig:
+    """Merge YAML block, ``-p`` overrides and explicit flags (flags win) into a config."""
+    hp = deep_merge(hyperparams, overrides or {})
+    run = {k: hp.pop(k, default) for k, default in RUN_KEYS.items()}
+    merged_env_kwargs = deep_merge(run["env_kwargs"] or {}, env_kwargs or {})
+    residual = None
+    if residual_on:
+        residual = {
+            "baseline": residual_on,
+            "scale": float(run["residual_scale"]),
+            "options": dict(run["residual_options"] or {}),
+        }
+    total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))
+    if total < 1:
+        raise ValueError(f"timesteps must be >= 1, got {total}")
+    n = int(n_envs if n_envs is not None else run["n_envs"])
+    if n < 1:
+        raise ValueError(f"n_envs must be >= 1, got {n}")
+    return TrainConfig(
+        algo=algo,
+        env_id=env_id,
+        seed=int(seed),
+        total_timesteps=total,
+        n_envs=n,
+        env_kwargs=merged_env_kwargs,
+        policy=str(run["policy"]),
+        algo_kwargs=hp,
+        normalize=bool(run["normalize"]),
+        normalize_kwargs=dict(run["normalize_kwargs"] or {}),
+        eval_freq=int(float(run["eval_freq"])),
+        eval_episodes=int(run["eval_episodes"]),
+        eval_seed=int(run["eval_seed"]),
+        eval_env_kwargs=dict(run["eval_env_kwargs"] or {}),
+        eval_window=tuple(float(t) for t in run["eval_window"]) if run["eval_window"] else None,
+        checkpoint_freq=int(float(run["checkpoint_freq"])),
+        residual=residual,
+    )
+
+
+def linear_schedule(initial: float):
+    """SB3 schedule decaying linearly from ``initial`` (progress 1) to 0 (progress 0)."""
+
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * initial
+
+    return schedule
+
+
+def _value(v: Any) -> Any:
+    if isinstance(v, str) and v.startswith("lin_"):
+        return linear_schedule(float(v[4:]))
+    return v
+
+
+def sb3_kwargs(cfg: TrainConfig) -> dict[str, Any]:
+    """Constructor kwargs for the SB3 algorithm (schedules and activations resolved)."""
+    import torch.nn as nn
+
+    kwargs = {k: _value(v) for k, v in cfg.algo_kwargs.items()}
+    for k in ("buffer_size", "learning_starts", "n_steps", "batch_size", "train_freq"):
+        if isinstance(kwargs.get(k), float):
+            kwargs[k] = int(kwargs[k])
+    policy_kwargs = dict(kwargs.pop("policy_kwargs", None) or {})
+    act = policy_kwargs.get("activation_fn")
+    if isinstance(act, str):
+        classes = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
+                   "leaky_relu": nn.LeakyReLU, "gelu": nn.GELU}
+        if act not in classes:
+            raise ValueError(f"activation_fn must be one of {ACTIVATIONS}, got {act!r}")
+        policy_kwargs["activation_fn"] = classes[act]
+    if policy_kwargs:
+        kwargs["policy_kwargs"] = policy_kwargs
+    return kwargs

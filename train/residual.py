@@ -1,0 +1,61 @@
+"""Residual RL: the agent learns a bounded correction on top of an analytic baseline.
+
+:class:`ResidualActionWrapper` executes ``clip(base + scale * clip(agent, -1, 1), -1, 1)``
+where ``base`` is the baseline's ``predict`` on the observation the agent saw, with the
+baseline's own controller state (reset at every episode start). The same formula,
+:func:`airship_gym.models.residual_action`, rebuilds the policy at evaluation time, so a saved
+residual model scores on the raw env exactly as it trained.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from airship_gym.models import residual_action
+
+
+class ResidualActionWrapper(gym.Wrapper):
+    """Adds the agent's scaled action to baseline ``name``'s action (same observation).
+
+    Observation space is unchanged; the action space is the env's normalized [-1, 1] box,
+    read as a correction of at most ``scale`` per channel.
+    """
+
+    def __init__(
+        self, env: gym.Env, baseline: str, scale: float = 0.2, **options: Any
+    ) -> None:
+        super().__init__(env)
+        from baselines import make_baseline
+
+        if not scale > 0:
+            raise ValueError(f"residual_scale must be > 0, got {scale}")
+        self.baseline_name = baseline
+        self.scale = float(scale)
+        self.baseline = make_baseline(baseline, env, **options)
+        self._obs: np.ndarray | None = None
+        self._state: Any = None
+        self._start = True
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._obs, self._state, self._start = obs, None, True
+        return obs, info
+
+    def base_action(self) -> np.ndarray:
+        """The baseline's action for the current observation (advances its state)."""
+        if self._obs is None:
+            raise RuntimeError("call reset() before step()")
+        action, self._state = self.baseline.predict(
+            self._obs, self._state, np.array([self._start]), True
+        )
+        self._start = False
+        return np.asarray(action, dtype=np.float32)
+
+    def step(self, action: np.ndarray):
+        combined = residual_action(self.base_action(), action, self.scale)
+        obs, reward, terminated, truncated, info = self.env.step(combined)
+        self._obs = obs
+        return obs, reward, terminated, truncated, info

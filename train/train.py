@@ -1,0 +1,275 @@
+"""Train PPO or SAC on an airship-gym env (``python -m train.train`` / ``airship-gym train``).
+
+Thin RL-Zoo-style script: parse, load the YAML block of the env id, build the vec env
+(``make_vec_env`` + ``Monitor``, optional ``VecNormalize`` and residual wrapper), learn with
+checkpoint / shared-metric eval / signal callbacks, save. Output directory::
+
+    OUT/run.json                  the full config (--resume rebuilds the run from it)
+    OUT/model.zip, model.json     final model; model.json (written last) marks completion
+    OUT/model_vecnormalize.pkl    VecNormalize statistics of the final model
+    OUT/best_model.*              best eval (fewest failures, then lowest headline metric)
+    OUT/learning_curve.csv        timesteps -> eval headline metric on fixed seeds
+    OUT/checkpoints/ckpt_*        model, VecNormalize, replay buffer (SAC), metadata
+    OUT/tb/                       TensorBoard logs
+
+SIGINT/SIGTERM save a checkpoint and exit with ``128 + signum``; ``--resume OUT`` continues
+from the newest checkpoint with ``reset_num_timesteps=False``. Every file is written
+atomically (temp + ``os.replace``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from airship_gym.models import (
+    MODEL_FILE,
+    atomic_write_json,
+    metadata_path,
+    read_json,
+)
+from train.config import TrainConfig, build_config, load_hyperparams, parse_overrides
+
+ALGOS = ("ppo", "sac")
+RUN_FILE = "run.json"
+SESSIONS_FILE = "sessions.json"
+"""One entry per training session of a run (steps, wall time, steps/s, how it ended)."""
+CHECKPOINT_DIR = "checkpoints"
+
+
+def add_train_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags shared by ``python -m train.train`` and ``airship-gym train``."""
+    p.add_argument("--algo", choices=ALGOS, help="ppo or sac (required unless --resume)")
+    p.add_argument("--env", help="env id, e.g. airship_gym/PVTOLTrack-v0")
+    p.add_argument("--env-kwargs", default=None, help="JSON object of env kwargs")
+    p.add_argument("--timesteps", type=float, default=None, help="total budget (default: YAML)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: YAML)")
+    p.add_argument("--out", default=None, help="run directory (default runs/<algo>-<env>-s<seed>)")
+    p.add_argument("--resume", default=None, metavar="DIR",
+                   help="continue the run in DIR from its newest checkpoint")
+    p.add_argument("--residual-on", default=None, metavar="BASELINE",
+                   help="learn a residual on top of this baseline (e.g. iid-lqr)")
+    p.add_argument("--hyperparams", default=None, metavar="FILE",
+                   help="YAML file (default train/hyperparams/<algo>.yml)")
+    p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a hyperparameter (YAML value; dotted keys nest)")
+    p.add_argument("--torch-threads", type=int, default=1,
+                   help="torch threads (1: fastest per process on 2 shared cores)")
+    p.add_argument("--no-progress-bar", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON summary at the end")
+
+
+def default_out(cfg: TrainConfig) -> Path:
+    short = cfg.env_id.split("/")[-1].split("-")[0].lower()
+    tag = f"-res-{cfg.residual['baseline']}" if cfg.residual else ""
+    return Path("runs") / f"{cfg.algo}{tag}-{short}-s{cfg.seed}"
+
+
+def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
+    """A new run's config and directory from the flags (``--resume`` reads ``run.json``)."""
+    from airship_gym.commands.evaluate import parse_json_dict
+
+    if args.resume:
+        run_dir = Path(args.resume)
+        if not (run_dir / RUN_FILE).is_file():
+            raise ValueError(f"--resume {args.resume!r}: no {RUN_FILE} there")
+        cfg = TrainConfig.from_dict(read_json(run_dir / RUN_FILE, "run config"))
+        if args.timesteps is not None:  # extend (or set) the budget
+            cfg.total_timesteps = int(args.timesteps)
+        cfg.torch_threads = args.torch_threads
+        return cfg, run_dir
+    if not args.algo or not args.env:
+        raise ValueError("--algo and --env are required (or --resume DIR)")
+    hp = load_hyperparams(args.algo, args.env, args.hyperparams)
+    cfg = build_config(
+        args.algo, args.env, hp, parse_overrides(args.param), seed=args.seed,
+        timesteps=args.timesteps, n_envs=args.n_envs,
+        env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs),
+        residual_on=args.residual_on,
+    )
+    cfg.torch_threads = args.torch_threads
+    return cfg, Path(args.out) if args.out else default_out(cfg)
+
+
+def run_status(run_dir: str | Path, total_timesteps: int | None = None) -> str:
+    """``"complete"`` (final model with the budget reached), ``"partial"`` or ``"new"``."""
+    run_dir = Path(run_dir)
+    if not (run_dir / RUN_FILE).is_file():
+        return "new"
+    meta_file = metadata_path(run_dir / MODEL_FILE)
+    if meta_file.is_file():
+        try:
+            meta = read_json(meta_file)
+        except ValueError:
+            return "partial"
+        target = total_timesteps
+        if target is None:
+            target = read_json(run_dir / RUN_FILE).get("total_timesteps", 0)
+        if meta.get("num_timesteps", 0) >= int(target):
+            return "complete"
+    return "partial"
+
+
+def _model_metadata(cfg: TrainConfig) -> dict[str, Any]:
+    return {"algo": cfg.algo, "env_id": cfg.env_id, "env_kwargs": cfg.env_kwargs,
+            "seed": cfg.seed, "residual": cfg.residual, "total_timesteps": cfg.total_timesteps}
+
+
+def _make_venv(cfg: TrainConfig, seed: int):
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import airship_gym  # noqa: F401  (registers the envs)
+    from train.residual import ResidualActionWrapper
+
+    wrapper, wrapper_kwargs = None, None
+    if cfg.residual:
+        wrapper = ResidualActionWrapper
+        wrapper_kwargs = {"baseline": cfg.residual["baseline"], "scale": cfg.residual["scale"],
+                          **cfg.residual.get("options", {})}
+    return make_vec_env(cfg.env_id, n_envs=cfg.n_envs, seed=seed, env_kwargs=cfg.env_kwargs,
+                        wrapper_class=wrapper, wrapper_kwargs=wrapper_kwargs)
+
+
+def _build_model(cfg: TrainConfig, run_dir: Path, checkpoint: Path | None):
+    import stable_baselines3 as sb3
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from train.config import sb3_kwargs
+
+    cls = getattr(sb3, cfg.algo.upper())
+    tb = str(run_dir / "tb")
+    if checkpoint is None:
+        venv = _make_venv(cfg, cfg.seed)
+        if cfg.normalize:
+            nk = {"gamma": cfg.algo_kwargs.get("gamma", 0.99), **cfg.normalize_kwargs}
+            venv = VecNormalize(venv, **nk)
+        model = cls(cfg.policy, venv, seed=cfg.seed, device="cpu", tensorboard_log=tb,
+                    verbose=0, **sb3_kwargs(cfg))
+        return model, False
+    meta = read_json(metadata_path(checkpoint), "checkpoint metadata")
+    venv = _make_venv(cfg, cfg.seed + int(meta["num_timesteps"]))  # fresh episodes on resume
+    if meta.get("vecnormalize"):
+        venv = VecNormalize.load(str(checkpoint.parent / meta["vecnormalize"]), venv)
+        venv.training = True
+    model = cls.load(str(checkpoint), env=venv, device="cpu", tensorboard_log=tb)
+    if meta.get("replay_buffer") and hasattr(model, "load_replay_buffer"):
+        model.load_replay_buffer(str(checkpoint.parent / meta["replay_buffer"]))
+    return model, True
+
+
+def _record_session(run_dir: Path, entry: dict[str, Any]) -> None:
+    path = run_dir / SESSIONS_FILE
+    sessions = read_json(path, "sessions").get("sessions", []) if path.is_file() else []
+    atomic_write_json(path, {"sessions": [*sessions, entry]})
+
+
+def read_sessions(run_dir: str | Path) -> list[dict[str, Any]]:
+    """The recorded training sessions of a run (empty when none)."""
+    path = Path(run_dir) / SESSIONS_FILE
+    return read_json(path, "sessions").get("sessions", []) if path.is_file() else []
+
+
+def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False,
+          progress_bar: bool = True, verbose: int = 0) -> dict[str, Any]:
+    """Run (or continue) training; returns a summary with ``status`` and ``exit_code``."""
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from train.callbacks import (
+        AtomicCheckpointCallback,
+        SharedMetricsEvalCallback,
+        SignalStop,
+        StopOnSignalCallback,
+        latest_checkpoint,
+        save_model_files,
+    )
+
+    torch.set_num_threads(cfg.torch_threads)
+    run_dir = Path(run_dir)
+    if not resume and run_status(run_dir) != "new":
+        raise ValueError(f"{run_dir} already holds a run; pass --resume {run_dir} to continue it")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(run_dir / RUN_FILE, cfg.to_dict())
+    if resume and run_status(run_dir, cfg.total_timesteps) == "complete":
+        meta = read_json(metadata_path(run_dir / MODEL_FILE))
+        return {"status": "complete", "exit_code": 0, "run_dir": str(run_dir),
+                "num_timesteps": meta["num_timesteps"], "steps_per_second": None}
+    checkpoint = latest_checkpoint(run_dir / CHECKPOINT_DIR) if resume else None
+    model, resumed = _build_model(cfg, run_dir, checkpoint)
+    start_steps = int(model.num_timesteps)
+    metadata = _model_metadata(cfg)
+    stop = SignalStop()
+    ckpt = AtomicCheckpointCallback(
+        max(cfg.checkpoint_freq // cfg.n_envs, 1), run_dir / CHECKPOINT_DIR, metadata,
+        save_replay_buffer=hasattr(model, "replay_buffer"),
+    )
+    evaluator = SharedMetricsEvalCallback(
+        cfg.env_id, {**cfg.env_kwargs, **cfg.eval_env_kwargs},
+        list(range(cfg.eval_seed, cfg.eval_seed + cfg.eval_episodes)),
+        max(cfg.eval_freq // cfg.n_envs, 1), run_dir, metadata, cfg.residual, stop,
+        window=cfg.eval_window, verbose=verbose,
+    )
+    t0 = time.monotonic()
+    try:
+        remaining = max(cfg.total_timesteps - start_steps, 0)  # 0: just finalize
+        model.learn(remaining, callback=CallbackList([ckpt, evaluator, StopOnSignalCallback(stop)]),
+                    progress_bar=progress_bar, reset_num_timesteps=not resumed,
+                    tb_log_name="run")
+        elapsed = time.monotonic() - t0
+        ckpt.save_checkpoint()
+        steps = int(model.num_timesteps) - start_steps
+        summary: dict[str, Any] = {
+            "run_dir": str(run_dir), "num_timesteps": int(model.num_timesteps),
+            "steps_this_session": steps,
+            "steps_per_second": steps / elapsed if elapsed > 0 else None,
+        }
+        if stop.requested:
+            summary.update(status="interrupted", exit_code=128 + int(stop.signum))
+        else:
+            if not evaluator.rows or evaluator.rows[-1]["timesteps"] < model.num_timesteps:
+                evaluator.evaluate_now()
+            save_model_files(model, run_dir / MODEL_FILE, {**metadata, "complete": True})
+            summary.update(status="complete", exit_code=0,
+                           final_eval=evaluator.rows[-1] if evaluator.rows else {})
+        _record_session(run_dir, {"start_steps": start_steps, "wall_time_s": elapsed,
+                                  **{k: summary[k] for k in ("num_timesteps", "status",
+                                                             "steps_per_second")}})
+        return summary
+    finally:
+        stop.close()
+        model.get_env().close()
+        evaluator.raw_eval_env.close()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Entry point shared by both command lines."""
+    cfg, run_dir = config_from_args(args)
+    summary = train(cfg, run_dir, resume=bool(args.resume),
+                    progress_bar=not args.no_progress_bar)
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+    else:
+        print(f"{summary['status']}: {summary['num_timesteps']} timesteps in {run_dir}",
+              file=sys.stderr)
+    return int(summary["exit_code"])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m train.train", description=__doc__.split(
+        "\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_train_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except ValueError as exc:
+        print(f"train: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
