@@ -19,6 +19,7 @@ from typing import Any
 
 PVTOL_ID = "airship_gym/PVTOLTrack-v0"
 GLIDE_ID = "airship_gym/AirshipGlide-v0"
+SIXDOF_ID = "airship_gym/Airship6DOF-v0"
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,7 @@ class Headline:
 HEADLINES = {
     PVTOL_ID: Headline("rms_tracking_error"),
     GLIDE_ID: Headline("rms_glide_angle_error_deg"),
+    SIXDOF_ID: Headline("rms_path_deviation"),
 }
 
 
@@ -124,9 +126,19 @@ def _glide_suite(duration: float | None, seeds: tuple[int, ...], names: set[str]
     return [c for c in conditions if names is None or c.name in names]
 
 
+def _sixdof_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
+    """The glide conditions (same kwargs) plus a crosswind across the first segment."""
+    conditions = _glide_suite(duration, seeds, None)
+    kw = dict(conditions[0].env_kwargs)
+    conditions.insert(2, Condition(
+        "crosswind", {**kw, "wind_speed": 0.5, "wind_angle_deg": 0.0, "wind_heading_deg": 90.0},
+        description="horizontal 0.5 m/s wind from port (azimuth 90°)"))
+    return [c for c in conditions if names is None or c.name in names]
+
+
 def suite(env_id: str, name: str = "full") -> list[Condition]:
     """The conditions of suite ``name`` (``full``, ``demo``, ``smoke``) for ``env_id``."""
-    builders = {PVTOL_ID: _pvtol_suite, GLIDE_ID: _glide_suite}
+    builders = {PVTOL_ID: _pvtol_suite, GLIDE_ID: _glide_suite, SIXDOF_ID: _sixdof_suite}
     if env_id not in builders:
         raise ValueError(f"no evaluation suite for {env_id!r}; suites exist for {sorted(builders)}")
     if name == "full":
@@ -140,8 +152,8 @@ def suite(env_id: str, name: str = "full") -> list[Condition]:
 
 
 SUITE_NAMES = ("full", "demo", "smoke")
-SUITE_ENV_IDS = (PVTOL_ID, GLIDE_ID)
-"""Env ids with suites (``Airship6DOF-v0`` landed after this module; its suite is pending)."""
+SUITE_ENV_IDS = (PVTOL_ID, GLIDE_ID, SIXDOF_ID)
+"""Env ids with suites."""
 
 
 def select(conditions: list[Condition], names: list[str] | None) -> list[Condition]:

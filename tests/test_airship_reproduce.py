@@ -59,7 +59,8 @@ def test_every_segment_is_controllable_and_only_table2_minus_30_is_stable():
 
 
 def test_reproduce_smoke_writes_figures_and_tables(tmp_path):
-    cfg = AirshipReproductionConfig(path=(20.0, -20.0), segment_duration=20.0, dt=0.5)
+    cfg = AirshipReproductionConfig(path=(20.0, -20.0), segment_duration=20.0, dt=0.5,
+                                    sixdof="quick")
     result = run(cfg, str(tmp_path), progress=False)
     for group in ("sec41", "sec42"):
         for kind in ("states", "internal", "path"):
@@ -77,6 +78,8 @@ def test_reproduce_smoke_writes_figures_and_tables(tmp_path):
         windy["metrics"]["final_glide_angle_error_deg"], abs=1e-4)  # RK4 error at dt = 0.5
     assert stored["table2"]["within_tolerance"] and stored["table3_paper_reading"][
         "within_tolerance"]
+    assert "planar_consistency" in stored["sixdof"]
     table = (tmp_path / "airship.md").read_text()
+    assert "6-DOF" in table
     assert "52.4427" in table and "xi = -30 deg has no right-half-plane eigenvalue" in table
     assert markdown(result).strip() == table.strip()

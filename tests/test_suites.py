@@ -7,11 +7,9 @@ import airship_gym
 from airship_gym import suites
 from baselines import baseline_names, make_baseline
 
-PENDING = {"airship_gym/Airship6DOF-v0"}  # registered during the suites' session: no suite yet
-
 
 def test_every_registered_env_has_a_suite():
-    assert set(airship_gym.ENV_IDS) - PENDING <= set(suites.SUITE_ENV_IDS)
+    assert set(airship_gym.ENV_IDS) <= set(suites.SUITE_ENV_IDS)
 
 
 @pytest.mark.parametrize("env_id", suites.SUITE_ENV_IDS)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -94,6 +95,8 @@ class AirshipReproductionConfig:
     wind_angle_deg: float = TABLE3_WIND_ANGLE_DEG
     pd_gains: tuple[str, ...] = ("paper-1", "paper-0.1")
     env_kwargs: dict[str, Any] = field(default_factory=lambda: dict(REPRODUCTION_ENVELOPE))
+    sixdof: str = "full"
+    """6-DOF section (issue 6): "full", "quick" (40 s segments) or "off"."""
 
 
 def default_config() -> AirshipReproductionConfig:
@@ -292,6 +295,10 @@ def run(cfg: AirshipReproductionConfig, out_dir: str, progress: bool = True) -> 
         "out_dir": out_dir,
     }
     result["findings"] = findings(result)
+    if cfg.sixdof != "off":
+        from airship_gym.reproduction.airship_6dof import reproduce_sixdof
+
+        _, result["sixdof"] = reproduce_sixdof(Path(out_dir), quick=cfg.sixdof == "quick")
     write_report(result, markdown(result), out_dir, "airship")
     return result
 
@@ -507,6 +514,10 @@ def markdown(result: dict[str, Any]) -> str:
             out.append(markdown_table(["xi [deg]", "", "theta", "u", "w", "r_y1", "m_q"],
                                       rows, digits=6))
     out += ["", "Figures: " + ", ".join(os.path.basename(f) for f in result["figures"])]
+    if "sixdof" in result:
+        from airship_gym.reproduction import airship_6dof
+
+        out += ["", airship_6dof.markdown(result["sixdof"])]
     return "\n".join(out)
 
 
