@@ -29,6 +29,7 @@ def _register() -> None:
         gym.register(
             id="airship_gym/PVTOLTrack-v0",
             entry_point="airship_gym.envs.pvtol_track:PVTOLTrackEnv",
+            vector_entry_point="airship_gym.envs.pvtol_track_vector:PVTOLTrackVectorEnv",
             disable_env_checker=False,
         )
     if "airship_gym/AirshipGlide-v0" not in registry:

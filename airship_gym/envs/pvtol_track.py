@@ -3,13 +3,19 @@
 A thin Gymnasium layer over :mod:`airship_gym.pvtol.dynamics` (eq 5, RK4 with zero-order-hold
 input), :mod:`airship_gym.pvtol.references` (circle, Sim-2 maneuver) and
 :mod:`airship_gym.pvtol.disturbance`; the reward comes from :mod:`airship_gym.metrics`.
+
+The task rules (action map, reference terms, observation, loss and divergence tests, episode
+start) are module functions written once with plain arithmetic and generic over Python floats
+(:data:`FLOAT_OPS`, the single env's hot path: no numpy call) and numpy columns
+(:data:`ARRAY_OPS`, :class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`), so
+both envs execute the same IEEE operations in the same order, like the dynamics module.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any, ClassVar
+from collections.abc import Callable, Sequence
+from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -34,10 +40,144 @@ PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 _DIVERGENCE_LIMIT = 1e6
 """A state component beyond this magnitude (or non-finite) counts as diverged."""
 
+_NO_DISTURBANCE = (0.0, 0.0)
 
-def _piecewise_to_control(a: float, low: float, trim: float, high: float) -> float:
-    """Normalized action in [-1, 1] (already clipped) to physical input."""
-    return trim + a * (high - trim) if a >= 0.0 else trim + a * (trim - low)
+_MAX_TABLE_STEPS = 200_000
+"""Episodes up to this many steps look the reference up in a table (~0.4 kB per step)."""
+
+
+# ------------------------------------------------------------------------------ task rules
+class ElementOps(NamedTuple):
+    """The element-wise functions the task rules need, for floats or for numpy arrays."""
+
+    sin: Callable[[Any], Any]
+    cos: Callable[[Any], Any]
+    where: Callable[[Any, Any, Any], Any]
+    clip: Callable[[Any, Any, Any], Any]
+
+
+def _where_float(cond: bool, a: float, b: float) -> float:
+    return a if cond else b
+
+
+def _clip_float(v: float, low: float, high: float) -> float:
+    return low if v < low else (high if v > high else v)
+
+
+FLOAT_OPS = ElementOps(math.sin, math.cos, _where_float, _clip_float)
+"""Python-float path (the single env)."""
+ARRAY_OPS = ElementOps(np.sin, np.cos, np.where, np.clip)
+"""numpy-column path (the vector env)."""
+
+
+def control_from_action(
+    a1: Any, a2: Any, scales: tuple[tuple[float, float], tuple[float, float]], ops: ElementOps
+) -> tuple[Any, Any]:
+    """Clipped normalized action ``(a1, a2)`` to physical ``(u1, u2)`` (piecewise linear).
+
+    ``scales`` is ``((trim - low, high - trim)`` for u1, the same for u2``)``.
+    """
+    (b1, t1), (b2, t2) = scales
+    return (
+        HOVER_CONTROL[0] + a1 * ops.where(a1 >= 0.0, t1, b1),
+        HOVER_CONTROL[1] + a2 * ops.where(a2 >= 0.0, t2, b2),
+    )
+
+
+def reference_terms(
+    t: Any, radius: Any, omega: Any, switch_time: Any, radius2: Any, omega2: Any,
+    continuous_phase: Any, ops: ElementOps,
+) -> tuple[Any, ...]:
+    """``(y_d, y_d', y_d'', z_d, z_d', z_d'', sin, cos of phase, omega, R)`` at time ``t``.
+
+    The arithmetic of ``CircleReference`` / ``ManeuverReference.sample`` (a circle is a
+    maneuver with ``switch_time = inf``); tests pin the two against each other.
+    """
+    second = t >= switch_time
+    w = ops.where(second, omega2, omega)
+    r = ops.where(second, radius2, radius)
+    phase = ops.where(
+        second & continuous_phase, omega * switch_time + omega2 * (t - switch_time), w * t
+    )
+    s = ops.sin(phase)
+    c = ops.cos(phase)
+    r1 = r * w
+    r2 = r1 * w
+    # y_d = R cos(omega t), z_d = R sin(omega t) (sec 3) and their derivatives
+    return (r * c, -r1 * s, -r2 * c, r * s, r1 * c, -r2 * s, s, c, w, r)
+
+
+def tracking_observation(
+    x: Sequence[Any], ref: Sequence[Any], frac: Any, max_position_error: float, ops: ElementOps
+) -> tuple[Any, ...]:
+    """The 14 observation components (class docstring table) from state and reference."""
+    y, vy, z, vz, phi, w = x
+    y_d, vy_d, ay_d, z_d, vz_d, az_d, s, c, omega, radius = ref
+    lim = max_position_error
+    return (
+        ops.clip(y - y_d, -lim, lim), ops.clip(z - z_d, -lim, lim), vy - vy_d, vz - vz_d,
+        ops.sin(phi), ops.cos(phi), w, ay_d, az_d, s, c, omega, radius, frac,
+    )
+
+
+def within_limits(x: Sequence[Any]) -> Any:
+    """True where every state component is finite and below the divergence limit 1e6."""
+    lim = _DIVERGENCE_LIMIT
+    y, vy, z, vz, phi, w = x
+    return (
+        (abs(y) < lim) & (abs(vy) < lim) & (abs(z) < lim)
+        & (abs(vz) < lim) & (abs(phi) < lim) & (abs(w) < lim)
+    )
+
+
+def is_lost(
+    e_y: Any, e_z: Any, phi: Any, max_position_error: float, max_abs_phi: float
+) -> Any:
+    """Loss (termination) test: ``||e|| > max_position_error`` or ``|phi| > max_abs_phi``."""
+    return (e_y * e_y + e_z * e_z > max_position_error**2) | (abs(phi) > max_abs_phi)
+
+
+def draw_episode_start(
+    rng: np.random.Generator,
+    initial_state: tuple[float, ...],
+    noise: tuple[float, ...] | None,
+    disturbance: ForceDisturbance,
+    n_steps: int,
+    dt: float,
+) -> tuple[tuple[float, ...], np.ndarray | None]:
+    """Initial state (with uniform noise) and disturbance path (None if zero) of an episode.
+
+    Draws from ``rng`` in a fixed order (noise, then gusts), so equal seeds give equal starts.
+    """
+    x0 = initial_state
+    if noise is not None:
+        w = np.asarray(noise)
+        x0 = tuple((np.asarray(x0) + rng.uniform(-w, w)).tolist())
+    path = None if disturbance.is_zero else disturbance.sample_path(rng, n_steps, dt)
+    return tuple(float(v) for v in x0), path
+
+
+def reference_parameters(reference: Any) -> tuple[float, float, float, float, float, bool]:
+    """``(radius, omega, switch_time, radius2, omega2, continuous_phase)`` of a reference
+    object, a circle as a maneuver that never switches (the arguments of
+    :func:`reference_terms`)."""
+    r = reference
+    if hasattr(r, "switch_time"):
+        return (r.radius, r.omega, r.switch_time, r.radius2, r.omega2, r.continuous_phase)
+    return (r.radius, r.omega, math.inf, r.radius, r.omega, False)
+
+
+def reference_table(n_steps: int, dt: float, parameters: Sequence[Any]) -> np.ndarray:
+    """:func:`reference_terms` at ``t = k dt`` for ``k = 0..n_steps``, shape (n_steps + 1, 10).
+
+    The reference depends on the step index only, so the envs look it up instead of
+    evaluating it every step (computed by the same function, bit for bit: ``np.sin`` and
+    ``math.sin`` agree, ``k * dt`` is the same product).
+    """
+    t = np.arange(n_steps + 1) * dt
+    with np.errstate(invalid="ignore"):  # inf - inf in the unused branch of a circle
+        cols = reference_terms(t, *parameters, ARRAY_OPS)
+    return np.stack(np.broadcast_arrays(*cols), axis=-1)
 
 
 class PVTOLTrackEnv(gym.Env):
@@ -157,8 +297,12 @@ class PVTOLTrackEnv(gym.Env):
 
     ## Vectorized environment
 
-    ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=8, vectorization_mode="sync")``
-    (or ``"async"``; the env pickles).
+    ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
+    vectorization_mode="vector_entry_point", domain_randomization={"epsilon": (0.3, 0.7)})``
+    steps all envs in one numpy computation
+    (:class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`, same rules as this
+    class, per-env conditions); ``vectorization_mode="sync"`` / ``"async"`` also work (the env
+    pickles).
 
     ## Version History
 
@@ -278,13 +422,18 @@ class PVTOLTrackEnv(gym.Env):
             (HOVER_CONTROL[0] - self.u1_bounds[0], self.u1_bounds[1] - HOVER_CONTROL[0]),
             (HOVER_CONTROL[1] - self.u2_bounds[0], self.u2_bounds[1] - HOVER_CONTROL[1]),
         )
+        self.reference_parameters = reference_parameters(self.reference)
+        self._reference_rows: list[tuple[float, ...]] | None = None  # built on first reset
+        self._step_constants = (
+            self.epsilon, self.dt, self.substeps, self.n_steps, self.max_position_error,
+            self.max_abs_phi,
+        )
 
         self.state: tuple[float, ...] = self.initial_state
         self.time = 0.0
         self._step_count = 0
         self._disturbance_path: list[list[float]] | None = None
         self._last_obs: np.ndarray | None = None
-        self._ref_pos = (0.0, 0.0)
         self._trace: list[tuple[float, float]] = []
         self._figure: Any = None
         self._artists: dict[str, Any] = {}
@@ -313,10 +462,7 @@ class PVTOLTrackEnv(gym.Env):
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
         """Normalized action(s) ``(..., 2)`` to physical ``(u1, u2)``; clips to [-1, 1] first."""
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        trim = np.asarray(HOVER_CONTROL)
-        below = np.array([s[0] for s in self._a_scale])
-        above = np.array([s[1] for s in self._a_scale])
-        return trim + a * np.where(a >= 0.0, above, below)
+        return np.stack(control_from_action(a[..., 0], a[..., 1], self._a_scale, ARRAY_OPS), -1)
 
     def control_to_action(self, control: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`action_to_control` for ``(..., 2)`` inputs, clipped to [-1, 1]."""
@@ -326,23 +472,18 @@ class PVTOLTrackEnv(gym.Env):
         return np.clip(du / np.where(du >= 0.0, above, below), -1.0, 1.0)
 
     # ---------------------------------------------------------------- core loop
-    def _observe(self, x: tuple[float, ...], t: float, frac: float) -> np.ndarray:
-        r = self.reference.sample(t)
-        ry, rz = r.y, r.z
-        lim = self.max_position_error
-        e_y = min(max(x[0] - ry[0], -lim), lim)
-        e_z = min(max(x[2] - rz[0], -lim), lim)
-        phi = x[4]
-        self._ref_pos = (ry[0], rz[0])
-        return np.array(
-            (e_y, e_z, x[1] - ry[1], x[3] - rz[1], math.sin(phi), math.cos(phi), x[5],
-             ry[2], rz[2], math.sin(r.phase), math.cos(r.phase), r.omega, r.radius, frac),
-            dtype=np.float32,
-        )
+    def _reference(self, k: int) -> tuple[float, ...]:
+        """:func:`reference_terms` at step ``k`` (table lookup when the table exists)."""
+        rows = self._reference_rows
+        if rows:
+            return rows[k]
+        return reference_terms(k * self.dt, *self.reference_parameters, FLOAT_OPS)
 
-    def _info(self, control: tuple[float, float], diverged: bool) -> dict[str, Any]:
-        x = self.state
-        y_d, z_d = self._ref_pos
+    def _info(
+        self, x: tuple[float, ...], ref: tuple[float, ...], control: tuple[float, float],
+        diverged: bool,
+    ) -> dict[str, Any]:
+        y_d, z_d = ref[0], ref[3]
         # one allocation; the four arrays are views of a fresh buffer each step
         buf = np.array((*x, y_d, z_d, x[0] - y_d, x[2] - z_d, *control))
         return {
@@ -364,32 +505,36 @@ class PVTOLTrackEnv(gym.Env):
         if options and "initial_state" in options:
             x0 = check_vector("options['initial_state']", options["initial_state"], 6)
             self._check_start("options['initial_state']", x0, self.initial_state_noise)
-        if self.initial_state_noise is not None:
-            w = np.asarray(self.initial_state_noise)
-            x0 = tuple((np.asarray(x0) + self.np_random.uniform(-w, w)).tolist())
-        self.state = tuple(float(v) for v in x0)
+        self.state, path = draw_episode_start(
+            self.np_random, x0, self.initial_state_noise, self.disturbance, self.n_steps, self.dt
+        )
+        self._disturbance_path = None if path is None else path.tolist()
         self.time = 0.0
         self._step_count = 0
-        if self.disturbance.is_zero:
-            self._disturbance_path = None
-        else:
-            self._disturbance_path = self.disturbance.sample_path(
-                self.np_random, self.n_steps, self.dt
-            ).tolist()
-        obs = self._observe(self.state, 0.0, 0.0)
+        if self._reference_rows is None:
+            if self.n_steps <= _MAX_TABLE_STEPS:
+                rows = reference_table(self.n_steps, self.dt, self.reference_parameters)
+                self._reference_rows = list(map(tuple, rows.tolist()))
+            else:
+                self._reference_rows = []
+        ref = self._reference(0)
+        obs = np.array(
+            tracking_observation(self.state, ref, 0.0, self.max_position_error, FLOAT_OPS),
+            dtype=np.float32,
+        )
         self._last_obs = obs
         if self.render_mode is not None:
             self._trace = [(self.state[0], self.state[2])]
             if self.render_mode == "human":
                 self.render()
-        return obs, self._info(HOVER_CONTROL, False)
+        return obs, self._info(self.state, ref, HOVER_CONTROL, False)
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._last_obs is None:
             raise RuntimeError("call reset() before step()")
-        if isinstance(action, np.ndarray) and action.shape == (2,):
+        if type(action) is np.ndarray and action.shape == (2,):
             a1, a2 = action.tolist()
         else:
             arr = np.asarray(action, dtype=np.float64)
@@ -398,49 +543,38 @@ class PVTOLTrackEnv(gym.Env):
             a1, a2 = arr.tolist()
         if not (math.isfinite(a1) and math.isfinite(a2)):
             raise ValueError(f"action must be finite, got {action!r}")
-        a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
+        a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)  # clip to [-1, 1]
         a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
-        (b1, t1), (b2, t2) = self._a_scale
-        u = (
-            HOVER_CONTROL[0] + a1 * (t1 if a1 >= 0.0 else b1),
-            HOVER_CONTROL[1] + a2 * (t2 if a2 >= 0.0 else b2),
-        )
+        u = control_from_action(a1, a2, self._a_scale, FLOAT_OPS)
+        eps, dt, substeps, n_steps, lim, max_phi = self._step_constants
         k = self._step_count
-        d = (0.0, 0.0) if self._disturbance_path is None else self._disturbance_path[k]
-        x_new = rk4_step(self.state, u, self.epsilon, self.dt, self.substeps, d)
+        d = _NO_DISTURBANCE if self._disturbance_path is None else self._disturbance_path[k]
+        x_new = rk4_step(self.state, u, eps, dt, substeps, d)
         k += 1
         self._step_count = k
-        self.time = t = k * self.dt
-        time_left = self.episode_duration - t
-        lim = _DIVERGENCE_LIMIT
-        total = sum(x_new)  # NaN if any component is NaN (max/min may skip a NaN)
-        diverged = not (-lim < min(x_new) and max(x_new) < lim and total == total)
+        self.time = t = k * dt
+        rows = self._reference_rows
+        ref = rows[k] if rows else self._reference(k)
+        diverged = not within_limits(x_new)
         if diverged:  # keep the last finite state and observation (within bounds)
             x = self.state
             obs = self._last_obs
-            self._observe(x, t, k / self.n_steps)  # only for the reference at time t
-            y_d, z_d = self._ref_pos
-            e_y, e_z = x[0] - y_d, x[2] - z_d
-            terminated = True
         else:
             self.state = x = x_new
-            obs = self._observe(x, t, k / self.n_steps)
+            obs = np.array(tracking_observation(x, ref, k / n_steps, lim, FLOAT_OPS), np.float32)
             self._last_obs = obs
-            y_d, z_d = self._ref_pos
-            e_y, e_z = x[0] - y_d, x[2] - z_d
-            terminated = (
-                e_y * e_y + e_z * e_z > self.max_position_error**2
-                or abs(x[4]) > self.max_abs_phi
-            )
-        reward = metrics.pvtol_step_reward(e_y, e_z, (a1, a2), self.dt)
+        e_y = x[0] - ref[0]
+        e_z = x[2] - ref[3]
+        terminated = diverged or is_lost(e_y, e_z, x[4], lim, max_phi)
+        reward = metrics.pvtol_step_reward(e_y, e_z, (a1, a2), dt)
         if terminated:
-            reward += metrics.pvtol_termination_penalty(time_left, self.max_position_error)
-        truncated = not terminated and k >= self.n_steps
+            reward += metrics.pvtol_termination_penalty(self.episode_duration - t, lim)
+        truncated = not terminated and k >= n_steps
         if self.render_mode is not None:
             self._trace.append((x[0], x[2]))
             if self.render_mode == "human":
                 self.render()
-        return obs, float(reward), bool(terminated), truncated, self._info(u, diverged)
+        return obs, reward, terminated, truncated, self._info(x, ref, u, diverged)
 
     # ----------------------------------------------------------------- metrics
     def episode_metrics(
@@ -536,4 +670,5 @@ class PVTOLTrackEnv(gym.Env):
         state = self.__dict__.copy()
         state["_figure"] = None  # figures are rebuilt on the next render()
         state["_artists"] = {}
+        state["_reference_rows"] = None  # rebuilt on the next reset()
         return state

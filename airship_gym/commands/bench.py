@@ -1,0 +1,38 @@
+"""``airship-gym bench``: env step rates against CartPole (:mod:`airship_gym.benchmarking`)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="single/vector env step rates and PPO fps vs CartPole")
+    p.add_argument("--envs", nargs="*", default=None, help="env ids (default: all airship_gym)")
+    p.add_argument("--quick", action="store_true", help="a test-sized run (seconds)")
+    p.add_argument("--repeats", type=int, default=None, help="repeats (default 7, quick 2)")
+    p.add_argument("--sizes", type=int, nargs="*", default=None,
+                   help="vector env sizes (default 1 16 256 4096)")
+    p.add_argument("--no-ppo", action="store_true", help="skip the PPO fps measurement")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import airship_gym
+    from airship_gym.benchmarking import VECTOR_SIZES, result_rows, run_benchmark
+    from airship_gym.commands.output import markdown_table, print_json
+
+    sizes = tuple(args.sizes) if args.sizes else ((1, 16) if args.quick else VECTOR_SIZES)
+    result = run_benchmark(list(args.envs or airship_gym.ENV_IDS), quick=args.quick,
+                           repeats=args.repeats, sizes=sizes, ppo=not args.no_ppo)
+    if args.json:
+        print_json(result)
+        return 0
+    print(markdown_table(
+        ["measurement", "env", "steps/s median [min-max]", "ratio to CartPole [min-max]",
+         "target"],
+        result_rows(result),
+    ))
+    for name, err in result["errors"].items():
+        print(f"\n{name}: not measured ({err})")
+    return 0

@@ -1,0 +1,169 @@
+"""PVTOLTrackVectorEnv: equal to single envs, gymnasium vector semantics, shared task rules."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import airship_gym  # noqa: F401  (registers the env)
+from airship_gym.envs import pvtol_track as task
+from airship_gym.envs.pvtol_track_vector import PVTOLTrackVectorEnv
+
+ENV_ID = "airship_gym/PVTOLTrack-v0"
+N = 6
+# short episodes; the large eps/omega and loose u2 bounds make some terminate early
+SHORT = {"episode_duration": 0.5, "u2_bounds": (-40.0, 40.0), "max_abs_phi": 0.8}
+CONDITIONS = [
+    {},
+    {"reference": "maneuver", "switch_time": 0.2, "continuous_phase": True, "substeps": 2},
+    {"initial_state_noise": (0.1, 0.05, 0.1, 0.05, 0.2, 0.05), "gust_intensity": 0.3,
+     "disturbance_constant": (0.01, -0.02)},
+    {"domain_randomization": {"epsilon": (0.2, 0.9), "radius": (0.8, 1.6), "omega": (0.1, 3.0),
+                              "initial_state": ((1.0, -0.1, -0.6, 0, -0.2, -0.3),
+                                                (1.6, 0.1, 0.4, 0.3, 0.6, 0.3))},
+     "gust_intensity": [0.0, 0.2, 0.0, 0.5, 0.1, 0.0]},
+]
+
+
+def _actions(steps: int) -> np.ndarray:
+    return np.random.default_rng(5).uniform(-1.2, 1.2, (steps, N, 2)).astype(np.float32)
+
+
+def _single_envs(vec: PVTOLTrackVectorEnv, mode: AutoresetMode) -> SyncVectorEnv:
+    return SyncVectorEnv(
+        [lambda i=i: gym.make(ENV_ID, **vec.env_kwargs(i)) for i in range(N)],
+        autoreset_mode=mode,
+        observation_mode="different",
+    )
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+@pytest.mark.parametrize("kwargs", CONDITIONS)
+def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
+    vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
+                       autoreset_mode=mode, **SHORT, **kwargs)
+    assert isinstance(vec, PVTOLTrackVectorEnv)
+    ref = _single_envs(vec, mode)
+    obs_v, _info_v = vec.reset(seed=11)
+    obs_s, _info_s = ref.reset(seed=11)
+    np.testing.assert_allclose(obs_v, obs_s, rtol=1e-6, atol=1e-7)
+    ends = early = 0
+    for a in _actions(3 * 50 + 7):
+        out_v, out_s = vec.step(a), ref.step(a)
+        np.testing.assert_allclose(out_v[0], out_s[0], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(out_v[1], out_s[1], rtol=1e-6, atol=1e-9)
+        np.testing.assert_array_equal(out_v[2], out_s[2])
+        np.testing.assert_array_equal(out_v[3], out_s[3])
+        for key in ("time", "state", "tracking_error", "control", "diverged"):
+            np.testing.assert_allclose(out_v[4][key], out_s[4][key], rtol=1e-9, atol=1e-12)
+            np.testing.assert_array_equal(out_v[4]["_" + key], out_s[4]["_" + key])
+        if mode == AutoresetMode.SAME_STEP and "final_obs" in out_s[4]:
+            np.testing.assert_array_equal(out_v[4]["_final_obs"], out_s[4]["_final_obs"])
+            for i in np.flatnonzero(out_s[4]["_final_obs"]):
+                np.testing.assert_allclose(out_v[4]["final_obs"][i], out_s[4]["final_obs"][i],
+                                           rtol=1e-6, atol=1e-6)
+        ends += int(np.sum(out_s[2] | out_s[3]))
+        early += int(np.sum(out_s[2]))
+    assert ends > N and early > 0  # autoresets happened, some after an early termination
+
+
+def test_reset_seeds_sub_envs_with_consecutive_seeds_and_conditions_are_seeded() -> None:
+    kw = {"initial_state_noise": (0.1,) * 6, "domain_randomization": {"epsilon": (0.2, 0.9)}}
+    a, b = PVTOLTrackVectorEnv(4, **kw), PVTOLTrackVectorEnv(4, **kw)
+    obs_a, _ = a.reset(seed=3)
+    obs_b, _ = b.reset(seed=[3, 4, 5, 6])
+    np.testing.assert_array_equal(obs_a, obs_b)
+    single, _ = gym.make(ENV_ID, **a.env_kwargs(2)).reset(seed=5)
+    np.testing.assert_array_equal(obs_a[2], single)
+    assert len(set(a.epsilon.tolist())) == 4
+    np.testing.assert_array_equal(a.epsilon, b.epsilon)
+    c = PVTOLTrackVectorEnv(4, **{**kw, "domain_randomization_seed": 1})
+    assert not np.array_equal(a.epsilon, c.epsilon)
+
+
+def test_vector_env_has_gymnasium_spaces_and_metadata() -> None:
+    vec = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    single = gym.make(ENV_ID)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert vec.single_observation_space == single.observation_space
+    assert vec.single_action_space == single.action_space
+    obs, info = vec.reset(seed=0)
+    assert vec.observation_space.contains(obs)
+    obs, reward, _term, _trunc, info = vec.step(vec.action_space.sample())
+    assert obs.shape == (3, 14) and obs.dtype == np.float32 and reward.shape == (3,)
+    assert info["state"].shape == (3, 6) and info["_state"].all()
+
+
+def test_reset_mask_resets_only_those_envs() -> None:
+    vec = PVTOLTrackVectorEnv(3, autoreset_mode="disabled", episode_duration=0.05)
+    vec.reset(seed=0)
+    for _ in range(5):
+        _, _, _term, trunc, _ = vec.step(np.zeros((3, 2), np.float32))
+    assert trunc.all()
+    with pytest.raises(RuntimeError, match="reset"):
+        vec.step(np.zeros((3, 2), np.float32))
+    mask = np.array([True, False, True])
+    obs, info = vec.reset(options={"reset_mask": mask})
+    np.testing.assert_array_equal(info["_time"], mask)
+    assert obs[0, 13] == 0.0 and obs[1, 13] == 1.0
+
+
+def test_reference_terms_match_the_reference_objects() -> None:
+    for kwargs in ({}, {"reference": "maneuver", "switch_time": 0.3},
+                   {"reference": "maneuver", "continuous_phase": True, "switch_time": 0.3}):
+        env = task.PVTOLTrackEnv(episode_duration=1.0, **kwargs)
+        table = task.reference_table(env.n_steps, env.dt, env.reference_parameters)
+        for k in range(env.n_steps + 1):
+            s = env.reference.sample(k * env.dt)
+            expected = (*s.y[:3], *s.z[:3], math.sin(s.phase), math.cos(s.phase), s.omega,
+                        s.radius)
+            assert task.reference_terms(k * env.dt, *env.reference_parameters,
+                                        task.FLOAT_OPS) == expected
+            assert tuple(table[k].tolist()) == expected
+
+
+def test_baseline_acts_on_the_batched_observations() -> None:
+    from baselines import make_baseline
+
+    vec = PVTOLTrackVectorEnv(3, episode_duration=1.0, domain_randomization={"epsilon": (0.4, 0.6)})
+    single = gym.make(ENV_ID, **vec.env_kwargs(2))
+    policy = make_baseline("iid-lqr", vec.sub_env(2))  # built from a single env's config
+    obs, _ = vec.reset(seed=0)
+    obs1, _ = single.reset(seed=2)
+    state = state1 = None
+    for _ in range(100):
+        action, state = policy.predict(obs, state)
+        action1, state1 = policy.predict(obs1, state1)
+        np.testing.assert_allclose(action[2], action1, rtol=1e-6, atol=1e-7)
+        obs, reward, term, _trunc, _ = vec.step(action)
+        obs1, reward1, *_ = single.step(action1)
+        assert reward[2] == pytest.approx(reward1, rel=1e-6)
+    assert not term.any()
+
+
+def test_render_returns_first_or_all_frames() -> None:
+    vec = PVTOLTrackVectorEnv(2, render_mode="rgb_array", episode_duration=1.0)
+    vec.reset(seed=0)
+    vec.step(np.zeros((2, 2), np.float32))
+    (frame,) = vec.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3
+    vec_all = PVTOLTrackVectorEnv(2, render_mode="rgb_array", render_all=True)
+    vec_all.reset(seed=0)
+    assert len(vec_all.render()) == 2
+    vec.close()
+    vec_all.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"epsilon": [0.5, 0.6]}, {"domain_randomization": {"dt": (0.01, 0.02)}},
+     {"domain_randomization": {"epsilon": (0.5, 0.1)}}, {"autoreset_mode": "later"},
+     {"domain_randomization": {"epsilon": (-1.0, 0.1)}}],
+)
+def test_bad_vector_options_raise_naming_the_option(kwargs: dict) -> None:
+    with pytest.raises(ValueError, match=r"epsilon|dt|autoreset_mode"):
+        PVTOLTrackVectorEnv(3, **kwargs)
