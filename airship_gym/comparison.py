@@ -65,20 +65,8 @@ class PolicySpec:
 def score_episode(
     env: gym.Env, record: EpisodeRecord, window: tuple[float, float] | None = None
 ) -> dict[str, Any]:
-    """The shared metrics of an episode plus ``failed`` (lost before the end, or diverged).
-
-    An episode lost before ``window`` opens is scored over all its steps (an empty window
-    would score 0 error). Envs without ``episode_metrics`` (e.g. ``Pendulum-v1``) get
-    ``episode_return`` only.
-    """
-    if hasattr(env.unwrapped, "episode_metrics"):
-        if window is not None and record.infos and record.infos[-1].get("time", np.inf) < window[0]:
-            window = None  # lost before the window opened: score the whole (short) episode
-        out = episode_metrics(env, record, window)
-    else:
-        out = {"seed": record.seed, "episode_return": float(np.sum(record.rewards))}
-    out["failed"] = bool(record.terminated) or bool(out.get("diverged", False))
-    return out
+    """The shared metrics of an episode (:func:`airship_gym.evaluation.episode_metrics`)."""
+    return episode_metrics(env, record, window)
 
 
 def make_policy(spec: PolicySpec, env: gym.Env, options: dict[str, Any]) -> Any:

@@ -15,6 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from airship_gym.metrics import window_mask
 from airship_gym.policy import Policy
 
 
@@ -47,7 +48,7 @@ def run_episode(
         start = np.array([False])
         obs, reward, terminated, truncated, info = env.step(action)
         record.observations.append(obs)
-        record.actions.append(np.asarray(action, dtype=np.float32))
+        record.actions.append(_as_applied(env.action_space, action))
         record.rewards.append(float(reward))
         record.infos.append(info)
         if terminated or truncated:
@@ -55,14 +56,37 @@ def run_episode(
             return record
 
 
+def _as_applied(space: gym.Space, action: Any) -> np.ndarray:
+    """The action as the env applies it: clipped to a Box space (the envs clip, documented),
+    so effort metrics score what was applied, not what the policy asked for."""
+    a = np.asarray(action, dtype=np.float32)
+    if isinstance(space, gym.spaces.Box):
+        a = np.clip(a, space.low, space.high)
+    return a
+
+
 def episode_metrics(
     env: gym.Env, record: EpisodeRecord, window: tuple[float, float] | None = None
 ) -> dict[str, Any]:
-    """The shared metrics of one recorded episode (the env decides which apply)."""
-    metrics = env.unwrapped.episode_metrics(  # type: ignore[attr-defined]
-        record.infos, np.asarray(record.actions), np.asarray(record.rewards), window
-    )
-    return {"seed": record.seed, **metrics}
+    """The shared metrics of one recorded episode plus ``failed`` and ``end_time``.
+
+    ``failed``: the episode ended by termination (aircraft lost, envelope left) or diverged.
+    An episode lost before ``window`` opens is scored over all its steps (its window would be
+    empty); a window no sample falls in gives NaN error metrics (``null`` in JSON), never a
+    perfect 0. Envs without ``episode_metrics`` (e.g. ``Pendulum-v1``) get
+    ``episode_return`` only.
+    """
+    end_time = float(record.infos[-1].get("time", np.nan)) if record.infos else 0.0
+    if hasattr(env.unwrapped, "episode_metrics"):
+        if window is not None and record.terminated and end_time < window[0]:
+            window = None  # lost before the window opened: score the whole (short) episode
+        metrics = env.unwrapped.episode_metrics(  # type: ignore[attr-defined]
+            record.infos, np.asarray(record.actions), np.asarray(record.rewards), window
+        )
+    else:
+        metrics = {"episode_return": float(np.sum(record.rewards))}
+    failed = bool(record.terminated) or bool(metrics.get("diverged", False))
+    return {"seed": record.seed, **metrics, "failed": failed, "end_time": end_time}
 
 
 def aggregate(episodes: list[dict[str, Any]]) -> dict[str, Any]:
@@ -97,6 +121,8 @@ def evaluate(
     """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if window is not None:
+        window_mask(np.zeros(0), window)  # validates T0 < T1 before any rollout
     env = gym.make(env_id, **(env_kwargs or {}))
     try:
         policy = make_policy(env)

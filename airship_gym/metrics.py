@@ -25,15 +25,15 @@ PVTOL_EFFORT_WEIGHT = 0.01
 
 
 def rms(values: np.ndarray) -> float:
-    """Root mean square of a 1-D array (0.0 for an empty array)."""
+    """Root mean square of a 1-D array (NaN for an empty one: no sample is no score)."""
     values = np.asarray(values, dtype=float)
-    return float(np.sqrt(np.mean(values**2))) if values.size else 0.0
+    return float(np.sqrt(np.mean(values**2))) if values.size else float("nan")
 
 
 def max_abs(values: np.ndarray) -> float:
-    """Largest absolute value of an array (0.0 for an empty array)."""
+    """Largest absolute value of an array (NaN for an empty one)."""
     values = np.asarray(values, dtype=float)
-    return float(np.max(np.abs(values))) if values.size else 0.0
+    return float(np.max(np.abs(values))) if values.size else float("nan")
 
 
 def cvar(values: Sequence[float], alpha: float = 0.1, worst: str = "high") -> float:
@@ -117,7 +117,7 @@ def summarize_pvtol_episode(
         "rms_error_z": rms(ez),
         "max_error_z": max_abs(ez),
         "max_abs_phi": max_abs(np.asarray(phi, dtype=float)[mask]),
-        "control_effort": float(np.mean(np.sum(acts**2, axis=1))) if acts.size else 0.0,
+        "control_effort": float(np.mean(np.sum(acts**2, axis=1))) if acts.size else float("nan"),
         "episode_return": float(np.sum(rewards)),
         "diverged": bool(diverged),
     }
@@ -227,7 +227,7 @@ def summarize_glide_episode(
         "max_path_deviation": max_abs(dev),
         "rms_path_deviation": rms(dev),
         "max_abs_action": max_abs(acts),
-        "control_effort": float(np.mean(np.sum(acts**2, axis=1))) if acts.size else 0.0,
+        "control_effort": float(np.mean(np.sum(acts**2, axis=1))) if acts.size else float("nan"),
         "episode_return": float(np.sum(rewards)),
         "diverged": bool(diverged),
     }

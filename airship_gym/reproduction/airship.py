@@ -54,7 +54,7 @@ from airship_gym.reproduction.report import (
 
 ENV_ID = "airship_gym/AirshipGlide-v0"
 DEFAULT_OUT = os.path.join("results", "reproduce", "airship")
-PAPER = "Liu, Wu & Hu, Acta Automatica Sinica 36(2), 2010"
+PAPER = "Liu, Wu & Hu, Control Theory & Applications 27(8), 2010"
 TABLE_VARS = ("alpha_deg", "theta_deg", "u", "w", "r_y1", "m_q")
 """The rows of Tables 2 and 3 that are computed (xi and V_a are their inputs)."""
 PRINTED_DECIMALS: dict[str, dict[str, tuple[int, ...]]] = {
