@@ -1,6 +1,9 @@
 # SAC hyperparameters, RL Baselines3 Zoo style: one block per env id (run keys: ppo.yml).
-# Budget: ~20 min wall per SAC run on the 2-core machine (SB3 SAC ~70 steps/s there).
-# Status: starting values, not yet tuned -- docs/benchmarks.md records what they give.
+# Budget: ~20 min wall per SAC run on the 2-core machine: measured 69 steps/s (PVTOL, 1 env,
+# 1 torch thread, [256, 256], one gradient step per env step; network-bound, so the glide env
+# runs at about the same rate) -> 80k steps ~ 19-20 min plus evals.
+# Status: speed measured, one 6k-step sanity run (PVTOL); learning not tuned -- SAC gets only
+# 80k samples, see docs/benchmarks.md "Tuning notes".
 
 airship_gym/PVTOLTrack-v0:
   n_envs: 1
@@ -8,8 +11,11 @@ airship_gym/PVTOLTrack-v0:
   policy: MlpPolicy
   normalize: true
   normalize_kwargs: {norm_obs: true, norm_reward: false, clip_obs: 10.0}
-  env_kwargs: {initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]}
-  eval_env_kwargs: {initial_state_noise: null}
+  # dt 0.05 as in ppo.yml: 80k samples are 67 min of flight (33 episodes) instead of 6.7
+  # episodes at the suite's dt 0.01; eval (learning curve, suite) runs at dt 0.01.
+  # Nominal plant (PPO's block trains on epsilon 0.8 for its residual variant; SAC has none).
+  env_kwargs: {dt: 0.05, initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]}
+  eval_env_kwargs: {dt: 0.01, initial_state_noise: null}
   eval_window: [20.0, 120.0]
   eval_freq: 10000
   eval_episodes: 1
@@ -18,7 +24,7 @@ airship_gym/PVTOLTrack-v0:
   learning_starts: 5000
   batch_size: 256
   learning_rate: 3.0e-4
-  gamma: 0.995
+  gamma: 0.99                   # dt 0.05: horizon ~5 s (as ppo.yml)
   tau: 0.005
   train_freq: 1
   gradient_steps: 1
