@@ -36,6 +36,7 @@ def _register() -> None:
         gym.register(
             id="airship_gym/AirshipGlide-v0",
             entry_point="airship_gym.envs.airship_glide:AirshipGlideEnv",
+            vector_entry_point="airship_gym.envs.airship_glide_vector:AirshipGlideVectorEnv",
             disable_env_checker=False,
         )
     if "airship_gym/Airship6DOF-v0" not in registry:

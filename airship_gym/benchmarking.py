@@ -14,7 +14,11 @@ ratio to CartPole taken per repeat:
   thread; frames per second of ``learn``. CartPole's discrete action gives a categorical
   policy head instead of the Gaussian one, and its observation has 4 entries, not 14: the
   network differs slightly. ``Pendulum-v1`` (Gaussian head, 1 action) is measured beside them
-  to separate SB3's cost of a continuous action head from the env's.
+  to separate SB3's cost of a continuous action head from the env's. Each airship_gym env
+  is also measured wrapped in :class:`EmptyInfo` (row ``id [info={}]``): ``DummyVecEnv``
+  returns ``copy.deepcopy`` of every step's infos, so the info dicts' cost shows as the gap
+  between the two rows (the envs' infos are :class:`~airship_gym.envs.pvtol_track.StepInfo`,
+  whose deepcopy is cheap, but building and copying them is not free).
 
 Time is the process CPU time (``time.process_time``), so other jobs on the machine do not
 count; each repeat's loop is sized to take a fixed time budget.
@@ -44,7 +48,8 @@ def _make_single(env_id: str) -> gym.Env:
     if env_id == CARTPOLE_ID:
         return gym.make(env_id)
     probe = gym.make(env_id)
-    n_steps = int(getattr(probe.unwrapped, "n_steps", 0) or 0)
+    u = probe.unwrapped
+    n_steps = int(getattr(u, "n_steps", 0) or getattr(u, "_n_steps", 0) or 0)
     probe.close()
     return gym.make(env_id, max_episode_steps=n_steps) if n_steps else gym.make(env_id)
 
@@ -82,14 +87,37 @@ def vector_env_rate(envs: gym.vector.VectorEnv, actions: list[Any], budget: floa
     return calls * envs.num_envs / elapsed
 
 
+class EmptyInfo(gym.Wrapper):
+    """Diagnostic wrapper: the env with ``info = {}`` (as Pendulum's), to measure what the
+    info dicts cost SB3 (``DummyVecEnv`` deep-copies every step's infos)."""
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        return self.env.reset(**kwargs)[0], {}
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, _ = self.env.step(action)
+        return obs, reward, terminated, truncated, {}
+
+
+EMPTY_INFO_SUFFIX = " [info={}]"
+"""PPO row of an env wrapped in :class:`EmptyInfo` (diagnostic)."""
+
+
 def ppo_fps(env_id: str, total_timesteps: int, seed: int = 0) -> float:
-    """SB3 PPO frames per CPU second of ``learn`` (8 DummyVecEnv envs, torch 1 thread)."""
+    """SB3 PPO frames per CPU second of ``learn`` (8 DummyVecEnv envs, torch 1 thread).
+
+    ``env_id`` ending in :data:`EMPTY_INFO_SUFFIX` measures the env wrapped in
+    :class:`EmptyInfo`.
+    """
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     torch.set_num_threads(1)
-    vec = make_vec_env(env_id, n_envs=8, seed=seed)
+    wrapper = None
+    if env_id.endswith(EMPTY_INFO_SUFFIX):
+        env_id, wrapper = env_id[: -len(EMPTY_INFO_SUFFIX)], EmptyInfo
+    vec = make_vec_env(env_id, n_envs=8, seed=seed, wrapper_class=wrapper)
     model = PPO("MlpPolicy", vec, n_steps=128, batch_size=256, n_epochs=4, seed=seed,
                 device="cpu", verbose=0)
     start = time.process_time()
@@ -123,7 +151,7 @@ def _with_ratios(runs: dict[str, list[float]], baseline: str) -> dict[str, dict[
 
 def run_benchmark(
     env_ids: list[str], quick: bool = False, repeats: int | None = None,
-    sizes: tuple[int, ...] = VECTOR_SIZES, ppo: bool = True,
+    sizes: tuple[int, ...] = VECTOR_SIZES, ppo: bool = True, ppo_diagnostics: bool = True,
 ) -> dict[str, Any]:
     """All three measurements for ``env_ids`` beside CartPole; plain-data result."""
     import airship_gym  # noqa: F401  (registers the envs)
@@ -169,6 +197,8 @@ def run_benchmark(
     if ppo:
         steps = 2048 if quick else 8192
         ppo_names = [*names, PENDULUM_ID]
+        if ppo_diagnostics:
+            ppo_names += [n + EMPTY_INFO_SUFFIX for n in names if n != CARTPOLE_ID]
         runs = _interleaved(ppo_names, lambda n: ppo_fps(n, steps), max(1, repeats // 2))
         result["ppo"] = {"total_timesteps": steps, **_with_ratios(runs, CARTPOLE_ID)}
     return result

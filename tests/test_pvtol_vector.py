@@ -167,3 +167,47 @@ def test_render_returns_first_or_all_frames() -> None:
 def test_bad_vector_options_raise_naming_the_option(kwargs: dict) -> None:
     with pytest.raises(ValueError, match=r"epsilon|dt|autoreset_mode"):
         PVTOLTrackVectorEnv(3, **kwargs)
+
+
+def test_step_info_deepcopy_is_a_deep_copy() -> None:
+    import copy
+
+    env = gym.make(ENV_ID)
+    _, info = env.reset(seed=0)
+    info["episode"] = {"r": [1.0]}  # a wrapper's mutable addition
+    clone = copy.deepcopy(info)
+    assert type(clone) is type(info) and isinstance(clone, dict) and clone.keys() == info.keys()
+    for key, value in info.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(clone[key], value)
+            assert not np.shares_memory(clone[key], value)
+        else:
+            assert clone[key] == value
+    assert clone["episode"] is not info["episode"]
+    assert clone["episode"]["r"] is not info["episode"]["r"]
+
+
+def test_reused_roll_trig_is_bitwise_and_keyed_by_the_roll() -> None:
+    from airship_gym.pvtol.dynamics import rk4_step, rk4_step_batch
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(0.0, 1.0, (20, 6))
+    u = rng.normal(0.0, 2.0, (20, 2))
+    sc = (np.sin(x[:, 4]), np.cos(x[:, 4]))
+    for substeps in (1, 3):
+        plain = rk4_step_batch(x, u, 0.5, 0.01, substeps)
+        np.testing.assert_array_equal(rk4_step_batch(x, u, 0.5, 0.01, substeps, None, sc), plain)
+        for i in range(20):
+            xi = tuple(x[i].tolist())
+            reused = rk4_step(xi, tuple(u[i]), 0.5, 0.01, substeps, (0.0, 0.0),
+                              (math.sin(xi[4]), math.cos(xi[4])))
+            assert reused == tuple(plain[i].tolist())
+    # a state set from outside (another roll) does not reuse the kept sin/cos
+    a = task.PVTOLTrackEnv()
+    a.reset(seed=0)
+    a.step(np.array([0.3, -0.2], np.float32))
+    a.state = (1.0, 0.1, -0.2, 0.0, 0.4, 0.1)
+    fresh = task.PVTOLTrackEnv()
+    fresh.reset(seed=0, options={"initial_state": a.state})
+    out_a, out_f = a.step(np.zeros(2, np.float32)), fresh.step(np.zeros(2, np.float32))
+    assert out_a[4]["state"].tolist() == out_f[4]["state"].tolist()

@@ -13,6 +13,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sizes", type=int, nargs="*", default=None,
                    help="vector env sizes (default 1 16 256 4096)")
     p.add_argument("--no-ppo", action="store_true", help="skip the PPO fps measurement")
+    p.add_argument("--no-ppo-diagnostics", action="store_true",
+                   help="skip the PPO rows of the envs with info={}")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -24,7 +26,8 @@ def run(args: argparse.Namespace) -> int:
 
     sizes = tuple(args.sizes) if args.sizes else ((1, 16) if args.quick else VECTOR_SIZES)
     result = run_benchmark(list(args.envs or airship_gym.ENV_IDS), quick=args.quick,
-                           repeats=args.repeats, sizes=sizes, ppo=not args.no_ppo)
+                           repeats=args.repeats, sizes=sizes, ppo=not args.no_ppo,
+                           ppo_diagnostics=not args.no_ppo_diagnostics)
     if args.json:
         print_json(result)
         return 0

@@ -11,16 +11,23 @@ state), which would make a step ~40x slower than CartPole. :func:`_scalar_rhs` b
 pure-Python transcription of exactly those functions for one state, integrated with a scalar
 RK4; ``tests/test_glide_env.py`` pins it to the shared rhs and to
 :func:`airship_gym.integrators.rk4_step` (agreement to round-off), and setting
-``env.unwrapped.use_fast_path = False`` steps the shared numpy functions instead.
+``env.unwrapped.use_fast_path = False`` steps the shared numpy functions instead. The scalar
+RK4 is unrolled over the state components (rates that are states or held inputs are not
+recomputed; the same operations as ``rk4_step`` on the array).
+
+The task rules (airspeed and glide angle, observation, time to the switch, envelope test) are
+module functions generic over Python floats (:data:`FLOAT_OPS`) and numpy columns
+(:data:`ARRAY_OPS`), shared with
+:class:`~airship_gym.envs.airship_glide_vector.AirshipGlideVectorEnv`.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -41,6 +48,7 @@ from airship_gym.airship.transformed import (
     to_transformed_state,
     transformed_rhs,
 )
+from airship_gym.envs.pvtol_track import StepInfo
 from airship_gym.integrators import rk4_step
 from airship_gym.validation import (
     check_choice,
@@ -66,6 +74,96 @@ OBS_DIM = 20
 State = Sequence[float]
 OBS_BOUND = 100.0
 """Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
+
+
+# ------------------------------------------------------------------------------ task rules
+# Written once with plain arithmetic, generic over Python floats (FLOAT_OPS: the single env's
+# hot path, no numpy call) and numpy columns (ARRAY_OPS: AirshipGlideVectorEnv), so both envs
+# run the same IEEE operations in the same order.
+class ElementOps(NamedTuple):
+    """The element-wise functions the task rules need, for floats or for numpy arrays."""
+
+    sin: Callable[[Any], Any]
+    cos: Callable[[Any], Any]
+    hypot: Callable[[Any, Any], Any]
+    atan2: Callable[[Any, Any], Any]
+    degrees: Callable[[Any], Any]
+    minimum: Callable[[Any, Any], Any]
+    maximum: Callable[[Any, Any], Any]
+    where: Callable[[Any, Any, Any], Any]
+
+
+def _where_float(cond: bool, a: Any, b: Any) -> Any:
+    return a if cond else b
+
+
+FLOAT_OPS = ElementOps(math.sin, math.cos, math.hypot, math.atan2, math.degrees, min, max,
+                       _where_float)
+"""Python-float path (the single env)."""
+ARRAY_OPS = ElementOps(np.sin, np.cos, np.hypot, np.arctan2, np.degrees, np.minimum,
+                       np.maximum, np.where)
+"""numpy-column path (the vector env)."""
+
+
+def internal_motion(s: Sequence[Any], accel: bool, m_y: float, mdot_q: Any) -> tuple[Any, ...]:
+    """``(r_y1, r_y1', m_q, m_q', r_y3, r_y3')`` from either state layout (``mdot_q``: the last
+    u_b, force mode only)."""
+    if accel:
+        return s[4], s[6], s[8], s[9], s[5], s[7]
+    q, u, w, r1, r3, G1, G3 = s[1], s[2], s[3], s[4], s[5], s[6], s[7]
+    # eq (31): r_y' = Gamma_y/m_y - V + r_y x Omega (longitudinal components)
+    return r1, G1 / m_y - u - r3 * q, s[8], mdot_q, r3, G3 / m_y - w + r1 * q
+
+
+def air_relative_glide(
+    theta: Any, u: Any, w: Any, wind: tuple[Any, Any] | None, ops: ElementOps
+) -> tuple[Any, Any]:
+    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
+    inertial wind ``(W1, W3)`` (None: still air)."""
+    if wind is not None:
+        W1, W3 = wind
+        c, sn = ops.cos(theta), ops.sin(theta)
+        u = u - (c * W1 - sn * W3)  # V_a = V - R^T W (section 2.2)
+        w = w - (sn * W1 + c * W3)
+    return ops.hypot(u, w), theta - ops.atan2(w, u)
+
+
+def glide_observation(
+    s: Sequence[Any], internal: Sequence[Any], V_a: Any, xi: Any, target: Sequence[Any],
+    following: Sequence[Any], to_switch: Any, path_deviation: Any, scales: Sequence[float],
+) -> tuple[Any, ...]:
+    """The 20 observation components (class docstring table), before clipping.
+
+    ``target`` / ``following`` are the current / next segment's ``(xi_e [rad], V_e, r_y1e,
+    m_qe)``; ``scales`` is ``(V, ballast_travel, m_mid, m_half, r_y3, vertical_travel)``.
+    """
+    V, travel, m_mid, m_half, r_y3, vtravel = scales
+    r1, dr1, mq, dmq, r3, dr3 = internal
+    xi_e, v_e, r1_e, mq_e = target[0], target[1], target[2], target[3]
+    return (
+        s[0] / THETA_SCALE, s[1] / Q_SCALE, s[2] / V, s[3] / V, V_a / V, xi / ANGLE_SCALE,
+        r1 / travel, dr1 / BALLAST_RATE_SCALE, (mq - m_mid) / m_half,
+        dmq / BALLOONET_RATE_SCALE, (r3 - r_y3) / vtravel, dr3 / BALLAST_RATE_SCALE,
+        xi_e / ANGLE_SCALE, v_e / V, following[0] / ANGLE_SCALE, following[1] / V, to_switch,
+        (r1 - r1_e) / travel, (mq - mq_e) / m_half, path_deviation / metrics.GLIDE_PATH_SCALE,
+    )
+
+
+def time_to_switch(t: Any, end: Any, last: Any, segment_duration: float, ops: ElementOps) -> Any:
+    """Observation 16: time to the next switch / segment_duration in [0, 1] (0 on the last)."""
+    return ops.where(last, 0.0, ops.minimum(ops.maximum((end - t) / segment_duration, 0.0), 1.0))
+
+
+def left_envelope(
+    theta: Any, r1: Any, mq: Any, r3: Any, limits: Sequence[float], ops: ElementOps
+) -> Any:
+    """Termination test; ``limits`` = ``(max_abs_theta_deg, ballast_travel, m_q low, m_q high,
+    params.r_y3, ballast_vertical_travel)``."""
+    max_theta, travel, lo, hi, r_y3, vtravel = limits
+    return (
+        (abs(ops.degrees(theta)) > max_theta) | (abs(r1) > travel) | (mq < lo) | (mq > hi)
+        | (abs(r3 - r_y3) > vtravel)
+    )
 
 
 class AirshipGlideEnv(gym.Env):
@@ -203,7 +301,11 @@ class AirshipGlideEnv(gym.Env):
 
     ## Vectorized environment
 
-    ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=8, vectorization_mode="sync")``.
+    ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=8, vectorization_mode="sync")``,
+    or ``vectorization_mode="vector_entry_point"`` for
+    :class:`~airship_gym.envs.airship_glide_vector.AirshipGlideVectorEnv`, which steps all
+    sub-envs in one batched numpy computation (per-env path / airspeed / wind, domain
+    randomization).
 
     ## Version History
 
@@ -332,6 +434,16 @@ class AirshipGlideEnv(gym.Env):
         self._has_wind = self.wind.has_gusts or self.wind.speed > 0.0
         self._m_mid = 0.5 * sum(self.balloonet_mass_range)
         self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
+        self._segment_info = tuple(
+            (g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q) for g in self.schedule.segments
+        )
+        self._last_segment = len(self._targets) - 1
+        self._accel = self.action_mode == "acceleration"
+        self._scales = (self.airspeed, self.ballast_travel, self._m_mid, self._m_half,
+                        self.params.r_y3, self.ballast_vertical_travel)
+        self._limits = (self.max_abs_theta_deg, self.ballast_travel, *self.balloonet_mass_range,
+                        self.params.r_y3, self.ballast_vertical_travel)
+        self._start_state: State | None = None  # the trim start, cached without gusts
         self._state: State = ()
         self._step_count = 0
         self._mdot_q = 0.0  # force mode: the last u_b
@@ -365,14 +477,24 @@ class AirshipGlideEnv(gym.Env):
         return body_wind(self.wind.inertial(t), theta, q)
 
     # ------------------------------------------------------------------ gym API
+    def start_state(self, inertial_wind: np.ndarray | None = None) -> tuple[float, ...]:
+        """The episode's start (layout :attr:`state_names`): the first segment's trim in the
+        wind sample at t = 0 (default: the mean wind)."""
+        if inertial_wind is None:
+            inertial_wind = self.wind.inertial(0.0) if not self.wind.has_gusts else None
+            if inertial_wind is None:
+                raise ValueError("a gusty wind needs its sample at t = 0")
+        x = self._trim_state(inertial_wind)
+        if self.action_mode == "acceleration":
+            x = to_transformed_state(x, self.params)
+        return tuple(float(v) for v in x)
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.wind.reset(self.np_random)
-        x = self._trim_state(self.wind.inertial(0.0))
-        if self.action_mode == "acceleration":
-            x = to_transformed_state(x, self.params)
+        if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
+            self.wind.reset(self.np_random)
         if options and "state" in options:
             x = np.asarray(options["state"], dtype=float)
             if x.shape != (len(self.state_names),) or not np.all(np.isfinite(x)):
@@ -380,7 +502,13 @@ class AirshipGlideEnv(gym.Env):
                     f"options['state'] must be {len(self.state_names)} finite numbers "
                     f"({', '.join(self.state_names)}), got {options['state']!r}"
                 )
-        self._state = tuple(float(v) for v in x)
+            self._state = tuple(float(v) for v in x)
+        elif self.wind.has_gusts:  # the trim depends on the gust at t = 0
+            self._state = self.start_state(self.wind.inertial(0.0))
+        else:
+            if self._start_state is None:
+                self._start_state = self.start_state()
+            self._state = self._start_state
         self._step_count = 0
         self._mdot_q = 0.0
         self._flown = [(self._state[-2], self._state[-1])]
@@ -395,24 +523,25 @@ class AirshipGlideEnv(gym.Env):
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
         new = self._integrate(self._step_count * self.dt, control)
         self._step_count += 1
-        diverged = not all(map(math.isfinite, new))
-        if diverged:
+        if not all(map(math.isfinite, new)):  # diverged
             info = self._info(self._state, control, diverged=True)
             time_left = self.schedule.duration - self.time
             reward = -self.dt * metrics.glide_loss_cost_rate(len(a))
             reward += metrics.glide_termination_penalty(time_left, len(a))
             return self._last_obs.copy(), reward, True, False, info
         self._state = new
-        if self.action_mode == "force":
+        if not self._accel:
             self._mdot_q = control[2]
         self._flown.append((new[-2], new[-1]))
-        obs, info = self._observe(control, diverged=False)
+        internal = internal_motion(new, self._accel, self.params.m_y, self._mdot_q)
+        obs, info = self._observe(control, False, internal)
         self._last_obs = obs
         reward = metrics.glide_step_reward(
             info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"],
             a, self.dt,
         )
-        terminated = self._left_envelope(new)
+        r1, _, mq, _, r3, _ = internal
+        terminated = bool(left_envelope(new[0], r1, mq, r3, self._limits, FLOAT_OPS))
         truncated = (not terminated) and self._step_count >= self._n_steps
         if terminated:
             reward += metrics.glide_termination_penalty(
@@ -439,7 +568,7 @@ class AirshipGlideEnv(gym.Env):
 
     def _integrate(self, t0: float, control: tuple[float, ...]) -> State:
         """One control period of RK4 from ``self._state`` with ``control`` held."""
-        accel = self.action_mode == "acceleration"
+        accel = self._accel
         if accel:
             inputs = (control[0], 0.0, control[1])  # U_y3 = 0: r_y3 fixed
         else:
@@ -462,17 +591,12 @@ class AirshipGlideEnv(gym.Env):
 
         with np.errstate(all="ignore"):
             x = rk4_step(f, t0, np.asarray(self._state), self.dt, self.substeps)
-        return x.tolist()
+        return tuple(x.tolist())
 
     def _air_relative(self, s: State) -> tuple[float, float]:
         """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad]."""
-        theta, u, w = s[0], s[2], s[3]
-        if self._has_wind:
-            W1, W3 = self._wind_now()
-            c, sn = math.cos(theta), math.sin(theta)
-            u -= c * W1 - sn * W3  # V_a = V - R^T W (section 2.2)
-            w -= sn * W1 + c * W3
-        return math.hypot(u, w), theta - math.atan2(w, u)
+        wind = self._wind_now() if self._has_wind else None
+        return air_relative_glide(s[0], s[2], s[3], wind, FLOAT_OPS)
 
     def _wind_now(self) -> tuple[float, float]:
         if not self.wind.has_gusts:
@@ -482,76 +606,68 @@ class AirshipGlideEnv(gym.Env):
 
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
         """(r_y1, r_y1', m_q, m_q', r_y3, r_y3') from either state layout."""
-        if self.action_mode == "acceleration":
-            return s[4], s[6], s[8], s[9], s[5], s[7]
-        q, u, w, r1, r3, G1, G3 = s[1], s[2], s[3], s[4], s[5], s[6], s[7]
-        m_y = self.params.m_y
-        # eq (31): r_y' = Gamma_y/m_y - V + r_y x Omega (longitudinal components)
-        return r1, G1 / m_y - u - r3 * q, s[8], self._mdot_q, r3, G3 / m_y - w + r1 * q
+        return internal_motion(s, self._accel, self.params.m_y, self._mdot_q)
 
     def _observe(
-        self, control: tuple[float, ...], diverged: bool
+        self, control: tuple[float, ...], diverged: bool, internal: Sequence[float] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         s = self._state
-        info = self._info(s, control, diverged)
-        V = self.airspeed
-        r1, dr1, mq, dmq, r3, dr3 = self._internal(s)
-        idx = info["segment"]
-        xi_e, v_e, r1_e, mq_e, end = self._targets[idx]
-        xi_n, v_n = self._targets[min(idx + 1, len(self._targets) - 1)][:2]
-        last = idx == len(self._targets) - 1
-        to_switch = 0.0 if last else min(max((end - info["time"]) / self.segment_duration,
-                                             0.0), 1.0)
-        values = [
-            s[0] / THETA_SCALE, s[1] / Q_SCALE, s[2] / V, s[3] / V,
-            info["airspeed"] / V, info["glide_angle_rad"] / ANGLE_SCALE,
-            r1 / self.ballast_travel, dr1 / BALLAST_RATE_SCALE,
-            (mq - self._m_mid) / self._m_half, dmq / BALLOONET_RATE_SCALE,
-            (r3 - self.params.r_y3) / self.ballast_vertical_travel, dr3 / BALLAST_RATE_SCALE,
-            xi_e / ANGLE_SCALE, v_e / V, xi_n / ANGLE_SCALE, v_n / V, to_switch,
-            (r1 - r1_e) / self.ballast_travel, (mq - mq_e) / self._m_half,
-            info["path_deviation"] / metrics.GLIDE_PATH_SCALE,
-        ]
+        t = self._step_count * self.dt
+        last = self._last_segment
+        idx = min(int(t / self.segment_duration + 1e-9), last)
+        wind = self._wind_now() if self._has_wind else None
+        V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, FLOAT_OPS)
+        dev = signed_path_deviation(s[-2], s[-1], self._legs)
+        target = self._targets[idx]
+        if internal is None:
+            internal = internal_motion(s, self._accel, self.params.m_y, self._mdot_q)
+        values = glide_observation(
+            s, internal, V_a, xi, target, self._targets[min(idx + 1, last)],
+            time_to_switch(t, target[4], idx == last, self.segment_duration, FLOAT_OPS),
+            dev, self._scales,
+        )
         if not (max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND):  # far outside
-            values = [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
+            values = tuple(min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values)
+        info = self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)
         return np.array(values, dtype=np.float32), info
+
+    def _info_dict(
+        self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
+        control: tuple[float, ...], diverged: bool,
+    ) -> dict[str, Any]:
+        xi_e_deg, v_e, r1_e, mq_e = self._segment_info[idx]
+        xi_deg = math.degrees(xi)
+        return StepInfo({
+            "time": t,
+            "state": np.array(s),
+            "segment": idx,
+            "target_glide_angle_deg": xi_e_deg,
+            "target_airspeed": v_e,
+            "target_r_y1": r1_e,
+            "target_m_q": mq_e,
+            "glide_angle_deg": xi_deg,
+            "glide_angle_rad": xi,
+            "airspeed": V_a,
+            "glide_angle_error_deg": xi_deg - xi_e_deg,
+            "airspeed_error": V_a - v_e,
+            "position": (s[-2], s[-1]),
+            "path_deviation": dev,
+            "control": control,
+            "diverged": diverged,
+        })
 
     def _info(
         self, s: State, control: tuple[float, ...], diverged: bool
     ) -> dict[str, Any]:
         t = self._step_count * self.dt
-        idx = min(int(t / self.segment_duration + 1e-9), len(self._targets) - 1)
-        seg = self.schedule.segments[idx]
+        idx = min(int(t / self.segment_duration + 1e-9), self._last_segment)
         V_a, xi = self._air_relative(s)
-        xi_deg = math.degrees(xi)
-        return {
-            "time": t,
-            "state": np.array(s),
-            "segment": idx,
-            "target_glide_angle_deg": seg.glide_angle_deg,
-            "target_airspeed": seg.airspeed,
-            "target_r_y1": seg.r_y1,
-            "target_m_q": seg.m_q,
-            "glide_angle_deg": xi_deg,
-            "glide_angle_rad": xi,
-            "airspeed": V_a,
-            "glide_angle_error_deg": xi_deg - seg.glide_angle_deg,
-            "airspeed_error": V_a - seg.airspeed,
-            "position": (s[-2], s[-1]),
-            "path_deviation": signed_path_deviation(s[-2], s[-1], self._legs),
-            "control": control,
-            "diverged": diverged,
-        }
+        dev = signed_path_deviation(s[-2], s[-1], self._legs)
+        return self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)
 
     def _left_envelope(self, s: State) -> bool:
         r1, _, mq, _, r3, _ = self._internal(s)
-        lo, hi = self.balloonet_mass_range
-        return (
-            abs(math.degrees(s[0])) > self.max_abs_theta_deg
-            or abs(r1) > self.ballast_travel
-            or not lo <= mq <= hi
-            or abs(r3 - self.params.r_y3) > self.ballast_vertical_travel
-        )
+        return bool(left_envelope(s[0], r1, mq, r3, self._limits, FLOAT_OPS))
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(
@@ -709,29 +825,21 @@ def scalar_rhs_mismatch(params: AirshipParameters, accel: bool, n: int = 3) -> f
     return worst
 
 
-def _scalar_rhs(
-    s: Sequence[float], U: Sequence[float], c: tuple[float, ...], accel: bool,
-    W: Sequence[float],
-) -> tuple[float, ...]:
-    """Time derivative of one state (transformed if ``accel`` else eq 31) for inertial wind
-    sample ``W = (W1, W3, dW1, dW3)``."""
-    (m_y, M1, M3, Mwf1, Mwf3, _Jwf2, J2, g, m_rest, rho, area, vol,
-     CX0, CX1, CZ0, CZ1, Cm0, Cm1, K1, K2, d1, d3, dMf, paper_munk) = c
-    theta, q, u, w, r1, r3 = s[0], s[1], s[2], s[3], s[4], s[5]
-    if accel:
-        dr1, dr3, m_q, dm_q = s[6], s[7], s[8], s[9]
-        G1 = m_y * (u + dr1 + r3 * q)  # Gamma_y = m_y (V + r_y' + Omega x r_y)
-        G3 = m_y * (w + dr3 - r1 * q)
-    else:
-        G1, G3, m_q = s[6], s[7], s[8]
-        dr1 = G1 / m_y - u - r3 * q  # eq (31): r_y1'
-        dr3 = G3 / m_y - w + r1 * q  # eq (31): r_y3'
+def _scalar_forces(
+    theta: float, q: float, u: float, w: float, r1: float, r3: float, G1: float, G3: float,
+    m_q: float, W1: float, W3: float, dW1: float, dW3: float, c: tuple[float, ...],
+) -> tuple[float, float, float, float, float]:
+    """``(X_u, X_w, Y_q, cos theta, sin theta)`` of eq (31) for inertial wind ``W``."""
+    (m_y, M1, M3, Mwf1, Mwf3, _Jwf2, _J2, g, m_rest, rho, area, vol,
+     CX0, CX1, CZ0, CZ1, Cm0, Cm1, K1, K2, _d1, _d3, dMf, paper_munk) = c
     ct, st = math.cos(theta), math.sin(theta)
-    W1, W3, dW1, dW3 = W
-    u_w = ct * W1 - st * W3  # body wind R^T W (wind.body_wind)
-    w_w = st * W1 + ct * W3
-    du_w = -q * w_w + (ct * dW1 - st * dW3)
-    dw_w = q * u_w + (st * dW1 + ct * dW3)
+    if W1 or W3 or dW1 or dW3:
+        u_w = ct * W1 - st * W3  # body wind R^T W (wind.body_wind)
+        w_w = st * W1 + ct * W3
+        du_w = -q * w_w + (ct * dW1 - st * dW3)
+        dw_w = q * u_w + (st * dW1 + ct * dW3)
+    else:  # still air: the same values up to the sign of zero
+        u_w = w_w = du_w = dw_w = 0.0
     u_a, w_a = u - u_w, w - w_w  # section 2.2
     V_a = math.hypot(u_a, w_a)
     alpha = math.atan2(w_a, u_a)
@@ -748,11 +856,22 @@ def _scalar_rhs(
     else:  # "air-relative" (longitudinal.py's deviation): (M_f3 - M_f1) u_a w_a
         munk = dMf * u_a * w_a
     Y_q = munk + M_a - (r1 * G1 + r3 * G3) * q - m_y * g * (r3 * st + r1 * ct)
-    db1, db3 = u * ct + w * st, -u * st + w * ct  # eq (6)
-    U1, U3, Ub = U
-    if not accel:  # eq (31)
-        return (q, (Y_q + r1 * U3 - r3 * U1) / J2, (X_u - U1) / M1, (X_w - U3) / M3,
-                dr1, dr3, U1, U3, Ub, db1, db3)
+    return X_u, X_w, Y_q, ct, st
+
+
+def _scalar_accel_rates(
+    theta: float, q: float, u: float, w: float, r1: float, r3: float, dr1: float, dr3: float,
+    m_q: float, U1: float, U3: float, W1: float, W3: float, dW1: float, dW3: float,
+    c: tuple[float, ...],
+) -> tuple[float, float, float, float, float]:
+    """``(q', u', w', b1', b3')`` of the transformed model (eqs 35-38); the other rates are
+    states or inputs (eq 38)."""
+    m_y, M1, M3, J2, d1, d3 = c[0], c[1], c[2], c[6], c[20], c[21]
+    G1 = m_y * (u + dr1 + r3 * q)  # Gamma_y = m_y (V + r_y' + Omega x r_y)
+    G3 = m_y * (w + dr3 - r1 * q)
+    X_u, X_w, Y_q, ct, st = _scalar_forces(
+        theta, q, u, w, r1, r3, G1, G3, m_q, W1, W3, dW1, dW3, c
+    )
     b1, b3, sc = r1 * r1 / J2, r3 * r3 / J2, r1 * r3 / J2  # eq (33)
     det = (d1 + b3) * (d3 + b1) - sc * sc
     a1 = dr3 * q + U1
@@ -763,7 +882,43 @@ def _scalar_rhs(
           + (d1 + b3) * a3 - sc * a1) / (M3 * det)  # eq (36)
     dq = (-d3 * r3 / M1 * X_u + d1 * r1 / M3 * X_w + d1 * d3 * Y_q
           - d1 * r1 * a3 - d3 * r3 * a1) / (J2 * det)  # eq (37)
-    return (q, dq, du, dw, dr1, dr3, U1, U3, dm_q, Ub, db1, db3)  # eq (38)
+    return dq, du, dw, u * ct + w * st, -u * st + w * ct  # eq (6)
+
+
+def _scalar_force_rates(
+    theta: float, q: float, u: float, w: float, r1: float, r3: float, G1: float, G3: float,
+    m_q: float, U1: float, U3: float, W1: float, W3: float, dW1: float, dW3: float,
+    c: tuple[float, ...],
+) -> tuple[float, float, float, float, float, float, float]:
+    """``(q', u', w', r_y1', r_y3', b1', b3')`` of eq (31); the other rates are states or
+    inputs."""
+    m_y, M1, M3, J2 = c[0], c[1], c[2], c[6]
+    X_u, X_w, Y_q, ct, st = _scalar_forces(
+        theta, q, u, w, r1, r3, G1, G3, m_q, W1, W3, dW1, dW3, c
+    )
+    return ((Y_q + r1 * U3 - r3 * U1) / J2, (X_u - U1) / M1, (X_w - U3) / M3,
+            G1 / m_y - u - r3 * q, G3 / m_y - w + r1 * q,  # eq (31): r_y'
+            u * ct + w * st, -u * st + w * ct)  # eq (6)
+
+
+def _scalar_rhs(
+    s: Sequence[float], U: Sequence[float], c: tuple[float, ...], accel: bool,
+    W: Sequence[float],
+) -> tuple[float, ...]:
+    """Time derivative of one state (transformed if ``accel`` else eq 31) for inertial wind
+    sample ``W = (W1, W3, dW1, dW3)``."""
+    theta, q, u, w, r1, r3 = s[0], s[1], s[2], s[3], s[4], s[5]
+    U1, U3, Ub = U
+    if accel:
+        dr1, dr3, m_q, dm_q = s[6], s[7], s[8], s[9]
+        dq, du, dw, db1, db3 = _scalar_accel_rates(
+            theta, q, u, w, r1, r3, dr1, dr3, m_q, U1, U3, *W, c
+        )
+        return (q, dq, du, dw, dr1, dr3, U1, U3, dm_q, Ub, db1, db3)  # eq (38)
+    dq, du, dw, dr1, dr3, db1, db3 = _scalar_force_rates(
+        theta, q, u, w, r1, r3, s[6], s[7], s[8], U1, U3, *W, c
+    )
+    return (q, dq, du, dw, dr1, dr3, U1, U3, Ub, db1, db3)  # eq (31)
 
 
 def _scalar_rk4(
@@ -773,23 +928,82 @@ def _scalar_rk4(
     """Classical RK4 (as :func:`airship_gym.integrators.rk4_step`) on a tuple state.
 
     ``inertial`` is the wind sample ``(W1, W3, dW1, dW3)`` (constant) or a function of time.
+    Unrolled over the state components: the stage states are ``x + (h/2) k`` etc. component
+    by component (the same IEEE operations as ``rk4_step`` on the array), and the rates that
+    are states or held inputs (eq 31 / eq 38) are not recomputed.
     """
     h = dt / substeps
     h2, h6 = 0.5 * h, h / 6.0
     constant = isinstance(inertial, tuple)
+    U1, U3, Ub = U
     try:
+        if accel:
+            th, q, u, w, r1, r3, v1, v3, m, dm, b1, b3 = x  # v = r_y', dm = m_q'
+            for i in range(substeps):
+                if constant:
+                    w0 = wm = w1 = inertial
+                else:
+                    ti = t + i * h
+                    w0, wm, w1 = inertial(ti), inertial(ti + h2), inertial(ti + h)
+                dq1, du1, dw1, e1, f1 = _scalar_accel_rates(
+                    th, q, u, w, r1, r3, v1, v3, m, U1, U3, *w0, c)
+                q2, v12, v32, dm2 = q + h2 * dq1, v1 + h2 * U1, v3 + h2 * U3, dm + h2 * Ub
+                dq2, du2, dw2, e2, f2 = _scalar_accel_rates(
+                    th + h2 * q, q2, u + h2 * du1, w + h2 * dw1, r1 + h2 * v1, r3 + h2 * v3,
+                    v12, v32, m + h2 * dm, U1, U3, *wm, c)
+                q3 = q + h2 * dq2
+                dq3, du3, dw3, e3, f3 = _scalar_accel_rates(
+                    th + h2 * q2, q3, u + h2 * du2, w + h2 * dw2, r1 + h2 * v12,
+                    r3 + h2 * v32, v12, v32, m + h2 * dm2, U1, U3, *wm, c)
+                q4, v14, v34, dm4 = q + h * dq3, v1 + h * U1, v3 + h * U3, dm + h * Ub
+                dq4, du4, dw4, e4, f4 = _scalar_accel_rates(
+                    th + h * q3, q4, u + h * du3, w + h * dw3, r1 + h * v12, r3 + h * v32,
+                    v14, v34, m + h * dm2, U1, U3, *w1, c)
+                th = th + h6 * (q + 2.0 * q2 + 2.0 * q3 + q4)
+                q = q + h6 * (dq1 + 2.0 * dq2 + 2.0 * dq3 + dq4)
+                u = u + h6 * (du1 + 2.0 * du2 + 2.0 * du3 + du4)
+                w = w + h6 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
+                r1 = r1 + h6 * (v1 + 2.0 * v12 + 2.0 * v12 + v14)
+                r3 = r3 + h6 * (v3 + 2.0 * v32 + 2.0 * v32 + v34)
+                v1 = v1 + h6 * (U1 + 2.0 * U1 + 2.0 * U1 + U1)
+                v3 = v3 + h6 * (U3 + 2.0 * U3 + 2.0 * U3 + U3)
+                m = m + h6 * (dm + 2.0 * dm2 + 2.0 * dm2 + dm4)
+                dm = dm + h6 * (Ub + 2.0 * Ub + 2.0 * Ub + Ub)
+                b1 = b1 + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
+                b3 = b3 + h6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
+            return (th, q, u, w, r1, r3, v1, v3, m, dm, b1, b3)
+        th, q, u, w, r1, r3, G1, G3, m, b1, b3 = x
         for i in range(substeps):
-            ti = t + i * h
             if constant:
                 w0 = wm = w1 = inertial
             else:
+                ti = t + i * h
                 w0, wm, w1 = inertial(ti), inertial(ti + h2), inertial(ti + h)
-            k1 = _scalar_rhs(x, U, c, accel, w0)
-            k2 = _scalar_rhs([a + h2 * b for a, b in zip(x, k1, strict=False)], U, c, accel, wm)
-            k3 = _scalar_rhs([a + h2 * b for a, b in zip(x, k2, strict=False)], U, c, accel, wm)
-            k4 = _scalar_rhs([a + h * b for a, b in zip(x, k3, strict=False)], U, c, accel, w1)
-            x = [a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-                 for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=False)]
+            dq1, du1, dw1, v11, v31, e1, f1 = _scalar_force_rates(
+                th, q, u, w, r1, r3, G1, G3, m, U1, U3, *w0, c)
+            q2, G12, G32, m2 = q + h2 * dq1, G1 + h2 * U1, G3 + h2 * U3, m + h2 * Ub
+            dq2, du2, dw2, v12, v32, e2, f2 = _scalar_force_rates(
+                th + h2 * q, q2, u + h2 * du1, w + h2 * dw1, r1 + h2 * v11, r3 + h2 * v31,
+                G12, G32, m2, U1, U3, *wm, c)
+            q3 = q + h2 * dq2
+            dq3, du3, dw3, v13, v33, e3, f3 = _scalar_force_rates(
+                th + h2 * q2, q3, u + h2 * du2, w + h2 * dw2, r1 + h2 * v12, r3 + h2 * v32,
+                G12, G32, m2, U1, U3, *wm, c)
+            q4 = q + h * dq3
+            dq4, du4, dw4, v14, v34, e4, f4 = _scalar_force_rates(
+                th + h * q3, q4, u + h * du3, w + h * dw3, r1 + h * v13, r3 + h * v33,
+                G1 + h * U1, G3 + h * U3, m + h * Ub, U1, U3, *w1, c)
+            th = th + h6 * (q + 2.0 * q2 + 2.0 * q3 + q4)
+            q = q + h6 * (dq1 + 2.0 * dq2 + 2.0 * dq3 + dq4)
+            u = u + h6 * (du1 + 2.0 * du2 + 2.0 * du3 + du4)
+            w = w + h6 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
+            r1 = r1 + h6 * (v11 + 2.0 * v12 + 2.0 * v13 + v14)
+            r3 = r3 + h6 * (v31 + 2.0 * v32 + 2.0 * v33 + v34)
+            G1 = G1 + h6 * (U1 + 2.0 * U1 + 2.0 * U1 + U1)
+            G3 = G3 + h6 * (U3 + 2.0 * U3 + 2.0 * U3 + U3)
+            m = m + h6 * (Ub + 2.0 * Ub + 2.0 * Ub + Ub)
+            b1 = b1 + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
+            b3 = b3 + h6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
+        return (th, q, u, w, r1, r3, G1, G3, m, b1, b3)
     except (OverflowError, ValueError, ZeroDivisionError):
         return (math.nan,) * len(x)
-    return x

@@ -13,6 +13,8 @@ both envs execute the same IEEE operations in the same order, like the dynamics 
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
@@ -44,6 +46,36 @@ _NO_DISTURBANCE = (0.0, 0.0)
 
 _MAX_TABLE_STEPS = 200_000
 """Episodes up to this many steps look the reference up in a table (~0.4 kB per step)."""
+
+
+class StepInfo(dict):
+    """A step's ``info`` dict with a fast ``copy.deepcopy``.
+
+    SB3's ``DummyVecEnv`` deep-copies every step's infos; ``copy.deepcopy`` walks a plain
+    dict of numpy arrays and floats in Python (~17 calls per PVTOL step, a tenth of PPO's
+    time per frame). This copies numeric arrays with ``ndarray.copy`` and shares immutable
+    scalars and tuples of them, the same result; anything else (e.g. wrappers' additions)
+    goes through ``copy.deepcopy``.
+    """
+
+    __slots__ = ()
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> StepInfo:
+        out = StepInfo(self)  # shallow; then replace what is not immutable
+        memo[id(self)] = out
+        for key, value in self.items():
+            kind = type(value)
+            if kind is np.ndarray and value.dtype != object:
+                out[key] = value.copy()
+            elif kind not in _IMMUTABLE and not (
+                kind is tuple and all(type(v) in _IMMUTABLE for v in value)
+            ):
+                out[key] = copy.deepcopy(value, memo)
+        return out
+
+
+_IMMUTABLE = frozenset({float, int, bool, str, type(None), np.float64, np.float32, np.int64,
+                        np.bool_})
 
 
 # ------------------------------------------------------------------------------ task rules
@@ -108,15 +140,21 @@ def reference_terms(
 
 
 def tracking_observation(
-    x: Sequence[Any], ref: Sequence[Any], frac: Any, max_position_error: float, ops: ElementOps
+    x: Sequence[Any], ref: Sequence[Any], frac: Any, max_position_error: float, ops: ElementOps,
+    sin_cos_phi: tuple[Any, Any] | None = None,
 ) -> tuple[Any, ...]:
-    """The 14 observation components (class docstring table) from state and reference."""
+    """The 14 observation components (class docstring table) from state and reference.
+
+    ``sin_cos_phi``: ``(sin(phi), cos(phi))`` if the caller has them (it keeps them for the
+    next step's first RK4 stage, :func:`~airship_gym.pvtol.dynamics.rk4_step`).
+    """
     y, vy, z, vz, phi, w = x
     y_d, vy_d, ay_d, z_d, vz_d, az_d, s, c, omega, radius = ref
     lim = max_position_error
+    sp, cp = (ops.sin(phi), ops.cos(phi)) if sin_cos_phi is None else sin_cos_phi
     return (
         ops.clip(y - y_d, -lim, lim), ops.clip(z - z_d, -lim, lim), vy - vy_d, vz - vz_d,
-        ops.sin(phi), ops.cos(phi), w, ay_d, az_d, s, c, omega, radius, frac,
+        sp, cp, w, ay_d, az_d, s, c, omega, radius, frac,
     )
 
 
@@ -178,6 +216,16 @@ def reference_table(n_steps: int, dt: float, parameters: Sequence[Any]) -> np.nd
     with np.errstate(invalid="ignore"):  # inf - inf in the unused branch of a circle
         cols = reference_terms(t, *parameters, ARRAY_OPS)
     return np.stack(np.broadcast_arrays(*cols), axis=-1)
+
+
+@functools.lru_cache(maxsize=4)
+def reference_rows(
+    n_steps: int, dt: float, parameters: tuple[Any, ...]
+) -> tuple[tuple[float, ...], ...]:
+    """:func:`reference_table` as tuples of floats, shared by the envs with the same
+    reference (read-only; building it takes ~10 ms for the default 12 000 steps, which
+    every one of SB3's ``n_envs`` single envs would otherwise pay on its first reset)."""
+    return tuple(map(tuple, reference_table(n_steps, dt, parameters).tolist()))
 
 
 class PVTOLTrackEnv(gym.Env):
@@ -423,13 +471,14 @@ class PVTOLTrackEnv(gym.Env):
             (HOVER_CONTROL[1] - self.u2_bounds[0], self.u2_bounds[1] - HOVER_CONTROL[1]),
         )
         self.reference_parameters = reference_parameters(self.reference)
-        self._reference_rows: list[tuple[float, ...]] | None = None  # built on first reset
+        self._reference_rows: Sequence[tuple[float, ...]] | None = None  # on first reset
         self._step_constants = (
             self.epsilon, self.dt, self.substeps, self.n_steps, self.max_position_error,
             self.max_abs_phi,
         )
 
         self.state: tuple[float, ...] = self.initial_state
+        self._phi_trig: tuple[float, Any] = (math.nan, None)  # (phi, (sin phi, cos phi))
         self.time = 0.0
         self._step_count = 0
         self._disturbance_path: list[list[float]] | None = None
@@ -486,7 +535,7 @@ class PVTOLTrackEnv(gym.Env):
         y_d, z_d = ref[0], ref[3]
         # one allocation; the four arrays are views of a fresh buffer each step
         buf = np.array((*x, y_d, z_d, x[0] - y_d, x[2] - z_d, *control))
-        return {
+        return StepInfo({
             "time": self.time,
             "state": buf[0:6],
             "reference": buf[6:8],
@@ -494,7 +543,7 @@ class PVTOLTrackEnv(gym.Env):
             "control": buf[10:12],
             "phi": x[4],
             "diverged": diverged,
-        }
+        })
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -513,13 +562,17 @@ class PVTOLTrackEnv(gym.Env):
         self._step_count = 0
         if self._reference_rows is None:
             if self.n_steps <= _MAX_TABLE_STEPS:
-                rows = reference_table(self.n_steps, self.dt, self.reference_parameters)
-                self._reference_rows = list(map(tuple, rows.tolist()))
+                self._reference_rows = reference_rows(
+                    self.n_steps, self.dt, self.reference_parameters
+                )
             else:
-                self._reference_rows = []
+                self._reference_rows = ()
         ref = self._reference(0)
+        phi = self.state[4]
+        sc = (math.sin(phi), math.cos(phi))
+        self._phi_trig = (phi, sc)
         obs = np.array(
-            tracking_observation(self.state, ref, 0.0, self.max_position_error, FLOAT_OPS),
+            tracking_observation(self.state, ref, 0.0, self.max_position_error, FLOAT_OPS, sc),
             dtype=np.float32,
         )
         self._last_obs = obs
@@ -549,7 +602,11 @@ class PVTOLTrackEnv(gym.Env):
         eps, dt, substeps, n_steps, lim, max_phi = self._step_constants
         k = self._step_count
         d = _NO_DISTURBANCE if self._disturbance_path is None else self._disturbance_path[k]
-        x_new = rk4_step(self.state, u, eps, dt, substeps, d)
+        # sin/cos of the roll, kept from the last observation (keyed by the roll itself, so
+        # a state set from outside is safe); the first RK4 stage reuses them
+        phi_kept, sc = self._phi_trig
+        x_new = rk4_step(self.state, u, eps, dt, substeps, d,
+                         sc if phi_kept == self.state[4] else None)
         k += 1
         self._step_count = k
         self.time = t = k * dt
@@ -561,7 +618,12 @@ class PVTOLTrackEnv(gym.Env):
             obs = self._last_obs
         else:
             self.state = x = x_new
-            obs = np.array(tracking_observation(x, ref, k / n_steps, lim, FLOAT_OPS), np.float32)
+            phi = x[4]
+            sc = (math.sin(phi), math.cos(phi))
+            self._phi_trig = (phi, sc)
+            obs = np.array(
+                tracking_observation(x, ref, k / n_steps, lim, FLOAT_OPS, sc), np.float32
+            )
             self._last_obs = obs
         e_y = x[0] - ref[0]
         e_z = x[2] - ref[3]

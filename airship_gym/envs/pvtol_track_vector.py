@@ -51,15 +51,64 @@ PER_ENV_OPTIONS: dict[str, int] = {
 }
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
+
+def parse_autoreset_mode(autoreset_mode: AutoresetMode | str) -> AutoresetMode:
+    """An ``AutoresetMode`` from itself, its value or its name (case-insensitive)."""
+    modes = {m.value.lower(): m for m in AutoresetMode}
+    modes.update({m.name.lower(): m for m in AutoresetMode})
+    key = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
+    if str(key).lower() not in modes:
+        raise ValueError(
+            f"autoreset_mode must be one of {sorted(m.name.lower() for m in AutoresetMode)}"
+            f", got {autoreset_mode!r}"
+        )
+    return modes[str(key).lower()]
+
+
+def sub_env_seeds(seed: int | Sequence[int | None] | None, n: int) -> list[int | None]:
+    """Per-sub-env seeds of ``reset(seed=...)``: ``seed + i`` for an int, or the list."""
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, (int, np.integer)):
+        return [int(seed) + i for i in range(n)]
+    seeds = list(seed)
+    if len(seeds) != n:
+        raise ValueError(f"seed holds {len(seeds)} values for {n} envs")
+    return seeds
+
+
+def reset_indices(options: dict[str, Any], n: int, started: bool) -> np.ndarray | None:
+    """Indices of ``options.pop("reset_mask")`` (None: all envs), validated."""
+    mask = options.pop("reset_mask", None)
+    if mask is None:
+        return None
+    mask = np.asarray(mask)
+    if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
+        raise ValueError(f"reset_mask must be a bool array of shape ({n},), not all False")
+    if not started:
+        raise RuntimeError("call reset() without reset_mask first")
+    return np.flatnonzero(mask)
+
 _INFO_KEYS = ("time", "state", "reference", "tracking_error", "control", "phi", "diverged")
 
 
-def _per_env_values(name: str, value: Any, num_envs: int) -> list[Any] | None:
-    """``value`` split per env when it holds one entry per env, else None (shared)."""
+def _per_env_values(
+    name: str, value: Any, num_envs: int, options: Mapping[str, int] = PER_ENV_OPTIONS
+) -> list[Any] | None:
+    """``value`` split per env when it holds one entry per env, else None (shared).
+
+    ``options[name]`` is the length of one value: 0 a scalar, -1 a sequence of any length.
+    """
     if value is None:
         return None
+    width = options[name]
+    if width < 0:  # per env: a sequence of sequences (may be ragged)
+        if isinstance(value, str) or not len(value) or np.ndim(value[0]) == 0:
+            return None
+        if len(value) != num_envs:
+            raise ValueError(f"{name} holds {len(value)} per-env values for {num_envs} envs")
+        return [tuple(float(v) for v in row) for row in value]
     arr = np.asarray(value, dtype=float)
-    width = PER_ENV_OPTIONS[name]
     if arr.ndim == (2 if width else 1):
         if arr.shape[0] != num_envs:
             raise ValueError(f"{name} holds {arr.shape[0]} per-env values for {num_envs} envs")
@@ -68,22 +117,25 @@ def _per_env_values(name: str, value: Any, num_envs: int) -> list[Any] | None:
 
 
 def _draw_randomization(
-    config: Mapping[str, Any], num_envs: int, seed: int | None
+    config: Mapping[str, Any], num_envs: int, seed: int | None,
+    options: Mapping[str, int] = PER_ENV_OPTIONS,
 ) -> dict[str, list[Any]]:
     """Per-env values drawn uniformly from ``{option: (low, high)}`` (vectors element-wise)."""
     rng = np.random.default_rng(seed)
     drawn: dict[str, list[Any]] = {}
     for name in sorted(config):
-        if name not in PER_ENV_OPTIONS:
+        if name not in options:
             raise ValueError(
                 f"domain_randomization: {name!r} cannot vary per env; allowed: "
-                f"{sorted(PER_ENV_OPTIONS)}"
+                f"{sorted(options)}"
             )
         try:
             low, high = (np.asarray(b, dtype=float) for b in config[name])
         except (TypeError, ValueError):
             raise ValueError(f"domain_randomization[{name!r}] must be (low, high)") from None
-        width = PER_ENV_OPTIONS[name]
+        width = options[name]
+        if width < 0:  # a sequence of any length: the bounds' length
+            width = max(1, int(np.prod(np.broadcast_shapes(low.shape, high.shape))))
         shape = (num_envs, width) if width else (num_envs,)
         if np.any(high < low) or np.broadcast_shapes(low.shape, high.shape) not in {(), shape[1:]}:
             raise ValueError(f"domain_randomization[{name!r}] must be (low, high), low <= high")
@@ -144,15 +196,7 @@ class PVTOLTrackVectorEnv(VectorEnv):
         if num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         self.num_envs = n = int(num_envs)
-        modes = {m.value.lower(): m for m in AutoresetMode}
-        modes.update({m.name.lower(): m for m in AutoresetMode})
-        key = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
-        if str(key).lower() not in modes:
-            raise ValueError(
-                f"autoreset_mode must be one of {sorted(m.name.lower() for m in AutoresetMode)}"
-                f", got {autoreset_mode!r}"
-            )
-        self.autoreset_mode = modes[str(key).lower()]
+        self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -231,6 +275,7 @@ class PVTOLTrackVectorEnv(VectorEnv):
         self._x = np.asfortranarray(self._initial_states)
         self._k = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, 14), dtype=np.float32)
+        self._sin_cos_phi = np.empty((2, n))  # of self._x's rolls (set at reset)
         self._autoreset = np.zeros(n, dtype=bool)
         self._started = False
         self.render_all = bool(render_all)
@@ -258,14 +303,22 @@ class PVTOLTrackVectorEnv(VectorEnv):
         with np.errstate(invalid="ignore"):  # inf - inf in the unused branch of a circle
             return reference_terms(k * self.dt, *params, ARRAY_OPS)
 
-    def _observe(self, x: np.ndarray, k: np.ndarray, ref: tuple[Any, ...]) -> np.ndarray:
+    def _observe(
+        self, x: np.ndarray, k: np.ndarray, ref: tuple[Any, ...]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Observations of states ``x`` at steps ``k`` and ``(sin, cos)`` of their rolls (2, m),
+        kept for the next step's first RK4 stage."""
+        sc = np.empty((2, len(k)))
+        np.sin(x[:, 4], out=sc[0])
+        np.cos(x[:, 4], out=sc[1])
         cols = tracking_observation(
-            tuple(x.T), ref, k / self.n_steps, self.max_position_error, ARRAY_OPS
+            tuple(x.T), ref, k / self.n_steps, self.max_position_error, ARRAY_OPS,
+            (sc[0], sc[1]),
         )
         rows = np.empty((14, len(k)), dtype=np.float32)
         for j, col in enumerate(cols):
             rows[j] = col
-        return np.ascontiguousarray(rows.T)
+        return np.ascontiguousarray(rows.T), sc
 
     @staticmethod
     def _info(
@@ -320,8 +373,9 @@ class PVTOLTrackVectorEnv(VectorEnv):
         m = len(idx)
         k = np.zeros(m, dtype=np.int64)
         ref = self._reference(k, idx)
-        obs = self._observe(x0, k, ref)
+        obs, sc = self._observe(x0, k, ref)
         self._obs[idx] = obs
+        self._sin_cos_phi[:, idx] = sc
         for i in idx.tolist():
             if i in self._renderers:
                 self._renderers[i]._trace = [(self._x[i, 0], self._x[i, 2])]
@@ -335,25 +389,10 @@ class PVTOLTrackVectorEnv(VectorEnv):
         """Reset all sub-envs (or ``options["reset_mask"]``); sub-env ``i`` gets ``seed + i``."""
         n = self.num_envs
         super().reset(seed=seed if isinstance(seed, int) else None)
-        if seed is None:
-            seeds: list[int | None] = [None] * n
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(n)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed holds {len(seeds)} values for {n} envs")
+        seeds = sub_env_seeds(seed, n)
         options = dict(options or {})
-        mask = options.pop("reset_mask", None)
-        if mask is None:
-            idx = np.arange(n)
-        else:
-            mask = np.asarray(mask)
-            if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
-                raise ValueError(f"reset_mask must be a bool array of shape ({n},), not all False")
-            if not self._started:
-                raise RuntimeError("call reset() without reset_mask first")
-            idx = np.flatnonzero(mask)
+        masked = reset_indices(options, n, self._started)
+        idx = np.arange(n) if masked is None else masked
         x0 = None
         if "initial_state" in options:
             x0 = np.broadcast_to(np.asarray(options["initial_state"], dtype=float), (n, 6))
@@ -366,7 +405,7 @@ class PVTOLTrackVectorEnv(VectorEnv):
         obs, info = self._start(idx, x0)
         self._autoreset[idx] = False
         self._started = True
-        if mask is None:
+        if masked is None:
             return obs, info
         return self._obs.copy(), self._scatter_info(idx, info)
 
@@ -409,7 +448,8 @@ class PVTOLTrackVectorEnv(VectorEnv):
         with np.errstate(over="ignore", invalid="ignore"):
             # Fortran order: the state columns the batched RK4 works on are contiguous
             x_new = np.asfortranarray(
-                rk4_step_batch(self._x, u, self.epsilon, self.dt, self.substeps, d)
+                rk4_step_batch(self._x, u, self.epsilon, self.dt, self.substeps, d,
+                               (self._sin_cos_phi[0], self._sin_cos_phi[1]))
             )
             ok = within_limits(tuple(x_new.T))
         k = k_old + 1
@@ -417,10 +457,12 @@ class PVTOLTrackVectorEnv(VectorEnv):
         ref = self._reference(np.minimum(k, self.n_steps))
         if ok.all():
             x = x_new
-            obs = self._observe(x, k, ref)
+            obs, sc = self._observe(x, k, ref)
         else:  # diverged envs keep their last finite state and observation
             x = np.where(ok[:, None], x_new, self._x)
-            obs = np.where(ok[:, None], self._observe(x, k, ref), self._obs)
+            obs, sc = self._observe(x, k, ref)
+            obs = np.where(ok[:, None], obs, self._obs)
+        self._sin_cos_phi = sc
         e_y = x[:, 0] - ref[0]
         e_z = x[:, 2] - ref[3]
         terminated = ~ok | is_lost(e_y, e_z, x[:, 4], self.max_position_error, self.max_abs_phi)

@@ -18,11 +18,13 @@ The optional force disturbance ``d = (d_y, d_z)`` is an additive acceleration in
 
 One source of truth
 -------------------
-:func:`_accelerations` (eq 5) and the RK4 stepper :func:`_rk4_substeps` are written once with
-plain arithmetic and take the ``sin``/``cos`` functions as arguments, so the same code runs on
-Python floats (``math``; the env's hot path :func:`rk4_step`) and on numpy columns
-(:func:`rk4_step_batch`, :func:`pvtol_rhs`). Both paths execute the same IEEE operations in the
-same order.
+:func:`_accelerations` (eq 5, used by :func:`pvtol_rhs`) and the RK4 stepper
+:func:`_rk4_substeps` are written once with plain arithmetic and take the ``sin``/``cos``
+functions as arguments, so the same code runs on Python floats (``math``; the env's hot path
+:func:`rk4_step`) and on numpy columns (:func:`rk4_step_batch`, :func:`pvtol_rhs`). Both paths
+execute the same IEEE operations in the same order. The stepper writes eq (5) inline at its
+four stages (a function call per stage is a tenth of the scalar step); the RK4-vs-``solve_ivp``
+test on :func:`pvtol_rhs` pins the two forms together.
 """
 
 from __future__ import annotations
@@ -40,15 +42,13 @@ _SinCos = Callable[[Any], Any]
 
 
 def _accelerations(
-    u1: Any, eps_u2: Any, phi: Any, d_y: Any, d_z: Any, sin: _SinCos, cos: _SinCos
+    u1: Any, eps_u2: Any, s: Any, c: Any, d_y: Any, d_z: Any
 ) -> tuple[Any, Any]:
     """Translational accelerations ``(y'', z'')`` of eq (5), generic over floats and arrays.
 
-    ``eps_u2`` is ``epsilon * u2``; ``phi'' = u2`` and the kinematic rows of eq (11) are
-    written where they are used.
+    ``eps_u2`` is ``epsilon * u2``, ``s, c`` are ``sin(phi), cos(phi)``; ``phi'' = u2`` and the
+    kinematic rows of eq (11) are written where they are used.
     """
-    s = sin(phi)
-    c = cos(phi)
     return (
         -u1 * s + eps_u2 * c + d_y,  # eq (5): y'' = -u1 sin(phi) + eps u2 cos(phi) (+ d_y)
         u1 * c + eps_u2 * s - 1.0 + d_z,  # eq (5): z'' = u1 cos(phi) + eps u2 sin(phi) - 1 (+ d_z)
@@ -58,12 +58,16 @@ def _accelerations(
 def _rk4_substeps(
     x: Sequence[Any], u1: Any, u2: Any, epsilon: Any, d_y: Any, d_z: Any,
     dt: float, substeps: int, sin: _SinCos, cos: _SinCos,
+    sin_cos_phi: tuple[Any, Any] | None = None,
 ) -> tuple[Any, ...]:
     """``substeps`` classical RK4 steps of eq (11) with the input held, generic arithmetic.
 
     Stage ``i`` evaluates the derivative ``(vy_i, ay_i, vz_i, az_i, w_i, u2)`` at the stage
     state; ``phi'' = u2`` is constant over a step, so the roll-rate update ``w + h u2`` is the
-    RK4 update (exact).
+    RK4 update (exact). ``sin_cos_phi`` may pass ``(sin(phi), cos(phi))`` of ``x``'s roll
+    (the caller's observation computed them): the first stage then reuses them, which is
+    bitwise the same as evaluating them again. It must be of ``x`` itself: stages 2-4 and
+    later substeps are at other rolls and always evaluate ``sin``/``cos``.
     """
     y, vy, z, vz, phi, w = x
     h = dt / substeps
@@ -72,19 +76,33 @@ def _rk4_substeps(
     eps_u2 = epsilon * u2
     hh_u2 = hh * u2
     h_u2 = h * u2
-    for _ in range(substeps):
-        ay1, az1 = _accelerations(u1, eps_u2, phi, d_y, d_z, sin, cos)
+    s1, c1 = (sin(phi), cos(phi)) if sin_cos_phi is None else sin_cos_phi
+    for i in range(substeps):
+        if i:
+            s1, c1 = sin(phi), cos(phi)
+        # the stage rolls do not depend on the translational state (phi'' = u2)
+        w2 = w + hh_u2
+        p2 = phi + hh * w
+        p3 = phi + hh * w2
+        p4 = phi + h * w2
+        s2, c2, s3, c3, s4, c4 = sin(p2), cos(p2), sin(p3), cos(p3), sin(p4), cos(p4)
+        # eq (5) at the four stages, inlined (the hot path; same expression as
+        # _accelerations, which pvtol_rhs uses; tests pin the two)
+        ay1 = -u1 * s1 + eps_u2 * c1 + d_y
+        az1 = u1 * c1 + eps_u2 * s1 - 1.0 + d_z
+        ay2 = -u1 * s2 + eps_u2 * c2 + d_y
+        az2 = u1 * c2 + eps_u2 * s2 - 1.0 + d_z
+        ay3 = -u1 * s3 + eps_u2 * c3 + d_y
+        az3 = u1 * c3 + eps_u2 * s3 - 1.0 + d_z
+        ay4 = -u1 * s4 + eps_u2 * c4 + d_y
+        az4 = u1 * c4 + eps_u2 * s4 - 1.0 + d_z
         vy2 = vy + hh * ay1
         vz2 = vz + hh * az1
-        w2 = w + hh_u2
-        ay2, az2 = _accelerations(u1, eps_u2, phi + hh * w, d_y, d_z, sin, cos)
         vy3 = vy + hh * ay2
         vz3 = vz + hh * az2
-        ay3, az3 = _accelerations(u1, eps_u2, phi + hh * w2, d_y, d_z, sin, cos)
         vy4 = vy + h * ay3
         vz4 = vz + h * az3
         w4 = w + h_u2
-        ay4, az4 = _accelerations(u1, eps_u2, phi + h * w2, d_y, d_z, sin, cos)
         y = y + h6 * (vy + 2.0 * vy2 + 2.0 * vy3 + vy4)
         vy = vy + h6 * (ay1 + 2.0 * ay2 + 2.0 * ay3 + ay4)
         z = z + h6 * (vz + 2.0 * vz2 + 2.0 * vz3 + vz4)
@@ -109,7 +127,8 @@ def pvtol_rhs(
     d = np.asarray(disturbance, dtype=np.float64)
     u2 = u[..., 1]
     eps_u2 = np.asarray(epsilon, dtype=np.float64) * u2
-    ay, az = _accelerations(u[..., 0], eps_u2, x[..., 4], d[..., 0], d[..., 1], np.sin, np.cos)
+    phi = x[..., 4]
+    ay, az = _accelerations(u[..., 0], eps_u2, np.sin(phi), np.cos(phi), d[..., 0], d[..., 1])
     xdot = (x[..., 1], ay, x[..., 3], az, x[..., 5], u2)  # eq (11)
     return np.stack(np.broadcast_arrays(*xdot), axis=-1)
 
@@ -121,14 +140,17 @@ def rk4_step(
     dt: float,
     substeps: int = 1,
     disturbance: Sequence[float] = (0.0, 0.0),
+    sin_cos_phi: tuple[float, float] | None = None,
 ) -> tuple[float, ...]:
     """Advance one state by ``dt`` (input and disturbance held), on plain floats.
 
     This is the env's hot path: no numpy array is created. Returns the new state tuple.
+    ``sin_cos_phi``: ``(sin, cos)`` of ``x``'s roll if the caller has them
+    (:func:`_rk4_substeps`).
     """
     return _rk4_substeps(
         x, u[0], u[1], epsilon, disturbance[0], disturbance[1], dt, substeps,
-        math.sin, math.cos,
+        math.sin, math.cos, sin_cos_phi,
     )
 
 
@@ -139,11 +161,13 @@ def rk4_step_batch(
     dt: float,
     substeps: int = 1,
     disturbance: np.ndarray | None = None,
+    sin_cos_phi: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Advance a batch of states ``x`` (N, 6) with inputs ``u`` (N, 2) by ``dt``.
 
-    ``epsilon`` is a scalar or (N,); ``disturbance`` is None (zero), (2,) or (N, 2).
-    Same arithmetic as :func:`rk4_step` row by row.
+    ``epsilon`` is a scalar or (N,); ``disturbance`` is None (zero), (2,) or (N, 2);
+    ``sin_cos_phi`` as in :func:`rk4_step`, (N,) each. Same arithmetic as :func:`rk4_step`
+    row by row.
     """
     x = np.asarray(x, dtype=np.float64)
     u = np.asarray(u, dtype=np.float64)
@@ -158,7 +182,7 @@ def rk4_step_batch(
         d_y, d_z = d[..., 0], d[..., 1]
     eps = np.asarray(epsilon, dtype=np.float64)
     cols = _rk4_substeps(
-        tuple(x.T), u[:, 0], u[:, 1], eps, d_y, d_z, dt, substeps, np.sin, np.cos
+        tuple(x.T), u[:, 0], u[:, 1], eps, d_y, d_z, dt, substeps, np.sin, np.cos, sin_cos_phi
     )
     return np.stack(np.broadcast_arrays(*cols), axis=-1)
 

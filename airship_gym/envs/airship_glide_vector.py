@@ -1,0 +1,514 @@
+"""Native batched ``AirshipGlide-v0``: all sub-envs stepped in one numpy computation.
+
+``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=N,
+vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlideVectorEnv`.
+The physics is the shared batched numpy rhs (:func:`~airship_gym.airship.transformed.
+transformed_rhs` / :func:`~airship_gym.airship.longitudinal.longitudinal_rhs` with
+:func:`~airship_gym.wind.body_wind`) stepped by :func:`airship_gym.integrators.rk4_step`,
+the one the single env's scalar fast path is pinned to. Observation, airspeed and glide
+angle, envelope test and time to the switch are the single env's module functions
+(:mod:`airship_gym.envs.airship_glide`) run with ``ARRAY_OPS``; the episode start is the
+single env's :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state`. Three
+array forms sit here, each pinned by ``tests/test_glide_vector.py`` to its scalar source:
+:func:`path_deviation` (:func:`airship_gym.airship.glide_path.signed_path_deviation`),
+:func:`step_reward` and :func:`termination_penalty` (:mod:`airship_gym.metrics`). The tests
+also pin the env to a ``SyncVectorEnv`` of single envs with the same seeds and actions.
+
+Gusty sub-envs sample their own :class:`~airship_gym.wind.WindModel` (one generator each, as
+the single env): a Python call per gusty env per RK4 stage, so gusts cost far more than the
+mean wind. SB3 training keeps ``make_vec_env`` + ``DummyVecEnv`` (see
+:mod:`airship_gym.envs.pvtol_track_vector`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from airship_gym import metrics
+from airship_gym.airship.longitudinal import longitudinal_rhs
+from airship_gym.airship.transformed import transformed_rhs
+from airship_gym.envs.airship_glide import (
+    ARRAY_OPS,
+    OBS_BOUND,
+    OBS_DIM,
+    AirshipGlideEnv,
+    air_relative_glide,
+    glide_observation,
+    internal_motion,
+    left_envelope,
+    time_to_switch,
+)
+from airship_gym.envs.pvtol_track_vector import (
+    _draw_randomization,
+    _per_env_values,
+    parse_autoreset_mode,
+    reset_indices,
+    sub_env_seeds,
+)
+from airship_gym.integrators import rk4_step
+from airship_gym.wind import body_wind
+
+PER_ENV_OPTIONS: dict[str, int] = {
+    # option name: length of one value (0: a scalar, -1: a sequence of any length)
+    "path": -1, "airspeed": 0, "wind_speed": 0, "wind_angle_deg": 0, "gust_intensity": 0,
+    "gust_length_scale": 0,
+}
+"""Single-env options that may differ between sub-envs (a value per env, or randomized)."""
+
+INFO_KEYS = (
+    "time", "state", "segment", "target_glide_angle_deg", "target_airspeed", "target_r_y1",
+    "target_m_q", "glide_angle_deg", "glide_angle_rad", "airspeed", "glide_angle_error_deg",
+    "airspeed_error", "position", "path_deviation", "control", "diverged",
+)
+"""The single env's info keys; batched along the first axis (``position``: (N, 2),
+``control``: (N, k))."""
+
+
+def path_deviation(b1: np.ndarray, b3: np.ndarray, legs: np.ndarray) -> np.ndarray:
+    """:func:`~airship_gym.airship.glide_path.signed_path_deviation` on arrays: ``legs`` is
+    (N, L, 4) (pad with repeats of a leg: the first nearest leg wins, as there)."""
+    best = np.full(b1.shape, np.inf)
+    sign = np.ones(b1.shape)
+    for j in range(legs.shape[1]):
+        x0, z0, dx, dz = legs[:, j, 0], legs[:, j, 1], legs[:, j, 2], legs[:, j, 3]
+        px, pz = b1 - x0, b3 - z0
+        along = px * dx + pz * dz
+        length2 = dx * dx + dz * dz
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.where(length2 > 0.0, np.clip(along / length2, 0.0, 1.0), 0.0)
+        ex, ez = px - s * dx, pz - s * dz  # s = 0 / 1 give px / px - dx exactly
+        d2 = ex * ex + ez * ez
+        closer = d2 < best
+        best = np.where(closer, d2, best)
+        sign = np.where(closer, np.where(dx * ez - dz * ex <= 0.0, 1.0, -1.0), sign)
+    return sign * np.sqrt(best)
+
+
+def step_reward(
+    glide_angle_error_deg: np.ndarray, speed_error: np.ndarray, deviation: np.ndarray,
+    action: np.ndarray, dt: float,
+) -> np.ndarray:
+    """:func:`airship_gym.metrics.glide_step_reward` for (N,) errors and (N, k) actions."""
+    effort = action[:, 0] * action[:, 0]
+    for j in range(1, action.shape[1]):
+        effort = effort + action[:, j] * action[:, j]
+    cost = (
+        np.minimum(abs(glide_angle_error_deg) / metrics.GLIDE_ANGLE_SCALE_DEG, 1.0)
+        + np.minimum(abs(speed_error) / metrics.GLIDE_SPEED_SCALE, 1.0)
+        + np.minimum(abs(deviation) / metrics.GLIDE_PATH_SCALE, 1.0)
+        + metrics.GLIDE_EFFORT_WEIGHT * effort
+    )
+    return -dt * cost
+
+
+def termination_penalty(time_left: np.ndarray, action_dim: int) -> np.ndarray:
+    """:func:`airship_gym.metrics.glide_termination_penalty` for (N,) ``time_left``."""
+    return -np.maximum(time_left, 0.0) * metrics.glide_loss_cost_rate(action_dim)
+
+
+class AirshipGlideVectorEnv(VectorEnv):
+    """``num_envs`` airship glide envs stepped together; see :class:`AirshipGlideEnv`.
+
+    Observation, action, reward, termination and truncation of sub-env ``i`` are those of
+    ``AirshipGlideEnv(**vec.env_kwargs(i))`` (to float32 precision: the single env steps a
+    scalar transcription of the rhs this env steps in numpy); ``info`` holds the single env's
+    keys (:data:`INFO_KEYS`) batched along the first axis, each with its ``_key`` mask.
+
+    Arguments beyond the single env's, as :class:`~airship_gym.envs.pvtol_track_vector.
+    PVTOLTrackVectorEnv`: ``autoreset_mode`` (default next-step), ``domain_randomization``
+    (``{option: (low, high)}`` drawn once per sub-env from ``domain_randomization_seed``;
+    for ``path`` the bounds are per segment), ``render_all``. The options in
+    :data:`PER_ENV_OPTIONS` also accept one value per env (``path``: one path per env,
+    lengths may differ); the others are shared. Sub-env ``i`` is reset with seed ``seed + i``
+    (or ``seed[i]``); ``reset(options={"state": x})`` takes one state or (num_envs, dim),
+    ``options={"reset_mask": mask}`` resets only some envs.
+
+    Example::
+
+        envs = gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=256,
+                            vectorization_mode="vector_entry_point",
+                            domain_randomization={"wind_speed": (0.0, 0.8)})
+        obs, info = envs.reset(seed=0)                    # obs: (256, 20) float32
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        domain_randomization: Mapping[str, Sequence[Any]] | None = None,
+        domain_randomization_seed: int | None = 0,
+        render_mode: str | None = None,
+        render_all: bool = False,
+        **env_kwargs: Any,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or (
+            num_envs < 1
+        ):
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.num_envs = n = int(num_envs)
+        self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        if "render_mode" in env_kwargs:
+            raise ValueError("pass render_mode to the vector env only")
+
+        per_env: dict[str, list[Any]] = {}
+        shared = dict(env_kwargs)
+        for name in PER_ENV_OPTIONS:
+            values = _per_env_values(name, shared.get(name), n, PER_ENV_OPTIONS)
+            if values is not None:
+                per_env[name] = values
+                shared.pop(name)
+        for name, values in _draw_randomization(
+            domain_randomization or {}, n, domain_randomization_seed, PER_ENV_OPTIONS
+        ).items():
+            if name in per_env:
+                raise ValueError(f"{name} is given per env and in domain_randomization")
+            shared.pop(name, None)
+            per_env[name] = values
+        self._shared_kwargs = shared
+        self._per_env_kwargs = per_env
+        # one validated single env per distinct condition: the single source of parameters
+        template = AirshipGlideEnv(**shared)
+        distinct: dict[str, AirshipGlideEnv] = {}
+        configs = []
+        for i in range(n if per_env else 0):
+            kw = self.env_kwargs(i)
+            key = repr(sorted(kw.items()))
+            if key not in distinct:
+                distinct[key] = AirshipGlideEnv(**kw)
+            configs.append(distinct[key])
+        self._configs = configs or [template] * n
+        configs = self._configs
+        self.dt, self.substeps, self.params = template.dt, template.substeps, template.params
+        self.action_mode, self._accel = template.action_mode, template._accel
+        self.segment_duration = template.segment_duration
+        self.control_bounds = np.asarray(template.control_bounds)
+        self._limits = template._limits
+        self._scales = (
+            np.array([c.airspeed for c in configs]) if per_env else template.airspeed,
+            *template._scales[1:],
+        )
+        n_seg = np.array([len(c._targets) for c in configs])
+        width = int(n_seg.max())
+
+        def padded(rows: Sequence[Sequence[float]]) -> list[Sequence[float]]:
+            return [*rows, *[rows[-1]] * (width - len(rows))]
+
+        self._targets = np.array([padded(c._targets) for c in configs])  # (N, S, 5)
+        self._segment_info = np.array([padded(c._segment_info) for c in configs])  # (N, S, 4)
+        self._legs = np.array([padded(c._legs) for c in configs])  # (N, S, 4)
+        self._last = n_seg - 1
+        self._n_steps = np.array([c._n_steps for c in configs])
+        self._duration = np.array([c.schedule.duration for c in configs])
+        self._mean_wind = np.array([c.wind.mean for c in configs])  # (N, 2) inertial
+        self._has_wind = any(c._has_wind for c in configs)
+        self._gusty = np.array([c.wind.has_gusts for c in configs])
+        self._winds = [dataclasses.replace(c.wind) if c.wind.has_gusts else None for c in configs]
+        self._starts = np.array([
+            c.start_state() if not c.wind.has_gusts else (math.nan,) * len(c.state_names)
+            for c in configs
+        ])
+        self._rhs = transformed_rhs if self._accel else longitudinal_rhs
+
+        self.single_action_space = template.action_space
+        self.action_space = batch_space(self.single_action_space, n)
+        self.single_observation_space = template.observation_space
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.state_names = template.state_names
+
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._x = self._starts.copy()
+        self._k = np.zeros(n, dtype=np.int64)
+        self._mdot_q = np.zeros(n)
+        self._obs = np.zeros((n, OBS_DIM), dtype=np.float32)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._started = False
+        self.render_all = bool(render_all)
+        self._renderers: dict[int, AirshipGlideEnv] = {}
+
+    # ------------------------------------------------------------------ conditions
+    def env_kwargs(self, i: int) -> dict[str, Any]:
+        """Single-env kwargs of sub-env ``i`` (``AirshipGlideEnv(**vec.env_kwargs(i))``)."""
+        if not 0 <= i < self.num_envs:
+            raise IndexError(f"sub-env index {i} out of range for {self.num_envs} envs")
+        return {**self._shared_kwargs, **{k: v[i] for k, v in self._per_env_kwargs.items()}}
+
+    def sub_env(self, i: int) -> AirshipGlideEnv:
+        """A single env with sub-env ``i``'s conditions (e.g. to build a baseline from)."""
+        return AirshipGlideEnv(**self.env_kwargs(i))
+
+    # ------------------------------------------------------------------ core
+    def _inertial_wind(self, t: np.ndarray, idx: np.ndarray, rates: bool) -> np.ndarray:
+        """``(W1, W3[, dW1, dW3])`` of sub-envs ``idx`` at their times ``t``."""
+        m = len(idx)
+        out = np.zeros((m, 4 if rates else 2))
+        out[:, :2] = self._mean_wind[idx]
+        # envs about to be reset (next-step autoreset) must not draw gusts from their rng
+        gusty = np.flatnonzero(self._gusty[idx] & ~self._autoreset[idx])
+        if gusty.size:
+            winds, tl = self._winds, t.tolist()
+            for j in gusty.tolist():
+                out[j] = winds[idx[j]].inertial(tl[j])[: out.shape[1]]  # type: ignore[union-attr]
+        return out
+
+    def _observe(
+        self, x: np.ndarray, k: np.ndarray, mdot_q: np.ndarray, idx: np.ndarray,
+        control: np.ndarray, diverged: np.ndarray, x_info: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Observations and info of sub-envs ``idx`` at states ``x`` (rows of ``idx``), steps
+        ``k``; ``x_info`` is the state info describes (default ``x``)."""
+        m = len(idx)
+        t = k * self.dt
+        last = self._last[idx]
+        seg = np.minimum((t / self.segment_duration + 1e-9).astype(np.int64), last)
+        targets = self._targets[idx, seg]
+        following = self._targets[idx, np.minimum(seg + 1, last)]
+        scales = tuple(s if np.ndim(s) == 0 else s[idx] for s in self._scales)
+        obs_x = x if x_info is None else x_info
+        cols = tuple(obs_x.T)
+        wind = tuple(self._inertial_wind(t, idx, False).T) if self._has_wind else None
+        with np.errstate(all="ignore"):
+            V_a, xi = air_relative_glide(cols[0], cols[2], cols[3], wind, ARRAY_OPS)
+            dev = path_deviation(cols[-2], cols[-1], self._legs[idx])
+            values = glide_observation(
+                cols, internal_motion(cols, self._accel, self.params.m_y, mdot_q), V_a, xi,
+                tuple(targets.T), tuple(following.T),
+                time_to_switch(t, targets[:, 4], seg == last, self.segment_duration, ARRAY_OPS),
+                dev, scales,
+            )
+        obs = np.empty((OBS_DIM, m))
+        for j, v in enumerate(values):
+            obs[j] = v
+        if not (np.all(obs <= OBS_BOUND) and np.all(obs >= -OBS_BOUND)):  # far outside
+            obs = np.where(np.isnan(obs), 0.0, np.clip(obs, -OBS_BOUND, OBS_BOUND))
+        seg_info = self._segment_info[idx, seg]
+        xi_deg = np.degrees(xi)
+        info: dict[str, Any] = {
+            "time": t, "state": obs_x.copy(), "segment": seg,
+            "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
+            "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
+            "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
+            "glide_angle_error_deg": xi_deg - seg_info[:, 0],
+            "airspeed_error": V_a - seg_info[:, 1], "position": obs_x[:, -2:].copy(),
+            "path_deviation": dev, "control": control, "diverged": diverged,
+        }
+        mask = np.ones(m, dtype=bool)
+        for key in INFO_KEYS:
+            info["_" + key] = mask
+        return obs.T.astype(np.float32), info
+
+    def _start(
+        self, idx: np.ndarray, states: np.ndarray | None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset sub-envs ``idx`` (fresh state arrays); their observations and info."""
+        x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
+        for j, i in enumerate(idx.tolist()):
+            wind = self._winds[i]
+            if wind is None:
+                continue
+            if self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(None)[0]
+            wind.reset(self._rngs[i])  # type: ignore[arg-type]
+            w0 = wind.inertial(0.0)
+            if states is None:  # the trim depends on the gust at t = 0
+                x0[j] = self._configs[i].start_state(w0)
+        self._x, self._k, self._mdot_q = self._x.copy(), self._k.copy(), self._mdot_q.copy()
+        self._obs = self._obs.copy()
+        self._x[idx] = x0
+        self._k[idx] = 0
+        self._mdot_q[idx] = 0.0
+        m = len(idx)
+        obs, info = self._observe(
+            x0, np.zeros(m, np.int64), np.zeros(m), idx,
+            np.zeros((m, len(self.control_bounds))), np.zeros(m, bool),
+        )
+        self._obs[idx] = obs
+        for i in idx.tolist():
+            if i in self._renderers:
+                self._renderers[i]._flown = [(self._x[i, -2], self._x[i, -1])]
+        return obs, info
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset all sub-envs (or ``options["reset_mask"]``); sub-env ``i`` gets ``seed + i``."""
+        n = self.num_envs
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        seeds = sub_env_seeds(seed, n)
+        options = dict(options or {})
+        masked = reset_indices(options, n, self._started)
+        idx = np.arange(n) if masked is None else masked
+        states = None
+        if "state" in options:
+            dim = len(self.state_names)
+            states = np.asarray(options["state"], dtype=float)
+            if states.shape not in {(dim,), (n, dim)} or not np.all(np.isfinite(states)):
+                raise ValueError(
+                    f"options['state'] must be {dim} finite numbers or ({n}, {dim}) "
+                    f"({', '.join(self.state_names)})"
+                )
+            states = np.broadcast_to(states, (n, dim))
+        for i in idx.tolist():
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+        self._autoreset[idx] = False
+        obs, info = self._start(idx, states)
+        self._started = True
+        if masked is None:
+            return obs, info
+        return self._obs.copy(), self._scatter_info(idx, info)
+
+    def _scatter_info(self, idx: np.ndarray, part: dict[str, Any]) -> dict[str, Any]:
+        """Batched info with ``part``'s rows at ``idx`` (other envs masked out)."""
+        n = self.num_envs
+        info: dict[str, Any] = {}
+        mask = np.zeros(n, dtype=bool)
+        mask[idx] = True
+        for key in INFO_KEYS:
+            v = np.asarray(part[key])
+            full = np.zeros((n, *v.shape[1:]), dtype=v.dtype)
+            full[idx] = v
+            info[key] = full
+            info["_" + key] = mask
+        return info
+
+    def _rates(self, t: np.ndarray, x: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+        """The shared batched rhs with every sub-env's wind at its own time ``t``."""
+        wind = None
+        if self._has_wind:
+            sample = self._inertial_wind(t, np.arange(self.num_envs), True)
+            wind = body_wind(sample, x[:, 0], x[:, 1])
+        return self._rhs(x, inputs, self.params, wind)
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        k_dim = len(self.control_bounds)
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (n, k_dim):
+            raise ValueError(f"actions must have shape ({n}, {k_dim}), got {a.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError("actions must be finite")
+        if self.autoreset_mode == AutoresetMode.DISABLED and self._autoreset.any():
+            raise RuntimeError("autoreset_mode is disabled: reset the finished envs first")
+        a = np.clip(a, -1.0, 1.0)
+        control = a * self.control_bounds
+        if self._accel:  # U_y3 = 0: r_y3 fixed
+            inputs = np.stack((control[:, 0], np.zeros(n), control[:, 1]), axis=1)
+        else:
+            inputs = control
+        k_old = self._k
+        with np.errstate(all="ignore"):
+            x_new = rk4_step(
+                lambda t, x: self._rates(t, x, inputs), k_old * self.dt, self._x, self.dt,
+                self.substeps,
+            )
+        ok = np.isfinite(x_new).all(axis=1)
+        k = k_old + 1
+        x = x_new if ok.all() else np.where(ok[:, None], x_new, self._x)
+        mdot_q = self._mdot_q if self._accel else np.where(ok, control[:, 2], self._mdot_q)
+        everyone = np.arange(n)
+        obs, info = self._observe(x, k, mdot_q, everyone, control, ~ok)
+        if not ok.all():  # diverged envs keep their last finite observation
+            obs = np.where(ok[:, None], obs, self._obs)
+        reward = step_reward(
+            info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"], a,
+            self.dt,
+        )
+        cols = tuple(x.T)
+        r1, _, mq, _, r3, _ = internal_motion(cols, self._accel, self.params.m_y, mdot_q)
+        with np.errstate(invalid="ignore"):
+            terminated = ~ok | left_envelope(cols[0], r1, mq, r3, self._limits, ARRAY_OPS)
+        ends = terminated & ~self._autoreset
+        if ends.any():
+            if not ok.all():  # a diverged step costs the worst rate
+                reward = np.where(ok, reward, -self.dt * metrics.glide_loss_cost_rate(k_dim))
+            reward = np.where(
+                ends, reward + termination_penalty(self._duration - info["time"], k_dim), reward
+            )
+        truncated = ~terminated & (k >= self._n_steps)
+        self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
+        for i, r in self._renderers.items():
+            r._flown.append((x[i, -2], x[i, -1]))
+
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            idx = np.flatnonzero(self._autoreset)
+            if idx.size:
+                self._autoreset[idx] = False
+                _, r_info = self._start(idx, None)
+                obs = self._obs
+                reward[idx] = 0.0
+                terminated[idx] = False
+                truncated[idx] = False
+                for key in INFO_KEYS:
+                    info[key] = np.array(info[key])
+                    info[key][idx] = r_info[key]
+            self._autoreset = terminated | truncated
+        elif self.autoreset_mode == AutoresetMode.SAME_STEP:
+            idx = np.flatnonzero(terminated | truncated)
+            if idx.size:
+                final_obs = np.full(n, None, dtype=object)
+                for i in idx.tolist():
+                    final_obs[i] = obs[i].copy()
+                info["final_info"] = self._scatter_info(
+                    idx, {key: np.asarray(info[key])[idx] for key in INFO_KEYS}
+                )
+                info["final_obs"] = final_obs
+                info["_final_info"] = info["_final_obs"] = np.isin(everyone, idx)
+                _, r_info = self._start(idx, None)
+                obs = self._obs
+                for key in INFO_KEYS:
+                    info[key] = np.array(info[key])
+                    info[key][idx] = r_info[key]
+        else:
+            self._autoreset = terminated | truncated
+        return obs, reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """Frames (``rgb_array``) of the first sub-env, or of all with ``render_all``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
+            return None
+        frames = []
+        for i in range(self.num_envs if self.render_all else 1):
+            r = self._renderers.get(i)
+            if r is None:
+                r = AirshipGlideEnv(**self.env_kwargs(i), render_mode="rgb_array")
+                r._flown = [(self._x[i, -2], self._x[i, -1])]
+                self._renderers[i] = r
+            r._state = tuple(self._x[i].tolist())
+            r._step_count = int(self._k[i])
+            r._mdot_q = float(self._mdot_q[i])
+            frames.append(r.render())
+        return tuple(frames)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for r in self._renderers.values():
+            r.close()
+        self._renderers = {}

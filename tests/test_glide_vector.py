@@ -1,0 +1,206 @@
+"""AirshipGlideVectorEnv: equal to single envs, gymnasium vector semantics, shared rules."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import airship_gym  # noqa: F401  (registers the env)
+from airship_gym import metrics
+from airship_gym.airship.glide_path import signed_path_deviation
+from airship_gym.envs.airship_glide_vector import (
+    INFO_KEYS,
+    AirshipGlideVectorEnv,
+    path_deviation,
+    step_reward,
+    termination_penalty,
+)
+
+ENV_ID = "airship_gym/AirshipGlide-v0"
+N = 5
+# short segments: episodes of 20 s (80 steps); the large actions end some early
+SHORT = {"segment_duration": 5.0, "transition_time": 2.0}
+CONDITIONS = [
+    {},
+    {"action_mode": "force", "path": (20.0, -30.0), "substeps": 2},
+    {"wind_speed": 0.5, "gust_intensity": [0.0, 0.2, 0.0, 0.1, 0.0]},
+    {"gust_intensity": 0.1, "gust_kind": "one-minus-cosine", "action_mode": "force",
+     "path": (30.0,)},
+    {"path": [(20.0, -20.0), (30.0,), (15.0, -25.0, 25.0), (-20.0, 20.0), (25.0, -15.0)],
+     "domain_randomization": {"wind_speed": (0.0, 0.8), "airspeed": (1.8, 2.5),
+                              "wind_angle_deg": (-180.0, 180.0)}},
+]
+STEPS = 2 * 80 + 7
+
+
+def _actions(steps: int, k: int) -> np.ndarray:
+    rng = np.random.default_rng(5)
+    return rng.uniform(-1.0, 1.0, (steps, N, k)).astype(np.float32) * rng.uniform(
+        0.0, 1.0, (steps, N, 1)).astype(np.float32) ** 3
+
+
+def _single_envs(vec: AirshipGlideVectorEnv, mode: AutoresetMode) -> SyncVectorEnv:
+    return SyncVectorEnv(
+        [lambda i=i: gym.make(ENV_ID, **vec.env_kwargs(i)) for i in range(N)],
+        autoreset_mode=mode,
+        observation_mode="different",
+    )
+
+
+def _check_info(info_v: dict, info_s: dict) -> None:
+    for key in INFO_KEYS:
+        v = np.asarray(info_v[key], dtype=float)
+        s = np.array([np.asarray(e, dtype=float) for e in info_s[key]]).reshape(v.shape)
+        np.testing.assert_allclose(v, s, rtol=1e-6, atol=1e-6, err_msg=key)
+        np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+@pytest.mark.parametrize("kwargs", CONDITIONS)
+def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
+    vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
+                       autoreset_mode=mode, **SHORT, **kwargs)
+    assert isinstance(vec, AirshipGlideVectorEnv)
+    ref = _single_envs(vec, mode)
+    obs_v, info_v = vec.reset(seed=11)
+    obs_s, info_s = ref.reset(seed=11)
+    np.testing.assert_allclose(obs_v, obs_s, rtol=1e-6, atol=1e-6)
+    _check_info(info_v, info_s)
+    ends = early = 0
+    for a in _actions(STEPS, vec.single_action_space.shape[0]):
+        out_v, out_s = vec.step(a), ref.step(a)
+        np.testing.assert_allclose(out_v[0], out_s[0], rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(out_v[1], out_s[1], rtol=1e-6, atol=1e-8)
+        np.testing.assert_array_equal(out_v[2], out_s[2])
+        np.testing.assert_array_equal(out_v[3], out_s[3])
+        _check_info(out_v[4], out_s[4])
+        if mode == AutoresetMode.SAME_STEP and "final_obs" in out_s[4]:
+            np.testing.assert_array_equal(out_v[4]["_final_obs"], out_s[4]["_final_obs"])
+            for i in np.flatnonzero(out_s[4]["_final_obs"]):
+                np.testing.assert_allclose(out_v[4]["final_obs"][i], out_s[4]["final_obs"][i],
+                                           rtol=1e-5, atol=1e-5)
+        ends += int(np.sum(out_s[2] | out_s[3]))
+        early += int(np.sum(out_s[2]))
+    assert ends >= N and early > 0  # autoresets happened, some after an early termination
+
+
+def test_path_deviation_and_reward_match_their_scalar_sources() -> None:
+    env = gym.make(ENV_ID, path=(20.0, -20.0, 30.0), wind_speed=0.5).unwrapped
+    legs = np.array(env.schedule.legs)
+    rng = np.random.default_rng(0)
+    verts = env.schedule.path_vertices
+    pts = np.concatenate([rng.uniform(-50, 700, (300, 2)) - np.array([0, 100]), verts])
+    got = path_deviation(pts[:, 0], pts[:, 1], np.broadcast_to(legs, (len(pts), *legs.shape)))
+    want = [signed_path_deviation(b1, b3, env.schedule.legs) for b1, b3 in pts]
+    np.testing.assert_array_equal(got, want)
+    e = rng.normal(0.0, 10.0, (50, 3))
+    a = rng.uniform(-1.0, 1.0, (50, 2))
+    want = [metrics.glide_step_reward(*row, tuple(ai), 0.25) for row, ai in zip(e, a, strict=True)]
+    np.testing.assert_array_equal(step_reward(*e.T, a, 0.25), want)
+    left = rng.uniform(-5.0, 100.0, 20)
+    want = [metrics.glide_termination_penalty(v, 3) for v in left]
+    np.testing.assert_array_equal(termination_penalty(left, 3), want)
+
+
+def test_reset_seeds_and_metadata_and_spaces() -> None:
+    kw = {"gust_intensity": 0.2, **SHORT}
+    a, b = AirshipGlideVectorEnv(3, **kw), AirshipGlideVectorEnv(3, **kw)
+    obs_a, _ = a.reset(seed=3)
+    obs_b, _ = b.reset(seed=[3, 4, 5])
+    np.testing.assert_array_equal(obs_a, obs_b)
+    single, _ = gym.make(ENV_ID, **a.env_kwargs(1)).reset(seed=4)
+    np.testing.assert_allclose(obs_a[1], single, rtol=1e-6, atol=1e-6)
+    assert a.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert a.single_observation_space == gym.make(ENV_ID).observation_space
+    obs, reward, *_ , info = a.step(a.action_space.sample())
+    assert a.observation_space.contains(obs) and reward.shape == (3,)
+    assert info["state"].shape == (3, 12) and info["control"].shape == (3, 2)
+    assert info["_state"].all()
+    r = AirshipGlideVectorEnv(4, domain_randomization={"wind_speed": (0.0, 1.0)})
+    assert len({r.env_kwargs(i)["wind_speed"] for i in range(4)}) == 4
+
+
+def test_reset_mask_and_state_option() -> None:
+    vec = AirshipGlideVectorEnv(3, autoreset_mode="disabled", path=(20.0,),
+                                segment_duration=1.0, transition_time=0.5)
+    vec.reset(seed=0)
+    for _ in range(4):
+        _, _, _term, trunc, _ = vec.step(np.zeros((3, 2), np.float32))
+    assert trunc.all()
+    with pytest.raises(RuntimeError, match="reset"):
+        vec.step(np.zeros((3, 2), np.float32))
+    mask = np.array([True, False, True])
+    obs, info = vec.reset(options={"reset_mask": mask})
+    np.testing.assert_array_equal(info["_time"], mask)
+    assert obs[0, 16] == 0.0 and info["time"][1] == 0.0
+    x = vec.sub_env(0).start_state()
+    x2 = np.array(x)
+    x2[0] += 0.1
+    _, info = vec.reset(options={"state": x2})
+    np.testing.assert_array_equal(info["state"], np.broadcast_to(x2, (3, len(x))))
+
+
+def test_divergence_terminates_like_the_single_env() -> None:
+    vec = AirshipGlideVectorEnv(2)
+    single = gym.make(ENV_ID).unwrapped
+    x = np.array(single.reset(seed=0)[1]["state"])
+    x[2] = 1e200
+    vec.reset(seed=0, options={"state": np.stack([x, np.array(single.start_state())])})
+    single.reset(seed=0, options={"state": x})
+    obs, reward, term, _, info = vec.step(np.zeros((2, 2), np.float32))
+    obs1, reward1, term1, *_ = single.step(np.zeros(2, np.float32))
+    assert term[0] and term1 and info["diverged"][0] and not info["diverged"][1]
+    assert reward[0] == pytest.approx(reward1) and np.all(np.isfinite(obs))
+    np.testing.assert_array_equal(obs[0], obs1)
+
+
+def test_baseline_acts_on_the_batched_observations() -> None:
+    from baselines import make_baseline
+
+    vec = AirshipGlideVectorEnv(2, path=(20.0, -20.0), segment_duration=20.0)
+    single = gym.make(ENV_ID, **vec.env_kwargs(1))
+    policy = make_baseline("pd", vec.sub_env(1))
+    obs, _ = vec.reset(seed=0)
+    obs1, _ = single.reset(seed=1)
+    state = state1 = None
+    for _ in range(100):
+        action, state = policy.predict(obs, state)
+        action1, state1 = policy.predict(obs1, state1)
+        np.testing.assert_allclose(action[1], action1, rtol=1e-5, atol=1e-6)
+        obs, reward, term, _trunc, _ = vec.step(action)
+        obs1, reward1, *_ = single.step(action1)
+        assert reward[1] == pytest.approx(reward1, rel=1e-6, abs=1e-9)
+    assert not term.any()
+
+
+def test_render_returns_first_or_all_frames() -> None:
+    vec = AirshipGlideVectorEnv(2, render_mode="rgb_array", **SHORT)
+    vec.reset(seed=0)
+    vec.step(np.zeros((2, 2), np.float32))
+    (frame,) = vec.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3
+    vec_all = AirshipGlideVectorEnv(2, render_mode="rgb_array", render_all=True, **SHORT)
+    vec_all.reset(seed=0)
+    assert len(vec_all.render()) == 2
+    vec.close()
+    vec_all.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"airspeed": [2.0, 2.1]}, {"domain_randomization": {"dt": (0.1, 0.2)}},
+     {"domain_randomization": {"wind_speed": (0.5, 0.1)}}, {"autoreset_mode": "later"},
+     {"path": [(20.0,), (5.0,), (20.0,)]}],
+)
+def test_bad_vector_options_raise_naming_the_option(kwargs: dict) -> None:
+    with pytest.raises(ValueError, match=r"airspeed|dt|wind_speed|autoreset_mode|path"):
+        AirshipGlideVectorEnv(3, **kwargs)
+
+
+def test_math_and_numpy_degrees_agree() -> None:
+    x = np.random.default_rng(0).normal(0.0, 2.0, 1000)
+    assert np.array_equal(np.degrees(x), [math.degrees(v) for v in x])
