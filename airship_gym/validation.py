@@ -6,6 +6,9 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+EPISODE_OVER = "episode is over (terminated or truncated): call reset()"
+"""The RuntimeError message of a step after the episode ended (every env of the package)."""
+
 
 def check_finite(name: str, value: float) -> float:
     """``value`` as float, or ``ValueError`` if it is not a finite number."""

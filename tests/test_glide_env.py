@@ -82,12 +82,13 @@ def test_env_pickles_mid_episode():
     env = gym.make(ENV_ID, gust_intensity=0.1, wind_speed=0.3)
     env.reset(seed=1)
     for _ in range(20):
-        env.step(np.array([0.1, -0.1], dtype=np.float32))
+        assert not env.step(np.array([0.02, -0.02], dtype=np.float32))[2]
     clone = pickle.loads(pickle.dumps(env))
     for _ in range(20):
-        o1 = env.step(np.array([0.2, 0.1], dtype=np.float32))[0]
-        o2 = clone.step(np.array([0.2, 0.1], dtype=np.float32))[0]
+        o1, r1, term1, trunc1, _ = env.step(np.array([-0.02, 0.02], dtype=np.float32))
+        o2, r2, term2, trunc2, _ = clone.step(np.array([-0.02, 0.02], dtype=np.float32))
         np.testing.assert_array_equal(o1, o2)
+        assert (r1, term1, trunc1) == (r2, term2, trunc2) == (r1, False, False)
 
 
 @pytest.mark.parametrize(
@@ -194,10 +195,15 @@ def test_fast_path_steps_match_shared_rk4(kwargs):
     fast.reset(seed=4)
     shared.reset(seed=4)
     rng = np.random.default_rng(1)
+    from baselines import make_baseline
+
+    policy = make_baseline("pd", fast)  # random actions about a stabilizing law: no end
+    state = None
     for _ in range(40):
-        a = rng.uniform(-0.3, 0.3, fast.action_space.shape)
-        fast.step(a)
-        shared.step(a)
+        a, state = policy.predict(fast._last_obs, state)
+        a = a + rng.uniform(-0.1, 0.1, fast.action_space.shape)
+        assert not fast.step(a)[2]
+        assert not shared.step(a)[2]
     np.testing.assert_allclose(fast.state, shared.state, rtol=1e-10, atol=1e-10)
     # and the shared path is the shared integrator on the shared rhs
     x0 = shared.state

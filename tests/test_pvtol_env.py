@@ -152,6 +152,21 @@ def test_truncation_exactly_at_episode_duration() -> None:
     assert steps == 50 and info["time"] == pytest.approx(1.0) and obs[13] == 1.0
 
 
+@pytest.mark.parametrize("action", [(0.0, 0.0), (-1.0, 1.0)])  # truncated / terminated
+def test_step_after_the_episode_ended_raises_until_reset(action) -> None:
+    env = PVTOLTrackEnv(episode_duration=1.0, dt=0.02)
+    env.reset(seed=0)
+    a = np.array(action, dtype=np.float32)
+    while True:
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            break
+    with pytest.raises(RuntimeError, match=r"episode is over \(terminated or truncated\)"):
+        env.step(a)
+    env.reset(seed=0)
+    env.step(a)
+
+
 def test_info_keys_and_physical_values() -> None:
     env = PVTOLTrackEnv()
     obs, info = env.reset(seed=0)

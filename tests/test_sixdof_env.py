@@ -125,12 +125,15 @@ def test_seeded_episodes_are_deterministic(kwargs):
 def test_env_pickles_mid_episode():
     env = gym.make(ENV_ID, gust_intensity=0.1, wind_speed=0.3)
     env.reset(seed=1)
-    a = np.array([0.1, -0.1, 0.1, 0.0, 0.3], dtype=np.float32)
+    a = np.array([0.01, -0.01, 0.01, 0.0, 0.05], dtype=np.float32)  # stays in the envelope
     for _ in range(10):
-        env.step(a)
+        assert not env.step(a)[2]
     clone = pickle.loads(pickle.dumps(env))
     for _ in range(10):
-        np.testing.assert_array_equal(env.step(a)[0], clone.step(a)[0])
+        o1, r1, term1, trunc1, _ = env.step(a)
+        o2, r2, term2, trunc2, _ = clone.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, term1, trunc1) == (r2, term2, trunc2) == (r1, False, False)
 
 
 @pytest.mark.parametrize(
@@ -246,11 +249,16 @@ def test_fast_path_steps_match_shared_numpy_path(kwargs):
 
 
 def test_attitude_stays_orthonormal_over_an_episode_with_turns():
+    from baselines import make_baseline
+
     env = Airship6DOFEnv(**SHORT)
-    env.reset(seed=0)
-    a = np.array([0.0, 0.05, 0.0, 0.0, 0.4], dtype=np.float32)
-    for _ in range(400):
-        info = env.step(a)[-1]
+    obs, _ = env.reset(seed=0)
+    policy, state = make_baseline("pd-heading", env), None
+    for _ in range(400):  # three +30 deg turns, the episode does not end
+        action, state = policy.predict(obs, state)
+        obs, _, terminated, truncated, info = env.step(action)
+        assert not (terminated or truncated)
+    assert info["heading_deg"] == pytest.approx(90.0, abs=5.0)
     R = info["state"][:9].reshape(3, 3)
     assert np.max(np.abs(R.T @ R - np.eye(3))) < 1e-12
 

@@ -18,6 +18,7 @@ Inertial coordinates are the paper's (b1 forward-horizontal, b3 *down*), in metr
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -26,6 +27,10 @@ from typing import Any
 import numpy as np
 
 from airship_gym.airship.parameters import AirshipParameters
+
+SWITCH_TOLERANCE = 1e-9
+"""Relative tolerance (of a segment's duration) of the switch test (:meth:`GlideSchedule.
+segment_index`)."""
 
 
 @dataclass(frozen=True)
@@ -118,12 +123,26 @@ class GlideSchedule:
         end = _advance(last.start_position, last.ground_velocity, last.end_time - last.start_time)
         return np.array([s.start_position for s in self.segments] + [end])
 
+    @property
+    def switch_thresholds(self) -> tuple[float, ...]:
+        """Times from which the next segment's targets apply: each switch time less
+        :data:`SWITCH_TOLERANCE` of its segment's duration, so that a time ``k * dt`` that
+        lands on a switch up to round-off (e.g. 110 * 0.03 vs 3 * 1.1) counts as switched."""
+        return tuple(
+            s.end_time - SWITCH_TOLERANCE * (s.end_time - s.start_time)
+            for s in self.segments[:-1]
+        )
+
     def segment_index(self, t: float) -> int:
-        """Index of the segment whose targets apply at time ``t`` (clamped to the schedule)."""
-        for seg in self.segments:
-            if t < seg.end_time:
-                return seg.index
-        return self.segments[-1].index
+        """Index of the segment whose targets apply at time ``t`` (clamped to the schedule).
+
+        The one rule of the envs, the vector env, the baselines and the rendering (see
+        :attr:`switch_thresholds`; :meth:`segment_indices` is its array form)."""
+        return bisect.bisect_right(self._thresholds, t)
+
+    def segment_indices(self, t: np.ndarray) -> np.ndarray:
+        """:meth:`segment_index` elementwise on an array of times (int64)."""
+        return np.searchsorted(np.asarray(self._thresholds), t, side="right").astype(np.int64)
 
     def planned_motion(self, t: float) -> PlannedMotion:
         """Planned r_y1 and m_q (with rates and accelerations) at time ``t`` (section 3.1)."""
@@ -150,6 +169,7 @@ class GlideSchedule:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_legs", self.legs)
+        object.__setattr__(self, "_thresholds", self.switch_thresholds)
 
 
 def _advance(p: tuple[float, float], v: tuple[float, float], dt: float) -> tuple[float, float]:

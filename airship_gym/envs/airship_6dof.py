@@ -14,9 +14,8 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
@@ -25,20 +24,25 @@ from airship_gym.airship import sixdof as sd
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
 from airship_gym.airship.path_3d import Path3D, build_path_3d, path_deviation_3d, wrap_angle
 from airship_gym.airship.sixdof_fast import fast_rhs_mismatch, rk4_step_fast, sixdof_constants
-from airship_gym.envs.airship_glide import (
-    PAPER_PATH_DEG,
-    _check_path,
-    _checked_action,
-    _resolve_params,
+from airship_gym.envs.airship_common import (
+    AirshipPathEnv,
+    check_mass_range,
+    check_open_range,
+    check_path,
+    check_segments_fit,
+    check_timing,
+    checked_action,
+    clip_observation,
+    observation_box,
+    resolve_params,
 )
+from airship_gym.envs.airship_glide import PAPER_PATH_DEG
 from airship_gym.integrators import rk4_step
 from airship_gym.validation import (
     check_choice,
     check_finite,
-    check_interval,
     check_nonnegative,
     check_positive,
-    check_range,
 )
 from airship_gym.wind import GUST_KINDS, WindModel3D, body_wind_3d
 
@@ -53,13 +57,11 @@ BALLAST_RATE_SCALE = 0.5  # m/s
 BALLOONET_RATE_SCALE = 10.0  # kg/s
 PATH_SCALE = metrics.GLIDE_PATH_SCALE  # m
 OBS_DIM = 30
-OBS_BOUND = 100.0
-"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
 DIVERGENCE_LIMIT = 1e6
 """A state component beyond this magnitude (or non-finite) counts as diverged."""
 
 
-class Airship6DOFEnv(gym.Env):
+class Airship6DOFEnv(AirshipPathEnv):
     """Airship following a 3-D path of glide segments with heading changes, in 3-D wind.
 
     ## Description
@@ -164,6 +166,17 @@ class Airship6DOFEnv(gym.Env):
       (``info["diverged"] = True``; the last finite observation is returned).
     * Truncation: at the end of the last segment (``len(path) * segment_duration``).
 
+    Stepping after either raises ``RuntimeError`` (call ``reset``); the segment in force at
+    step k is ``schedule.segment_index(k * dt)``, as in the glide env.
+
+    ## Info
+
+    The glide env's keys (``target_theta``, ``target_u``, ``target_w``: the segment's
+    Table-2 trim in body axes, v = 0) plus ``target_heading_deg``, ``roll_deg``,
+    ``pitch_deg``, ``heading_deg``, ``heading_error_deg``, ``sideslip_deg``, ``position``
+    (b1, b2, b3), ``path_deviation`` (3-D distance), ``lateral_deviation``,
+    ``vertical_deviation``.
+
     ## Arguments
 
     | parameter                     | type        | default         | description             |
@@ -210,7 +223,6 @@ class Airship6DOFEnv(gym.Env):
     * v0: initial version.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
     use_fast_path: bool = True
     """Step with :mod:`airship_gym.airship.sixdof_fast` (False: the shared numpy rhs)."""
 
@@ -246,20 +258,9 @@ class Airship6DOFEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         super().__init__()
-        self.params = _resolve_params(params)
-        self.airspeed = check_positive("airspeed", airspeed)
-        self.segment_duration = check_positive("segment_duration", segment_duration)
-        self.transition_time = check_range(
-            "transition_time", transition_time, 0.0, self.segment_duration
-        )
-        if self.transition_time == 0.0:
-            raise ValueError(f"transition_time must be > 0, got {transition_time!r}")
-        self.dt = check_positive("dt", dt)
-        if self.dt > self.transition_time:
-            raise ValueError(f"dt must be <= transition_time ({self.transition_time}), got {dt}")
-        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        self.substeps = int(substeps)
+        self.params = resolve_params(params)
+        (self.airspeed, self.segment_duration, self.transition_time, self.dt,
+         self.substeps) = check_timing(airspeed, segment_duration, transition_time, dt, substeps)
         self.ballast_axes = check_choice("ballast_axes", ballast_axes, (2, 3))
         if not isinstance(thrust, (bool, np.bool_)):
             raise ValueError(f"thrust must be True or False, got {thrust!r}")
@@ -268,26 +269,20 @@ class Airship6DOFEnv(gym.Env):
                             ("ballast_lateral_travel", ballast_lateral_travel),
                             ("ballast_vertical_travel", ballast_vertical_travel)):
             setattr(self, name, check_positive(name, value))
-        self.balloonet_mass_range = check_interval("balloonet_mass_range", balloonet_mass_range)
-        if self.balloonet_mass_range[0] < 0.0:
-            raise ValueError(
-                f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}"
-            )
-        self.max_abs_theta_deg = check_range("max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0)
-        self.max_abs_roll_deg = check_range("max_abs_roll_deg", max_abs_roll_deg, 0.0, 90.0)
-        for name in ("max_abs_theta_deg", "max_abs_roll_deg"):
-            if getattr(self, name) == 0.0:
-                raise ValueError(f"{name} must be > 0, got 0")
+        self.balloonet_mass_range = check_mass_range(balloonet_mass_range)
+        self.max_abs_theta_deg = check_open_range(
+            "max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0
+        )
+        self.max_abs_roll_deg = check_open_range("max_abs_roll_deg", max_abs_roll_deg, 0.0, 90.0)
         a_y = check_positive("max_ballast_acceleration", max_ballast_acceleration)
         bounds = [a_y] * self.ballast_axes + [
             check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
-            math.radians(check_range("max_elevator_deg", max_elevator_deg, 0.0, 45.0)),
-            math.radians(check_range("max_rudder_deg", max_rudder_deg, 0.0, 45.0)),
+            math.radians(check_open_range("max_elevator_deg", max_elevator_deg, 0.0, 45.0)),
+            math.radians(check_open_range("max_rudder_deg", max_rudder_deg, 0.0, 45.0)),
         ]
-        if min(bounds) <= 0.0:
-            raise ValueError("max_elevator_deg and max_rudder_deg must be > 0")
+        max_thrust = check_positive("max_thrust", max_thrust)  # validated even when unused
         if self.thrust:
-            bounds.append(check_positive("max_thrust", max_thrust))
+            bounds.append(max_thrust)
         self.control_bounds = tuple(bounds)
         self.wind = WindModel3D(
             speed=check_nonnegative("wind_speed", wind_speed),
@@ -298,33 +293,19 @@ class Airship6DOFEnv(gym.Env):
             airspeed_for_gusts=self.airspeed,
             kind=check_choice("gust_kind", gust_kind, GUST_KINDS),
         )
-        self.path = _check_path(path)
+        self.path = check_path(path)
         self.schedule: Path3D = build_path_3d(
             self.path, headings_deg, self.airspeed, self.segment_duration,
             self.transition_time, self.params, wind_velocity=self.wind.mean,
         )
         self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
         lo, hi = self.balloonet_mass_range
-        for seg in self.schedule.segments:
-            if abs(seg.r_y1) > self.ballast_travel:
-                raise ValueError(
-                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs r_y1 = {seg.r_y1:.4g} m,"
-                    f" outside ballast_travel = {self.ballast_travel} m"
-                )
-            if not lo <= seg.m_q <= hi:
-                raise ValueError(
-                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs m_q = {seg.m_q:.4g} kg,"
-                    f" outside balloonet_mass_range = {self.balloonet_mass_range}"
-                )
+        check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range)
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
 
         self.state_names = sd.TRANSFORMED_STATE_NAMES
         self.action_space = spaces.Box(-1.0, 1.0, shape=(len(bounds),), dtype=np.float32)
-        low = np.full(OBS_DIM, -OBS_BOUND, dtype=np.float32)
-        high = np.full(OBS_DIM, OBS_BOUND, dtype=np.float32)
-        low[[21, 23, 25]] = 0.0
-        high[25] = 1.0
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observation_space = observation_box(OBS_DIM, (21, 23, 25), 25)
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = sixdof_constants(self.params)
@@ -351,24 +332,9 @@ class Airship6DOFEnv(gym.Env):
 
     # ------------------------------------------------------------------ public helpers
     @property
-    def time(self) -> float:
-        """Simulated time [s] since reset."""
-        return self._step_count * self.dt
-
-    @property
     def state(self) -> np.ndarray:
         """Transformed 6-DOF state (26,), layout :attr:`state_names`."""
         return np.array(self._state)
-
-    def action_to_control(self, action: np.ndarray) -> np.ndarray:
-        """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
-        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        return a * np.asarray(self.control_bounds)
-
-    def control_to_action(self, control: np.ndarray) -> np.ndarray:
-        """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
-        u = np.asarray(control, dtype=float) / np.asarray(self.control_bounds)
-        return np.clip(u, -1.0, 1.0).astype(np.float32)
 
     def model_inputs(self, control: Sequence[float]) -> tuple[float, ...]:
         """Physical control -> the 11 inputs of ``transformed_sixdof_rhs`` (action table)."""
@@ -397,35 +363,27 @@ class Airship6DOFEnv(gym.Env):
         super().reset(seed=seed)
         self.wind.reset(self.np_random)
         self._wind_memo.clear()
-        if options and "state" in options:
-            z = np.asarray(options["state"], dtype=float)
-            if z.shape != (len(self.state_names),) or not np.all(np.isfinite(z)):
-                raise ValueError(
-                    f"options['state'] must be {len(self.state_names)} finite numbers "
-                    f"({', '.join(self.state_names)}), got {options['state']!r}"
-                )
-        else:
+        z = self._state_option(options)
+        if z is None:
             z = self.trim_state(self.wind_sample(0.0))
         self._state = [float(v) for v in z]
-        self._step_count = 0
+        self._start_episode()
         self._flown = [tuple(self._state[9:12])]
         obs, info = self._observe((0.0,) * len(self.control_bounds), diverged=False)
         self._last_obs = obs
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if not self._state:
-            raise RuntimeError("call reset() before step()")
-        a = _checked_action(action, len(self.control_bounds))
+        self._check_can_step()
+        a = checked_action(action, len(self.control_bounds))
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
         new = self._integrate(self._step_count * self.dt, self.model_inputs(control))
         self._step_count += 1
         if not all(-DIVERGENCE_LIMIT < v < DIVERGENCE_LIMIT for v in new):  # also catches nan
-            info = self._info(self._state, control, diverged=True)
-            reward = -self.dt * metrics.sixdof_loss_cost_rate(len(a))
-            reward += metrics.sixdof_termination_penalty(self.schedule.duration - self.time,
-                                                         len(a))
-            return self._last_obs.copy(), reward, True, False, info
+            return self._diverged_step(
+                self._info(self._state, control, diverged=True), len(a),
+                metrics.sixdof_loss_cost_rate, metrics.sixdof_termination_penalty,
+            )
         self._state = new
         self._flown.append((new[9], new[10], new[11]))
         obs, info = self._observe(control, diverged=False)
@@ -439,6 +397,7 @@ class Airship6DOFEnv(gym.Env):
         if terminated:
             reward += metrics.sixdof_termination_penalty(self.schedule.duration - self.time,
                                                          len(a))
+        self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
@@ -499,15 +458,14 @@ class Airship6DOFEnv(gym.Env):
             (s[18] - r1_e) / self.ballast_travel, (s[24] - mq_e) / self._m_half,
             info["lateral_deviation"] / PATH_SCALE, info["vertical_deviation"] / PATH_SCALE,
         ]
-        if not max(map(abs, values)) <= OBS_BOUND:  # far outside the envelope (or nan)
-            values = [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
+        values = clip_observation(values)
         return np.array(values, dtype=np.float32), info
 
     def _info(
         self, s: Sequence[float], control: tuple[float, ...], diverged: bool
     ) -> dict[str, Any]:
         t = self._step_count * self.dt
-        idx = min(int(t / self.segment_duration + 1e-9), len(self._segments) - 1)
+        idx = self.schedule.segment_index(t)
         seg = self.schedule.segments[idx]
         psi_e = self._segments[idx][5]
         R = s[0:9]
@@ -531,6 +489,9 @@ class Airship6DOFEnv(gym.Env):
             "target_airspeed": seg.airspeed,
             "target_r_y1": seg.r_y1,
             "target_m_q": seg.m_q,
+            "target_theta": float(seg.equilibrium.theta),
+            "target_u": float(seg.equilibrium.u),
+            "target_w": float(seg.equilibrium.w),
             "target_heading_deg": math.degrees(psi_e),
             "glide_angle_deg": xi_deg,
             "glide_angle_rad": xi,
@@ -629,10 +590,3 @@ class Airship6DOFEnv(gym.Env):
         fig.tight_layout()
         return figure_to_rgb_array(fig)
 
-    def close(self) -> None:
-        self._figure = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_figure"] = None  # matplotlib figures are rebuilt on demand
-        return state

@@ -26,10 +26,8 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import replace
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, NamedTuple
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
@@ -42,21 +40,31 @@ from airship_gym.airship.glide_path import (
     signed_path_deviation,
 )
 from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_rhs
-from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import (
     TRANSFORMED_STATE_NAMES,
     to_transformed_state,
     transformed_rhs,
+)
+from airship_gym.envs.airship_common import (
+    AirshipPathEnv,
+    check_mass_range,
+    check_open_range,
+    check_path,
+    check_segments_fit,
+    check_timing,
+    checked_action,
+    clip_observation,
+    observation_box,
+    resolve_params,
 )
 from airship_gym.envs.pvtol_track import StepInfo
 from airship_gym.integrators import rk4_step
 from airship_gym.validation import (
     check_choice,
     check_finite,
-    check_interval,
     check_nonnegative,
     check_positive,
-    check_range,
 )
 from airship_gym.wind import GUST_KINDS, WindModel, body_wind
 
@@ -72,8 +80,6 @@ BALLAST_RATE_SCALE = 0.5  # m/s
 BALLOONET_RATE_SCALE = 10.0  # kg/s
 OBS_DIM = 20
 State = Sequence[float]
-OBS_BOUND = 100.0
-"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
 
 
 # ------------------------------------------------------------------------------ task rules
@@ -166,7 +172,7 @@ def left_envelope(
     )
 
 
-class AirshipGlideEnv(gym.Env):
+class AirshipGlideEnv(AirshipPathEnv):
     """Airship following a glide-path schedule with ballast motion and balloonet mass only.
 
     ## Description
@@ -260,6 +266,18 @@ class AirshipGlideEnv(gym.Env):
       finite observation is returned).
     * Truncation: at the end of the last segment (``len(path) * segment_duration``).
 
+    Stepping after either raises ``RuntimeError`` (call ``reset``). The segment in force at
+    step k is ``schedule.segment_index(k * dt)`` (a switch time reached up to round-off
+    counts as reached), the rule the baselines and the vector env use too.
+
+    ## Info
+
+    ``time``, ``state``, ``segment``; the segment's target equilibrium
+    ``target_glide_angle_deg``, ``target_airspeed``, ``target_r_y1``, ``target_m_q``,
+    ``target_theta`` [rad], ``target_u``, ``target_w`` [m/s] (still-air body velocity,
+    Table 2); the flown ``glide_angle_deg`` / ``glide_angle_rad``, ``airspeed`` and their
+    errors, ``position`` (b1, b3), ``path_deviation``, the applied ``control``, ``diverged``.
+
     ## Arguments
 
     | parameter                    | type        | default        | description              |
@@ -312,10 +330,6 @@ class AirshipGlideEnv(gym.Env):
     * v0: initial version.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
-    use_fast_path: bool = True
-    """Step with the scalar transcription of the rhs (False: the shared numpy functions)."""
-
     def __init__(
         self,
         path: Sequence[float] = PAPER_PATH_DEG,
@@ -342,41 +356,26 @@ class AirshipGlideEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         super().__init__()
-        self.params = _resolve_params(params)
-        self.airspeed = check_positive("airspeed", airspeed)
-        self.segment_duration = check_positive("segment_duration", segment_duration)
-        self.transition_time = check_range(
-            "transition_time", transition_time, 0.0, self.segment_duration
-        )
-        if self.transition_time == 0.0:
-            raise ValueError(f"transition_time must be > 0, got {transition_time!r}")
-        self.dt = check_positive("dt", dt)
-        if self.dt > self.transition_time:
-            raise ValueError(f"dt must be <= transition_time ({self.transition_time}), got {dt}")
-        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        self.substeps = int(substeps)
+        self.params = resolve_params(params)
+        (self.airspeed, self.segment_duration, self.transition_time, self.dt,
+         self.substeps) = check_timing(airspeed, segment_duration, transition_time, dt, substeps)
         self.action_mode = check_choice("action_mode", action_mode, ACTION_MODES)
         self.ballast_travel = check_positive("ballast_travel", ballast_travel)
         self.ballast_vertical_travel = check_positive(
             "ballast_vertical_travel", ballast_vertical_travel
         )
-        self.balloonet_mass_range = check_interval("balloonet_mass_range", balloonet_mass_range)
-        if self.balloonet_mass_range[0] < 0.0:
-            raise ValueError(
-                f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}"
-            )
-        self.max_abs_theta_deg = check_range("max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0)
-        if self.max_abs_theta_deg == 0.0:
-            raise ValueError(f"max_abs_theta_deg must be > 0, got {max_abs_theta_deg!r}")
-        if self.action_mode == "acceleration":
-            bounds = (
-                check_positive("max_ballast_acceleration", max_ballast_acceleration),
-                check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
-            )
-        else:
-            force = check_positive("max_ballast_force", max_ballast_force)
-            bounds = (force, force, check_positive("max_balloonet_rate", max_balloonet_rate))
+        self.balloonet_mass_range = check_mass_range(balloonet_mass_range)
+        self.max_abs_theta_deg = check_open_range(
+            "max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0
+        )
+        # every bound is validated whatever the mode (a bad one is a bad argument either way)
+        accel_bounds = (
+            check_positive("max_ballast_acceleration", max_ballast_acceleration),
+            check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
+        )
+        force = check_positive("max_ballast_force", max_ballast_force)
+        force_bounds = (force, force, check_positive("max_balloonet_rate", max_balloonet_rate))
+        bounds = accel_bounds if self.action_mode == "acceleration" else force_bounds
         self.control_bounds = bounds
         self.wind = WindModel(
             speed=check_nonnegative("wind_speed", wind_speed),
@@ -386,23 +385,12 @@ class AirshipGlideEnv(gym.Env):
             airspeed_for_gusts=self.airspeed,
             kind=check_choice("gust_kind", gust_kind, GUST_KINDS),
         )
-        self.path = _check_path(path)
+        self.path = check_path(path)
         self.schedule: GlideSchedule = build_glide_schedule(
             self.path, self.airspeed, self.segment_duration, self.transition_time,
             self.params, wind_velocity=self.wind.mean,
         )
-        for seg in self.schedule.segments:
-            if abs(seg.r_y1) > self.ballast_travel:
-                raise ValueError(
-                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs r_y1 = {seg.r_y1:.4g} m,"
-                    f" outside ballast_travel = {self.ballast_travel} m"
-                )
-            lo, hi = self.balloonet_mass_range
-            if not lo <= seg.m_q <= hi:
-                raise ValueError(
-                    f"path[{seg.index}] = {seg.glide_angle_deg} deg needs m_q = {seg.m_q:.4g} kg,"
-                    f" outside balloonet_mass_range = {self.balloonet_mass_range}"
-                )
+        check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range)
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
 
         self.state_names = (
@@ -410,11 +398,7 @@ class AirshipGlideEnv(gym.Env):
         )
         k = len(bounds)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(k,), dtype=np.float32)
-        low = np.full(OBS_DIM, -OBS_BOUND, dtype=np.float32)
-        high = np.full(OBS_DIM, OBS_BOUND, dtype=np.float32)
-        low[[13, 15, 16]] = 0.0
-        high[16] = 1.0
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observation_space = observation_box(OBS_DIM, (13, 15, 16), 16)
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = _scalar_constants(self.params)
@@ -435,7 +419,9 @@ class AirshipGlideEnv(gym.Env):
         self._m_mid = 0.5 * sum(self.balloonet_mass_range)
         self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
         self._segment_info = tuple(
-            (g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q) for g in self.schedule.segments
+            (g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q, float(g.equilibrium.theta),
+             float(g.equilibrium.u), float(g.equilibrium.w))
+            for g in self.schedule.segments
         )
         self._last_segment = len(self._targets) - 1
         self._accel = self.action_mode == "acceleration"
@@ -453,24 +439,9 @@ class AirshipGlideEnv(gym.Env):
 
     # ------------------------------------------------------------------ public helpers
     @property
-    def time(self) -> float:
-        """Simulated time [s] since reset."""
-        return self._step_count * self.dt
-
-    @property
     def state(self) -> np.ndarray:
         """Physical state (layout :attr:`state_names`: eq 31 in force mode, else eqs 35-38)."""
         return np.array(self._state)
-
-    def action_to_control(self, action: np.ndarray) -> np.ndarray:
-        """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
-        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        return a * np.asarray(self.control_bounds)
-
-    def control_to_action(self, control: np.ndarray) -> np.ndarray:
-        """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
-        u = np.asarray(control, dtype=float) / np.asarray(self.control_bounds)
-        return np.clip(u, -1.0, 1.0).astype(np.float32)
 
     def wind_sample(self, t: float, theta: float, q: float) -> np.ndarray:
         """The rhs's body-frame wind ``(u_w, w_w, q_w, du_w, dw_w, dq_w)`` at time ``t``."""
@@ -495,21 +466,16 @@ class AirshipGlideEnv(gym.Env):
         super().reset(seed=seed)
         if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
             self.wind.reset(self.np_random)
-        if options and "state" in options:
-            x = np.asarray(options["state"], dtype=float)
-            if x.shape != (len(self.state_names),) or not np.all(np.isfinite(x)):
-                raise ValueError(
-                    f"options['state'] must be {len(self.state_names)} finite numbers "
-                    f"({', '.join(self.state_names)}), got {options['state']!r}"
-                )
-            self._state = tuple(float(v) for v in x)
+        given = self._state_option(options)
+        if given is not None:
+            self._state = given
         elif self.wind.has_gusts:  # the trim depends on the gust at t = 0
             self._state = self.start_state(self.wind.inertial(0.0))
         else:
             if self._start_state is None:
                 self._start_state = self.start_state()
             self._state = self._start_state
-        self._step_count = 0
+        self._start_episode()
         self._mdot_q = 0.0
         self._flown = [(self._state[-2], self._state[-1])]
         obs, info = self._observe(control=(0.0,) * len(self.control_bounds), diverged=False)
@@ -517,18 +483,16 @@ class AirshipGlideEnv(gym.Env):
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if not self._state:
-            raise RuntimeError("call reset() before step()")
-        a = _checked_action(action, len(self.control_bounds))
+        self._check_can_step()
+        a = checked_action(action, len(self.control_bounds))
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
         new = self._integrate(self._step_count * self.dt, control)
         self._step_count += 1
         if not all(map(math.isfinite, new)):  # diverged
-            info = self._info(self._state, control, diverged=True)
-            time_left = self.schedule.duration - self.time
-            reward = -self.dt * metrics.glide_loss_cost_rate(len(a))
-            reward += metrics.glide_termination_penalty(time_left, len(a))
-            return self._last_obs.copy(), reward, True, False, info
+            return self._diverged_step(
+                self._info(self._state, control, diverged=True), len(a),
+                metrics.glide_loss_cost_rate, metrics.glide_termination_penalty,
+            )
         self._state = new
         if not self._accel:
             self._mdot_q = control[2]
@@ -547,6 +511,7 @@ class AirshipGlideEnv(gym.Env):
             reward += metrics.glide_termination_penalty(
                 self.schedule.duration - self.time, len(a)
             )
+        self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
@@ -614,7 +579,7 @@ class AirshipGlideEnv(gym.Env):
         s = self._state
         t = self._step_count * self.dt
         last = self._last_segment
-        idx = min(int(t / self.segment_duration + 1e-9), last)
+        idx = self.schedule.segment_index(t)
         wind = self._wind_now() if self._has_wind else None
         V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, FLOAT_OPS)
         dev = signed_path_deviation(s[-2], s[-1], self._legs)
@@ -626,8 +591,7 @@ class AirshipGlideEnv(gym.Env):
             time_to_switch(t, target[4], idx == last, self.segment_duration, FLOAT_OPS),
             dev, self._scales,
         )
-        if not (max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND):  # far outside
-            values = tuple(min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values)
+        values = clip_observation(values)
         info = self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)
         return np.array(values, dtype=np.float32), info
 
@@ -635,7 +599,7 @@ class AirshipGlideEnv(gym.Env):
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
         control: tuple[float, ...], diverged: bool,
     ) -> dict[str, Any]:
-        xi_e_deg, v_e, r1_e, mq_e = self._segment_info[idx]
+        xi_e_deg, v_e, r1_e, mq_e, theta_e, u_e, w_e = self._segment_info[idx]
         xi_deg = math.degrees(xi)
         return StepInfo({
             "time": t,
@@ -645,6 +609,9 @@ class AirshipGlideEnv(gym.Env):
             "target_airspeed": v_e,
             "target_r_y1": r1_e,
             "target_m_q": mq_e,
+            "target_theta": theta_e,
+            "target_u": u_e,
+            "target_w": w_e,
             "glide_angle_deg": xi_deg,
             "glide_angle_rad": xi,
             "airspeed": V_a,
@@ -660,7 +627,7 @@ class AirshipGlideEnv(gym.Env):
         self, s: State, control: tuple[float, ...], diverged: bool
     ) -> dict[str, Any]:
         t = self._step_count * self.dt
-        idx = min(int(t / self.segment_duration + 1e-9), self._last_segment)
+        idx = self.schedule.segment_index(t)
         V_a, xi = self._air_relative(s)
         dev = signed_path_deviation(s[-2], s[-1], self._legs)
         return self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)
@@ -739,55 +706,6 @@ class AirshipGlideEnv(gym.Env):
     def _info_segment(self) -> int:
         return self.schedule.segment_index(self.time)
 
-    def close(self) -> None:
-        self._figure = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_figure"] = None  # matplotlib figures are rebuilt on demand
-        return state
-
-
-# ---------------------------------------------------------------------- configuration
-def _resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters:
-    if params is None:
-        return TABLE1
-    if isinstance(params, AirshipParameters):
-        return params
-    if isinstance(params, dict):
-        try:
-            return replace(TABLE1, **params)
-        except TypeError as exc:
-            raise ValueError(f"params: {exc}") from None
-    raise ValueError(f"params must be AirshipParameters, a dict or None, got {params!r}")
-
-
-def _check_path(path: Sequence[float]) -> tuple[float, ...]:
-    try:
-        angles = tuple(float(a) for a in path)
-    except (TypeError, ValueError):
-        raise ValueError(f"path must be a sequence of glide angles [deg], got {path!r}") from None
-    if not angles:
-        raise ValueError("path must hold at least one glide angle, got ()")
-    for i, a in enumerate(angles):
-        check_range(f"path[{i}]", a, -90.0, 90.0)
-    return angles
-
-
-def _checked_action(action: Any, k: int) -> tuple[float, ...]:
-    """The action as k floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
-    try:
-        if isinstance(action, np.ndarray) and action.ndim == 1:
-            vals = action.tolist()
-        else:
-            vals = np.asarray(action, dtype=np.float64).ravel().tolist()
-    except (TypeError, ValueError):
-        raise ValueError(f"action must be {k} finite numbers, got {action!r}") from None
-    if len(vals) != k:
-        raise ValueError(f"action must have {k} entries, got {len(vals)}")
-    if not all(map(math.isfinite, vals)):
-        raise ValueError(f"action must be finite, got {vals}")
-    return tuple([-1.0 if v < -1.0 else (1.0 if v > 1.0 else float(v)) for v in vals])
 
 
 # ---------------------------------------------------------------------- scalar fast path

@@ -36,9 +36,9 @@ from gymnasium.vector.utils import batch_space
 from airship_gym import metrics
 from airship_gym.airship.longitudinal import longitudinal_rhs
 from airship_gym.airship.transformed import transformed_rhs
+from airship_gym.envs.airship_common import OBS_BOUND
 from airship_gym.envs.airship_glide import (
     ARRAY_OPS,
-    OBS_BOUND,
     OBS_DIM,
     AirshipGlideEnv,
     air_relative_glide,
@@ -66,8 +66,9 @@ PER_ENV_OPTIONS: dict[str, int] = {
 
 INFO_KEYS = (
     "time", "state", "segment", "target_glide_angle_deg", "target_airspeed", "target_r_y1",
-    "target_m_q", "glide_angle_deg", "glide_angle_rad", "airspeed", "glide_angle_error_deg",
-    "airspeed_error", "position", "path_deviation", "control", "diverged",
+    "target_m_q", "target_theta", "target_u", "target_w", "glide_angle_deg", "glide_angle_rad",
+    "airspeed", "glide_angle_error_deg", "airspeed_error", "position", "path_deviation",
+    "control", "diverged",
 )
 """The single env's info keys; batched along the first axis (``position``: (N, 2),
 ``control``: (N, k))."""
@@ -216,7 +217,11 @@ class AirshipGlideVectorEnv(VectorEnv):
             return [*rows, *[rows[-1]] * (width - len(rows))]
 
         self._targets = np.array([padded(c._targets) for c in configs])  # (N, S, 5)
-        self._segment_info = np.array([padded(c._segment_info) for c in configs])  # (N, S, 4)
+        self._segment_info = np.array([padded(c._segment_info) for c in configs])  # (N, S, 7)
+        # every sub-env has the same segment duration, so the same switch times (a prefix
+        # of the longest schedule's): GlideSchedule.segment_index's rule on arrays
+        longest = configs[int(np.argmax(n_seg))].schedule
+        self._switch_thresholds = np.asarray(longest.switch_thresholds)
         self._legs = np.array([padded(c._legs) for c in configs])  # (N, S, 4)
         self._last = n_seg - 1
         self._n_steps = np.array([c._n_steps for c in configs])
@@ -281,7 +286,7 @@ class AirshipGlideVectorEnv(VectorEnv):
         m = len(idx)
         t = k * self.dt
         last = self._last[idx]
-        seg = np.minimum((t / self.segment_duration + 1e-9).astype(np.int64), last)
+        seg = np.minimum(np.searchsorted(self._switch_thresholds, t, side="right"), last)
         targets = self._targets[idx, seg]
         following = self._targets[idx, np.minimum(seg + 1, last)]
         scales = tuple(s if np.ndim(s) == 0 else s[idx] for s in self._scales)
@@ -308,6 +313,8 @@ class AirshipGlideVectorEnv(VectorEnv):
             "time": t, "state": obs_x.copy(), "segment": seg,
             "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
             "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
+            "target_theta": seg_info[:, 4], "target_u": seg_info[:, 5],
+            "target_w": seg_info[:, 6],
             "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
             "glide_angle_error_deg": xi_deg - seg_info[:, 0],
             "airspeed_error": V_a - seg_info[:, 1], "position": obs_x[:, -2:].copy(),

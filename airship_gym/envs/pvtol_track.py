@@ -28,6 +28,7 @@ from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_step
 from airship_gym.pvtol.references import REFERENCES, make_reference
 from airship_gym.validation import (
+    EPISODE_OVER,
     check_choice,
     check_interval,
     check_nonnegative,
@@ -483,6 +484,7 @@ class PVTOLTrackEnv(gym.Env):
         self._step_count = 0
         self._disturbance_path: list[list[float]] | None = None
         self._last_obs: np.ndarray | None = None
+        self._episode_over = False
         self._trace: list[tuple[float, float]] = []
         self._figure: Any = None
         self._artists: dict[str, Any] = {}
@@ -576,6 +578,7 @@ class PVTOLTrackEnv(gym.Env):
             dtype=np.float32,
         )
         self._last_obs = obs
+        self._episode_over = False
         if self.render_mode is not None:
             self._trace = [(self.state[0], self.state[2])]
             if self.render_mode == "human":
@@ -587,6 +590,8 @@ class PVTOLTrackEnv(gym.Env):
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._last_obs is None:
             raise RuntimeError("call reset() before step()")
+        if self._episode_over:
+            raise RuntimeError(EPISODE_OVER)
         if type(action) is np.ndarray and action.shape == (2,):
             a1, a2 = action.tolist()
         else:
@@ -632,6 +637,7 @@ class PVTOLTrackEnv(gym.Env):
         if terminated:
             reward += metrics.pvtol_termination_penalty(self.episode_duration - t, lim)
         truncated = not terminated and k >= n_steps
+        self._episode_over = terminated or truncated
         if self.render_mode is not None:
             self._trace.append((x[0], x[2]))
             if self.render_mode == "human":

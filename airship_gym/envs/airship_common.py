@@ -1,0 +1,239 @@
+"""What the airship envs share: argument checks, the action map, the episode bookkeeping.
+
+:class:`~airship_gym.envs.airship_glide.AirshipGlideEnv` (longitudinal, eq 31 / 35-38) and
+:class:`~airship_gym.envs.airship_6dof.Airship6DOFEnv` (eq 23 / 30) fly the same glide-path
+schedule with the same internal masses, so they validate the same arguments the same way,
+map actions to controls by the same symmetric bounds, check ``options["state"]`` and an
+ended episode the same way, and end a diverged step the same way. Those parts live here,
+once; the env modules keep their physics, observation and info.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.validation import EPISODE_OVER, check_interval, check_positive, check_range
+
+OBS_BOUND = 100.0
+"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
+
+
+# ---------------------------------------------------------------------- argument checks
+def resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters:
+    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides."""
+    if params is None:
+        return TABLE1
+    if isinstance(params, AirshipParameters):
+        return params
+    if isinstance(params, dict):
+        try:
+            return replace(TABLE1, **params)
+        except TypeError as exc:
+            raise ValueError(f"params: {exc}") from None
+    raise ValueError(f"params must be AirshipParameters, a dict or None, got {params!r}")
+
+
+def check_path(path: Sequence[float]) -> tuple[float, ...]:
+    """Glide angles [deg], each in [-90, 90], at least one."""
+    try:
+        angles = tuple(float(a) for a in path)
+    except (TypeError, ValueError):
+        raise ValueError(f"path must be a sequence of glide angles [deg], got {path!r}") from None
+    if not angles:
+        raise ValueError("path must hold at least one glide angle, got ()")
+    for i, a in enumerate(angles):
+        check_range(f"path[{i}]", a, -90.0, 90.0)
+    return angles
+
+
+def check_open_range(name: str, value: float, low: float, high: float) -> float:
+    """``value`` in (low, high], else ValueError naming ``name`` and the range."""
+    v = check_range(name, value, low, high)
+    if v == low:
+        raise ValueError(f"{name} must be in ({low}, {high}], got {value!r}")
+    return v
+
+
+def check_substeps(substeps: Any) -> int:
+    if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    return int(substeps)
+
+
+def check_timing(
+    airspeed: float, segment_duration: float, transition_time: float, dt: float, substeps: Any
+) -> tuple[float, float, float, float, int]:
+    """``(airspeed, segment_duration, transition_time, dt, substeps)``, validated."""
+    V = check_positive("airspeed", airspeed)
+    D = check_positive("segment_duration", segment_duration)
+    tz = check_open_range("transition_time", transition_time, 0.0, D)
+    h = check_positive("dt", dt)
+    if h > tz:
+        raise ValueError(f"dt must be <= transition_time ({tz}), got {dt}")
+    return V, D, tz, h, check_substeps(substeps)
+
+
+def check_mass_range(balloonet_mass_range: Sequence[float]) -> tuple[float, float]:
+    """The allowed balloonet mass [kg]: an interval with low >= 0."""
+    lo, hi = check_interval("balloonet_mass_range", balloonet_mass_range)
+    if lo < 0.0:
+        raise ValueError(f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}")
+    return lo, hi
+
+
+def check_segments_fit(
+    segments: Sequence[Any], ballast_travel: float, balloonet_mass_range: tuple[float, float]
+) -> None:
+    """Each segment's trim inside the ballast travel and the balloonet range, else ValueError
+    naming ``path[i]``."""
+    lo, hi = balloonet_mass_range
+    for seg in segments:
+        if abs(seg.r_y1) > ballast_travel:
+            raise ValueError(
+                f"path[{seg.index}] = {seg.glide_angle_deg} deg needs r_y1 = {seg.r_y1:.4g} m,"
+                f" outside ballast_travel = {ballast_travel} m"
+            )
+        if not lo <= seg.m_q <= hi:
+            raise ValueError(
+                f"path[{seg.index}] = {seg.glide_angle_deg} deg needs m_q = {seg.m_q:.4g} kg,"
+                f" outside balloonet_mass_range = {balloonet_mass_range}"
+            )
+
+
+def checked_action(action: Any, k: int) -> tuple[float, ...]:
+    """The action as k floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
+    try:
+        if isinstance(action, np.ndarray) and action.ndim == 1:
+            vals = action.tolist()
+        else:
+            vals = np.asarray(action, dtype=np.float64).ravel().tolist()
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be {k} finite numbers, got {action!r}") from None
+    if len(vals) != k:
+        raise ValueError(f"action must have {k} entries, got {len(vals)}")
+    if not all(map(math.isfinite, vals)):
+        raise ValueError(f"action must be finite, got {vals}")
+    return tuple([-1.0 if v < -1.0 else (1.0 if v > 1.0 else float(v)) for v in vals])
+
+
+# ---------------------------------------------------------------------- action map
+def control_from_action(action: np.ndarray, bounds: Sequence[float]) -> np.ndarray:
+    """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
+    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    return a * np.asarray(bounds)
+
+
+def action_from_control(control: np.ndarray, bounds: Sequence[float]) -> np.ndarray:
+    """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
+    u = np.asarray(control, dtype=float) / np.asarray(bounds)
+    return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+
+def clip_observation(values: Sequence[float]) -> Sequence[float]:
+    """Entries clipped to [-OBS_BOUND, OBS_BOUND], NaN to 0 (a no-op inside the envelope)."""
+    if max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND and sum(values) == sum(values):
+        return values  # (the sum is NaN when any entry is)
+    return [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
+
+
+def observation_box(dim: int, nonnegative: Sequence[int], unit: int) -> spaces.Box:
+    """``Box((dim,), float32)`` with bounds +-OBS_BOUND, low 0 at ``nonnegative`` and [0, 1]
+    at ``unit`` (the time to the switch)."""
+    low = np.full(dim, -OBS_BOUND, dtype=np.float32)
+    high = np.full(dim, OBS_BOUND, dtype=np.float32)
+    low[list(nonnegative)] = 0.0
+    high[unit] = 1.0
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+# ---------------------------------------------------------------------- the env base
+class AirshipPathEnv(gym.Env):
+    """Base of the airship envs: bookkeeping shared by the glide and the 6-DOF env.
+
+    Subclasses set ``dt``, ``control_bounds``, ``state_names``, ``schedule`` (with
+    ``duration``) and keep ``_state`` (empty before the first reset), ``_step_count``,
+    ``_last_obs``, ``_figure``; they call :meth:`_start_episode` in ``reset`` and
+    :meth:`_check_can_step` / :meth:`_end_if_done` in ``step``.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    use_fast_path: bool = True
+    """Step with the scalar (float) path of the physics (False: the shared numpy rhs)."""
+
+    dt: float
+    control_bounds: tuple[float, ...]
+    state_names: tuple[str, ...]
+    _state: Sequence[float]
+    _step_count: int
+    _episode_over: bool = False
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s] since reset."""
+        return self._step_count * self.dt
+
+    @property
+    def state(self) -> np.ndarray:
+        """Physical state, layout :attr:`state_names`."""
+        return np.array(self._state)
+
+    def action_to_control(self, action: np.ndarray) -> np.ndarray:
+        """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
+        return control_from_action(action, self.control_bounds)
+
+    def control_to_action(self, control: np.ndarray) -> np.ndarray:
+        """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
+        return action_from_control(control, self.control_bounds)
+
+    def _state_option(self, options: dict[str, Any] | None) -> tuple[float, ...] | None:
+        """``options["state"]`` as a validated tuple (None when not given)."""
+        if not options or "state" not in options:
+            return None
+        x = np.asarray(options["state"], dtype=float)
+        if x.shape != (len(self.state_names),) or not np.all(np.isfinite(x)):
+            raise ValueError(
+                f"options['state'] must be {len(self.state_names)} finite numbers "
+                f"({', '.join(self.state_names)}), got {options['state']!r}"
+            )
+        return tuple(float(v) for v in x)
+
+    def _start_episode(self) -> None:
+        self._step_count = 0
+        self._episode_over = False
+
+    def _check_can_step(self) -> None:
+        if not self._state:
+            raise RuntimeError("call reset() before step()")
+        if self._episode_over:
+            raise RuntimeError(EPISODE_OVER)
+
+    def _end_if_done(self, terminated: bool, truncated: bool) -> None:
+        if terminated or truncated:
+            self._episode_over = True
+
+    def _diverged_step(
+        self, info: dict[str, Any], n_actions: int, loss_cost_rate: Callable[[int], float],
+        termination_penalty: Callable[[float, int], float],
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The step result of a diverged integration: the last finite observation, the worst
+        per-step cost plus the termination penalty, terminated (``info`` says diverged)."""
+        reward = -self.dt * loss_cost_rate(n_actions)
+        reward += termination_penalty(self.schedule.duration - self.time, n_actions)
+        self._episode_over = True
+        return self._last_obs.copy(), reward, True, False, info
+
+    def close(self) -> None:
+        self._figure = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_figure"] = None  # matplotlib figures are rebuilt on demand
+        return state
