@@ -14,7 +14,10 @@ stable. Section 4.2 reports |w| = 1 and |w| = 0.1 as "w = 1" and "w = 0.1"; the 
 
 This module also holds :class:`GlideController`, the part shared with the
 planned-transition baseline: reading the internal-mass state from the observation and turning
-the acceleration commands (U_y1, U_y3, U_b) into the env's action in either action mode.
+the acceleration commands (U_y1, U_y3, U_b) into the env's action in either action mode. It
+acts on a :class:`GlideDeclaration` (the env's declared schedule, parameters, bounds and
+observation scales, copied at ``from_env``), never on the env itself: a policy pickles
+without an env, and the 6-DOF baseline builds one from its own env's declaration.
 """
 
 from __future__ import annotations
@@ -24,7 +27,10 @@ from typing import Any
 
 import numpy as np
 
+from airship_gym.airship.glide_path import GlideSchedule
+from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import force_from_acceleration
+from airship_gym.envs.airship_common import action_from_control
 from airship_gym.envs.airship_glide import (
     BALLAST_RATE_SCALE,
     BALLOONET_RATE_SCALE,
@@ -109,28 +115,74 @@ class InternalState:
     m_q_error: float  # m_q - m_qe
 
 
+@dataclass(frozen=True)
+class GlideDeclaration:
+    """What a glide controller may know of its env: the declared configuration only.
+
+    ``control_bounds`` are the env's symmetric action bounds (layout of ``action_mode``);
+    ``airspeed``, ``ballast_travel``, ``ballast_vertical_travel`` and
+    ``balloonet_mass_range`` are the observation scales; ``mean_wind`` the inertial mean
+    wind (W1, W3) [m/s].
+    """
+
+    schedule: GlideSchedule
+    params: AirshipParameters
+    dt: float
+    action_mode: str
+    control_bounds: tuple[float, ...]
+    airspeed: float
+    ballast_travel: float
+    ballast_vertical_travel: float
+    balloonet_mass_range: tuple[float, float]
+    mean_wind: tuple[float, float] = (0.0, 0.0)
+
+    @classmethod
+    def from_env(cls, env: AirshipGlideEnv) -> GlideDeclaration:
+        return cls(
+            schedule=env.schedule, params=env.params, dt=env.dt, action_mode=env.action_mode,
+            control_bounds=tuple(env.control_bounds), airspeed=env.airspeed,
+            ballast_travel=env.ballast_travel,
+            ballast_vertical_travel=env.ballast_vertical_travel,
+            balloonet_mass_range=tuple(env.balloonet_mass_range),
+            mean_wind=tuple(env.wind.mean),
+        )
+
+    @property
+    def m_mid(self) -> float:
+        """Centre of the balloonet mass range [kg] (observation scale)."""
+        return 0.5 * sum(self.balloonet_mass_range)
+
+    @property
+    def m_half(self) -> float:
+        """Half-width of the balloonet mass range [kg] (observation scale)."""
+        return 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
+
+
 class GlideController(AnalyticPolicy):
     """Shared base of the glide baselines: observation decoding and action synthesis.
 
-    Built from the env's declared configuration only (scales, bounds, parameters, mean
-    wind); acts on the observation. Subclasses implement :meth:`acceleration`.
+    Built from the env's declared configuration only (:class:`GlideDeclaration`: scales,
+    bounds, parameters, mean wind); acts on the observation. Subclasses implement
+    :meth:`acceleration`.
     """
 
     obs_shape = (OBS_DIM,)
 
-    def __init__(self, env: AirshipGlideEnv) -> None:
-        self.env = env
+    def __init__(self, env: AirshipGlideEnv | GlideDeclaration) -> None:
+        if not isinstance(env, GlideDeclaration):
+            env = GlideDeclaration.from_env(self.unwrap(env))
+        self.declared = env
         self.params = env.params
         self.dt = env.dt
         self.action_mode = env.action_mode
         self.schedule = env.schedule
-        self._m_mid = 0.5 * sum(env.balloonet_mass_range)
-        self._m_half = 0.5 * (env.balloonet_mass_range[1] - env.balloonet_mass_range[0])
-        self._mean_wind = np.array([*env.wind.mean, 0.0, 0.0])
+        self._m_mid = env.m_mid
+        self._m_half = env.m_half
+        self._mean_wind = np.array([*env.mean_wind, 0.0, 0.0])
 
     def internal_state(self, obs: np.ndarray) -> InternalState:
         """Internal-mass state from the observation (inverse of the documented scaling)."""
-        env = self.env
+        env = self.declared
         return InternalState(
             r_y1=obs[6] * env.ballast_travel,
             rdot_y1=obs[7] * BALLAST_RATE_SCALE,
@@ -151,19 +203,20 @@ class GlideController(AnalyticPolicy):
     def act(self, observation: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
         s = self.internal_state(observation)
         (U1, U3, Ub), state = self.acceleration(observation, s, state)
+        bounds = self.declared.control_bounds
         if self.action_mode == "acceleration":
-            return self.env.control_to_action(np.array([U1, Ub])), state
+            return action_from_control(np.array([U1, Ub]), bounds), state
         # force mode: eq (34) gives the ballast force realizing (U_y1, U_y3); the balloonet
         # input is the rate u_b = m_q', advanced by U_b over the control period (eq 29)
         x = self._eq31_state(observation, s)
         wind = body_wind(self._mean_wind, x[0], x[1])
         u_y1, u_y3 = force_from_acceleration(x, np.array([U1, U3]), self.params, wind)
         u_b = s.mdot_q + Ub * self.dt
-        return self.env.control_to_action(np.array([float(u_y1), float(u_y3), u_b])), state
+        return action_from_control(np.array([float(u_y1), float(u_y3), u_b]), bounds), state
 
     def _eq31_state(self, obs: np.ndarray, s: InternalState) -> np.ndarray:
         """Eq-(31) state from the observation (b is irrelevant to eq 34 and set to 0)."""
-        V, m_y = self.env.airspeed, self.params.m_y
+        V, m_y = self.declared.airspeed, self.params.m_y
         theta, q, u, w = obs[0] * THETA_SCALE, obs[1] * Q_SCALE, obs[2] * V, obs[3] * V
         G1 = m_y * (u + s.rdot_y1 + s.r_y3 * q)  # Gamma_y = m_y (V + r_y' + Omega x r_y)
         G3 = m_y * (w + s.rdot_y3 - s.r_y1 * q)
@@ -184,13 +237,16 @@ class PDPolicy(GlideController):
     a dict of :class:`PDGains` fields, or a :class:`PDGains`.
     """
 
-    def __init__(self, env: AirshipGlideEnv, gain: str | float | dict | PDGains = "paper-1"):
+    def __init__(
+        self, env: AirshipGlideEnv | GlideDeclaration,
+        gain: str | float | dict | PDGains = "paper-1",
+    ) -> None:
         super().__init__(env)
         self.gains = PDGains.resolve(gain)
 
     @classmethod
     def from_env(cls, env: Any, **options: Any) -> PDPolicy:
-        return cls(cls.unwrap(env), **options)
+        return cls(GlideDeclaration.from_env(cls.unwrap(env)), **options)
 
     def acceleration(
         self, obs: np.ndarray, s: InternalState, state: Any

@@ -20,7 +20,13 @@ from typing import Any
 import numpy as np
 
 from airship_gym.envs.airship_glide import AirshipGlideEnv
-from baselines.glide_pd import GlideController, InternalState, PDGains, pd_acceleration
+from baselines.glide_pd import (
+    GlideController,
+    GlideDeclaration,
+    InternalState,
+    PDGains,
+    pd_acceleration,
+)
 
 
 class PlannedTransitionPolicy(GlideController):
@@ -32,14 +38,15 @@ class PlannedTransitionPolicy(GlideController):
     """
 
     def __init__(
-        self, env: AirshipGlideEnv, tracking_gain: str | float | dict | PDGains = "paper-1"
+        self, env: AirshipGlideEnv | GlideDeclaration,
+        tracking_gain: str | float | dict | PDGains = "paper-1",
     ) -> None:
         super().__init__(env)
         self.gains = PDGains.resolve(tracking_gain)
 
     @classmethod
     def from_env(cls, env: Any, **options: Any) -> PlannedTransitionPolicy:
-        return cls(cls.unwrap(env), **options)
+        return cls(GlideDeclaration.from_env(cls.unwrap(env)), **options)
 
     def initial_state(self) -> int:
         return 0

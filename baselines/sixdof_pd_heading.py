@@ -30,6 +30,7 @@ dt = 0.25 s).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -38,7 +39,7 @@ import scipy.linalg
 from airship_gym.airship import sixdof as sd
 from airship_gym.airship.equilibrium import GlideEquilibrium
 from airship_gym.airship.parameters import AirshipParameters
-from airship_gym.airship.path_3d import wrap_angle
+from airship_gym.airship.path_3d import Path3D, wrap_angle
 from airship_gym.envs.airship_6dof import (
     ANGLE_SCALE,
     BALLAST_RATE_SCALE,
@@ -48,9 +49,9 @@ from airship_gym.envs.airship_6dof import (
     RATE_SCALE,
     Airship6DOFEnv,
 )
-from airship_gym.envs.airship_glide import AirshipGlideEnv
+from airship_gym.envs.airship_common import action_from_control
 from airship_gym.policy import AnalyticPolicy
-from baselines.glide_pd import InternalState, PDPolicy
+from baselines.glide_pd import GlideDeclaration, InternalState, PDPolicy
 from baselines.glide_planned import PlannedTransitionPolicy
 
 LATERAL_STATES = ("v", "p", "r", "phi", "psi", "r_y2", "rdot_y2")
@@ -117,6 +118,47 @@ def discrete_lqr(A: np.ndarray, B: np.ndarray, dt: float, Q: np.ndarray, R: np.n
     return K, Ad, Bd
 
 
+@dataclass(frozen=True)
+class SixDOFDeclaration:
+    """What the heading controller may know of its env: the declared configuration only
+    (path, parameters, action layout and bounds, observation scales)."""
+
+    path: Path3D
+    params: AirshipParameters
+    dt: float
+    airspeed: float
+    ballast_axes: int
+    thrust: bool
+    control_bounds: tuple[float, ...]
+    ballast_travel: float
+    ballast_lateral_travel: float
+    ballast_vertical_travel: float
+    balloonet_mass_range: tuple[float, float]
+
+    @classmethod
+    def from_env(cls, env: Airship6DOFEnv) -> SixDOFDeclaration:
+        return cls(
+            path=env.schedule, params=env.params, dt=env.dt, airspeed=env.airspeed,
+            ballast_axes=env.ballast_axes, thrust=env.thrust,
+            control_bounds=tuple(env.control_bounds), ballast_travel=env.ballast_travel,
+            ballast_lateral_travel=env.ballast_lateral_travel,
+            ballast_vertical_travel=env.ballast_vertical_travel,
+            balloonet_mass_range=tuple(env.balloonet_mass_range),
+        )
+
+    def longitudinal(self) -> GlideDeclaration:
+        """The equivalent glide env's declaration: same schedule, internal masses and bounds
+        (acceleration mode; the longitudinal laws only use the schedule and the masses)."""
+        return GlideDeclaration(
+            schedule=self.path.glide, params=self.params, dt=self.dt,
+            action_mode="acceleration",
+            control_bounds=(self.control_bounds[0], self.control_bounds[self.ballast_axes]),
+            airspeed=self.airspeed, ballast_travel=self.ballast_travel,
+            ballast_vertical_travel=self.ballast_vertical_travel,
+            balloonet_mass_range=self.balloonet_mass_range,
+        )
+
+
 class PDHeadingPolicy(AnalyticPolicy):
     """Glide baseline (longitudinal) + LQR heading controller (lateral) for Airship6DOF-v0.
 
@@ -129,7 +171,7 @@ class PDHeadingPolicy(AnalyticPolicy):
     obs_shape = (OBS_DIM,)
 
     def __init__(
-        self, env: Airship6DOFEnv, longitudinal: str = "planned-transition",
+        self, env: Airship6DOFEnv | SixDOFDeclaration, longitudinal: str = "planned-transition",
         longitudinal_gain: Any = "paper-1", lookahead: float | None = 40.0,
     ) -> None:
         if longitudinal not in LONGITUDINAL:
@@ -138,21 +180,15 @@ class PDHeadingPolicy(AnalyticPolicy):
             )
         if lookahead is not None and not (math.isfinite(lookahead) and lookahead > 0):
             raise ValueError(f"lookahead must be a number > 0 or None, got {lookahead!r}")
-        self.env = env
+        if not isinstance(env, SixDOFDeclaration):
+            env = SixDOFDeclaration.from_env(env)
+        self.declared = env
         self.lookahead = lookahead
-        self.path = env.schedule
-        # the equivalent longitudinal env: same schedule and internal-mass configuration
-        glide_env = AirshipGlideEnv(
-            path=env.path, airspeed=env.airspeed, segment_duration=env.segment_duration,
-            transition_time=env.transition_time, dt=env.dt, params=env.params,
-            ballast_travel=env.ballast_travel,
-            ballast_vertical_travel=env.ballast_vertical_travel,
-            balloonet_mass_range=env.balloonet_mass_range,
-            max_ballast_acceleration=env.control_bounds[0],
-            max_balloonet_acceleration=env.control_bounds[env.ballast_axes],
-        )
+        self.path = env.path
         gain_kw = "tracking_gain" if longitudinal == "planned-transition" else "gain"
-        self.longitudinal = LONGITUDINAL[longitudinal](glide_env, **{gain_kw: longitudinal_gain})
+        self.longitudinal = LONGITUDINAL[longitudinal](
+            env.longitudinal(), **{gain_kw: longitudinal_gain}
+        )
         Q = np.diag(1.0 / LATERAL_SCALES**2)
         R = np.diag(1.0 / INPUT_SCALES**2)
         self.gains, self.closed_loop_eigenvalues = [], []
@@ -169,14 +205,14 @@ class PDHeadingPolicy(AnalyticPolicy):
         base = getattr(env, "unwrapped", env)
         if not isinstance(base, Airship6DOFEnv):
             raise ValueError(f"env must be an Airship6DOF env, got {type(base).__name__}")
-        return cls(base, **options)
+        return cls(SixDOFDeclaration.from_env(base), **options)
 
     def initial_state(self) -> int:
         return 0
 
     def internal_state(self, obs: np.ndarray) -> InternalState:
         """The glide baselines' internal-mass state from the observation (inverse scaling)."""
-        env = self.env
+        env = self.declared
         return InternalState(
             r_y1=obs[12] * env.ballast_travel, rdot_y1=obs[15] * BALLAST_RATE_SCALE,
             r_y3=obs[14] * env.ballast_vertical_travel + env.params.r_y3,
@@ -187,7 +223,7 @@ class PDHeadingPolicy(AnalyticPolicy):
 
     def lateral_error(self, obs: np.ndarray, t: float) -> np.ndarray:
         """x_lat - x_ref (module doc) from the observation at time ``t``."""
-        env = self.env
+        env = self.declared
         idx = self.path.segment_index(t)
         psi_plan, rate_plan, _ = self.path.planned_heading(t)
         # obs[2] = psi - psi_e; psi - psi_ref = (psi - psi_e) + (psi_e - psi_plan) + LOS
@@ -201,7 +237,7 @@ class PDHeadingPolicy(AnalyticPolicy):
         ])
 
     def act(self, observation: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
-        env = self.env
+        env = self.declared
         t = state * env.dt
         (U1, U3, Ub), _ = self.longitudinal.acceleration(
             observation, self.internal_state(observation), state
@@ -210,4 +246,4 @@ class PDHeadingPolicy(AnalyticPolicy):
         delta_r, U2 = -K @ self.lateral_error(observation, t)
         ballast = [U1, U2, U3][: env.ballast_axes]
         control = [*ballast, Ub, 0.0, delta_r] + ([0.0] if env.thrust else [])
-        return env.control_to_action(np.array(control)), state + 1
+        return action_from_control(np.array(control), env.control_bounds), state + 1
