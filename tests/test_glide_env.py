@@ -11,15 +11,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import airship_gym  # noqa: F401  (registers the envs)
-from airship_gym.airship.longitudinal import longitudinal_rhs
+from airship_gym.airship.longitudinal import longitudinal_constants, longitudinal_rhs
 from airship_gym.airship.parameters import TABLE1
 from airship_gym.airship.transformed import transformed_rhs
-from airship_gym.envs.airship_glide import (
-    AirshipGlideEnv,
-    _scalar_constants,
-    _scalar_rhs,
-    scalar_rhs_mismatch,
-)
+from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.integrators import rk4_step
 from airship_gym.wind import body_wind
 
@@ -45,13 +40,17 @@ def test_check_env_passes_without_warnings(kwargs):
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"action_mode": "force"}, {"wind_speed": 0.5}])
-def test_equilibrium_is_fixed_point_for_100_s(kwargs):
+def test_equilibrium_is_a_fixed_point(kwargs):
     env = gym.make(ENV_ID, **kwargs)
     _, info0 = env.reset(seed=0)
     assert info0["glide_angle_deg"] == pytest.approx(20.0, abs=1e-9)
     assert info0["airspeed"] == pytest.approx(2.0, abs=1e-12)
     zero = np.zeros(env.action_space.shape, dtype=np.float32)
-    for _ in range(round(100.0 / env.unwrapped.dt)):
+    # force mode with zero ballast force leaves the ballast free: eq (31)'s trim has a real
+    # eigenvalue ~ +0.26 1/s there (e^26 over 100 s turns the round-off residual of the
+    # trim, ~5e-16, into ~2e-6, in the numpy and the float path alike), so it is held 20 s
+    horizon = 20.0 if kwargs.get("action_mode") == "force" else 100.0
+    for _ in range(round(horizon / env.unwrapped.dt)):
         _, _, terminated, truncated, info = env.step(zero)
         assert not (terminated or truncated)
     dyn = slice(0, -2)  # everything but the inertial position (b1, b3)
@@ -171,21 +170,31 @@ def test_leaving_envelope_terminates_and_costs_more_than_flying_on():
 
 @pytest.mark.parametrize("accel", [True, False])
 @pytest.mark.parametrize("munk", ["air-relative", "paper"])
-def test_scalar_fast_path_matches_shared_rhs(accel, munk):
+def test_float_path_rates_match_the_array_rhs(accel, munk):
+    """The env's stepper runs the shared rates on floats: they agree with the public numpy
+    rhs (the same code on arrays) to round-off, with and without wind."""
     from dataclasses import replace
 
+    from airship_gym.airship import glide_rk4
+
     params = replace(TABLE1, wind_munk_moment=munk)
-    assert scalar_rhs_mismatch(params, accel, n=20) < 1e-12
+    k = longitudinal_constants(params)
     rng = np.random.default_rng(0)
-    c = _scalar_constants(params)
     n = 12 if accel else 11
-    for _ in range(10):
+    for i in range(20):
         x = rng.normal(0.0, 1.0, n) + np.r_[0, 0, 2.0, np.zeros(n - 3)]
-        U, W = rng.normal(0.0, 1.0, 3), rng.normal(0.0, 0.5, 4)
+        U = rng.normal(0.0, 1.0, 3)
+        W = rng.normal(0.0, 0.5, 4) if i % 4 else np.zeros(4)
         rhs = transformed_rhs if accel else longitudinal_rhs
         ref = rhs(x, U, params, body_wind(W, x[0], x[1]))
-        np.testing.assert_allclose(_scalar_rhs(tuple(x), tuple(U), c, accel, tuple(W)), ref,
-                                   rtol=1e-12, atol=1e-12)
+        args = (*x[:9].tolist(), U[0], U[1], tuple(W.tolist()), k)
+        if accel:
+            dq, du, dw, db1, db3 = glide_rk4._accel_rates(*args)
+            fast = [x[1], dq, du, dw, x[6], x[7], U[0], U[1], x[9], U[2], db1, db3]
+        else:
+            dq, du, dw, dr1, dr3, db1, db3 = glide_rk4._force_rates(*args)
+            fast = [x[1], dq, du, dw, dr1, dr3, U[0], U[1], U[2], db1, db3]
+        np.testing.assert_allclose(fast, ref, rtol=1e-13, atol=1e-13)
 
 
 @pytest.mark.parametrize("kwargs", OPTION_SETS)

@@ -20,11 +20,87 @@ Choices made where the print leaves room (stated once, used everywhere):
 
 from __future__ import annotations
 
+import functools
+import math
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from airship_gym.airship.parameters import AirshipParameters
 
 ArrayLike = float | np.ndarray
+
+
+# ------------------------------------------------------------------ floats or arrays
+# The longitudinal equations (here, in longitudinal.py and transformed.py) are written once
+# with plain arithmetic and the element functions of a MathOps: FLOAT_MATH runs them on one
+# state of Python floats (the glide env's hot path, no numpy call), ARRAY_MATH on numpy
+# columns with any leading batch shape (the public functions, the vector env). Both run the
+# same IEEE operations in the same order, as airship_gym.pvtol.dynamics does for the PVTOL.
+class MathOps(NamedTuple):
+    """Element functions for Python floats or numpy arrays."""
+
+    sin: Callable[[Any], Any]
+    cos: Callable[[Any], Any]
+    hypot: Callable[[Any, Any], Any]
+    atan2: Callable[[Any, Any], Any]
+    abs: Callable[[Any], Any]
+    direction: Callable[[Any, Any, Any], tuple[Any, Any]]
+    """``(u/V, w/V)``, the cosine and sine of atan2(w, u) for V = hypot(u, w); (1, 0) at V = 0."""
+
+
+def _direction_float(u: float, w: float, V: float) -> tuple[float, float]:
+    return (u / V, w / V) if V > 0.0 else (1.0, 0.0)
+
+
+def _direction_array(u: np.ndarray, w: np.ndarray, V: np.ndarray) -> tuple[Any, Any]:
+    moving = V > 0.0
+    safe = np.where(moving, V, 1.0)
+    return np.where(moving, u / safe, 1.0), np.where(moving, w / safe, 0.0)
+
+
+FLOAT_MATH = MathOps(math.sin, math.cos, math.hypot, math.atan2, abs, _direction_float)
+ARRAY_MATH = MathOps(np.sin, np.cos, np.hypot, np.arctan2, np.abs, _direction_array)
+
+
+class AeroConstants(NamedTuple):
+    """Python floats of eqs (1)-(5) in the longitudinal plane (from the parameters)."""
+
+    rho: float
+    area: float  # eq (1): A^(2/3)
+    volume: float
+    C_X0: float
+    C_X1: float
+    C_Z0: float
+    C_Z1: float
+    C_m0: float
+    C_m1: float
+    K1: float  # K1[1]
+    K2: float  # K2[1]
+
+
+@functools.lru_cache(maxsize=64)
+def aero_constants(params: AirshipParameters) -> AeroConstants:
+    """:class:`AeroConstants` of ``params`` (cached: the parameters are frozen)."""
+    return AeroConstants(*(float(v) for v in (
+        params.rho, params.volume ** (2.0 / 3.0), params.volume, params.C_X0, params.C_X1,
+        params.C_Z0, params.C_Z1, params.C_m0, params.C_m1, params.K1[1], params.K2[1],
+    )))
+
+
+def aero_from_air_data(
+    V_a: Any, alpha: Any, q_a: Any, k: AeroConstants, ops: MathOps
+) -> tuple[Any, Any, Any]:
+    """``(X_a, Z_a, M_a)`` of eqs (1)-(5) (beta = phi = 0) from airspeed, angle of attack and
+    air-relative pitch rate, generic over floats and arrays (``ops``)."""
+    rho, area, vol, CX0, CX1, CZ0, CZ1, Cm0, Cm1, K1, K2 = k
+    Q = 0.5 * rho * V_a * V_a  # eq (5)
+    X_a = Q * area * (CX0 + CX1 * (alpha * alpha))  # eqs (1), (4): drag (beta = 0)
+    Z_a = Q * area * (CZ0 + CZ1 * alpha)  # eqs (1), (4): lift (phi = 0)
+    # eq (3): M_a = Q A C_m + K12 q_a + K22 q_a|q_a| (quadratic term signed, see module doc)
+    M_a = Q * vol * (Cm0 + Cm1 * alpha) + K1 * q_a + K2 * q_a * ops.abs(q_a)
+    return X_a, Z_a, M_a
 
 
 def air_relative(
@@ -73,13 +149,6 @@ def longitudinal_aero(
     body pitching moment including viscous damping (eq 3). ``q_a`` is the air-relative pitch
     rate q - q_w (= q in air that does not rotate).
     """
-    V_a = np.hypot(u_a, w_a)
-    alpha = np.arctan2(w_a, u_a)
-    Q = dynamic_pressure(params, V_a)
-    C_X, _, C_Z, _, C_m, _ = aerodynamic_coefficients(params, alpha)
-    area = params.volume ** (2.0 / 3.0)  # eq (1): reference area A^(2/3)
-    X_a = Q * area * C_X  # eq (1): drag (velocity frame)
-    Z_a = Q * area * C_Z  # eq (1): lift (velocity frame)
-    # eq (3): M_a = Q A C_m + K12 q_a + K22 q_a|q_a| (quadratic term signed, see module doc)
-    M_a = Q * params.volume * C_m + params.K1[1] * q_a + params.K2[1] * q_a * np.abs(q_a)
-    return X_a, Z_a, M_a
+    return aero_from_air_data(
+        np.hypot(u_a, w_a), np.arctan2(w_a, u_a), q_a, aero_constants(params), ARRAY_MATH
+    )

@@ -45,13 +45,29 @@ air-relative velocity, e2 of (M_f V_a) x V_a = (M_f3 - M_f1) u_a w_a (rigid-body
 vanishes, and a uniform steady flow exerts no further moment). ``"paper"``: the printed form
 (with its Y_q typo fixed). tests/test_airship_longitudinal.py::test_uniform_wind_is_moving_air
 pins both.
+
+One source of truth: :func:`generalized_forces` and :func:`force_mode_rates` are written
+once, generic over Python floats and numpy arrays (:class:`~airship_gym.airship.aerodynamics.
+MathOps`), on the components of the state and the constants :func:`longitudinal_constants`;
+the public array functions below call them with ``ARRAY_MATH``, the glide env's float
+stepper (:mod:`airship_gym.airship.glide_rk4`) with ``FLOAT_MATH``. cos/sin(theta) are
+passed in (computed once per stage) and hypot/atan2 of the air velocity evaluated once.
 """
 
 from __future__ import annotations
 
+import functools
+from typing import Any, NamedTuple
+
 import numpy as np
 
-from airship_gym.airship.aerodynamics import air_relative, longitudinal_aero
+from airship_gym.airship.aerodynamics import (
+    ARRAY_MATH,
+    AeroConstants,
+    MathOps,
+    aero_constants,
+    aero_from_air_data,
+)
 from airship_gym.airship.parameters import AirshipParameters
 
 STATE_NAMES = (
@@ -59,6 +75,99 @@ STATE_NAMES = (
 )
 INPUT_NAMES = ("u_y1", "u_y3", "u_b")
 WIND_NAMES = ("u_w", "w_w", "q_w", "du_w", "dw_w", "dq_w")
+
+
+class LongitudinalConstants(NamedTuple):
+    """Python floats of eq (31) and eq (33) (from the parameters; see :func:`_coupling`)."""
+
+    m_y: float
+    M1: float
+    M3: float
+    Mwf1: float
+    Mwf3: float
+    Jwf2: float
+    J2: float
+    g: float
+    m_j: float
+    m_w: float
+    dMf: float  # M_f3 - M_f1 (the air-relative Munk moment)
+    paper_munk: bool  # params.wind_munk_moment == "paper"
+    d1: float  # eq (33)
+    d3: float
+    aero: AeroConstants
+
+
+@functools.lru_cache(maxsize=64)
+def longitudinal_constants(params: AirshipParameters) -> LongitudinalConstants:
+    """:class:`LongitudinalConstants` of ``params`` (cached: the parameters are frozen)."""
+    m_y, M, Mwf = params.m_y, params.M, params.M_wf
+    M1, M3 = float(M[0]), float(M[2])
+    return LongitudinalConstants(
+        float(m_y), M1, M3, float(Mwf[0]), float(Mwf[2]), float(params.J_wf[1]),
+        float(params.J[1]), float(params.g), float(params.m_j), float(params.m_w),
+        float(params.M_f[2] - params.M_f[0]), params.wind_munk_moment == "paper",
+        (m_y + M1) / (m_y * M1), (m_y + M3) / (m_y * M3),  # eq (33): d1, d3
+        aero_constants(params),
+    )
+
+
+def generalized_forces(
+    c: Any, s: Any, q: Any, u: Any, w: Any, r_y1: Any, r_y3: Any, G1: Any, G3: Any, m_q: Any,
+    wind: tuple[Any, ...], k: LongitudinalConstants, ops: MathOps,
+) -> tuple[Any, Any, Any]:
+    """``(X_u, X_w, Y_q)`` of eq (31), generic over floats and arrays.
+
+    ``c, s`` = cos, sin(theta); ``wind`` = the body-frame sample ``(u_w, w_w, q_w, du_w,
+    dw_w, dq_w)`` (:data:`WIND_NAMES`).
+    """
+    m_y, M1, M3, Mwf1, Mwf3, Jwf2, _, g, m_j, m_w, dMf, paper_munk, _, _, aero = k
+    u_w, w_w, q_w, du_w, dw_w, dq_w = wind
+    u_a = u - u_w  # section 2.2: V_a = V - V_w
+    w_a = w - w_w
+    V_a = ops.hypot(u_a, w_a)
+    # alpha = atan2(w_a, u_a), positive with the relative wind from below; at V_a = 0 alpha = 0
+    X_a, Z_a, M_a = aero_from_air_data(V_a, ops.atan2(w_a, u_a), q - q_w, aero, ops)
+    ca, sa = ops.direction(u_a, w_a, V_a)  # cos, sin of alpha
+    mg = (m_j + m_q + m_y - m_w) * g  # section 2.5: m_bar = m_j + m_q + m_y - m_w varies with m_q
+
+    # eq (31): X_u; aero rotated from the velocity frame (R_ab F_A), gravity-buoyancy m_bar g R^T k
+    X_u = (-M3 * w * q + Mwf3 * w_w * q - G3 * q + Mwf1 * du_w
+           + X_a * ca - Z_a * sa - mg * s)
+    # eq (31): X_w
+    X_w = (M1 * u * q - Mwf1 * u_w * q + G1 * q + Mwf3 * dw_w
+           + X_a * sa + Z_a * ca + mg * c)
+    # eq (31): Y_q. paper typo: the print has "+ M_wf1 u_w u"; the e2 component of
+    # (M V - M_wf V_w) x V (eq 23) is (M3 w - M_wf3 w_w) u - (M1 u - M_wf1 u_w) w, so the
+    # term is + M_wf1 u_w w.
+    if paper_munk:
+        munk = (M3 - M1) * u * w - Mwf3 * w_w * u + Mwf1 * u_w * w
+    else:  # deviation (module docstring): e2 of (M_f V_a) x V_a, Galilean invariant
+        munk = dMf * u_a * w_a
+    Y_q = (munk + Jwf2 * dq_w + M_a
+           - (r_y1 * G1 + r_y3 * G3) * q - m_y * g * (r_y3 * s + r_y1 * c))
+    return X_u, X_w, Y_q
+
+
+def force_mode_rates(
+    c: Any, s: Any, q: Any, u: Any, w: Any, r_y1: Any, r_y3: Any, G1: Any, G3: Any, m_q: Any,
+    u_y1: Any, u_y3: Any, wind: tuple[Any, ...], k: LongitudinalConstants, ops: MathOps,
+) -> tuple[Any, ...]:
+    """``(q', u', w', r_y1', r_y3', b1', b3')`` of eq (31) (the other rates are states or
+    inputs), generic over floats and arrays; arguments as :func:`generalized_forces`."""
+    m_y, M1, M3, J2 = k.m_y, k.M1, k.M3, k.J2
+    X_u, X_w, Y_q = generalized_forces(c, s, q, u, w, r_y1, r_y3, G1, G3, m_q, wind, k, ops)
+    return (
+        (Y_q + (r_y1 * u_y3 - r_y3 * u_y1)) / J2,  # eq (31): q' = (Y_q + Y'_q)/J2
+        (X_u - u_y1) / M1,  # eq (31): u' = (X_u - u_y1)/M1
+        (X_w - u_y3) / M3,  # eq (31): w' = (X_w - u_y3)/M3
+        G1 / m_y - u - r_y3 * q,  # eq (31): r_y1' = Gamma_y1/m_y - u - r_y3 q
+        G3 / m_y - w + r_y1 * q,  # eq (31): r_y3' = Gamma_y3/m_y - w + r_y1 q
+        u * c + w * s, -u * s + w * c,  # eq (6): b' = R V (b3 down)
+    )
+
+
+STILL_AIR = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+"""The body-frame wind sample of still air."""
 
 
 def _as_rows(name: str, value: np.ndarray, width: int) -> np.ndarray:
@@ -76,7 +185,7 @@ def _stack(*columns: np.ndarray) -> np.ndarray:
 
 def _wind_columns(wind: np.ndarray | None) -> tuple:
     if wind is None:
-        return (0.0,) * len(WIND_NAMES)
+        return STILL_AIR
     wind = _as_rows("wind", wind, len(WIND_NAMES))
     return tuple(wind[..., i] for i in range(len(WIND_NAMES)))
 
@@ -103,33 +212,10 @@ def longitudinal_forces(
     """Generalized forces ``(X_u, X_w, Y_q)`` of eq (31) [N, N, N m] (no control inputs)."""
     x = _as_rows("x", x, len(STATE_NAMES))
     theta, q, u, w, r_y1, r_y3, G1, G3, m_q = (x[..., i] for i in range(9))
-    u_w, w_w, q_w, du_w, dw_w, dq_w = _wind_columns(wind)
-    M1, M3 = params.M[0], params.M[2]
-    Mwf1, Mwf3, Jwf2 = params.M_wf[0], params.M_wf[2], params.J_wf[1]
-    g, m_y = params.g, params.m_y
-
-    u_a, w_a, _, alpha = air_relative(u, w, u_w, w_w)
-    X_a, Z_a, M_a = longitudinal_aero(params, u_a, w_a, q - q_w)
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    c, s = np.cos(theta), np.sin(theta)
-    m_bar = params.m_bar(m_q)  # section 2.5: m_bar = m_j + m_q + m_y - m_w varies with m_q
-
-    # eq (31): X_u; aero rotated from the velocity frame (R_ab F_A), gravity-buoyancy m_bar g R^T k
-    X_u = (-M3 * w * q + Mwf3 * w_w * q - G3 * q + Mwf1 * du_w
-           + X_a * ca - Z_a * sa - m_bar * g * s)
-    # eq (31): X_w
-    X_w = (M1 * u * q - Mwf1 * u_w * q + G1 * q + Mwf3 * dw_w
-           + X_a * sa + Z_a * ca + m_bar * g * c)
-    # eq (31): Y_q. paper typo: the print has "+ M_wf1 u_w u"; the e2 component of
-    # (M V - M_wf V_w) x V (eq 23) is (M3 w - M_wf3 w_w) u - (M1 u - M_wf1 u_w) w, so the
-    # term is + M_wf1 u_w w.
-    if params.wind_munk_moment == "paper":
-        munk = (M3 - M1) * u * w - Mwf3 * w_w * u + Mwf1 * u_w * w
-    else:  # deviation (module docstring): e2 of (M_f V_a) x V_a, Galilean invariant
-        munk = (params.M_f[2] - params.M_f[0]) * u_a * w_a
-    Y_q = (munk + Jwf2 * dq_w + M_a
-           - (r_y1 * G1 + r_y3 * G3) * q - m_y * g * (r_y3 * s + r_y1 * c))
-    return X_u, X_w, Y_q
+    return generalized_forces(
+        np.cos(theta), np.sin(theta), q, u, w, r_y1, r_y3, G1, G3, m_q, _wind_columns(wind),
+        longitudinal_constants(params), ARRAY_MATH,
+    )
 
 
 def longitudinal_rhs(
@@ -141,14 +227,11 @@ def longitudinal_rhs(
     """Time derivative of the eq-(31) state, same shape as ``x`` broadcast with ``inputs``."""
     x = _as_rows("x", x, len(STATE_NAMES))
     inputs = _as_rows("inputs", inputs, len(INPUT_NAMES))
-    theta, q, u, w, r_y1, r_y3 = (x[..., i] for i in range(6))
+    theta, q, u, w, r_y1, r_y3, G1, G3, m_q = (x[..., i] for i in range(9))
     u_y1, u_y3, u_b = (inputs[..., i] for i in range(3))
-    X_u, X_w, Y_q = longitudinal_forces(x, params, wind)
-    dr_y1, dr_y3 = ballast_velocity(x, params)
-    Y_q_input = r_y1 * u_y3 - r_y3 * u_y1  # eq (31): Y'_q
-    du = (X_u - u_y1) / params.M[0]  # eq (31): u' = (X_u - u_y1)/M1
-    dw = (X_w - u_y3) / params.M[2]  # eq (31): w' = (X_w - u_y3)/M3
-    dq = (Y_q + Y_q_input) / params.J[1]  # eq (31): q' = (Y_q + Y'_q)/J2
-    db1, db3 = position_rate(theta, u, w)
+    dq, du, dw, dr_y1, dr_y3, db1, db3 = force_mode_rates(
+        np.cos(theta), np.sin(theta), q, u, w, r_y1, r_y3, G1, G3, m_q, u_y1, u_y3,
+        _wind_columns(wind), longitudinal_constants(params), ARRAY_MATH,
+    )
     # eq (31): theta' = q, Gamma_y' = u_y, m_q' = u_b
     return _stack(q, dq, du, dw, dr_y1, dr_y3, u_y1, u_y3, u_b, db1, db3)

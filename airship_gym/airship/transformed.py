@@ -22,19 +22,29 @@ r_y'' = -P_y + C u_y with
 b1 = r_y1^2/J2, b3 = r_y3^2/J2, s = r_y1 r_y3/J2, d_i = (m_y + M_i)/(m_y M_i); the u_y1 terms
 come from u' (+u_y1/M1), Gamma_y1' (+u_y1/m_y) and r_y3 q' (+r_y3^2 u_y1/J2); the cross term
 from r_y3 q' (-r_y3 r_y1 u_y3/J2), hence -s.
+
+:func:`acceleration_mode_rates` is written once, generic over floats and arrays (as
+:func:`airship_gym.airship.longitudinal.force_mode_rates`): :func:`transformed_rhs` runs it on
+numpy columns, the glide env's float stepper on one state.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from airship_gym.airship.aerodynamics import ARRAY_MATH, MathOps
 from airship_gym.airship.longitudinal import (
     STATE_NAMES,
+    LongitudinalConstants,
     _as_rows,
     _stack,
+    _wind_columns,
     ballast_velocity,
+    generalized_forces,
+    longitudinal_constants,
     longitudinal_forces,
-    position_rate,
 )
 from airship_gym.airship.parameters import AirshipParameters
 
@@ -104,29 +114,48 @@ def force_from_acceleration(
     return u_y1, u_y3
 
 
+def acceleration_mode_rates(
+    c: Any, s: Any, q: Any, u: Any, w: Any, r_y1: Any, r_y3: Any, dr_y1: Any, dr_y3: Any,
+    m_q: Any, U1: Any, U3: Any, wind: tuple[Any, ...], k: LongitudinalConstants, ops: MathOps,
+) -> tuple[Any, Any, Any, Any, Any]:
+    """``(q', u', w', b1', b3')`` of the transformed model (eqs 35-38; the other rates are
+    states or inputs, eq 38), generic over floats and arrays. ``c, s`` = cos, sin(theta);
+    ``wind`` the body-frame sample (:data:`~airship_gym.airship.longitudinal.WIND_NAMES`)."""
+    m_y, M1, M3, J2, d1, d3 = k.m_y, k.M1, k.M3, k.J2, k.d1, k.d3
+    # eq (11)/(17) in the plane: Gamma_y = m_y (V + r_y' + Omega x r_y)
+    G1 = m_y * (u + dr_y1 + r_y3 * q)
+    G3 = m_y * (w + dr_y3 - r_y1 * q)
+    X_u, X_w, Y_q = generalized_forces(c, s, q, u, w, r_y1, r_y3, G1, G3, m_q, wind, k, ops)
+    b1 = r_y1 * r_y1 / J2  # eq (33): b1
+    b3 = r_y3 * r_y3 / J2  # eq (33): b3
+    sc = r_y1 * r_y3 / J2  # eq (33): s
+    det = (d1 + b3) * (d3 + b1) - sc * sc  # |C| (= d1 d3 + d1 b1 + d3 b3 > 0)
+    a1 = dr_y3 * q + U1  # recurring group (r_y3' q + U_y1)
+    a3 = dr_y1 * q - U3  # recurring group (r_y1' q - U_y3)
+    # eq (35); paper typo: the print has +s/M3 X_w and -s(r_y1' q - U_y3) (sign of the
+    # off-diagonal of C, see module docstring; derived from (31) with (34) substituted)
+    du = ((d3 + m_y * d3 * b3 + b1) / m_y * X_u - sc / M3 * X_w - d3 * r_y3 / J2 * Y_q
+          - (d3 + b1) * a1 + sc * a3) / (M1 * det)
+    # eq (36); paper typo: the print has +s/M1 X_u and +s(r_y3' q + U_y1) (same reason)
+    dw = (-sc / M1 * X_u + (d1 + m_y * d1 * b1 + b3) / m_y * X_w + d1 * r_y1 / J2 * Y_q
+          + (d1 + b3) * a3 - sc * a1) / (M3 * det)
+    # eq (37), as printed
+    dq = (-d3 * r_y3 / M1 * X_u + d1 * r_y1 / M3 * X_w + d1 * d3 * Y_q
+          - d1 * r_y1 * a3 - d3 * r_y3 * a1) / (J2 * det)
+    return dq, du, dw, u * c + w * s, -u * s + w * c  # eq (6): b' = R V
+
+
 def transformed_rhs(
     z: np.ndarray, U: np.ndarray, params: AirshipParameters, wind: np.ndarray | None = None
 ) -> np.ndarray:
     """Time derivative of the transformed state (closed forms 35-38), shape of ``z``."""
     z = _as_rows("z", z, len(TRANSFORMED_STATE_NAMES))
     U = _as_rows("U", U, len(TRANSFORMED_INPUT_NAMES))
-    theta, q, u, w, r_y1, r_y3, dr_y1, dr_y3, _, dm_q = (z[..., i] for i in range(10))
+    theta, q, u, w, r_y1, r_y3, dr_y1, dr_y3, m_q, dm_q = (z[..., i] for i in range(10))
     U1, U3, Ub = U[..., 0], U[..., 1], U[..., 2]
-    X_u, X_w, Y_q = longitudinal_forces(from_transformed_state(z, params), params, wind)
-    m_y, M1, M3, J2 = params.m_y, params.M[0], params.M[2], params.J[1]
-    b1, b3, s, d1, d3, det = _coupling(r_y1, r_y3, params)
-    a1 = dr_y3 * q + U1  # recurring group (r_y3' q + U_y1)
-    a3 = dr_y1 * q - U3  # recurring group (r_y1' q - U_y3)
-    # eq (35); paper typo: the print has +s/M3 X_w and -s(r_y1' q - U_y3) (sign of the
-    # off-diagonal of C, see module docstring; derived from (31) with (34) substituted)
-    du = ((d3 + m_y * d3 * b3 + b1) / m_y * X_u - s / M3 * X_w - d3 * r_y3 / J2 * Y_q
-          - (d3 + b1) * a1 + s * a3) / (M1 * det)
-    # eq (36); paper typo: the print has +s/M1 X_u and +s(r_y3' q + U_y1) (same reason)
-    dw = (-s / M1 * X_u + (d1 + m_y * d1 * b1 + b3) / m_y * X_w + d1 * r_y1 / J2 * Y_q
-          + (d1 + b3) * a3 - s * a1) / (M3 * det)
-    # eq (37), as printed
-    dq = (-d3 * r_y3 / M1 * X_u + d1 * r_y1 / M3 * X_w + d1 * d3 * Y_q
-          - d1 * r_y1 * a3 - d3 * r_y3 * a1) / (J2 * det)
-    db1, db3 = position_rate(theta, u, w)
+    dq, du, dw, db1, db3 = acceleration_mode_rates(
+        np.cos(theta), np.sin(theta), q, u, w, r_y1, r_y3, dr_y1, dr_y3, m_q, U1, U3,
+        _wind_columns(wind), longitudinal_constants(params), ARRAY_MATH,
+    )
     # eq (38): theta' = q, r_y'' = U_y, m_q'' = U_b
     return _stack(q, dq, du, dw, dr_y1, dr_y3, U1, U3, dm_q, Ub, db1, db3)

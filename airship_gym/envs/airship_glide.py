@@ -6,14 +6,13 @@ eqs 35-38, and :mod:`airship_gym.airship.longitudinal`, eq 31), the equilibrium 
 (:mod:`airship_gym.airship.glide_path`, sec 3.1) and the wind (:mod:`airship_gym.wind`); the
 reward comes from :mod:`airship_gym.metrics`.
 
-Fast path: the shared right-hand sides are numpy-elementwise (~0.2 ms per call for one
-state), which would make a step ~40x slower than CartPole. :func:`_scalar_rhs` below is a
-pure-Python transcription of exactly those functions for one state, integrated with a scalar
-RK4; ``tests/test_glide_env.py`` pins it to the shared rhs and to
-:func:`airship_gym.integrators.rk4_step` (agreement to round-off), and setting
-``env.unwrapped.use_fast_path = False`` steps the shared numpy functions instead. The scalar
-RK4 is unrolled over the state components (rates that are states or held inputs are not
-recomputed; the same operations as ``rk4_step`` on the array).
+Fast path: numpy calls on one state cost microseconds each, which would make a step many
+times slower than CartPole. The longitudinal equations are written once, generic over floats
+and arrays (:mod:`airship_gym.airship.longitudinal`, :mod:`airship_gym.airship.transformed`),
+and the env steps them on Python floats with :func:`airship_gym.airship.glide_rk4.
+rk4_step_float` (RK4 unrolled over the state components); ``env.unwrapped.use_fast_path =
+False`` steps the public numpy rhs with :func:`airship_gym.integrators.rk4_step` instead
+(``tests/test_glide_env.py`` pins the two to round-off).
 
 The task rules (airspeed and glide angle, observation, time to the switch, envelope test) are
 module functions generic over Python floats (:data:`FLOAT_OPS`) and numpy columns
@@ -24,7 +23,6 @@ module functions generic over Python floats (:data:`FLOAT_OPS`) and numpy column
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple
 
@@ -39,7 +37,8 @@ from airship_gym.airship.glide_path import (
     ground_velocity,
     signed_path_deviation,
 )
-from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_rhs
+from airship_gym.airship.glide_rk4 import rk4_step_float
+from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants, longitudinal_rhs
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import (
     TRANSFORMED_STATE_NAMES,
@@ -401,14 +400,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         self.observation_space = observation_box(OBS_DIM, (13, 15, 16), 16)
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
-        self._consts = _scalar_constants(self.params)
-        if scalar_rhs_mismatch(self.params, self.action_mode == "acceleration") > 1e-9:
-            # the shared physics changed under the transcription: stay correct, run slower
-            warnings.warn(
-                "AirshipGlideEnv: the scalar fast path disagrees with the shared rhs; "
-                "stepping the shared numpy functions (slower)", stacklevel=2,
-            )
-            self.use_fast_path = False
+        self._consts = longitudinal_constants(self.params)
         self._targets = tuple(
             (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
             for g in self.schedule.segments
@@ -544,7 +536,7 @@ class AirshipGlideEnv(AirshipPathEnv):
                     return tuple(self.wind.inertial(t).tolist())
             else:
                 inertial = self._mean_wind_sample
-            return _scalar_rk4(
+            return rk4_step_float(
                 self._state, inputs, self._consts, accel, inertial, t0, self.dt, self.substeps
             )
         rhs = transformed_rhs if accel else longitudinal_rhs
@@ -705,223 +697,3 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     def _info_segment(self) -> int:
         return self.schedule.segment_index(self.time)
-
-
-
-# ---------------------------------------------------------------------- scalar fast path
-# A transcription, for one state of Python floats, of longitudinal_forces / longitudinal_rhs
-# (eq 31) and transformed_rhs (eqs 35-38). Pinned to them by tests/test_glide_env.py.
-def _scalar_constants(p: AirshipParameters) -> tuple[float, ...]:
-    M, J, Mwf, Jwf = p.M, p.J, p.M_wf, p.J_wf
-    m_y = p.m_y
-    d1 = (m_y + M[0]) / (m_y * M[0])  # eq (33): d1
-    d3 = (m_y + M[2]) / (m_y * M[2])  # eq (33): d3
-    return tuple(float(v) for v in (
-        m_y, M[0], M[2], Mwf[0], Mwf[2], Jwf[1], J[1], p.g, p.m_j + m_y - p.m_w, p.rho,
-        p.volume ** (2.0 / 3.0), p.volume, p.C_X0, p.C_X1, p.C_Z0, p.C_Z1, p.C_m0, p.C_m1,
-        p.K1[1], p.K2[1], d1, d3, p.M_f[2] - p.M_f[0],
-        1.0 if p.wind_munk_moment == "paper" else 0.0,
-    ))
-
-
-def scalar_rhs_mismatch(params: AirshipParameters, accel: bool, n: int = 3) -> float:
-    """Largest relative difference between :func:`_scalar_rhs` and the shared rhs on ``n``
-    fixed pseudo-random states, inputs and winds (0 up to round-off when they agree)."""
-    rng = np.random.default_rng(12345)
-    c = _scalar_constants(params)
-    names = TRANSFORMED_STATE_NAMES if accel else STATE_NAMES
-    worst = 0.0
-    for _ in range(n):
-        x = rng.normal(0.0, 1.0, len(names))
-        x[2] += 2.0  # forward flight
-        U = rng.normal(0.0, 1.0, 3)
-        W = rng.normal(0.0, 0.5, 4)
-        fast = np.array(_scalar_rhs(tuple(x), tuple(U), c, accel, tuple(W)))
-        shared_rhs = transformed_rhs if accel else longitudinal_rhs
-        ref = shared_rhs(x, U, params, body_wind(W, x[0], x[1]))
-        worst = max(worst, float(np.max(np.abs(fast - ref) / (1.0 + np.abs(ref)))))
-    return worst
-
-
-def _scalar_forces(
-    theta: float, q: float, u: float, w: float, r1: float, r3: float, G1: float, G3: float,
-    m_q: float, W1: float, W3: float, dW1: float, dW3: float, c: tuple[float, ...],
-) -> tuple[float, float, float, float, float]:
-    """``(X_u, X_w, Y_q, cos theta, sin theta)`` of eq (31) for inertial wind ``W``."""
-    (m_y, M1, M3, Mwf1, Mwf3, _Jwf2, _J2, g, m_rest, rho, area, vol,
-     CX0, CX1, CZ0, CZ1, Cm0, Cm1, K1, K2, _d1, _d3, dMf, paper_munk) = c
-    ct, st = math.cos(theta), math.sin(theta)
-    if W1 or W3 or dW1 or dW3:
-        u_w = ct * W1 - st * W3  # body wind R^T W (wind.body_wind)
-        w_w = st * W1 + ct * W3
-        du_w = -q * w_w + (ct * dW1 - st * dW3)
-        dw_w = q * u_w + (st * dW1 + ct * dW3)
-    else:  # still air: the same values up to the sign of zero
-        u_w = w_w = du_w = dw_w = 0.0
-    u_a, w_a = u - u_w, w - w_w  # section 2.2
-    V_a = math.hypot(u_a, w_a)
-    alpha = math.atan2(w_a, u_a)
-    Q = 0.5 * rho * V_a * V_a  # eq (5)
-    X_a = Q * area * (CX0 + CX1 * alpha * alpha)  # eqs (1), (4)
-    Z_a = Q * area * (CZ0 + CZ1 * alpha)
-    M_a = Q * vol * (Cm0 + Cm1 * alpha) + K1 * q + K2 * q * abs(q)  # eq (3), q_w = 0
-    ca, sa = (u_a / V_a, w_a / V_a) if V_a > 0.0 else (1.0, 0.0)  # cos, sin of alpha
-    mg = (m_rest + m_q) * g  # m_bar g
-    X_u = -M3 * w * q + Mwf3 * w_w * q - G3 * q + Mwf1 * du_w + X_a * ca - Z_a * sa - mg * st
-    X_w = M1 * u * q - Mwf1 * u_w * q + G1 * q + Mwf3 * dw_w + X_a * sa + Z_a * ca + mg * ct
-    if paper_munk:  # params.wind_munk_moment == "paper": eq (31) as printed (typo fixed)
-        munk = (M3 - M1) * u * w - Mwf3 * w_w * u + Mwf1 * u_w * w
-    else:  # "air-relative" (longitudinal.py's deviation): (M_f3 - M_f1) u_a w_a
-        munk = dMf * u_a * w_a
-    Y_q = munk + M_a - (r1 * G1 + r3 * G3) * q - m_y * g * (r3 * st + r1 * ct)
-    return X_u, X_w, Y_q, ct, st
-
-
-def _scalar_accel_rates(
-    theta: float, q: float, u: float, w: float, r1: float, r3: float, dr1: float, dr3: float,
-    m_q: float, U1: float, U3: float, W1: float, W3: float, dW1: float, dW3: float,
-    c: tuple[float, ...],
-) -> tuple[float, float, float, float, float]:
-    """``(q', u', w', b1', b3')`` of the transformed model (eqs 35-38); the other rates are
-    states or inputs (eq 38)."""
-    m_y, M1, M3, J2, d1, d3 = c[0], c[1], c[2], c[6], c[20], c[21]
-    G1 = m_y * (u + dr1 + r3 * q)  # Gamma_y = m_y (V + r_y' + Omega x r_y)
-    G3 = m_y * (w + dr3 - r1 * q)
-    X_u, X_w, Y_q, ct, st = _scalar_forces(
-        theta, q, u, w, r1, r3, G1, G3, m_q, W1, W3, dW1, dW3, c
-    )
-    b1, b3, sc = r1 * r1 / J2, r3 * r3 / J2, r1 * r3 / J2  # eq (33)
-    det = (d1 + b3) * (d3 + b1) - sc * sc
-    a1 = dr3 * q + U1
-    a3 = dr1 * q - U3
-    du = ((d3 + m_y * d3 * b3 + b1) / m_y * X_u - sc / M3 * X_w - d3 * r3 / J2 * Y_q
-          - (d3 + b1) * a1 + sc * a3) / (M1 * det)  # eq (35), signs as transformed.py
-    dw = (-sc / M1 * X_u + (d1 + m_y * d1 * b1 + b3) / m_y * X_w + d1 * r1 / J2 * Y_q
-          + (d1 + b3) * a3 - sc * a1) / (M3 * det)  # eq (36)
-    dq = (-d3 * r3 / M1 * X_u + d1 * r1 / M3 * X_w + d1 * d3 * Y_q
-          - d1 * r1 * a3 - d3 * r3 * a1) / (J2 * det)  # eq (37)
-    return dq, du, dw, u * ct + w * st, -u * st + w * ct  # eq (6)
-
-
-def _scalar_force_rates(
-    theta: float, q: float, u: float, w: float, r1: float, r3: float, G1: float, G3: float,
-    m_q: float, U1: float, U3: float, W1: float, W3: float, dW1: float, dW3: float,
-    c: tuple[float, ...],
-) -> tuple[float, float, float, float, float, float, float]:
-    """``(q', u', w', r_y1', r_y3', b1', b3')`` of eq (31); the other rates are states or
-    inputs."""
-    m_y, M1, M3, J2 = c[0], c[1], c[2], c[6]
-    X_u, X_w, Y_q, ct, st = _scalar_forces(
-        theta, q, u, w, r1, r3, G1, G3, m_q, W1, W3, dW1, dW3, c
-    )
-    return ((Y_q + r1 * U3 - r3 * U1) / J2, (X_u - U1) / M1, (X_w - U3) / M3,
-            G1 / m_y - u - r3 * q, G3 / m_y - w + r1 * q,  # eq (31): r_y'
-            u * ct + w * st, -u * st + w * ct)  # eq (6)
-
-
-def _scalar_rhs(
-    s: Sequence[float], U: Sequence[float], c: tuple[float, ...], accel: bool,
-    W: Sequence[float],
-) -> tuple[float, ...]:
-    """Time derivative of one state (transformed if ``accel`` else eq 31) for inertial wind
-    sample ``W = (W1, W3, dW1, dW3)``."""
-    theta, q, u, w, r1, r3 = s[0], s[1], s[2], s[3], s[4], s[5]
-    U1, U3, Ub = U
-    if accel:
-        dr1, dr3, m_q, dm_q = s[6], s[7], s[8], s[9]
-        dq, du, dw, db1, db3 = _scalar_accel_rates(
-            theta, q, u, w, r1, r3, dr1, dr3, m_q, U1, U3, *W, c
-        )
-        return (q, dq, du, dw, dr1, dr3, U1, U3, dm_q, Ub, db1, db3)  # eq (38)
-    dq, du, dw, dr1, dr3, db1, db3 = _scalar_force_rates(
-        theta, q, u, w, r1, r3, s[6], s[7], s[8], U1, U3, *W, c
-    )
-    return (q, dq, du, dw, dr1, dr3, U1, U3, Ub, db1, db3)  # eq (31)
-
-
-def _scalar_rk4(
-    x: State, U: Sequence[float], c: tuple[float, ...], accel: bool,
-    inertial: Any, t: float, dt: float, substeps: int,
-) -> State:
-    """Classical RK4 (as :func:`airship_gym.integrators.rk4_step`) on a tuple state.
-
-    ``inertial`` is the wind sample ``(W1, W3, dW1, dW3)`` (constant) or a function of time.
-    Unrolled over the state components: the stage states are ``x + (h/2) k`` etc. component
-    by component (the same IEEE operations as ``rk4_step`` on the array), and the rates that
-    are states or held inputs (eq 31 / eq 38) are not recomputed.
-    """
-    h = dt / substeps
-    h2, h6 = 0.5 * h, h / 6.0
-    constant = isinstance(inertial, tuple)
-    U1, U3, Ub = U
-    try:
-        if accel:
-            th, q, u, w, r1, r3, v1, v3, m, dm, b1, b3 = x  # v = r_y', dm = m_q'
-            for i in range(substeps):
-                if constant:
-                    w0 = wm = w1 = inertial
-                else:
-                    ti = t + i * h
-                    w0, wm, w1 = inertial(ti), inertial(ti + h2), inertial(ti + h)
-                dq1, du1, dw1, e1, f1 = _scalar_accel_rates(
-                    th, q, u, w, r1, r3, v1, v3, m, U1, U3, *w0, c)
-                q2, v12, v32, dm2 = q + h2 * dq1, v1 + h2 * U1, v3 + h2 * U3, dm + h2 * Ub
-                dq2, du2, dw2, e2, f2 = _scalar_accel_rates(
-                    th + h2 * q, q2, u + h2 * du1, w + h2 * dw1, r1 + h2 * v1, r3 + h2 * v3,
-                    v12, v32, m + h2 * dm, U1, U3, *wm, c)
-                q3 = q + h2 * dq2
-                dq3, du3, dw3, e3, f3 = _scalar_accel_rates(
-                    th + h2 * q2, q3, u + h2 * du2, w + h2 * dw2, r1 + h2 * v12,
-                    r3 + h2 * v32, v12, v32, m + h2 * dm2, U1, U3, *wm, c)
-                q4, v14, v34, dm4 = q + h * dq3, v1 + h * U1, v3 + h * U3, dm + h * Ub
-                dq4, du4, dw4, e4, f4 = _scalar_accel_rates(
-                    th + h * q3, q4, u + h * du3, w + h * dw3, r1 + h * v12, r3 + h * v32,
-                    v14, v34, m + h * dm2, U1, U3, *w1, c)
-                th = th + h6 * (q + 2.0 * q2 + 2.0 * q3 + q4)
-                q = q + h6 * (dq1 + 2.0 * dq2 + 2.0 * dq3 + dq4)
-                u = u + h6 * (du1 + 2.0 * du2 + 2.0 * du3 + du4)
-                w = w + h6 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
-                r1 = r1 + h6 * (v1 + 2.0 * v12 + 2.0 * v12 + v14)
-                r3 = r3 + h6 * (v3 + 2.0 * v32 + 2.0 * v32 + v34)
-                v1 = v1 + h6 * (U1 + 2.0 * U1 + 2.0 * U1 + U1)
-                v3 = v3 + h6 * (U3 + 2.0 * U3 + 2.0 * U3 + U3)
-                m = m + h6 * (dm + 2.0 * dm2 + 2.0 * dm2 + dm4)
-                dm = dm + h6 * (Ub + 2.0 * Ub + 2.0 * Ub + Ub)
-                b1 = b1 + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
-                b3 = b3 + h6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-            return (th, q, u, w, r1, r3, v1, v3, m, dm, b1, b3)
-        th, q, u, w, r1, r3, G1, G3, m, b1, b3 = x
-        for i in range(substeps):
-            if constant:
-                w0 = wm = w1 = inertial
-            else:
-                ti = t + i * h
-                w0, wm, w1 = inertial(ti), inertial(ti + h2), inertial(ti + h)
-            dq1, du1, dw1, v11, v31, e1, f1 = _scalar_force_rates(
-                th, q, u, w, r1, r3, G1, G3, m, U1, U3, *w0, c)
-            q2, G12, G32, m2 = q + h2 * dq1, G1 + h2 * U1, G3 + h2 * U3, m + h2 * Ub
-            dq2, du2, dw2, v12, v32, e2, f2 = _scalar_force_rates(
-                th + h2 * q, q2, u + h2 * du1, w + h2 * dw1, r1 + h2 * v11, r3 + h2 * v31,
-                G12, G32, m2, U1, U3, *wm, c)
-            q3 = q + h2 * dq2
-            dq3, du3, dw3, v13, v33, e3, f3 = _scalar_force_rates(
-                th + h2 * q2, q3, u + h2 * du2, w + h2 * dw2, r1 + h2 * v12, r3 + h2 * v32,
-                G12, G32, m2, U1, U3, *wm, c)
-            q4 = q + h * dq3
-            dq4, du4, dw4, v14, v34, e4, f4 = _scalar_force_rates(
-                th + h * q3, q4, u + h * du3, w + h * dw3, r1 + h * v13, r3 + h * v33,
-                G1 + h * U1, G3 + h * U3, m + h * Ub, U1, U3, *w1, c)
-            th = th + h6 * (q + 2.0 * q2 + 2.0 * q3 + q4)
-            q = q + h6 * (dq1 + 2.0 * dq2 + 2.0 * dq3 + dq4)
-            u = u + h6 * (du1 + 2.0 * du2 + 2.0 * du3 + du4)
-            w = w + h6 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
-            r1 = r1 + h6 * (v11 + 2.0 * v12 + 2.0 * v13 + v14)
-            r3 = r3 + h6 * (v31 + 2.0 * v32 + 2.0 * v33 + v34)
-            G1 = G1 + h6 * (U1 + 2.0 * U1 + 2.0 * U1 + U1)
-            G3 = G3 + h6 * (U3 + 2.0 * U3 + 2.0 * U3 + U3)
-            m = m + h6 * (Ub + 2.0 * Ub + 2.0 * Ub + Ub)
-            b1 = b1 + h6 * (e1 + 2.0 * e2 + 2.0 * e3 + e4)
-            b3 = b3 + h6 * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-        return (th, q, u, w, r1, r3, G1, G3, m, b1, b3)
-    except (OverflowError, ValueError, ZeroDivisionError):
-        return (math.nan,) * len(x)

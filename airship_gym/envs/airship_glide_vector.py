@@ -5,7 +5,7 @@ vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlid
 The physics is the shared batched numpy rhs (:func:`~airship_gym.airship.transformed.
 transformed_rhs` / :func:`~airship_gym.airship.longitudinal.longitudinal_rhs` with
 :func:`~airship_gym.wind.body_wind`) stepped by :func:`airship_gym.integrators.rk4_step`,
-the one the single env's scalar fast path is pinned to. Observation, airspeed and glide
+the same code the single env runs on floats. Observation, airspeed and glide
 angle, envelope test and time to the switch are the single env's module functions
 (:mod:`airship_gym.envs.airship_glide`) run with ``ARRAY_OPS``; the episode start is the
 single env's :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state`. Three
@@ -120,9 +120,10 @@ class AirshipGlideVectorEnv(VectorEnv):
     """``num_envs`` airship glide envs stepped together; see :class:`AirshipGlideEnv`.
 
     Observation, action, reward, termination and truncation of sub-env ``i`` are those of
-    ``AirshipGlideEnv(**vec.env_kwargs(i))`` (to float32 precision: the single env steps a
-    scalar transcription of the rhs this env steps in numpy); ``info`` holds the single env's
-    keys (:data:`INFO_KEYS`) batched along the first axis, each with its ``_key`` mask.
+    ``AirshipGlideEnv(**vec.env_kwargs(i))`` (to float32 precision: the single env runs the
+    same rhs code on floats, integrated in a different order of operations); ``info`` holds
+    the single env's keys (:data:`INFO_KEYS`) batched along the first axis, each with its
+    ``_key`` mask.
 
     Arguments beyond the single env's, as :class:`~airship_gym.envs.pvtol_track_vector.
     PVTOLTrackVectorEnv`: ``autoreset_mode`` (default next-step), ``domain_randomization``
