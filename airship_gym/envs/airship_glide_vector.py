@@ -24,13 +24,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
-from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym import metrics
@@ -47,13 +46,7 @@ from airship_gym.envs.airship_glide import (
     left_envelope,
     time_to_switch,
 )
-from airship_gym.envs.pvtol_track_vector import (
-    _draw_randomization,
-    _per_env_values,
-    parse_autoreset_mode,
-    reset_indices,
-    sub_env_seeds,
-)
+from airship_gym.envs.batched_vector import BatchedVectorEnv
 from airship_gym.integrators import rk4_step
 from airship_gym.wind import body_wind
 
@@ -116,7 +109,7 @@ def termination_penalty(time_left: np.ndarray, action_dim: int) -> np.ndarray:
     return -np.maximum(time_left, 0.0) * metrics.glide_loss_cost_rate(action_dim)
 
 
-class AirshipGlideVectorEnv(VectorEnv):
+class AirshipGlideVectorEnv(BatchedVectorEnv):
     """``num_envs`` airship glide envs stepped together; see :class:`AirshipGlideEnv`.
 
     Observation, action, reward, termination and truncation of sub-env ``i`` are those of
@@ -147,49 +140,15 @@ class AirshipGlideVectorEnv(VectorEnv):
         "render_fps": 10,
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
+    single_env_class = AirshipGlideEnv
+    per_env_options = PER_ENV_OPTIONS
+    _info_keys = INFO_KEYS
+    _trace_attr = "_flown"
+    _info_rows_writable = False
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        domain_randomization: Mapping[str, Sequence[Any]] | None = None,
-        domain_randomization_seed: int | None = 0,
-        render_mode: str | None = None,
-        render_all: bool = False,
-        **env_kwargs: Any,
-    ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or (
-            num_envs < 1
-        ):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.num_envs = n = int(num_envs)
-        self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
-        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
-        self.render_mode = render_mode
-        if "render_mode" in env_kwargs:
-            raise ValueError("pass render_mode to the vector env only")
-
-        per_env: dict[str, list[Any]] = {}
-        shared = dict(env_kwargs)
-        for name in PER_ENV_OPTIONS:
-            values = _per_env_values(name, shared.get(name), n, PER_ENV_OPTIONS)
-            if values is not None:
-                per_env[name] = values
-                shared.pop(name)
-        for name, values in _draw_randomization(
-            domain_randomization or {}, n, domain_randomization_seed, PER_ENV_OPTIONS
-        ).items():
-            if name in per_env:
-                raise ValueError(f"{name} is given per env and in domain_randomization")
-            shared.pop(name, None)
-            per_env[name] = values
-        self._shared_kwargs = shared
-        self._per_env_kwargs = per_env
+    def _build(self) -> None:
+        """The sub-envs' conditions, spaces and state arrays."""
+        n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
         # one validated single env per distinct condition: the single source of parameters
         template = AirshipGlideEnv(**shared)
         distinct: dict[str, AirshipGlideEnv] = {}
@@ -243,26 +202,19 @@ class AirshipGlideVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, n)
         self.state_names = template.state_names
 
-        self._rngs: list[np.random.Generator | None] = [None] * n
         self._x = self._starts.copy()
         self._k = np.zeros(n, dtype=np.int64)
         self._mdot_q = np.zeros(n)
         self._obs = np.zeros((n, OBS_DIM), dtype=np.float32)
-        self._autoreset = np.zeros(n, dtype=bool)
-        self._started = False
-        self.render_all = bool(render_all)
-        self._renderers: dict[int, AirshipGlideEnv] = {}
 
     # ------------------------------------------------------------------ conditions
     def env_kwargs(self, i: int) -> dict[str, Any]:
         """Single-env kwargs of sub-env ``i`` (``AirshipGlideEnv(**vec.env_kwargs(i))``)."""
-        if not 0 <= i < self.num_envs:
-            raise IndexError(f"sub-env index {i} out of range for {self.num_envs} envs")
-        return {**self._shared_kwargs, **{k: v[i] for k, v in self._per_env_kwargs.items()}}
+        return super().env_kwargs(i)
 
     def sub_env(self, i: int) -> AirshipGlideEnv:
         """A single env with sub-env ``i``'s conditions (e.g. to build a baseline from)."""
-        return AirshipGlideEnv(**self.env_kwargs(i))
+        return super().sub_env(i)
 
     # ------------------------------------------------------------------ core
     def _inertial_wind(self, t: np.ndarray, idx: np.ndarray, rates: bool) -> np.ndarray:
@@ -327,9 +279,10 @@ class AirshipGlideVectorEnv(VectorEnv):
         return obs.T.astype(np.float32), info
 
     def _start(
-        self, idx: np.ndarray, states: np.ndarray | None
+        self, idx: np.ndarray, states: np.ndarray | None, copy: bool = True
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset sub-envs ``idx`` (fresh state arrays); their observations and info."""
+        """Reset sub-envs ``idx`` (fresh state arrays, whatever ``copy``); their observations
+        and info."""
         x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
         for j, i in enumerate(idx.tolist()):
             wind = self._winds[i]
@@ -352,55 +305,21 @@ class AirshipGlideVectorEnv(VectorEnv):
             np.zeros((m, len(self.control_bounds))), np.zeros(m, bool),
         )
         self._obs[idx] = obs
-        for i in idx.tolist():
-            if i in self._renderers:
-                self._renderers[i]._flown = [(self._x[i, -2], self._x[i, -1])]
         return obs, info
 
-    def reset(
-        self, *, seed: int | Sequence[int | None] | None = None,
-        options: dict[str, Any] | None = None,
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset all sub-envs (or ``options["reset_mask"]``); sub-env ``i`` gets ``seed + i``."""
+    def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
+        """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
+        if "state" not in options:
+            return None
         n = self.num_envs
-        super().reset(seed=seed if isinstance(seed, int) else None)
-        seeds = sub_env_seeds(seed, n)
-        options = dict(options or {})
-        masked = reset_indices(options, n, self._started)
-        idx = np.arange(n) if masked is None else masked
-        states = None
-        if "state" in options:
-            dim = len(self.state_names)
-            states = np.asarray(options["state"], dtype=float)
-            if states.shape not in {(dim,), (n, dim)} or not np.all(np.isfinite(states)):
-                raise ValueError(
-                    f"options['state'] must be {dim} finite numbers or ({n}, {dim}) "
-                    f"({', '.join(self.state_names)})"
-                )
-            states = np.broadcast_to(states, (n, dim))
-        for i in idx.tolist():
-            if seeds[i] is not None or self._rngs[i] is None:
-                self._rngs[i] = seeding.np_random(seeds[i])[0]
-        self._autoreset[idx] = False
-        obs, info = self._start(idx, states)
-        self._started = True
-        if masked is None:
-            return obs, info
-        return self._obs.copy(), self._scatter_info(idx, info)
-
-    def _scatter_info(self, idx: np.ndarray, part: dict[str, Any]) -> dict[str, Any]:
-        """Batched info with ``part``'s rows at ``idx`` (other envs masked out)."""
-        n = self.num_envs
-        info: dict[str, Any] = {}
-        mask = np.zeros(n, dtype=bool)
-        mask[idx] = True
-        for key in INFO_KEYS:
-            v = np.asarray(part[key])
-            full = np.zeros((n, *v.shape[1:]), dtype=v.dtype)
-            full[idx] = v
-            info[key] = full
-            info["_" + key] = mask
-        return info
+        dim = len(self.state_names)
+        states = np.asarray(options["state"], dtype=float)
+        if states.shape not in {(dim,), (n, dim)} or not np.all(np.isfinite(states)):
+            raise ValueError(
+                f"options['state'] must be {dim} finite numbers or ({n}, {dim}) "
+                f"({', '.join(self.state_names)})"
+            )
+        return np.broadcast_to(states, (n, dim))
 
     def _rates(self, t: np.ndarray, x: np.ndarray, inputs: np.ndarray) -> np.ndarray:
         """The shared batched rhs with every sub-env's wind at its own time ``t``."""
@@ -410,20 +329,12 @@ class AirshipGlideVectorEnv(VectorEnv):
             wind = body_wind(sample, x[:, 0], x[:, 1])
         return self._rhs(x, inputs, self.params, wind)
 
-    def step(
-        self, actions: np.ndarray
+    def _advance(
+        self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        if not self._started:
-            raise RuntimeError("call reset() before step()")
+        """The batched RK4 step of every sub-env; obs, reward, terminated, truncated, info."""
         n = self.num_envs
         k_dim = len(self.control_bounds)
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (n, k_dim):
-            raise ValueError(f"actions must have shape ({n}, {k_dim}), got {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError("actions must be finite")
-        if self.autoreset_mode == AutoresetMode.DISABLED and self._autoreset.any():
-            raise RuntimeError("autoreset_mode is disabled: reset the finished envs first")
         a = np.clip(a, -1.0, 1.0)
         control = a * self.control_bounds
         if self._accel:  # U_y3 = 0: r_y3 fixed
@@ -461,62 +372,13 @@ class AirshipGlideVectorEnv(VectorEnv):
             )
         truncated = ~terminated & (k >= self._n_steps)
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
-        for i, r in self._renderers.items():
-            r._flown.append((x[i, -2], x[i, -1]))
-
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            idx = np.flatnonzero(self._autoreset)
-            if idx.size:
-                self._autoreset[idx] = False
-                _, r_info = self._start(idx, None)
-                obs = self._obs
-                reward[idx] = 0.0
-                terminated[idx] = False
-                truncated[idx] = False
-                for key in INFO_KEYS:
-                    info[key] = np.array(info[key])
-                    info[key][idx] = r_info[key]
-            self._autoreset = terminated | truncated
-        elif self.autoreset_mode == AutoresetMode.SAME_STEP:
-            idx = np.flatnonzero(terminated | truncated)
-            if idx.size:
-                final_obs = np.full(n, None, dtype=object)
-                for i in idx.tolist():
-                    final_obs[i] = obs[i].copy()
-                info["final_info"] = self._scatter_info(
-                    idx, {key: np.asarray(info[key])[idx] for key in INFO_KEYS}
-                )
-                info["final_obs"] = final_obs
-                info["_final_info"] = info["_final_obs"] = np.isin(everyone, idx)
-                _, r_info = self._start(idx, None)
-                obs = self._obs
-                for key in INFO_KEYS:
-                    info[key] = np.array(info[key])
-                    info[key][idx] = r_info[key]
-        else:
-            self._autoreset = terminated | truncated
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering
-    def render(self) -> tuple[np.ndarray, ...] | None:
-        """Frames (``rgb_array``) of the first sub-env, or of all with ``render_all``."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
-            return None
-        frames = []
-        for i in range(self.num_envs if self.render_all else 1):
-            r = self._renderers.get(i)
-            if r is None:
-                r = AirshipGlideEnv(**self.env_kwargs(i), render_mode="rgb_array")
-                r._flown = [(self._x[i, -2], self._x[i, -1])]
-                self._renderers[i] = r
-            r._state = tuple(self._x[i].tolist())
-            r._step_count = int(self._k[i])
-            r._mdot_q = float(self._mdot_q[i])
-            frames.append(r.render())
-        return tuple(frames)
+    def _trace_point(self, i: int) -> tuple[Any, Any]:
+        return self._x[i, -2], self._x[i, -1]
 
-    def close_extras(self, **kwargs: Any) -> None:
-        for r in self._renderers.values():
-            r.close()
-        self._renderers = {}
+    def _sync_renderer(self, r: AirshipGlideEnv, i: int) -> None:
+        r._state = tuple(self._x[i].tolist())
+        r._step_count = int(self._k[i])
+        r._mdot_q = float(self._mdot_q[i])

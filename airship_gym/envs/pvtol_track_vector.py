@@ -18,17 +18,21 @@ evaluation sweeps and for samplers with thousands of envs.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
-from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym import metrics
+from airship_gym.envs.batched_vector import (  # noqa: F401  (parse_autoreset_mode & co.: here too)
+    BatchedVectorEnv,
+    parse_autoreset_mode,
+    reset_indices,
+    sub_env_seeds,
+)
 from airship_gym.envs.pvtol_track import (
     _MAX_TABLE_STEPS,
     ARRAY_OPS,
@@ -52,99 +56,10 @@ PER_ENV_OPTIONS: dict[str, int] = {
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
 
-def parse_autoreset_mode(autoreset_mode: AutoresetMode | str) -> AutoresetMode:
-    """An ``AutoresetMode`` from itself, its value or its name (case-insensitive)."""
-    modes = {m.value.lower(): m for m in AutoresetMode}
-    modes.update({m.name.lower(): m for m in AutoresetMode})
-    key = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
-    if str(key).lower() not in modes:
-        raise ValueError(
-            f"autoreset_mode must be one of {sorted(m.name.lower() for m in AutoresetMode)}"
-            f", got {autoreset_mode!r}"
-        )
-    return modes[str(key).lower()]
-
-
-def sub_env_seeds(seed: int | Sequence[int | None] | None, n: int) -> list[int | None]:
-    """Per-sub-env seeds of ``reset(seed=...)``: ``seed + i`` for an int, or the list."""
-    if seed is None:
-        return [None] * n
-    if isinstance(seed, (int, np.integer)):
-        return [int(seed) + i for i in range(n)]
-    seeds = list(seed)
-    if len(seeds) != n:
-        raise ValueError(f"seed holds {len(seeds)} values for {n} envs")
-    return seeds
-
-
-def reset_indices(options: dict[str, Any], n: int, started: bool) -> np.ndarray | None:
-    """Indices of ``options.pop("reset_mask")`` (None: all envs), validated."""
-    mask = options.pop("reset_mask", None)
-    if mask is None:
-        return None
-    mask = np.asarray(mask)
-    if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
-        raise ValueError(f"reset_mask must be a bool array of shape ({n},), not all False")
-    if not started:
-        raise RuntimeError("call reset() without reset_mask first")
-    return np.flatnonzero(mask)
-
 _INFO_KEYS = ("time", "state", "reference", "tracking_error", "control", "phi", "diverged")
 
 
-def _per_env_values(
-    name: str, value: Any, num_envs: int, options: Mapping[str, int] = PER_ENV_OPTIONS
-) -> list[Any] | None:
-    """``value`` split per env when it holds one entry per env, else None (shared).
-
-    ``options[name]`` is the length of one value: 0 a scalar, -1 a sequence of any length.
-    """
-    if value is None:
-        return None
-    width = options[name]
-    if width < 0:  # per env: a sequence of sequences (may be ragged)
-        if isinstance(value, str) or not len(value) or np.ndim(value[0]) == 0:
-            return None
-        if len(value) != num_envs:
-            raise ValueError(f"{name} holds {len(value)} per-env values for {num_envs} envs")
-        return [tuple(float(v) for v in row) for row in value]
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == (2 if width else 1):
-        if arr.shape[0] != num_envs:
-            raise ValueError(f"{name} holds {arr.shape[0]} per-env values for {num_envs} envs")
-        return [tuple(v) if width else float(v) for v in arr.tolist()]
-    return None
-
-
-def _draw_randomization(
-    config: Mapping[str, Any], num_envs: int, seed: int | None,
-    options: Mapping[str, int] = PER_ENV_OPTIONS,
-) -> dict[str, list[Any]]:
-    """Per-env values drawn uniformly from ``{option: (low, high)}`` (vectors element-wise)."""
-    rng = np.random.default_rng(seed)
-    drawn: dict[str, list[Any]] = {}
-    for name in sorted(config):
-        if name not in options:
-            raise ValueError(
-                f"domain_randomization: {name!r} cannot vary per env; allowed: "
-                f"{sorted(options)}"
-            )
-        try:
-            low, high = (np.asarray(b, dtype=float) for b in config[name])
-        except (TypeError, ValueError):
-            raise ValueError(f"domain_randomization[{name!r}] must be (low, high)") from None
-        width = options[name]
-        if width < 0:  # a sequence of any length: the bounds' length
-            width = max(1, int(np.prod(np.broadcast_shapes(low.shape, high.shape))))
-        shape = (num_envs, width) if width else (num_envs,)
-        if np.any(high < low) or np.broadcast_shapes(low.shape, high.shape) not in {(), shape[1:]}:
-            raise ValueError(f"domain_randomization[{name!r}] must be (low, high), low <= high")
-        values = rng.uniform(low, high, size=shape).tolist()
-        drawn[name] = [tuple(v) for v in values] if width else values
-    return drawn
-
-
-class PVTOLTrackVectorEnv(VectorEnv):
+class PVTOLTrackVectorEnv(BatchedVectorEnv):
     """``num_envs`` PVTOL tracking envs stepped together; see :class:`PVTOLTrackEnv`.
 
     Observation, action, reward, termination and truncation of sub-env ``i`` are those of
@@ -179,50 +94,14 @@ class PVTOLTrackVectorEnv(VectorEnv):
         "render_fps": 30,
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
+    single_env_class = PVTOLTrackEnv
+    per_env_options = PER_ENV_OPTIONS
+    _info_keys = _INFO_KEYS
+    _trace_attr = "_trace"
 
-    def __init__(
-        self,
-        num_envs: int = 1,
-        *,
-        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        domain_randomization: Mapping[str, Sequence[Any]] | None = None,
-        domain_randomization_seed: int | None = 0,
-        render_mode: str | None = None,
-        render_all: bool = False,
-        **env_kwargs: Any,
-    ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        if num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.num_envs = n = int(num_envs)
-        self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
-        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
-        self.render_mode = render_mode
-        if "render_mode" in env_kwargs:
-            raise ValueError("pass render_mode to the vector env only")
-
-        # per-env options: explicit per-env values, then randomized ones
-        per_env: dict[str, list[Any]] = {}
-        shared = dict(env_kwargs)
-        for name in PER_ENV_OPTIONS:
-            values = _per_env_values(name, shared.get(name), n)
-            if values is not None:
-                per_env[name] = values
-                shared.pop(name)
-        for name, values in _draw_randomization(
-            domain_randomization or {}, n, domain_randomization_seed
-        ).items():
-            if name in per_env:
-                raise ValueError(f"{name} is given per env and in domain_randomization")
-            shared.pop(name, None)
-            per_env[name] = values
-        self._shared_kwargs = shared
-        self._per_env_kwargs = per_env
+    def _build(self) -> None:
+        """The sub-envs' conditions, spaces and state arrays."""
+        n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
         # one validated single env per distinct condition: the single source of parameters
         template = PVTOLTrackEnv(**shared)
         if per_env:
@@ -271,26 +150,19 @@ class PVTOLTrackVectorEnv(VectorEnv):
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, n)
 
-        self._rngs: list[np.random.Generator | None] = [None] * n
         self._x = np.asfortranarray(self._initial_states)
         self._k = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, 14), dtype=np.float32)
         self._sin_cos_phi = np.empty((2, n))  # of self._x's rolls (set at reset)
-        self._autoreset = np.zeros(n, dtype=bool)
-        self._started = False
-        self.render_all = bool(render_all)
-        self._renderers: dict[int, PVTOLTrackEnv] = {}
 
     # ------------------------------------------------------------------ conditions
     def env_kwargs(self, i: int) -> dict[str, Any]:
         """Single-env kwargs of sub-env ``i`` (``PVTOLTrackEnv(**vec.env_kwargs(i))``)."""
-        if not 0 <= i < self.num_envs:
-            raise IndexError(f"sub-env index {i} out of range for {self.num_envs} envs")
-        return {**self._shared_kwargs, **{k: v[i] for k, v in self._per_env_kwargs.items()}}
+        return super().env_kwargs(i)
 
     def sub_env(self, i: int) -> PVTOLTrackEnv:
         """A single env with sub-env ``i``'s conditions (e.g. to build a baseline from)."""
-        return PVTOLTrackEnv(**self.env_kwargs(i))
+        return super().sub_env(i)
 
     # ------------------------------------------------------------------ core
     def _reference(self, k: np.ndarray, idx: np.ndarray | None = None) -> tuple[Any, ...]:
@@ -376,66 +248,25 @@ class PVTOLTrackVectorEnv(VectorEnv):
         obs, sc = self._observe(x0, k, ref)
         self._obs[idx] = obs
         self._sin_cos_phi[:, idx] = sc
-        for i in idx.tolist():
-            if i in self._renderers:
-                self._renderers[i]._trace = [(self._x[i, 0], self._x[i, 2])]
         control = np.tile(np.asarray(HOVER_CONTROL), (m, 1))
         return obs, self._info(m, np.zeros(m), np.array(x0), ref, control, np.zeros(m, bool))
 
-    def reset(
-        self, *, seed: int | Sequence[int | None] | None = None,
-        options: dict[str, Any] | None = None,
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset all sub-envs (or ``options["reset_mask"]``); sub-env ``i`` gets ``seed + i``."""
-        n = self.num_envs
-        super().reset(seed=seed if isinstance(seed, int) else None)
-        seeds = sub_env_seeds(seed, n)
-        options = dict(options or {})
-        masked = reset_indices(options, n, self._started)
-        idx = np.arange(n) if masked is None else masked
-        x0 = None
-        if "initial_state" in options:
-            x0 = np.broadcast_to(np.asarray(options["initial_state"], dtype=float), (n, 6))
-            for i in idx.tolist():
-                c = self._configs[i]
-                c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)
+    def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
+        """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
+        if "initial_state" not in options:
+            return None
+        x0 = np.asarray(options["initial_state"], dtype=float)
+        x0 = np.broadcast_to(x0, (self.num_envs, 6))
         for i in idx.tolist():
-            if seeds[i] is not None or self._rngs[i] is None:
-                self._rngs[i] = seeding.np_random(seeds[i])[0]
-        obs, info = self._start(idx, x0)
-        self._autoreset[idx] = False
-        self._started = True
-        if masked is None:
-            return obs, info
-        return self._obs.copy(), self._scatter_info(idx, info)
+            c = self._configs[i]
+            c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)
+        return x0
 
-    def _scatter_info(self, idx: np.ndarray, part: dict[str, Any]) -> dict[str, Any]:
-        """Batched info with ``part``'s rows at ``idx`` (other envs masked out)."""
-        n = self.num_envs
-        info: dict[str, Any] = {}
-        mask = np.zeros(n, dtype=bool)
-        mask[idx] = True
-        for key in _INFO_KEYS:
-            v = part[key]
-            full = np.zeros((n, *np.shape(v)[1:]), dtype=np.asarray(v).dtype)
-            full[idx] = v
-            info[key] = full
-            info["_" + key] = mask
-        return info
-
-    def step(
-        self, actions: np.ndarray
+    def _advance(
+        self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        if not self._started:
-            raise RuntimeError("call reset() before step()")
+        """The batched RK4 step of every sub-env; obs, reward, terminated, truncated, info."""
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (n, 2):
-            raise ValueError(f"actions must have shape ({n}, 2), got {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError("actions must be finite")
-        if self.autoreset_mode == AutoresetMode.DISABLED and self._autoreset.any():
-            raise RuntimeError("autoreset_mode is disabled: reset the finished envs first")
         a = np.clip(a, -1.0, 1.0)
         a1, a2 = a.T
         u = np.stack(control_from_action(a1, a2, self._a_scale, ARRAY_OPS), axis=1)
@@ -474,56 +305,12 @@ class PVTOLTrackVectorEnv(VectorEnv):
         truncated = ~terminated & (k >= self.n_steps)
         self._x, self._k, self._obs = x, k, obs
         info = self._info(n, t, x, ref, u, ~ok)
-        for i, r in self._renderers.items():
-            r._trace.append((x[i, 0], x[i, 2]))
-
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            idx = np.flatnonzero(self._autoreset)
-            if idx.size:
-                _, r_info = self._start(idx, None, copy=False)
-                reward[idx] = 0.0
-                terminated[idx] = False
-                truncated[idx] = False
-                for key in _INFO_KEYS:  # fresh arrays of this step
-                    info[key][idx] = r_info[key]
-            self._autoreset = terminated | truncated
-        elif self.autoreset_mode == AutoresetMode.SAME_STEP:
-            idx = np.flatnonzero(terminated | truncated)
-            if idx.size:
-                final_obs = np.full(n, None, dtype=object)
-                for i in idx.tolist():
-                    final_obs[i] = obs[i].copy()
-                info["final_info"] = self._scatter_info(
-                    idx, {key: np.asarray(info[key])[idx] for key in _INFO_KEYS}
-                )
-                info["final_obs"] = final_obs
-                info["_final_info"] = info["_final_obs"] = np.isin(np.arange(n), idx)
-                _, r_info = self._start(idx, None, copy=False)
-                for key in _INFO_KEYS:  # fresh arrays of this step
-                    info[key][idx] = r_info[key]
-        else:
-            self._autoreset = terminated | truncated
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering
-    def render(self) -> tuple[np.ndarray, ...] | None:
-        """Frames (``rgb_array``) of the first sub-env, or of all with ``render_all``."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
-            return None
-        frames = []
-        for i in range(self.num_envs if self.render_all else 1):
-            r = self._renderers.get(i)
-            if r is None:
-                r = PVTOLTrackEnv(**self.env_kwargs(i), render_mode="rgb_array")
-                r._trace = [(self._x[i, 0], self._x[i, 2])]
-                self._renderers[i] = r
-            r.state = tuple(self._x[i].tolist())
-            r.time = float(self._k[i] * self.dt)
-            frames.append(r.render())
-        return tuple(frames)
+    def _trace_point(self, i: int) -> tuple[Any, Any]:
+        return self._x[i, 0], self._x[i, 2]
 
-    def close_extras(self, **kwargs: Any) -> None:
-        for r in self._renderers.values():
-            r.close()
-        self._renderers = {}
+    def _sync_renderer(self, r: PVTOLTrackEnv, i: int) -> None:
+        r.state = tuple(self._x[i].tolist())
+        r.time = float(self._k[i] * self.dt)

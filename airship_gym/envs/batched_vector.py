@@ -1,0 +1,352 @@
+"""Gymnasium scaffolding shared by the native batched vector envs.
+
+:class:`BatchedVectorEnv` holds what :class:`~airship_gym.envs.pvtol_track_vector.
+PVTOLTrackVectorEnv` and :class:`~airship_gym.envs.airship_glide_vector.AirshipGlideVectorEnv`
+do alike: the per-env options (explicit per-env values, domain randomization), reset with
+per-env seeds and ``reset_mask``, the autoreset bookkeeping of ``step`` for the three
+:class:`~gymnasium.vector.AutoresetMode` modes (``final_obs`` / ``final_info``, ``_key``
+masks), info scattering and the render of the first or of all sub-envs. A subclass supplies
+the task through hooks: :meth:`~BatchedVectorEnv._reset_states` (the reset option of a start
+state), :meth:`~BatchedVectorEnv._start` ((re)start sub-envs), :meth:`~BatchedVectorEnv.
+_advance` (the batched physics step, reward, termination and truncation),
+:meth:`~BatchedVectorEnv._trace_point` and :meth:`~BatchedVectorEnv._sync_renderer`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+
+def parse_autoreset_mode(autoreset_mode: AutoresetMode | str) -> AutoresetMode:
+    """An ``AutoresetMode`` from itself, its value or its name (case-insensitive)."""
+    modes = {m.value.lower(): m for m in AutoresetMode}
+    modes.update({m.name.lower(): m for m in AutoresetMode})
+    key = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
+    if str(key).lower() not in modes:
+        raise ValueError(
+            f"autoreset_mode must be one of {sorted(m.name.lower() for m in AutoresetMode)}"
+            f", got {autoreset_mode!r}"
+        )
+    return modes[str(key).lower()]
+
+
+def sub_env_seeds(seed: int | Sequence[int | None] | None, n: int) -> list[int | None]:
+    """Per-sub-env seeds of ``reset(seed=...)``: ``seed + i`` for an int, or the list."""
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, (int, np.integer)):
+        return [int(seed) + i for i in range(n)]
+    seeds = list(seed)
+    if len(seeds) != n:
+        raise ValueError(f"seed holds {len(seeds)} values for {n} envs")
+    return seeds
+
+
+def reset_indices(options: dict[str, Any], n: int, started: bool) -> np.ndarray | None:
+    """Indices of ``options.pop("reset_mask")`` (None: all envs), validated."""
+    mask = options.pop("reset_mask", None)
+    if mask is None:
+        return None
+    mask = np.asarray(mask)
+    if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
+        raise ValueError(f"reset_mask must be a bool array of shape ({n},), not all False")
+    if not started:
+        raise RuntimeError("call reset() without reset_mask first")
+    return np.flatnonzero(mask)
+
+
+def per_env_values(
+    name: str, value: Any, num_envs: int, options: Mapping[str, int]
+) -> list[Any] | None:
+    """``value`` split per env when it holds one entry per env, else None (shared).
+
+    ``options[name]`` is the length of one value: 0 a scalar, -1 a sequence of any length.
+    """
+    if value is None:
+        return None
+    width = options[name]
+    if width < 0:  # per env: a sequence of sequences (may be ragged)
+        if isinstance(value, str) or not len(value) or np.ndim(value[0]) == 0:
+            return None
+        if len(value) != num_envs:
+            raise ValueError(f"{name} holds {len(value)} per-env values for {num_envs} envs")
+        return [tuple(float(v) for v in row) for row in value]
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == (2 if width else 1):
+        if arr.shape[0] != num_envs:
+            raise ValueError(f"{name} holds {arr.shape[0]} per-env values for {num_envs} envs")
+        return [tuple(v) if width else float(v) for v in arr.tolist()]
+    return None
+
+
+def draw_randomization(
+    config: Mapping[str, Any], num_envs: int, seed: int | None, options: Mapping[str, int]
+) -> dict[str, list[Any]]:
+    """Per-env values drawn uniformly from ``{option: (low, high)}`` (vectors element-wise)."""
+    rng = np.random.default_rng(seed)
+    drawn: dict[str, list[Any]] = {}
+    for name in sorted(config):
+        if name not in options:
+            raise ValueError(
+                f"domain_randomization: {name!r} cannot vary per env; allowed: "
+                f"{sorted(options)}"
+            )
+        try:
+            low, high = (np.asarray(b, dtype=float) for b in config[name])
+        except (TypeError, ValueError):
+            raise ValueError(f"domain_randomization[{name!r}] must be (low, high)") from None
+        width = options[name]
+        if width < 0:  # a sequence of any length: the bounds' length
+            width = max(1, int(np.prod(np.broadcast_shapes(low.shape, high.shape))))
+        shape = (num_envs, width) if width else (num_envs,)
+        if np.any(high < low) or np.broadcast_shapes(low.shape, high.shape) not in {(), shape[1:]}:
+            raise ValueError(f"domain_randomization[{name!r}] must be (low, high), low <= high")
+        values = rng.uniform(low, high, size=shape).tolist()
+        drawn[name] = [tuple(v) for v in values] if width else values
+    return drawn
+
+
+class BatchedVectorEnv(VectorEnv):
+    """A ``VectorEnv`` of ``num_envs`` copies of :attr:`single_env_class` stepped as arrays.
+
+    A subclass builds its conditions, spaces and state arrays in :meth:`_build` (from
+    ``_shared_kwargs`` and ``_per_env_kwargs``; ``_x``, ``_k`` and ``_obs`` at least:
+    ``reset`` with ``reset_mask`` returns ``_obs``) and implements the other hooks. Info keys
+    are :attr:`_info_keys`; every info array is batched along the first axis with its
+    ``_key`` mask.
+    """
+
+    single_env_class: ClassVar[type[gym.Env]]
+    """The single env of a sub-env (``single_env_class(**vec.env_kwargs(i))``)."""
+    per_env_options: ClassVar[Mapping[str, int]]
+    """Single-env options that may differ between sub-envs: name to length of one value."""
+    _info_keys: ClassVar[tuple[str, ...]]
+    _trace_attr: ClassVar[str]
+    """The renderer's attribute holding its flown trace (a list of points)."""
+    _info_rows_writable: ClassVar[bool] = True
+    """Whether the info arrays of :meth:`_advance` may be written (else copied first)."""
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        domain_randomization: Mapping[str, Sequence[Any]] | None = None,
+        domain_randomization_seed: int | None = 0,
+        render_mode: str | None = None,
+        render_all: bool = False,
+        **env_kwargs: Any,
+    ) -> None:
+        """Validate the vector arguments, split ``env_kwargs`` into shared and per-env, then
+        :meth:`_build` the task."""
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or (
+            num_envs < 1
+        ):
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.num_envs = n = int(num_envs)
+        self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        if "render_mode" in env_kwargs:
+            raise ValueError("pass render_mode to the vector env only")
+
+        # per-env options: explicit per-env values, then randomized ones
+        options = self.per_env_options
+        per_env: dict[str, list[Any]] = {}
+        shared = dict(env_kwargs)
+        for name in options:
+            values = per_env_values(name, shared.get(name), n, options)
+            if values is not None:
+                per_env[name] = values
+                shared.pop(name)
+        for name, values in draw_randomization(
+            domain_randomization or {}, n, domain_randomization_seed, options
+        ).items():
+            if name in per_env:
+                raise ValueError(f"{name} is given per env and in domain_randomization")
+            shared.pop(name, None)
+            per_env[name] = values
+        self._shared_kwargs = shared
+        self._per_env_kwargs = per_env
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._started = False
+        self.render_all = bool(render_all)
+        self._renderers: dict[int, Any] = {}
+        self._build()
+
+    # ------------------------------------------------------------------ conditions
+    def env_kwargs(self, i: int) -> dict[str, Any]:
+        """Single-env kwargs of sub-env ``i`` (``single_env_class(**vec.env_kwargs(i))``)."""
+        if not 0 <= i < self.num_envs:
+            raise IndexError(f"sub-env index {i} out of range for {self.num_envs} envs")
+        return {**self._shared_kwargs, **{k: v[i] for k, v in self._per_env_kwargs.items()}}
+
+    def sub_env(self, i: int) -> Any:
+        """A single env with sub-env ``i``'s conditions (e.g. to build a baseline from)."""
+        return self.single_env_class(**self.env_kwargs(i))
+
+    # ------------------------------------------------------------------ hooks
+    def _build(self) -> None:
+        """The sub-envs' conditions, spaces and state arrays (called by ``__init__``)."""
+        raise NotImplementedError
+
+    def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
+        """The (num_envs, dim) start states an option of ``reset`` asks for (None: none)."""
+        raise NotImplementedError
+
+    def _start(
+        self, idx: np.ndarray, states: np.ndarray | None, copy: bool = True
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """(Re)start sub-envs ``idx`` (from ``states[idx]`` if given); their obs and info.
+
+        ``copy=False`` (from ``step``) allows writing into the current state arrays.
+        """
+        raise NotImplementedError
+
+    def _advance(
+        self, a: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every sub-env with validated float64 actions ``a`` (not yet clipped); update
+        the state arrays and return obs, reward, terminated, truncated and info."""
+        raise NotImplementedError
+
+    def _trace_point(self, i: int) -> tuple[Any, Any]:
+        """The point of sub-env ``i``'s current state its renderer traces."""
+        raise NotImplementedError
+
+    def _sync_renderer(self, r: Any, i: int) -> None:
+        """Set renderer ``r`` to sub-env ``i``'s current state."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ core
+    def _restarted(
+        self, idx: np.ndarray, states: np.ndarray | None, copy: bool = True
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """:meth:`_start` and the renderers' traces of ``idx`` begun anew."""
+        obs, info = self._start(idx, states, copy)
+        for i in idx.tolist():
+            if i in self._renderers:
+                setattr(self._renderers[i], self._trace_attr, [self._trace_point(i)])
+        return obs, info
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset all sub-envs (or ``options["reset_mask"]``); sub-env ``i`` gets ``seed + i``."""
+        n = self.num_envs
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        seeds = sub_env_seeds(seed, n)
+        options = dict(options or {})
+        masked = reset_indices(options, n, self._started)
+        idx = np.arange(n) if masked is None else masked
+        states = self._reset_states(options, idx)
+        for i in idx.tolist():
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+        self._autoreset[idx] = False
+        obs, info = self._restarted(idx, states)
+        self._started = True
+        if masked is None:
+            return obs, info
+        return self._obs.copy(), self._scatter_info(idx, info)
+
+    def _scatter_info(self, idx: np.ndarray, part: dict[str, Any]) -> dict[str, Any]:
+        """Batched info with ``part``'s rows at ``idx`` (other envs masked out)."""
+        n = self.num_envs
+        info: dict[str, Any] = {}
+        mask = np.zeros(n, dtype=bool)
+        mask[idx] = True
+        for key in self._info_keys:
+            v = np.asarray(part[key])
+            full = np.zeros((n, *v.shape[1:]), dtype=v.dtype)
+            full[idx] = v
+            info[key] = full
+            info["_" + key] = mask
+        return info
+
+    def _restart_in_step(self, idx: np.ndarray, info: dict[str, Any]) -> None:
+        """Restart sub-envs ``idx`` inside ``step``; their info rows become the reset ones."""
+        _, r_info = self._restarted(idx, None, copy=False)
+        for key in self._info_keys:
+            if not self._info_rows_writable:
+                info[key] = np.array(info[key])
+            info[key][idx] = r_info[key]
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        shape = (n, *self.single_action_space.shape)  # type: ignore[misc]
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != shape:
+            raise ValueError(f"actions must have shape {shape}, got {a.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError("actions must be finite")
+        if self.autoreset_mode == AutoresetMode.DISABLED and self._autoreset.any():
+            raise RuntimeError("autoreset_mode is disabled: reset the finished envs first")
+        obs, reward, terminated, truncated, info = self._advance(a)
+        for i, r in self._renderers.items():
+            getattr(r, self._trace_attr).append(self._trace_point(i))
+
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            idx = np.flatnonzero(self._autoreset)
+            if idx.size:
+                self._autoreset[idx] = False
+                self._restart_in_step(idx, info)
+                obs = self._obs
+                reward[idx] = 0.0
+                terminated[idx] = False
+                truncated[idx] = False
+            self._autoreset = terminated | truncated
+        elif self.autoreset_mode == AutoresetMode.SAME_STEP:
+            idx = np.flatnonzero(terminated | truncated)
+            if idx.size:
+                final_obs = np.full(n, None, dtype=object)
+                for i in idx.tolist():
+                    final_obs[i] = obs[i].copy()
+                info["final_info"] = self._scatter_info(
+                    idx, {key: np.asarray(info[key])[idx] for key in self._info_keys}
+                )
+                info["final_obs"] = final_obs
+                info["_final_info"] = info["_final_obs"] = np.isin(np.arange(n), idx)
+                self._restart_in_step(idx, info)
+                obs = self._obs
+        else:
+            self._autoreset = terminated | truncated
+        return obs, reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ rendering
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """Frames (``rgb_array``) of the first sub-env, or of all with ``render_all``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
+            return None
+        frames = []
+        for i in range(self.num_envs if self.render_all else 1):
+            r = self._renderers.get(i)
+            if r is None:
+                r = self.single_env_class(**self.env_kwargs(i), render_mode="rgb_array")
+                setattr(r, self._trace_attr, [self._trace_point(i)])
+                self._renderers[i] = r
+            self._sync_renderer(r, i)
+            frames.append(r.render())
+        return tuple(frames)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for r in self._renderers.values():
+            r.close()
+        self._renderers = {}
