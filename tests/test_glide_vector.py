@@ -7,7 +7,8 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.vector import AutoresetMode
+from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym import metrics
@@ -43,14 +44,6 @@ def _actions(steps: int, k: int) -> np.ndarray:
         0.0, 1.0, (steps, N, 1)).astype(np.float32) ** 3
 
 
-def _single_envs(vec: AirshipGlideVectorEnv, mode: AutoresetMode) -> SyncVectorEnv:
-    return SyncVectorEnv(
-        [lambda i=i: gym.make(ENV_ID, **vec.env_kwargs(i)) for i in range(N)],
-        autoreset_mode=mode,
-        observation_mode="different",
-    )
-
-
 def _check_info(info_v: dict, info_s: dict) -> None:
     for key in INFO_KEYS:
         v = np.asarray(info_v[key], dtype=float)
@@ -65,26 +58,13 @@ def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> No
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, AirshipGlideVectorEnv)
-    ref = _single_envs(vec, mode)
+    ref = single_envs(ENV_ID, vec, mode)
     obs_v, info_v = vec.reset(seed=11)
     obs_s, info_s = ref.reset(seed=11)
     np.testing.assert_allclose(obs_v, obs_s, rtol=1e-6, atol=1e-6)
     _check_info(info_v, info_s)
-    ends = early = 0
-    for a in _actions(STEPS, vec.single_action_space.shape[0]):
-        out_v, out_s = vec.step(a), ref.step(a)
-        np.testing.assert_allclose(out_v[0], out_s[0], rtol=1e-5, atol=1e-5)
-        np.testing.assert_allclose(out_v[1], out_s[1], rtol=1e-6, atol=1e-8)
-        np.testing.assert_array_equal(out_v[2], out_s[2])
-        np.testing.assert_array_equal(out_v[3], out_s[3])
-        _check_info(out_v[4], out_s[4])
-        if mode == AutoresetMode.SAME_STEP and "final_obs" in out_s[4]:
-            np.testing.assert_array_equal(out_v[4]["_final_obs"], out_s[4]["_final_obs"])
-            for i in np.flatnonzero(out_s[4]["_final_obs"]):
-                np.testing.assert_allclose(out_v[4]["final_obs"][i], out_s[4]["final_obs"][i],
-                                           rtol=1e-5, atol=1e-5)
-        ends += int(np.sum(out_s[2] | out_s[3]))
-        early += int(np.sum(out_s[2]))
+    ends, early = step_both(vec, ref, _actions(STEPS, vec.single_action_space.shape[0]), mode,
+                            obs_tol=(1e-5, 1e-5), reward_tol=(1e-6, 1e-8), check_info=_check_info)
     assert ends >= N and early > 0  # autoresets happened, some after an early termination
 
 
@@ -127,15 +107,7 @@ def test_reset_seeds_and_metadata_and_spaces() -> None:
 def test_reset_mask_and_state_option() -> None:
     vec = AirshipGlideVectorEnv(3, autoreset_mode="disabled", path=(20.0,),
                                 segment_duration=1.0, transition_time=0.5)
-    vec.reset(seed=0)
-    for _ in range(4):
-        _, _, _term, trunc, _ = vec.step(np.zeros((3, 2), np.float32))
-    assert trunc.all()
-    with pytest.raises(RuntimeError, match="reset"):
-        vec.step(np.zeros((3, 2), np.float32))
-    mask = np.array([True, False, True])
-    obs, info = vec.reset(options={"reset_mask": mask})
-    np.testing.assert_array_equal(info["_time"], mask)
+    obs, info = check_reset_mask(vec, 4)
     assert obs[0, 16] == 0.0 and info["time"][1] == 0.0
     x = vec.sub_env(0).start_state()
     x2 = np.array(x)
@@ -178,16 +150,7 @@ def test_baseline_acts_on_the_batched_observations() -> None:
 
 
 def test_render_returns_first_or_all_frames() -> None:
-    vec = AirshipGlideVectorEnv(2, render_mode="rgb_array", **SHORT)
-    vec.reset(seed=0)
-    vec.step(np.zeros((2, 2), np.float32))
-    (frame,) = vec.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3
-    vec_all = AirshipGlideVectorEnv(2, render_mode="rgb_array", render_all=True, **SHORT)
-    vec_all.reset(seed=0)
-    assert len(vec_all.render()) == 2
-    vec.close()
-    vec_all.close()
+    check_render_first_or_all(lambda n, **kw: AirshipGlideVectorEnv(n, **SHORT, **kw))
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,8 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.vector import AutoresetMode
+from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.envs import pvtol_track as task
@@ -33,12 +34,10 @@ def _actions(steps: int) -> np.ndarray:
     return np.random.default_rng(5).uniform(-1.2, 1.2, (steps, N, 2)).astype(np.float32)
 
 
-def _single_envs(vec: PVTOLTrackVectorEnv, mode: AutoresetMode) -> SyncVectorEnv:
-    return SyncVectorEnv(
-        [lambda i=i: gym.make(ENV_ID, **vec.env_kwargs(i)) for i in range(N)],
-        autoreset_mode=mode,
-        observation_mode="different",
-    )
+def _check_info(info_v: dict, info_s: dict) -> None:
+    for key in ("time", "state", "tracking_error", "control", "diverged"):
+        np.testing.assert_allclose(info_v[key], info_s[key], rtol=1e-9, atol=1e-12)
+        np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
@@ -47,27 +46,12 @@ def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> No
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, PVTOLTrackVectorEnv)
-    ref = _single_envs(vec, mode)
+    ref = single_envs(ENV_ID, vec, mode)
     obs_v, _info_v = vec.reset(seed=11)
     obs_s, _info_s = ref.reset(seed=11)
     np.testing.assert_allclose(obs_v, obs_s, rtol=1e-6, atol=1e-7)
-    ends = early = 0
-    for a in _actions(3 * 50 + 7):
-        out_v, out_s = vec.step(a), ref.step(a)
-        np.testing.assert_allclose(out_v[0], out_s[0], rtol=1e-6, atol=1e-6)
-        np.testing.assert_allclose(out_v[1], out_s[1], rtol=1e-6, atol=1e-9)
-        np.testing.assert_array_equal(out_v[2], out_s[2])
-        np.testing.assert_array_equal(out_v[3], out_s[3])
-        for key in ("time", "state", "tracking_error", "control", "diverged"):
-            np.testing.assert_allclose(out_v[4][key], out_s[4][key], rtol=1e-9, atol=1e-12)
-            np.testing.assert_array_equal(out_v[4]["_" + key], out_s[4]["_" + key])
-        if mode == AutoresetMode.SAME_STEP and "final_obs" in out_s[4]:
-            np.testing.assert_array_equal(out_v[4]["_final_obs"], out_s[4]["_final_obs"])
-            for i in np.flatnonzero(out_s[4]["_final_obs"]):
-                np.testing.assert_allclose(out_v[4]["final_obs"][i], out_s[4]["final_obs"][i],
-                                           rtol=1e-6, atol=1e-6)
-        ends += int(np.sum(out_s[2] | out_s[3]))
-        early += int(np.sum(out_s[2]))
+    ends, early = step_both(vec, ref, _actions(3 * 50 + 7), mode, obs_tol=(1e-6, 1e-6),
+                            reward_tol=(1e-6, 1e-9), check_info=_check_info)
     assert ends > N and early > 0  # autoresets happened, some after an early termination
 
 
@@ -100,15 +84,7 @@ def test_vector_env_has_gymnasium_spaces_and_metadata() -> None:
 
 def test_reset_mask_resets_only_those_envs() -> None:
     vec = PVTOLTrackVectorEnv(3, autoreset_mode="disabled", episode_duration=0.05)
-    vec.reset(seed=0)
-    for _ in range(5):
-        _, _, _term, trunc, _ = vec.step(np.zeros((3, 2), np.float32))
-    assert trunc.all()
-    with pytest.raises(RuntimeError, match="reset"):
-        vec.step(np.zeros((3, 2), np.float32))
-    mask = np.array([True, False, True])
-    obs, info = vec.reset(options={"reset_mask": mask})
-    np.testing.assert_array_equal(info["_time"], mask)
+    obs, _info = check_reset_mask(vec, 5)
     assert obs[0, 13] == 0.0 and obs[1, 13] == 1.0
 
 
@@ -146,16 +122,7 @@ def test_baseline_acts_on_the_batched_observations() -> None:
 
 
 def test_render_returns_first_or_all_frames() -> None:
-    vec = PVTOLTrackVectorEnv(2, render_mode="rgb_array", episode_duration=1.0)
-    vec.reset(seed=0)
-    vec.step(np.zeros((2, 2), np.float32))
-    (frame,) = vec.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3
-    vec_all = PVTOLTrackVectorEnv(2, render_mode="rgb_array", render_all=True)
-    vec_all.reset(seed=0)
-    assert len(vec_all.render()) == 2
-    vec.close()
-    vec_all.close()
+    check_render_first_or_all(lambda n, **kw: PVTOLTrackVectorEnv(n, episode_duration=1.0, **kw))
 
 
 @pytest.mark.parametrize(

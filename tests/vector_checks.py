@@ -1,0 +1,74 @@
+"""Checks shared by the native vector env tests: a vector env against single envs."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+
+def single_envs(env_id: str, vec: Any, mode: AutoresetMode) -> SyncVectorEnv:
+    """A ``SyncVectorEnv`` of the single envs of ``vec``'s sub-envs."""
+    return SyncVectorEnv(
+        [lambda i=i: gym.make(env_id, **vec.env_kwargs(i)) for i in range(vec.num_envs)],
+        autoreset_mode=mode,
+        observation_mode="different",
+    )
+
+
+def step_both(
+    vec: Any, ref: SyncVectorEnv, actions: Iterable[np.ndarray], mode: AutoresetMode, *,
+    obs_tol: tuple[float, float], reward_tol: tuple[float, float],
+    check_info: Callable[[dict, dict], None],
+) -> tuple[int, int]:
+    """Step ``vec`` and ``ref`` with the same actions, asserting equal outputs (``obs_tol`` and
+    ``reward_tol``: (rtol, atol); final obs to ``obs_tol``); episode ends and early ends."""
+    ends = early = 0
+    for a in actions:
+        out_v, out_s = vec.step(a), ref.step(a)
+        np.testing.assert_allclose(out_v[0], out_s[0], *obs_tol)
+        np.testing.assert_allclose(out_v[1], out_s[1], *reward_tol)
+        np.testing.assert_array_equal(out_v[2], out_s[2])
+        np.testing.assert_array_equal(out_v[3], out_s[3])
+        check_info(out_v[4], out_s[4])
+        if mode == AutoresetMode.SAME_STEP and "final_obs" in out_s[4]:
+            np.testing.assert_array_equal(out_v[4]["_final_obs"], out_s[4]["_final_obs"])
+            for i in np.flatnonzero(out_s[4]["_final_obs"]):
+                np.testing.assert_allclose(out_v[4]["final_obs"][i], out_s[4]["final_obs"][i],
+                                           *obs_tol)
+        ends += int(np.sum(out_s[2] | out_s[3]))
+        early += int(np.sum(out_s[2]))
+    return ends, early
+
+
+def check_reset_mask(vec: Any, steps: int) -> tuple[np.ndarray, dict[str, Any]]:
+    """Run a disabled-autoreset ``vec`` of 3 envs (2 actions) to truncation, check ``step``
+    refuses, reset envs 0 and 2 by mask; the reset's obs and info."""
+    vec.reset(seed=0)
+    for _ in range(steps):
+        _, _, _term, trunc, _ = vec.step(np.zeros((3, 2), np.float32))
+    assert trunc.all()
+    with pytest.raises(RuntimeError, match="reset"):
+        vec.step(np.zeros((3, 2), np.float32))
+    mask = np.array([True, False, True])
+    obs, info = vec.reset(options={"reset_mask": mask})
+    np.testing.assert_array_equal(info["_time"], mask)
+    return obs, info
+
+
+def check_render_first_or_all(make: Callable[..., Any]) -> None:
+    """``render()`` of ``make(2, render_mode="rgb_array", ...)``: the first frame, or all."""
+    vec = make(2, render_mode="rgb_array")
+    vec.reset(seed=0)
+    vec.step(np.zeros((2, 2), np.float32))
+    (frame,) = vec.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3
+    vec_all = make(2, render_mode="rgb_array", render_all=True)
+    vec_all.reset(seed=0)
+    assert len(vec_all.render()) == 2
+    vec.close()
+    vec_all.close()
