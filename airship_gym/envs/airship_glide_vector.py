@@ -2,10 +2,10 @@
 
 ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=N,
 vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlideVectorEnv`.
-The physics is the shared batched numpy rhs (:func:`~airship_gym.airship.transformed.
-transformed_rhs` / :func:`~airship_gym.airship.longitudinal.longitudinal_rhs` with
-:func:`~airship_gym.wind.body_wind`) stepped by :func:`airship_gym.integrators.rk4_step`,
-the same code the single env runs on floats. Observation, airspeed and glide
+The physics is the single env's stepper, :func:`airship_gym.airship.glide_rk4.rk4_steps`
+(the shared rates of eqs 31 / 35-38, RK4 unrolled over the state components), run on numpy
+columns (:func:`~airship_gym.airship.glide_rk4.rk4_step_columns`): the same code the single
+env runs on floats. Observation, airspeed and glide
 angle, envelope test and time to the switch are the single env's module functions
 (:mod:`airship_gym.envs.airship_glide`) run with ``ARRAY_OPS``; the episode start is the
 single env's :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state`. Three
@@ -34,8 +34,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from airship_gym import metrics
-from airship_gym.airship.longitudinal import longitudinal_rhs
-from airship_gym.airship.transformed import transformed_rhs
+from airship_gym.airship.glide_rk4 import WindSample, rk4_step_columns
+from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.envs.airship_common import OBS_BOUND
 from airship_gym.envs.airship_glide import (
     ARRAY_OPS,
@@ -54,8 +54,6 @@ from airship_gym.envs.pvtol_track_vector import (
     reset_indices,
     sub_env_seeds,
 )
-from airship_gym.integrators import rk4_step
-from airship_gym.wind import body_wind
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar, -1: a sequence of any length)
@@ -121,7 +119,7 @@ class AirshipGlideVectorEnv(VectorEnv):
 
     Observation, action, reward, termination and truncation of sub-env ``i`` are those of
     ``AirshipGlideEnv(**vec.env_kwargs(i))`` (to float32 precision: the single env runs the
-    same rhs code on floats, integrated in a different order of operations); ``info`` holds
+    same stepper code on floats, with ``math`` for numpy's element functions); ``info`` holds
     the single env's keys (:data:`INFO_KEYS`) batched along the first axis, each with its
     ``_key`` mask.
 
@@ -235,7 +233,11 @@ class AirshipGlideVectorEnv(VectorEnv):
             c.start_state() if not c.wind.has_gusts else (math.nan,) * len(c.state_names)
             for c in configs
         ])
-        self._rhs = transformed_rhs if self._accel else longitudinal_rhs
+        self._consts = longitudinal_constants(self.params)
+        # the mean wind as contiguous columns (W1, W3, dW1, dW3) for the stepper
+        self._mean_wind_columns: WindSample = (
+            (*np.ascontiguousarray(self._mean_wind.T), 0.0, 0.0) if self._has_wind else None
+        )
 
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
@@ -341,7 +343,9 @@ class AirshipGlideVectorEnv(VectorEnv):
             w0 = wind.inertial(0.0)
             if states is None:  # the trim depends on the gust at t = 0
                 x0[j] = self._configs[i].start_state(w0)
-        self._x, self._k, self._mdot_q = self._x.copy(), self._k.copy(), self._mdot_q.copy()
+        # order="K": the state keeps the stepper's column layout (see step)
+        self._x, self._k = self._x.copy(order="K"), self._k.copy()
+        self._mdot_q = self._mdot_q.copy()
         self._obs = self._obs.copy()
         self._x[idx] = x0
         self._k[idx] = 0
@@ -402,13 +406,10 @@ class AirshipGlideVectorEnv(VectorEnv):
             info["_" + key] = mask
         return info
 
-    def _rates(self, t: np.ndarray, x: np.ndarray, inputs: np.ndarray) -> np.ndarray:
-        """The shared batched rhs with every sub-env's wind at its own time ``t``."""
-        wind = None
-        if self._has_wind:
-            sample = self._inertial_wind(t, np.arange(self.num_envs), True)
-            wind = body_wind(sample, x[:, 0], x[:, 1])
-        return self._rhs(x, inputs, self.params, wind)
+    def _gust_wind(self, t: np.ndarray) -> WindSample:
+        """Inertial ``(W1, W3, dW1, dW3)`` columns of every sub-env at its own time ``t``."""
+        sample = self._inertial_wind(t, np.arange(self.num_envs), True)
+        return tuple(np.ascontiguousarray(sample.T))
 
     def step(
         self, actions: np.ndarray
@@ -426,16 +427,17 @@ class AirshipGlideVectorEnv(VectorEnv):
             raise RuntimeError("autoreset_mode is disabled: reset the finished envs first")
         a = np.clip(a, -1.0, 1.0)
         control = a * self.control_bounds
-        if self._accel:  # U_y3 = 0: r_y3 fixed
-            inputs = np.stack((control[:, 0], np.zeros(n), control[:, 1]), axis=1)
-        else:
-            inputs = control
+        u_cols = tuple(np.ascontiguousarray(control.T))
+        inputs = (u_cols[0], 0.0, u_cols[1]) if self._accel else u_cols  # U_y3 = 0: r_y3 fixed
         k_old = self._k
-        with np.errstate(all="ignore"):
-            x_new = rk4_step(
-                lambda t, x: self._rates(t, x, inputs), k_old * self.dt, self._x, self.dt,
-                self.substeps,
-            )
+        x_cols = self._x.T  # (dim, N): C-contiguous rows after the first step
+        if not x_cols.flags.c_contiguous:
+            x_cols = np.ascontiguousarray(x_cols)
+        wind = self._gust_wind if self._gusty.any() else self._mean_wind_columns
+        x_new = rk4_step_columns(
+            x_cols, inputs, self._consts, self._accel, wind, k_old * self.dt, self.dt,
+            self.substeps,
+        ).T  # (N, dim), Fortran order
         ok = np.isfinite(x_new).all(axis=1)
         k = k_old + 1
         x = x_new if ok.all() else np.where(ok[:, None], x_new, self._x)
