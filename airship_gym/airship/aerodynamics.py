@@ -56,6 +56,8 @@ def _direction_float(u: float, w: float, V: float) -> tuple[float, float]:
 
 def _direction_array(u: np.ndarray, w: np.ndarray, V: np.ndarray) -> tuple[Any, Any]:
     moving = V > 0.0
+    if moving.all():  # the usual case: the same values without the masks
+        return u / V, w / V
     safe = np.where(moving, V, 1.0)
     return np.where(moving, u / safe, 1.0), np.where(moving, w / safe, 0.0)
 

@@ -75,20 +75,38 @@ INFO_KEYS = (
 def path_deviation(b1: np.ndarray, b3: np.ndarray, legs: np.ndarray) -> np.ndarray:
     """:func:`~airship_gym.airship.glide_path.signed_path_deviation` on arrays: ``legs`` is
     (N, L, 4) (pad with repeats of a leg: the first nearest leg wins, as there)."""
-    best = np.full(b1.shape, np.inf)
-    sign = np.ones(b1.shape)
-    for j in range(legs.shape[1]):
-        x0, z0, dx, dz = legs[:, j, 0], legs[:, j, 1], legs[:, j, 2], legs[:, j, 3]
+    return _path_deviation_columns(b1, b3, leg_columns(legs))
+
+
+def leg_columns(legs: np.ndarray) -> tuple[tuple[np.ndarray, ...], ...]:
+    """Per leg ``(x0, z0, dx, dz, dx^2 + dz^2)`` as contiguous (N,) arrays, from (N, L, 4)."""
+    cols = np.ascontiguousarray(np.moveaxis(np.asarray(legs, dtype=float), 0, -1))  # (L, 4, N)
+    return tuple((*leg, leg[2] * leg[2] + leg[3] * leg[3]) for leg in cols)
+
+
+def _path_deviation_columns(
+    b1: np.ndarray, b3: np.ndarray, legs: Sequence[Sequence[np.ndarray]]
+) -> np.ndarray:
+    """:func:`path_deviation` on :func:`leg_columns` (the same operations)."""
+    best = sign = None
+    for x0, z0, dx, dz, length2 in legs:
         px, pz = b1 - x0, b3 - z0
         along = px * dx + pz * dz
-        length2 = dx * dx + dz * dz
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.where(length2 > 0.0, np.clip(along / length2, 0.0, 1.0), 0.0)
+            s = np.clip(along / length2, 0.0, 1.0)
+        if not (length2 > 0.0).all():
+            s = np.where(length2 > 0.0, s, 0.0)
         ex, ez = px - s * dx, pz - s * dz  # s = 0 / 1 give px / px - dx exactly
         d2 = ex * ex + ez * ez
+        side = np.where(dx * ez - dz * ex <= 0.0, 1.0, -1.0)
+        if best is None:  # d2 < inf: the first leg wins unless d2 is not finite
+            closer = d2 < np.inf
+            best = np.where(closer, d2, np.inf)
+            sign = np.where(closer, side, 1.0)
+            continue
         closer = d2 < best
         best = np.where(closer, d2, best)
-        sign = np.where(closer, np.where(dx * ez - dz * ex <= 0.0, 1.0, -1.0), sign)
+        sign = np.where(closer, side, sign)
     return sign * np.sqrt(best)
 
 
@@ -222,6 +240,7 @@ class AirshipGlideVectorEnv(VectorEnv):
         longest = configs[int(np.argmax(n_seg))].schedule
         self._switch_thresholds = np.asarray(longest.switch_thresholds)
         self._legs = np.array([padded(c._legs) for c in configs])  # (N, S, 4)
+        self._leg_columns = leg_columns(self._legs)
         self._last = n_seg - 1
         self._n_steps = np.array([c._n_steps for c in configs])
         self._duration = np.array([c.schedule.duration for c in configs])
@@ -298,7 +317,9 @@ class AirshipGlideVectorEnv(VectorEnv):
         wind = tuple(self._inertial_wind(t, idx, False).T) if self._has_wind else None
         with np.errstate(all="ignore"):
             V_a, xi = air_relative_glide(cols[0], cols[2], cols[3], wind, ARRAY_OPS)
-            dev = path_deviation(cols[-2], cols[-1], self._legs[idx])
+            legs = self._leg_columns if m == self.num_envs else tuple(
+                tuple(c[idx] for c in leg) for leg in self._leg_columns)  # idx: arange(N)
+            dev = _path_deviation_columns(cols[-2], cols[-1], legs)
             values = glide_observation(
                 cols, internal_motion(cols, self._accel, self.params.m_y, mdot_q), V_a, xi,
                 tuple(targets.T), tuple(following.T),
