@@ -2,10 +2,10 @@
 
 ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=N,
 vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlideVectorEnv`.
-The physics is the shared batched numpy rhs (:func:`~airship_gym.airship.transformed.
-transformed_rhs` / :func:`~airship_gym.airship.longitudinal.longitudinal_rhs` with
-:func:`~airship_gym.wind.body_wind`) stepped by :func:`airship_gym.integrators.rk4_step`,
-the same code the single env runs on floats. Observation, airspeed and glide
+The physics is the single env's stepper, :func:`airship_gym.airship.glide_rk4.rk4_steps`
+(the shared rates of eqs 31 / 35-38, RK4 unrolled over the state components), run on numpy
+columns (:func:`~airship_gym.airship.glide_rk4.rk4_step_columns`): the same code the single
+env runs on floats. Observation, airspeed and glide
 angle, envelope test and time to the switch are the single env's module functions
 (:mod:`airship_gym.envs.airship_glide`) run with ``ARRAY_OPS``; the episode start is the
 single env's :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state`. Three
@@ -33,8 +33,8 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym import metrics
-from airship_gym.airship.longitudinal import longitudinal_rhs
-from airship_gym.airship.transformed import transformed_rhs
+from airship_gym.airship.glide_rk4 import WindSample, rk4_step_columns
+from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.envs.airship_common import OBS_BOUND
 from airship_gym.envs.airship_glide import (
     ARRAY_OPS,
@@ -47,8 +47,6 @@ from airship_gym.envs.airship_glide import (
     time_to_switch,
 )
 from airship_gym.envs.batched_vector import BatchedVectorEnv
-from airship_gym.integrators import rk4_step
-from airship_gym.wind import body_wind
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar, -1: a sequence of any length)
@@ -70,20 +68,38 @@ INFO_KEYS = (
 def path_deviation(b1: np.ndarray, b3: np.ndarray, legs: np.ndarray) -> np.ndarray:
     """:func:`~airship_gym.airship.glide_path.signed_path_deviation` on arrays: ``legs`` is
     (N, L, 4) (pad with repeats of a leg: the first nearest leg wins, as there)."""
-    best = np.full(b1.shape, np.inf)
-    sign = np.ones(b1.shape)
-    for j in range(legs.shape[1]):
-        x0, z0, dx, dz = legs[:, j, 0], legs[:, j, 1], legs[:, j, 2], legs[:, j, 3]
+    return _path_deviation_columns(b1, b3, leg_columns(legs))
+
+
+def leg_columns(legs: np.ndarray) -> tuple[tuple[np.ndarray, ...], ...]:
+    """Per leg ``(x0, z0, dx, dz, dx^2 + dz^2)`` as contiguous (N,) arrays, from (N, L, 4)."""
+    cols = np.ascontiguousarray(np.moveaxis(np.asarray(legs, dtype=float), 0, -1))  # (L, 4, N)
+    return tuple((*leg, leg[2] * leg[2] + leg[3] * leg[3]) for leg in cols)
+
+
+def _path_deviation_columns(
+    b1: np.ndarray, b3: np.ndarray, legs: Sequence[Sequence[np.ndarray]]
+) -> np.ndarray:
+    """:func:`path_deviation` on :func:`leg_columns` (the same operations)."""
+    best = sign = None
+    for x0, z0, dx, dz, length2 in legs:
         px, pz = b1 - x0, b3 - z0
         along = px * dx + pz * dz
-        length2 = dx * dx + dz * dz
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.where(length2 > 0.0, np.clip(along / length2, 0.0, 1.0), 0.0)
+            s = np.clip(along / length2, 0.0, 1.0)
+        if not (length2 > 0.0).all():
+            s = np.where(length2 > 0.0, s, 0.0)
         ex, ez = px - s * dx, pz - s * dz  # s = 0 / 1 give px / px - dx exactly
         d2 = ex * ex + ez * ez
+        side = np.where(dx * ez - dz * ex <= 0.0, 1.0, -1.0)
+        if best is None:  # d2 < inf: the first leg wins unless d2 is not finite
+            closer = d2 < np.inf
+            best = np.where(closer, d2, np.inf)
+            sign = np.where(closer, side, 1.0)
+            continue
         closer = d2 < best
         best = np.where(closer, d2, best)
-        sign = np.where(closer, np.where(dx * ez - dz * ex <= 0.0, 1.0, -1.0), sign)
+        sign = np.where(closer, side, sign)
     return sign * np.sqrt(best)
 
 
@@ -114,7 +130,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
 
     Observation, action, reward, termination and truncation of sub-env ``i`` are those of
     ``AirshipGlideEnv(**vec.env_kwargs(i))`` (to float32 precision: the single env runs the
-    same rhs code on floats, integrated in a different order of operations); ``info`` holds
+    same stepper code on floats, with ``math`` for numpy's element functions); ``info`` holds
     the single env's keys (:data:`INFO_KEYS`) batched along the first axis, each with its
     ``_key`` mask.
 
@@ -183,6 +199,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         longest = configs[int(np.argmax(n_seg))].schedule
         self._switch_thresholds = np.asarray(longest.switch_thresholds)
         self._legs = np.array([padded(c._legs) for c in configs])  # (N, S, 4)
+        self._leg_columns = leg_columns(self._legs)
         self._last = n_seg - 1
         self._n_steps = np.array([c._n_steps for c in configs])
         self._duration = np.array([c.schedule.duration for c in configs])
@@ -194,7 +211,11 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             c.start_state() if not c.wind.has_gusts else (math.nan,) * len(c.state_names)
             for c in configs
         ])
-        self._rhs = transformed_rhs if self._accel else longitudinal_rhs
+        self._consts = longitudinal_constants(self.params)
+        # the mean wind as contiguous columns (W1, W3, dW1, dW3) for the stepper
+        self._mean_wind_columns: WindSample = (
+            (*np.ascontiguousarray(self._mean_wind.T), 0.0, 0.0) if self._has_wind else None
+        )
 
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
@@ -248,7 +269,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         wind = tuple(self._inertial_wind(t, idx, False).T) if self._has_wind else None
         with np.errstate(all="ignore"):
             V_a, xi = air_relative_glide(cols[0], cols[2], cols[3], wind, ARRAY_OPS)
-            dev = path_deviation(cols[-2], cols[-1], self._legs[idx])
+            legs = self._leg_columns if m == self.num_envs else tuple(
+                tuple(c[idx] for c in leg) for leg in self._leg_columns)  # idx: arange(N)
+            dev = _path_deviation_columns(cols[-2], cols[-1], legs)
             values = glide_observation(
                 cols, internal_motion(cols, self._accel, self.params.m_y, mdot_q), V_a, xi,
                 tuple(targets.T), tuple(following.T),
@@ -294,7 +317,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             w0 = wind.inertial(0.0)
             if states is None:  # the trim depends on the gust at t = 0
                 x0[j] = self._configs[i].start_state(w0)
-        self._x, self._k, self._mdot_q = self._x.copy(), self._k.copy(), self._mdot_q.copy()
+        # order="K": the state keeps the stepper's column layout (see step)
+        self._x, self._k = self._x.copy(order="K"), self._k.copy()
+        self._mdot_q = self._mdot_q.copy()
         self._obs = self._obs.copy()
         self._x[idx] = x0
         self._k[idx] = 0
@@ -321,13 +346,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             )
         return np.broadcast_to(states, (n, dim))
 
-    def _rates(self, t: np.ndarray, x: np.ndarray, inputs: np.ndarray) -> np.ndarray:
-        """The shared batched rhs with every sub-env's wind at its own time ``t``."""
-        wind = None
-        if self._has_wind:
-            sample = self._inertial_wind(t, np.arange(self.num_envs), True)
-            wind = body_wind(sample, x[:, 0], x[:, 1])
-        return self._rhs(x, inputs, self.params, wind)
+    def _gust_wind(self, t: np.ndarray) -> WindSample:
+        """Inertial ``(W1, W3, dW1, dW3)`` columns of every sub-env at its own time ``t``."""
+        sample = self._inertial_wind(t, np.arange(self.num_envs), True)
+        return tuple(np.ascontiguousarray(sample.T))
 
     def _advance(
         self, a: np.ndarray
@@ -337,16 +359,17 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         k_dim = len(self.control_bounds)
         a = np.clip(a, -1.0, 1.0)
         control = a * self.control_bounds
-        if self._accel:  # U_y3 = 0: r_y3 fixed
-            inputs = np.stack((control[:, 0], np.zeros(n), control[:, 1]), axis=1)
-        else:
-            inputs = control
+        u_cols = tuple(np.ascontiguousarray(control.T))
+        inputs = (u_cols[0], 0.0, u_cols[1]) if self._accel else u_cols  # U_y3 = 0: r_y3 fixed
         k_old = self._k
-        with np.errstate(all="ignore"):
-            x_new = rk4_step(
-                lambda t, x: self._rates(t, x, inputs), k_old * self.dt, self._x, self.dt,
-                self.substeps,
-            )
+        x_cols = self._x.T  # (dim, N): C-contiguous rows after the first step
+        if not x_cols.flags.c_contiguous:
+            x_cols = np.ascontiguousarray(x_cols)
+        wind = self._gust_wind if self._gusty.any() else self._mean_wind_columns
+        x_new = rk4_step_columns(
+            x_cols, inputs, self._consts, self._accel, wind, k_old * self.dt, self.dt,
+            self.substeps,
+        ).T  # (N, dim), Fortran order
         ok = np.isfinite(x_new).all(axis=1)
         k = k_old + 1
         x = x_new if ok.all() else np.where(ok[:, None], x_new, self._x)
