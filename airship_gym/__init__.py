@@ -23,26 +23,30 @@ ENV_IDS = (
 )
 
 
+_ENTRY_POINTS = {
+    # id: (entry_point, vector_entry_point or None)
+    "airship_gym/PVTOLTrack-v0": (
+        "airship_gym.envs.pvtol_track:PVTOLTrackEnv",
+        "airship_gym.envs.pvtol_track_vector:PVTOLTrackVectorEnv",
+    ),
+    "airship_gym/AirshipGlide-v0": (
+        "airship_gym.envs.airship_glide:AirshipGlideEnv",
+        "airship_gym.envs.airship_glide_vector:AirshipGlideVectorEnv",
+    ),
+    "airship_gym/Airship6DOF-v0": ("airship_gym.envs.airship_6dof:Airship6DOFEnv", None),
+}
+
+
 def _register() -> None:
     registry = gym.envs.registration.registry
-    if "airship_gym/PVTOLTrack-v0" not in registry:
+    for env_id in ENV_IDS:
+        if env_id in registry:
+            continue
+        entry_point, vector_entry_point = _ENTRY_POINTS[env_id]
         gym.register(
-            id="airship_gym/PVTOLTrack-v0",
-            entry_point="airship_gym.envs.pvtol_track:PVTOLTrackEnv",
-            vector_entry_point="airship_gym.envs.pvtol_track_vector:PVTOLTrackVectorEnv",
-            disable_env_checker=False,
-        )
-    if "airship_gym/AirshipGlide-v0" not in registry:
-        gym.register(
-            id="airship_gym/AirshipGlide-v0",
-            entry_point="airship_gym.envs.airship_glide:AirshipGlideEnv",
-            vector_entry_point="airship_gym.envs.airship_glide_vector:AirshipGlideVectorEnv",
-            disable_env_checker=False,
-        )
-    if "airship_gym/Airship6DOF-v0" not in registry:
-        gym.register(
-            id="airship_gym/Airship6DOF-v0",
-            entry_point="airship_gym.envs.airship_6dof:Airship6DOFEnv",
+            id=env_id,
+            entry_point=entry_point,
+            vector_entry_point=vector_entry_point,
             disable_env_checker=False,
         )
 

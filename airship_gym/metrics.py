@@ -79,13 +79,19 @@ def pvtol_step_reward(error_y: Any, error_z: Any, action: Sequence[Any], dt: flo
     return -dt * (distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2))
 
 
-def pvtol_termination_penalty(time_left: float, error_limit: float) -> float:
-    """Reward charged once when the aircraft is lost: the error limit for the time left.
+def termination_penalty(time_left: float, worst_cost_rate: float) -> float:
+    """Reward charged once when an episode is lost: the worst per-second cost for the time left.
 
     Without it ending an episode early would *raise* the (negative) return; with it a lost
-    aircraft scores as if it had stayed at the loss threshold until the episode end.
+    episode scores as if the worst cost had lasted until the episode end. Every env's penalty
+    is this rule with its own worst cost rate.
     """
-    return -max(time_left, 0.0) * error_limit
+    return -max(time_left, 0.0) * worst_cost_rate
+
+
+def pvtol_termination_penalty(time_left: float, error_limit: float) -> float:
+    """PVTOL: the loss threshold ``error_limit`` as the error for the time left."""
+    return termination_penalty(time_left, error_limit)
 
 
 def summarize_pvtol_episode(
@@ -169,7 +175,7 @@ def glide_termination_penalty(time_left: float, action_dim: int) -> float:
     Each step costs at most :func:`glide_loss_cost_rate` per second, so with this penalty
     ending an episode early is never better than flying on, however badly.
     """
-    return -max(time_left, 0.0) * glide_loss_cost_rate(action_dim)
+    return termination_penalty(time_left, glide_loss_cost_rate(action_dim))
 
 
 def segment_end_errors(
@@ -262,7 +268,7 @@ def sixdof_step_reward(
 
 def sixdof_termination_penalty(time_left: float, action_dim: int) -> float:
     """Worst 6-DOF cost for the time left (as :func:`glide_termination_penalty`)."""
-    return -max(time_left, 0.0) * sixdof_loss_cost_rate(action_dim)
+    return termination_penalty(time_left, sixdof_loss_cost_rate(action_dim))
 
 
 def summarize_sixdof_episode(
