@@ -277,3 +277,31 @@ def test_episode_metrics_has_the_shared_keys() -> None:
     assert m["max_tracking_error"] == pytest.approx(
         max(np.hypot(*i["tracking_error"]) for i in infos)
     )
+
+
+def test_epsilon_range_draws_a_plant_per_episode_from_the_seed():
+    env = PVTOLTrackEnv(epsilon_range=(0.3, 0.8))
+    drawn = []
+    for seed in (0, 1, 0):
+        env.reset(seed=seed)
+        drawn.append(env.epsilon)
+        assert 0.3 <= env.epsilon <= 0.8
+    assert drawn[0] == drawn[2] != drawn[1]
+    # the dynamics use the drawn plant: same action, same start, different eps -> different y''
+    fixed = PVTOLTrackEnv(epsilon=drawn[0])
+    fixed.reset(seed=0)
+    env.reset(seed=0)
+    a = np.array([0.3, 0.5], np.float32)
+    np.testing.assert_array_equal(env.step(a)[0], fixed.step(a)[0])
+
+
+@pytest.mark.parametrize("bad", [(0.0, 0.5), (0.6, 0.5), (0.5,)])
+def test_epsilon_range_rejects_bad_bounds(bad):
+    with pytest.raises(ValueError, match="epsilon_range"):
+        PVTOLTrackEnv(epsilon_range=bad)
+
+
+def test_vector_env_points_epsilon_range_to_domain_randomization():
+    with pytest.raises(ValueError, match="domain_randomization"):
+        gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                     epsilon_range=(0.3, 0.8))

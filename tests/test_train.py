@@ -136,6 +136,28 @@ def test_residual_wrapper_with_zero_agent_action_is_the_baseline():
         assert r_w == r_p
 
 
+def test_residual_penalty_charges_the_agent_correction_only():
+    from train.residual import ResidualActionWrapper
+
+    free = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", scale=0.2)
+    paid = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", scale=0.2,
+                                 penalty=0.5)
+    free.reset(seed=1)
+    paid.reset(seed=1)
+    a = np.array([0.5, -3.0], dtype=np.float32)  # clipped to (0.5, -1) before charging
+    obs_f, r_f, *_ = free.step(a)
+    obs_p, r_p, *_ = paid.step(a)
+    np.testing.assert_array_equal(obs_f, obs_p)
+    assert r_p == pytest.approx(r_f - 0.5 * 0.01 * (0.25 + 1.0), rel=1e-12)
+    zero = paid.step(np.zeros(2, dtype=np.float32))[1]
+    assert zero == free.step(np.zeros(2, dtype=np.float32))[1]
+    with pytest.raises(ValueError, match="residual_penalty"):
+        ResidualActionWrapper(gym.make(PVTOL), "iid-lqr", penalty=-1.0)
+    cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), {"residual_penalty": 0.1},
+                       residual_on="iid-lqr")
+    assert cfg.residual["penalty"] == 0.1
+
+
 def test_residual_action_is_bounded_and_scaled():
     np.testing.assert_allclose(residual_action(np.array([0.5, -0.9]), np.array([1.0, -5.0]),
                                                0.2), [0.7, -1.0], rtol=1e-6)

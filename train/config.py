@@ -33,6 +33,7 @@ RUN_KEYS = {
     "checkpoint_freq": 50_000,
     "residual_scale": 0.2,
     "residual_options": {},
+    "residual_penalty": 0.0,
 }
 """Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
 
@@ -143,6 +144,11 @@ def build_config(
             "scale": float(run["residual_scale"]),
             "options": dict(run["residual_options"] or {}),
         }
+        penalty = float(run["residual_penalty"])
+        if not penalty >= 0.0:
+            raise ValueError(f"residual_penalty must be >= 0, got {run['residual_penalty']!r}")
+        if penalty:
+            residual["penalty"] = penalty
     total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")

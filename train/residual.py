@@ -2,7 +2,9 @@
 
 :class:`ResidualActionWrapper` executes ``clip(base + scale * clip(agent, -1, 1), -1, 1)``
 where ``base`` is the baseline's ``predict`` on the observation the agent saw, with the
-baseline's own controller state (reset at every episode start). The same formula,
+baseline's own controller state (reset at every episode start). ``penalty`` (training only)
+subtracts ``penalty * dt * ||clip(agent, -1, 1)||^2`` from each step's reward, so a correction
+is paid for and stays near zero where the baseline already does well. The same formula,
 :func:`airship_gym.models.residual_action`, rebuilds the policy at evaluation time, so a saved
 residual model scores on the raw env exactly as it trained.
 """
@@ -25,13 +27,18 @@ class ResidualActionWrapper(gym.Wrapper):
     """
 
     def __init__(
-        self, env: gym.Env, baseline: str, scale: float = 0.2, **options: Any
+        self, env: gym.Env, baseline: str, scale: float = 0.2, penalty: float = 0.0,
+        **options: Any,
     ) -> None:
         super().__init__(env)
         from baselines import make_baseline
 
         if not scale > 0:
             raise ValueError(f"residual_scale must be > 0, got {scale}")
+        if not penalty >= 0:
+            raise ValueError(f"residual_penalty must be >= 0, got {penalty}")
+        self.penalty = float(penalty)
+        self._dt = float(env.unwrapped.dt)
         self.baseline_name = baseline
         self.scale = float(scale)
         self.baseline = make_baseline(baseline, env, **options)
@@ -57,5 +64,8 @@ class ResidualActionWrapper(gym.Wrapper):
     def step(self, action: np.ndarray):
         combined = residual_action(self.base_action(), action, self.scale)
         obs, reward, terminated, truncated, info = self.env.step(combined)
+        if self.penalty:
+            a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+            reward = float(reward) - self.penalty * self._dt * float(a @ a)
         self._obs = obs
         return obs, reward, terminated, truncated, info

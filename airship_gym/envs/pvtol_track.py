@@ -315,6 +315,7 @@ class PVTOLTrackEnv(gym.Env):
     | parameter                | type         | default     | description                         |
     |--------------------------|--------------|-------------|-------------------------------------|
     | ``epsilon``              | float > 0    | 0.5         | coupling eps of eq (5)              |
+    | ``epsilon_range``        | (low, high)  | None        | draw eps ~ U(low, high) each reset  |
     | ``reference``            | str          | "circle"    | "circle" Sim 1, "maneuver" Sim 2   |
     | ``radius``               | float > 0    | 1.0         | circle radius R                     |
     | ``omega``                | float > 0    | 0.1         | circle rate [rad/s]                 |
@@ -363,6 +364,7 @@ class PVTOLTrackEnv(gym.Env):
     def __init__(
         self,
         epsilon: float = 0.5,
+        epsilon_range: Sequence[float] | None = None,
         reference: str = "circle",
         radius: float = 1.0,
         omega: float = 0.1,
@@ -385,6 +387,8 @@ class PVTOLTrackEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         self.epsilon = check_positive("epsilon", epsilon)
+        self.epsilon_range = None if epsilon_range is None else self._check_epsilon_range(
+            epsilon_range)
         check_choice("reference", reference, list(REFERENCES))
         if not isinstance(continuous_phase, (bool, np.bool_)):
             raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
@@ -490,6 +494,14 @@ class PVTOLTrackEnv(gym.Env):
         self._artists: dict[str, Any] = {}
 
     # ----------------------------------------------------------------- validation
+    @staticmethod
+    def _check_epsilon_range(epsilon_range: Sequence[float]) -> tuple[float, float]:
+        """``(low, high)`` with ``0 < low <= high``."""
+        low, high = check_vector("epsilon_range", epsilon_range, 2)
+        if not 0.0 < low <= high:
+            raise ValueError(f"epsilon_range must satisfy 0 < low <= high, got {(low, high)}")
+        return low, high
+
     def _check_start(
         self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
     ) -> None:
@@ -560,6 +572,9 @@ class PVTOLTrackEnv(gym.Env):
             self.np_random, x0, self.initial_state_noise, self.disturbance, self.n_steps, self.dt
         )
         self._disturbance_path = None if path is None else path.tolist()
+        if self.epsilon_range is not None:  # after the start draws: their streams stay as is
+            self.epsilon = float(self.np_random.uniform(*self.epsilon_range))
+            self._step_constants = (self.epsilon, *self._step_constants[1:])
         self.time = 0.0
         self._step_count = 0
         if self._reference_rows is None:

@@ -104,6 +104,11 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
         # one validated single env per distinct condition: the single source of parameters
         template = PVTOLTrackEnv(**shared)
+        if template.epsilon_range is not None:
+            raise ValueError(
+                "epsilon_range (a new eps each episode) is a single-env option; the vector env "
+                "takes domain_randomization={'epsilon': (low, high)} (one eps per sub-env)"
+            )
         if per_env:
             configs = [PVTOLTrackEnv(**self.env_kwargs(i)) for i in range(n)]
         else:
