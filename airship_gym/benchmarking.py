@@ -74,6 +74,15 @@ def single_env_rate(env: gym.Env, actions: list[Any], budget: float) -> float:
     return steps / elapsed
 
 
+def _warm_up(env: gym.Env, actions: list[Any]) -> None:
+    """Step ``env`` through ``actions`` (resetting at episode ends), then reset it."""
+    for a in actions:
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            env.reset()
+    env.reset(seed=0)
+
+
 def vector_env_rate(envs: gym.vector.VectorEnv, actions: list[Any], budget: float) -> float:
     """Env-steps (``num_envs`` per call) per CPU second over about ``budget`` seconds."""
     calls = 0
@@ -166,7 +175,9 @@ def run_benchmark(
         try:
             env = _make_single(env_id)
             env.reset(seed=0)
-            singles[env_id] = (env, _random_actions(env.action_space, 2000, 0))
+            actions = _random_actions(env.action_space, 2000, 0)
+            _warm_up(env, actions[:200])  # compiled kernels and lazy caches: not timed
+            singles[env_id] = (env, actions)
         except Exception as exc:  # an unfinished env must not hide the others
             result["errors"][env_id] = f"{type(exc).__name__}: {exc}"
             continue

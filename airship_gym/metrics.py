@@ -164,7 +164,7 @@ def glide_step_reward(
         min(abs(glide_angle_error_deg) / GLIDE_ANGLE_SCALE_DEG, 1.0)
         + min(abs(speed_error) / GLIDE_SPEED_SCALE, 1.0)
         + min(abs(path_deviation) / GLIDE_PATH_SCALE, 1.0)
-        + GLIDE_EFFORT_WEIGHT * sum(a * a for a in action)
+        + GLIDE_EFFORT_WEIGHT * sum([a * a for a in action])  # (a list: faster than a genexpr)
     )
     return -dt * cost
 

@@ -12,6 +12,6 @@ STAMP=.venv/.airship-gym-installed
 if [ ! -f "$STAMP" ] || [ pyproject.toml -nt "$STAMP" ]; then
   .venv/bin/python -m pip install --quiet --upgrade pip
   .venv/bin/python -m pip install --quiet "torch==2.13.0"
-  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev]"
+  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev,jit]"
   touch "$STAMP"
 fi

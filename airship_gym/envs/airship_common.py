@@ -139,8 +139,9 @@ def action_from_control(control: np.ndarray, bounds: Sequence[float]) -> np.ndar
 
 def clip_observation(values: Sequence[float]) -> Sequence[float]:
     """Entries clipped to [-OBS_BOUND, OBS_BOUND], NaN to 0 (a no-op inside the envelope)."""
-    if max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND and sum(values) == sum(values):
-        return values  # (the sum is NaN when any entry is)
+    total = sum(values)  # NaN when any entry is (NaN != NaN)
+    if total == total and max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND:
+        return values
     return [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
 
 
@@ -236,4 +237,6 @@ class AirshipPathEnv(gym.Env):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_figure"] = None  # matplotlib figures are rebuilt on demand
+        if "_stepper" in state:
+            state["_stepper"] = None  # a compiled closure: looked up again on the next step
         return state

@@ -37,7 +37,7 @@ from airship_gym.airship.glide_path import (
     ground_velocity,
     signed_path_deviation,
 )
-from airship_gym.airship.glide_rk4 import rk4_step_float
+from airship_gym.airship.glide_rk4 import FloatStepper, float_stepper
 from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants, longitudinal_rhs
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import (
@@ -401,6 +401,7 @@ class AirshipGlideEnv(AirshipPathEnv):
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = longitudinal_constants(self.params)
+        self._stepper: FloatStepper | None = None  # float_stepper(...), set on the first step
         self._targets = tuple(
             (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
             for g in self.schedule.segments
@@ -411,10 +412,12 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._m_mid = 0.5 * sum(self.balloonet_mass_range)
         self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
         self._segment_info = tuple(
-            (g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q, float(g.equilibrium.theta),
-             float(g.equilibrium.u), float(g.equilibrium.w))
+            {"target_glide_angle_deg": g.glide_angle_deg, "target_airspeed": g.airspeed,
+             "target_r_y1": g.r_y1, "target_m_q": g.m_q,
+             "target_theta": float(g.equilibrium.theta), "target_u": float(g.equilibrium.u),
+             "target_w": float(g.equilibrium.w)}
             for g in self.schedule.segments
-        )
+        )  # the info's per-segment entries, merged into each step's info
         self._last_segment = len(self._targets) - 1
         self._accel = self.action_mode == "acceleration"
         self._scales = (self.airspeed, self.ballast_travel, self._m_mid, self._m_half,
@@ -536,9 +539,10 @@ class AirshipGlideEnv(AirshipPathEnv):
                     return tuple(self.wind.inertial(t).tolist())
             else:
                 inertial = self._mean_wind_sample
-            return rk4_step_float(
-                self._state, inputs, self._consts, accel, inertial, t0, self.dt, self.substeps
-            )
+            stepper = self._stepper
+            if stepper is None:  # looked up once (not pickled: a closure)
+                stepper = self._stepper = float_stepper(self._consts, accel)
+            return stepper(self._state, inputs, inertial, t0, self.dt, self.substeps)
         rhs = transformed_rhs if accel else longitudinal_rhs
         u_arr = np.asarray(inputs, dtype=float)
 
@@ -591,24 +595,18 @@ class AirshipGlideEnv(AirshipPathEnv):
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
         control: tuple[float, ...], diverged: bool,
     ) -> dict[str, Any]:
-        xi_e_deg, v_e, r1_e, mq_e, theta_e, u_e, w_e = self._segment_info[idx]
+        targets = self._segment_info[idx]
         xi_deg = math.degrees(xi)
         return StepInfo({
             "time": t,
             "state": np.array(s),
             "segment": idx,
-            "target_glide_angle_deg": xi_e_deg,
-            "target_airspeed": v_e,
-            "target_r_y1": r1_e,
-            "target_m_q": mq_e,
-            "target_theta": theta_e,
-            "target_u": u_e,
-            "target_w": w_e,
+            **targets,
             "glide_angle_deg": xi_deg,
             "glide_angle_rad": xi,
             "airspeed": V_a,
-            "glide_angle_error_deg": xi_deg - xi_e_deg,
-            "airspeed_error": V_a - v_e,
+            "glide_angle_error_deg": xi_deg - targets["target_glide_angle_deg"],
+            "airspeed_error": V_a - targets["target_airspeed"],
             "position": (s[-2], s[-1]),
             "path_deviation": dev,
             "control": control,

@@ -193,7 +193,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             return [*rows, *[rows[-1]] * (width - len(rows))]
 
         self._targets = np.array([padded(c._targets) for c in configs])  # (N, S, 5)
-        self._segment_info = np.array([padded(c._segment_info) for c in configs])  # (N, S, 7)
+        self._segment_info = np.array([padded([tuple(d.values()) for d in c._segment_info])
+                                       for c in configs])  # (N, S, 7)
         # every sub-env has the same segment duration, so the same switch times (a prefix
         # of the longest schedule's): GlideSchedule.segment_index's rule on arrays
         longest = configs[int(np.argmax(n_seg))].schedule
