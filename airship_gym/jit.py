@@ -55,10 +55,8 @@ def compile_chain(functions: Sequence[Callable], extra: dict[str, Any] | None = 
 
 
 @functools.lru_cache(maxsize=1)
-def math_ops() -> Any:
-    """:class:`~airship_gym.airship.aerodynamics.MathOps` of compiled scalar functions,
-    the compiled twin of ``FLOAT_MATH`` (the same ``math`` functions)."""
-    from airship_gym.airship import aerodynamics
+def scalar_math() -> dict[str, Any]:
+    """Compiled ``sin, cos, hypot, atan2, abs`` of floats (the ``math`` functions, libm)."""
 
     def sin(x: float) -> float:
         return math.sin(x)
@@ -75,7 +73,18 @@ def math_ops() -> Any:
     def absolute(x: float) -> float:
         return abs(x)
 
+    return {"sin": njit(sin), "cos": njit(cos), "hypot": njit(hypot), "atan2": njit(atan2),
+            "abs": njit(absolute)}
+
+
+@functools.lru_cache(maxsize=1)
+def math_ops() -> Any:
+    """:class:`~airship_gym.airship.aerodynamics.MathOps` of compiled scalar functions,
+    the compiled counterpart of ``FLOAT_MATH``."""
+    from airship_gym.airship import aerodynamics
+
+    f = scalar_math()
     return aerodynamics.MathOps(
-        njit(sin), njit(cos), njit(hypot), njit(atan2), njit(absolute),
+        f["sin"], f["cos"], f["hypot"], f["atan2"], f["abs"],
         compile_chain([aerodynamics._direction_float])["_direction_float"],
     )

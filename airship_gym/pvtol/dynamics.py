@@ -29,11 +29,14 @@ test on :func:`pvtol_rhs` pins the two forms together.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+
+from airship_gym import jit
 
 HOVER_CONTROL: tuple[float, float] = (1.0, 0.0)
 """Trim input at hover with ``phi = 0``: thrust equals weight, no roll moment."""
@@ -144,14 +147,36 @@ def rk4_step(
 ) -> tuple[float, ...]:
     """Advance one state by ``dt`` (input and disturbance held), on plain floats.
 
-    This is the env's hot path: no numpy array is created. Returns the new state tuple.
+    This is the env's hot path: no numpy array is created; compiled by numba when it is
+    installed (:func:`_compiled_rk4`, bitwise the same). Returns the new state tuple.
     ``sin_cos_phi``: ``(sin, cos)`` of ``x``'s roll if the caller has them
     (:func:`_rk4_substeps`).
     """
+    kernel = _compiled_rk4()
+    if kernel is not None:
+        return kernel(tuple(x), float(u[0]), float(u[1]), float(epsilon),
+                      float(disturbance[0]), float(disturbance[1]), float(dt), int(substeps),
+                      sin_cos_phi)
     return _rk4_substeps(
         x, u[0], u[1], epsilon, disturbance[0], disturbance[1], dt, substeps,
         math.sin, math.cos, sin_cos_phi,
     )
+
+
+@functools.lru_cache(maxsize=1)
+def _compiled_rk4() -> Callable | None:
+    """:func:`_rk4_substeps` compiled by numba (:mod:`airship_gym.jit`) with libm's sin/cos,
+    the functions ``math`` calls: bitwise the Python float path (tests); None without numba
+    or with ``AIRSHIP_GYM_JIT=0``."""
+    if not jit.enabled():
+        return None
+    substeps_ = jit.compile_chain([_rk4_substeps])["_rk4_substeps"]
+    sin, cos = jit.scalar_math()["sin"], jit.scalar_math()["cos"]
+
+    def kernel(x, u1, u2, epsilon, d_y, d_z, dt, substeps, sin_cos_phi):  # numba types them
+        return substeps_(x, u1, u2, epsilon, d_y, d_z, dt, substeps, sin, cos, sin_cos_phi)
+
+    return jit.njit(kernel)
 
 
 def rk4_step_batch(
