@@ -7,7 +7,8 @@ they call rebound to the compiled callees), so a compiled kernel executes the IE
 operations of the Python float path in the same order; tests pin the two bitwise.
 
 numba is optional. Compilation is off when it is not installed or when the environment
-variable ``AIRSHIP_GYM_JIT=0`` is set (read at each :func:`enabled` call). Float errors
+variable ``AIRSHIP_GYM_JIT=0`` is set (read when a kernel is first looked up; the kernels
+are cached per process, so set it before the first env steps). Float errors
 follow numpy's model (overflow gives inf, 0/0 NaN, no exception), which the envs' divergence
 tests catch like the Python path's exceptions.
 """
