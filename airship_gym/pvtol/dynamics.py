@@ -154,9 +154,9 @@ def rk4_step(
     """
     kernel = _compiled_rk4()
     if kernel is not None:
-        return kernel(tuple(x), float(u[0]), float(u[1]), float(epsilon),
-                      float(disturbance[0]), float(disturbance[1]), float(dt), int(substeps),
-                      sin_cos_phi)
+        # (numba compiles one version per argument-type combination; floats are the usual)
+        return kernel(tuple(x), u[0], u[1], epsilon, disturbance[0], disturbance[1], dt,
+                      substeps, sin_cos_phi)
     return _rk4_substeps(
         x, u[0], u[1], epsilon, disturbance[0], disturbance[1], dt, substeps,
         math.sin, math.cos, sin_cos_phi,
