@@ -144,11 +144,8 @@ def build_config(
             "scale": float(run["residual_scale"]),
             "options": dict(run["residual_options"] or {}),
         }
-        penalty = float(run["residual_penalty"])
-        if not penalty >= 0.0:
-            raise ValueError(f"residual_penalty must be >= 0, got {run['residual_penalty']!r}")
-        if penalty:
-            residual["penalty"] = penalty
+        if run["residual_penalty"]:  # checked (>= 0) by the wrapper, the one place that uses it
+            residual["penalty"] = float(run["residual_penalty"])
     total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")
