@@ -40,12 +40,25 @@ def _check_info(info_v: dict, info_s: dict) -> None:
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
 
+PATHS = ["compiled", "numpy"]
+
+
+def _use_path(vec: PVTOLTrackVectorEnv, path: str) -> None:
+    """Run ``vec`` by the compiled pass or the numpy columns (both are pinned to single envs)."""
+    if path == "numpy":
+        vec._kernel = None
+    elif vec._kernel is None:
+        pytest.skip("numba not installed or AIRSHIP_GYM_JIT=0")
+
+
+@pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 @pytest.mark.parametrize("kwargs", CONDITIONS)
-def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
+def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode, path: str) -> None:
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, PVTOLTrackVectorEnv)
+    _use_path(vec, path)
     ref = single_envs(ENV_ID, vec, mode)
     obs_v, _info_v = vec.reset(seed=11)
     obs_s, _info_s = ref.reset(seed=11)
@@ -53,6 +66,24 @@ def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> No
     ends, early = step_both(vec, ref, _actions(3 * 50 + 7), mode, obs_tol=(1e-6, 1e-6),
                             reward_tol=(1e-6, 1e-9), check_info=_check_info)
     assert ends > N and early > 0  # autoresets happened, some after an early termination
+
+
+@pytest.mark.parametrize("kwargs", CONDITIONS)
+def test_compiled_pass_is_bitwise_the_single_env(kwargs: dict) -> None:
+    """Same libm sin/cos, same operations in the same order: equal bits, not just close
+    (the reward to an ulp: numba, like numpy, takes ``** 0.5`` as ``sqrt``, CPython as
+    ``pow``)."""
+    vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
+                       **SHORT, **kwargs)
+    _use_path(vec, "compiled")
+    ref = single_envs(ENV_ID, vec, AutoresetMode.NEXT_STEP)
+    np.testing.assert_array_equal(vec.reset(seed=3)[0], ref.reset(seed=3)[0])
+    for a in _actions(120):
+        out_v, out_s = vec.step(a), ref.step(a)
+        for j in (0, 2, 3):
+            np.testing.assert_array_equal(out_v[j], out_s[j])
+        np.testing.assert_allclose(out_v[1], out_s[1], rtol=3e-16, atol=0)
+        np.testing.assert_array_equal(out_v[4]["state"], out_s[4]["state"])
 
 
 def test_reset_seeds_sub_envs_with_consecutive_seeds_and_conditions_are_seeded() -> None:

@@ -45,6 +45,7 @@ from airship_gym.envs.pvtol_track import (
     tracking_observation,
     within_limits,
 )
+from airship_gym.envs.pvtol_track_kernel import compiled_advance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_step_batch
 
 PER_ENV_OPTIONS: dict[str, int] = {
@@ -146,6 +147,13 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._constant_disturbance = constants if np.any(constants) else None
         self._gusty = np.array([c.disturbance.has_gusts for c in configs])
         self._gust_paths = np.zeros((n, self.n_steps, 2)) if self._gusty.any() else None
+        # the compiled pass (None: the numpy path) and its per-env columns
+        self._kernel = compiled_advance()
+        self._epsilon_column = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
+        self._constant_rows = (
+            np.zeros((n, 2)) if self._constant_disturbance is None
+            else np.ascontiguousarray(self._constant_disturbance, dtype=float)
+        )
 
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
@@ -155,7 +163,10 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, n)
 
-        self._x = np.asfortranarray(self._initial_states)
+        # the numpy path works on state columns (Fortran order), the compiled one on rows
+        self._x = (np.asfortranarray if self._kernel is None else np.ascontiguousarray)(
+            self._initial_states
+        )
         self._k = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, 14), dtype=np.float32)
         self._sin_cos_phi = np.empty((2, n))  # of self._x's rolls (set at reset)
@@ -267,20 +278,28 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)
         return x0
 
+    def _disturbances(self) -> np.ndarray | None:
+        """(N, 2) disturbances held over this step (None: zero everywhere)."""
+        d = self._constant_disturbance
+        if self._gust_paths is not None:
+            rows = np.minimum(self._k, self.n_steps - 1)
+            gust = self._gust_paths[np.arange(self.num_envs), rows]
+            d = np.where(self._gusty[:, None], gust, 0.0 if d is None else d)
+        return d
+
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """The batched RK4 step of every sub-env; obs, reward, terminated, truncated, info."""
+        """Every sub-env's step (:meth:`PVTOLTrackEnv.step`); obs, reward, terminated,
+        truncated, info. One compiled pass (:mod:`.pvtol_track_kernel`) or numpy columns."""
+        if self._kernel is not None:
+            return self._advance_compiled(a)
         n = self.num_envs
         a = np.clip(a, -1.0, 1.0)
         a1, a2 = a.T
         u = np.stack(control_from_action(a1, a2, self._a_scale, ARRAY_OPS), axis=1)
         k_old = self._k
-        d = self._constant_disturbance
-        if self._gust_paths is not None:
-            rows = np.minimum(k_old, self.n_steps - 1)
-            gust = self._gust_paths[np.arange(n), rows]
-            d = np.where(self._gusty[:, None], gust, 0.0 if d is None else d)
+        d = self._disturbances()
         with np.errstate(over="ignore", invalid="ignore"):
             # Fortran order: the state columns the batched RK4 works on are contiguous
             x_new = np.asfortranarray(
@@ -310,6 +329,46 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         truncated = ~terminated & (k >= self.n_steps)
         self._x, self._k, self._obs = x, k, obs
         info = self._info(n, t, x, ref, u, ~ok)
+        return obs, reward, terminated, truncated, info
+
+    def _advance_compiled(
+        self, a: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """:meth:`_advance` by :func:`~.pvtol_track_kernel.advance_rows`, fresh output arrays
+        (the arrays returned by earlier steps are the caller's)."""
+        n = self.num_envs
+        d = self._disturbances()
+        d = self._constant_rows if d is None else np.ascontiguousarray(d, dtype=float)
+        if self._ref_table is not None:
+            ref, by_step = self._ref_table, True
+        else:
+            k = np.minimum(self._k + 1, self.n_steps)
+            ref, by_step = np.array(np.broadcast_arrays(*self._reference(k))), False
+        x = np.empty((n, 6))
+        sc = np.empty((2, n))
+        obs = np.empty((n, 14), dtype=np.float32)
+        reward = np.empty(n)
+        terminated = np.empty(n, dtype=bool)
+        truncated = np.empty(n, dtype=bool)
+        u = np.empty((n, 2))
+        diverged = np.empty(n, dtype=bool)
+        reference = np.empty((n, 2))
+        error = np.empty((n, 2))
+        self._kernel(
+            self._x, self._sin_cos_phi, self._k, a, self._a_scale, self._epsilon_column, d,
+            ref, by_step, self.dt, self.substeps, self.n_steps, self.max_position_error,
+            self.max_abs_phi, self.episode_duration, self._autoreset, self._obs,
+            x, sc, obs, reward, terminated, truncated, u, diverged, reference, error,
+        )
+        k = self._k + 1
+        self._x, self._k, self._obs, self._sin_cos_phi = x, k, obs, sc
+        mask = np.ones(n, dtype=bool)
+        info = {
+            "time": k * self.dt, "state": x.copy(), "reference": reference,
+            "tracking_error": error, "control": u, "phi": x[:, 4].copy(), "diverged": diverged,
+        }
+        for key in _INFO_KEYS:
+            info["_" + key] = mask
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering
