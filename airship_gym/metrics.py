@@ -160,11 +160,14 @@ def glide_step_reward(
     ``c_path = min(|d| / 20 m, 1)``; ``a`` is the normalized action. Tracking within 1 deg,
     0.02 m/s and 2 m costs about 0.3 per simulated second. Pure Python (called every step).
     """
+    effort = 0.0
+    for a in action:  # a loop, no list: compiled by numba (the vector env) it allocates none
+        effort += a * a
     cost = (
         min(abs(glide_angle_error_deg) / GLIDE_ANGLE_SCALE_DEG, 1.0)
         + min(abs(speed_error) / GLIDE_SPEED_SCALE, 1.0)
         + min(abs(path_deviation) / GLIDE_PATH_SCALE, 1.0)
-        + GLIDE_EFFORT_WEIGHT * sum([a * a for a in action])  # (a list: faster than a genexpr)
+        + GLIDE_EFFORT_WEIGHT * effort
     )
     return -dt * cost
 

@@ -8,7 +8,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
+from vector_checks import (
+    PATHS,
+    check_render_first_or_all,
+    check_reset_mask,
+    single_envs,
+    step_both,
+    use_path,
+)
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym import metrics
@@ -52,12 +59,14 @@ def _check_info(info_v: dict, info_s: dict) -> None:
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
 
+@pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 @pytest.mark.parametrize("kwargs", CONDITIONS)
-def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
+def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode, path: str) -> None:
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, AirshipGlideVectorEnv)
+    use_path(vec, path)
     ref = single_envs(ENV_ID, vec, mode)
     obs_v, info_v = vec.reset(seed=11)
     obs_s, info_s = ref.reset(seed=11)
@@ -116,8 +125,10 @@ def test_reset_mask_and_state_option() -> None:
     np.testing.assert_array_equal(info["state"], np.broadcast_to(x2, (3, len(x))))
 
 
-def test_divergence_terminates_like_the_single_env() -> None:
+@pytest.mark.parametrize("path", PATHS)
+def test_divergence_terminates_like_the_single_env(path: str) -> None:
     vec = AirshipGlideVectorEnv(2)
+    use_path(vec, path)
     single = gym.make(ENV_ID).unwrapped
     x = np.array(single.reset(seed=0)[1]["state"])
     x[2] = 1e200

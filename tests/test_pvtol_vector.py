@@ -8,7 +8,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
+from vector_checks import (
+    PATHS,
+    check_render_first_or_all,
+    check_reset_mask,
+    single_envs,
+    step_both,
+    use_path,
+)
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.envs import pvtol_track as task
@@ -40,17 +47,6 @@ def _check_info(info_v: dict, info_s: dict) -> None:
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
 
-PATHS = ["compiled", "numpy"]
-
-
-def _use_path(vec: PVTOLTrackVectorEnv, path: str) -> None:
-    """Run ``vec`` by the compiled pass or the numpy columns (both are pinned to single envs)."""
-    if path == "numpy":
-        vec._kernel = None
-    elif vec._kernel is None:
-        pytest.skip("numba not installed or AIRSHIP_GYM_JIT=0")
-
-
 @pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 @pytest.mark.parametrize("kwargs", CONDITIONS)
@@ -58,7 +54,7 @@ def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode, path:
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, PVTOLTrackVectorEnv)
-    _use_path(vec, path)
+    use_path(vec, path)
     ref = single_envs(ENV_ID, vec, mode)
     obs_v, _info_v = vec.reset(seed=11)
     obs_s, _info_s = ref.reset(seed=11)
@@ -75,7 +71,7 @@ def test_compiled_pass_is_bitwise_the_single_env(kwargs: dict) -> None:
     ``pow``)."""
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        **SHORT, **kwargs)
-    _use_path(vec, "compiled")
+    use_path(vec, "compiled")
     ref = single_envs(ENV_ID, vec, AutoresetMode.NEXT_STEP)
     np.testing.assert_array_equal(vec.reset(seed=3)[0], ref.reset(seed=3)[0])
     for a in _actions(120):
@@ -209,3 +205,25 @@ def test_reused_roll_trig_is_bitwise_and_keyed_by_the_roll() -> None:
     fresh.reset(seed=0, options={"initial_state": a.state})
     out_a, out_f = a.step(np.zeros(2, np.float32)), fresh.step(np.zeros(2, np.float32))
     assert out_a[4]["state"].tolist() == out_f[4]["state"].tolist()
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_divergence_terminates_like_the_single_env(path: str) -> None:
+    """A sub-env whose state leaves the 1e6 limit ends like the single env: the last finite
+    state and observation, the penalty, ``diverged``; the others step on."""
+    x_bad = (1.5, 0.0, -0.5, 0.2, 0.28, 1e6 - 0.1)  # phi' crosses 1e6 with a2 = +1
+    vec = PVTOLTrackVectorEnv(2, u2_bounds=(-40.0, 40.0))
+    use_path(vec, path)
+    single = gym.make(ENV_ID, u2_bounds=(-40.0, 40.0)).unwrapped
+    x0 = np.array([x_bad, task.PAPER_INITIAL_STATE])
+    obs0, _ = vec.reset(seed=0, options={"initial_state": x0})
+    single.reset(seed=0, options={"initial_state": x_bad})
+    a = np.array([[0.0, 1.0], [0.0, 1.0]], np.float32)
+    obs, reward, term, _, info = vec.step(a)
+    obs1, reward1, term1, _, info1 = single.step(a[0])
+    assert term[0] and term1 and info["diverged"][0] and info1["diverged"]
+    assert not term[1] and not info["diverged"][1]
+    np.testing.assert_array_equal(obs[0], obs1)
+    np.testing.assert_array_equal(obs[0], obs0[0])
+    np.testing.assert_array_equal(info["state"][0], x_bad)
+    assert reward[0] == pytest.approx(reward1, rel=1e-12)

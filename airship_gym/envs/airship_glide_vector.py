@@ -46,6 +46,7 @@ from airship_gym.envs.airship_glide import (
     left_envelope,
     time_to_switch,
 )
+from airship_gym.envs.airship_glide_kernel import compiled_kernels
 from airship_gym.envs.batched_vector import BatchedVectorEnv
 
 PER_ENV_OPTIONS: dict[str, int] = {
@@ -224,6 +225,18 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self.observation_space = batch_space(self.single_observation_space, n)
         self.state_names = template.state_names
 
+        # the compiled passes (mean wind only: a gust is a Python call per env and stage)
+        self._kernels = None if self._gusty.any() else compiled_kernels(self._consts, self._accel)
+        scales = np.broadcast_arrays(*[np.asarray(v, float) for v in self._scales])
+        self._task = (
+            self._targets, self._last.astype(np.int64), self._switch_thresholds.astype(float),
+            np.ascontiguousarray(self._legs, dtype=float), np.ascontiguousarray(
+                np.stack([np.broadcast_to(v, (n,)) for v in scales], axis=1)),
+            self._segment_info.astype(float),
+        )
+        self._wind_rows = np.ascontiguousarray(self._mean_wind, dtype=float)
+        self._has_wind_rows = np.array([c._has_wind for c in configs])
+
         self._x = self._starts.copy()
         self._k = np.zeros(n, dtype=np.int64)
         self._mdot_q = np.zeros(n)
@@ -284,23 +297,49 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             obs[j] = v
         if not (np.all(obs <= OBS_BOUND) and np.all(obs >= -OBS_BOUND)):  # far outside
             obs = np.where(np.isnan(obs), 0.0, np.clip(obs, -OBS_BOUND, OBS_BOUND))
+        info = self._info(idx, t, obs_x, seg, V_a, xi, dev, control, diverged)
+        return obs.T.astype(np.float32), info
+
+    def _info(
+        self, idx: np.ndarray, t: np.ndarray, x: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+        xi: np.ndarray, dev: np.ndarray, control: np.ndarray, diverged: np.ndarray,
+    ) -> dict[str, Any]:
+        """The batched info of sub-envs ``idx`` (the single env's ``_info_dict``)."""
+        m = len(idx)
         seg_info = self._segment_info[idx, seg]
         xi_deg = np.degrees(xi)
         info: dict[str, Any] = {
-            "time": t, "state": obs_x.copy(), "segment": seg,
+            "time": t, "state": x.copy(), "segment": seg,
             "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
             "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
             "target_theta": seg_info[:, 4], "target_u": seg_info[:, 5],
             "target_w": seg_info[:, 6],
             "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
             "glide_angle_error_deg": xi_deg - seg_info[:, 0],
-            "airspeed_error": V_a - seg_info[:, 1], "position": obs_x[:, -2:].copy(),
+            "airspeed_error": V_a - seg_info[:, 1], "position": x[:, -2:].copy(),
             "path_deviation": dev, "control": control, "diverged": diverged,
         }
         mask = np.ones(m, dtype=bool)
         for key in INFO_KEYS:
             info["_" + key] = mask
-        return obs.T.astype(np.float32), info
+        return info
+
+    def _observe_compiled(
+        self, x: np.ndarray, step: int, mdot_q: np.ndarray, idx: np.ndarray,
+        control: np.ndarray, diverged: np.ndarray,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """:meth:`_observe` of sub-envs ``idx``, all at step ``step``, by the compiled pass."""
+        m = len(idx)
+        obs = np.empty((m, OBS_DIM), dtype=np.float32)
+        seg = np.empty(m, dtype=np.int64)
+        V_a, xi, dev = np.empty(m), np.empty(m), np.empty(m)
+        self._kernels[1](  # type: ignore[index]
+            np.ascontiguousarray(x), idx, step, self.dt, mdot_q, self._task, self._wind_rows,
+            self._has_wind_rows, self.params.m_y, self.segment_duration, obs, seg, V_a, xi,
+            dev,
+        )
+        t = np.full(m, step * self.dt)
+        return obs, self._info(idx, t, x, seg, V_a, xi, dev, control, diverged)
 
     def _start(
         self, idx: np.ndarray, states: np.ndarray | None, copy: bool = True
@@ -326,10 +365,12 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._k[idx] = 0
         self._mdot_q[idx] = 0.0
         m = len(idx)
-        obs, info = self._observe(
-            x0, np.zeros(m, np.int64), np.zeros(m), idx,
-            np.zeros((m, len(self.control_bounds))), np.zeros(m, bool),
-        )
+        control, diverged = np.zeros((m, len(self.control_bounds))), np.zeros(m, bool)
+        if self._kernels is not None:
+            obs, info = self._observe_compiled(x0, 0, np.zeros(m), idx, control, diverged)
+        else:
+            obs, info = self._observe(x0, np.zeros(m, np.int64), np.zeros(m), idx, control,
+                                      diverged)
         self._obs[idx] = obs
         return obs, info
 
@@ -355,7 +396,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """The batched RK4 step of every sub-env; obs, reward, terminated, truncated, info."""
+        """Every sub-env's step (:meth:`AirshipGlideEnv.step`); obs, reward, terminated,
+        truncated, info. One compiled pass (:mod:`.airship_glide_kernel`) or numpy columns."""
+        if self._kernels is not None:
+            return self._advance_compiled(a)
         n = self.num_envs
         k_dim = len(self.control_bounds)
         a = np.clip(a, -1.0, 1.0)
@@ -396,6 +440,31 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             )
         truncated = ~terminated & (k >= self._n_steps)
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
+        return obs, reward, terminated, truncated, info
+
+    def _advance_compiled(
+        self, a: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """:meth:`_advance` by :func:`~.airship_glide_kernel.advance_rows` (fresh arrays)."""
+        n = self.num_envs
+        x = np.empty(self._x.shape)
+        mdot_q, reward = np.empty(n), np.empty(n)
+        obs = np.empty((n, OBS_DIM), dtype=np.float32)
+        terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+        control = np.empty((n, len(self.control_bounds)))
+        diverged = np.empty(n, dtype=bool)
+        seg = np.empty(n, dtype=np.int64)
+        V_a, xi, dev = np.empty(n), np.empty(n), np.empty(n)
+        self._kernels[0](  # type: ignore[index]
+            np.ascontiguousarray(self._x), self._k, a, self.control_bounds,
+            self.dt, self.substeps, self._mdot_q, self._obs, self._task, self._wind_rows,
+            self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
+            self._n_steps, self._duration, self._autoreset, x, mdot_q, obs, reward,
+            terminated, truncated, control, diverged, seg, V_a, xi, dev,
+        )
+        k = self._k + 1
+        self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
+        info = self._info(np.arange(n), k * self.dt, x, seg, V_a, xi, dev, control, diverged)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering

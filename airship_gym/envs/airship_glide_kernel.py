@@ -1,0 +1,234 @@
+"""One compiled pass over all sub-envs for :class:`~airship_gym.envs.airship_glide_vector.
+AirshipGlideVectorEnv` in mean wind (numba; gusts and installs without numba use the numpy
+path).
+
+:func:`advance_rows` is the single env's step (:meth:`~airship_gym.envs.airship_glide.
+AirshipGlideEnv.step`) as a loop over rows, and :func:`observe_rows` its observation (for
+resets): they call the same functions — the RK4 substeps of :mod:`airship_gym.airship.
+glide_rk4`, the task rules of :mod:`airship_gym.envs.airship_glide`, the path deviation of
+:mod:`airship_gym.airship.glide_path` and the rewards of :mod:`airship_gym.metrics` — compiled
+by :func:`airship_gym.jit.compile_chain`. Two rules are restated in loop form, each equal by
+construction and pinned by the vector-vs-single tests: the segment index (``bisect_right`` on
+the switch thresholds, :meth:`~airship_gym.airship.glide_path.GlideSchedule.segment_index`)
+and :func:`~airship_gym.envs.airship_common.clip_observation` (entry by entry: inside the
+bounds ``min(max(v, -B), B) == v``). Why: the numpy step makes ~600 passes over (N,)
+temporaries (~1.6 us per env) and ~1 ms of call overhead; compiled, the RK4 is ~0.35 us per
+env.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from airship_gym import jit
+from airship_gym.airship import glide_rk4
+from airship_gym.airship.glide_path import signed_path_deviation
+from airship_gym.envs.airship_common import OBS_BOUND
+from airship_gym.envs.airship_glide import (
+    ElementOps,
+    _where_float,
+    air_relative_glide,
+    glide_observation,
+    internal_motion,
+    left_envelope,
+    time_to_switch,
+)
+from airship_gym.metrics import (
+    glide_loss_cost_rate,
+    glide_step_reward,
+    glide_termination_penalty,
+    termination_penalty,
+)
+
+Task = tuple[np.ndarray, ...]
+"""``(targets (N, S, 5), last (N,), thresholds (T,), legs (N, S, 4), scales (N, 6),
+segment_info (N, S, 7))``: the single env's per-segment tables, padded to S segments."""
+
+
+def observe_row(
+    s: Any, step: int, dt: float, mdot_q: float, i: int, task: Task, wind: np.ndarray,
+    has_wind: np.ndarray, accel: bool, m_y: float, segment_duration: float, obs: np.ndarray,
+    j: int, ops: ElementOps,
+) -> tuple[int, float, float, float]:
+    """Sub-env ``i``'s observation of state ``s`` after ``step`` steps into ``obs[j]`` (the
+    single env's ``_observe``); returns ``(segment, V_a, xi, path deviation)`` for the info."""
+    targets, last, thresholds, legs, scales, _ = task
+    t = step * dt
+    seg = 0
+    while seg < thresholds.shape[0] and thresholds[seg] <= t:  # bisect_right
+        seg += 1
+    seg = min(seg, last[i])
+    nxt = min(seg + 1, last[i])
+    if has_wind[i]:
+        V_a, xi = air_relative_glide(s[0], s[2], s[3], (wind[i, 0], wind[i, 1]), ops)
+    else:
+        V_a, xi = air_relative_glide(s[0], s[2], s[3], None, ops)
+    dev = signed_path_deviation(s[-2], s[-1], legs[i])
+    tg, fw, sc = targets[i, seg], targets[i, nxt], scales[i]
+    values = glide_observation(
+        s, internal_motion(s, accel, m_y, mdot_q), V_a, xi, (tg[0], tg[1], tg[2], tg[3]),
+        (fw[0], fw[1], fw[2], fw[3]),
+        time_to_switch(t, tg[4], seg == last[i], segment_duration, ops), dev,
+        (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]),
+    )
+    for c in range(len(values)):
+        v = values[c]
+        obs[j, c] = min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0  # clip_observation
+    return seg, V_a, xi, dev
+
+
+def observe_rows(
+    x: np.ndarray, idx: np.ndarray, step: int, dt: float, mdot_q: np.ndarray, task: Task,
+    wind: np.ndarray, has_wind: np.ndarray, accel: bool, m_y: float, segment_duration: float,
+    row: Callable, ops: ElementOps, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray,
+) -> None:
+    """Observations (and info columns) of sub-envs ``idx`` at step ``step``: output row ``j``
+    and ``x[j]``, ``mdot_q[j]`` are sub-env ``idx[j]``'s."""
+    for j in range(idx.shape[0]):
+        seg[j], V_a[j], xi[j], dev[j] = observe_row(
+            row(x, j), step, dt, mdot_q[j], idx[j], task, wind, has_wind, accel, m_y,
+            segment_duration, obs, j, ops)
+
+
+def advance_rows(
+    x: np.ndarray, k: np.ndarray, a: np.ndarray, bounds: np.ndarray, accel: bool,
+    consts: Any, dt: float, substeps: int, mdot_q: np.ndarray, obs_prev: np.ndarray,
+    task: Task, wind: np.ndarray, has_wind: np.ndarray, m_y: float, segment_duration: float,
+    limits: Any, n_steps: np.ndarray, duration: np.ndarray, no_penalty: np.ndarray,
+    row: Callable, clipped: Callable, substep: Callable, math_ops: Any, ops: ElementOps,
+    x_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray, reward: np.ndarray,
+    terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
+    diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
+    dev: np.ndarray,
+) -> None:
+    """Step row ``i`` of ``x`` (N, dim) with action ``a[i]`` (the single env's ``step``) and
+    write the output rows; ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped
+    action tuple, ``substep`` is the RK4 substep
+    of the layout (``accel``), ``wind`` (N, 2) the mean inertial winds; ``no_penalty`` rows
+    are not charged the termination penalty (they autoreset next step), ``obs_prev`` the
+    observations diverged rows keep."""
+    n_act = a.shape[1]
+    h = dt / substeps
+    for i in range(x.shape[0]):
+        for c in range(n_act):
+            control[i, c] = min(max(a[i, c], -1.0), 1.0) * bounds[c]  # checked_action's clip
+        U1 = control[i, 0]
+        U = (U1, 0.0, control[i, 1]) if accel else (U1, control[i, 1], control[i, 2])
+        s = row(x, i)
+        new = s
+        if wind[i, 0] != 0.0 or wind[i, 1] != 0.0:
+            w = (wind[i, 0], wind[i, 1], 0.0, 0.0)
+            for _ in range(substeps):
+                new = substep(new, U, consts, w, w, w, h, math_ops)
+        else:  # _sample_or_still: an all-zero sample is still air
+            for _ in range(substeps):
+                new = substep(new, U, consts, None, None, None, h, math_ops)
+        ok = True
+        for v in new:
+            ok = ok and math.isfinite(v)
+        step = k[i] + 1
+        mq_rate = mdot_q[i]
+        if ok:
+            s = new
+            if not accel:
+                mq_rate = control[i, 2]
+        mdot_q_out[i] = mq_rate
+        seg[i], V_a[i], xi[i], dev[i] = observe_row(
+            s, step, dt, mq_rate, i, task, wind, has_wind, accel, m_y, segment_duration, obs,
+            i, ops)
+        if not ok:
+            obs[i] = obs_prev[i]
+        for c in range(len(s)):
+            x_out[i, c] = s[c]
+        target = task[5][i, seg[i]]  # (target_glide_angle_deg, target_airspeed, ...)
+        rew = glide_step_reward(ops.degrees(xi[i]) - target[0], V_a[i] - target[1], dev[i],
+                                clipped(a, i), dt)
+        r1, _, mq, _, r3, _ = internal_motion(s, accel, m_y, mq_rate)
+        lost = not ok or left_envelope(s[0], r1, mq, r3, limits, ops)
+        if lost and not no_penalty[i]:
+            if not ok:  # a diverged step costs the worst rate
+                rew = -dt * glide_loss_cost_rate(n_act)
+            rew += glide_termination_penalty(duration[i] - step * dt, n_act)
+        reward[i] = rew
+        terminated[i] = lost
+        truncated[i] = not lost and step >= n_steps[i]
+        diverged[i] = not ok
+
+
+def _row12(x: np.ndarray, i: int) -> tuple[float, ...]:
+    return (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], x[i, 6], x[i, 7], x[i, 8],
+            x[i, 9], x[i, 10], x[i, 11])
+
+
+def _row11(x: np.ndarray, i: int) -> tuple[float, ...]:
+    return (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], x[i, 6], x[i, 7], x[i, 8],
+            x[i, 9], x[i, 10])
+
+
+def _clipped2(a: np.ndarray, i: int) -> tuple[float, float]:
+    return (min(max(a[i, 0], -1.0), 1.0), min(max(a[i, 1], -1.0), 1.0))
+
+
+def _clipped3(a: np.ndarray, i: int) -> tuple[float, float, float]:
+    return (min(max(a[i, 0], -1.0), 1.0), min(max(a[i, 1], -1.0), 1.0),
+            min(max(a[i, 2], -1.0), 1.0))
+
+
+def _degrees(v: float) -> float:
+    return math.degrees(v)
+
+
+def _minimum(a: float, b: float) -> float:
+    return min(a, b)
+
+
+def _maximum(a: float, b: float) -> float:
+    return max(a, b)
+
+
+@functools.lru_cache(maxsize=8)
+def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable] | None:
+    """``(advance, observe)``: :func:`advance_rows` and :func:`observe_rows` compiled for
+    the model constants ``consts`` and the state layout ``accel`` (built in: LLVM folds
+    them, ~0.15 us per env of RK4), with the arguments but ``consts``, ``row``, ``clipped``,
+    ``substep``, the ops and ``accel``; None without numba or with ``AIRSHIP_GYM_JIT=0``."""
+    if not jit.enabled():
+        return None
+    chain = jit.compile_chain([
+        _where_float, _degrees, _minimum, _maximum, _row12, _row11, _clipped2, _clipped3,
+        air_relative_glide,
+        signed_path_deviation, internal_motion, glide_observation, time_to_switch,
+        left_envelope, termination_penalty, glide_loss_cost_rate, glide_step_reward,
+        glide_termination_penalty, observe_row, observe_rows, advance_rows,
+    ])
+    f = jit.scalar_math()
+    ops = ElementOps(f["sin"], f["cos"], f["hypot"], f["atan2"], chain["_degrees"],
+                     chain["_minimum"], chain["_maximum"], chain["_where_float"])
+    math_ops = jit.math_ops()
+    substep = glide_rk4._compiled_substeps()["rk4_substep_accel" if accel else
+                                            "rk4_substep_force"]
+    row = chain["_row12" if accel else "_row11"]
+    clipped = chain["_clipped2" if accel else "_clipped3"]
+    advance, observe = chain["advance_rows"], chain["observe_rows"]
+
+    def advance_kernel(x, k, a, bounds, dt, substeps, mdot_q, obs_prev, task, wind,
+                       has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty,
+                       x_out, mdot_q_out, obs, reward, terminated, truncated, control,
+                       diverged, seg, V_a, xi, dev):  # numba types them
+        advance(x, k, a, bounds, accel, consts, dt, substeps, mdot_q, obs_prev, task, wind,
+                has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty, row,
+                clipped, substep, math_ops, ops, x_out, mdot_q_out, obs, reward, terminated,
+                truncated, control, diverged, seg, V_a, xi, dev)
+
+    def observe_kernel(x, idx, step, dt, mdot_q, task, wind, has_wind, m_y, segment_duration,
+                       obs, seg, V_a, xi, dev):
+        observe(x, idx, step, dt, mdot_q, task, wind, has_wind, accel, m_y, segment_duration,
+                row, ops, obs, seg, V_a, xi, dev)
+
+    return jit.njit(advance_kernel), jit.njit(observe_kernel)
