@@ -228,6 +228,33 @@ def test_fast_path_steps_match_shared_rk4(kwargs):
     np.testing.assert_allclose(shared.state, expected, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("kwargs", OPTION_SETS)
+def test_compiled_step_matches_the_python_float_step(kwargs):
+    """The one-call compiled step (mean wind, numba) against the Python float step: the
+    same functions, CPython's vs the C library's hypot (an ulp per call)."""
+    compiled, python = AirshipGlideEnv(**kwargs), AirshipGlideEnv(**kwargs)
+    python._step_kernel = False  # the Python float path
+    if compiled.wind.has_gusts or not compiled._compiled_step():
+        pytest.skip("no compiled step (gusts, numba missing or AIRSHIP_GYM_JIT=0)")
+    rng = np.random.default_rng(3)
+    ends = 0
+    for episode in range(3):
+        np.testing.assert_array_equal(compiled.reset(seed=episode)[0],
+                                      python.reset(seed=episode)[0])
+        for _ in range(200):
+            a = rng.uniform(-1.0, 1.0, compiled.action_space.shape) * rng.uniform() ** 3
+            out_c, out_p = compiled.step(a), python.step(a)
+            np.testing.assert_allclose(out_c[0], out_p[0], rtol=1e-6, atol=1e-6)
+            assert out_c[1] == pytest.approx(out_p[1], rel=1e-9, abs=1e-12)
+            assert out_c[2:4] == out_p[2:4]
+            for key in ("state", "glide_angle_deg", "airspeed", "path_deviation", "segment"):
+                np.testing.assert_allclose(out_c[4][key], out_p[4][key], rtol=1e-9, atol=1e-9)
+            if out_c[2] or out_c[3]:
+                ends += 1
+                break
+    assert ends > 0 and compiled._step_kernel and python._step_kernel is False
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     path=st.lists(st.sampled_from([-40.0, -30.0, -20.0, -12.0, 12.0, 20.0, 30.0, 40.0]),

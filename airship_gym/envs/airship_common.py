@@ -237,6 +237,7 @@ class AirshipPathEnv(gym.Env):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_figure"] = None  # matplotlib figures are rebuilt on demand
-        if "_stepper" in state:
-            state["_stepper"] = None  # a compiled closure: looked up again on the next step
+        for name in ("_stepper", "_step_kernel"):  # compiled: looked up again on the next step
+            if name in state:
+                state[name] = None
         return state

@@ -402,6 +402,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = longitudinal_constants(self.params)
         self._stepper: FloatStepper | None = None  # float_stepper(...), set on the first step
+        self._step_kernel: Callable | bool | None = None  # _compiled_step(), ditto
         self._targets = tuple(
             (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
             for g in self.schedule.segments
@@ -481,6 +482,11 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._check_can_step()
         a = checked_action(action, len(self.control_bounds))
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
+        kernel = self._step_kernel
+        if kernel is None and self.use_fast_path and not self.wind.has_gusts:
+            kernel = self._step_kernel = self._compiled_step()
+        if kernel and self.use_fast_path:
+            return self._step_compiled(kernel, a, control)
         new = self._integrate(self._step_count * self.dt, control)
         self._step_count += 1
         if not all(map(math.isfinite, new)):  # diverged
@@ -510,6 +516,44 @@ class AirshipGlideEnv(AirshipPathEnv):
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
+    def _compiled_step(self) -> Callable | bool:
+        """The compiled step of :mod:`airship_gym.envs.airship_glide_kernel` (also the vector
+        env's) and this env's segment tables for it; False without numba."""
+        from airship_gym.envs.airship_glide_kernel import compiled_kernels, task_tables
+
+        kernels = compiled_kernels(self._consts, self._accel)
+        if kernels is None:
+            return False
+        self._task = task_tables([self])
+        return kernels[2]
+
+    def _step_compiled(
+        self, kernel: Callable, a: tuple[float, ...], control: tuple[float, ...]
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """:meth:`step` in one compiled call (mean wind): RK4, observation, reward, envelope."""
+        inputs = (control[0], 0.0, control[1]) if self._accel else control
+        step = self._step_count + 1
+        obs = np.empty((1, OBS_DIM), dtype=np.float32)
+        s, mdot_q, idx, V_a, xi, dev, reward, terminated, finite = kernel(
+            self._state, a, inputs, self._mdot_q, step, self.dt, self.substeps, self._task,
+            self._mean_wind_sample[:2], self._has_wind, self.params.m_y,
+            self.segment_duration, self._limits, self.schedule.duration, obs,
+        )
+        self._step_count = step
+        if not finite:
+            return self._diverged_step(
+                self._info(self._state, control, diverged=True), len(a),
+                metrics.glide_loss_cost_rate, metrics.glide_termination_penalty,
+            )
+        self._state, self._mdot_q = s, mdot_q
+        self._flown.append((s[-2], s[-1]))
+        obs = obs[0]
+        self._last_obs = obs
+        info = self._info_dict(step * self.dt, s, idx, V_a, xi, dev, control, False)
+        truncated = (not terminated) and step >= self._n_steps
+        self._end_if_done(terminated, truncated)
+        return obs, reward, terminated, truncated, info
+
     def _trim_state(self, wind_sample: np.ndarray) -> np.ndarray:
         """Eq-(31) state of the first segment's air-relative trim in the wind ``(W1, W3, ..)``."""
         seg = self.schedule.segments[0]

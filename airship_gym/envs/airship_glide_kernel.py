@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -50,13 +50,34 @@ Task = tuple[np.ndarray, ...]
 segment_info (N, S, 7))``: the single env's per-segment tables, padded to S segments."""
 
 
+def task_tables(envs: Sequence[Any]) -> Task:
+    """:data:`Task` of single glide envs (one row each; schedules padded with repeats of
+    their last segment: the first nearest leg and the clamped segment index are unchanged)."""
+    width = max(len(e._targets) for e in envs)
+
+    def padded(rows: Sequence[Any]) -> list[Any]:
+        return [*rows, *[rows[-1]] * (width - len(rows))]
+
+    longest = max(envs, key=lambda e: len(e._targets)).schedule
+    return (
+        np.array([padded(e._targets) for e in envs], dtype=float),
+        np.array([len(e._targets) - 1 for e in envs], dtype=np.int64),
+        np.array(longest.switch_thresholds, dtype=float),
+        np.array([padded(e._legs) for e in envs], dtype=float),
+        np.array([e._scales for e in envs], dtype=float),
+        np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in envs],
+                 dtype=float),
+    )
+
+
 def observe_row(
-    s: Any, step: int, dt: float, mdot_q: float, i: int, task: Task, wind: np.ndarray,
-    has_wind: np.ndarray, accel: bool, m_y: float, segment_duration: float, obs: np.ndarray,
+    s: Any, step: int, dt: float, mdot_q: float, i: int, task: Task, wind: tuple[float, float],
+    has_wind: bool, accel: bool, m_y: float, segment_duration: float, obs: np.ndarray,
     j: int, ops: ElementOps,
 ) -> tuple[int, float, float, float]:
     """Sub-env ``i``'s observation of state ``s`` after ``step`` steps into ``obs[j]`` (the
-    single env's ``_observe``); returns ``(segment, V_a, xi, path deviation)`` for the info."""
+    single env's ``_observe``; ``wind`` its mean inertial wind, used if ``has_wind``);
+    returns ``(segment, V_a, xi, path deviation)`` for the info."""
     targets, last, thresholds, legs, scales, _ = task
     t = step * dt
     seg = 0
@@ -64,8 +85,8 @@ def observe_row(
         seg += 1
     seg = min(seg, last[i])
     nxt = min(seg + 1, last[i])
-    if has_wind[i]:
-        V_a, xi = air_relative_glide(s[0], s[2], s[3], (wind[i, 0], wind[i, 1]), ops)
+    if has_wind:
+        V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, ops)
     else:
         V_a, xi = air_relative_glide(s[0], s[2], s[3], None, ops)
     dev = signed_path_deviation(s[-2], s[-1], legs[i])
@@ -91,9 +112,50 @@ def observe_rows(
     """Observations (and info columns) of sub-envs ``idx`` at step ``step``: output row ``j``
     and ``x[j]``, ``mdot_q[j]`` are sub-env ``idx[j]``'s."""
     for j in range(idx.shape[0]):
+        i = idx[j]
         seg[j], V_a[j], xi[j], dev[j] = observe_row(
-            row(x, j), step, dt, mdot_q[j], idx[j], task, wind, has_wind, accel, m_y,
-            segment_duration, obs, j, ops)
+            row(x, j), step, dt, mdot_q[j], i, task, (wind[i, 0], wind[i, 1]), has_wind[i],
+            accel, m_y, segment_duration, obs, j, ops)
+
+
+def step_row(
+    s: Any, act: Any, U: Any, mdot_q: float, step: int, i: int, dt: float, substeps: int,
+    consts: Any, task: Task, wind: tuple[float, float], has_wind: bool, accel: bool,
+    m_y: float, segment_duration: float, limits: Any, duration: float, charge: bool,
+    obs: np.ndarray, substep: Callable, math_ops: Any, ops: ElementOps,
+) -> tuple[Any, float, int, float, float, float, float, bool, bool]:
+    """Sub-env ``i``'s step (the single env's ``step`` from its clipped action ``act`` and
+    inputs ``U``) to step count ``step``: RK4, observation into ``obs[i]`` (of the kept state
+    when the step diverged; the caller keeps the last one), reward (with the termination
+    penalty if ``charge``) and envelope test. Returns ``(state kept, m_q' kept, segment,
+    V_a, xi, path deviation, reward, terminated, finite)``."""
+    h = dt / substeps
+    new = s
+    if wind[0] != 0.0 or wind[1] != 0.0:
+        w = (wind[0], wind[1], 0.0, 0.0)
+        for _ in range(substeps):
+            new = substep(new, U, consts, w, w, w, h, math_ops)
+    else:  # _sample_or_still: an all-zero sample is still air
+        for _ in range(substeps):
+            new = substep(new, U, consts, None, None, None, h, math_ops)
+    ok = True
+    for v in new:
+        ok = ok and math.isfinite(v)
+    if ok:
+        s = new
+        if not accel:
+            mdot_q = U[2]
+    seg, V_a, xi, dev = observe_row(s, step, dt, mdot_q, i, task, wind, has_wind, accel, m_y,
+                                    segment_duration, obs, i, ops)
+    target = task[5][i, seg]  # (target_glide_angle_deg, target_airspeed, ...)
+    reward = glide_step_reward(ops.degrees(xi) - target[0], V_a - target[1], dev, act, dt)
+    r1, _, mq, _, r3, _ = internal_motion(s, accel, m_y, mdot_q)
+    lost = not ok or left_envelope(s[0], r1, mq, r3, limits, ops)
+    if lost and charge:
+        if not ok:  # a diverged step costs the worst rate
+            reward = -dt * glide_loss_cost_rate(len(act))
+        reward += glide_termination_penalty(duration - step * dt, len(act))
+    return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
 
 
 def advance_rows(
@@ -107,55 +169,26 @@ def advance_rows(
     diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
     dev: np.ndarray,
 ) -> None:
-    """Step row ``i`` of ``x`` (N, dim) with action ``a[i]`` (the single env's ``step``) and
-    write the output rows; ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped
-    action tuple, ``substep`` is the RK4 substep
-    of the layout (``accel``), ``wind`` (N, 2) the mean inertial winds; ``no_penalty`` rows
-    are not charged the termination penalty (they autoreset next step), ``obs_prev`` the
-    observations diverged rows keep."""
-    n_act = a.shape[1]
-    h = dt / substeps
+    """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the
+    output rows; ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped action
+    tuple, ``substep`` is the RK4 substep of the layout (``accel``), ``wind`` (N, 2) the mean
+    inertial winds; ``no_penalty`` rows are not charged the termination penalty (they
+    autoreset next step), ``obs_prev`` the observations diverged rows keep."""
     for i in range(x.shape[0]):
-        for c in range(n_act):
-            control[i, c] = min(max(a[i, c], -1.0), 1.0) * bounds[c]  # checked_action's clip
-        U1 = control[i, 0]
-        U = (U1, 0.0, control[i, 1]) if accel else (U1, control[i, 1], control[i, 2])
-        s = row(x, i)
-        new = s
-        if wind[i, 0] != 0.0 or wind[i, 1] != 0.0:
-            w = (wind[i, 0], wind[i, 1], 0.0, 0.0)
-            for _ in range(substeps):
-                new = substep(new, U, consts, w, w, w, h, math_ops)
-        else:  # _sample_or_still: an all-zero sample is still air
-            for _ in range(substeps):
-                new = substep(new, U, consts, None, None, None, h, math_ops)
-        ok = True
-        for v in new:
-            ok = ok and math.isfinite(v)
+        act = clipped(a, i)  # checked_action's clip
+        for c in range(len(act)):
+            control[i, c] = act[c] * bounds[c]
+        U = (control[i, 0], 0.0, control[i, 1]) if accel else (
+            control[i, 0], control[i, 1], control[i, 2])  # accel: U_y3 = 0, r_y3 fixed
         step = k[i] + 1
-        mq_rate = mdot_q[i]
-        if ok:
-            s = new
-            if not accel:
-                mq_rate = control[i, 2]
-        mdot_q_out[i] = mq_rate
-        seg[i], V_a[i], xi[i], dev[i] = observe_row(
-            s, step, dt, mq_rate, i, task, wind, has_wind, accel, m_y, segment_duration, obs,
-            i, ops)
+        s, mdot_q_out[i], seg[i], V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
+            row(x, i), act, U, mdot_q[i], step, i, dt, substeps, consts, task,
+            (wind[i, 0], wind[i, 1]), has_wind[i], accel, m_y, segment_duration, limits,
+            duration[i], not no_penalty[i], obs, substep, math_ops, ops)
         if not ok:
             obs[i] = obs_prev[i]
         for c in range(len(s)):
             x_out[i, c] = s[c]
-        target = task[5][i, seg[i]]  # (target_glide_angle_deg, target_airspeed, ...)
-        rew = glide_step_reward(ops.degrees(xi[i]) - target[0], V_a[i] - target[1], dev[i],
-                                clipped(a, i), dt)
-        r1, _, mq, _, r3, _ = internal_motion(s, accel, m_y, mq_rate)
-        lost = not ok or left_envelope(s[0], r1, mq, r3, limits, ops)
-        if lost and not no_penalty[i]:
-            if not ok:  # a diverged step costs the worst rate
-                rew = -dt * glide_loss_cost_rate(n_act)
-            rew += glide_termination_penalty(duration[i] - step * dt, n_act)
-        reward[i] = rew
         terminated[i] = lost
         truncated[i] = not lost and step >= n_steps[i]
         diverged[i] = not ok
@@ -193,8 +226,9 @@ def _maximum(a: float, b: float) -> float:
 
 
 @functools.lru_cache(maxsize=8)
-def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable] | None:
-    """``(advance, observe)``: :func:`advance_rows` and :func:`observe_rows` compiled for
+def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Callable] | None:
+    """``(advance, observe, single)``: :func:`advance_rows`, :func:`observe_rows` and
+    :func:`step_row` of sub-env 0, penalty charged (the single env's step), compiled for
     the model constants ``consts`` and the state layout ``accel`` (built in: LLVM folds
     them, ~0.15 us per env of RK4), with the arguments but ``consts``, ``row``, ``clipped``,
     ``substep``, the ops and ``accel``; None without numba or with ``AIRSHIP_GYM_JIT=0``."""
@@ -205,7 +239,7 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable] | No
         air_relative_glide,
         signed_path_deviation, internal_motion, glide_observation, time_to_switch,
         left_envelope, termination_penalty, glide_loss_cost_rate, glide_step_reward,
-        glide_termination_penalty, observe_row, observe_rows, advance_rows,
+        glide_termination_penalty, observe_row, observe_rows, step_row, advance_rows,
     ])
     f = jit.scalar_math()
     ops = ElementOps(f["sin"], f["cos"], f["hypot"], f["atan2"], chain["_degrees"],
@@ -231,4 +265,11 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable] | No
         observe(x, idx, step, dt, mdot_q, task, wind, has_wind, accel, m_y, segment_duration,
                 row, ops, obs, seg, V_a, xi, dev)
 
-    return jit.njit(advance_kernel), jit.njit(observe_kernel)
+    def single_kernel(s, act, U, mdot_q, step, dt, substeps, task, wind, has_wind, m_y,
+                      segment_duration, limits, duration, obs):
+        return one_step(s, act, U, mdot_q, step, 0, dt, substeps, consts, task, wind,
+                        has_wind, accel, m_y, segment_duration, limits, duration, True, obs,
+                        substep, math_ops, ops)
+
+    one_step = chain["step_row"]
+    return jit.njit(advance_kernel), jit.njit(observe_kernel), jit.njit(single_kernel)
