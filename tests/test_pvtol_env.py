@@ -305,3 +305,39 @@ def test_vector_env_points_epsilon_range_to_domain_randomization():
     with pytest.raises(ValueError, match="domain_randomization"):
         gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
                      epsilon_range=(0.3, 0.8))
+
+
+@pytest.mark.parametrize("kwargs", [
+    {}, {"gust_intensity": 0.3, "disturbance_constant": (0.01, -0.02), "substeps": 2},
+    {"epsilon_range": (0.3, 0.8), "reference": "maneuver", "switch_time": 0.5,
+     "u2_bounds": (-40.0, 40.0), "max_abs_phi": 0.8},
+])
+def test_compiled_step_is_bitwise_the_python_float_step(kwargs: dict) -> None:
+    """The one-call compiled step (numba) and the Python float step run the same functions
+    with libm's sin/cos: equal bits (the reward to an ulp: numba takes ``** 0.5`` as sqrt),
+    across losses, divergence-free resets and a state set from outside."""
+    compiled = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
+    python = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
+    python._step_kernel = False
+    rng = np.random.default_rng(2)
+    ends = 0
+    for episode in range(4):
+        np.testing.assert_array_equal(compiled.reset(seed=episode)[0],
+                                      python.reset(seed=episode)[0])
+        if episode == 1:
+            compiled.state = python.state = (1.0, 0.1, -0.4, 0.0, 0.3, 0.2)
+        for _ in range(compiled.n_steps):
+            a = rng.uniform(-1.5, 1.5, 2).astype(np.float32)
+            out_c, out_p = compiled.step(a), python.step(a)
+            np.testing.assert_array_equal(out_c[0], out_p[0])
+            assert out_c[1] == pytest.approx(out_p[1], rel=3e-16, abs=0.0)
+            assert out_c[2:4] == out_p[2:4]
+            assert out_c[4].keys() == out_p[4].keys()
+            for key, value in out_p[4].items():
+                np.testing.assert_array_equal(out_c[4][key], value, err_msg=key)
+            if out_c[2] or out_c[3]:
+                ends += 1
+                break
+    if compiled._step_kernel is False:
+        pytest.skip("numba missing or AIRSHIP_GYM_JIT=0: both ran the Python path")
+    assert ends == 4

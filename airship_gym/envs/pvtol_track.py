@@ -220,6 +220,15 @@ def reference_table(n_steps: int, dt: float, parameters: Sequence[Any]) -> np.nd
 
 
 @functools.lru_cache(maxsize=4)
+def reference_array(n_steps: int, dt: float, parameters: tuple[Any, ...]) -> np.ndarray:
+    """:func:`reference_table` transposed, (10, n_steps + 1) C-contiguous and read-only,
+    shared by the envs with the same reference (the compiled steps index it by step)."""
+    table = np.ascontiguousarray(reference_table(n_steps, dt, parameters).T)
+    table.flags.writeable = False
+    return table
+
+
+@functools.lru_cache(maxsize=4)
 def reference_rows(
     n_steps: int, dt: float, parameters: tuple[Any, ...]
 ) -> tuple[tuple[float, ...], ...]:
@@ -481,6 +490,7 @@ class PVTOLTrackEnv(gym.Env):
             self.epsilon, self.dt, self.substeps, self.n_steps, self.max_position_error,
             self.max_abs_phi,
         )
+        self._step_kernel: Any = None  # _compiled_step(), looked up on the first step
 
         self.state: tuple[float, ...] = self.initial_state
         self._phi_trig: tuple[float, Any] = (math.nan, None)  # (phi, (sin phi, cos phi))
@@ -571,10 +581,11 @@ class PVTOLTrackEnv(gym.Env):
         self.state, path = draw_episode_start(
             self.np_random, x0, self.initial_state_noise, self.disturbance, self.n_steps, self.dt
         )
-        self._disturbance_path = None if path is None else path.tolist()
+        self._disturbance_path = None if path is None else list(map(tuple, path.tolist()))
         if self.epsilon_range is not None:  # after the start draws: their streams stay as is
             self.epsilon = float(self.np_random.uniform(*self.epsilon_range))
             self._step_constants = (self.epsilon, *self._step_constants[1:])
+            self._step_kernel = None  # its constants hold eps
         self.time = 0.0
         self._step_count = 0
         if self._reference_rows is None:
@@ -616,6 +627,11 @@ class PVTOLTrackEnv(gym.Env):
             a1, a2 = arr.tolist()
         if not (math.isfinite(a1) and math.isfinite(a2)):
             raise ValueError(f"action must be finite, got {action!r}")
+        kernel = self._step_kernel
+        if kernel is None:
+            kernel = self._step_kernel = self._compiled_step()
+        if kernel:
+            return self._step_compiled(kernel, a1, a2)
         a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)  # clip to [-1, 1]
         a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
         u = control_from_action(a1, a2, self._a_scale, FLOAT_OPS)
@@ -658,6 +674,56 @@ class PVTOLTrackEnv(gym.Env):
             if self.render_mode == "human":
                 self.render()
         return obs, reward, terminated, truncated, self._info(x, ref, u, diverged)
+
+    def _compiled_step(self) -> Any:
+        """``(kernel, constants, reference table)`` of the one-call compiled step
+        (:func:`~airship_gym.envs.pvtol_track_kernel.single_step`, the vector env's
+        ``step_row``); False without numba or without a reference table."""
+        from airship_gym.envs.pvtol_track_kernel import compiled_single_step
+
+        kernel = compiled_single_step()
+        if kernel is None or self.n_steps > _MAX_TABLE_STEPS:
+            return False
+        constants = (self._a_scale, *self._step_constants, self.episode_duration)
+        table = reference_array(self.n_steps, self.dt, self.reference_parameters)
+        return kernel, constants, table
+
+    def _step_compiled(
+        self, compiled: Any, a1: float, a2: float
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """:meth:`step` (after the action check) in one compiled call."""
+        kernel, constants, table = compiled
+        k = self._step_count
+        d = _NO_DISTURBANCE if self._disturbance_path is None else self._disturbance_path[k]
+        phi_kept, sc = self._phi_trig
+        x = self.state
+        if phi_kept != x[4]:  # a state set from outside
+            sc = (math.sin(x[4]), math.cos(x[4]))
+        k += 1
+        obs = np.empty(14, dtype=np.float32)
+        buf = np.empty(12)
+        x, s, c, reward, terminated, finite = kernel(
+            x, sc, a1, a2, k, constants, d, table, obs, buf
+        )
+        self._step_count = k
+        self.time = t = k * self.dt
+        if finite:
+            self.state = x
+            self._phi_trig = (x[4], (s, c))
+            self._last_obs = obs
+        else:  # the last finite state and observation
+            obs = self._last_obs
+        truncated = not terminated and k >= self.n_steps
+        self._episode_over = terminated or truncated
+        if self.render_mode is not None:
+            self._trace.append((x[0], x[2]))
+            if self.render_mode == "human":
+                self.render()
+        info = StepInfo({
+            "time": t, "state": buf[0:6], "reference": buf[6:8], "tracking_error": buf[8:10],
+            "control": buf[10:12], "phi": x[4], "diverged": not finite,
+        })
+        return obs, reward, terminated, truncated, info
 
     # ----------------------------------------------------------------- metrics
     def episode_metrics(
@@ -754,4 +820,5 @@ class PVTOLTrackEnv(gym.Env):
         state["_figure"] = None  # figures are rebuilt on the next render()
         state["_artists"] = {}
         state["_reference_rows"] = None  # rebuilt on the next reset()
+        state["_step_kernel"] = None  # compiled: looked up again on the next step
         return state

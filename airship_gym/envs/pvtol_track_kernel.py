@@ -37,6 +37,35 @@ from airship_gym.metrics import (
 from airship_gym.pvtol.dynamics import _rk4_substeps
 
 
+def step_row(
+    x: Any, sin_cos: tuple[float, float], a1: float, a2: float, step: int, scales: Any,
+    epsilon: float, d_y: float, d_z: float, r: Any, dt: float, substeps: int, n_steps: int,
+    lim: float, max_phi: float, duration: float, charge: bool, ops: ElementOps,
+) -> tuple[Any, ...]:
+    """One env's step (:meth:`PVTOLTrackEnv.step` after the action check) to step count
+    ``step``: ``x`` the state, ``sin_cos`` of its roll, ``r`` the reference terms after the
+    step; the termination penalty if ``charge``. Returns ``(state kept, sin, cos of its
+    roll, observation (14 floats; of the new state, unused when it diverged), u1, u2, e_y,
+    e_z, reward, terminated, finite)``."""
+    a1 = ops.clip(a1, -1.0, 1.0)
+    a2 = ops.clip(a2, -1.0, 1.0)
+    u1, u2 = control_from_action(a1, a2, scales, ops)
+    xn = _rk4_substeps(x, u1, u2, epsilon, d_y, d_z, dt, substeps, ops.sin, ops.cos, sin_cos)
+    ok = within_limits(xn)
+    s, c = sin_cos
+    if ok:  # else: the last finite state (and observation) are kept
+        x = xn
+        s, c = ops.sin(xn[4]), ops.cos(xn[4])
+    o = tracking_observation(x, r, step / n_steps, lim, ops, (s, c))
+    e_y = x[0] - r[0]
+    e_z = x[2] - r[3]
+    lost = not ok or is_lost(e_y, e_z, x[4], lim, max_phi)
+    reward = pvtol_step_reward(e_y, e_z, (a1, a2), dt)
+    if lost and charge:
+        reward += pvtol_termination_penalty(duration - step * dt, lim)
+    return x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok
+
+
 def advance_rows(
     x: np.ndarray, sin_cos: np.ndarray, k: np.ndarray, a: np.ndarray, scales: Any,
     epsilon: np.ndarray, d: np.ndarray, ref: np.ndarray, ref_by_step: bool,
@@ -46,7 +75,8 @@ def advance_rows(
     terminated: np.ndarray, truncated: np.ndarray, u: np.ndarray, diverged: np.ndarray,
     reference: np.ndarray, error: np.ndarray,
 ) -> None:
-    """Step row ``i`` of ``x`` (N, 6) with action ``a[i]``; write the ``*_out`` rows.
+    """:func:`step_row` of every row ``i`` of ``x`` (N, 6) with action ``a[i]``, into the
+    ``*_out`` rows.
 
     ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the step counts before the step;
     ``ref`` (10, n_steps + 1) a reference table indexed by step when ``ref_by_step``, else
@@ -55,36 +85,24 @@ def advance_rows(
     ``obs_prev`` the observations a diverged row keeps.
     """
     for i in range(x.shape[0]):
-        a1 = ops.clip(a[i, 0], -1.0, 1.0)
-        a2 = ops.clip(a[i, 1], -1.0, 1.0)
-        u1, u2 = control_from_action(a1, a2, scales, ops)
-        xi = (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5])
-        xn = _rk4_substeps(xi, u1, u2, epsilon[i], d[i, 0], d[i, 1], dt, substeps,
-                           ops.sin, ops.cos, (sin_cos[0, i], sin_cos[1, i]))
         step = k[i] + 1
         col = min(step, n_steps) if ref_by_step else i
         r = (ref[0, col], ref[1, col], ref[2, col], ref[3, col], ref[4, col], ref[5, col],
              ref[6, col], ref[7, col], ref[8, col], ref[9, col])
-        ok = within_limits(xn)
-        if ok:  # else: the last finite state and observation are kept
-            xi = xn
-            s, c = ops.sin(xn[4]), ops.cos(xn[4])
-            o = tracking_observation(xn, r, step / n_steps, lim, ops, (s, c))
+        xi, s, c, o, u1, u2, e_y, e_z, rew, lost, ok = step_row(
+            (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]),
+            (sin_cos[0, i], sin_cos[1, i]), a[i, 0], a[i, 1], step, scales, epsilon[i],
+            d[i, 0], d[i, 1], r, dt, substeps, n_steps, lim, max_phi, duration,
+            not no_penalty[i], ops)
+        if ok:
             for j in range(14):
                 obs[i, j] = o[j]
         else:
-            s, c = sin_cos[0, i], sin_cos[1, i]
             obs[i] = obs_prev[i]
         for j in range(6):
             x_out[i, j] = xi[j]
         sin_cos_out[0, i] = s
         sin_cos_out[1, i] = c
-        e_y = xi[0] - r[0]
-        e_z = xi[2] - r[3]
-        lost = not ok or is_lost(e_y, e_z, xi[4], lim, max_phi)
-        rew = pvtol_step_reward(e_y, e_z, (a1, a2), dt)
-        if lost and not no_penalty[i]:
-            rew += pvtol_termination_penalty(duration - step * dt, lim)
         reward[i] = rew
         terminated[i] = lost
         truncated[i] = not lost and step >= n_steps
@@ -97,6 +115,58 @@ def advance_rows(
         error[i, 1] = e_z
 
 
+def single_step(
+    x: Any, sin_cos: tuple[float, float], a1: float, a2: float, step: int, constants: Any,
+    d: tuple[float, float], table: np.ndarray, ops: ElementOps, obs: np.ndarray,
+    info: np.ndarray,
+) -> tuple[Any, float, float, float, bool, bool]:
+    """:func:`step_row` for the single env: ``constants`` its ``(scales, eps, dt, substeps,
+    n_steps, lim, max_phi, duration)``, ``table`` its (10, n_steps + 1) reference table;
+    writes the observation into ``obs`` (when finite) and ``(state, y_d, z_d, e_y, e_z, u1,
+    u2)`` into ``info`` (12); returns ``(state kept, sin, cos, reward, terminated, finite)``."""
+    scales, eps, dt, substeps, n_steps, lim, max_phi, duration = constants
+    col = min(step, n_steps)
+    r = (table[0, col], table[1, col], table[2, col], table[3, col], table[4, col],
+         table[5, col], table[6, col], table[7, col], table[8, col], table[9, col])
+    x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok = step_row(
+        x, sin_cos, a1, a2, step, scales, eps, d[0], d[1], r, dt, substeps, n_steps, lim,
+        max_phi, duration, True, ops)
+    if ok:
+        for j in range(14):
+            obs[j] = o[j]
+    for j in range(6):
+        info[j] = x[j]
+    info[6], info[7], info[8], info[9], info[10], info[11] = r[0], r[3], e_y, e_z, u1, u2
+    return x, s, c, reward, lost, ok
+
+
+@functools.lru_cache(maxsize=1)
+def _chain() -> tuple[dict[str, Any], ElementOps]:
+    """The compiled functions and ops (numba must be enabled)."""
+    chain = jit.compile_chain([
+        _clip_float, _where_float, control_from_action, tracking_observation, within_limits,
+        is_lost, pvtol_step_reward, termination_penalty, pvtol_termination_penalty,
+        _rk4_substeps, step_row, advance_rows, single_step,
+    ])
+    f = jit.scalar_math()
+    return chain, ElementOps(f["sin"], f["cos"], chain["_where_float"], chain["_clip_float"])
+
+
+@functools.lru_cache(maxsize=1)
+def compiled_single_step() -> Callable | None:
+    """:func:`single_step` compiled, the ops built in (same arguments without ``ops``);
+    None without numba or with ``AIRSHIP_GYM_JIT=0``."""
+    if not jit.enabled():
+        return None
+    chain, ops = _chain()
+    run = chain["single_step"]
+
+    def kernel(x, sin_cos, a1, a2, step, constants, d, table, obs, info):  # numba types them
+        return run(x, sin_cos, a1, a2, step, constants, d, table, ops, obs, info)
+
+    return jit.njit(kernel)
+
+
 @functools.lru_cache(maxsize=1)
 def compiled_advance() -> Callable | None:
     """:func:`advance_rows` compiled with the compiled float rules and libm ``sin``/``cos``
@@ -104,13 +174,7 @@ def compiled_advance() -> Callable | None:
     ``AIRSHIP_GYM_JIT=0``."""
     if not jit.enabled():
         return None
-    chain = jit.compile_chain([
-        _clip_float, _where_float, control_from_action, tracking_observation, within_limits,
-        is_lost, pvtol_step_reward, termination_penalty, pvtol_termination_penalty,
-        _rk4_substeps, advance_rows,
-    ])
-    f = jit.scalar_math()
-    ops = ElementOps(f["sin"], f["cos"], chain["_where_float"], chain["_clip_float"])
+    chain, ops = _chain()
     run = chain["advance_rows"]
 
     def kernel(x, sin_cos, k, a, scales, epsilon, d, ref, ref_by_step, dt, substeps, n_steps,
