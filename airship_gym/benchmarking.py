@@ -197,7 +197,10 @@ def run_benchmark(
                 result["errors"][f"{env_id} vector"] = f"{type(exc).__name__}: {exc}"
                 continue
             v.reset(seed=0)
-            vecs[env_id] = (v, _random_actions(v.action_space, 16, 0))
+            actions = _random_actions(v.action_space, 16, 0)
+            for a in actions:  # compiled kernels and lazy caches: not timed
+                v.step(a)
+            vecs[env_id] = (v, actions)
         runs = _interleaved(
             list(vecs), lambda n, vecs=vecs: vector_env_rate(*vecs[n], budget), repeats
         )

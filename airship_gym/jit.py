@@ -19,7 +19,7 @@ import functools
 import math
 import os
 import types
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from typing import Any
 
 JIT_ENV_VAR = "AIRSHIP_GYM_JIT"
@@ -39,19 +39,25 @@ def enabled() -> bool:
     return os.environ.get(JIT_ENV_VAR, "1") != "0" and _numba() is not None
 
 
-def njit(func: Callable) -> Any:
-    """``numba.njit`` with numpy's float error model (inf/NaN instead of exceptions)."""
-    return _numba().njit(error_model="numpy")(func)
+def njit(func: Callable, inline: bool = False) -> Any:
+    """``numba.njit`` with numpy's float error model (inf/NaN instead of exceptions);
+    ``inline``: inlined into compiled callers (numba IR), not called."""
+    return _numba().njit(error_model="numpy", inline="always" if inline else "never")(func)
 
 
-def compile_chain(functions: Sequence[Callable], extra: dict[str, Any] | None = None) -> dict:
+def compile_chain(
+    functions: Sequence[Callable], extra: dict[str, Any] | None = None,
+    inline: Collection[str] = (),
+) -> dict:
     """Compiled copies of ``functions``, callees first: each one's globals see the compiled
-    versions of the functions before it (and ``extra``); returns ``{name: dispatcher}``."""
+    versions of the functions before it (and ``extra``); returns ``{name: dispatcher}``.
+    The functions named in ``inline`` are inlined into their compiled callers (a per-row
+    step returning ~30 values, called in a loop, runs ~2x faster inlined)."""
     table: dict[str, Any] = dict(extra or {})
     for f in functions:
         scope = {**f.__globals__, **table}
         copy = types.FunctionType(f.__code__, scope, f.__name__, f.__defaults__, f.__closure__)
-        table[f.__name__] = njit(copy)
+        table[f.__name__] = njit(copy, f.__name__ in inline)
     return table
 
 

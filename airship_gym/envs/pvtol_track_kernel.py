@@ -37,6 +37,30 @@ from airship_gym.metrics import (
 from airship_gym.pvtol.dynamics import _rk4_substeps
 
 
+def reference_column(ref: np.ndarray, col: int) -> tuple[float, ...]:
+    """Column ``col`` of a (10, m) array of :func:`~airship_gym.envs.pvtol_track.
+    reference_terms` as a tuple."""
+    return (ref[0, col], ref[1, col], ref[2, col], ref[3, col], ref[4, col], ref[5, col],
+            ref[6, col], ref[7, col], ref[8, col], ref[9, col])
+
+
+def observe_rows(
+    x: np.ndarray, ref: np.ndarray, ref_by_step: bool, lim: float, ops: ElementOps,
+    obs: np.ndarray, sin_cos: np.ndarray,
+) -> None:
+    """Observations at step 0 of the states ``x`` (m, 6) (resets), with the reference
+    column 0 of ``ref`` when ``ref_by_step`` (a table), else column ``j`` for row ``j``."""
+    for j in range(x.shape[0]):
+        s, c = ops.sin(x[j, 4]), ops.cos(x[j, 4])
+        o = tracking_observation(
+            (x[j, 0], x[j, 1], x[j, 2], x[j, 3], x[j, 4], x[j, 5]),
+            reference_column(ref, 0 if ref_by_step else j), 0.0, lim, ops, (s, c))
+        for i in range(14):
+            obs[j, i] = o[i]
+        sin_cos[0, j] = s
+        sin_cos[1, j] = c
+
+
 def step_row(
     x: Any, sin_cos: tuple[float, float], a1: float, a2: float, step: int, scales: Any,
     epsilon: float, d_y: float, d_z: float, r: Any, dt: float, substeps: int, n_steps: int,
@@ -86,9 +110,7 @@ def advance_rows(
     """
     for i in range(x.shape[0]):
         step = k[i] + 1
-        col = min(step, n_steps) if ref_by_step else i
-        r = (ref[0, col], ref[1, col], ref[2, col], ref[3, col], ref[4, col], ref[5, col],
-             ref[6, col], ref[7, col], ref[8, col], ref[9, col])
+        r = reference_column(ref, min(step, n_steps) if ref_by_step else i)
         xi, s, c, o, u1, u2, e_y, e_z, rew, lost, ok = step_row(
             (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]),
             (sin_cos[0, i], sin_cos[1, i]), a[i, 0], a[i, 1], step, scales, epsilon[i],
@@ -125,9 +147,7 @@ def single_step(
     writes the observation into ``obs`` (when finite) and ``(state, y_d, z_d, e_y, e_z, u1,
     u2)`` into ``info`` (12); returns ``(state kept, sin, cos, reward, terminated, finite)``."""
     scales, eps, dt, substeps, n_steps, lim, max_phi, duration = constants
-    col = min(step, n_steps)
-    r = (table[0, col], table[1, col], table[2, col], table[3, col], table[4, col],
-         table[5, col], table[6, col], table[7, col], table[8, col], table[9, col])
+    r = reference_column(table, min(step, n_steps))
     x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok = step_row(
         x, sin_cos, a1, a2, step, scales, eps, d[0], d[1], r, dt, substeps, n_steps, lim,
         max_phi, duration, True, ops)
@@ -146,8 +166,8 @@ def _chain() -> tuple[dict[str, Any], ElementOps]:
     chain = jit.compile_chain([
         _clip_float, _where_float, control_from_action, tracking_observation, within_limits,
         is_lost, pvtol_step_reward, termination_penalty, pvtol_termination_penalty,
-        _rk4_substeps, step_row, advance_rows, single_step,
-    ])
+        _rk4_substeps, reference_column, observe_rows, step_row, advance_rows, single_step,
+    ], inline={"step_row", "reference_column"})
     f = jit.scalar_math()
     return chain, ElementOps(f["sin"], f["cos"], chain["_where_float"], chain["_clip_float"])
 
@@ -163,6 +183,21 @@ def compiled_single_step() -> Callable | None:
 
     def kernel(x, sin_cos, a1, a2, step, constants, d, table, obs, info):  # numba types them
         return run(x, sin_cos, a1, a2, step, constants, d, table, ops, obs, info)
+
+    return jit.njit(kernel)
+
+
+@functools.lru_cache(maxsize=1)
+def compiled_observe() -> Callable | None:
+    """:func:`observe_rows` compiled, the ops built in (same arguments without ``ops``);
+    None without numba or with ``AIRSHIP_GYM_JIT=0``."""
+    if not jit.enabled():
+        return None
+    chain, ops = _chain()
+    run = chain["observe_rows"]
+
+    def kernel(x, ref, ref_by_step, lim, obs, sin_cos):  # numba types them
+        run(x, ref, ref_by_step, lim, ops, obs, sin_cos)
 
     return jit.njit(kernel)
 

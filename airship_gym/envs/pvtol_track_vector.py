@@ -45,7 +45,7 @@ from airship_gym.envs.pvtol_track import (
     tracking_observation,
     within_limits,
 )
-from airship_gym.envs.pvtol_track_kernel import compiled_advance
+from airship_gym.envs.pvtol_track_kernel import compiled_advance, compiled_observe
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_step_batch
 
 PER_ENV_OPTIONS: dict[str, int] = {
@@ -149,6 +149,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._gust_paths = np.zeros((n, self.n_steps, 2)) if self._gusty.any() else None
         # the compiled pass (None: the numpy path) and its per-env columns
         self._kernel = compiled_advance()
+        self._observe_kernel = compiled_observe()
         self._epsilon_column = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
         self._constant_rows = (
             np.zeros((n, 2)) if self._constant_disturbance is None
@@ -213,13 +214,14 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         n: int, t: np.ndarray, x: np.ndarray, ref: tuple[Any, ...], control: np.ndarray,
         diverged: np.ndarray,
     ) -> dict[str, Any]:
-        y_d = np.broadcast_to(ref[0], (n,))
-        z_d = np.broadcast_to(ref[3], (n,))
+        reference = np.empty((n, 2))
+        reference[:, 0] = ref[0]
+        reference[:, 1] = ref[3]
         info: dict[str, Any] = {
             "time": t,
             "state": x.copy(),
-            "reference": np.stack((y_d, z_d), axis=1),
-            "tracking_error": np.stack((x[:, 0] - y_d, x[:, 2] - z_d), axis=1),
+            "reference": reference,
+            "tracking_error": x[:, 0::2][:, :2] - reference,
             "control": control,
             "phi": x[:, 4].copy(),
             "diverged": diverged,
@@ -261,11 +263,22 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         m = len(idx)
         k = np.zeros(m, dtype=np.int64)
         ref = self._reference(k, idx)
-        obs, sc = self._observe(x0, k, ref)
+        x0 = np.ascontiguousarray(x0, dtype=float)
+        if self._kernel is not None:  # the compiled observation (as the compiled step's)
+            obs = np.empty((m, 14), dtype=np.float32)
+            sc = np.empty((2, m))
+            by_step = self._ref_table is not None
+            self._observe_kernel(
+                x0, self._ref_table if by_step else np.array(np.broadcast_arrays(*ref)),
+                by_step, self.max_position_error, obs, sc,
+            )
+        else:
+            obs, sc = self._observe(x0, k, ref)
         self._obs[idx] = obs
         self._sin_cos_phi[:, idx] = sc
-        control = np.tile(np.asarray(HOVER_CONTROL), (m, 1))
-        return obs, self._info(m, np.zeros(m), np.array(x0), ref, control, np.zeros(m, bool))
+        control = np.empty((m, 2))
+        control[:] = HOVER_CONTROL
+        return obs, self._info(m, np.zeros(m), x0.copy(), ref, control, np.zeros(m, bool))
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
