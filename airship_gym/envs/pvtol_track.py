@@ -221,9 +221,9 @@ def reference_table(n_steps: int, dt: float, parameters: Sequence[Any]) -> np.nd
 
 @functools.lru_cache(maxsize=4)
 def reference_array(n_steps: int, dt: float, parameters: tuple[Any, ...]) -> np.ndarray:
-    """:func:`reference_table` transposed, (10, n_steps + 1) C-contiguous and read-only,
-    shared by the envs with the same reference (the compiled steps index it by step)."""
-    table = np.ascontiguousarray(reference_table(n_steps, dt, parameters).T)
+    """:func:`reference_table`, read-only and shared by the envs with the same reference
+    (the compiled steps read one row per step)."""
+    table = reference_table(n_steps, dt, parameters)
     table.flags.writeable = False
     return table
 

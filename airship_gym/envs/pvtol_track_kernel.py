@@ -37,11 +37,12 @@ from airship_gym.metrics import (
 from airship_gym.pvtol.dynamics import _rk4_substeps
 
 
-def reference_column(ref: np.ndarray, col: int) -> tuple[float, ...]:
-    """Column ``col`` of a (10, m) array of :func:`~airship_gym.envs.pvtol_track.
-    reference_terms` as a tuple."""
-    return (ref[0, col], ref[1, col], ref[2, col], ref[3, col], ref[4, col], ref[5, col],
-            ref[6, col], ref[7, col], ref[8, col], ref[9, col])
+def reference_row(ref: np.ndarray, row: int) -> tuple[float, ...]:
+    """Row ``row`` of an (m, 10) array of :func:`~airship_gym.envs.pvtol_track.
+    reference_terms` as a tuple (one row: one or two cache lines, wherever the sub-envs'
+    steps are)."""
+    return (ref[row, 0], ref[row, 1], ref[row, 2], ref[row, 3], ref[row, 4], ref[row, 5],
+            ref[row, 6], ref[row, 7], ref[row, 8], ref[row, 9])
 
 
 def observe_rows(
@@ -49,12 +50,12 @@ def observe_rows(
     obs: np.ndarray, sin_cos: np.ndarray,
 ) -> None:
     """Observations at step 0 of the states ``x`` (m, 6) (resets), with the reference
-    column 0 of ``ref`` when ``ref_by_step`` (a table), else column ``j`` for row ``j``."""
+    row 0 of ``ref`` when ``ref_by_step`` (a table), else row ``j`` for state ``j``."""
     for j in range(x.shape[0]):
         s, c = ops.sin(x[j, 4]), ops.cos(x[j, 4])
         o = tracking_observation(
             (x[j, 0], x[j, 1], x[j, 2], x[j, 3], x[j, 4], x[j, 5]),
-            reference_column(ref, 0 if ref_by_step else j), 0.0, lim, ops, (s, c))
+            reference_row(ref, 0 if ref_by_step else j), 0.0, lim, ops, (s, c))
         for i in range(14):
             obs[j, i] = o[i]
         sin_cos[0, j] = s
@@ -74,12 +75,13 @@ def step_row(
     a1 = ops.clip(a1, -1.0, 1.0)
     a2 = ops.clip(a2, -1.0, 1.0)
     u1, u2 = control_from_action(a1, a2, scales, ops)
-    xn = _rk4_substeps(x, u1, u2, epsilon, d_y, d_z, dt, substeps, ops.sin, ops.cos, sin_cos)
+    xn, sc = _rk4_substeps(x, u1, u2, epsilon, d_y, d_z, dt, substeps, ops.sin, ops.cos,
+                           sin_cos)
     ok = within_limits(xn)
     s, c = sin_cos
     if ok:  # else: the last finite state (and observation) are kept
         x = xn
-        s, c = ops.sin(xn[4]), ops.cos(xn[4])
+        s, c = sc
     o = tracking_observation(x, r, step / n_steps, lim, ops, (s, c))
     e_y = x[0] - r[0]
     e_z = x[2] - r[3]
@@ -103,14 +105,14 @@ def advance_rows(
     ``*_out`` rows.
 
     ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the step counts before the step;
-    ``ref`` (10, n_steps + 1) a reference table indexed by step when ``ref_by_step``, else
-    (10, N) each row's reference after the step; ``d`` (N, 2) the disturbances held;
+    ``ref`` (n_steps + 1, 10) a reference table indexed by step when ``ref_by_step``, else
+    (N, 10) each row's reference after the step; ``d`` (N, 2) the disturbances held;
     ``no_penalty`` rows whose termination is not charged (they autoreset next step);
     ``obs_prev`` the observations a diverged row keeps.
     """
     for i in range(x.shape[0]):
         step = k[i] + 1
-        r = reference_column(ref, min(step, n_steps) if ref_by_step else i)
+        r = reference_row(ref, min(step, n_steps) if ref_by_step else i)
         xi, s, c, o, u1, u2, e_y, e_z, rew, lost, ok = step_row(
             (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]),
             (sin_cos[0, i], sin_cos[1, i]), a[i, 0], a[i, 1], step, scales, epsilon[i],
@@ -143,11 +145,11 @@ def single_step(
     info: np.ndarray,
 ) -> tuple[Any, float, float, float, bool, bool]:
     """:func:`step_row` for the single env: ``constants`` its ``(scales, eps, dt, substeps,
-    n_steps, lim, max_phi, duration)``, ``table`` its (10, n_steps + 1) reference table;
+    n_steps, lim, max_phi, duration)``, ``table`` its (n_steps + 1, 10) reference table;
     writes the observation into ``obs`` (when finite) and ``(state, y_d, z_d, e_y, e_z, u1,
     u2)`` into ``info`` (12); returns ``(state kept, sin, cos, reward, terminated, finite)``."""
     scales, eps, dt, substeps, n_steps, lim, max_phi, duration = constants
-    r = reference_column(table, min(step, n_steps))
+    r = reference_row(table, min(step, n_steps))
     x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok = step_row(
         x, sin_cos, a1, a2, step, scales, eps, d[0], d[1], r, dt, substeps, n_steps, lim,
         max_phi, duration, True, ops)
@@ -166,8 +168,8 @@ def _chain() -> tuple[dict[str, Any], ElementOps]:
     chain = jit.compile_chain([
         _clip_float, _where_float, control_from_action, tracking_observation, within_limits,
         is_lost, pvtol_step_reward, termination_penalty, pvtol_termination_penalty,
-        _rk4_substeps, reference_column, observe_rows, step_row, advance_rows, single_step,
-    ], inline={"step_row", "reference_column"})
+        _rk4_substeps, reference_row, observe_rows, step_row, advance_rows, single_step,
+    ], inline={"step_row", "reference_row"})
     f = jit.scalar_math()
     return chain, ElementOps(f["sin"], f["cos"], chain["_where_float"], chain["_clip_float"])
 

@@ -40,7 +40,7 @@ from airship_gym.envs.pvtol_track import (
     control_from_action,
     draw_episode_start,
     is_lost,
-    reference_table,
+    reference_array,
     reference_terms,
     tracking_observation,
     within_limits,
@@ -136,7 +136,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         if all(np.ndim(p) == 0 for p in self.reference_parameters) and (
             self.n_steps <= _MAX_TABLE_STEPS
         ):  # (10, n_steps + 1): rows contiguous for the per-step gather
-            table = reference_table(self.n_steps, self.dt, self.reference_parameters)
+            table = reference_array(self.n_steps, self.dt, self.reference_parameters)
+            self._ref_rows = table  # (n_steps + 1, 10): the compiled pass reads rows
             self._ref_table = np.ascontiguousarray(table.T)
         self._initial_states = np.array([c.initial_state for c in configs])
         self._random_start = [
@@ -269,7 +270,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             sc = np.empty((2, m))
             by_step = self._ref_table is not None
             self._observe_kernel(
-                x0, self._ref_table if by_step else np.array(np.broadcast_arrays(*ref)),
+                x0, self._ref_rows if by_step else np.stack(np.broadcast_arrays(*ref), 1),
                 by_step, self.max_position_error, obs, sc,
             )
         else:
@@ -353,10 +354,10 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         d = self._disturbances()
         d = self._constant_rows if d is None else np.ascontiguousarray(d, dtype=float)
         if self._ref_table is not None:
-            ref, by_step = self._ref_table, True
+            ref, by_step = self._ref_rows, True
         else:
             k = np.minimum(self._k + 1, self.n_steps)
-            ref, by_step = np.array(np.broadcast_arrays(*self._reference(k))), False
+            ref, by_step = np.stack(np.broadcast_arrays(*self._reference(k)), 1), False
         x = np.empty((n, 6))
         sc = np.empty((2, n))
         obs = np.empty((n, 14), dtype=np.float32)

@@ -62,15 +62,18 @@ def _rk4_substeps(
     x: Sequence[Any], u1: Any, u2: Any, epsilon: Any, d_y: Any, d_z: Any,
     dt: float, substeps: int, sin: _SinCos, cos: _SinCos,
     sin_cos_phi: tuple[Any, Any] | None = None,
-) -> tuple[Any, ...]:
-    """``substeps`` classical RK4 steps of eq (11) with the input held, generic arithmetic.
+) -> tuple[tuple[Any, ...], tuple[Any, Any]]:
+    """``substeps`` classical RK4 steps of eq (11) with the input held, generic arithmetic;
+    returns the new state and ``(sin, cos)`` of its roll.
 
     Stage ``i`` evaluates the derivative ``(vy_i, ay_i, vz_i, az_i, w_i, u2)`` at the stage
-    state; ``phi'' = u2`` is constant over a step, so the roll-rate update ``w + h u2`` is the
-    RK4 update (exact). ``sin_cos_phi`` may pass ``(sin(phi), cos(phi))`` of ``x``'s roll
-    (the caller's observation computed them): the first stage then reuses them, which is
-    bitwise the same as evaluating them again. It must be of ``x`` itself: stages 2-4 and
-    later substeps are at other rolls and always evaluate ``sin``/``cos``.
+    state. ``phi'' = u2`` is constant over a step, so RK4 is exact for the roll: the roll-rate
+    update is ``w + h u2`` and the roll update ``phi + h/6 (w + 4 w2 + w4)`` equals
+    ``phi + h w2`` (``w2 = w + h/2 u2``), which is the fourth stage's roll ``p4``: the step
+    ends at ``p4`` and its ``sin``/``cos`` (stage 4's) are the next substep's first stage and
+    the returned pair (3 ``sin``/``cos`` pairs per substep, not 4). ``sin_cos_phi`` may pass
+    ``(sin(phi), cos(phi))`` of ``x``'s roll (the caller has them from the last step): the
+    first stage then reuses them, bitwise the same as evaluating them again.
     """
     y, vy, z, vz, phi, w = x
     h = dt / substeps
@@ -80,9 +83,7 @@ def _rk4_substeps(
     hh_u2 = hh * u2
     h_u2 = h * u2
     s1, c1 = (sin(phi), cos(phi)) if sin_cos_phi is None else sin_cos_phi
-    for i in range(substeps):
-        if i:
-            s1, c1 = sin(phi), cos(phi)
+    for _ in range(substeps):
         # the stage rolls do not depend on the translational state (phi'' = u2)
         w2 = w + hh_u2
         p2 = phi + hh * w
@@ -110,9 +111,10 @@ def _rk4_substeps(
         vy = vy + h6 * (ay1 + 2.0 * ay2 + 2.0 * ay3 + ay4)
         z = z + h6 * (vz + 2.0 * vz2 + 2.0 * vz3 + vz4)
         vz = vz + h6 * (az1 + 2.0 * az2 + 2.0 * az3 + az4)
-        phi = phi + h6 * (w + 4.0 * w2 + w4)  # stages 2 and 3 share the roll rate w2
+        phi = p4  # = phi + h/6 (w + 4 w2 + w4) exactly (docstring): RK4's roll update
         w = w4
-    return (y, vy, z, vz, phi, w)
+        s1, c1 = s4, c4
+    return (y, vy, z, vz, phi, w), (s1, c1)
 
 
 def pvtol_rhs(
@@ -156,11 +158,11 @@ def rk4_step(
     if kernel is not None:
         # (numba compiles one version per argument-type combination; floats are the usual)
         return kernel(tuple(x), u[0], u[1], epsilon, disturbance[0], disturbance[1], dt,
-                      substeps, sin_cos_phi)
+                      substeps, sin_cos_phi)[0]
     return _rk4_substeps(
         x, u[0], u[1], epsilon, disturbance[0], disturbance[1], dt, substeps,
         math.sin, math.cos, sin_cos_phi,
-    )
+    )[0]
 
 
 @functools.lru_cache(maxsize=1)
@@ -206,7 +208,7 @@ def rk4_step_batch(
         d = np.asarray(disturbance, dtype=np.float64)
         d_y, d_z = d[..., 0], d[..., 1]
     eps = np.asarray(epsilon, dtype=np.float64)
-    cols = _rk4_substeps(
+    cols, _ = _rk4_substeps(
         tuple(x.T), u[:, 0], u[:, 1], eps, d_y, d_z, dt, substeps, np.sin, np.cos, sin_cos_phi
     )
     return np.stack(np.broadcast_arrays(*cols), axis=-1)
