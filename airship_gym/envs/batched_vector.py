@@ -235,10 +235,19 @@ class BatchedVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """:meth:`_start` and the renderers' traces of ``idx`` begun anew."""
         obs, info = self._start(idx, states, copy)
+        self._restart_traces(idx)
+        return obs, info
+
+    def _restart_traces(self, idx: np.ndarray) -> None:
+        """Begin the renderers' traces of sub-envs ``idx`` anew (they were just reset)."""
         for i in idx.tolist():
             if i in self._renderers:
                 setattr(self._renderers[i], self._trace_attr, [self._trace_point(i)])
-        return obs, info
+
+    def _restarts_in_advance(self) -> bool:
+        """True when :meth:`_advance` itself restarts the sub-envs flagged for a next-step
+        autoreset (their outputs are then the reset ones: obs, reward 0, not done, info)."""
+        return False
 
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None,
@@ -304,7 +313,9 @@ class BatchedVectorEnv(VectorEnv):
 
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             idx = np.flatnonzero(self._autoreset)
-            if idx.size:
+            if idx.size and self._restarts_in_advance():
+                self._restart_traces(idx)
+            elif idx.size:
                 self._autoreset[idx] = False
                 self._restart_in_step(idx, info)
                 obs = self._obs

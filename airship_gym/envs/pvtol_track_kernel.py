@@ -34,7 +34,7 @@ from airship_gym.metrics import (
     pvtol_termination_penalty,
     termination_penalty,
 )
-from airship_gym.pvtol.dynamics import _rk4_substeps
+from airship_gym.pvtol.dynamics import HOVER_CONTROL, _rk4_substeps
 
 
 def reference_row(ref: np.ndarray, row: int) -> tuple[float, ...]:
@@ -45,6 +45,24 @@ def reference_row(ref: np.ndarray, row: int) -> tuple[float, ...]:
             ref[row, 6], ref[row, 7], ref[row, 8], ref[row, 9])
 
 
+def state_row(x: np.ndarray, i: int) -> tuple[float, ...]:
+    """Row ``i`` of an (m, 6) state array as a tuple."""
+    return (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5])
+
+
+def start_row(
+    x: Any, r: Any, lim: float, obs: np.ndarray, sin_cos: np.ndarray, j: int, ops: ElementOps,
+) -> None:
+    """An episode start's observation of state ``x`` (reference ``r`` at t = 0) into
+    ``obs[j]``, and sin/cos of its roll into ``sin_cos[:, j]`` (the single env's reset)."""
+    s, c = ops.sin(x[4]), ops.cos(x[4])
+    o = tracking_observation(x, r, 0.0, lim, ops, (s, c))
+    for i in range(14):
+        obs[j, i] = o[i]
+    sin_cos[0, j] = s
+    sin_cos[1, j] = c
+
+
 def observe_rows(
     x: np.ndarray, ref: np.ndarray, ref_by_step: bool, lim: float, ops: ElementOps,
     obs: np.ndarray, sin_cos: np.ndarray,
@@ -52,14 +70,8 @@ def observe_rows(
     """Observations at step 0 of the states ``x`` (m, 6) (resets), with the reference
     row 0 of ``ref`` when ``ref_by_step`` (a table), else row ``j`` for state ``j``."""
     for j in range(x.shape[0]):
-        s, c = ops.sin(x[j, 4]), ops.cos(x[j, 4])
-        o = tracking_observation(
-            (x[j, 0], x[j, 1], x[j, 2], x[j, 3], x[j, 4], x[j, 5]),
-            reference_row(ref, 0 if ref_by_step else j), 0.0, lim, ops, (s, c))
-        for i in range(14):
-            obs[j, i] = o[i]
-        sin_cos[0, j] = s
-        sin_cos[1, j] = c
+        start_row(state_row(x, j), reference_row(ref, 0 if ref_by_step else j), lim, obs,
+                  sin_cos, j, ops)
 
 
 def step_row(
@@ -96,13 +108,15 @@ def advance_rows(
     x: np.ndarray, sin_cos: np.ndarray, k: np.ndarray, a: np.ndarray, scales: Any,
     epsilon: np.ndarray, d: np.ndarray, ref: np.ndarray, ref_by_step: bool,
     dt: float, substeps: int, n_steps: int, lim: float, max_phi: float, duration: float,
-    no_penalty: np.ndarray, obs_prev: np.ndarray, ops: ElementOps,
-    x_out: np.ndarray, sin_cos_out: np.ndarray, obs: np.ndarray, reward: np.ndarray,
-    terminated: np.ndarray, truncated: np.ndarray, u: np.ndarray, diverged: np.ndarray,
-    reference: np.ndarray, error: np.ndarray,
+    no_penalty: np.ndarray, obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
+    ops: ElementOps, x_out: np.ndarray, sin_cos_out: np.ndarray, k_out: np.ndarray,
+    obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
+    u: np.ndarray, diverged: np.ndarray, reference: np.ndarray, error: np.ndarray,
 ) -> None:
     """:func:`step_row` of every row ``i`` of ``x`` (N, 6) with action ``a[i]``, into the
-    ``*_out`` rows.
+    ``*_out`` rows; rows with ``restart[i]`` start an episode from ``starts[i]`` instead
+    (a next-step autoreset: step count 0, reward 0, not done, hover control, the reference
+    at t = 0: row 0 of a table, else ``ref[i]``).
 
     ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the step counts before the step;
     ``ref`` (n_steps + 1, 10) a reference table indexed by step when ``ref_by_step``, else
@@ -111,11 +125,25 @@ def advance_rows(
     ``obs_prev`` the observations a diverged row keeps.
     """
     for i in range(x.shape[0]):
+        if restart[i]:
+            xs = state_row(starts, i)
+            r = reference_row(ref, 0 if ref_by_step else i)
+            start_row(xs, r, lim, obs, sin_cos_out, i, ops)
+            for j in range(6):
+                x_out[i, j] = xs[j]
+            k_out[i] = 0
+            reward[i] = 0.0
+            terminated[i] = truncated[i] = diverged[i] = False
+            u[i, 0], u[i, 1] = HOVER_CONTROL
+            reference[i, 0], reference[i, 1] = r[0], r[3]
+            error[i, 0], error[i, 1] = xs[0] - r[0], xs[2] - r[3]
+            continue
         step = k[i] + 1
+        k_out[i] = step
         r = reference_row(ref, min(step, n_steps) if ref_by_step else i)
         xi, s, c, o, u1, u2, e_y, e_z, rew, lost, ok = step_row(
-            (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]),
-            (sin_cos[0, i], sin_cos[1, i]), a[i, 0], a[i, 1], step, scales, epsilon[i],
+            state_row(x, i), (sin_cos[0, i], sin_cos[1, i]), a[i, 0], a[i, 1], step, scales,
+            epsilon[i],
             d[i, 0], d[i, 1], r, dt, substeps, n_steps, lim, max_phi, duration,
             not no_penalty[i], ops)
         if ok:
@@ -168,8 +196,9 @@ def _chain() -> tuple[dict[str, Any], ElementOps]:
     chain = jit.compile_chain([
         _clip_float, _where_float, control_from_action, tracking_observation, within_limits,
         is_lost, pvtol_step_reward, termination_penalty, pvtol_termination_penalty,
-        _rk4_substeps, reference_row, observe_rows, step_row, advance_rows, single_step,
-    ], inline={"step_row", "reference_row"})
+        _rk4_substeps, reference_row, state_row, start_row, observe_rows, step_row,
+        advance_rows, single_step,
+    ], inline={"step_row", "reference_row", "state_row", "start_row"})
     f = jit.scalar_math()
     return chain, ElementOps(f["sin"], f["cos"], chain["_where_float"], chain["_clip_float"])
 
@@ -215,10 +244,12 @@ def compiled_advance() -> Callable | None:
     run = chain["advance_rows"]
 
     def kernel(x, sin_cos, k, a, scales, epsilon, d, ref, ref_by_step, dt, substeps, n_steps,
-               lim, max_phi, duration, no_penalty, obs_prev, x_out, sin_cos_out, obs, reward,
-               terminated, truncated, u, diverged, reference, error):  # numba types them
+               lim, max_phi, duration, no_penalty, obs_prev, restart, starts, x_out,
+               sin_cos_out, k_out, obs, reward, terminated, truncated, u, diverged,
+               reference, error):  # numba types them
         run(x, sin_cos, k, a, scales, epsilon, d, ref, ref_by_step, dt, substeps, n_steps,
-            lim, max_phi, duration, no_penalty, obs_prev, ops, x_out, sin_cos_out, obs,
-            reward, terminated, truncated, u, diverged, reference, error)
+            lim, max_phi, duration, no_penalty, obs_prev, restart, starts, ops, x_out,
+            sin_cos_out, k_out, obs, reward, terminated, truncated, u, diverged, reference,
+            error)
 
     return jit.njit(kernel)

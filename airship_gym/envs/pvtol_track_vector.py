@@ -139,7 +139,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             table = reference_array(self.n_steps, self.dt, self.reference_parameters)
             self._ref_rows = table  # (n_steps + 1, 10): the compiled pass reads rows
             self._ref_table = np.ascontiguousarray(table.T)
-        self._initial_states = np.array([c.initial_state for c in configs])
+        self._initial_states = np.array([c.initial_state for c in configs], dtype=float)
+        self._no_restart = np.zeros(n, dtype=bool)
         self._random_start = [
             c.initial_state_noise is not None or c.disturbance.has_gusts for c in configs
         ]
@@ -241,21 +242,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         it created and has not returned yet).
         """
         x0 = self._initial_states[idx] if initial_state is None else initial_state[idx]
-        if self._any_random_start:
-            x0 = np.array(x0)
-            for j, i in enumerate(idx.tolist()):
-                if not self._random_start[i]:
-                    continue
-                c = self._configs[i]
-                if self._rngs[i] is None:
-                    self._rngs[i] = seeding.np_random(None)[0]
-                start, path = draw_episode_start(
-                    self._rngs[i], tuple(x0[j]), c.initial_state_noise, c.disturbance,
-                    self.n_steps, self.dt,
-                )
-                x0[j] = start
-                if path is not None and self._gust_paths is not None and self._gusty[i]:
-                    self._gust_paths[i] = path
+        x0 = self._drawn_starts(idx, x0)
         if copy:  # earlier steps returned these arrays
             self._x = self._x.copy(order="K")
             self._obs, self._k = self._obs.copy(), self._k.copy()
@@ -280,6 +267,30 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         control = np.empty((m, 2))
         control[:] = HOVER_CONTROL
         return obs, self._info(m, np.zeros(m), x0.copy(), ref, control, np.zeros(m, bool))
+
+    def _drawn_starts(self, idx: np.ndarray, x0: np.ndarray) -> np.ndarray:
+        """Episode starts of sub-envs ``idx`` from their start states ``x0`` (rows of
+        ``idx``): initial-state noise and gust paths drawn from each one's generator."""
+        if not self._any_random_start:
+            return x0
+        x0 = np.array(x0)
+        for j, i in enumerate(idx.tolist()):
+            if not self._random_start[i]:
+                continue
+            c = self._configs[i]
+            if self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(None)[0]
+            start, path = draw_episode_start(
+                self._rngs[i], tuple(x0[j]), c.initial_state_noise, c.disturbance,
+                self.n_steps, self.dt,
+            )
+            x0[j] = start
+            if path is not None and self._gust_paths is not None and self._gusty[i]:
+                self._gust_paths[i] = path
+        return x0
+
+    def _restarts_in_advance(self) -> bool:
+        return self._kernel is not None and self.autoreset_mode == AutoresetMode.NEXT_STEP
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
@@ -353,12 +364,20 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         n = self.num_envs
         d = self._disturbances()
         d = self._constant_rows if d is None else np.ascontiguousarray(d, dtype=float)
+        restart, starts = self._no_restart, self._initial_states
+        if self._restarts_in_advance():  # the next-step autoresets, in the same pass
+            restart = self._autoreset
+            idx = np.flatnonzero(restart)
+            if idx.size and self._any_random_start:
+                starts = starts.copy()
+                starts[idx] = self._drawn_starts(idx, starts[idx])
         if self._ref_table is not None:
             ref, by_step = self._ref_rows, True
         else:
-            k = np.minimum(self._k + 1, self.n_steps)
+            k = np.where(restart, 0, np.minimum(self._k + 1, self.n_steps))
             ref, by_step = np.stack(np.broadcast_arrays(*self._reference(k)), 1), False
         x = np.empty((n, 6))
+        k = np.empty(n, dtype=np.int64)
         sc = np.empty((2, n))
         obs = np.empty((n, 14), dtype=np.float32)
         reward = np.empty(n)
@@ -371,14 +390,14 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._kernel(
             self._x, self._sin_cos_phi, self._k, a, self._a_scale, self._epsilon_column, d,
             ref, by_step, self.dt, self.substeps, self.n_steps, self.max_position_error,
-            self.max_abs_phi, self.episode_duration, self._autoreset, self._obs,
-            x, sc, obs, reward, terminated, truncated, u, diverged, reference, error,
+            self.max_abs_phi, self.episode_duration, self._autoreset, self._obs, restart,
+            starts, x, sc, k, obs, reward, terminated, truncated, u, diverged, reference,
+            error,
         )
-        k = self._k + 1
         self._x, self._k, self._obs, self._sin_cos_phi = x, k, obs, sc
         mask = np.ones(n, dtype=bool)
-        info = {
-            "time": k * self.dt, "state": x.copy(), "reference": reference,
+        info = {  # "state" is this step's fresh state array: no later step writes into it
+            "time": k * self.dt, "state": x, "reference": reference,
             "tracking_error": error, "control": u, "phi": x[:, 4].copy(), "diverged": diverged,
         }
         for key in _INFO_KEYS:
