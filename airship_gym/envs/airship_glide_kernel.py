@@ -163,8 +163,10 @@ def advance_rows(
     consts: Any, dt: float, substeps: int, mdot_q: np.ndarray, obs_prev: np.ndarray,
     task: Task, wind: np.ndarray, has_wind: np.ndarray, m_y: float, segment_duration: float,
     limits: Any, n_steps: np.ndarray, duration: np.ndarray, no_penalty: np.ndarray,
+    restart: np.ndarray, starts: np.ndarray,
     row: Callable, clipped: Callable, substep: Callable, math_ops: Any, ops: ElementOps,
-    x_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray, reward: np.ndarray,
+    x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray,
+    reward: np.ndarray,
     terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
     diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
     dev: np.ndarray,
@@ -173,14 +175,30 @@ def advance_rows(
     output rows; ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped action
     tuple, ``substep`` is the RK4 substep of the layout (``accel``), ``wind`` (N, 2) the mean
     inertial winds; ``no_penalty`` rows are not charged the termination penalty (they
-    autoreset next step), ``obs_prev`` the observations diverged rows keep."""
+    autoreset next step), ``obs_prev`` the observations diverged rows keep. Rows with
+    ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset:
+    step 0, reward 0, not done, zero control)."""
     for i in range(x.shape[0]):
+        if restart[i]:
+            s = row(starts, i)
+            seg[i], V_a[i], xi[i], dev[i] = observe_row(
+                s, 0, dt, 0.0, i, task, (wind[i, 0], wind[i, 1]), has_wind[i], accel, m_y,
+                segment_duration, obs, i, ops)
+            for c in range(len(s)):
+                x_out[i, c] = s[c]
+            for c in range(a.shape[1]):
+                control[i, c] = 0.0
+            k_out[i] = 0
+            mdot_q_out[i] = reward[i] = 0.0
+            terminated[i] = truncated[i] = diverged[i] = False
+            continue
         act = clipped(a, i)  # checked_action's clip
         for c in range(len(act)):
             control[i, c] = act[c] * bounds[c]
         U = (control[i, 0], 0.0, control[i, 1]) if accel else (
             control[i, 0], control[i, 1], control[i, 2])  # accel: U_y3 = 0, r_y3 fixed
         step = k[i] + 1
+        k_out[i] = step
         s, mdot_q_out[i], seg[i], V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
             row(x, i), act, U, mdot_q[i], step, i, dt, substeps, consts, task,
             (wind[i, 0], wind[i, 1]), has_wind[i], accel, m_y, segment_duration, limits,
@@ -253,12 +271,13 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
 
     def advance_kernel(x, k, a, bounds, dt, substeps, mdot_q, obs_prev, task, wind,
                        has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty,
-                       x_out, mdot_q_out, obs, reward, terminated, truncated, control,
-                       diverged, seg, V_a, xi, dev):  # numba types them
+                       restart, starts, x_out, k_out, mdot_q_out, obs, reward, terminated,
+                       truncated, control, diverged, seg, V_a, xi, dev):  # numba types them
         advance(x, k, a, bounds, accel, consts, dt, substeps, mdot_q, obs_prev, task, wind,
-                has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty, row,
-                clipped, substep, math_ops, ops, x_out, mdot_q_out, obs, reward, terminated,
-                truncated, control, diverged, seg, V_a, xi, dev)
+                has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty,
+                restart, starts, row, clipped, substep, math_ops, ops, x_out, k_out,
+                mdot_q_out, obs, reward, terminated, truncated, control, diverged, seg, V_a,
+                xi, dev)
 
     def observe_kernel(x, idx, step, dt, mdot_q, task, wind, has_wind, m_y, segment_duration,
                        obs, seg, V_a, xi, dev):

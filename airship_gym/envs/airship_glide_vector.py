@@ -235,6 +235,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             self._segment_info.astype(float),
         )
         self._wind_rows = np.ascontiguousarray(self._mean_wind, dtype=float)
+        self._no_restart = np.zeros(n, dtype=bool)
         self._has_wind_rows = np.array([c._has_wind for c in configs])
 
         self._x = self._starts.copy()
@@ -374,6 +375,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._obs[idx] = obs
         return obs, info
 
+    def _restarts_in_advance(self) -> bool:
+        return self._kernels is not None and self.autoreset_mode == AutoresetMode.NEXT_STEP
+
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
         if "state" not in options:
@@ -455,14 +459,16 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         diverged = np.empty(n, dtype=bool)
         seg = np.empty(n, dtype=np.int64)
         V_a, xi, dev = np.empty(n), np.empty(n), np.empty(n)
+        k = np.empty(n, dtype=np.int64)
+        # the next-step autoresets in the same pass (starts are the trims: no gusts here)
+        restart = self._autoreset if self._restarts_in_advance() else self._no_restart
         self._kernels[0](  # type: ignore[index]
             np.ascontiguousarray(self._x), self._k, a, self.control_bounds,
             self.dt, self.substeps, self._mdot_q, self._obs, self._task, self._wind_rows,
             self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
-            self._n_steps, self._duration, self._autoreset, x, mdot_q, obs, reward,
-            terminated, truncated, control, diverged, seg, V_a, xi, dev,
+            self._n_steps, self._duration, self._autoreset, restart, self._starts, x, k,
+            mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi, dev,
         )
-        k = self._k + 1
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(np.arange(n), k * self.dt, x, seg, V_a, xi, dev, control, diverged)
         return obs, reward, terminated, truncated, info
