@@ -187,22 +187,30 @@ def signed_path_deviation(
     """
     best, best_sign = math.inf, 1.0
     for x0, z0, dx, dz in legs:
-        px, pz = b1 - x0, b3 - z0
-        along = px * dx + pz * dz
-        length2 = dx * dx + dz * dz
-        if along <= 0.0 or length2 == 0.0:
-            ex, ez = px, pz
-        elif along >= length2:
-            ex, ez = px - dx, pz - dz
-        else:
-            s = along / length2
-            ex, ez = px - s * dx, pz - s * dz
-        d2 = ex * ex + ez * ez
+        d2, sign = leg_offset(b1, b3, x0, z0, dx, dz)
         if d2 < best:
-            # cross(d, e) < 0 <=> e points above the leg (b3 down, travel toward +b1)
-            best, best_sign = d2, (1.0 if dx * ez - dz * ex <= 0.0 else -1.0)
+            best, best_sign = d2, sign
     best = math.sqrt(best)
     return best_sign * best
+
+
+def leg_offset(
+    b1: float, b3: float, x0: float, z0: float, dx: float, dz: float
+) -> tuple[float, float]:
+    """Squared distance from (b1, b3) to the leg from (x0, z0) along (dx, dz), and the sign
+    of :func:`signed_path_deviation` for it (+1 above the leg's line)."""
+    px, pz = b1 - x0, b3 - z0
+    along = px * dx + pz * dz
+    length2 = dx * dx + dz * dz
+    if along <= 0.0 or length2 == 0.0:
+        ex, ez = px, pz
+    elif along >= length2:
+        ex, ez = px - dx, pz - dz
+    else:
+        s = along / length2
+        ex, ez = px - s * dx, pz - s * dz
+    # cross(d, e) < 0 <=> e points above the leg (b3 down, travel toward +b1)
+    return ex * ex + ez * ez, (1.0 if dx * ez - dz * ex <= 0.0 else -1.0)
 
 
 def ground_velocity(

@@ -27,7 +27,7 @@ import numpy as np
 
 from airship_gym import jit
 from airship_gym.airship import glide_rk4
-from airship_gym.airship.glide_path import signed_path_deviation
+from airship_gym.airship.glide_path import leg_offset
 from airship_gym.envs.airship_common import OBS_BOUND
 from airship_gym.envs.airship_glide import (
     ElementOps,
@@ -70,6 +70,19 @@ def task_tables(envs: Sequence[Any]) -> Task:
     )
 
 
+def path_deviation_row(b1: float, b3: float, legs: np.ndarray, i: int) -> float:
+    """:func:`~airship_gym.airship.glide_path.signed_path_deviation` of sub-env ``i``'s legs
+    ``legs[i]`` (its loop, read by scalars; the per-leg rule is the same ``leg_offset``)."""
+    best, best_sign = math.inf, 1.0
+    for j in range(legs.shape[1]):
+        d2, sign = leg_offset(b1, b3, legs[i, j, 0], legs[i, j, 1], legs[i, j, 2],
+                              legs[i, j, 3])
+        if d2 < best:
+            best, best_sign = d2, sign
+    best = math.sqrt(best)
+    return best_sign * best
+
+
 def observe_row(
     s: Any, step: int, dt: float, mdot_q: float, i: int, task: Task, wind: tuple[float, float],
     has_wind: bool, accel: bool, m_y: float, segment_duration: float, obs: np.ndarray,
@@ -89,13 +102,15 @@ def observe_row(
         V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, ops)
     else:
         V_a, xi = air_relative_glide(s[0], s[2], s[3], None, ops)
-    dev = signed_path_deviation(s[-2], s[-1], legs[i])
-    tg, fw, sc = targets[i, seg], targets[i, nxt], scales[i]
+    dev = path_deviation_row(s[-2], s[-1], legs, i)
+    # scalar reads, no array views (a view is a reference-count increment and decrement)
     values = glide_observation(
-        s, internal_motion(s, accel, m_y, mdot_q), V_a, xi, (tg[0], tg[1], tg[2], tg[3]),
-        (fw[0], fw[1], fw[2], fw[3]),
-        time_to_switch(t, tg[4], seg == last[i], segment_duration, ops), dev,
-        (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]),
+        s, internal_motion(s, accel, m_y, mdot_q), V_a, xi,
+        (targets[i, seg, 0], targets[i, seg, 1], targets[i, seg, 2], targets[i, seg, 3]),
+        (targets[i, nxt, 0], targets[i, nxt, 1], targets[i, nxt, 2], targets[i, nxt, 3]),
+        time_to_switch(t, targets[i, seg, 4], seg == last[i], segment_duration, ops), dev,
+        (scales[i, 0], scales[i, 1], scales[i, 2], scales[i, 3], scales[i, 4],
+         scales[i, 5]),
     )
     for c in range(len(values)):
         v = values[c]
@@ -147,8 +162,9 @@ def step_row(
             mdot_q = U[2]
     seg, V_a, xi, dev = observe_row(s, step, dt, mdot_q, i, task, wind, has_wind, accel, m_y,
                                     segment_duration, obs, i, ops)
-    target = task[5][i, seg]  # (target_glide_angle_deg, target_airspeed, ...)
-    reward = glide_step_reward(ops.degrees(xi) - target[0], V_a - target[1], dev, act, dt)
+    info = task[5]  # per segment: (target_glide_angle_deg, target_airspeed, ...)
+    reward = glide_step_reward(ops.degrees(xi) - info[i, seg, 0], V_a - info[i, seg, 1], dev,
+                               act, dt)
     r1, _, mq, _, r3, _ = internal_motion(s, accel, m_y, mdot_q)
     lost = not ok or left_envelope(s[0], r1, mq, r3, limits, ops)
     if lost and charge:
@@ -252,13 +268,15 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
     ``substep``, the ops and ``accel``; None without numba or with ``AIRSHIP_GYM_JIT=0``."""
     if not jit.enabled():
         return None
-    chain = jit.compile_chain([
+    inlined = [
         _where_float, _degrees, _minimum, _maximum, _row12, _row11, _clipped2, _clipped3,
-        air_relative_glide,
-        signed_path_deviation, internal_motion, glide_observation, time_to_switch,
-        left_envelope, termination_penalty, glide_loss_cost_rate, glide_step_reward,
-        glide_termination_penalty, observe_row, observe_rows, step_row, advance_rows,
-    ])
+        air_relative_glide, leg_offset, path_deviation_row, internal_motion,
+        glide_observation, time_to_switch, left_envelope, termination_penalty,
+        glide_loss_cost_rate, glide_step_reward, glide_termination_penalty, observe_row,
+        step_row,
+    ]  # inlined into the loops: array arguments of calls cost reference counting
+    chain = jit.compile_chain([*inlined, observe_rows, advance_rows],
+                              inline={f.__name__ for f in inlined})
     f = jit.scalar_math()
     ops = ElementOps(f["sin"], f["cos"], f["hypot"], f["atan2"], chain["_degrees"],
                      chain["_minimum"], chain["_maximum"], chain["_where_float"])
