@@ -64,13 +64,14 @@ class StepInfo(dict):
     def __deepcopy__(self, memo: dict[int, Any]) -> StepInfo:
         out = StepInfo(self)  # shallow; then replace what is not immutable
         memo[id(self)] = out
+        immutable = _IMMUTABLE
         for key, value in self.items():
             kind = type(value)
-            if kind is np.ndarray and value.dtype != object:
+            if kind in immutable:  # most entries: nothing to do
+                continue
+            if kind is np.ndarray and not value.dtype.hasobject:
                 out[key] = value.copy()
-            elif kind not in _IMMUTABLE and not (
-                kind is tuple and all(type(v) in _IMMUTABLE for v in value)
-            ):
+            elif not (kind is tuple and immutable.issuperset(map(type, value))):
                 out[key] = copy.deepcopy(value, memo)
         return out
 
