@@ -304,13 +304,15 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _info(
         self, idx: np.ndarray, t: np.ndarray, x: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
         xi: np.ndarray, dev: np.ndarray, control: np.ndarray, diverged: np.ndarray,
+        fresh: bool = False,
     ) -> dict[str, Any]:
-        """The batched info of sub-envs ``idx`` (the single env's ``_info_dict``)."""
+        """The batched info of sub-envs ``idx`` (the single env's ``_info_dict``); ``fresh``:
+        ``x`` is a new array no later step writes into (info holds it, no copy)."""
         m = len(idx)
         seg_info = self._segment_info[idx, seg]
         xi_deg = np.degrees(xi)
         info: dict[str, Any] = {
-            "time": t, "state": x.copy(), "segment": seg,
+            "time": t, "state": x if fresh else x.copy(), "segment": seg,
             "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
             "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
             "target_theta": seg_info[:, 4], "target_u": seg_info[:, 5],
@@ -470,7 +472,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi, dev,
         )
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
-        info = self._info(np.arange(n), k * self.dt, x, seg, V_a, xi, dev, control, diverged)
+        info = self._info(np.arange(n), k * self.dt, x, seg, V_a, xi, dev, control, diverged,
+                          fresh=True)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering
