@@ -233,8 +233,8 @@ def test_compiled_step_matches_the_python_float_step(kwargs):
     """The one-call compiled step (mean wind, numba) against the Python float step: the
     same functions, CPython's vs the C library's hypot (an ulp per call)."""
     compiled, python = AirshipGlideEnv(**kwargs), AirshipGlideEnv(**kwargs)
-    python._step_kernel = False  # the Python float path
-    if compiled.wind.has_gusts or not compiled._compiled_step():
+    python.use_compiled_step = False  # the Python float path
+    if compiled.wind.has_gusts or not compiled._build_step_kernel():
         pytest.skip("no compiled step (gusts, numba missing or AIRSHIP_GYM_JIT=0)")
     rng = np.random.default_rng(3)
     ends = 0
@@ -247,12 +247,15 @@ def test_compiled_step_matches_the_python_float_step(kwargs):
             np.testing.assert_allclose(out_c[0], out_p[0], rtol=1e-6, atol=1e-6)
             assert out_c[1] == pytest.approx(out_p[1], rel=1e-9, abs=1e-12)
             assert out_c[2:4] == out_p[2:4]
-            for key in ("state", "glide_angle_deg", "airspeed", "path_deviation", "segment"):
-                np.testing.assert_allclose(out_c[4][key], out_p[4][key], rtol=1e-9, atol=1e-9)
+            assert out_c[4].keys() == out_p[4].keys()
+            for key, value in out_p[4].items():
+                assert type(out_c[4][key]) is type(value), key
+                np.testing.assert_allclose(out_c[4][key], value, rtol=1e-9, atol=1e-9,
+                                           err_msg=key)
             if out_c[2] or out_c[3]:
                 ends += 1
                 break
-    assert ends > 0 and compiled._step_kernel and python._step_kernel is False
+    assert ends > 0 and compiled._step_kernel
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -309,3 +312,11 @@ def test_episode_metrics_report_per_segment_end_errors():
     for key in ("rms_glide_angle_error_deg", "max_path_deviation", "rms_path_deviation",
                 "episode_return"):
         assert math.isfinite(m[key])
+
+
+def test_wind_without_a_start_trim_is_a_construction_error_naming_the_wind():
+    """Found by hypothesis: a 40 deg descent at 1 m/s in a 0.8 m/s wind toward 165 deg has
+    a ground path steeper than -90 deg, so no trim to start from; reset used to raise."""
+    with pytest.raises(ValueError, match="wind_speed=0.796875, wind_angle_deg=165.0"):
+        AirshipGlideEnv(path=(-40.0,), airspeed=1.0, wind_speed=0.796875,
+                        wind_angle_deg=165.0)

@@ -113,9 +113,11 @@ def test_reset_seeds_and_metadata_and_spaces() -> None:
     assert len({r.env_kwargs(i)["wind_speed"] for i in range(4)}) == 4
 
 
-def test_reset_mask_and_state_option() -> None:
+@pytest.mark.parametrize("path", PATHS)
+def test_reset_mask_and_state_option(path: str) -> None:
     vec = AirshipGlideVectorEnv(3, autoreset_mode="disabled", path=(20.0,),
                                 segment_duration=1.0, transition_time=0.5)
+    use_path(vec, path)
     obs, info = check_reset_mask(vec, 4)
     assert obs[0, 16] == 0.0 and info["time"][1] == 0.0
     x = vec.sub_env(0).start_state()

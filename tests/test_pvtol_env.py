@@ -307,25 +307,30 @@ def test_vector_env_points_epsilon_range_to_domain_randomization():
                      epsilon_range=(0.3, 0.8))
 
 
+LOSSY = {"u2_bounds": (-40.0, 40.0), "max_abs_phi": 0.8}
+
+
 @pytest.mark.parametrize("kwargs", [
     {}, {"gust_intensity": 0.3, "disturbance_constant": (0.01, -0.02), "substeps": 2},
-    {"epsilon_range": (0.3, 0.8), "reference": "maneuver", "switch_time": 0.5,
-     "u2_bounds": (-40.0, 40.0), "max_abs_phi": 0.8},
+    {"reference": "maneuver", "switch_time": 0.5, **LOSSY},
+    {"epsilon_range": (0.3, 0.8), **LOSSY},
 ])
 def test_compiled_step_is_bitwise_the_python_float_step(kwargs: dict) -> None:
     """The one-call compiled step (numba) and the Python float step run the same functions
     with libm's sin/cos: equal bits (the reward to an ulp: numba takes ``** 0.5`` as sqrt),
-    across losses, divergence-free resets and a state set from outside."""
+    across losses, a divergence, resets and states set from outside (tuple, list, array)."""
     compiled = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
     python = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
-    python._step_kernel = False
+    python.use_compiled_step = False
     rng = np.random.default_rng(2)
     ends = 0
-    for episode in range(4):
+    starts = {1: (1.0, 0.1, -0.4, 0.0, 0.3, 0.2), 2: [1.2, 0.0, -0.5, 0.1, 0.2, 0.0],
+              3: np.array([1.5, 0.0, -0.5, 0.2, 0.28, 1e6 - 0.1])}  # 3: diverges (phi')
+    for episode in range(5):
         np.testing.assert_array_equal(compiled.reset(seed=episode)[0],
                                       python.reset(seed=episode)[0])
-        if episode == 1:
-            compiled.state = python.state = (1.0, 0.1, -0.4, 0.0, 0.3, 0.2)
+        if episode in starts:
+            compiled.state = python.state = starts[episode]
         for _ in range(compiled.n_steps):
             a = rng.uniform(-1.5, 1.5, 2).astype(np.float32)
             out_c, out_p = compiled.step(a), python.step(a)
@@ -340,4 +345,4 @@ def test_compiled_step_is_bitwise_the_python_float_step(kwargs: dict) -> None:
                 break
     if compiled._step_kernel is False:
         pytest.skip("numba missing or AIRSHIP_GYM_JIT=0: both ran the Python path")
-    assert ends == 4
+    assert ends == 5 and python._step_kernel  # (a kernel there, unused)

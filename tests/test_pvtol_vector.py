@@ -42,7 +42,7 @@ def _actions(steps: int) -> np.ndarray:
 
 
 def _check_info(info_v: dict, info_s: dict) -> None:
-    for key in ("time", "state", "tracking_error", "control", "diverged"):
+    for key in ("time", "state", "reference", "tracking_error", "control", "phi", "diverged"):
         np.testing.assert_allclose(info_v[key], info_s[key], rtol=1e-9, atol=1e-12)
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
@@ -109,8 +109,10 @@ def test_vector_env_has_gymnasium_spaces_and_metadata() -> None:
     assert info["state"].shape == (3, 6) and info["_state"].all()
 
 
-def test_reset_mask_resets_only_those_envs() -> None:
+@pytest.mark.parametrize("path", PATHS)
+def test_reset_mask_resets_only_those_envs(path: str) -> None:
     vec = PVTOLTrackVectorEnv(3, autoreset_mode="disabled", episode_duration=0.05)
+    use_path(vec, path)
     obs, _info = check_reset_mask(vec, 5)
     assert obs[0, 13] == 0.0 and obs[1, 13] == 1.0
 
@@ -227,3 +229,37 @@ def test_divergence_terminates_like_the_single_env(path: str) -> None:
     np.testing.assert_array_equal(obs[0], obs0[0])
     np.testing.assert_array_equal(info["state"][0], x_bad)
     assert reward[0] == pytest.approx(reward1, rel=1e-12)
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("mode", list(AutoresetMode))
+def test_returned_arrays_are_not_the_env_state(path: str, mode: AutoresetMode) -> None:
+    """Writing into a returned array (obs, reward, info) never changes the simulation, and
+    later steps never change an array already returned."""
+    def run(poke: bool) -> list[np.ndarray]:
+        vec = PVTOLTrackVectorEnv(3, autoreset_mode=mode, **SHORT)
+        use_path(vec, path)
+        vec.reset(seed=1)
+        seen, returned = [], []
+        for a in _actions(40)[:, :3]:
+            out = vec.step(a)
+            if mode == AutoresetMode.DISABLED and (out[2] | out[3]).any():
+                break
+            returned.append((*out[:4], out[4]["state"]))
+            seen.append([np.array(v) for v in returned[-1]])
+            if poke:
+                for arr in (out[0], out[1], *(v for v in out[4].values()
+                                              if isinstance(v, np.ndarray))):
+                    if arr.flags.writeable and arr.dtype.kind == "f":
+                        arr[...] = 7.0
+        if not poke:  # what the env returned earlier is as it was returned
+            for r, c in zip(returned, seen, strict=True):
+                for u, v in zip(r, c, strict=True):
+                    np.testing.assert_array_equal(u, v)
+        return seen
+
+    clean, poked = run(False), run(True)
+    assert len(clean) == len(poked) > 5
+    for c, p in zip(clean, poked, strict=True):
+        for u, v in zip(c, p, strict=True):
+            np.testing.assert_array_equal(u, v)

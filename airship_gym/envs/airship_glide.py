@@ -402,7 +402,11 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = longitudinal_constants(self.params)
         self._stepper: FloatStepper | None = None  # float_stepper(...), set on the first step
-        self._step_kernel: Callable | bool | None = None  # _compiled_step(), ditto
+        self._step_kernel: Callable | bool | None = None  # _build_step_kernel(), ditto
+        self._task: tuple[np.ndarray, ...] | None = None  # its segment tables
+        self.use_compiled_step = True
+        """In mean wind, step by the one-call compiled step when numba is there (False: the
+        Python float step, the same functions; tests compare the two)."""
         self._targets = tuple(
             (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
             for g in self.schedule.segments
@@ -432,6 +436,22 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
         self._flown: list[tuple[float, float]] = []
         self._figure = None
+        self._check_start_trim()
+
+    def _check_start_trim(self) -> None:
+        """Solve the first segment's trim in the mean wind now (reset starts there), so a
+        wind that makes it infeasible is a construction error naming the fields."""
+        try:
+            start = self.start_state((*self.wind.mean, 0.0, 0.0))
+        except ValueError as exc:
+            raise ValueError(
+                f"wind_speed={self.wind.speed}, wind_angle_deg={self.wind.angle_deg}: the "
+                f"first segment (glide angle {self.schedule.segments[0].glide_angle_deg} deg, "
+                f"airspeed {self.airspeed} m/s) has no trim in this wind ({exc}); lower "
+                "wind_speed or change the path"
+            ) from None
+        if not self.wind.has_gusts:
+            self._start_state = start
 
     # ------------------------------------------------------------------ public helpers
     @property
@@ -484,9 +504,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
         kernel = self._step_kernel
         if kernel is None and self.use_fast_path and not self.wind.has_gusts:
-            kernel = self._step_kernel = self._compiled_step()
-        if kernel and self.use_fast_path:
-            return self._step_compiled(kernel, a, control)
+            kernel = self._step_kernel = self._build_step_kernel()
+        if kernel and self.use_fast_path and self.use_compiled_step:
+            return self._run_step_kernel(kernel, a, control)
         new = self._integrate(self._step_count * self.dt, control)
         self._step_count += 1
         if not all(map(math.isfinite, new)):  # diverged
@@ -516,7 +536,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
-    def _compiled_step(self) -> Callable | bool:
+    def _build_step_kernel(self) -> Callable | bool:
         """The compiled step of :mod:`airship_gym.envs.airship_glide_kernel` (also the vector
         env's) and this env's segment tables for it; False without numba."""
         from airship_gym.envs.airship_glide_kernel import compiled_kernels, task_tables
@@ -527,7 +547,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._task = task_tables([self])
         return kernels[2]
 
-    def _step_compiled(
+    def _run_step_kernel(
         self, kernel: Callable, a: tuple[float, ...], control: tuple[float, ...]
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """:meth:`step` in one compiled call (mean wind): RK4, observation, reward, envelope."""

@@ -136,13 +136,13 @@ def observe_rows(
 def step_row(
     s: Any, act: Any, U: Any, mdot_q: float, step: int, i: int, dt: float, substeps: int,
     consts: Any, task: Task, wind: tuple[float, float], has_wind: bool, accel: bool,
-    m_y: float, segment_duration: float, limits: Any, duration: float, charge: bool,
+    m_y: float, segment_duration: float, limits: Any, duration: float,
     obs: np.ndarray, substep: Callable, math_ops: Any, ops: ElementOps,
 ) -> tuple[Any, float, int, float, float, float, float, bool, bool]:
     """Sub-env ``i``'s step (the single env's ``step`` from its clipped action ``act`` and
     inputs ``U``) to step count ``step``: RK4, observation into ``obs[i]`` (of the kept state
-    when the step diverged; the caller keeps the last one), reward (with the termination
-    penalty if ``charge``) and envelope test. Returns ``(state kept, m_q' kept, segment,
+    when the step diverged; the caller keeps the last one), reward (the termination
+    penalty included) and envelope test. Returns ``(state kept, m_q' kept, segment,
     V_a, xi, path deviation, reward, terminated, finite)``."""
     h = dt / substeps
     new = s
@@ -167,7 +167,7 @@ def step_row(
                                act, dt)
     r1, _, mq, _, r3, _ = internal_motion(s, accel, m_y, mdot_q)
     lost = not ok or left_envelope(s[0], r1, mq, r3, limits, ops)
-    if lost and charge:
+    if lost:
         if not ok:  # a diverged step costs the worst rate
             reward = -dt * glide_loss_cost_rate(len(act))
         reward += glide_termination_penalty(duration - step * dt, len(act))
@@ -178,7 +178,7 @@ def advance_rows(
     x: np.ndarray, k: np.ndarray, a: np.ndarray, bounds: np.ndarray, accel: bool,
     consts: Any, dt: float, substeps: int, mdot_q: np.ndarray, obs_prev: np.ndarray,
     task: Task, wind: np.ndarray, has_wind: np.ndarray, m_y: float, segment_duration: float,
-    limits: Any, n_steps: np.ndarray, duration: np.ndarray, no_penalty: np.ndarray,
+    limits: Any, n_steps: np.ndarray, duration: np.ndarray,
     restart: np.ndarray, starts: np.ndarray,
     row: Callable, clipped: Callable, substep: Callable, math_ops: Any, ops: ElementOps,
     x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray,
@@ -190,8 +190,7 @@ def advance_rows(
     """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the
     output rows; ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped action
     tuple, ``substep`` is the RK4 substep of the layout (``accel``), ``wind`` (N, 2) the mean
-    inertial winds; ``no_penalty`` rows are not charged the termination penalty (they
-    autoreset next step), ``obs_prev`` the observations diverged rows keep. Rows with
+    inertial winds, ``obs_prev`` the observations diverged rows keep. Rows with
     ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset:
     step 0, reward 0, not done, zero control)."""
     for i in range(x.shape[0]):
@@ -218,7 +217,7 @@ def advance_rows(
         s, mdot_q_out[i], seg[i], V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
             row(x, i), act, U, mdot_q[i], step, i, dt, substeps, consts, task,
             (wind[i, 0], wind[i, 1]), has_wind[i], accel, m_y, segment_duration, limits,
-            duration[i], not no_penalty[i], obs, substep, math_ops, ops)
+            duration[i], obs, substep, math_ops, ops)
         if not ok:
             obs[i] = obs_prev[i]
         for c in range(len(s)):
@@ -262,7 +261,7 @@ def _maximum(a: float, b: float) -> float:
 @functools.lru_cache(maxsize=8)
 def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Callable] | None:
     """``(advance, observe, single)``: :func:`advance_rows`, :func:`observe_rows` and
-    :func:`step_row` of sub-env 0, penalty charged (the single env's step), compiled for
+    :func:`step_row` of sub-env 0 (the single env's step), compiled for
     the model constants ``consts`` and the state layout ``accel`` (built in: LLVM folds
     them, ~0.15 us per env of RK4), with the arguments but ``consts``, ``row``, ``clipped``,
     ``substep``, the ops and ``accel``; None without numba or with ``AIRSHIP_GYM_JIT=0``."""
@@ -288,25 +287,25 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
     advance, observe = chain["advance_rows"], chain["observe_rows"]
 
     def advance_kernel(x, k, a, bounds, dt, substeps, mdot_q, obs_prev, task, wind,
-                       has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty,
-                       restart, starts, x_out, k_out, mdot_q_out, obs, reward, terminated,
-                       truncated, control, diverged, seg, V_a, xi, dev):  # numba types them
+                       has_wind, m_y, segment_duration, limits, n_steps, duration, restart,
+                       starts, x_out, k_out, mdot_q_out, obs, reward, terminated, truncated,
+                       control, diverged, seg, V_a, xi, dev):  # numba types them
         advance(x, k, a, bounds, accel, consts, dt, substeps, mdot_q, obs_prev, task, wind,
-                has_wind, m_y, segment_duration, limits, n_steps, duration, no_penalty,
-                restart, starts, row, clipped, substep, math_ops, ops, x_out, k_out,
-                mdot_q_out, obs, reward, terminated, truncated, control, diverged, seg, V_a,
-                xi, dev)
+                has_wind, m_y, segment_duration, limits, n_steps, duration, restart, starts,
+                row, clipped, substep, math_ops, ops, x_out, k_out, mdot_q_out, obs, reward,
+                terminated, truncated, control, diverged, seg, V_a, xi, dev)
 
     def observe_kernel(x, idx, step, dt, mdot_q, task, wind, has_wind, m_y, segment_duration,
                        obs, seg, V_a, xi, dev):
         observe(x, idx, step, dt, mdot_q, task, wind, has_wind, accel, m_y, segment_duration,
                 row, ops, obs, seg, V_a, xi, dev)
 
+    one_step = chain["step_row"]
+
     def single_kernel(s, act, U, mdot_q, step, dt, substeps, task, wind, has_wind, m_y,
                       segment_duration, limits, duration, obs):
         return one_step(s, act, U, mdot_q, step, 0, dt, substeps, consts, task, wind,
-                        has_wind, accel, m_y, segment_duration, limits, duration, True, obs,
+                        has_wind, accel, m_y, segment_duration, limits, duration, obs,
                         substep, math_ops, ops)
 
-    one_step = chain["step_row"]
     return jit.njit(advance_kernel), jit.njit(observe_kernel), jit.njit(single_kernel)

@@ -46,8 +46,8 @@ from airship_gym.envs.airship_glide import (
     left_envelope,
     time_to_switch,
 )
-from airship_gym.envs.airship_glide_kernel import compiled_kernels
-from airship_gym.envs.batched_vector import BatchedVectorEnv
+from airship_gym.envs.airship_glide_kernel import compiled_kernels, task_tables
+from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar, -1: a sequence of any length)
@@ -227,13 +227,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
 
         # the compiled passes (mean wind only: a gust is a Python call per env and stage)
         self._kernels = None if self._gusty.any() else compiled_kernels(self._consts, self._accel)
-        scales = np.broadcast_arrays(*[np.asarray(v, float) for v in self._scales])
-        self._task = (
-            self._targets, self._last.astype(np.int64), self._switch_thresholds.astype(float),
-            np.ascontiguousarray(self._legs, dtype=float), np.ascontiguousarray(
-                np.stack([np.broadcast_to(v, (n,)) for v in scales], axis=1)),
-            self._segment_info.astype(float),
-        )
+        self._task = task_tables(configs)
         self._wind_rows = np.ascontiguousarray(self._mean_wind, dtype=float)
         self._no_restart = np.zeros(n, dtype=bool)
         self._has_wind_rows = np.array([c._has_wind for c in configs])
@@ -304,15 +298,15 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _info(
         self, idx: np.ndarray, t: np.ndarray, x: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
         xi: np.ndarray, dev: np.ndarray, control: np.ndarray, diverged: np.ndarray,
-        fresh: bool = False,
+        keep: bool = False,
     ) -> dict[str, Any]:
-        """The batched info of sub-envs ``idx`` (the single env's ``_info_dict``); ``fresh``:
-        ``x`` is a new array no later step writes into (info holds it, no copy)."""
+        """The batched info of sub-envs ``idx`` (the single env's ``_info_dict``); ``keep``:
+        ``x`` is the env's state array, returned as a read-only view instead of a copy."""
         m = len(idx)
         seg_info = self._segment_info[idx, seg]
         xi_deg = np.degrees(xi)
         info: dict[str, Any] = {
-            "time": t, "state": x if fresh else x.copy(), "segment": seg,
+            "time": t, "state": read_only_view(x) if keep else x.copy(), "segment": seg,
             "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
             "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
             "target_theta": seg_info[:, 4], "target_u": seg_info[:, 5],
@@ -468,12 +462,12 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             np.ascontiguousarray(self._x), self._k, a, self.control_bounds,
             self.dt, self.substeps, self._mdot_q, self._obs, self._task, self._wind_rows,
             self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
-            self._n_steps, self._duration, self._autoreset, restart, self._starts, x, k,
+            self._n_steps, self._duration, restart, self._starts, x, k,
             mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi, dev,
         )
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(np.arange(n), k * self.dt, x, seg, V_a, xi, dev, control, diverged,
-                          fresh=True)
+                          keep=True)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering

@@ -48,6 +48,14 @@ def sub_env_seeds(seed: int | Sequence[int | None] | None, n: int) -> list[int |
     return seeds
 
 
+def read_only_view(array: np.ndarray) -> np.ndarray:
+    """A view of ``array`` that cannot be written through: what the vector envs return for an
+    array they keep (the env still writes ``array``; no copy is made)."""
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
 def reset_indices(options: dict[str, Any], n: int, started: bool) -> np.ndarray | None:
     """Indices of ``options.pop("reset_mask")`` (None: all envs), validated."""
     mask = options.pop("reset_mask", None)
@@ -289,7 +297,7 @@ class BatchedVectorEnv(VectorEnv):
         """Restart sub-envs ``idx`` inside ``step``; their info rows become the reset ones."""
         _, r_info = self._restarted(idx, None, copy=False)
         for key in self._info_keys:
-            if not self._info_rows_writable:
+            if not self._info_rows_writable or not info[key].flags.writeable:
                 info[key] = np.array(info[key])
             info[key][idx] = r_info[key]
 

@@ -491,13 +491,16 @@ class PVTOLTrackEnv(gym.Env):
             self.epsilon, self.dt, self.substeps, self.n_steps, self.max_position_error,
             self.max_abs_phi,
         )
-        self._step_kernel: Any = None  # _compiled_step(), looked up on the first step
+        self._step_kernel: Any = None  # _build_step_kernel(), looked up on the first step
+        self.use_compiled_step = True
+        """Step by the one-call compiled step when numba is there (False: the Python float
+        step, the same functions; tests compare the two)."""
 
         self.state: tuple[float, ...] = self.initial_state
         self._phi_trig: tuple[float, Any] = (math.nan, None)  # (phi, (sin phi, cos phi))
         self.time = 0.0
         self._step_count = 0
-        self._disturbance_path: list[list[float]] | None = None
+        self._disturbance_path: list[tuple[float, float]] | None = None
         self._last_obs: np.ndarray | None = None
         self._episode_over = False
         self._trace: list[tuple[float, float]] = []
@@ -630,9 +633,9 @@ class PVTOLTrackEnv(gym.Env):
             raise ValueError(f"action must be finite, got {action!r}")
         kernel = self._step_kernel
         if kernel is None:
-            kernel = self._step_kernel = self._compiled_step()
-        if kernel:
-            return self._step_compiled(kernel, a1, a2)
+            kernel = self._step_kernel = self._build_step_kernel()
+        if kernel and self.use_compiled_step:
+            return self._run_step_kernel(kernel, a1, a2)
         a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)  # clip to [-1, 1]
         a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
         u = control_from_action(a1, a2, self._a_scale, FLOAT_OPS)
@@ -676,7 +679,7 @@ class PVTOLTrackEnv(gym.Env):
                 self.render()
         return obs, reward, terminated, truncated, self._info(x, ref, u, diverged)
 
-    def _compiled_step(self) -> Any:
+    def _build_step_kernel(self) -> Any:
         """``(kernel, constants, reference table)`` of the one-call compiled step
         (:func:`~airship_gym.envs.pvtol_track_kernel.single_step`, the vector env's
         ``step_row``); False without numba or without a reference table."""
@@ -689,16 +692,18 @@ class PVTOLTrackEnv(gym.Env):
         table = reference_array(self.n_steps, self.dt, self.reference_parameters)
         return kernel, constants, table
 
-    def _step_compiled(
+    def _run_step_kernel(
         self, compiled: Any, a1: float, a2: float
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """:meth:`step` (after the action check) in one compiled call."""
+        """:meth:`step` (after the action check) in one compiled call: the same functions
+        as the Python float step of :meth:`step`, bitwise (tests)."""
         kernel, constants, table = compiled
         k = self._step_count
         d = _NO_DISTURBANCE if self._disturbance_path is None else self._disturbance_path[k]
         phi_kept, sc = self._phi_trig
         x = self.state
-        if phi_kept != x[4]:  # a state set from outside
+        if type(x) is not tuple or phi_kept != x[4]:  # a state set from outside
+            x = tuple(map(float, x))  # (the kernel is compiled for a tuple of floats)
             sc = (math.sin(x[4]), math.cos(x[4]))
         k += 1
         obs = np.empty(14, dtype=np.float32)

@@ -77,11 +77,11 @@ def observe_rows(
 def step_row(
     x: Any, sin_cos: tuple[float, float], a1: float, a2: float, step: int, scales: Any,
     epsilon: float, d_y: float, d_z: float, r: Any, dt: float, substeps: int, n_steps: int,
-    lim: float, max_phi: float, duration: float, charge: bool, ops: ElementOps,
+    lim: float, max_phi: float, duration: float, ops: ElementOps,
 ) -> tuple[Any, ...]:
     """One env's step (:meth:`PVTOLTrackEnv.step` after the action check) to step count
     ``step``: ``x`` the state, ``sin_cos`` of its roll, ``r`` the reference terms after the
-    step; the termination penalty if ``charge``. Returns ``(state kept, sin, cos of its
+    step, the termination penalty included. Returns ``(state kept, sin, cos of its
     roll, observation (14 floats; of the new state, unused when it diverged), u1, u2, e_y,
     e_z, reward, terminated, finite)``."""
     a1 = ops.clip(a1, -1.0, 1.0)
@@ -99,7 +99,7 @@ def step_row(
     e_z = x[2] - r[3]
     lost = not ok or is_lost(e_y, e_z, x[4], lim, max_phi)
     reward = pvtol_step_reward(e_y, e_z, (a1, a2), dt)
-    if lost and charge:
+    if lost:
         reward += pvtol_termination_penalty(duration - step * dt, lim)
     return x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok
 
@@ -108,7 +108,7 @@ def advance_rows(
     x: np.ndarray, sin_cos: np.ndarray, k: np.ndarray, a: np.ndarray, scales: Any,
     epsilon: np.ndarray, d: np.ndarray, ref: np.ndarray, ref_by_step: bool,
     dt: float, substeps: int, n_steps: int, lim: float, max_phi: float, duration: float,
-    no_penalty: np.ndarray, obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
+    obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
     ops: ElementOps, x_out: np.ndarray, sin_cos_out: np.ndarray, k_out: np.ndarray,
     obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
     u: np.ndarray, diverged: np.ndarray, reference: np.ndarray, error: np.ndarray,
@@ -121,7 +121,6 @@ def advance_rows(
     ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the step counts before the step;
     ``ref`` (n_steps + 1, 10) a reference table indexed by step when ``ref_by_step``, else
     (N, 10) each row's reference after the step; ``d`` (N, 2) the disturbances held;
-    ``no_penalty`` rows whose termination is not charged (they autoreset next step);
     ``obs_prev`` the observations a diverged row keeps.
     """
     for i in range(x.shape[0]):
@@ -143,9 +142,7 @@ def advance_rows(
         r = reference_row(ref, min(step, n_steps) if ref_by_step else i)
         xi, s, c, o, u1, u2, e_y, e_z, rew, lost, ok = step_row(
             state_row(x, i), (sin_cos[0, i], sin_cos[1, i]), a[i, 0], a[i, 1], step, scales,
-            epsilon[i],
-            d[i, 0], d[i, 1], r, dt, substeps, n_steps, lim, max_phi, duration,
-            not no_penalty[i], ops)
+            epsilon[i], d[i, 0], d[i, 1], r, dt, substeps, n_steps, lim, max_phi, duration, ops)
         if ok:
             for j in range(14):
                 obs[i, j] = o[j]
@@ -180,7 +177,7 @@ def single_step(
     r = reference_row(table, min(step, n_steps))
     x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok = step_row(
         x, sin_cos, a1, a2, step, scales, eps, d[0], d[1], r, dt, substeps, n_steps, lim,
-        max_phi, duration, True, ops)
+        max_phi, duration, ops)
     if ok:
         for j in range(14):
             obs[j] = o[j]
@@ -244,11 +241,11 @@ def compiled_advance() -> Callable | None:
     run = chain["advance_rows"]
 
     def kernel(x, sin_cos, k, a, scales, epsilon, d, ref, ref_by_step, dt, substeps, n_steps,
-               lim, max_phi, duration, no_penalty, obs_prev, restart, starts, x_out,
+               lim, max_phi, duration, obs_prev, restart, starts, x_out,
                sin_cos_out, k_out, obs, reward, terminated, truncated, u, diverged,
                reference, error):  # numba types them
         run(x, sin_cos, k, a, scales, epsilon, d, ref, ref_by_step, dt, substeps, n_steps,
-            lim, max_phi, duration, no_penalty, obs_prev, restart, starts, ops, x_out,
+            lim, max_phi, duration, obs_prev, restart, starts, ops, x_out,
             sin_cos_out, k_out, obs, reward, terminated, truncated, u, diverged, reference,
             error)
 

@@ -30,6 +30,7 @@ from airship_gym import metrics
 from airship_gym.envs.batched_vector import (  # noqa: F401  (parse_autoreset_mode & co.: here too)
     BatchedVectorEnv,
     parse_autoreset_mode,
+    read_only_view,
     reset_indices,
     sub_env_seeds,
 )
@@ -390,14 +391,14 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._kernel(
             self._x, self._sin_cos_phi, self._k, a, self._a_scale, self._epsilon_column, d,
             ref, by_step, self.dt, self.substeps, self.n_steps, self.max_position_error,
-            self.max_abs_phi, self.episode_duration, self._autoreset, self._obs, restart,
+            self.max_abs_phi, self.episode_duration, self._obs, restart,
             starts, x, sc, k, obs, reward, terminated, truncated, u, diverged, reference,
             error,
         )
         self._x, self._k, self._obs, self._sin_cos_phi = x, k, obs, sc
         mask = np.ones(n, dtype=bool)
-        info = {  # "state" is this step's fresh state array: no later step writes into it
-            "time": k * self.dt, "state": x, "reference": reference,
+        info = {  # "state": the env's state array (no copy), read-only to the caller
+            "time": k * self.dt, "state": read_only_view(x), "reference": reference,
             "tracking_error": error, "control": u, "phi": x[:, 4].copy(), "diverged": diverged,
         }
         for key in _INFO_KEYS:
