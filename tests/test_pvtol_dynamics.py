@@ -119,3 +119,22 @@ def test_rk4_at_env_step_matches_dop853_over_120s_closed_loop() -> None:
         worst = max(worst, np.max(np.abs(np.array(x) - x_ref)) / max(1.0, np.max(np.abs(x_ref))))
     assert worst < 1e-6
     assert abs(x[0] - ref.sample(n * dt).y[0]) < 0.1  # the loop really tracked
+
+
+def test_rk4_roll_update_is_the_exact_double_integrator_step() -> None:
+    """RK4's roll update phi + h/6 (w + 4 w2 + w4) is phi + h (w + h/2 u2) exactly for
+    phi'' = u2 held; the stepper ends at stage 4's roll, that expression, and returns the
+    sin/cos of it (the next step's first stage)."""
+    from airship_gym.integrators import rk4_step as generic_rk4
+    from airship_gym.pvtol.dynamics import _rk4_substeps, pvtol_rhs
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        x = tuple(rng.normal(0.0, 1.0, 6).tolist())
+        u1, u2, h = rng.uniform(0.0, 3.0), rng.uniform(-20.0, 20.0), 0.01
+        new, (s, c) = _rk4_substeps(x, u1, u2, 0.5, 0.0, 0.0, h, 1, math.sin, math.cos)
+        assert new[4] == x[4] + h * (x[5] + 0.5 * h * u2)
+        assert (s, c) == (math.sin(new[4]), math.cos(new[4]))
+        ref = generic_rk4(lambda t, z: pvtol_rhs(z, np.array([u1, u2]), 0.5), 0.0,
+                          np.array(x), h, 1)
+        np.testing.assert_allclose(new, ref, rtol=1e-15, atol=1e-15)

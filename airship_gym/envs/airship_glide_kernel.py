@@ -1,10 +1,12 @@
-"""One compiled pass over all sub-envs for :class:`~airship_gym.envs.airship_glide_vector.
-AirshipGlideVectorEnv` in mean wind (numba; gusts and installs without numba use the numpy
-path).
+"""The glide step compiled (numba), in mean wind: one call per step for the single env
+(``compiled_kernels(...)[2]``, used by :meth:`~airship_gym.envs.airship_glide.
+AirshipGlideEnv.step`) and one pass over all sub-envs for :class:`~airship_gym.envs.
+airship_glide_vector.AirshipGlideVectorEnv` (:func:`advance_rows`); gusts and installs without
+numba use the Python / numpy paths.
 
-:func:`advance_rows` is the single env's step (:meth:`~airship_gym.envs.airship_glide.
-AirshipGlideEnv.step`) as a loop over rows, and :func:`observe_rows` its observation (for
-resets): they call the same functions — the RK4 substeps of :mod:`airship_gym.airship.
+:func:`step_row` is the single env's step (:meth:`~airship_gym.envs.airship_glide.
+AirshipGlideEnv.step`) for one env, :func:`observe_rows` the observation of resets: they
+call the same functions — the RK4 substeps of :mod:`airship_gym.airship.
 glide_rk4`, the task rules of :mod:`airship_gym.envs.airship_glide`, the path deviation of
 :mod:`airship_gym.airship.glide_path` and the rewards of :mod:`airship_gym.metrics` — compiled
 by :func:`airship_gym.jit.compile_chain`. Two rules are restated in loop form, each equal by

@@ -1,4 +1,8 @@
-"""Native batched ``AirshipGlide-v0``: all sub-envs stepped in one numpy computation.
+"""Native batched ``AirshipGlide-v0``: all sub-envs stepped in one pass.
+
+With numba and no gusts the pass is compiled (:mod:`airship_gym.envs.airship_glide_kernel`:
+the single env's own compiled step, looped over the sub-envs, next-step autoresets included);
+otherwise numpy columns as described below.
 
 ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=N,
 vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlideVectorEnv`.

@@ -6,7 +6,8 @@ input), :mod:`airship_gym.pvtol.references` (circle, Sim-2 maneuver) and
 
 The task rules (action map, reference terms, observation, loss and divergence tests, episode
 start) are module functions written once with plain arithmetic and generic over Python floats
-(:data:`FLOAT_OPS`, the single env's hot path: no numpy call) and numpy columns
+(:data:`FLOAT_OPS`: the single env's Python step; compiled by numba, its one-call step
+:mod:`airship_gym.envs.pvtol_track_kernel`) and numpy columns
 (:data:`ARRAY_OPS`, :class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`), so
 both envs execute the same IEEE operations in the same order, like the dynamics module.
 """
@@ -359,8 +360,8 @@ class PVTOLTrackEnv(gym.Env):
 
     ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
     vectorization_mode="vector_entry_point", domain_randomization={"epsilon": (0.3, 0.7)})``
-    steps all envs in one numpy computation
-    (:class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`, same rules as this
+    steps all envs in one pass (compiled with numba, else numpy columns;
+    :class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`, same rules as this
     class, per-env conditions); ``vectorization_mode="sync"`` / ``"async"`` also work (the env
     pickles).
 

@@ -1,8 +1,10 @@
-"""One compiled pass over all sub-envs for :class:`~airship_gym.envs.pvtol_track_vector.
-PVTOLTrackVectorEnv` (numba; the numpy path is used without it).
+"""The PVTOL step compiled (numba): one call per step for the single env
+(:func:`single_step`, used by :meth:`~airship_gym.envs.pvtol_track.PVTOLTrackEnv.step`) and one
+pass over all sub-envs for :class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`
+(:func:`advance_rows`); without numba both envs use their Python / numpy paths.
 
-:func:`advance_rows` is the single env's step (:meth:`~airship_gym.envs.pvtol_track.
-PVTOLTrackEnv.step`) written as a loop over rows: it calls the task rules of
+:func:`step_row` is the single env's step (:meth:`~airship_gym.envs.pvtol_track.
+PVTOLTrackEnv.step`) for one env: it calls the task rules of
 :mod:`airship_gym.envs.pvtol_track` and the RK4 of :mod:`airship_gym.pvtol.dynamics` on floats
 (the same functions, compiled by :func:`airship_gym.jit.compile_chain`), so every sub-env
 executes the single env's IEEE operations in its order. Why a loop instead of numpy columns:

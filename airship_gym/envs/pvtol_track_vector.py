@@ -1,4 +1,8 @@
-"""Native batched ``PVTOLTrack-v0``: all sub-envs stepped in one numpy computation.
+"""Native batched ``PVTOLTrack-v0``: all sub-envs stepped in one pass.
+
+With numba the pass is compiled (:mod:`airship_gym.envs.pvtol_track_kernel`: the single env's
+own compiled step, looped over the sub-envs, next-step autoresets included); without it, numpy
+columns as described below.
 
 ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=N, vectorization_mode="vector_entry_point",
 **kwargs)`` returns :class:`PVTOLTrackVectorEnv`. It shares every rule with the single env
