@@ -317,6 +317,6 @@ def test_episode_metrics_report_per_segment_end_errors():
 def test_wind_without_a_start_trim_is_a_construction_error_naming_the_wind():
     """Found by hypothesis: a 40 deg descent at 1 m/s in a 0.8 m/s wind toward 165 deg has
     a ground path steeper than -90 deg, so no trim to start from; reset used to raise."""
-    with pytest.raises(ValueError, match="wind_speed=0.796875, wind_angle_deg=165.0"):
+    with pytest.raises(ValueError, match=r"wind_speed=0\.796875, wind_angle_deg=165\.0"):
         AirshipGlideEnv(path=(-40.0,), airspeed=1.0, wind_speed=0.796875,
                         wind_angle_deg=165.0)

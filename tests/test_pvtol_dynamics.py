@@ -135,6 +135,6 @@ def test_rk4_roll_update_is_the_exact_double_integrator_step() -> None:
         new, (s, c) = _rk4_substeps(x, u1, u2, 0.5, 0.0, 0.0, h, 1, math.sin, math.cos)
         assert new[4] == x[4] + h * (x[5] + 0.5 * h * u2)
         assert (s, c) == (math.sin(new[4]), math.cos(new[4]))
-        ref = generic_rk4(lambda t, z: pvtol_rhs(z, np.array([u1, u2]), 0.5), 0.0,
-                          np.array(x), h, 1)
+        u = np.array([u1, u2])
+        ref = generic_rk4(lambda t, z, u=u: pvtol_rhs(z, u, 0.5), 0.0, np.array(x), h, 1)
         np.testing.assert_allclose(new, ref, rtol=1e-15, atol=1e-15)
