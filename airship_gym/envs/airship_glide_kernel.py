@@ -85,39 +85,59 @@ def path_deviation_row(b1: float, b3: float, legs: np.ndarray, i: int) -> float:
     return best_sign * best
 
 
-def observe_row(
-    s: Any, step: int, dt: float, mdot_q: float, i: int, task: Task, wind: tuple[float, float],
-    has_wind: bool, accel: bool, m_y: float, segment_duration: float, obs: np.ndarray,
-    j: int, ops: ElementOps,
-) -> tuple[int, float, float, float]:
-    """Sub-env ``i``'s observation of state ``s`` after ``step`` steps into ``obs[j]`` (the
-    single env's ``_observe``; ``wind`` its mean inertial wind, used if ``has_wind``);
-    returns ``(segment, V_a, xi, path deviation)`` for the info."""
-    targets, last, thresholds, legs, scales, _ = task
-    t = step * dt
+def segment_of(thresholds: np.ndarray, t: float, last: int) -> int:
+    """The segment whose targets apply at time ``t``: ``bisect_right`` on the switch
+    thresholds (:meth:`~airship_gym.airship.glide_path.GlideSchedule.segment_index`), clamped
+    to the env's ``last`` segment."""
     seg = 0
-    while seg < thresholds.shape[0] and thresholds[seg] <= t:  # bisect_right
+    while seg < thresholds.shape[0] and thresholds[seg] <= t:
         seg += 1
-    seg = min(seg, last[i])
+    return min(seg, last)
+
+
+def row_tables(task: Task, i: int, seg: int) -> tuple[Any, ...]:
+    """Sub-env ``i``'s table entries at segment ``seg`` as tuples: ``(target (xi_e, V_e,
+    r_y1e, m_qe, end time), following (4), scales (6), (target glide angle deg, target
+    airspeed), is the last segment)``. Straight-line scalar reads: inlined, numba's
+    reference-count pruning removes the increments of the arrays it is given."""
+    targets, last, _, _, scales, info = task
     nxt = min(seg + 1, last[i])
+    return (
+        (targets[i, seg, 0], targets[i, seg, 1], targets[i, seg, 2], targets[i, seg, 3],
+         targets[i, seg, 4]),
+        (targets[i, nxt, 0], targets[i, nxt, 1], targets[i, nxt, 2], targets[i, nxt, 3]),
+        (scales[i, 0], scales[i, 1], scales[i, 2], scales[i, 3], scales[i, 4], scales[i, 5]),
+        (info[i, seg, 0], info[i, seg, 1]),
+        seg == last[i],
+    )
+
+
+def observe_values(
+    s: Any, t: float, mdot_q: float, tables: Any, dev: float, wind: tuple[float, float],
+    has_wind: bool, accel: bool, m_y: float, segment_duration: float, ops: ElementOps,
+) -> tuple[Any, float, float]:
+    """The single env's ``_observe`` of state ``s`` at time ``t`` (``tables`` from
+    :func:`row_tables`, ``dev`` the path deviation, ``wind`` the mean inertial wind, used if
+    ``has_wind``): ``(20 values before clipping, V_a, xi)``. Scalars and tuples only, so the
+    per-env loops bind no array here (each bound array costs two atomic reference-count
+    operations per env and step)."""
+    target, following, scales, _, is_last = tables
     if has_wind:
         V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, ops)
     else:
         V_a, xi = air_relative_glide(s[0], s[2], s[3], None, ops)
-    dev = path_deviation_row(s[-2], s[-1], legs, i)
-    # scalar reads, no array views (a view is a reference-count increment and decrement)
     values = glide_observation(
         s, internal_motion(s, accel, m_y, mdot_q), V_a, xi,
-        (targets[i, seg, 0], targets[i, seg, 1], targets[i, seg, 2], targets[i, seg, 3]),
-        (targets[i, nxt, 0], targets[i, nxt, 1], targets[i, nxt, 2], targets[i, nxt, 3]),
-        time_to_switch(t, targets[i, seg, 4], seg == last[i], segment_duration, ops), dev,
-        (scales[i, 0], scales[i, 1], scales[i, 2], scales[i, 3], scales[i, 4],
-         scales[i, 5]),
+        (target[0], target[1], target[2], target[3]), following,
+        time_to_switch(t, target[4], is_last, segment_duration, ops), dev, scales,
     )
-    for c in range(len(values)):
-        v = values[c]
-        obs[j, c] = min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0  # clip_observation
-    return seg, V_a, xi, dev
+    return values, V_a, xi
+
+
+def obs_entry(v: float) -> float:
+    """One entry of :func:`~airship_gym.envs.airship_common.clip_observation` (inside the
+    bounds ``min(max(v, -B), B) == v``; NaN -> 0)."""
+    return min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0
 
 
 def observe_rows(
@@ -128,24 +148,32 @@ def observe_rows(
 ) -> None:
     """Observations (and info columns) of sub-envs ``idx`` at step ``step``: output row ``j``
     and ``x[j]``, ``mdot_q[j]`` are sub-env ``idx[j]``'s."""
+    _, last, thresholds, legs, _, _ = task
+    t = step * dt
     for j in range(idx.shape[0]):
         i = idx[j]
-        seg[j], V_a[j], xi[j], dev[j] = observe_row(
-            row(x, j), step, dt, mdot_q[j], i, task, (wind[i, 0], wind[i, 1]), has_wind[i],
-            accel, m_y, segment_duration, obs, j, ops)
+        s = row(x, j)
+        seg[j] = segment_of(thresholds, t, last[i])
+        dev[j] = path_deviation_row(s[-2], s[-1], legs, i)
+        values, V_a[j], xi[j] = observe_values(
+            s, t, mdot_q[j], row_tables(task, i, seg[j]), dev[j], (wind[i, 0], wind[i, 1]),
+            has_wind[i], accel, m_y, segment_duration, ops)
+        for c in range(len(values)):
+            obs[j, c] = obs_entry(values[c])
 
 
 def step_row(
-    s: Any, act: Any, U: Any, mdot_q: float, step: int, i: int, dt: float, substeps: int,
-    consts: Any, task: Task, wind: tuple[float, float], has_wind: bool, accel: bool,
-    m_y: float, segment_duration: float, limits: Any, duration: float,
-    obs: np.ndarray, substep: Callable, math_ops: Any, ops: ElementOps,
-) -> tuple[Any, float, int, float, float, float, float, bool, bool]:
+    s: Any, act: Any, U: Any, mdot_q: float, step: int, dt: float, substeps: int,
+    consts: Any, tables: Any, legs: np.ndarray, i: int, wind: tuple[float, float],
+    has_wind: bool, accel: bool, m_y: float, segment_duration: float, limits: Any,
+    duration: float, substep: Callable, math_ops: Any, ops: ElementOps,
+) -> tuple[Any, ...]:
     """Sub-env ``i``'s step (the single env's ``step`` from its clipped action ``act`` and
-    inputs ``U``) to step count ``step``: RK4, observation into ``obs[i]`` (of the kept state
-    when the step diverged; the caller keeps the last one), reward (the termination
-    penalty included) and envelope test. Returns ``(state kept, m_q' kept, segment,
-    V_a, xi, path deviation, reward, terminated, finite)``."""
+    inputs ``U``) to step count ``step`` (``tables``: :func:`row_tables` at that step's
+    segment): RK4, observation, reward (the termination penalty included) and envelope
+    test. Returns ``(state kept, m_q' kept, observation values (of the kept state when the
+    step diverged; the caller keeps the last observation), V_a, xi, path deviation, reward,
+    terminated, finite)``."""
     h = dt / substeps
     new = s
     if wind[0] != 0.0 or wind[1] != 0.0:
@@ -162,18 +190,18 @@ def step_row(
         s = new
         if not accel:
             mdot_q = U[2]
-    seg, V_a, xi, dev = observe_row(s, step, dt, mdot_q, i, task, wind, has_wind, accel, m_y,
-                                    segment_duration, obs, i, ops)
-    info = task[5]  # per segment: (target_glide_angle_deg, target_airspeed, ...)
-    reward = glide_step_reward(ops.degrees(xi) - info[i, seg, 0], V_a - info[i, seg, 1], dev,
-                               act, dt)
+    dev = path_deviation_row(s[-2], s[-1], legs, i)
+    values, V_a, xi = observe_values(s, step * dt, mdot_q, tables, dev, wind, has_wind, accel,
+                                     m_y, segment_duration, ops)
+    target_deg, target_speed = tables[3]
+    reward = glide_step_reward(ops.degrees(xi) - target_deg, V_a - target_speed, dev, act, dt)
     r1, _, mq, _, r3, _ = internal_motion(s, accel, m_y, mdot_q)
     lost = not ok or left_envelope(s[0], r1, mq, r3, limits, ops)
     if lost:
         if not ok:  # a diverged step costs the worst rate
             reward = -dt * glide_loss_cost_rate(len(act))
         reward += glide_termination_penalty(duration - step * dt, len(act))
-    return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
+    return s, mdot_q, values, V_a, xi, dev, reward, lost, ok
 
 
 def advance_rows(
@@ -195,12 +223,18 @@ def advance_rows(
     inertial winds, ``obs_prev`` the observations diverged rows keep. Rows with
     ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset:
     step 0, reward 0, not done, zero control)."""
+    _, last, thresholds, legs, _, _ = task
     for i in range(x.shape[0]):
+        wind_i = (wind[i, 0], wind[i, 1])
         if restart[i]:
             s = row(starts, i)
-            seg[i], V_a[i], xi[i], dev[i] = observe_row(
-                s, 0, dt, 0.0, i, task, (wind[i, 0], wind[i, 1]), has_wind[i], accel, m_y,
-                segment_duration, obs, i, ops)
+            seg[i] = segment_of(thresholds, 0.0, last[i])
+            dev[i] = path_deviation_row(s[-2], s[-1], legs, i)
+            values, V_a[i], xi[i] = observe_values(
+                s, 0.0, 0.0, row_tables(task, i, seg[i]), dev[i], wind_i, has_wind[i], accel,
+                m_y, segment_duration, ops)
+            for c in range(len(values)):
+                obs[i, c] = obs_entry(values[c])
             for c in range(len(s)):
                 x_out[i, c] = s[c]
             for c in range(a.shape[1]):
@@ -216,11 +250,15 @@ def advance_rows(
             control[i, 0], control[i, 1], control[i, 2])  # accel: U_y3 = 0, r_y3 fixed
         step = k[i] + 1
         k_out[i] = step
-        s, mdot_q_out[i], seg[i], V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
-            row(x, i), act, U, mdot_q[i], step, i, dt, substeps, consts, task,
-            (wind[i, 0], wind[i, 1]), has_wind[i], accel, m_y, segment_duration, limits,
-            duration[i], obs, substep, math_ops, ops)
-        if not ok:
+        seg[i] = segment_of(thresholds, step * dt, last[i])
+        s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
+            row(x, i), act, U, mdot_q[i], step, dt, substeps, consts,
+            row_tables(task, i, seg[i]), legs, i, wind_i, has_wind[i], accel, m_y,
+            segment_duration, limits, duration[i], substep, math_ops, ops)
+        if ok:
+            for c in range(len(values)):
+                obs[i, c] = obs_entry(values[c])
+        else:
             obs[i] = obs_prev[i]
         for c in range(len(s)):
             x_out[i, c] = s[c]
@@ -273,9 +311,9 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
         _where_float, _degrees, _minimum, _maximum, _row12, _row11, _clipped2, _clipped3,
         air_relative_glide, leg_offset, path_deviation_row, internal_motion,
         glide_observation, time_to_switch, left_envelope, termination_penalty,
-        glide_loss_cost_rate, glide_step_reward, glide_termination_penalty, observe_row,
-        step_row,
-    ]  # inlined into the loops: array arguments of calls cost reference counting
+        glide_loss_cost_rate, glide_step_reward, glide_termination_penalty, segment_of,
+        row_tables, observe_values, obs_entry, step_row,
+    ]  # inlined into the loops (numba IR)
     chain = jit.compile_chain([*inlined, observe_rows, advance_rows],
                               inline={f.__name__ for f in inlined})
     f = jit.scalar_math()
@@ -302,12 +340,20 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
         observe(x, idx, step, dt, mdot_q, task, wind, has_wind, accel, m_y, segment_duration,
                 row, ops, obs, seg, V_a, xi, dev)
 
-    one_step = chain["step_row"]
+    one_step, segment_of_ = chain["step_row"], chain["segment_of"]
+    row_tables_, obs_entry_ = chain["row_tables"], chain["obs_entry"]
 
     def single_kernel(s, act, U, mdot_q, step, dt, substeps, task, wind, has_wind, m_y,
                       segment_duration, limits, duration, obs):
-        return one_step(s, act, U, mdot_q, step, 0, dt, substeps, consts, task, wind,
-                        has_wind, accel, m_y, segment_duration, limits, duration, obs,
-                        substep, math_ops, ops)
+        _, last, thresholds, legs, _, _ = task
+        seg = segment_of_(thresholds, step * dt, last[0])
+        s, mdot_q, values, V_a, xi, dev, reward, lost, ok = one_step(
+            s, act, U, mdot_q, step, dt, substeps, consts, row_tables_(task, 0, seg), legs, 0,
+            wind, has_wind, accel, m_y, segment_duration, limits, duration, substep, math_ops,
+            ops)
+        if ok:
+            for c in range(len(values)):
+                obs[0, c] = obs_entry_(values[c])
+        return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
 
     return jit.njit(advance_kernel), jit.njit(observe_kernel), jit.njit(single_kernel)
