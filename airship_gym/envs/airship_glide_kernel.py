@@ -48,33 +48,39 @@ from airship_gym.metrics import (
 )
 
 Task = tuple[np.ndarray, ...]
-"""``(targets (N, S, 5), last (N,), thresholds (T,), legs (N, S, 4), scales (N, 6),
-segment_info (N, S, 7))``: the single env's per-segment tables, padded to S segments."""
+"""``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), scales (C, 6),
+segment_info (C, S, 7), config_of (N,))``: the per-segment tables of the C distinct
+conditions, padded to S segments, and each sub-env's condition (shared tables stay in cache;
+per-env copies were ~2 MB at N = 4096)."""
 
 
 def task_tables(envs: Sequence[Any]) -> Task:
-    """:data:`Task` of single glide envs (one row each; schedules padded with repeats of
-    their last segment: the first nearest leg and the clamped segment index are unchanged)."""
-    width = max(len(e._targets) for e in envs)
+    """:data:`Task` of single glide envs, one per sub-env (equal objects share a condition;
+    schedules padded with repeats of their last segment: the first nearest leg and the
+    clamped segment index are unchanged)."""
+    distinct = list({id(e): e for e in envs}.values())
+    index = {id(e): j for j, e in enumerate(distinct)}
+    width = max(len(e._targets) for e in distinct)
 
     def padded(rows: Sequence[Any]) -> list[Any]:
         return [*rows, *[rows[-1]] * (width - len(rows))]
 
-    longest = max(envs, key=lambda e: len(e._targets)).schedule
+    longest = max(distinct, key=lambda e: len(e._targets)).schedule
     return (
-        np.array([padded(e._targets) for e in envs], dtype=float),
-        np.array([len(e._targets) - 1 for e in envs], dtype=np.int64),
+        np.array([padded(e._targets) for e in distinct], dtype=float),
+        np.array([len(e._targets) - 1 for e in distinct], dtype=np.int64),
         np.array(longest.switch_thresholds, dtype=float),
-        np.array([padded(e._legs) for e in envs], dtype=float),
-        np.array([e._scales for e in envs], dtype=float),
-        np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in envs],
+        np.array([padded(e._legs) for e in distinct], dtype=float),
+        np.array([e._scales for e in distinct], dtype=float),
+        np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in distinct],
                  dtype=float),
+        np.array([index[id(e)] for e in envs], dtype=np.int64),
     )
 
 
 def path_deviation_row(b1: float, b3: float, legs: np.ndarray, i: int) -> float:
-    """:func:`~airship_gym.airship.glide_path.signed_path_deviation` of sub-env ``i``'s legs
-    ``legs[i]`` (its loop, read by scalars; the per-leg rule is the same ``leg_offset``)."""
+    """:func:`~airship_gym.airship.glide_path.signed_path_deviation` of condition ``i``'s
+    legs ``legs[i]`` (its loop, read by scalars; the per-leg rule is the same ``leg_offset``)."""
     best, best_sign = math.inf, 1.0
     for j in range(legs.shape[1]):
         d2, sign = leg_offset(b1, b3, legs[i, j, 0], legs[i, j, 1], legs[i, j, 2],
@@ -96,11 +102,11 @@ def segment_of(thresholds: np.ndarray, t: float, last: int) -> int:
 
 
 def row_tables(task: Task, i: int, seg: int) -> tuple[Any, ...]:
-    """Sub-env ``i``'s table entries at segment ``seg`` as tuples: ``(target (xi_e, V_e,
+    """Condition ``i``'s table entries at segment ``seg`` as tuples: ``(target (xi_e, V_e,
     r_y1e, m_qe, end time), following (4), scales (6), (target glide angle deg, target
     airspeed), is the last segment)``. Straight-line scalar reads: inlined, numba's
     reference-count pruning removes the increments of the arrays it is given."""
-    targets, last, _, _, scales, info = task
+    targets, last, _, _, scales, info, _ = task
     nxt = min(seg + 1, last[i])
     return (
         (targets[i, seg, 0], targets[i, seg, 1], targets[i, seg, 2], targets[i, seg, 3],
@@ -148,15 +154,16 @@ def observe_rows(
 ) -> None:
     """Observations (and info columns) of sub-envs ``idx`` at step ``step``: output row ``j``
     and ``x[j]``, ``mdot_q[j]`` are sub-env ``idx[j]``'s."""
-    _, last, thresholds, legs, _, _ = task
+    _, last, thresholds, legs, _, _, config_of = task
     t = step * dt
     for j in range(idx.shape[0]):
         i = idx[j]
+        ci = config_of[i]
         s = row(x, j)
-        seg[j] = segment_of(thresholds, t, last[i])
-        dev[j] = path_deviation_row(s[-2], s[-1], legs, i)
+        seg[j] = segment_of(thresholds, t, last[ci])
+        dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
         values, V_a[j], xi[j] = observe_values(
-            s, t, mdot_q[j], row_tables(task, i, seg[j]), dev[j], (wind[i, 0], wind[i, 1]),
+            s, t, mdot_q[j], row_tables(task, ci, seg[j]), dev[j], (wind[i, 0], wind[i, 1]),
             has_wind[i], accel, m_y, segment_duration, ops)
         for c in range(len(values)):
             obs[j, c] = obs_entry(values[c])
@@ -164,16 +171,16 @@ def observe_rows(
 
 def step_row(
     s: Any, act: Any, U: Any, mdot_q: float, step: int, dt: float, substeps: int,
-    consts: Any, tables: Any, legs: np.ndarray, i: int, wind: tuple[float, float],
+    consts: Any, tables: Any, legs: np.ndarray, ci: int, wind: tuple[float, float],
     has_wind: bool, accel: bool, m_y: float, segment_duration: float, limits: Any,
     duration: float, substep: Callable, math_ops: Any, ops: ElementOps,
 ) -> tuple[Any, ...]:
-    """Sub-env ``i``'s step (the single env's ``step`` from its clipped action ``act`` and
-    inputs ``U``) to step count ``step`` (``tables``: :func:`row_tables` at that step's
-    segment): RK4, observation, reward (the termination penalty included) and envelope
-    test. Returns ``(state kept, m_q' kept, observation values (of the kept state when the
-    step diverged; the caller keeps the last observation), V_a, xi, path deviation, reward,
-    terminated, finite)``."""
+    """One env's step (the single env's ``step`` from its clipped action ``act`` and
+    inputs ``U``) to step count ``step``; ``tables`` are :func:`row_tables` at that step's
+    segment, ``legs[ci]`` its path. RK4, observation, reward (the termination penalty
+    included) and envelope test; returns ``(state kept, m_q' kept, observation values (of
+    the kept state when the step diverged: the caller keeps the last observation), V_a,
+    xi, path deviation, reward, terminated, finite)``."""
     h = dt / substeps
     new = s
     if wind[0] != 0.0 or wind[1] != 0.0:
@@ -190,7 +197,7 @@ def step_row(
         s = new
         if not accel:
             mdot_q = U[2]
-    dev = path_deviation_row(s[-2], s[-1], legs, i)
+    dev = path_deviation_row(s[-2], s[-1], legs, ci)
     values, V_a, xi = observe_values(s, step * dt, mdot_q, tables, dev, wind, has_wind, accel,
                                      m_y, segment_duration, ops)
     target_deg, target_speed = tables[3]
@@ -223,15 +230,16 @@ def advance_rows(
     inertial winds, ``obs_prev`` the observations diverged rows keep. Rows with
     ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset:
     step 0, reward 0, not done, zero control)."""
-    _, last, thresholds, legs, _, _ = task
+    _, last, thresholds, legs, _, _, config_of = task
     for i in range(x.shape[0]):
         wind_i = (wind[i, 0], wind[i, 1])
+        ci = config_of[i]
         if restart[i]:
             s = row(starts, i)
-            seg[i] = segment_of(thresholds, 0.0, last[i])
-            dev[i] = path_deviation_row(s[-2], s[-1], legs, i)
+            seg[i] = segment_of(thresholds, 0.0, last[ci])
+            dev[i] = path_deviation_row(s[-2], s[-1], legs, ci)
             values, V_a[i], xi[i] = observe_values(
-                s, 0.0, 0.0, row_tables(task, i, seg[i]), dev[i], wind_i, has_wind[i], accel,
+                s, 0.0, 0.0, row_tables(task, ci, seg[i]), dev[i], wind_i, has_wind[i], accel,
                 m_y, segment_duration, ops)
             for c in range(len(values)):
                 obs[i, c] = obs_entry(values[c])
@@ -250,10 +258,10 @@ def advance_rows(
             control[i, 0], control[i, 1], control[i, 2])  # accel: U_y3 = 0, r_y3 fixed
         step = k[i] + 1
         k_out[i] = step
-        seg[i] = segment_of(thresholds, step * dt, last[i])
+        seg[i] = segment_of(thresholds, step * dt, last[ci])
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
             row(x, i), act, U, mdot_q[i], step, dt, substeps, consts,
-            row_tables(task, i, seg[i]), legs, i, wind_i, has_wind[i], accel, m_y,
+            row_tables(task, ci, seg[i]), legs, ci, wind_i, has_wind[i], accel, m_y,
             segment_duration, limits, duration[i], substep, math_ops, ops)
         if ok:
             for c in range(len(values)):
@@ -345,7 +353,7 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
 
     def single_kernel(s, act, U, mdot_q, step, dt, substeps, task, wind, has_wind, m_y,
                       segment_duration, limits, duration, obs):
-        _, last, thresholds, legs, _, _ = task
+        _, last, thresholds, legs, _, _, _ = task
         seg = segment_of_(thresholds, step * dt, last[0])
         s, mdot_q, values, V_a, xi, dev, reward, lost, ok = one_step(
             s, act, U, mdot_q, step, dt, substeps, consts, row_tables_(task, 0, seg), legs, 0,
