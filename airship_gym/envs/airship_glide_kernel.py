@@ -222,15 +222,16 @@ def advance_rows(
     reward: np.ndarray,
     terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
     diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
-    dev: np.ndarray,
+    dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
     """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the
-    output rows; ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped action
-    tuple, ``substep`` is the RK4 substep of the layout (``accel``), ``wind`` (N, 2) the mean
+    output rows (``segment_info``: the info's 7 target entries of the row's segment).
+    ``row(x, i)`` reads a state tuple, ``clipped(a, i)`` the clipped action tuple,
+    ``substep`` is the RK4 substep of the layout (``accel``), ``wind`` (N, 2) the mean
     inertial winds, ``obs_prev`` the observations diverged rows keep. Rows with
     ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset:
     step 0, reward 0, not done, zero control)."""
-    _, last, thresholds, legs, _, _, config_of = task
+    _, last, thresholds, legs, _, info, config_of = task
     for i in range(x.shape[0]):
         wind_i = (wind[i, 0], wind[i, 1])
         ci = config_of[i]
@@ -250,6 +251,8 @@ def advance_rows(
             k_out[i] = 0
             mdot_q_out[i] = reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
+            for c in range(7):
+                segment_info[i, c] = info[ci, seg[i], c]
             continue
         act = clipped(a, i)  # checked_action's clip
         for c in range(len(act)):
@@ -273,6 +276,8 @@ def advance_rows(
         terminated[i] = lost
         truncated[i] = not lost and step >= n_steps[i]
         diverged[i] = not ok
+        for c in range(7):
+            segment_info[i, c] = info[ci, seg[i], c]
 
 
 def _row12(x: np.ndarray, i: int) -> tuple[float, ...]:
@@ -337,11 +342,11 @@ def compiled_kernels(consts: Any, accel: bool) -> tuple[Callable, Callable, Call
     def advance_kernel(x, k, a, bounds, dt, substeps, mdot_q, obs_prev, task, wind,
                        has_wind, m_y, segment_duration, limits, n_steps, duration, restart,
                        starts, x_out, k_out, mdot_q_out, obs, reward, terminated, truncated,
-                       control, diverged, seg, V_a, xi, dev):  # numba types them
+                       control, diverged, seg, V_a, xi, dev, segment_info):  # numba types them
         advance(x, k, a, bounds, accel, consts, dt, substeps, mdot_q, obs_prev, task, wind,
                 has_wind, m_y, segment_duration, limits, n_steps, duration, restart, starts,
                 row, clipped, substep, math_ops, ops, x_out, k_out, mdot_q_out, obs, reward,
-                terminated, truncated, control, diverged, seg, V_a, xi, dev)
+                terminated, truncated, control, diverged, seg, V_a, xi, dev, segment_info)
 
     def observe_kernel(x, idx, step, dt, mdot_q, task, wind, has_wind, m_y, segment_duration,
                        obs, seg, V_a, xi, dev):

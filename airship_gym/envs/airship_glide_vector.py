@@ -302,12 +302,15 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _info(
         self, idx: np.ndarray, t: np.ndarray, x: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
         xi: np.ndarray, dev: np.ndarray, control: np.ndarray, diverged: np.ndarray,
-        keep: bool = False,
+        keep: bool = False, seg_info: np.ndarray | None = None,
     ) -> dict[str, Any]:
         """The batched info of sub-envs ``idx`` (the single env's ``_info_dict``); ``keep``:
-        ``x`` is the env's state array, returned as a read-only view instead of a copy."""
+        ``x`` is the env's state array, returned (and its position columns) as read-only
+        views instead of copies; ``seg_info``: the 7 target entries of each row's segment
+        (default: looked up)."""
         m = len(idx)
-        seg_info = self._segment_info[idx, seg]
+        if seg_info is None:
+            seg_info = self._segment_info[idx, seg]
         xi_deg = np.degrees(xi)
         info: dict[str, Any] = {
             "time": t, "state": read_only_view(x) if keep else x.copy(), "segment": seg,
@@ -317,7 +320,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             "target_w": seg_info[:, 6],
             "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
             "glide_angle_error_deg": xi_deg - seg_info[:, 0],
-            "airspeed_error": V_a - seg_info[:, 1], "position": x[:, -2:].copy(),
+            "airspeed_error": V_a - seg_info[:, 1],
+            "position": read_only_view(x[:, -2:]) if keep else x[:, -2:].copy(),
             "path_deviation": dev, "control": control, "diverged": diverged,
         }
         mask = np.ones(m, dtype=bool)
@@ -459,6 +463,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         diverged = np.empty(n, dtype=bool)
         seg = np.empty(n, dtype=np.int64)
         V_a, xi, dev = np.empty(n), np.empty(n), np.empty(n)
+        seg_info = np.empty((n, 7))
         k = np.empty(n, dtype=np.int64)
         # the next-step autoresets in the same pass (starts are the trims: no gusts here)
         restart = self._autoreset if self._restarts_in_advance() else self._no_restart
@@ -468,10 +473,11 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
             self._n_steps, self._duration, restart, self._starts, x, k,
             mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi, dev,
+            seg_info,
         )
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(np.arange(n), k * self.dt, x, seg, V_a, xi, dev, control, diverged,
-                          keep=True)
+                          keep=True, seg_info=seg_info)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ rendering
