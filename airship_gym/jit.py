@@ -63,7 +63,9 @@ def compile_chain(
 
 @functools.lru_cache(maxsize=1)
 def scalar_math() -> dict[str, Any]:
-    """Compiled ``sin, cos, hypot, atan2, abs`` of floats (the ``math`` functions, libm)."""
+    """Compiled ``sin, cos, hypot, atan2, abs`` of floats (the ``math`` functions, libm;
+    ``hypot`` is the physics' :func:`~airship_gym.airship.aerodynamics.hypot_float`)."""
+    from airship_gym.airship import aerodynamics
 
     def sin(x: float) -> float:
         return math.sin(x)
@@ -71,17 +73,14 @@ def scalar_math() -> dict[str, Any]:
     def cos(x: float) -> float:
         return math.cos(x)
 
-    def hypot(x: float, y: float) -> float:
-        return math.hypot(x, y)
-
     def atan2(y: float, x: float) -> float:
         return math.atan2(y, x)
 
     def absolute(x: float) -> float:
         return abs(x)
 
-    return {"sin": njit(sin), "cos": njit(cos), "hypot": njit(hypot), "atan2": njit(atan2),
-            "abs": njit(absolute)}
+    return {"sin": njit(sin), "cos": njit(cos), "hypot": njit(aerodynamics.hypot_float),
+            "atan2": njit(atan2), "abs": njit(absolute)}
 
 
 @functools.lru_cache(maxsize=1)

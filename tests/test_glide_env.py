@@ -231,7 +231,7 @@ def test_fast_path_steps_match_shared_rk4(kwargs):
 @pytest.mark.parametrize("kwargs", OPTION_SETS)
 def test_compiled_step_matches_the_python_float_step(kwargs):
     """The one-call compiled step (mean wind, numba) against the Python float step: the
-    same functions, CPython's vs the C library's hypot (an ulp per call)."""
+    same functions and IEEE operations, so the same bits."""
     compiled, python = AirshipGlideEnv(**kwargs), AirshipGlideEnv(**kwargs)
     python.use_compiled_step = False  # the Python float path
     if compiled.wind.has_gusts or not compiled._build_step_kernel():
@@ -244,14 +244,12 @@ def test_compiled_step_matches_the_python_float_step(kwargs):
         for _ in range(200):
             a = rng.uniform(-1.0, 1.0, compiled.action_space.shape) * rng.uniform() ** 3
             out_c, out_p = compiled.step(a), python.step(a)
-            np.testing.assert_allclose(out_c[0], out_p[0], rtol=1e-6, atol=1e-6)
-            assert out_c[1] == pytest.approx(out_p[1], rel=1e-9, abs=1e-12)
-            assert out_c[2:4] == out_p[2:4]
+            np.testing.assert_array_equal(out_c[0], out_p[0])
+            assert out_c[1:4] == out_p[1:4]
             assert out_c[4].keys() == out_p[4].keys()
             for key, value in out_p[4].items():
                 assert type(out_c[4][key]) is type(value), key
-                np.testing.assert_allclose(out_c[4][key], value, rtol=1e-9, atol=1e-9,
-                                           err_msg=key)
+                np.testing.assert_array_equal(out_c[4][key], value, err_msg=key)
             if out_c[2] or out_c[3]:
                 ends += 1
                 break

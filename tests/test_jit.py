@@ -28,16 +28,16 @@ def _cases(accel: bool, n: int = 60):
 
 
 @pytest.mark.parametrize("accel", [True, False])
-def test_compiled_substep_is_the_python_substep_to_an_ulp(accel):
-    """Same source, same operations; only ``hypot`` differs (the C library's in numba, as in
-    numpy, CPython's own in ``math``), by at most an ulp, so a step agrees to ~1e-15."""
+def test_compiled_substep_is_the_python_substep_bitwise(accel):
+    """Same source, same IEEE operations and the same C library sin/cos/atan2 (the airspeed
+    is ``sqrt(u*u + w*w)`` on both paths, not CPython's own ``math.hypot``)."""
     kernel = glide_rk4.compiled_substep(K, accel)
     python = glide_rk4.rk4_substep_accel if accel else glide_rk4.rk4_substep_force
     for x, U, W in _cases(accel):
         got = kernel(x, U, W, W, W, 0.25)
         want = python(x, U, K, W, W, W, 0.25, FLOAT_MATH)
         assert all(type(v) is float for v in got)
-        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+        assert got == want
 
 
 @pytest.mark.parametrize("accel", [True, False])
@@ -50,8 +50,7 @@ def test_compiled_substep_matches_the_array_stepper(accel):
     Ws = tuple(np.array([c[2][j] for c in cases]) for j in range(4))
     cols = glide_rk4.rk4_step_columns(xs, Us, K, accel, Ws, np.zeros(len(cases)), 0.25, 1)
     for j, (x, U, W) in enumerate(cases):
-        np.testing.assert_allclose(kernel(x, U, W, W, W, 0.25), cols[:, j], rtol=1e-13,
-                                   atol=1e-13)
+        np.testing.assert_array_equal(kernel(x, U, W, W, W, 0.25), cols[:, j])
 
 
 @pytest.mark.parametrize("accel", [True, False])

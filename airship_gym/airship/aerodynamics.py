@@ -44,26 +44,47 @@ class MathOps(NamedTuple):
     sin: Callable[[Any], Any]
     cos: Callable[[Any], Any]
     hypot: Callable[[Any, Any], Any]
+    """``sqrt(x*x + y*y)`` (:func:`hypot_float`)."""
     atan2: Callable[[Any, Any], Any]
     abs: Callable[[Any], Any]
     direction: Callable[[Any, Any, Any], tuple[Any, Any]]
     """``(u/V, w/V)``, the cosine and sine of atan2(w, u) for V = hypot(u, w); (1, 0) at V = 0."""
 
 
+def hypot_float(x: float, y: float) -> float:
+    """The airspeed rule of every path: ``sqrt(x*x + y*y)``, not the C library's ``hypot``.
+
+    Why: ``hypot`` guards against overflow and underflow (|x| > 1e154, < 1e-154), which the
+    body velocities never reach (a diverged state is caught as non-finite either way), and in
+    the RK4's dependency chain it cost ~18 % of a glide step (perf); ``sqrt`` and the products
+    are correctly rounded, so the float, numpy and compiled paths agree bitwise (CPython's own
+    ``math.hypot`` differs from the C library's by an ulp)."""
+    return math.sqrt(x * x + y * y)
+
+
+def hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """:func:`hypot_float` on numpy arrays (the same IEEE operations)."""
+    return np.sqrt(x * x + y * y)
+
+
 def _direction_float(u: float, w: float, V: float) -> tuple[float, float]:
-    return (u / V, w / V) if V > 0.0 else (1.0, 0.0)
+    if V > 0.0:
+        inv = 1.0 / V  # one division
+        return u * inv, w * inv
+    return 1.0, 0.0
 
 
 def _direction_array(u: np.ndarray, w: np.ndarray, V: np.ndarray) -> tuple[Any, Any]:
     moving = V > 0.0
     if moving.all():  # the usual case: the same values without the masks
-        return u / V, w / V
-    safe = np.where(moving, V, 1.0)
-    return np.where(moving, u / safe, 1.0), np.where(moving, w / safe, 0.0)
+        inv = 1.0 / V
+        return u * inv, w * inv
+    inv = 1.0 / np.where(moving, V, 1.0)
+    return np.where(moving, u * inv, 1.0), np.where(moving, w * inv, 0.0)
 
 
-FLOAT_MATH = MathOps(math.sin, math.cos, math.hypot, math.atan2, abs, _direction_float)
-ARRAY_MATH = MathOps(np.sin, np.cos, np.hypot, np.arctan2, np.abs, _direction_array)
+FLOAT_MATH = MathOps(math.sin, math.cos, hypot_float, math.atan2, abs, _direction_float)
+ARRAY_MATH = MathOps(np.sin, np.cos, hypot_array, np.arctan2, np.abs, _direction_array)
 
 
 class AeroConstants(NamedTuple):
@@ -115,7 +136,7 @@ def air_relative(
     """
     u_a = u - u_w  # section 2.2: V_a = V - V_w
     w_a = w - w_w
-    V_a = np.hypot(u_a, w_a)
+    V_a = hypot_array(u_a, w_a)
     alpha = np.arctan2(w_a, u_a)
     return u_a, w_a, V_a, alpha
 
@@ -152,5 +173,5 @@ def longitudinal_aero(
     rate q - q_w (= q in air that does not rotate).
     """
     return aero_from_air_data(
-        np.hypot(u_a, w_a), np.arctan2(w_a, u_a), q_a, aero_constants(params), ARRAY_MATH
+        hypot_array(u_a, w_a), np.arctan2(w_a, u_a), q_a, aero_constants(params), ARRAY_MATH
     )

@@ -177,11 +177,14 @@ def _sample_or_still(W: Sequence[float]) -> WindSample:
 
 @functools.lru_cache(maxsize=1)
 def _compiled_substeps() -> dict[str, Any]:
-    """The two RK4 substeps and their callees, compiled from this source (:mod:`jit`)."""
+    """The two RK4 substeps and their callees, compiled from this source (:mod:`jit`). The
+    rates are inlined into the substeps (numba IR): called, each of the 4 stages passed ~50
+    flattened scalars (the wind, the constants) and the substep took ~310 ns instead of
+    ~230 ns (perf: 33 % of a glide vector step in ``acceleration_mode_rates``' frame)."""
     chain = [aerodynamics.aero_from_air_data, longitudinal.generalized_forces,
              longitudinal.force_mode_rates, transformed.acceleration_mode_rates, body_wind,
              _accel_rates, _force_rates, rk4_substep_accel, rk4_substep_force]
-    return jit.compile_chain(chain)
+    return jit.compile_chain(chain, inline={f.__name__ for f in chain[:-2]})
 
 
 @functools.lru_cache(maxsize=32)

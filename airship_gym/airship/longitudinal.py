@@ -95,6 +95,12 @@ class LongitudinalConstants(NamedTuple):
     d1: float  # eq (33)
     d3: float
     aero: AeroConstants
+    # reciprocals: the eq (35)-(37) rates multiply by them (transformed.py; eq 31 divides as
+    # printed, bitwise equal to the numpy helpers of eq 32)
+    inv_m_y: float
+    inv_M1: float
+    inv_M3: float
+    inv_J2: float
 
 
 @functools.lru_cache(maxsize=64)
@@ -107,7 +113,7 @@ def longitudinal_constants(params: AirshipParameters) -> LongitudinalConstants:
         float(params.J[1]), float(params.g), float(params.m_j), float(params.m_w),
         float(params.M_f[2] - params.M_f[0]), params.wind_munk_moment == "paper",
         (m_y + M1) / (m_y * M1), (m_y + M3) / (m_y * M3),  # eq (33): d1, d3
-        aero_constants(params),
+        aero_constants(params), 1.0 / float(m_y), 1.0 / M1, 1.0 / M3, 1.0 / float(params.J[1]),
     )
 
 
@@ -120,7 +126,7 @@ def generalized_forces(
     ``c, s`` = cos, sin(theta); ``wind`` = the body-frame sample ``(u_w, w_w, q_w, du_w,
     dw_w, dq_w)`` (:data:`WIND_NAMES`).
     """
-    m_y, M1, M3, Mwf1, Mwf3, Jwf2, _, g, m_j, m_w, dMf, paper_munk, _, _, aero = k
+    m_y, M1, M3, Mwf1, Mwf3, Jwf2, _, g, m_j, m_w, dMf, paper_munk, _, _, aero = k[:15]
     u_w, w_w, q_w, du_w, dw_w, dq_w = wind
     u_a = u - u_w  # section 2.2: V_a = V - V_w
     w_a = w - w_w

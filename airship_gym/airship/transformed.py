@@ -121,27 +121,30 @@ def acceleration_mode_rates(
     """``(q', u', w', b1', b3')`` of the transformed model (eqs 35-38; the other rates are
     states or inputs, eq 38), generic over floats and arrays. ``c, s`` = cos, sin(theta);
     ``wind`` the body-frame sample (:data:`~airship_gym.airship.longitudinal.WIND_NAMES`)."""
-    m_y, M1, M3, J2, d1, d3 = k.m_y, k.M1, k.M3, k.J2, k.d1, k.d3
+    m_y, d1, d3 = k.m_y, k.d1, k.d3
+    # x / M is written x * (1/M) (LongitudinalConstants' reciprocals, one 1/|C| per call)
+    inv_m_y, inv_M1, inv_M3, inv_J2 = k.inv_m_y, k.inv_M1, k.inv_M3, k.inv_J2
     # eq (11)/(17) in the plane: Gamma_y = m_y (V + r_y' + Omega x r_y)
     G1 = m_y * (u + dr_y1 + r_y3 * q)
     G3 = m_y * (w + dr_y3 - r_y1 * q)
     X_u, X_w, Y_q = generalized_forces(c, s, q, u, w, r_y1, r_y3, G1, G3, m_q, wind, k, ops)
-    b1 = r_y1 * r_y1 / J2  # eq (33): b1
-    b3 = r_y3 * r_y3 / J2  # eq (33): b3
-    sc = r_y1 * r_y3 / J2  # eq (33): s
+    b1 = r_y1 * r_y1 * inv_J2  # eq (33): b1 = r_y1^2 / J2
+    b3 = r_y3 * r_y3 * inv_J2  # eq (33): b3 = r_y3^2 / J2
+    sc = r_y1 * r_y3 * inv_J2  # eq (33): s = r_y1 r_y3 / J2
     det = (d1 + b3) * (d3 + b1) - sc * sc  # |C| (= d1 d3 + d1 b1 + d3 b3 > 0)
+    inv_det = 1.0 / det
     a1 = dr_y3 * q + U1  # recurring group (r_y3' q + U_y1)
     a3 = dr_y1 * q - U3  # recurring group (r_y1' q - U_y3)
     # eq (35); paper typo: the print has +s/M3 X_w and -s(r_y1' q - U_y3) (sign of the
     # off-diagonal of C, see module docstring; derived from (31) with (34) substituted)
-    du = ((d3 + m_y * d3 * b3 + b1) / m_y * X_u - sc / M3 * X_w - d3 * r_y3 / J2 * Y_q
-          - (d3 + b1) * a1 + sc * a3) / (M1 * det)
+    du = ((d3 + m_y * d3 * b3 + b1) * inv_m_y * X_u - sc * inv_M3 * X_w
+          - d3 * r_y3 * inv_J2 * Y_q - (d3 + b1) * a1 + sc * a3) * (inv_M1 * inv_det)
     # eq (36); paper typo: the print has +s/M1 X_u and +s(r_y3' q + U_y1) (same reason)
-    dw = (-sc / M1 * X_u + (d1 + m_y * d1 * b1 + b3) / m_y * X_w + d1 * r_y1 / J2 * Y_q
-          + (d1 + b3) * a3 - sc * a1) / (M3 * det)
+    dw = (-sc * inv_M1 * X_u + (d1 + m_y * d1 * b1 + b3) * inv_m_y * X_w
+          + d1 * r_y1 * inv_J2 * Y_q + (d1 + b3) * a3 - sc * a1) * (inv_M3 * inv_det)
     # eq (37), as printed
-    dq = (-d3 * r_y3 / M1 * X_u + d1 * r_y1 / M3 * X_w + d1 * d3 * Y_q
-          - d1 * r_y1 * a3 - d3 * r_y3 * a1) / (J2 * det)
+    dq = (-d3 * r_y3 * inv_M1 * X_u + d1 * r_y1 * inv_M3 * X_w + d1 * d3 * Y_q
+          - d1 * r_y1 * a3 - d3 * r_y3 * a1) * (inv_J2 * inv_det)
     return dq, du, dw, u * c + w * s, -u * s + w * c  # eq (6): b' = R V
 
 

@@ -30,6 +30,7 @@ import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
+from airship_gym.airship.aerodynamics import hypot_array, hypot_float
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG, glide_equilibrium_in_wind
 from airship_gym.airship.glide_path import (
     GlideSchedule,
@@ -71,12 +72,16 @@ PAPER_PATH_DEG = (20.0, -20.0, 30.0, -30.0)
 """Section 4's glide path: four steady segments (Table 2)."""
 ACTION_MODES = ("acceleration", "force")
 
-# Observation scales (the observation table of AirshipGlideEnv divides by these).
+# Observation scales (the observation table of AirshipGlideEnv divides by these; the
+# step multiplies by their reciprocals).
 THETA_SCALE = 0.5  # rad
 Q_SCALE = 0.1  # rad/s
 ANGLE_SCALE = 0.5  # rad, glide angles
 BALLAST_RATE_SCALE = 0.5  # m/s
 BALLOONET_RATE_SCALE = 10.0  # kg/s
+_INV_THETA, _INV_Q, _INV_ANGLE = 1.0 / THETA_SCALE, 1.0 / Q_SCALE, 1.0 / ANGLE_SCALE
+_INV_BALLAST_RATE, _INV_BALLOONET_RATE = 1.0 / BALLAST_RATE_SCALE, 1.0 / BALLOONET_RATE_SCALE
+_INV_PATH = 1.0 / metrics.GLIDE_PATH_SCALE
 OBS_DIM = 20
 State = Sequence[float]
 
@@ -102,10 +107,10 @@ def _where_float(cond: bool, a: Any, b: Any) -> Any:
     return a if cond else b
 
 
-FLOAT_OPS = ElementOps(math.sin, math.cos, math.hypot, math.atan2, math.degrees, min, max,
+FLOAT_OPS = ElementOps(math.sin, math.cos, hypot_float, math.atan2, math.degrees, min, max,
                        _where_float)
 """Python-float path (the single env)."""
-ARRAY_OPS = ElementOps(np.sin, np.cos, np.hypot, np.arctan2, np.degrees, np.minimum,
+ARRAY_OPS = ElementOps(np.sin, np.cos, hypot_array, np.arctan2, np.degrees, np.minimum,
                        np.maximum, np.where)
 """numpy-column path (the vector env)."""
 
@@ -135,23 +140,35 @@ def air_relative_glide(
 
 def glide_observation(
     s: Sequence[Any], internal: Sequence[Any], V_a: Any, xi: Any, target: Sequence[Any],
-    following: Sequence[Any], to_switch: Any, path_deviation: Any, scales: Sequence[float],
+    following: Sequence[Any], to_switch: Any, path_deviation: Any, gains: Sequence[Any],
 ) -> tuple[Any, ...]:
     """The 20 observation components (class docstring table), before clipping.
 
     ``target`` / ``following`` are the current / next segment's ``(xi_e [rad], V_e, r_y1e,
-    m_qe)``; ``scales`` is ``(V, ballast_travel, m_mid, m_half, r_y3, vertical_travel)``.
+    m_qe)``; ``gains`` is :func:`observation_gains`. Each division by a scale is a product
+    with its reciprocal (20 divisions were ~7 % of a compiled glide step; the observation is
+    float32, an ulp of float64 does not reach it).
     """
-    V, travel, m_mid, m_half, r_y3, vtravel = scales
+    inv_V, inv_travel, m_mid, inv_m_half, r_y3, inv_vtravel = gains
     r1, dr1, mq, dmq, r3, dr3 = internal
     xi_e, v_e, r1_e, mq_e = target[0], target[1], target[2], target[3]
     return (
-        s[0] / THETA_SCALE, s[1] / Q_SCALE, s[2] / V, s[3] / V, V_a / V, xi / ANGLE_SCALE,
-        r1 / travel, dr1 / BALLAST_RATE_SCALE, (mq - m_mid) / m_half,
-        dmq / BALLOONET_RATE_SCALE, (r3 - r_y3) / vtravel, dr3 / BALLAST_RATE_SCALE,
-        xi_e / ANGLE_SCALE, v_e / V, following[0] / ANGLE_SCALE, following[1] / V, to_switch,
-        (r1 - r1_e) / travel, (mq - mq_e) / m_half, path_deviation / metrics.GLIDE_PATH_SCALE,
+        s[0] * _INV_THETA, s[1] * _INV_Q, s[2] * inv_V, s[3] * inv_V, V_a * inv_V,
+        xi * _INV_ANGLE, r1 * inv_travel, dr1 * _INV_BALLAST_RATE, (mq - m_mid) * inv_m_half,
+        dmq * _INV_BALLOONET_RATE, (r3 - r_y3) * inv_vtravel, dr3 * _INV_BALLAST_RATE,
+        xi_e * _INV_ANGLE, v_e * inv_V, following[0] * _INV_ANGLE, following[1] * inv_V,
+        to_switch, (r1 - r1_e) * inv_travel, (mq - mq_e) * inv_m_half,
+        path_deviation * _INV_PATH,
     )
+
+
+def observation_gains(
+    airspeed: Any, travel: float, m_mid: float, m_half: float, r_y3: float,
+    vertical_travel: float,
+) -> tuple[Any, ...]:
+    """The per-env factors of :func:`glide_observation`: ``(1/V, 1/ballast_travel, m_mid,
+    1/m_half, r_y3, 1/vertical_travel)`` (``airspeed`` a float or an (N,) array)."""
+    return (1.0 / airspeed, 1.0 / travel, m_mid, 1.0 / m_half, r_y3, 1.0 / vertical_travel)
 
 
 def time_to_switch(t: Any, end: Any, last: Any, segment_duration: float, ops: ElementOps) -> Any:
@@ -425,8 +442,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         )  # the info's per-segment entries, merged into each step's info
         self._last_segment = len(self._targets) - 1
         self._accel = self.action_mode == "acceleration"
-        self._scales = (self.airspeed, self.ballast_travel, self._m_mid, self._m_half,
-                        self.params.r_y3, self.ballast_vertical_travel)
+        self._obs_gains = observation_gains(self.airspeed, self.ballast_travel, self._m_mid,
+                                            self._m_half, self.params.r_y3,
+                                            self.ballast_vertical_travel)
         self._limits = (self.max_abs_theta_deg, self.ballast_travel, *self.balloonet_mass_range,
                         self.params.r_y3, self.ballast_vertical_travel)
         self._start_state: State | None = None  # the trim start, cached without gusts
@@ -649,7 +667,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         values = glide_observation(
             s, internal, V_a, xi, target, self._targets[min(idx + 1, last)],
             time_to_switch(t, target[4], idx == last, self.segment_duration, FLOAT_OPS),
-            dev, self._scales,
+            dev, self._obs_gains,
         )
         values = clip_observation(values)
         info = self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)

@@ -48,7 +48,7 @@ from airship_gym.metrics import (
 )
 
 Task = tuple[np.ndarray, ...]
-"""``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), scales (C, 6),
+"""``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), gains (C, 6),
 segment_info (C, S, 7), config_of (N,))``: the per-segment tables of the C distinct
 conditions, padded to S segments, and each sub-env's condition (shared tables stay in cache;
 per-env copies were ~2 MB at N = 4096)."""
@@ -71,7 +71,7 @@ def task_tables(envs: Sequence[Any]) -> Task:
         np.array([len(e._targets) - 1 for e in distinct], dtype=np.int64),
         np.array(longest.switch_thresholds, dtype=float),
         np.array([padded(e._legs) for e in distinct], dtype=float),
-        np.array([e._scales for e in distinct], dtype=float),
+        np.array([e._obs_gains for e in distinct], dtype=float),
         np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in distinct],
                  dtype=float),
         np.array([index[id(e)] for e in envs], dtype=np.int64),
@@ -103,16 +103,16 @@ def segment_of(thresholds: np.ndarray, t: float, last: int) -> int:
 
 def row_tables(task: Task, i: int, seg: int) -> tuple[Any, ...]:
     """Condition ``i``'s table entries at segment ``seg`` as tuples: ``(target (xi_e, V_e,
-    r_y1e, m_qe, end time), following (4), scales (6), (target glide angle deg, target
+    r_y1e, m_qe, end time), following (4), observation gains (6), (target glide angle deg, target
     airspeed), is the last segment)``. Straight-line scalar reads: inlined, numba's
     reference-count pruning removes the increments of the arrays it is given."""
-    targets, last, _, _, scales, info, _ = task
+    targets, last, _, _, gains, info, _ = task
     nxt = min(seg + 1, last[i])
     return (
         (targets[i, seg, 0], targets[i, seg, 1], targets[i, seg, 2], targets[i, seg, 3],
          targets[i, seg, 4]),
         (targets[i, nxt, 0], targets[i, nxt, 1], targets[i, nxt, 2], targets[i, nxt, 3]),
-        (scales[i, 0], scales[i, 1], scales[i, 2], scales[i, 3], scales[i, 4], scales[i, 5]),
+        (gains[i, 0], gains[i, 1], gains[i, 2], gains[i, 3], gains[i, 4], gains[i, 5]),
         (info[i, seg, 0], info[i, seg, 1]),
         seg == last[i],
     )
@@ -127,7 +127,7 @@ def observe_values(
     ``has_wind``): ``(20 values before clipping, V_a, xi)``. Scalars and tuples only, so the
     per-env loops bind no array here (each bound array costs two atomic reference-count
     operations per env and step)."""
-    target, following, scales, _, is_last = tables
+    target, following, gains, _, is_last = tables
     if has_wind:
         V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, ops)
     else:
@@ -135,7 +135,7 @@ def observe_values(
     values = glide_observation(
         s, internal_motion(s, accel, m_y, mdot_q), V_a, xi,
         (target[0], target[1], target[2], target[3]), following,
-        time_to_switch(t, target[4], is_last, segment_duration, ops), dev, scales,
+        time_to_switch(t, target[4], is_last, segment_duration, ops), dev, gains,
     )
     return values, V_a, xi
 

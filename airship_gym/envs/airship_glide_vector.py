@@ -187,9 +187,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self.segment_duration = template.segment_duration
         self.control_bounds = np.asarray(template.control_bounds)
         self._limits = template._limits
-        self._scales = (
-            np.array([c.airspeed for c in configs]) if per_env else template.airspeed,
-            *template._scales[1:],
+        self._obs_gains = (
+            1.0 / np.array([c.airspeed for c in configs]) if per_env else template._obs_gains[0],
+            *template._obs_gains[1:],
         )
         n_seg = np.array([len(c._targets) for c in configs])
         width = int(n_seg.max())
@@ -276,7 +276,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         seg = np.minimum(np.searchsorted(self._switch_thresholds, t, side="right"), last)
         targets = self._targets[idx, seg]
         following = self._targets[idx, np.minimum(seg + 1, last)]
-        scales = tuple(s if np.ndim(s) == 0 else s[idx] for s in self._scales)
+        gains = tuple(g if np.ndim(g) == 0 else g[idx] for g in self._obs_gains)
         obs_x = x if x_info is None else x_info
         cols = tuple(obs_x.T)
         wind = tuple(self._inertial_wind(t, idx, False).T) if self._has_wind else None
@@ -289,7 +289,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 cols, internal_motion(cols, self._accel, self.params.m_y, mdot_q), V_a, xi,
                 tuple(targets.T), tuple(following.T),
                 time_to_switch(t, targets[:, 4], seg == last, self.segment_duration, ARRAY_OPS),
-                dev, scales,
+                dev, gains,
             )
         obs = np.empty((OBS_DIM, m))
         for j, v in enumerate(values):
