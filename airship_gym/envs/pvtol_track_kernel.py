@@ -192,12 +192,13 @@ def single_step(
 @functools.lru_cache(maxsize=1)
 def _chain() -> tuple[dict[str, Any], ElementOps]:
     """The compiled functions and ops (numba must be enabled)."""
-    chain = jit.compile_chain([
+    per_row = [
         _clip_float, _where_float, control_from_action, tracking_observation, within_limits,
         is_lost, pvtol_step_reward, termination_penalty, pvtol_termination_penalty,
-        _rk4_substeps, reference_row, state_row, start_row, observe_rows, step_row,
-        advance_rows, single_step,
-    ], inline={"step_row", "reference_row", "state_row", "start_row"})
+        _rk4_substeps, reference_row, state_row, start_row, step_row,
+    ]
+    chain = jit.compile_chain([*per_row, observe_rows, advance_rows, single_step],
+                              inline={f.__name__ for f in per_row})
     f = jit.scalar_math()
     return chain, ElementOps(f["sin"], f["cos"], chain["_where_float"], chain["_clip_float"])
 
