@@ -260,9 +260,8 @@ def rk4_step_float(
     inertial: InertialWind, t: float, dt: float, substeps: int,
 ) -> tuple[float, ...]:
     """:func:`rk4_steps` on one state of Python floats (``FLOAT_MATH``), compiled when numba
-    is available (:func:`compiled_substep`: the same source and operations; its ``hypot`` is
-    the C library's, as numpy's, where the Python path has CPython's, so the two agree to
-    ~1 ulp per step, tests).
+    is available (:func:`compiled_substep`: the same source, IEEE operations and C library
+    ``sin``/``cos``/``atan2``, so the same bits, tests).
 
     ``inertial``: the wind sample (constant tuple) or a function of time. A float overflow or
     domain error gives a non-finite state (the env's divergence test): NaN everywhere on the
