@@ -126,7 +126,7 @@ def generalized_forces(
     ``c, s`` = cos, sin(theta); ``wind`` = the body-frame sample ``(u_w, w_w, q_w, du_w,
     dw_w, dq_w)`` (:data:`WIND_NAMES`).
     """
-    m_y, M1, M3, Mwf1, Mwf3, Jwf2, _, g, m_j, m_w, dMf, paper_munk, _, _, aero = k[:15]
+    m_y, M1, M3, Mwf1, Mwf3, Jwf2, _, g, m_j, m_w, dMf, paper_munk, _, _, aero, _, _, _, _ = k
     u_w, w_w, q_w, du_w, dw_w, dq_w = wind
     u_a = u - u_w  # section 2.2: V_a = V - V_w
     w_a = w - w_w
