@@ -318,3 +318,34 @@ def test_wind_without_a_start_trim_is_a_construction_error_naming_the_wind():
     with pytest.raises(ValueError, match=r"wind_speed=0\.796875, wind_angle_deg=165\.0"):
         AirshipGlideEnv(path=(-40.0,), airspeed=1.0, wind_speed=0.796875,
                         wind_angle_deg=165.0)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("mode", ["acceleration", "force"])
+def test_observation_entries_follow_the_documented_table(mode, compiled):
+    """Each observation entry against the class docstring's table, from the step's state and
+    info, with non-default scales (the step multiplies by reciprocals: observation_gains)."""
+    V, travel, masses, vtravel = 2.3, 4.0, (10.0, 160.0), 0.3
+    env = AirshipGlideEnv(airspeed=V, ballast_travel=travel, balloonet_mass_range=masses,
+                          ballast_vertical_travel=vtravel, action_mode=mode, wind_speed=0.3)
+    env.use_compiled_step = compiled
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    for _ in range(12):
+        a = rng.uniform(-1.0, 1.0, env.action_space.shape)
+        obs, _, terminated, _, info = env.step(a * (0.05 if mode == "acceleration" else 0.002))
+        assert not terminated
+    x = dict(zip(env.state_names, info["state"], strict=True))
+    m_mid, m_half = sum(masses) / 2, (masses[1] - masses[0]) / 2
+    expected = {
+        0: x["theta"] / 0.5, 1: x["q"] / 0.1, 2: x["u"] / V, 3: x["w"] / V,
+        4: info["airspeed"] / V, 5: info["glide_angle_rad"] / 0.5, 6: x["r_y1"] / travel,
+        8: (x["m_q"] - m_mid) / m_half, 10: (x["r_y3"] - env.params.r_y3) / vtravel,
+        12: math.radians(info["target_glide_angle_deg"]) / 0.5,
+        13: info["target_airspeed"] / V, 17: (x["r_y1"] - info["target_r_y1"]) / travel,
+        18: (x["m_q"] - info["target_m_q"]) / m_half, 19: info["path_deviation"] / 20.0,
+    }
+    if mode == "acceleration":
+        expected |= {7: x["rdot_y1"] / 0.5, 9: x["mdot_q"] / 10.0, 11: x["rdot_y3"] / 0.5}
+    for index, value in expected.items():
+        assert obs[index] == pytest.approx(value, rel=1e-6, abs=1e-6), index

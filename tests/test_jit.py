@@ -40,6 +40,33 @@ def test_compiled_substep_is_the_python_substep_bitwise(accel):
         assert got == want
 
 
+def _numpy_trig_is_libm() -> bool:
+    """Whether numpy's float64 sin/cos/arctan2 give the C library's bits on this CPU (numpy
+    dispatches its own SIMD versions on some, e.g. AVX-512: numpy issue 23523)."""
+    x = np.random.default_rng(0).uniform(-4.0, 4.0, 4096)
+    y = np.random.default_rng(1).uniform(-4.0, 4.0, 4096)
+    return (np.array_equal(np.sin(x), [math.sin(v) for v in x])
+            and np.array_equal(np.cos(x), [math.cos(v) for v in x])
+            and np.array_equal(np.arctan2(y, x),
+                               [math.atan2(b, a) for b, a in zip(y, x, strict=True)]))
+
+
+def test_airspeed_rule_is_one_function_within_an_ulp_of_hypot():
+    """Every path's airspeed is ``hypot_float`` (compiled: the same function), an ulp or
+    less from the correctly rounded ``math.hypot`` at flight speeds."""
+    from airship_gym.airship.aerodynamics import ARRAY_MATH, FLOAT_MATH, hypot_float
+
+    compiled = jit.scalar_math()["hypot"]
+    rng = np.random.default_rng(2)
+    u, w = rng.uniform(-20.0, 20.0, 2000), rng.uniform(-5.0, 5.0, 2000)
+    want = [hypot_float(a, b) for a, b in zip(u, w, strict=True)]
+    assert FLOAT_MATH.hypot is hypot_float
+    assert [compiled(a, b) for a, b in zip(u, w, strict=True)] == want
+    np.testing.assert_array_equal(ARRAY_MATH.hypot(u, w), want)
+    ulps = np.abs(np.array(want) - np.hypot(u, w)) / np.spacing(np.hypot(u, w))
+    assert ulps.max() <= 1.0
+
+
 @pytest.mark.parametrize("accel", [True, False])
 def test_compiled_substep_matches_the_array_stepper(accel):
     """The compiled float path against the vector env's numpy path, column by column."""
@@ -49,8 +76,13 @@ def test_compiled_substep_matches_the_array_stepper(accel):
     Us = tuple(np.array([c[1][j] for c in cases]) for j in range(3))
     Ws = tuple(np.array([c[2][j] for c in cases]) for j in range(4))
     cols = glide_rk4.rk4_step_columns(xs, Us, K, accel, Ws, np.zeros(len(cases)), 0.25, 1)
+    exact = _numpy_trig_is_libm()
     for j, (x, U, W) in enumerate(cases):
-        np.testing.assert_array_equal(kernel(x, U, W, W, W, 0.25), cols[:, j])
+        got = kernel(x, U, W, W, W, 0.25)
+        if exact:  # the same IEEE operations and the same libm: the same bits
+            np.testing.assert_array_equal(got, cols[:, j])
+        else:  # numpy's own SIMD sin/cos/arctan2 (AVX-512 builds) differ by an ulp
+            np.testing.assert_allclose(got, cols[:, j], rtol=1e-13, atol=1e-13)
 
 
 @pytest.mark.parametrize("accel", [True, False])
@@ -68,7 +100,7 @@ def test_float_stepper_with_gusts_and_substeps_matches_the_python_path(accel, mo
         python = glide_rk4.float_stepper(K, accel)(x, U, gust, 2.0, 0.5, 3)
     finally:
         glide_rk4.float_stepper.cache_clear()
-    np.testing.assert_allclose(compiled, python, rtol=1e-13, atol=1e-13)
+    assert compiled == python  # libm on both paths: the same bits
 
 
 def test_overflow_gives_a_nonfinite_state_not_an_exception():
@@ -103,7 +135,7 @@ def test_glide_env_rollout_compiled_vs_python_agree(monkeypatch):
         python = rollout()
     finally:
         glide_rk4.float_stepper.cache_clear()
-    np.testing.assert_allclose(compiled, python, rtol=1e-11, atol=1e-11)
+    np.testing.assert_array_equal(compiled, python)
 
 
 def test_pvtol_rk4_compiled_is_bitwise_the_python_float_path():

@@ -147,7 +147,7 @@ def glide_observation(
     ``target`` / ``following`` are the current / next segment's ``(xi_e [rad], V_e, r_y1e,
     m_qe)``; ``gains`` is :func:`observation_gains`. Each division by a scale is a product
     with its reciprocal (with the model's reciprocals ~3 % of a compiled glide step; the
-    observation is float32, an ulp of float64 does not reach it).
+    observation is float32: an ulp of float64 changes it practically never).
     """
     inv_V, inv_travel, m_mid, inv_m_half, r_y3, inv_vtravel = gains
     r1, dr1, mq, dmq, r3, dr3 = internal

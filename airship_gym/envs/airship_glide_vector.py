@@ -188,7 +188,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self.control_bounds = np.asarray(template.control_bounds)
         self._limits = template._limits
         self._obs_gains = (
-            1.0 / np.array([c.airspeed for c in configs]) if per_env else template._obs_gains[0],
+            np.array([c._obs_gains[0] for c in configs]) if per_env else template._obs_gains[0],
             *template._obs_gains[1:],
         )
         n_seg = np.array([len(c._targets) for c in configs])
