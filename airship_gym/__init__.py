@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import gymnasium as gym
 
+from airship_gym import jit
+
 __version__ = "0.1.0"
 
 ENV_IDS = (
@@ -52,3 +54,4 @@ def _register() -> None:
 
 
 _register()
+jit.initialize()

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from airship_gym.jit import jit
+
 PVTOL_EFFORT_WEIGHT = 0.01
 """Weight of ``||a||^2`` (normalized action) against the position error in the PVTOL reward."""
 
@@ -64,6 +66,7 @@ def window_mask(times: np.ndarray, window: tuple[float, float] | None) -> np.nda
 
 
 # --------------------------------------------------------------------------- PVTOL
+@jit(inline=True)
 def pvtol_step_reward(error_y: Any, error_z: Any, action: Sequence[Any], dt: float) -> Any:
     """PVTOL per-step reward: ``-dt * (||e|| + 0.01 ||a||^2)``.
 
@@ -71,14 +74,15 @@ def pvtol_step_reward(error_y: Any, error_z: Any, action: Sequence[Any], dt: flo
     a policy that tracks with error 0.05 everywhere earns about ``-0.05`` per simulated
     second; the effort term costs at most ``0.02`` per second at full deflection.
 
-    Works on plain floats (the single env's hot path: no numpy calls) and on arrays for a
-    batch: pass ``action`` as its two component arrays (``actions.T`` of an ``(N, 2)`` batch).
+    Compiled (:func:`~airship_gym.jit.jit`) into the env steps; on arrays, call
+    ``jit.python_function(pvtol_step_reward)`` with ``action`` as its two component arrays.
     """
     a1, a2 = action[0], action[1]
     distance = (error_y * error_y + error_z * error_z) ** 0.5
     return -dt * (distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2))
 
 
+@jit(inline=True)
 def termination_penalty(time_left: float, worst_cost_rate: float) -> float:
     """Reward charged once when an episode is lost: the worst per-second cost for the time left.
 
@@ -89,6 +93,7 @@ def termination_penalty(time_left: float, worst_cost_rate: float) -> float:
     return -max(time_left, 0.0) * worst_cost_rate
 
 
+@jit(inline=True)
 def pvtol_termination_penalty(time_left: float, error_limit: float) -> float:
     """PVTOL: the loss threshold ``error_limit`` as the error for the time left."""
     return termination_penalty(time_left, error_limit)

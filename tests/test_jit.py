@@ -1,4 +1,5 @@
-"""Compiled glide RK4 (airship_gym.jit): the same source as the Python float path."""
+"""Compiled glide RK4 (the legacy compile chain of airship_gym.jit): the same source as the
+Python float path."""
 
 import math
 
@@ -136,20 +137,3 @@ def test_glide_env_rollout_compiled_vs_python_agree(monkeypatch):
     finally:
         glide_rk4.float_stepper.cache_clear()
     np.testing.assert_array_equal(compiled, python)
-
-
-def test_pvtol_rk4_compiled_is_bitwise_the_python_float_path():
-    from airship_gym.pvtol import dynamics
-
-    kernel = dynamics._compiled_rk4()
-    rng = np.random.default_rng(3)
-    for i in range(200):
-        x = tuple(rng.normal(0.0, 1.0, 6).tolist())
-        u1, u2 = rng.uniform(-1.0, 4.0), rng.uniform(-10.0, 10.0)
-        eps, dy, dz = rng.uniform(0.1, 0.9), rng.normal(0, 0.1), rng.normal(0, 0.1)
-        sc = (math.sin(x[4]), math.cos(x[4])) if i % 2 else None
-        substeps = 1 + i % 3
-        got = kernel(x, u1, u2, eps, dy, dz, 0.01, substeps, sc)
-        want = dynamics._rk4_substeps(x, u1, u2, eps, dy, dz, 0.01, substeps, math.sin,
-                                      math.cos, sc)
-        assert got == want  # the same operations on the same libm functions

@@ -12,7 +12,6 @@ from airship_gym.pvtol.dynamics import (
     HOVER_CONTROL,
     pvtol_rhs,
     rk4_step,
-    rk4_step_batch,
     zero_dynamics_control,
     zero_dynamics_rhs,
 )
@@ -36,20 +35,6 @@ def paper_feedback(
     u1 = (r.z[2] + 1.0 + v2) * c - (v1 + r.y[2]) * s  # eq (31)
     u2 = ((v2 + r.z[2] + 1.0) * s + (v1 + r.y[2]) * c) / eps  # eq (31)
     return u1, u2
-
-
-def test_scalar_and_batched_rk4_are_bitwise_identical() -> None:
-    rng = np.random.default_rng(0)
-    x = rng.normal(size=(200, 6))
-    u = rng.normal(size=(200, 2)) * 3.0
-    d = rng.normal(size=(200, 2)) * 0.1
-    eps = rng.uniform(0.1, 1.0, size=200)
-    batch = rk4_step_batch(x, u, eps, 0.01, substeps=3, disturbance=d)
-    single = np.array([
-        rk4_step(tuple(xi), tuple(ui), float(ei), 0.01, 3, tuple(di))
-        for xi, ui, ei, di in zip(x.tolist(), u.tolist(), eps.tolist(), d.tolist(), strict=True)
-    ])
-    assert np.array_equal(batch, single)
 
 
 def test_rhs_shapes_and_single_row_match_batch() -> None:
@@ -126,13 +111,13 @@ def test_rk4_roll_update_is_the_exact_double_integrator_step() -> None:
     phi'' = u2 held; the stepper ends at stage 4's roll, that expression, and returns the
     sin/cos of it (the next step's first stage)."""
     from airship_gym.integrators import rk4_step as generic_rk4
-    from airship_gym.pvtol.dynamics import _rk4_substeps, pvtol_rhs
+    from airship_gym.pvtol.dynamics import pvtol_rhs, rk4_substeps
 
     rng = np.random.default_rng(7)
     for _ in range(200):
         x = tuple(rng.normal(0.0, 1.0, 6).tolist())
         u1, u2, h = rng.uniform(0.0, 3.0), rng.uniform(-20.0, 20.0), 0.01
-        new, (s, c) = _rk4_substeps(x, u1, u2, 0.5, 0.0, 0.0, h, 1, math.sin, math.cos)
+        new, s, c = rk4_substeps(x, u1, u2, 0.5, 0.0, 0.0, h, 1, math.sin(x[4]), math.cos(x[4]))
         assert new[4] == x[4] + h * (x[5] + 0.5 * h * u2)
         assert (s, c) == (math.sin(new[4]), math.cos(new[4]))
         u = np.array([u1, u2])

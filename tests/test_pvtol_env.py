@@ -310,39 +310,60 @@ def test_vector_env_points_epsilon_range_to_domain_randomization():
 LOSSY = {"u2_bounds": (-40.0, 40.0), "max_abs_phi": 0.8}
 
 
-@pytest.mark.parametrize("kwargs", [
+PATH_CONDITIONS = [
     {}, {"gust_intensity": 0.3, "disturbance_constant": (0.01, -0.02), "substeps": 2},
     {"reference": "maneuver", "switch_time": 0.5, **LOSSY},
     {"epsilon_range": (0.3, 0.8), **LOSSY},
-])
-def test_compiled_step_is_bitwise_the_python_float_step(kwargs: dict) -> None:
-    """The one-call compiled step (numba) and the Python float step run the same functions
-    with libm's sin/cos: equal bits (the reward to an ulp: numba takes ``** 0.5`` as sqrt),
-    across losses, a divergence, resets and states set from outside (tuple, list, array)."""
-    compiled = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
-    python = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
-    python.use_compiled_step = False
+]
+
+
+def episodes_with_losses(kwargs: dict) -> list:
+    """Five short episodes: losses, a divergence, resets and states set from outside
+    (tuple, list, array); every step's outputs as plain lists."""
+    env = PVTOLTrackEnv(episode_duration=2.0, **kwargs)
     rng = np.random.default_rng(2)
-    ends = 0
     starts = {1: (1.0, 0.1, -0.4, 0.0, 0.3, 0.2), 2: [1.2, 0.0, -0.5, 0.1, 0.2, 0.0],
               3: np.array([1.5, 0.0, -0.5, 0.2, 0.28, 1e6 - 0.1])}  # 3: diverges (phi')
+    out: list = []
     for episode in range(5):
-        np.testing.assert_array_equal(compiled.reset(seed=episode)[0],
-                                      python.reset(seed=episode)[0])
+        out.append(env.reset(seed=episode)[0].tolist())
         if episode in starts:
-            compiled.state = python.state = starts[episode]
-        for _ in range(compiled.n_steps):
-            a = rng.uniform(-1.5, 1.5, 2).astype(np.float32)
-            out_c, out_p = compiled.step(a), python.step(a)
-            np.testing.assert_array_equal(out_c[0], out_p[0])
-            assert out_c[1] == pytest.approx(out_p[1], rel=3e-16, abs=0.0)
-            assert out_c[2:4] == out_p[2:4]
-            assert out_c[4].keys() == out_p[4].keys()
-            for key, value in out_p[4].items():
-                np.testing.assert_array_equal(out_c[4][key], value, err_msg=key)
-            if out_c[2] or out_c[3]:
-                ends += 1
+            env.state = starts[episode]
+        for _ in range(env.n_steps):
+            obs, reward, terminated, truncated, info = env.step(
+                rng.uniform(-1.5, 1.5, 2).astype(np.float32))
+            out.append([obs.tolist(), reward, terminated, truncated,
+                        {k: np.asarray(v).tolist() for k, v in info.items()}])
+            if terminated or truncated:
+                out.append("end")
                 break
-    if compiled._step_kernel is False:
-        pytest.skip("numba missing or AIRSHIP_GYM_JIT=0: both ran the Python path")
-    assert ends == 5 and python._step_kernel  # (a kernel there, unused)
+    return out
+
+
+@pytest.mark.parametrize("kwargs", PATH_CONDITIONS)
+def test_uncompiled_step_is_the_compiled_step(kwargs: dict) -> None:
+    """``NUMBA_DISABLE_JIT=1`` runs the task's source as Python: equal bits (the reward to an
+    ulp: numba takes ``** 0.5`` as sqrt), across losses, a divergence, resets and states set
+    from outside."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    compiled = episodes_with_losses(kwargs)
+    assert compiled.count("end") == 5
+    code = ("import json, sys; from test_pvtol_env import episodes_with_losses; "
+            "print(json.dumps(episodes_with_losses(json.loads(sys.argv[1]))))")
+    done = subprocess.run(
+        [sys.executable, "-c", code, json.dumps(kwargs)], capture_output=True, text=True,
+        check=True, env={**os.environ, "NUMBA_DISABLE_JIT": "1",
+                         "PYTHONPATH": str(Path(__file__).parent)})
+    python = json.loads(done.stdout)
+    compiled = json.loads(json.dumps(compiled))  # tuples as lists, like the subprocess's
+    assert len(python) == len(compiled)
+    for got, want in zip(python, compiled, strict=True):
+        if isinstance(want, list) and len(want) == 5 and isinstance(want[4], dict):
+            assert got[1] == pytest.approx(want[1], rel=3e-16, abs=0.0)
+            got[1] = want[1]
+        assert got == want

@@ -8,18 +8,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-from vector_checks import (
-    PATHS,
-    check_render_first_or_all,
-    check_reset_mask,
-    single_envs,
-    step_both,
-    use_path,
-)
+from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
 
 import airship_gym  # noqa: F401  (registers the env)
-from airship_gym.envs import pvtol_track as task
+from airship_gym.envs.pvtol_track import PAPER_INITIAL_STATE, PVTOLTrackEnv
 from airship_gym.envs.pvtol_track_vector import PVTOLTrackVectorEnv
+from airship_gym.tasks import pvtol as task
 
 ENV_ID = "airship_gym/PVTOLTrack-v0"
 N = 6
@@ -43,43 +37,24 @@ def _actions(steps: int) -> np.ndarray:
 
 def _check_info(info_v: dict, info_s: dict) -> None:
     for key in ("time", "state", "reference", "tracking_error", "control", "phi", "diverged"):
-        np.testing.assert_allclose(info_v[key], info_s[key], rtol=1e-9, atol=1e-12)
+        np.testing.assert_array_equal(info_v[key], info_s[key])
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
 
-@pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 @pytest.mark.parametrize("kwargs", CONDITIONS)
-def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode, path: str) -> None:
+def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
+    """The same task step (tasks.pvtol.step_row) looped over rows: the single envs' bits."""
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, PVTOLTrackVectorEnv)
-    use_path(vec, path)
     ref = single_envs(ENV_ID, vec, mode)
     obs_v, _info_v = vec.reset(seed=11)
     obs_s, _info_s = ref.reset(seed=11)
-    np.testing.assert_allclose(obs_v, obs_s, rtol=1e-6, atol=1e-7)
-    ends, early = step_both(vec, ref, _actions(3 * 50 + 7), mode, obs_tol=(1e-6, 1e-6),
-                            reward_tol=(1e-6, 1e-9), check_info=_check_info)
+    np.testing.assert_array_equal(obs_v, obs_s)
+    ends, early = step_both(vec, ref, _actions(3 * 50 + 7), mode, obs_tol=(0.0, 0.0),
+                            reward_tol=(0.0, 0.0), check_info=_check_info)
     assert ends > N and early > 0  # autoresets happened, some after an early termination
-
-
-@pytest.mark.parametrize("kwargs", CONDITIONS)
-def test_compiled_pass_is_bitwise_the_single_env(kwargs: dict) -> None:
-    """Same libm sin/cos, same operations in the same order: equal bits, not just close
-    (the reward to an ulp: numba, like numpy, takes ``** 0.5`` as ``sqrt``, CPython as
-    ``pow``)."""
-    vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
-                       **SHORT, **kwargs)
-    use_path(vec, "compiled")
-    ref = single_envs(ENV_ID, vec, AutoresetMode.NEXT_STEP)
-    np.testing.assert_array_equal(vec.reset(seed=3)[0], ref.reset(seed=3)[0])
-    for a in _actions(120):
-        out_v, out_s = vec.step(a), ref.step(a)
-        for j in (0, 2, 3):
-            np.testing.assert_array_equal(out_v[j], out_s[j])
-        np.testing.assert_allclose(out_v[1], out_s[1], rtol=3e-16, atol=0)
-        np.testing.assert_array_equal(out_v[4]["state"], out_s[4]["state"])
 
 
 def test_reset_seeds_sub_envs_with_consecutive_seeds_and_conditions_are_seeded() -> None:
@@ -109,10 +84,8 @@ def test_vector_env_has_gymnasium_spaces_and_metadata() -> None:
     assert info["state"].shape == (3, 6) and info["_state"].all()
 
 
-@pytest.mark.parametrize("path", PATHS)
-def test_reset_mask_resets_only_those_envs(path: str) -> None:
+def test_reset_mask_resets_only_those_envs() -> None:
     vec = PVTOLTrackVectorEnv(3, autoreset_mode="disabled", episode_duration=0.05)
-    use_path(vec, path)
     obs, _info = check_reset_mask(vec, 5)
     assert obs[0, 13] == 0.0 and obs[1, 13] == 1.0
 
@@ -120,14 +93,13 @@ def test_reset_mask_resets_only_those_envs(path: str) -> None:
 def test_reference_terms_match_the_reference_objects() -> None:
     for kwargs in ({}, {"reference": "maneuver", "switch_time": 0.3},
                    {"reference": "maneuver", "continuous_phase": True, "switch_time": 0.3}):
-        env = task.PVTOLTrackEnv(episode_duration=1.0, **kwargs)
+        env = PVTOLTrackEnv(episode_duration=1.0, **kwargs)
         table = task.reference_table(env.n_steps, env.dt, env.reference_parameters)
         for k in range(env.n_steps + 1):
             s = env.reference.sample(k * env.dt)
             expected = (*s.y[:3], *s.z[:3], math.sin(s.phase), math.cos(s.phase), s.omega,
                         s.radius)
-            assert task.reference_terms(k * env.dt, *env.reference_parameters,
-                                        task.FLOAT_OPS) == expected
+            assert task.reference_terms(k * env.dt, *env.reference_parameters) == expected
             assert tuple(table[k].tolist()) == expected
 
 
@@ -183,41 +155,25 @@ def test_step_info_deepcopy_is_a_deep_copy() -> None:
     assert clone["episode"]["r"] is not info["episode"]["r"]
 
 
-def test_reused_roll_trig_is_bitwise_and_keyed_by_the_roll() -> None:
-    from airship_gym.pvtol.dynamics import rk4_step, rk4_step_batch
-
-    rng = np.random.default_rng(3)
-    x = rng.normal(0.0, 1.0, (20, 6))
-    u = rng.normal(0.0, 2.0, (20, 2))
-    sc = (np.sin(x[:, 4]), np.cos(x[:, 4]))
-    for substeps in (1, 3):
-        plain = rk4_step_batch(x, u, 0.5, 0.01, substeps)
-        np.testing.assert_array_equal(rk4_step_batch(x, u, 0.5, 0.01, substeps, None, sc), plain)
-        for i in range(20):
-            xi = tuple(x[i].tolist())
-            reused = rk4_step(xi, tuple(u[i]), 0.5, 0.01, substeps, (0.0, 0.0),
-                              (math.sin(xi[4]), math.cos(xi[4])))
-            assert reused == tuple(plain[i].tolist())
+def test_a_state_set_from_outside_does_not_reuse_the_kept_roll_trig() -> None:
     # a state set from outside (another roll) does not reuse the kept sin/cos
-    a = task.PVTOLTrackEnv()
+    a = PVTOLTrackEnv()
     a.reset(seed=0)
     a.step(np.array([0.3, -0.2], np.float32))
     a.state = (1.0, 0.1, -0.2, 0.0, 0.4, 0.1)
-    fresh = task.PVTOLTrackEnv()
+    fresh = PVTOLTrackEnv()
     fresh.reset(seed=0, options={"initial_state": a.state})
     out_a, out_f = a.step(np.zeros(2, np.float32)), fresh.step(np.zeros(2, np.float32))
     assert out_a[4]["state"].tolist() == out_f[4]["state"].tolist()
 
 
-@pytest.mark.parametrize("path", PATHS)
-def test_divergence_terminates_like_the_single_env(path: str) -> None:
+def test_divergence_terminates_like_the_single_env() -> None:
     """A sub-env whose state leaves the 1e6 limit ends like the single env: the last finite
     state and observation, the penalty, ``diverged``; the others step on."""
     x_bad = (1.5, 0.0, -0.5, 0.2, 0.28, 1e6 - 0.1)  # phi' crosses 1e6 with a2 = +1
     vec = PVTOLTrackVectorEnv(2, u2_bounds=(-40.0, 40.0))
-    use_path(vec, path)
     single = gym.make(ENV_ID, u2_bounds=(-40.0, 40.0)).unwrapped
-    x0 = np.array([x_bad, task.PAPER_INITIAL_STATE])
+    x0 = np.array([x_bad, PAPER_INITIAL_STATE])
     obs0, _ = vec.reset(seed=0, options={"initial_state": x0})
     single.reset(seed=0, options={"initial_state": x_bad})
     a = np.array([[0.0, 1.0], [0.0, 1.0]], np.float32)
@@ -231,14 +187,12 @@ def test_divergence_terminates_like_the_single_env(path: str) -> None:
     assert reward[0] == pytest.approx(reward1, rel=1e-12)
 
 
-@pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("mode", list(AutoresetMode))
-def test_returned_arrays_are_not_the_env_state(path: str, mode: AutoresetMode) -> None:
+def test_returned_arrays_are_not_the_env_state(mode: AutoresetMode) -> None:
     """Writing into a returned array (obs, reward, info) never changes the simulation, and
     later steps never change an array already returned."""
     def run(poke: bool) -> list[np.ndarray]:
         vec = PVTOLTrackVectorEnv(3, autoreset_mode=mode, **SHORT)
-        use_path(vec, path)
         vec.reset(seed=1)
         seen, returned = [], []
         for a in _actions(40)[:, :3]:

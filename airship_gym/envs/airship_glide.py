@@ -58,7 +58,7 @@ from airship_gym.envs.airship_common import (
     observation_box,
     resolve_params,
 )
-from airship_gym.envs.pvtol_track import StepInfo
+from airship_gym.envs.step_info import StepInfo
 from airship_gym.integrators import rk4_step
 from airship_gym.validation import (
     check_choice,

@@ -1,33 +1,27 @@
 """PVTOL trajectory tracking env (Zhu & Chen 2019, Acta Automatica Sinica 45(6)).
 
-A thin Gymnasium layer over :mod:`airship_gym.pvtol.dynamics` (eq 5, RK4 with zero-order-hold
-input), :mod:`airship_gym.pvtol.references` (circle, Sim-2 maneuver) and
-:mod:`airship_gym.pvtol.disturbance`; the reward comes from :mod:`airship_gym.metrics`.
-
-The task rules (action map, reference terms, observation, loss and divergence tests, episode
-start) are module functions written once with plain arithmetic and generic over Python floats
-(:data:`FLOAT_OPS`: the single env's Python step; compiled by numba, its one-call step
-:mod:`airship_gym.envs.pvtol_track_kernel`) and numpy columns
-(:data:`ARRAY_OPS`, :class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`), so
-both envs execute the same IEEE operations in the same order, like the dynamics module.
+A thin Gymnasium layer over the task of :mod:`airship_gym.tasks.pvtol` (every rule of the
+episode, compiled once): this module holds the arguments and their validation, the spaces,
+the episode bookkeeping, the info dict and the rendering.
 """
 
 from __future__ import annotations
 
-import copy
 import functools
 import math
-from collections.abc import Callable, Sequence
-from typing import Any, ClassVar, NamedTuple
+from collections.abc import Sequence
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
+from airship_gym.envs.step_info import StepInfo
 from airship_gym.pvtol.disturbance import ForceDisturbance
-from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_step
+from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.pvtol.references import REFERENCES, make_reference
+from airship_gym.tasks import pvtol as task
 from airship_gym.validation import (
     EPISODE_OVER,
     check_choice,
@@ -41,203 +35,26 @@ from airship_gym.validation import (
 PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 """x(0) of the paper's simulations (sec 3)."""
 
-_DIVERGENCE_LIMIT = 1e6
-"""A state component beyond this magnitude (or non-finite) counts as diverged."""
-
-_NO_DISTURBANCE = (0.0, 0.0)
-
-_MAX_TABLE_STEPS = 200_000
-"""Episodes up to this many steps look the reference up in a table (~0.4 kB per step)."""
+_NO_TABLE = np.zeros((0, 10))
+"""The reference "table" of an episode too long for one: the steps evaluate the terms."""
 
 
-class StepInfo(dict):
-    """A step's ``info`` dict with a fast ``copy.deepcopy``.
-
-    SB3's ``DummyVecEnv`` deep-copies every step's infos; ``copy.deepcopy`` walks a plain
-    dict of numpy arrays and floats in Python (~17 calls per PVTOL step, a tenth of PPO's
-    time per frame). This copies numeric arrays with ``ndarray.copy`` and shares immutable
-    scalars and tuples of them, the same result; anything else (e.g. wrappers' additions)
-    goes through ``copy.deepcopy``.
-    """
-
-    __slots__ = ()
-
-    def __deepcopy__(self, memo: dict[int, Any]) -> StepInfo:
-        out = StepInfo(self)  # shallow; then replace what is not immutable
-        memo[id(self)] = out
-        immutable = _IMMUTABLE
-        for key, value in self.items():
-            kind = type(value)
-            if kind in immutable:  # most entries: nothing to do
-                continue
-            if kind is np.ndarray and not value.dtype.hasobject:
-                out[key] = value.copy()
-            elif not (kind is tuple and immutable.issuperset(map(type, value))):
-                out[key] = copy.deepcopy(value, memo)
-        return out
-
-
-_IMMUTABLE = frozenset({float, int, bool, str, type(None), np.float64, np.float32, np.int64,
-                        np.bool_})
-
-
-# ------------------------------------------------------------------------------ task rules
-class ElementOps(NamedTuple):
-    """The element-wise functions the task rules need, for floats or for numpy arrays."""
-
-    sin: Callable[[Any], Any]
-    cos: Callable[[Any], Any]
-    where: Callable[[Any, Any, Any], Any]
-    clip: Callable[[Any, Any, Any], Any]
-
-
-def _where_float(cond: bool, a: float, b: float) -> float:
-    return a if cond else b
-
-
-def _clip_float(v: float, low: float, high: float) -> float:
-    return low if v < low else (high if v > high else v)
-
-
-FLOAT_OPS = ElementOps(math.sin, math.cos, _where_float, _clip_float)
-"""Python-float path (the single env)."""
-ARRAY_OPS = ElementOps(np.sin, np.cos, np.where, np.clip)
-"""numpy-column path (the vector env)."""
-
-
-def control_from_action(
-    a1: Any, a2: Any, scales: tuple[tuple[float, float], tuple[float, float]], ops: ElementOps
-) -> tuple[Any, Any]:
-    """Clipped normalized action ``(a1, a2)`` to physical ``(u1, u2)`` (piecewise linear).
-
-    ``scales`` is ``((trim - low, high - trim)`` for u1, the same for u2``)``.
-    """
-    (b1, t1), (b2, t2) = scales
-    return (
-        HOVER_CONTROL[0] + a1 * ops.where(a1 >= 0.0, t1, b1),
-        HOVER_CONTROL[1] + a2 * ops.where(a2 >= 0.0, t2, b2),
-    )
-
-
-def reference_terms(
-    t: Any, radius: Any, omega: Any, switch_time: Any, radius2: Any, omega2: Any,
-    continuous_phase: Any, ops: ElementOps,
-) -> tuple[Any, ...]:
-    """``(y_d, y_d', y_d'', z_d, z_d', z_d'', sin, cos of phase, omega, R)`` at time ``t``.
-
-    The arithmetic of ``CircleReference`` / ``ManeuverReference.sample`` (a circle is a
-    maneuver with ``switch_time = inf``); tests pin the two against each other.
-    """
-    second = t >= switch_time
-    w = ops.where(second, omega2, omega)
-    r = ops.where(second, radius2, radius)
-    phase = ops.where(
-        second & continuous_phase, omega * switch_time + omega2 * (t - switch_time), w * t
-    )
-    s = ops.sin(phase)
-    c = ops.cos(phase)
-    r1 = r * w
-    r2 = r1 * w
-    # y_d = R cos(omega t), z_d = R sin(omega t) (sec 3) and their derivatives
-    return (r * c, -r1 * s, -r2 * c, r * s, r1 * c, -r2 * s, s, c, w, r)
-
-
-def tracking_observation(
-    x: Sequence[Any], ref: Sequence[Any], frac: Any, max_position_error: float, ops: ElementOps,
-    sin_cos_phi: tuple[Any, Any] | None = None,
-) -> tuple[Any, ...]:
-    """The 14 observation components (class docstring table) from state and reference.
-
-    ``sin_cos_phi``: ``(sin(phi), cos(phi))`` if the caller has them (it keeps them for the
-    next step's first RK4 stage, :func:`~airship_gym.pvtol.dynamics.rk4_step`).
-    """
-    y, vy, z, vz, phi, w = x
-    y_d, vy_d, ay_d, z_d, vz_d, az_d, s, c, omega, radius = ref
-    lim = max_position_error
-    sp, cp = (ops.sin(phi), ops.cos(phi)) if sin_cos_phi is None else sin_cos_phi
-    return (
-        ops.clip(y - y_d, -lim, lim), ops.clip(z - z_d, -lim, lim), vy - vy_d, vz - vz_d,
-        sp, cp, w, ay_d, az_d, s, c, omega, radius, frac,
-    )
-
-
-def within_limits(x: Sequence[Any]) -> Any:
-    """True where every state component is finite and below the divergence limit 1e6."""
-    lim = _DIVERGENCE_LIMIT
-    y, vy, z, vz, phi, w = x
-    return (
-        (abs(y) < lim) & (abs(vy) < lim) & (abs(z) < lim)
-        & (abs(vz) < lim) & (abs(phi) < lim) & (abs(w) < lim)
-    )
-
-
-def is_lost(
-    e_y: Any, e_z: Any, phi: Any, max_position_error: float, max_abs_phi: float
-) -> Any:
-    """Loss (termination) test: ``||e|| > max_position_error`` or ``|phi| > max_abs_phi``."""
-    return (e_y * e_y + e_z * e_z > max_position_error**2) | (abs(phi) > max_abs_phi)
-
-
-def draw_episode_start(
-    rng: np.random.Generator,
-    initial_state: tuple[float, ...],
-    noise: tuple[float, ...] | None,
-    disturbance: ForceDisturbance,
-    n_steps: int,
-    dt: float,
-) -> tuple[tuple[float, ...], np.ndarray | None]:
-    """Initial state (with uniform noise) and disturbance path (None if zero) of an episode.
-
-    Draws from ``rng`` in a fixed order (noise, then gusts), so equal seeds give equal starts.
-    """
-    x0 = initial_state
-    if noise is not None:
-        w = np.asarray(noise)
-        x0 = tuple((np.asarray(x0) + rng.uniform(-w, w)).tolist())
-    path = None if disturbance.is_zero else disturbance.sample_path(rng, n_steps, dt)
-    return tuple(float(v) for v in x0), path
-
-
-def reference_parameters(reference: Any) -> tuple[float, float, float, float, float, bool]:
-    """``(radius, omega, switch_time, radius2, omega2, continuous_phase)`` of a reference
-    object, a circle as a maneuver that never switches (the arguments of
-    :func:`reference_terms`)."""
-    r = reference
-    if hasattr(r, "switch_time"):
-        return (r.radius, r.omega, r.switch_time, r.radius2, r.omega2, r.continuous_phase)
-    return (r.radius, r.omega, math.inf, r.radius, r.omega, False)
-
-
-def reference_table(n_steps: int, dt: float, parameters: Sequence[Any]) -> np.ndarray:
-    """:func:`reference_terms` at ``t = k dt`` for ``k = 0..n_steps``, shape (n_steps + 1, 10).
-
-    The reference depends on the step index only, so the envs look it up instead of
-    evaluating it every step (computed by the same function, bit for bit: ``np.sin`` and
-    ``math.sin`` agree, ``k * dt`` is the same product).
-    """
-    t = np.arange(n_steps + 1) * dt
-    with np.errstate(invalid="ignore"):  # inf - inf in the unused branch of a circle
-        cols = reference_terms(t, *parameters, ARRAY_OPS)
-    return np.stack(np.broadcast_arrays(*cols), axis=-1)
-
-
-@functools.lru_cache(maxsize=4)
-def reference_array(n_steps: int, dt: float, parameters: tuple[Any, ...]) -> np.ndarray:
-    """:func:`reference_table`, read-only and shared by the envs with the same reference
-    (the compiled steps read one row per step)."""
-    table = reference_table(n_steps, dt, parameters)
+@functools.lru_cache(maxsize=8)
+def shared_reference_table(
+    n_steps: int, dt: float, reference: task.ReferenceParameters
+) -> np.ndarray:
+    """:func:`~airship_gym.tasks.pvtol.reference_table`, read-only and shared by the envs
+    with the same reference; an empty table beyond ``MAX_TABLE_STEPS``."""
+    if n_steps > task.MAX_TABLE_STEPS:
+        return _NO_TABLE
+    table = task.reference_table(n_steps, dt, reference)
     table.flags.writeable = False
     return table
 
 
-@functools.lru_cache(maxsize=4)
-def reference_rows(
-    n_steps: int, dt: float, parameters: tuple[Any, ...]
-) -> tuple[tuple[float, ...], ...]:
-    """:func:`reference_table` as tuples of floats, shared by the envs with the same
-    reference (read-only; building it takes ~10 ms for the default 12 000 steps, which
-    every one of SB3's ``n_envs`` single envs would otherwise pay on its first reset)."""
-    return tuple(map(tuple, reference_table(n_steps, dt, parameters).tolist()))
+def reference_rows(reference: task.ReferenceParameters, n: int = 1) -> np.ndarray:
+    """``n`` rows (n, 6) of a reference's parameters (the steps' per-env references)."""
+    return np.tile(np.array(reference, dtype=float), (n, 1))
 
 
 class PVTOLTrackEnv(gym.Env):
@@ -297,7 +114,8 @@ class PVTOLTrackEnv(gym.Env):
 
     ## Rewards
 
-    Each step ``metrics.pvtol_step_reward(e_y, e_z, a, dt) = -dt (||e|| + 0.01 ||a||^2)``
+    Each step (:func:`airship_gym.tasks.pvtol.step_row`)
+    ``metrics.pvtol_step_reward(e_y, e_z, a, dt) = -dt (||e|| + 0.01 ||a||^2)``
     (errors after the step, ``a`` the clipped normalized action). When the aircraft is lost
     (terminated) ``metrics.pvtol_termination_penalty(time_left, max_position_error)`` is added,
     so leaving early never raises the return.
@@ -360,9 +178,9 @@ class PVTOLTrackEnv(gym.Env):
 
     ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
     vectorization_mode="vector_entry_point", domain_randomization={"epsilon": (0.3, 0.7)})``
-    steps all envs in one pass (compiled with numba, else numpy columns;
-    :class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`, same rules as this
-    class, per-env conditions); ``vectorization_mode="sync"`` / ``"async"`` also work (the env
+    steps all envs in one compiled pass over the same task functions
+    (:class:`~airship_gym.envs.pvtol_track_vector.PVTOLTrackVectorEnv`, per-env
+    conditions); ``vectorization_mode="sync"`` / ``"async"`` also work (the env
     pickles).
 
     ## Version History
@@ -472,7 +290,7 @@ class PVTOLTrackEnv(gym.Env):
         if reference == "maneuver":
             segments.append((self.reference.radius2, self.reference.omega2))
         acc = max(r * w * w for r, w in segments)
-        rate = _DIVERGENCE_LIMIT  # non-diverged states are below it (see step)
+        rate = task.DIVERGENCE_LIMIT  # non-diverged states are below it (see step)
         vel = rate + max(r * w for r, w in segments)
         e = self.max_position_error
         low = [-e, -e, -vel, -vel, -1, -1, -rate, -acc, -acc, -1, -1, 0.0, 0.0, 0.0]
@@ -481,26 +299,15 @@ class PVTOLTrackEnv(gym.Env):
         self.observation_space = spaces.Box(
             np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32
         )
-        # precomputed for the hot path
-        self._a_scale = (
-            (HOVER_CONTROL[0] - self.u1_bounds[0], self.u1_bounds[1] - HOVER_CONTROL[0]),
-            (HOVER_CONTROL[1] - self.u2_bounds[0], self.u2_bounds[1] - HOVER_CONTROL[1]),
-        )
-        self.reference_parameters = reference_parameters(self.reference)
-        self._reference_rows: Sequence[tuple[float, ...]] | None = None  # on first reset
-        self._step_constants = (
-            self.epsilon, self.dt, self.substeps, self.n_steps, self.max_position_error,
-            self.max_abs_phi,
-        )
-        self._step_kernel: Any = None  # _build_step_kernel(), looked up on the first step
-        self.use_compiled_step = True
-        """Step by the one-call compiled step when numba is there (False: the Python float
-        step, the same functions; tests compare the two)."""
+        self.reference_parameters = task.reference_parameters(self.reference)
+        self.task = self._make_task(self.epsilon)
 
         self.state: tuple[float, ...] = self.initial_state
-        self._phi_trig: tuple[float, Any] = (math.nan, None)  # (phi, (sin phi, cos phi))
+        self._phi_trig: tuple[float, float, float] = (math.nan, 0.0, 1.0)  # phi, sin, cos
         self.time = 0.0
         self._step_count = 0
+        self._table: np.ndarray = _NO_TABLE  # the reference table, set at reset
+        self._refs = reference_rows(self.reference_parameters)
         self._disturbance_path: list[tuple[float, float]] | None = None
         self._last_obs: np.ndarray | None = None
         self._episode_over = False
@@ -536,41 +343,39 @@ class PVTOLTrackEnv(gym.Env):
                 f"{self.max_abs_phi}, worst case {abs(x0[4]) + w[4]:.3g}"
             )
 
+    def _make_task(self, epsilon: float) -> task.PVTOLTask:
+        """The step's constants (:class:`~airship_gym.tasks.pvtol.PVTOLTask`) for plant
+        ``epsilon``."""
+        (low1, high1), (low2, high2) = self.u1_bounds, self.u2_bounds
+        return task.PVTOLTask(
+            HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0],
+            HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1],
+            float(epsilon), self.dt, self.substeps, self.n_steps, self.max_position_error,
+            self.max_abs_phi, self.episode_duration,
+        )
+
     # ------------------------------------------------------------ action mapping
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
-        """Normalized action(s) ``(..., 2)`` to physical ``(u1, u2)``; clips to [-1, 1] first."""
+        """Normalized action(s) ``(..., 2)`` to physical ``(u1, u2)``; clips to [-1, 1] first
+        (:func:`~airship_gym.tasks.pvtol.control_from_action` per action)."""
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        return np.stack(control_from_action(a[..., 0], a[..., 1], self._a_scale, ARRAY_OPS), -1)
+        rows = [task.control_from_action(a1, a2, self.task) for a1, a2 in a.reshape(-1, 2)]
+        return np.array(rows, dtype=np.float64).reshape(a.shape)
 
     def control_to_action(self, control: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`action_to_control` for ``(..., 2)`` inputs, clipped to [-1, 1]."""
         du = np.asarray(control, dtype=np.float64) - np.asarray(HOVER_CONTROL)
-        below = np.array([s[0] for s in self._a_scale])
-        above = np.array([s[1] for s in self._a_scale])
+        p = self.task
+        below = np.array([p.u1_below, p.u2_below])
+        above = np.array([p.u1_above, p.u2_above])
         return np.clip(du / np.where(du >= 0.0, above, below), -1.0, 1.0)
 
     # ---------------------------------------------------------------- core loop
-    def _reference(self, k: int) -> tuple[float, ...]:
-        """:func:`reference_terms` at step ``k`` (table lookup when the table exists)."""
-        rows = self._reference_rows
-        if rows:
-            return rows[k]
-        return reference_terms(k * self.dt, *self.reference_parameters, FLOAT_OPS)
-
-    def _info(
-        self, x: tuple[float, ...], ref: tuple[float, ...], control: tuple[float, float],
-        diverged: bool,
-    ) -> dict[str, Any]:
-        y_d, z_d = ref[0], ref[3]
-        # one allocation; the four arrays are views of a fresh buffer each step
-        buf = np.array((*x, y_d, z_d, x[0] - y_d, x[2] - z_d, *control))
+    def _info(self, buf: np.ndarray, diverged: bool) -> StepInfo:
+        """The step's info from the 12 floats the task step wrote (fresh views each step)."""
         return StepInfo({
-            "time": self.time,
-            "state": buf[0:6],
-            "reference": buf[6:8],
-            "tracking_error": buf[8:10],
-            "control": buf[10:12],
-            "phi": x[4],
+            "time": self.time, "state": buf[0:6], "reference": buf[6:8],
+            "tracking_error": buf[8:10], "control": buf[10:12], "phi": self.state[4],
             "diverged": diverged,
         })
 
@@ -583,42 +388,34 @@ class PVTOLTrackEnv(gym.Env):
         if options and "initial_state" in options:
             x0 = check_vector("options['initial_state']", options["initial_state"], 6)
             self._check_start("options['initial_state']", x0, self.initial_state_noise)
-        self.state, path = draw_episode_start(
+        self.state, path = task.draw_episode_start(
             self.np_random, x0, self.initial_state_noise, self.disturbance, self.n_steps, self.dt
         )
         self._disturbance_path = None if path is None else list(map(tuple, path.tolist()))
         if self.epsilon_range is not None:  # after the start draws: their streams stay as is
             self.epsilon = float(self.np_random.uniform(*self.epsilon_range))
-            self._step_constants = (self.epsilon, *self._step_constants[1:])
-            self._step_kernel = None  # its constants hold eps
+            self.task = self._make_task(self.epsilon)
         self.time = 0.0
         self._step_count = 0
-        if self._reference_rows is None:
-            if self.n_steps <= _MAX_TABLE_STEPS:
-                self._reference_rows = reference_rows(
-                    self.n_steps, self.dt, self.reference_parameters
-                )
-            else:
-                self._reference_rows = ()
-        ref = self._reference(0)
-        phi = self.state[4]
-        sc = (math.sin(phi), math.cos(phi))
-        self._phi_trig = (phi, sc)
-        obs = np.array(
-            tracking_observation(self.state, ref, 0.0, self.max_position_error, FLOAT_OPS, sc),
-            dtype=np.float32,
-        )
-        self._last_obs = obs
+        self._table = shared_reference_table(self.n_steps, self.dt, self.reference_parameters)
+        obs = np.empty((1, task.OBSERVATION_SIZE), dtype=np.float32)
+        sin_cos = np.empty((2, 1))
+        buf = np.empty((1, task.INFO_SIZE))
+        task.observe_rows(np.array([self.state]), self._table, self._refs,
+                          self.max_position_error, obs, sin_cos, buf)
+        self._phi_trig = (self.state[4], sin_cos[0, 0], sin_cos[1, 0])
+        self._last_obs = obs = obs[0]
         self._episode_over = False
         if self.render_mode is not None:
             self._trace = [(self.state[0], self.state[2])]
             if self.render_mode == "human":
                 self.render()
-        return obs, self._info(self.state, ref, HOVER_CONTROL, False)
+        return obs, self._info(buf[0], False)
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One control period (:func:`airship_gym.tasks.pvtol.single_step`)."""
         if self._last_obs is None:
             raise RuntimeError("call reset() before step()")
         if self._episode_over:
@@ -632,91 +429,23 @@ class PVTOLTrackEnv(gym.Env):
             a1, a2 = arr.tolist()
         if not (math.isfinite(a1) and math.isfinite(a2)):
             raise ValueError(f"action must be finite, got {action!r}")
-        kernel = self._step_kernel
-        if kernel is None:
-            kernel = self._step_kernel = self._build_step_kernel()
-        if kernel and self.use_compiled_step:
-            return self._run_step_kernel(kernel, a1, a2)
-        a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)  # clip to [-1, 1]
-        a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
-        u = control_from_action(a1, a2, self._a_scale, FLOAT_OPS)
-        eps, dt, substeps, n_steps, lim, max_phi = self._step_constants
         k = self._step_count
-        d = _NO_DISTURBANCE if self._disturbance_path is None else self._disturbance_path[k]
-        # sin/cos of the roll, kept from the last observation (keyed by the roll itself, so
-        # a state set from outside is safe); the first RK4 stage reuses them
-        phi_kept, sc = self._phi_trig
-        x_new = rk4_step(self.state, u, eps, dt, substeps, d,
-                         sc if phi_kept == self.state[4] else None)
-        k += 1
-        self._step_count = k
-        self.time = t = k * dt
-        rows = self._reference_rows
-        ref = rows[k] if rows else self._reference(k)
-        diverged = not within_limits(x_new)
-        if diverged:  # keep the last finite state and observation (within bounds)
-            x = self.state
-            obs = self._last_obs
-        else:
-            self.state = x = x_new
-            phi = x[4]
-            sc = (math.sin(phi), math.cos(phi))
-            self._phi_trig = (phi, sc)
-            obs = np.array(
-                tracking_observation(x, ref, k / n_steps, lim, FLOAT_OPS, sc), np.float32
-            )
-            self._last_obs = obs
-        e_y = x[0] - ref[0]
-        e_z = x[2] - ref[3]
-        terminated = diverged or is_lost(e_y, e_z, x[4], lim, max_phi)
-        reward = metrics.pvtol_step_reward(e_y, e_z, (a1, a2), dt)
-        if terminated:
-            reward += metrics.pvtol_termination_penalty(self.episode_duration - t, lim)
-        truncated = not terminated and k >= n_steps
-        self._episode_over = terminated or truncated
-        if self.render_mode is not None:
-            self._trace.append((x[0], x[2]))
-            if self.render_mode == "human":
-                self.render()
-        return obs, reward, terminated, truncated, self._info(x, ref, u, diverged)
-
-    def _build_step_kernel(self) -> Any:
-        """``(kernel, constants, reference table)`` of the one-call compiled step
-        (:func:`~airship_gym.envs.pvtol_track_kernel.single_step`, the vector env's
-        ``step_row``); False without numba or without a reference table."""
-        from airship_gym.envs.pvtol_track_kernel import compiled_single_step
-
-        kernel = compiled_single_step()
-        if kernel is None or self.n_steps > _MAX_TABLE_STEPS:
-            return False
-        constants = (self._a_scale, *self._step_constants, self.episode_duration)
-        table = reference_array(self.n_steps, self.dt, self.reference_parameters)
-        return kernel, constants, table
-
-    def _run_step_kernel(
-        self, compiled: Any, a1: float, a2: float
-    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """:meth:`step` (after the action check) in one compiled call: the same functions
-        as the Python float step of :meth:`step`, bitwise (tests)."""
-        kernel, constants, table = compiled
-        k = self._step_count
-        d = _NO_DISTURBANCE if self._disturbance_path is None else self._disturbance_path[k]
-        phi_kept, sc = self._phi_trig
+        d_y, d_z = (0.0, 0.0) if self._disturbance_path is None else self._disturbance_path[k]
         x = self.state
+        phi_kept, s, c = self._phi_trig
         if type(x) is not tuple or phi_kept != x[4]:  # a state set from outside
-            x = tuple(map(float, x))  # (the kernel is compiled for a tuple of floats)
-            sc = (math.sin(x[4]), math.cos(x[4]))
+            x = tuple(map(float, x))  # (the step is compiled for a tuple of floats)
+            s, c = math.sin(x[4]), math.cos(x[4])
         k += 1
-        obs = np.empty(14, dtype=np.float32)
-        buf = np.empty(12)
-        x, s, c, reward, terminated, finite = kernel(
-            x, sc, a1, a2, k, constants, d, table, obs, buf
-        )
+        obs = np.empty(task.OBSERVATION_SIZE, dtype=np.float32)
+        buf = np.empty(task.INFO_SIZE)
+        x, s, c, reward, terminated, finite = task.single_step(
+            x, s, c, a1, a2, k, self.task, d_y, d_z, self._table, self._refs, obs, buf)
         self._step_count = k
-        self.time = t = k * self.dt
+        self.time = k * self.dt
         if finite:
             self.state = x
-            self._phi_trig = (x[4], (s, c))
+            self._phi_trig = (x[4], s, c)
             self._last_obs = obs
         else:  # the last finite state and observation
             obs = self._last_obs
@@ -726,11 +455,7 @@ class PVTOLTrackEnv(gym.Env):
             self._trace.append((x[0], x[2]))
             if self.render_mode == "human":
                 self.render()
-        info = StepInfo({
-            "time": t, "state": buf[0:6], "reference": buf[6:8], "tracking_error": buf[8:10],
-            "control": buf[10:12], "phi": x[4], "diverged": not finite,
-        })
-        return obs, reward, terminated, truncated, info
+        return obs, reward, terminated, truncated, self._info(buf, not finite)
 
     # ----------------------------------------------------------------- metrics
     def episode_metrics(
@@ -826,6 +551,4 @@ class PVTOLTrackEnv(gym.Env):
         state = self.__dict__.copy()
         state["_figure"] = None  # figures are rebuilt on the next render()
         state["_artists"] = {}
-        state["_reference_rows"] = None  # rebuilt on the next reset()
-        state["_step_kernel"] = None  # compiled: looked up again on the next step
         return state

@@ -1,17 +1,12 @@
-"""Native batched ``PVTOLTrack-v0``: all sub-envs stepped in one pass.
-
-With numba the pass is compiled (:mod:`airship_gym.envs.pvtol_track_kernel`: the single env's
-own compiled step, looped over the sub-envs, next-step autoresets included); without it, numpy
-columns as described below.
+"""Native batched ``PVTOLTrack-v0``: all sub-envs stepped in one compiled pass.
 
 ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=N, vectorization_mode="vector_entry_point",
-**kwargs)`` returns :class:`PVTOLTrackVectorEnv`. It shares every rule with the single env
-(:mod:`airship_gym.envs.pvtol_track`): the physics (:func:`~airship_gym.pvtol.dynamics.
-rk4_step_batch`, the same code as the single env's ``rk4_step``), the reference, observation,
-loss and divergence tests (the module functions there, run with ``ARRAY_OPS``), the episode
-start (``draw_episode_start``, one generator per sub-env) and the reward
-(:func:`airship_gym.metrics.pvtol_step_reward` on arrays). ``tests/test_pvtol_vector.py`` pins
-it to a ``SyncVectorEnv`` of single envs with the same seeds and actions.
+**kwargs)`` returns :class:`PVTOLTrackVectorEnv`: the single env's task
+(:mod:`airship_gym.tasks.pvtol`), its step :func:`~airship_gym.tasks.pvtol.step_row` looped
+over the sub-envs by :func:`~airship_gym.tasks.pvtol.advance_rows` (next-step autoresets in the
+same pass); the Gymnasium scaffolding is :class:`~airship_gym.envs.batched_vector.
+BatchedVectorEnv`'s. ``tests/test_pvtol_vector.py`` pins it to a ``SyncVectorEnv`` of single
+envs with the same seeds and actions.
 
 SB3 training keeps ``make_vec_env`` + ``DummyVecEnv`` of single envs: SB3's ``VecEnv`` API
 autoresets in the same step and returns per-env ``info`` dicts, so a thin adapter would
@@ -30,28 +25,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from airship_gym import metrics
-from airship_gym.envs.batched_vector import (  # noqa: F401  (parse_autoreset_mode & co.: here too)
-    BatchedVectorEnv,
-    parse_autoreset_mode,
-    read_only_view,
-    reset_indices,
-    sub_env_seeds,
-)
-from airship_gym.envs.pvtol_track import (
-    _MAX_TABLE_STEPS,
-    ARRAY_OPS,
-    PVTOLTrackEnv,
-    control_from_action,
-    draw_episode_start,
-    is_lost,
-    reference_array,
-    reference_terms,
-    tracking_observation,
-    within_limits,
-)
-from airship_gym.envs.pvtol_track_kernel import compiled_advance, compiled_observe
-from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_step_batch
+from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
+from airship_gym.envs.pvtol_track import PVTOLTrackEnv, shared_reference_table
+from airship_gym.tasks import pvtol as task
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar)
@@ -124,7 +100,6 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self.episode_duration = template.episode_duration
         self.max_position_error = template.max_position_error
         self.max_abs_phi = template.max_abs_phi
-        self._a_scale = template._a_scale
 
         def column(get: Any) -> Any:
             """A per-env array of ``get(config)``, or the shared scalar."""
@@ -135,15 +110,16 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
 
         self.epsilon = column(lambda c: c.epsilon)
         self.reference_parameters = tuple(
-            column(lambda c, j=j: c.reference_parameters[j]) for j in range(6)
+            column(lambda c, j=j: float(c.reference_parameters[j])) for j in range(6)
         )
-        self._ref_table: np.ndarray | None = None
-        if all(np.ndim(p) == 0 for p in self.reference_parameters) and (
-            self.n_steps <= _MAX_TABLE_STEPS
-        ):  # (10, n_steps + 1): rows contiguous for the per-step gather
-            table = reference_array(self.n_steps, self.dt, self.reference_parameters)
-            self._ref_rows = table  # (n_steps + 1, 10): the compiled pass reads rows
-            self._ref_table = np.ascontiguousarray(table.T)
+        # one reference table for all (shared references), else per-env terms each step
+        self._refs = np.array([c.reference_parameters for c in configs], dtype=float)
+        shared_reference = all(c.reference_parameters == template.reference_parameters
+                               for c in configs)
+        self._table = (shared_reference_table(self.n_steps, self.dt,
+                                              template.reference_parameters)
+                       if shared_reference else np.zeros((0, 10)))
+        self._task = template.task
         self._initial_states = np.array([c.initial_state for c in configs], dtype=float)
         self._no_restart = np.zeros(n, dtype=bool)
         self._random_start = [
@@ -154,9 +130,6 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._constant_disturbance = constants if np.any(constants) else None
         self._gusty = np.array([c.disturbance.has_gusts for c in configs])
         self._gust_paths = np.zeros((n, self.n_steps, 2)) if self._gusty.any() else None
-        # the compiled pass (None: the numpy path) and its per-env columns
-        self._kernel = compiled_advance()
-        self._observe_kernel = compiled_observe()
         self._epsilon_column = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
         self._constant_rows = (
             np.zeros((n, 2)) if self._constant_disturbance is None
@@ -171,10 +144,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, n)
 
-        # the numpy path works on state columns (Fortran order), the compiled one on rows
-        self._x = (np.asfortranarray if self._kernel is None else np.ascontiguousarray)(
-            self._initial_states
-        )
+        self._x = np.ascontiguousarray(self._initial_states)
         self._k = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, 14), dtype=np.float32)
         self._sin_cos_phi = np.empty((2, n))  # of self._x's rolls (set at reset)
@@ -189,51 +159,16 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         return super().sub_env(i)
 
     # ------------------------------------------------------------------ core
-    def _reference(self, k: np.ndarray, idx: np.ndarray | None = None) -> tuple[Any, ...]:
-        """Reference terms of sub-envs ``idx`` (all when None) at steps ``k``."""
-        if self._ref_table is not None:
-            return tuple(self._ref_table[:, k])
-        params = self.reference_parameters
-        if idx is not None:
-            params = tuple(p if np.ndim(p) == 0 else p[idx] for p in params)
-        with np.errstate(invalid="ignore"):  # inf - inf in the unused branch of a circle
-            return reference_terms(k * self.dt, *params, ARRAY_OPS)
-
-    def _observe(
-        self, x: np.ndarray, k: np.ndarray, ref: tuple[Any, ...]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Observations of states ``x`` at steps ``k`` and ``(sin, cos)`` of their rolls (2, m),
-        kept for the next step's first RK4 stage."""
-        sc = np.empty((2, len(k)))
-        np.sin(x[:, 4], out=sc[0])
-        np.cos(x[:, 4], out=sc[1])
-        cols = tracking_observation(
-            tuple(x.T), ref, k / self.n_steps, self.max_position_error, ARRAY_OPS,
-            (sc[0], sc[1]),
-        )
-        rows = np.empty((14, len(k)), dtype=np.float32)
-        for j, col in enumerate(cols):
-            rows[j] = col
-        return np.ascontiguousarray(rows.T), sc
-
     @staticmethod
-    def _info(
-        n: int, t: np.ndarray, x: np.ndarray, ref: tuple[Any, ...], control: np.ndarray,
-        diverged: np.ndarray,
-    ) -> dict[str, Any]:
-        reference = np.empty((n, 2))
-        reference[:, 0] = ref[0]
-        reference[:, 1] = ref[3]
+    def _info(t: np.ndarray, rows: np.ndarray, diverged: np.ndarray) -> dict[str, Any]:
+        """Batched info from the (m, 12) rows the task wrote (state, y_d, z_d, e_y, e_z,
+        u1, u2)."""
         info: dict[str, Any] = {
-            "time": t,
-            "state": x.copy(),
-            "reference": reference,
-            "tracking_error": x[:, 0::2][:, :2] - reference,
-            "control": control,
-            "phi": x[:, 4].copy(),
-            "diverged": diverged,
+            "time": t, "state": rows[:, 0:6], "reference": rows[:, 6:8],
+            "tracking_error": rows[:, 8:10], "control": rows[:, 10:12],
+            "phi": rows[:, 4].copy(), "diverged": diverged,
         }
-        mask = np.ones(n, dtype=bool)
+        mask = np.ones(len(t), dtype=bool)
         for key in _INFO_KEYS:
             info["_" + key] = mask
         return info
@@ -247,31 +182,21 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         it created and has not returned yet).
         """
         x0 = self._initial_states[idx] if initial_state is None else initial_state[idx]
-        x0 = self._drawn_starts(idx, x0)
+        x0 = np.ascontiguousarray(self._drawn_starts(idx, x0), dtype=float)
         if copy:  # earlier steps returned these arrays
-            self._x = self._x.copy(order="K")
+            self._x = self._x.copy()
             self._obs, self._k = self._obs.copy(), self._k.copy()
         self._x[idx] = x0
         self._k[idx] = 0
         m = len(idx)
-        k = np.zeros(m, dtype=np.int64)
-        ref = self._reference(k, idx)
-        x0 = np.ascontiguousarray(x0, dtype=float)
-        if self._kernel is not None:  # the compiled observation (as the compiled step's)
-            obs = np.empty((m, 14), dtype=np.float32)
-            sc = np.empty((2, m))
-            by_step = self._ref_table is not None
-            self._observe_kernel(
-                x0, self._ref_rows if by_step else np.stack(np.broadcast_arrays(*ref), 1),
-                by_step, self.max_position_error, obs, sc,
-            )
-        else:
-            obs, sc = self._observe(x0, k, ref)
+        obs = np.empty((m, task.OBSERVATION_SIZE), dtype=np.float32)
+        sc = np.empty((2, m))
+        rows = np.empty((m, task.INFO_SIZE))
+        task.observe_rows(x0, self._table, np.ascontiguousarray(self._refs[idx]),
+                          self.max_position_error, obs, sc, rows)
         self._obs[idx] = obs
         self._sin_cos_phi[:, idx] = sc
-        control = np.empty((m, 2))
-        control[:] = HOVER_CONTROL
-        return obs, self._info(m, np.zeros(m), x0.copy(), ref, control, np.zeros(m, bool))
+        return obs, self._info(np.zeros(m), rows, np.zeros(m, bool))
 
     def _drawn_starts(self, idx: np.ndarray, x0: np.ndarray) -> np.ndarray:
         """Episode starts of sub-envs ``idx`` from their start states ``x0`` (rows of
@@ -285,7 +210,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             c = self._configs[i]
             if self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(None)[0]
-            start, path = draw_episode_start(
+            start, path = task.draw_episode_start(
                 self._rngs[i], tuple(x0[j]), c.initial_state_noise, c.disturbance,
                 self.n_steps, self.dt,
             )
@@ -295,7 +220,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         return x0
 
     def _restarts_in_advance(self) -> bool:
-        return self._kernel is not None and self.autoreset_mode == AutoresetMode.NEXT_STEP
+        return self.autoreset_mode == AutoresetMode.NEXT_STEP
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
@@ -320,52 +245,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """Every sub-env's step (:meth:`PVTOLTrackEnv.step`); obs, reward, terminated,
-        truncated, info. One compiled pass (:mod:`.pvtol_track_kernel`) or numpy columns."""
-        if self._kernel is not None:
-            return self._advance_compiled(a)
-        n = self.num_envs
-        a = np.clip(a, -1.0, 1.0)
-        a1, a2 = a.T
-        u = np.stack(control_from_action(a1, a2, self._a_scale, ARRAY_OPS), axis=1)
-        k_old = self._k
-        d = self._disturbances()
-        with np.errstate(over="ignore", invalid="ignore"):
-            # Fortran order: the state columns the batched RK4 works on are contiguous
-            x_new = np.asfortranarray(
-                rk4_step_batch(self._x, u, self.epsilon, self.dt, self.substeps, d,
-                               (self._sin_cos_phi[0], self._sin_cos_phi[1]))
-            )
-            ok = within_limits(tuple(x_new.T))
-        k = k_old + 1
-        t = k * self.dt
-        ref = self._reference(np.minimum(k, self.n_steps))
-        if ok.all():
-            x = x_new
-            obs, sc = self._observe(x, k, ref)
-        else:  # diverged envs keep their last finite state and observation
-            x = np.where(ok[:, None], x_new, self._x)
-            obs, sc = self._observe(x, k, ref)
-            obs = np.where(ok[:, None], obs, self._obs)
-        self._sin_cos_phi = sc
-        e_y = x[:, 0] - ref[0]
-        e_z = x[:, 2] - ref[3]
-        terminated = ~ok | is_lost(e_y, e_z, x[:, 4], self.max_position_error, self.max_abs_phi)
-        reward = metrics.pvtol_step_reward(e_y, e_z, (a1, a2), self.dt)
-        for i in np.flatnonzero(terminated & ~self._autoreset).tolist():
-            reward[i] += metrics.pvtol_termination_penalty(
-                self.episode_duration - t[i], self.max_position_error
-            )
-        truncated = ~terminated & (k >= self.n_steps)
-        self._x, self._k, self._obs = x, k, obs
-        info = self._info(n, t, x, ref, u, ~ok)
-        return obs, reward, terminated, truncated, info
-
-    def _advance_compiled(
-        self, a: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """:meth:`_advance` by :func:`~.pvtol_track_kernel.advance_rows`, fresh output arrays
-        (the arrays returned by earlier steps are the caller's)."""
+        """Every sub-env's step by :func:`~airship_gym.tasks.pvtol.advance_rows` into fresh
+        output arrays (the arrays returned by earlier steps are the caller's)."""
         n = self.num_envs
         d = self._disturbances()
         d = self._constant_rows if d is None else np.ascontiguousarray(d, dtype=float)
@@ -376,15 +257,10 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             if idx.size and self._any_random_start:
                 starts = starts.copy()
                 starts[idx] = self._drawn_starts(idx, starts[idx])
-        if self._ref_table is not None:
-            ref, by_step = self._ref_rows, True
-        else:
-            k = np.where(restart, 0, np.minimum(self._k + 1, self.n_steps))
-            ref, by_step = np.stack(np.broadcast_arrays(*self._reference(k)), 1), False
         x = np.empty((n, 6))
         k = np.empty(n, dtype=np.int64)
         sc = np.empty((2, n))
-        obs = np.empty((n, 14), dtype=np.float32)
+        obs = np.empty((n, task.OBSERVATION_SIZE), dtype=np.float32)
         reward = np.empty(n)
         terminated = np.empty(n, dtype=bool)
         truncated = np.empty(n, dtype=bool)
@@ -392,12 +268,10 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         diverged = np.empty(n, dtype=bool)
         reference = np.empty((n, 2))
         error = np.empty((n, 2))
-        self._kernel(
-            self._x, self._sin_cos_phi, self._k, a, self._a_scale, self._epsilon_column, d,
-            ref, by_step, self.dt, self.substeps, self.n_steps, self.max_position_error,
-            self.max_abs_phi, self.episode_duration, self._obs, restart,
-            starts, x, sc, k, obs, reward, terminated, truncated, u, diverged, reference,
-            error,
+        task.advance_rows(
+            self._x, self._sin_cos_phi, self._k, a, self._task, self._epsilon_column, d,
+            self._table, self._refs, self._obs, restart, starts, x, sc, k, obs, reward,
+            terminated, truncated, u, diverged, reference, error,
         )
         self._x, self._k, self._obs, self._sin_cos_phi = x, k, obs, sc
         mask = np.ones(n, dtype=bool)

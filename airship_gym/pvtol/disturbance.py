@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
 from airship_gym.validation import check_nonnegative, check_positive, check_vector
 
@@ -72,5 +71,7 @@ class ForceDisturbance:
             noise = rng.standard_normal((n_steps, 2))
             noise[1:] *= self.gust_intensity * math.sqrt(1.0 - a * a)
             noise[0] *= self.gust_intensity  # stationary start
+            from scipy.signal import lfilter  # only for gusts: scipy.signal takes ~1 s to import
+
             path += lfilter([1.0], [1.0, -a], noise, axis=0)  # g[k] = a g[k-1] + noise[k]
         return path

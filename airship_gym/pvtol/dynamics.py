@@ -18,33 +18,28 @@ The optional force disturbance ``d = (d_y, d_z)`` is an additive acceleration in
 
 One source of truth
 -------------------
-:func:`_accelerations` (eq 5, used by :func:`pvtol_rhs`) and the RK4 stepper
-:func:`_rk4_substeps` are written once with plain arithmetic and take the ``sin``/``cos``
-functions as arguments, so the same code runs on Python floats (``math``; the env's hot path
-:func:`rk4_step`) and on numpy columns (:func:`rk4_step_batch`, :func:`pvtol_rhs`). Both paths
-execute the same IEEE operations in the same order. The stepper writes eq (5) inline at its
-four stages (a function call per stage is a tenth of the scalar step); the RK4-vs-``solve_ivp``
-test on :func:`pvtol_rhs` pins the two forms together.
+:func:`accelerations` is eq (5) in plain arithmetic (``sin(phi)``, ``cos(phi)`` passed in), so
+the same function evaluates floats, numpy arrays (:func:`pvtol_rhs`, through
+:func:`~airship_gym.jit.python_function`) and symbolic types such as CasADi's. The RK4 stepper
+:func:`rk4_substeps` calls it at its four stages; both are :func:`~airship_gym.jit.jit`
+functions (compiled, cached, inlined into the env steps of :mod:`airship_gym.tasks.pvtol`).
 """
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from airship_gym import jit
+from airship_gym.jit import jit, python_function
 
 HOVER_CONTROL: tuple[float, float] = (1.0, 0.0)
 """Trim input at hover with ``phi = 0``: thrust equals weight, no roll moment."""
 
-_SinCos = Callable[[Any], Any]
-
-
-def _accelerations(
+@jit(inline=True)
+def accelerations(
     u1: Any, eps_u2: Any, s: Any, c: Any, d_y: Any, d_z: Any
 ) -> tuple[Any, Any]:
     """Translational accelerations ``(y'', z'')`` of eq (5), generic over floats and arrays.
@@ -58,22 +53,21 @@ def _accelerations(
     )
 
 
-def _rk4_substeps(
-    x: Sequence[Any], u1: Any, u2: Any, epsilon: Any, d_y: Any, d_z: Any,
-    dt: float, substeps: int, sin: _SinCos, cos: _SinCos,
-    sin_cos_phi: tuple[Any, Any] | None = None,
-) -> tuple[tuple[Any, ...], tuple[Any, Any]]:
-    """``substeps`` classical RK4 steps of eq (11) with the input held, generic arithmetic;
-    returns the new state and ``(sin, cos)`` of its roll.
+@jit(inline=True)
+def rk4_substeps(
+    x: tuple[float, ...], u1: float, u2: float, epsilon: float, d_y: float, d_z: float,
+    dt: float, substeps: int, sin_phi: float, cos_phi: float,
+) -> tuple[tuple[float, ...], float, float]:
+    """``substeps`` classical RK4 steps of eq (11) with the input held; returns the new state
+    and ``sin``, ``cos`` of its roll.
 
     Stage ``i`` evaluates the derivative ``(vy_i, ay_i, vz_i, az_i, w_i, u2)`` at the stage
     state. ``phi'' = u2`` is constant over a step, so RK4 is exact for the roll: the roll-rate
     update is ``w + h u2`` and the roll update ``phi + h/6 (w + 4 w2 + w4)`` equals
     ``phi + h w2`` (``w2 = w + h/2 u2``), which is the fourth stage's roll ``p4``: the step
     ends at ``p4`` and its ``sin``/``cos`` (stage 4's) are the next substep's first stage and
-    the returned pair (3 ``sin``/``cos`` pairs per substep, not 4). ``sin_cos_phi`` may pass
-    ``(sin(phi), cos(phi))`` of ``x``'s roll (the caller has them from the last step): the
-    first stage then reuses them, bitwise the same as evaluating them again.
+    the returned pair (3 ``sin``/``cos`` pairs per substep, not 4). ``sin_phi, cos_phi`` are
+    those of ``x``'s roll (the caller has them from the last step).
     """
     y, vy, z, vz, phi, w = x
     h = dt / substeps
@@ -82,24 +76,20 @@ def _rk4_substeps(
     eps_u2 = epsilon * u2
     hh_u2 = hh * u2
     h_u2 = h * u2
-    s1, c1 = (sin(phi), cos(phi)) if sin_cos_phi is None else sin_cos_phi
+    s1, c1 = sin_phi, cos_phi
     for _ in range(substeps):
         # the stage rolls do not depend on the translational state (phi'' = u2)
         w2 = w + hh_u2
         p2 = phi + hh * w
         p3 = phi + hh * w2
         p4 = phi + h * w2
-        s2, c2, s3, c3, s4, c4 = sin(p2), cos(p2), sin(p3), cos(p3), sin(p4), cos(p4)
-        # eq (5) at the four stages, inlined (the hot path; same expression as
-        # _accelerations, which pvtol_rhs uses; tests pin the two)
-        ay1 = -u1 * s1 + eps_u2 * c1 + d_y
-        az1 = u1 * c1 + eps_u2 * s1 - 1.0 + d_z
-        ay2 = -u1 * s2 + eps_u2 * c2 + d_y
-        az2 = u1 * c2 + eps_u2 * s2 - 1.0 + d_z
-        ay3 = -u1 * s3 + eps_u2 * c3 + d_y
-        az3 = u1 * c3 + eps_u2 * s3 - 1.0 + d_z
-        ay4 = -u1 * s4 + eps_u2 * c4 + d_y
-        az4 = u1 * c4 + eps_u2 * s4 - 1.0 + d_z
+        s2, c2 = math.sin(p2), math.cos(p2)
+        s3, c3 = math.sin(p3), math.cos(p3)
+        s4, c4 = math.sin(p4), math.cos(p4)
+        ay1, az1 = accelerations(u1, eps_u2, s1, c1, d_y, d_z)
+        ay2, az2 = accelerations(u1, eps_u2, s2, c2, d_y, d_z)
+        ay3, az3 = accelerations(u1, eps_u2, s3, c3, d_y, d_z)
+        ay4, az4 = accelerations(u1, eps_u2, s4, c4, d_y, d_z)
         vy2 = vy + hh * ay1
         vz2 = vz + hh * az1
         vy3 = vy + hh * ay2
@@ -114,7 +104,7 @@ def _rk4_substeps(
         phi = p4  # = phi + h/6 (w + 4 w2 + w4) exactly (docstring): RK4's roll update
         w = w4
         s1, c1 = s4, c4
-    return (y, vy, z, vz, phi, w), (s1, c1)
+    return (y, vy, z, vz, phi, w), s1, c1
 
 
 def pvtol_rhs(
@@ -133,7 +123,8 @@ def pvtol_rhs(
     u2 = u[..., 1]
     eps_u2 = np.asarray(epsilon, dtype=np.float64) * u2
     phi = x[..., 4]
-    ay, az = _accelerations(u[..., 0], eps_u2, np.sin(phi), np.cos(phi), d[..., 0], d[..., 1])
+    ay, az = python_function(accelerations)(  # eq (5) on arrays
+        u[..., 0], eps_u2, np.sin(phi), np.cos(phi), d[..., 0], d[..., 1])
     xdot = (x[..., 1], ay, x[..., 3], az, x[..., 5], u2)  # eq (11)
     return np.stack(np.broadcast_arrays(*xdot), axis=-1)
 
@@ -145,73 +136,15 @@ def rk4_step(
     dt: float,
     substeps: int = 1,
     disturbance: Sequence[float] = (0.0, 0.0),
-    sin_cos_phi: tuple[float, float] | None = None,
 ) -> tuple[float, ...]:
-    """Advance one state by ``dt`` (input and disturbance held), on plain floats.
-
-    This is the env's hot path: no numpy array is created; compiled by numba when it is
-    installed (:func:`_compiled_rk4`, bitwise the same). Returns the new state tuple.
-    ``sin_cos_phi``: ``(sin, cos)`` of ``x``'s roll if the caller has them
-    (:func:`_rk4_substeps`).
-    """
-    kernel = _compiled_rk4()
-    if kernel is not None:
-        # (numba compiles one version per argument-type combination; floats are the usual)
-        return kernel(tuple(x), u[0], u[1], epsilon, disturbance[0], disturbance[1], dt,
-                      substeps, sin_cos_phi)[0]
-    return _rk4_substeps(
-        x, u[0], u[1], epsilon, disturbance[0], disturbance[1], dt, substeps,
-        math.sin, math.cos, sin_cos_phi,
+    """Advance one state by ``dt`` (input and disturbance held): :func:`rk4_substeps` on
+    floats. Returns the new state tuple."""
+    x = tuple(float(v) for v in x)
+    phi = x[4]
+    return rk4_substeps(
+        x, float(u[0]), float(u[1]), float(epsilon), float(disturbance[0]),
+        float(disturbance[1]), float(dt), int(substeps), math.sin(phi), math.cos(phi),
     )[0]
-
-
-@functools.lru_cache(maxsize=1)
-def _compiled_rk4() -> Callable | None:
-    """:func:`_rk4_substeps` compiled by numba (:mod:`airship_gym.jit`) with libm's sin/cos,
-    the functions ``math`` calls: bitwise the Python float path (tests); None without numba
-    or with ``AIRSHIP_GYM_JIT=0``."""
-    if not jit.enabled():
-        return None
-    substeps_ = jit.compile_chain([_rk4_substeps])["_rk4_substeps"]
-    sin, cos = jit.scalar_math()["sin"], jit.scalar_math()["cos"]
-
-    def kernel(x, u1, u2, epsilon, d_y, d_z, dt, substeps, sin_cos_phi):  # numba types them
-        return substeps_(x, u1, u2, epsilon, d_y, d_z, dt, substeps, sin, cos, sin_cos_phi)
-
-    return jit.njit(kernel)
-
-
-def rk4_step_batch(
-    x: np.ndarray,
-    u: np.ndarray,
-    epsilon: float | np.ndarray,
-    dt: float,
-    substeps: int = 1,
-    disturbance: np.ndarray | None = None,
-    sin_cos_phi: tuple[np.ndarray, np.ndarray] | None = None,
-) -> np.ndarray:
-    """Advance a batch of states ``x`` (N, 6) with inputs ``u`` (N, 2) by ``dt``.
-
-    ``epsilon`` is a scalar or (N,); ``disturbance`` is None (zero), (2,) or (N, 2);
-    ``sin_cos_phi`` as in :func:`rk4_step`, (N,) each. Same arithmetic as :func:`rk4_step`
-    row by row.
-    """
-    x = np.asarray(x, dtype=np.float64)
-    u = np.asarray(u, dtype=np.float64)
-    if x.ndim != 2 or x.shape[1] != 6:
-        raise ValueError(f"x must have shape (N, 6), got {x.shape}")
-    if u.shape != (x.shape[0], 2):
-        raise ValueError(f"u must have shape ({x.shape[0]}, 2), got {u.shape}")
-    if disturbance is None:
-        d_y = d_z = 0.0
-    else:
-        d = np.asarray(disturbance, dtype=np.float64)
-        d_y, d_z = d[..., 0], d[..., 1]
-    eps = np.asarray(epsilon, dtype=np.float64)
-    cols, _ = _rk4_substeps(
-        tuple(x.T), u[:, 0], u[:, 1], eps, d_y, d_z, dt, substeps, np.sin, np.cos, sin_cos_phi
-    )
-    return np.stack(np.broadcast_arrays(*cols), axis=-1)
 
 
 def zero_dynamics_control(phi: float, epsilon: float) -> tuple[float, float]:
