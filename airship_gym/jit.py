@@ -22,10 +22,8 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import math
-import os
 import types
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -101,93 +99,38 @@ def jit(func: F | None = None, *, inline: bool = False) -> Any:
     return dispatcher
 
 
+_PYTHON_VERSIONS: dict[int, Callable] = {}
+
+
 def python_function(func: Callable) -> Callable:
-    """The Python source function of a :func:`jit` function (itself when not compiled):
-    to evaluate the same equations on other number types (numpy arrays, CasADi symbols)."""
-    return getattr(func, "py_func", func)
+    """A :func:`jit` function as plain Python, the :func:`jit` functions it calls too
+    (recursively; itself when not compiled): the same equations evaluated on other number
+    types, numpy arrays or symbols (CasADi), through an ``ops`` argument or plain arithmetic.
+
+    Compiled callers inline the physics at numba's IR level; to run it on arrays, a copy of
+    its Python function sees the Python copies of its compiled callees (found in its globals,
+    no list to keep)."""
+    source = getattr(func, "py_func", None)
+    if source is None:
+        return func
+    known = _PYTHON_VERSIONS.get(id(func))
+    if known is not None:
+        return known
+    scope = dict(source.__globals__)
+    copy = types.FunctionType(source.__code__, scope, source.__name__, source.__defaults__,
+                              source.__closure__)
+    copy.__doc__ = source.__doc__
+    _PYTHON_VERSIONS[id(func)] = copy
+    for name in source.__code__.co_names:
+        value = scope.get(name)
+        if isinstance(value, numba.core.dispatcher.Dispatcher):
+            scope[name] = python_function(value)
+    return copy
 
 
 def disabled() -> bool:
     """True under ``NUMBA_DISABLE_JIT=1`` (every :func:`jit` function runs as Python)."""
     return bool(numba.config.DISABLE_JIT)
-
-
-# ------------------------------------------------------------------------------------------
-# Legacy compile chain: the glide env's kernels (airship_glide_kernel, glide_rk4) still use it
-# until their task module is written like airship_gym.tasks.pvtol (issue 12, in progress).
-JIT_ENV_VAR = "AIRSHIP_GYM_JIT"
-
-
-@functools.lru_cache(maxsize=1)
-def _numba() -> Any:
-    try:
-        import numba
-    except ImportError:
-        return None
-    return numba
-
-
-def enabled() -> bool:
-    """True when kernels are compiled (numba importable and ``AIRSHIP_GYM_JIT`` not ``0``)."""
-    return os.environ.get(JIT_ENV_VAR, "1") != "0" and _numba() is not None
-
-
-def njit(func: Callable, inline: bool = False) -> Any:
-    """``numba.njit`` with numpy's float error model (inf/NaN instead of exceptions);
-    ``inline``: inlined into compiled callers (numba IR), not called."""
-    return _numba().njit(error_model="numpy", inline="always" if inline else "never")(func)
-
-
-def compile_chain(
-    functions: Sequence[Callable], extra: dict[str, Any] | None = None,
-    inline: Collection[str] = (),
-) -> dict:
-    """Compiled copies of ``functions``, callees first: each one's globals see the compiled
-    versions of the functions before it (and ``extra``); returns ``{name: dispatcher}``.
-    The functions named in ``inline`` are inlined into their compiled callers (a per-row
-    step returning ~30 values, called in a loop, runs ~2x faster inlined)."""
-    table: dict[str, Any] = dict(extra or {})
-    for f in functions:
-        f = python_function(f)
-        scope = {**f.__globals__, **table}
-        copy = types.FunctionType(f.__code__, scope, f.__name__, f.__defaults__, f.__closure__)
-        table[f.__name__] = njit(copy, f.__name__ in inline)
-    return table
-
-
-@functools.lru_cache(maxsize=1)
-def scalar_math() -> dict[str, Any]:
-    """Compiled ``sin, cos, hypot, atan2, abs`` of floats (the ``math`` functions, libm;
-    ``hypot`` is the physics' :func:`~airship_gym.airship.aerodynamics.hypot_float`)."""
-    from airship_gym.airship import aerodynamics
-
-    def sin(x: float) -> float:
-        return math.sin(x)
-
-    def cos(x: float) -> float:
-        return math.cos(x)
-
-    def atan2(y: float, x: float) -> float:
-        return math.atan2(y, x)
-
-    def absolute(x: float) -> float:
-        return abs(x)
-
-    return {"sin": njit(sin), "cos": njit(cos), "hypot": njit(aerodynamics.hypot_float),
-            "atan2": njit(atan2), "abs": njit(absolute)}
-
-
-@functools.lru_cache(maxsize=1)
-def math_ops() -> Any:
-    """:class:`~airship_gym.airship.aerodynamics.MathOps` of compiled scalar functions,
-    the compiled counterpart of ``FLOAT_MATH``."""
-    from airship_gym.airship import aerodynamics
-
-    f = scalar_math()
-    return aerodynamics.MathOps(
-        f["sin"], f["cos"], f["hypot"], f["atan2"], f["abs"],
-        compile_chain([aerodynamics._direction_float])["_direction_float"],
-    )
 
 
 @jit

@@ -147,11 +147,13 @@ GLIDE_EFFORT_WEIGHT = 0.01
 """Weight of ``||a||^2`` (normalized action) in the glide reward."""
 
 
+@jit(inline=True)
 def glide_loss_cost_rate(action_dim: int) -> float:
     """Largest possible glide cost per second: three saturated terms plus full deflection."""
     return 3.0 + GLIDE_EFFORT_WEIGHT * action_dim
 
 
+@jit(inline=True)
 def glide_step_reward(
     glide_angle_error_deg: float,
     speed_error: float,
@@ -163,7 +165,7 @@ def glide_step_reward(
 
     ``c_xi = min(|e_xi| / 10 deg, 1)``, ``c_V = min(|e_V| / 0.2 m/s, 1)``,
     ``c_path = min(|d| / 20 m, 1)``; ``a`` is the normalized action. Tracking within 1 deg,
-    0.02 m/s and 2 m costs about 0.3 per simulated second. Pure Python (called every step).
+    0.02 m/s and 2 m costs about 0.3 per simulated second. Compiled into the glide step.
     """
     effort = 0.0
     for a in action:  # a loop, no list: compiled by numba (the vector env) it allocates none
@@ -177,6 +179,7 @@ def glide_step_reward(
     return -dt * cost
 
 
+@jit(inline=True)
 def glide_termination_penalty(time_left: float, action_dim: int) -> float:
     """Reward charged once when the airship leaves its envelope: the worst cost for the time left.
 

@@ -1,4 +1,4 @@
-"""AirshipGlide-v0: API conformance, fixed point, determinism, validation, fast path."""
+"""AirshipGlide-v0: API conformance, fixed point, determinism, validation, the task step."""
 
 import math
 import pickle
@@ -11,11 +11,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import airship_gym  # noqa: F401  (registers the envs)
+from airship_gym.airship.aerodynamics import FLOAT_MATH
 from airship_gym.airship.longitudinal import longitudinal_constants, longitudinal_rhs
 from airship_gym.airship.parameters import TABLE1
 from airship_gym.airship.transformed import transformed_rhs
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.integrators import rk4_step
+from airship_gym.jit import python_function
 from airship_gym.wind import body_wind
 
 ENV_ID = "airship_gym/AirshipGlide-v0"
@@ -187,73 +189,79 @@ def test_float_path_rates_match_the_array_rhs(accel, munk):
         W = rng.normal(0.0, 0.5, 4) if i % 4 else np.zeros(4)
         rhs = transformed_rhs if accel else longitudinal_rhs
         ref = rhs(x, U, params, body_wind(W, x[0], x[1]))
-        args = (*x[:9].tolist(), U[0], U[1], tuple(W.tolist()), k)
+        args = (*x[:9].tolist(), U[0], U[1], tuple(W.tolist()), k, FLOAT_MATH)
         if accel:
-            dq, du, dw, db1, db3 = glide_rk4._accel_rates(*args)
+            dq, du, dw, db1, db3 = python_function(glide_rk4._accel_rates)(*args)
             fast = [x[1], dq, du, dw, x[6], x[7], U[0], U[1], x[9], U[2], db1, db3]
         else:
-            dq, du, dw, dr1, dr3, db1, db3 = glide_rk4._force_rates(*args)
+            dq, du, dw, dr1, dr3, db1, db3 = python_function(glide_rk4._force_rates)(*args)
             fast = [x[1], dq, du, dw, dr1, dr3, U[0], U[1], U[2], db1, db3]
         np.testing.assert_allclose(fast, ref, rtol=1e-13, atol=1e-13)
 
 
 @pytest.mark.parametrize("kwargs", OPTION_SETS)
-def test_fast_path_steps_match_shared_rk4(kwargs):
-    fast, shared = AirshipGlideEnv(**kwargs), AirshipGlideEnv(**kwargs)
-    shared.use_fast_path = False
-    fast.reset(seed=4)
-    shared.reset(seed=4)
+def test_task_step_is_rk4_of_the_public_rhs(kwargs):
+    """Each step of the compiled task equals the generic RK4 (integrators.rk4_step) of the
+    public numpy rhs in the env's wind, to round-off, along a closed-loop run."""
+    env = AirshipGlideEnv(**kwargs)
+    env.reset(seed=4)
     rng = np.random.default_rng(1)
     from baselines import make_baseline
 
-    policy = make_baseline("pd", fast)  # random actions about a stabilizing law: no end
+    policy = make_baseline("pd", env)  # random actions about a stabilizing law: no end
+    rhs = transformed_rhs if env.action_mode == "acceleration" else longitudinal_rhs
     state = None
     for _ in range(40):
-        a, state = policy.predict(fast._last_obs, state)
-        a = a + rng.uniform(-0.1, 0.1, fast.action_space.shape)
-        assert not fast.step(a)[2]
-        assert not shared.step(a)[2]
-    np.testing.assert_allclose(fast.state, shared.state, rtol=1e-10, atol=1e-10)
-    # and the shared path is the shared integrator on the shared rhs
-    x0 = shared.state
-    u = np.array([0.1, 0.0, 0.2]) if fast.action_mode == "acceleration" else np.zeros(3)
-    a = np.array([0.1 / fast.control_bounds[0], 0.2 / fast.control_bounds[1]]) \
-        if fast.action_mode == "acceleration" else np.zeros(3)
-    rhs = transformed_rhs if fast.action_mode == "acceleration" else longitudinal_rhs
-    t0 = shared.time
-    shared.step(a)
-    expected = rk4_step(lambda t, x: rhs(x, u, shared.params,
-                                         shared.wind_sample(t, x[0], x[1])),
-                        t0, x0, shared.dt, shared.substeps)
-    np.testing.assert_allclose(shared.state, expected, rtol=1e-12, atol=1e-12)
+        a, state = policy.predict(env._last_obs, state)
+        a = a + rng.uniform(-0.1, 0.1, env.action_space.shape)
+        x0, t0 = env.state, env.time
+        _, _, terminated, _, info = env.step(a)
+        assert not terminated
+        c = np.asarray(info["control"])
+        u = np.array([c[0], 0.0, c[1]]) if env.action_mode == "acceleration" else c
+        expected = rk4_step(lambda t, x, u=u: rhs(x, u, env.params,
+                                                  env.wind_sample(t, x[0], x[1])),
+                            t0, x0, env.dt, env.substeps)
+        np.testing.assert_allclose(env.state, expected, rtol=1e-12, atol=1e-12)
+
+
+def episodes(kwargs: dict) -> list:
+    """Three episodes of random actions (ends included); every step's outputs as lists."""
+    env = AirshipGlideEnv(**kwargs)
+    rng = np.random.default_rng(3)
+    out: list = []
+    for episode in range(3):
+        out.append(env.reset(seed=episode)[0].tolist())
+        for _ in range(200):
+            a = rng.uniform(-1.0, 1.0, env.action_space.shape) * rng.uniform() ** 3
+            obs, reward, terminated, truncated, info = env.step(a)
+            out.append([obs.tolist(), reward, terminated, truncated,
+                        {k: np.asarray(v).tolist() for k, v in info.items()}])
+            if terminated or truncated:
+                out.append("end")
+                break
+    return out
 
 
 @pytest.mark.parametrize("kwargs", OPTION_SETS)
-def test_compiled_step_matches_the_python_float_step(kwargs):
-    """The one-call compiled step (mean wind, numba) against the Python float step: the
-    same functions and IEEE operations, so the same bits."""
-    compiled, python = AirshipGlideEnv(**kwargs), AirshipGlideEnv(**kwargs)
-    python.use_compiled_step = False  # the Python float path
-    if compiled.wind.has_gusts or not compiled._build_step_kernel():
-        pytest.skip("no compiled step (gusts, numba missing or AIRSHIP_GYM_JIT=0)")
-    rng = np.random.default_rng(3)
-    ends = 0
-    for episode in range(3):
-        np.testing.assert_array_equal(compiled.reset(seed=episode)[0],
-                                      python.reset(seed=episode)[0])
-        for _ in range(200):
-            a = rng.uniform(-1.0, 1.0, compiled.action_space.shape) * rng.uniform() ** 3
-            out_c, out_p = compiled.step(a), python.step(a)
-            np.testing.assert_array_equal(out_c[0], out_p[0])
-            assert out_c[1:4] == out_p[1:4]
-            assert out_c[4].keys() == out_p[4].keys()
-            for key, value in out_p[4].items():
-                assert type(out_c[4][key]) is type(value), key
-                np.testing.assert_array_equal(out_c[4][key], value, err_msg=key)
-            if out_c[2] or out_c[3]:
-                ends += 1
-                break
-    assert ends > 0 and compiled._step_kernel
+def test_uncompiled_step_is_the_compiled_step(kwargs):
+    """``NUMBA_DISABLE_JIT=1`` runs the task's source as Python: the same functions, IEEE
+    operations and C library sin/cos/atan2, so the same bits."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    compiled = json.loads(json.dumps(episodes(kwargs)))
+    assert "end" in compiled
+    code = ("import json, sys; from test_glide_env import episodes; "
+            "print(json.dumps(episodes(json.loads(sys.argv[1]))))")
+    done = subprocess.run(
+        [sys.executable, "-c", code, json.dumps(kwargs)], capture_output=True, text=True,
+        env={**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(Path(__file__).parent)})
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == compiled
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -320,15 +328,13 @@ def test_wind_without_a_start_trim_is_a_construction_error_naming_the_wind():
                         wind_angle_deg=165.0)
 
 
-@pytest.mark.parametrize("compiled", [True, False])
 @pytest.mark.parametrize("mode", ["acceleration", "force"])
-def test_observation_entries_follow_the_documented_table(mode, compiled):
+def test_observation_entries_follow_the_documented_table(mode):
     """Each observation entry against the class docstring's table, from the step's state and
     info, with non-default scales (the step multiplies by reciprocals: observation_gains)."""
     V, travel, masses, vtravel = 2.3, 4.0, (10.0, 160.0), 0.3
     env = AirshipGlideEnv(airspeed=V, ballast_travel=travel, balloonet_mass_range=masses,
                           ballast_vertical_travel=vtravel, action_mode=mode, wind_speed=0.3)
-    env.use_compiled_step = compiled
     env.reset(seed=1)
     rng = np.random.default_rng(0)
     for _ in range(12):

@@ -8,25 +8,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-from vector_checks import (
-    PATHS,
-    check_render_first_or_all,
-    check_reset_mask,
-    single_envs,
-    step_both,
-    use_path,
-)
+from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
 
 import airship_gym  # noqa: F401  (registers the env)
-from airship_gym import metrics
 from airship_gym.airship.glide_path import signed_path_deviation
-from airship_gym.envs.airship_glide_vector import (
-    INFO_KEYS,
-    AirshipGlideVectorEnv,
-    path_deviation,
-    step_reward,
-    termination_penalty,
-)
+from airship_gym.envs.airship_glide_vector import INFO_KEYS, AirshipGlideVectorEnv
+from airship_gym.tasks import glide as task
 
 ENV_ID = "airship_gym/AirshipGlide-v0"
 N = 5
@@ -55,44 +42,37 @@ def _check_info(info_v: dict, info_s: dict) -> None:
     for key in INFO_KEYS:
         v = np.asarray(info_v[key], dtype=float)
         s = np.array([np.asarray(e, dtype=float) for e in info_s[key]]).reshape(v.shape)
-        np.testing.assert_allclose(v, s, rtol=1e-6, atol=1e-6, err_msg=key)
+        np.testing.assert_array_equal(v, s, err_msg=key)
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 
 
-@pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 @pytest.mark.parametrize("kwargs", CONDITIONS)
-def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode, path: str) -> None:
+def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
+    """The same task step (tasks.glide.step_row) looped over rows: the single envs' bits,
+    gusts included."""
     vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
                        autoreset_mode=mode, **SHORT, **kwargs)
     assert isinstance(vec, AirshipGlideVectorEnv)
-    use_path(vec, path)
     ref = single_envs(ENV_ID, vec, mode)
     obs_v, info_v = vec.reset(seed=11)
     obs_s, info_s = ref.reset(seed=11)
-    np.testing.assert_allclose(obs_v, obs_s, rtol=1e-6, atol=1e-6)
+    np.testing.assert_array_equal(obs_v, obs_s)
     _check_info(info_v, info_s)
     ends, early = step_both(vec, ref, _actions(STEPS, vec.single_action_space.shape[0]), mode,
-                            obs_tol=(1e-5, 1e-5), reward_tol=(1e-6, 1e-8), check_info=_check_info)
+                            obs_tol=(0.0, 0.0), reward_tol=(0.0, 0.0), check_info=_check_info)
     assert ends >= N and early > 0  # autoresets happened, some after an early termination
 
 
-def test_path_deviation_and_reward_match_their_scalar_sources() -> None:
+def test_path_deviation_of_the_task_is_the_schedules() -> None:
     env = gym.make(ENV_ID, path=(20.0, -20.0, 30.0), wind_speed=0.5).unwrapped
-    legs = np.array(env.schedule.legs)
+    legs = np.array([env.schedule.legs])
     rng = np.random.default_rng(0)
     verts = env.schedule.path_vertices
     pts = np.concatenate([rng.uniform(-50, 700, (300, 2)) - np.array([0, 100]), verts])
-    got = path_deviation(pts[:, 0], pts[:, 1], np.broadcast_to(legs, (len(pts), *legs.shape)))
+    got = [task.path_deviation_row(b1, b3, legs, 0) for b1, b3 in pts]
     want = [signed_path_deviation(b1, b3, env.schedule.legs) for b1, b3 in pts]
-    np.testing.assert_array_equal(got, want)
-    e = rng.normal(0.0, 10.0, (50, 3))
-    a = rng.uniform(-1.0, 1.0, (50, 2))
-    want = [metrics.glide_step_reward(*row, tuple(ai), 0.25) for row, ai in zip(e, a, strict=True)]
-    np.testing.assert_array_equal(step_reward(*e.T, a, 0.25), want)
-    left = rng.uniform(-5.0, 100.0, 20)
-    want = [metrics.glide_termination_penalty(v, 3) for v in left]
-    np.testing.assert_array_equal(termination_penalty(left, 3), want)
+    assert got == want
 
 
 def test_reset_seeds_and_metadata_and_spaces() -> None:
@@ -113,11 +93,9 @@ def test_reset_seeds_and_metadata_and_spaces() -> None:
     assert len({r.env_kwargs(i)["wind_speed"] for i in range(4)}) == 4
 
 
-@pytest.mark.parametrize("path", PATHS)
-def test_reset_mask_and_state_option(path: str) -> None:
+def test_reset_mask_and_state_option() -> None:
     vec = AirshipGlideVectorEnv(3, autoreset_mode="disabled", path=(20.0,),
                                 segment_duration=1.0, transition_time=0.5)
-    use_path(vec, path)
     obs, info = check_reset_mask(vec, 4)
     assert obs[0, 16] == 0.0 and info["time"][1] == 0.0
     x = vec.sub_env(0).start_state()
@@ -127,10 +105,8 @@ def test_reset_mask_and_state_option(path: str) -> None:
     np.testing.assert_array_equal(info["state"], np.broadcast_to(x2, (3, len(x))))
 
 
-@pytest.mark.parametrize("path", PATHS)
-def test_divergence_terminates_like_the_single_env(path: str) -> None:
+def test_divergence_terminates_like_the_single_env() -> None:
     vec = AirshipGlideVectorEnv(2)
-    use_path(vec, path)
     single = gym.make(ENV_ID).unwrapped
     x = np.array(single.reset(seed=0)[1]["state"])
     x[2] = 1e200

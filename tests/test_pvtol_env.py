@@ -357,8 +357,8 @@ def test_uncompiled_step_is_the_compiled_step(kwargs: dict) -> None:
             "print(json.dumps(episodes_with_losses(json.loads(sys.argv[1]))))")
     done = subprocess.run(
         [sys.executable, "-c", code, json.dumps(kwargs)], capture_output=True, text=True,
-        check=True, env={**os.environ, "NUMBA_DISABLE_JIT": "1",
-                         "PYTHONPATH": str(Path(__file__).parent)})
+        env={**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(Path(__file__).parent)})
+    assert done.returncode == 0, done.stderr
     python = json.loads(done.stdout)
     compiled = json.loads(json.dumps(compiled))  # tuples as lists, like the subprocess's
     assert len(python) == len(compiled)

@@ -10,19 +10,6 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
-PATHS = ["compiled", "numpy"]
-"""The vector envs' two ways to step: one compiled pass (numba) or numpy columns."""
-
-
-def use_path(vec: Any, path: str) -> None:
-    """Step ``vec`` by ``path`` (both are pinned to the single envs); skip ``compiled`` where
-    the env has no compiled pass (no numba, ``AIRSHIP_GYM_JIT=0``, gusty glide envs)."""
-    attr = "_kernel" if hasattr(vec, "_kernel") else "_kernels"
-    if path == "numpy":
-        setattr(vec, attr, None)
-    elif getattr(vec, attr) is None:
-        pytest.skip("no compiled pass for this env (numba missing, AIRSHIP_GYM_JIT=0 or gusts)")
-
 
 def single_envs(env_id: str, vec: Any, mode: AutoresetMode) -> SyncVectorEnv:
     """A ``SyncVectorEnv`` of the single envs of ``vec``'s sub-envs."""

@@ -27,7 +27,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from airship_gym import elementwise
 from airship_gym.airship.parameters import AirshipParameters
+from airship_gym.jit import jit, python_function
 
 ArrayLike = float | np.ndarray
 
@@ -51,6 +53,7 @@ class MathOps(NamedTuple):
     """``(u/V, w/V)``, the cosine and sine of atan2(w, u) for V = hypot(u, w); (1, 0) at V = 0."""
 
 
+@jit(inline=True)
 def hypot_float(x: float, y: float) -> float:
     """The airspeed rule of every path: ``sqrt(x*x + y*y)``, not the C library's ``hypot``.
 
@@ -68,7 +71,8 @@ def hypot_array(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y)
 
 
-def _direction_float(u: float, w: float, V: float) -> tuple[float, float]:
+@jit(inline=True)
+def direction_float(u: float, w: float, V: float) -> tuple[float, float]:
     if V > 0.0:
         inv = 1.0 / V  # one division
         return u * inv, w * inv
@@ -84,8 +88,12 @@ def _direction_array(u: np.ndarray, w: np.ndarray, V: np.ndarray) -> tuple[Any, 
     return np.where(moving, u * inv, 1.0), np.where(moving, w * inv, 0.0)
 
 
-FLOAT_MATH = MathOps(math.sin, math.cos, hypot_float, math.atan2, abs, _direction_float)
+FLOAT_MATH = MathOps(math.sin, math.cos, hypot_float, math.atan2, abs, direction_float)
 ARRAY_MATH = MathOps(np.sin, np.cos, hypot_array, np.arctan2, np.abs, _direction_array)
+COMPILED_MATH = MathOps(elementwise.sin, elementwise.cos, hypot_float, elementwise.atan2,
+                        elementwise.absolute, direction_float)
+"""``FLOAT_MATH`` as compiled functions: the ``ops`` of the compiled glide steps (a module
+constant of theirs: numba's cache cannot store a function taking functions as arguments)."""
 
 
 class AeroConstants(NamedTuple):
@@ -113,6 +121,7 @@ def aero_constants(params: AirshipParameters) -> AeroConstants:
     )))
 
 
+@jit(inline=True)
 def aero_from_air_data(
     V_a: Any, alpha: Any, q_a: Any, k: AeroConstants, ops: MathOps
 ) -> tuple[Any, Any, Any]:
@@ -173,6 +182,6 @@ def longitudinal_aero(
     body pitching moment including viscous damping (eq 3). ``q_a`` is the air-relative pitch
     rate q - q_w (= q in air that does not rotate).
     """
-    return aero_from_air_data(
+    return python_function(aero_from_air_data)(
         hypot_array(u_a, w_a), np.arctan2(w_a, u_a), q_a, aero_constants(params), ARRAY_MATH
     )

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from airship_gym.airship.parameters import AirshipParameters
+from airship_gym.jit import jit
 
 SWITCH_TOLERANCE = 1e-9
 """Relative tolerance (of a segment's duration) of the switch test (:meth:`GlideSchedule.
@@ -194,6 +195,7 @@ def signed_path_deviation(
     return best_sign * best
 
 
+@jit(inline=True)
 def leg_offset(
     b1: float, b3: float, x0: float, z0: float, dx: float, dz: float
 ) -> tuple[float, float]:

@@ -1,42 +1,34 @@
-"""Classical RK4 of the longitudinal models, generic over Python floats and numpy arrays.
+"""Classical RK4 of the longitudinal models, generic over number types.
 
 The right-hand sides are the shared ones, :func:`airship_gym.airship.transformed.
 acceleration_mode_rates` (eqs 35-38) and :func:`airship_gym.airship.longitudinal.
 force_mode_rates` (eq 31): the same code as the numpy
 :func:`~airship_gym.airship.transformed.transformed_rhs` / :func:`~airship_gym.airship.
-longitudinal.longitudinal_rhs`, so there is no transcription to keep in step. The stepper
-:func:`rk4_steps` is :func:`airship_gym.integrators.rk4_step` unrolled over the state
+longitudinal.longitudinal_rhs`. The substeps :func:`rk4_substep_accel` /
+:func:`rk4_substep_force` are :func:`airship_gym.integrators.rk4_step` unrolled over the state
 components: the stage states are ``x + (h/2) k`` etc. component by component (the same IEEE
 operations as on the array), and the rates that are states or held inputs (eq 31 / eq 38)
 are not recomputed; each stage evaluates cos/sin(theta) once (shared by the body wind, the
-forces and eq 6). It runs with ``FLOAT_MATH`` on one state of Python floats
-(:func:`rk4_step_float`, the glide env's step) and with ``ARRAY_MATH`` on numpy columns of a
-batch (:func:`rk4_step_columns`, :class:`~airship_gym.envs.airship_glide_vector.
-AirshipGlideVectorEnv`'s step).
+forces and eq 6). The glide task's compiled step (:mod:`airship_gym.tasks.glide`) inlines them
+with ``COMPILED_MATH``; :func:`rk4_steps` runs their Python source
+(:func:`~airship_gym.jit.python_function`) with ``FLOAT_MATH`` or ``ARRAY_MATH``.
 """
 
 from __future__ import annotations
 
-import functools
-import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-
-from airship_gym import jit
-from airship_gym.airship import aerodynamics, longitudinal, transformed
-from airship_gym.airship.aerodynamics import ARRAY_MATH, FLOAT_MATH, MathOps
+from airship_gym.airship.aerodynamics import MathOps
 from airship_gym.airship.longitudinal import STILL_AIR, LongitudinalConstants, force_mode_rates
 from airship_gym.airship.transformed import acceleration_mode_rates
-
-InertialWind = tuple[float, float, float, float] | Callable[[float], Sequence[float]]
-"""``(W1, W3, dW1, dW3)`` [m/s, m/s^2], constant, or a function of time returning it."""
+from airship_gym.jit import jit, python_function
 
 WindSample = tuple[Any, Any, Any, Any] | None
 """``(W1, W3, dW1, dW3)`` of floats or (N,) arrays; ``None``: still air."""
 
 
+@jit(inline=True)
 def body_wind(c: Any, s: Any, q: Any, W: WindSample) -> tuple[Any, ...]:
     """Body-frame wind sample of a uniform inertial wind ``W = (W1, W3, dW1, dW3)``, as
     :func:`airship_gym.wind.body_wind` (V_w = R^T W, its body-frame rate -Omega x V_w + R^T W');
@@ -50,18 +42,21 @@ def body_wind(c: Any, s: Any, q: Any, W: WindSample) -> tuple[Any, ...]:
             0.0)
 
 
-def _accel_rates(th, q, u, w, r1, r3, v1, v3, m, U1, U3, W, k, ops=FLOAT_MATH):
+@jit(inline=True)
+def _accel_rates(th, q, u, w, r1, r3, v1, v3, m, U1, U3, W, k, ops):
     c, s = ops.cos(th), ops.sin(th)
     return acceleration_mode_rates(c, s, q, u, w, r1, r3, v1, v3, m, U1, U3,
                                    body_wind(c, s, q, W), k, ops)
 
 
-def _force_rates(th, q, u, w, r1, r3, G1, G3, m, U1, U3, W, k, ops=FLOAT_MATH):
+@jit(inline=True)
+def _force_rates(th, q, u, w, r1, r3, G1, G3, m, U1, U3, W, k, ops):
     c, s = ops.cos(th), ops.sin(th)
     return force_mode_rates(c, s, q, u, w, r1, r3, G1, G3, m, U1, U3,
                             body_wind(c, s, q, W), k, ops)
 
 
+@jit(inline=True)
 def rk4_substep_accel(
     x: Sequence[Any], U: Sequence[Any], k: LongitudinalConstants, w0: WindSample,
     wm: WindSample, w1: WindSample, h: float, ops: MathOps,
@@ -102,6 +97,7 @@ def rk4_substep_accel(
     )
 
 
+@jit(inline=True)
 def rk4_substep_force(
     x: Sequence[Any], U: Sequence[Any], k: LongitudinalConstants, w0: WindSample,
     wm: WindSample, w1: WindSample, h: float, ops: MathOps,
@@ -163,126 +159,8 @@ def rk4_steps(
     the time ``t`` (float or array) returning one.
     """
     h = dt / substeps
-    substep = rk4_substep_accel if accel else rk4_substep_force
+    substep = python_function(rk4_substep_accel if accel else rk4_substep_force)
     x = tuple(x)
     for i in range(substeps):
         x = substep(x, U, k, *_stage_winds(inertial, t, h, i), h, ops)
     return x
-
-
-def _sample_or_still(W: Sequence[float]) -> WindSample:
-    W1, W3, dW1, dW3 = W
-    return None if not (W1 or W3 or dW1 or dW3) else W  # the same values up to the sign of 0
-
-
-@functools.lru_cache(maxsize=1)
-def _compiled_substeps() -> dict[str, Any]:
-    """The two RK4 substeps and their callees, compiled from this source (:mod:`jit`). The
-    rates are inlined into the substeps (numba IR): called, each of the 4 stages passed ~50
-    flattened scalars (the wind, the constants) and the substep took ~310 ns instead of
-    ~230 ns (perf: 33 % of a glide vector step in ``acceleration_mode_rates``' frame)."""
-    chain = [aerodynamics.aero_from_air_data, longitudinal.generalized_forces,
-             longitudinal.force_mode_rates, transformed.acceleration_mode_rates, body_wind,
-             _accel_rates, _force_rates, rk4_substep_accel, rk4_substep_force]
-    return jit.compile_chain(chain, inline={f.__name__ for f in chain[:-2]})
-
-
-@functools.lru_cache(maxsize=32)
-def compiled_substep(k: LongitudinalConstants, accel: bool) -> Callable | None:
-    """``kernel(x, U, w0, wm, w1, h)``: :func:`rk4_substep_accel` (or ``_force``) compiled
-    with the constants ``k`` and the compiled ``FLOAT_MATH`` built in; None without numba
-    (or with ``AIRSHIP_GYM_JIT=0``)."""
-    if not jit.enabled():
-        return None
-    step = _compiled_substeps()["rk4_substep_accel" if accel else "rk4_substep_force"]
-    ops = jit.math_ops()
-
-    def kernel(x, U, w0, wm, w1, h):  # types inferred by numba
-        return step(x, U, k, w0, wm, w1, h, ops)
-
-    return jit.njit(kernel)
-
-
-FloatStepper = Callable[[Sequence[float], Sequence[float], InertialWind, float, float, int],
-                        tuple[float, ...]]
-"""``stepper(x, U, inertial, t, dt, substeps)``: :func:`rk4_step_float` with ``k, accel`` bound."""
-
-
-@functools.lru_cache(maxsize=32)
-def float_stepper(k: LongitudinalConstants, accel: bool) -> FloatStepper:
-    """:func:`rk4_step_float` for the constants ``k`` and layout ``accel``, with the compiled
-    kernel looked up once (the env's step holds this; hashing ``k`` per step costs ~1 us)."""
-    kernel = compiled_substep(k, accel)
-    if kernel is None:
-        def python_step(x: Sequence[float], U: Sequence[float], inertial: InertialWind,
-                        t: float, dt: float, substeps: int) -> tuple[float, ...]:
-            return _python_float_step(x, U, k, accel, inertial, t, dt, substeps)
-        return python_step
-
-    def compiled_step(x: Sequence[float], U: Sequence[float], inertial: InertialWind,
-                      t: float, dt: float, substeps: int) -> tuple[float, ...]:
-        if substeps == 1 and not callable(inertial):  # the common case, one kernel call
-            w = _sample_or_still(inertial)
-            return kernel(tuple(x), tuple(U), w, w, w, dt)
-        wind = _float_wind(inertial)
-        h = dt / substeps
-        x, U = tuple(x), tuple(U)
-        for i in range(substeps):
-            x = kernel(x, U, *_stage_winds(wind, t, h, i), h)
-        return x
-
-    return compiled_step
-
-
-def _float_wind(inertial: InertialWind) -> WindSample | Callable[[float], WindSample]:
-    """The wind of :func:`rk4_steps` (samples that are all zero read as still air)."""
-    if callable(inertial):
-        sample = inertial
-
-        def wind(ti: float) -> WindSample:
-            return _sample_or_still(sample(ti))
-        return wind
-    return _sample_or_still(inertial)
-
-
-def _python_float_step(
-    x: Sequence[float], U: Sequence[float], k: LongitudinalConstants, accel: bool,
-    inertial: InertialWind, t: float, dt: float, substeps: int,
-) -> tuple[float, ...]:
-    try:
-        return rk4_steps(x, U, k, accel, _float_wind(inertial), t, dt, substeps, FLOAT_MATH)
-    except (OverflowError, ValueError, ZeroDivisionError):
-        return (math.nan,) * len(x)
-
-
-def rk4_step_float(
-    x: Sequence[float], U: Sequence[float], k: LongitudinalConstants, accel: bool,
-    inertial: InertialWind, t: float, dt: float, substeps: int,
-) -> tuple[float, ...]:
-    """:func:`rk4_steps` on one state of Python floats (``FLOAT_MATH``), compiled when numba
-    is available (:func:`compiled_substep`: the same source, IEEE operations and C library
-    ``sin``/``cos``/``atan2``, so the same bits, tests).
-
-    ``inertial``: the wind sample (constant tuple) or a function of time. A float overflow or
-    domain error gives a non-finite state (the env's divergence test): NaN everywhere on the
-    Python path, inf/NaN entries on the compiled one.
-    """
-    return float_stepper(k, accel)(x, U, inertial, t, dt, substeps)
-
-
-def rk4_step_columns(
-    x: np.ndarray, U: Sequence[Any], k: LongitudinalConstants, accel: bool,
-    inertial: WindSample | Callable[[np.ndarray], WindSample], t: np.ndarray, dt: float,
-    substeps: int, out: np.ndarray | None = None,
-) -> np.ndarray:
-    """:func:`rk4_steps` on a batch (``ARRAY_MATH``): ``x`` is (dim, N) (one row per state
-    component; C-contiguous rows are fastest), ``U`` three (N,) arrays or floats, ``t`` the
-    (N,) times; returns the (dim, N) new states (into ``out`` if given). Overflow gives
-    inf/NaN entries (no warning)."""
-    with np.errstate(all="ignore"):
-        cols = rk4_steps(tuple(x), U, k, accel, inertial, t, dt, substeps, ARRAY_MATH)
-    if out is None:
-        out = np.empty(x.shape)
-    for j, c in enumerate(cols):
-        out[j] = c
-    return out

@@ -69,6 +69,7 @@ from airship_gym.airship.aerodynamics import (
     aero_from_air_data,
 )
 from airship_gym.airship.parameters import AirshipParameters
+from airship_gym.jit import jit, python_function
 
 STATE_NAMES = (
     "theta", "q", "u", "w", "r_y1", "r_y3", "Gamma_y1", "Gamma_y3", "m_q", "b1", "b3",
@@ -117,6 +118,7 @@ def longitudinal_constants(params: AirshipParameters) -> LongitudinalConstants:
     )
 
 
+@jit(inline=True)
 def generalized_forces(
     c: Any, s: Any, q: Any, u: Any, w: Any, r_y1: Any, r_y3: Any, G1: Any, G3: Any, m_q: Any,
     wind: tuple[Any, ...], k: LongitudinalConstants, ops: MathOps,
@@ -154,6 +156,7 @@ def generalized_forces(
     return X_u, X_w, Y_q
 
 
+@jit(inline=True)
 def force_mode_rates(
     c: Any, s: Any, q: Any, u: Any, w: Any, r_y1: Any, r_y3: Any, G1: Any, G3: Any, m_q: Any,
     u_y1: Any, u_y3: Any, wind: tuple[Any, ...], k: LongitudinalConstants, ops: MathOps,
@@ -218,7 +221,7 @@ def longitudinal_forces(
     """Generalized forces ``(X_u, X_w, Y_q)`` of eq (31) [N, N, N m] (no control inputs)."""
     x = _as_rows("x", x, len(STATE_NAMES))
     theta, q, u, w, r_y1, r_y3, G1, G3, m_q = (x[..., i] for i in range(9))
-    return generalized_forces(
+    return python_function(generalized_forces)(
         np.cos(theta), np.sin(theta), q, u, w, r_y1, r_y3, G1, G3, m_q, _wind_columns(wind),
         longitudinal_constants(params), ARRAY_MATH,
     )
@@ -235,7 +238,7 @@ def longitudinal_rhs(
     inputs = _as_rows("inputs", inputs, len(INPUT_NAMES))
     theta, q, u, w, r_y1, r_y3, G1, G3, m_q = (x[..., i] for i in range(9))
     u_y1, u_y3, u_b = (inputs[..., i] for i in range(3))
-    dq, du, dw, dr_y1, dr_y3, db1, db3 = force_mode_rates(
+    dq, du, dw, dr_y1, dr_y3, db1, db3 = python_function(force_mode_rates)(
         np.cos(theta), np.sin(theta), q, u, w, r_y1, r_y3, G1, G3, m_q, u_y1, u_y3,
         _wind_columns(wind), longitudinal_constants(params), ARRAY_MATH,
     )

@@ -47,6 +47,7 @@ from airship_gym.airship.longitudinal import (
     longitudinal_forces,
 )
 from airship_gym.airship.parameters import AirshipParameters
+from airship_gym.jit import jit, python_function
 
 TRANSFORMED_STATE_NAMES = (
     "theta", "q", "u", "w", "r_y1", "r_y3", "rdot_y1", "rdot_y3", "m_q", "mdot_q", "b1", "b3",
@@ -114,6 +115,7 @@ def force_from_acceleration(
     return u_y1, u_y3
 
 
+@jit(inline=True)
 def acceleration_mode_rates(
     c: Any, s: Any, q: Any, u: Any, w: Any, r_y1: Any, r_y3: Any, dr_y1: Any, dr_y3: Any,
     m_q: Any, U1: Any, U3: Any, wind: tuple[Any, ...], k: LongitudinalConstants, ops: MathOps,
@@ -156,7 +158,7 @@ def transformed_rhs(
     U = _as_rows("U", U, len(TRANSFORMED_INPUT_NAMES))
     theta, q, u, w, r_y1, r_y3, dr_y1, dr_y3, m_q, dm_q = (z[..., i] for i in range(10))
     U1, U3, Ub = U[..., 0], U[..., 1], U[..., 2]
-    dq, du, dw, db1, db3 = acceleration_mode_rates(
+    dq, du, dw, db1, db3 = python_function(acceleration_mode_rates)(
         np.cos(theta), np.sin(theta), q, u, w, r_y1, r_y3, dr_y1, dr_y3, m_q, U1, U3,
         _wind_columns(wind), longitudinal_constants(params), ARRAY_MATH,
     )

@@ -1,51 +1,27 @@
 """Airship glide-path following by ballast and balloonet only (Liu, Wu & Hu 2010, secs 3-4).
 
-A thin Gymnasium layer over the longitudinal models (:mod:`airship_gym.airship.transformed`,
-eqs 35-38, and :mod:`airship_gym.airship.longitudinal`, eq 31), the equilibrium design
-(:mod:`airship_gym.airship.equilibrium`, eqs 39-49), the glide-path schedule
-(:mod:`airship_gym.airship.glide_path`, sec 3.1) and the wind (:mod:`airship_gym.wind`); the
-reward comes from :mod:`airship_gym.metrics`.
-
-Fast path: numpy calls on one state cost microseconds each, which would make a step many
-times slower than CartPole. The longitudinal equations are written once, generic over floats
-and arrays (:mod:`airship_gym.airship.longitudinal`, :mod:`airship_gym.airship.transformed`),
-and the env steps them on Python floats with :func:`airship_gym.airship.glide_rk4.
-rk4_step_float` (RK4 unrolled over the state components); ``env.unwrapped.use_fast_path =
-False`` steps the public numpy rhs with :func:`airship_gym.integrators.rk4_step` instead
-(``tests/test_glide_env.py`` pins the two to round-off).
-
-The task rules (airspeed and glide angle, observation, time to the switch, envelope test) are
-module functions generic over Python floats (:data:`FLOAT_OPS`) and numpy columns
-(:data:`ARRAY_OPS`), shared with
-:class:`~airship_gym.envs.airship_glide_vector.AirshipGlideVectorEnv`.
+A thin Gymnasium layer over the task of :mod:`airship_gym.tasks.glide` (every rule of the
+episode, compiled once): this module holds the arguments and their validation, the
+equilibrium design of the schedule (:mod:`airship_gym.airship.glide_path`, eqs 39-49), the
+wind model (:mod:`airship_gym.wind`), the spaces, the episode bookkeeping, the info dict and
+the rendering.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
-from airship_gym.airship.aerodynamics import hypot_array, hypot_float
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG, glide_equilibrium_in_wind
-from airship_gym.airship.glide_path import (
-    GlideSchedule,
-    build_glide_schedule,
-    ground_velocity,
-    signed_path_deviation,
-)
-from airship_gym.airship.glide_rk4 import FloatStepper, float_stepper
-from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants, longitudinal_rhs
+from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, ground_velocity
+from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants
 from airship_gym.airship.parameters import AirshipParameters
-from airship_gym.airship.transformed import (
-    TRANSFORMED_STATE_NAMES,
-    to_transformed_state,
-    transformed_rhs,
-)
+from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES, to_transformed_state
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     check_mass_range,
@@ -54,12 +30,18 @@ from airship_gym.envs.airship_common import (
     check_segments_fit,
     check_timing,
     checked_action,
-    clip_observation,
     observation_box,
     resolve_params,
 )
 from airship_gym.envs.step_info import StepInfo
-from airship_gym.integrators import rk4_step
+from airship_gym.tasks import glide as task
+from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, for baselines)
+    BALLAST_RATE_SCALE,
+    BALLOONET_RATE_SCALE,
+    OBS_DIM,
+    Q_SCALE,
+    THETA_SCALE,
+)
 from airship_gym.validation import (
     check_choice,
     check_finite,
@@ -71,121 +53,7 @@ from airship_gym.wind import GUST_KINDS, WindModel, body_wind
 PAPER_PATH_DEG = (20.0, -20.0, 30.0, -30.0)
 """Section 4's glide path: four steady segments (Table 2)."""
 ACTION_MODES = ("acceleration", "force")
-
-# Observation scales (the observation table of AirshipGlideEnv divides by these; the
-# step multiplies by their reciprocals).
-THETA_SCALE = 0.5  # rad
-Q_SCALE = 0.1  # rad/s
-ANGLE_SCALE = 0.5  # rad, glide angles
-BALLAST_RATE_SCALE = 0.5  # m/s
-BALLOONET_RATE_SCALE = 10.0  # kg/s
-_INV_THETA, _INV_Q, _INV_ANGLE = 1.0 / THETA_SCALE, 1.0 / Q_SCALE, 1.0 / ANGLE_SCALE
-_INV_BALLAST_RATE, _INV_BALLOONET_RATE = 1.0 / BALLAST_RATE_SCALE, 1.0 / BALLOONET_RATE_SCALE
-_INV_PATH = 1.0 / metrics.GLIDE_PATH_SCALE
-OBS_DIM = 20
 State = Sequence[float]
-
-
-# ------------------------------------------------------------------------------ task rules
-# Written once with plain arithmetic, generic over Python floats (FLOAT_OPS: the single env's
-# hot path, no numpy call) and numpy columns (ARRAY_OPS: AirshipGlideVectorEnv), so both envs
-# run the same IEEE operations in the same order.
-class ElementOps(NamedTuple):
-    """The element-wise functions the task rules need, for floats or for numpy arrays."""
-
-    sin: Callable[[Any], Any]
-    cos: Callable[[Any], Any]
-    hypot: Callable[[Any, Any], Any]
-    atan2: Callable[[Any, Any], Any]
-    degrees: Callable[[Any], Any]
-    minimum: Callable[[Any, Any], Any]
-    maximum: Callable[[Any, Any], Any]
-    where: Callable[[Any, Any, Any], Any]
-
-
-def _where_float(cond: bool, a: Any, b: Any) -> Any:
-    return a if cond else b
-
-
-FLOAT_OPS = ElementOps(math.sin, math.cos, hypot_float, math.atan2, math.degrees, min, max,
-                       _where_float)
-"""Python-float path (the single env)."""
-ARRAY_OPS = ElementOps(np.sin, np.cos, hypot_array, np.arctan2, np.degrees, np.minimum,
-                       np.maximum, np.where)
-"""numpy-column path (the vector env)."""
-
-
-def internal_motion(s: Sequence[Any], accel: bool, m_y: float, mdot_q: Any) -> tuple[Any, ...]:
-    """``(r_y1, r_y1', m_q, m_q', r_y3, r_y3')`` from either state layout (``mdot_q``: the last
-    u_b, force mode only)."""
-    if accel:
-        return s[4], s[6], s[8], s[9], s[5], s[7]
-    q, u, w, r1, r3, G1, G3 = s[1], s[2], s[3], s[4], s[5], s[6], s[7]
-    # eq (31): r_y' = Gamma_y/m_y - V + r_y x Omega (longitudinal components)
-    return r1, G1 / m_y - u - r3 * q, s[8], mdot_q, r3, G3 / m_y - w + r1 * q
-
-
-def air_relative_glide(
-    theta: Any, u: Any, w: Any, wind: tuple[Any, Any] | None, ops: ElementOps
-) -> tuple[Any, Any]:
-    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
-    inertial wind ``(W1, W3)`` (None: still air)."""
-    if wind is not None:
-        W1, W3 = wind
-        c, sn = ops.cos(theta), ops.sin(theta)
-        u = u - (c * W1 - sn * W3)  # V_a = V - R^T W (section 2.2)
-        w = w - (sn * W1 + c * W3)
-    return ops.hypot(u, w), theta - ops.atan2(w, u)
-
-
-def glide_observation(
-    s: Sequence[Any], internal: Sequence[Any], V_a: Any, xi: Any, target: Sequence[Any],
-    following: Sequence[Any], to_switch: Any, path_deviation: Any, gains: Sequence[Any],
-) -> tuple[Any, ...]:
-    """The 20 observation components (class docstring table), before clipping.
-
-    ``target`` / ``following`` are the current / next segment's ``(xi_e [rad], V_e, r_y1e,
-    m_qe)``; ``gains`` is :func:`observation_gains`. Each division by a scale is a product
-    with its reciprocal (with the model's reciprocals ~3 % of a compiled glide step; the
-    observation is float32: an ulp of float64 changes it practically never).
-    """
-    inv_V, inv_travel, m_mid, inv_m_half, r_y3, inv_vtravel = gains
-    r1, dr1, mq, dmq, r3, dr3 = internal
-    xi_e, v_e, r1_e, mq_e = target[0], target[1], target[2], target[3]
-    return (
-        s[0] * _INV_THETA, s[1] * _INV_Q, s[2] * inv_V, s[3] * inv_V, V_a * inv_V,
-        xi * _INV_ANGLE, r1 * inv_travel, dr1 * _INV_BALLAST_RATE, (mq - m_mid) * inv_m_half,
-        dmq * _INV_BALLOONET_RATE, (r3 - r_y3) * inv_vtravel, dr3 * _INV_BALLAST_RATE,
-        xi_e * _INV_ANGLE, v_e * inv_V, following[0] * _INV_ANGLE, following[1] * inv_V,
-        to_switch, (r1 - r1_e) * inv_travel, (mq - mq_e) * inv_m_half,
-        path_deviation * _INV_PATH,
-    )
-
-
-def observation_gains(
-    airspeed: Any, travel: float, m_mid: float, m_half: float, r_y3: float,
-    vertical_travel: float,
-) -> tuple[Any, ...]:
-    """The per-env factors of :func:`glide_observation`: ``(1/V, 1/ballast_travel, m_mid,
-    1/m_half, r_y3, 1/vertical_travel)`` (``airspeed`` a float or an (N,) array)."""
-    return (1.0 / airspeed, 1.0 / travel, m_mid, 1.0 / m_half, r_y3, 1.0 / vertical_travel)
-
-
-def time_to_switch(t: Any, end: Any, last: Any, segment_duration: float, ops: ElementOps) -> Any:
-    """Observation 16: time to the next switch / segment_duration in [0, 1] (0 on the last)."""
-    return ops.where(last, 0.0, ops.minimum(ops.maximum((end - t) / segment_duration, 0.0), 1.0))
-
-
-def left_envelope(
-    theta: Any, r1: Any, mq: Any, r3: Any, limits: Sequence[float], ops: ElementOps
-) -> Any:
-    """Termination test; ``limits`` = ``(max_abs_theta_deg, ballast_travel, m_q low, m_q high,
-    params.r_y3, ballast_vertical_travel)``."""
-    max_theta, travel, lo, hi, r_y3, vtravel = limits
-    return (
-        (abs(ops.degrees(theta)) > max_theta) | (abs(r1) > travel) | (mq < lo) | (mq > hi)
-        | (abs(r3 - r_y3) > vtravel)
-    )
 
 
 class AirshipGlideEnv(AirshipPathEnv):
@@ -418,12 +286,6 @@ class AirshipGlideEnv(AirshipPathEnv):
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = longitudinal_constants(self.params)
-        self._stepper: FloatStepper | None = None  # float_stepper(...), set on the first step
-        self._step_kernel: Callable | bool | None = None  # _build_step_kernel(), ditto
-        self._task: tuple[np.ndarray, ...] | None = None  # its segment tables
-        self.use_compiled_step = True
-        """In mean wind, step by the one-call compiled step when numba is there (False: the
-        Python float step, the same functions; tests compare the two)."""
         self._targets = tuple(
             (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
             for g in self.schedule.segments
@@ -442,11 +304,17 @@ class AirshipGlideEnv(AirshipPathEnv):
         )  # the info's per-segment entries, merged into each step's info
         self._last_segment = len(self._targets) - 1
         self._accel = self.action_mode == "acceleration"
-        self._obs_gains = observation_gains(self.airspeed, self.ballast_travel, self._m_mid,
+        self._obs_gains = task.observation_gains(self.airspeed, self.ballast_travel, self._m_mid,
                                             self._m_half, self.params.r_y3,
                                             self.ballast_vertical_travel)
         self._limits = (self.max_abs_theta_deg, self.ballast_travel, *self.balloonet_mass_range,
                         self.params.r_y3, self.ballast_vertical_travel)
+        self._tables = task.task_tables([self])
+        self._has_wind_row = np.array([self._has_wind])
+        # the RK4 stage winds of a step (mean wind: fixed; gusts: drawn before each step)
+        self._stage_winds = np.zeros((1, self.substeps, 3, 4))
+        self._stage_winds[..., :2] = self.wind.mean
+        self._state_like = (0.0,) * len(self.state_names)
         self._start_state: State | None = None  # the trim start, cached without gusts
         self._state: State = ()
         self._step_count = 0
@@ -517,80 +385,52 @@ class AirshipGlideEnv(AirshipPathEnv):
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One control period (:func:`airship_gym.tasks.glide.single_step`)."""
         self._check_can_step()
         a = checked_action(action, len(self.control_bounds))
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
-        kernel = self._step_kernel
-        if kernel is None and self.use_fast_path and not self.wind.has_gusts:
-            kernel = self._step_kernel = self._build_step_kernel()
-        if kernel and self.use_fast_path and self.use_compiled_step:
-            return self._run_step_kernel(kernel, a, control)
-        new = self._integrate(self._step_count * self.dt, control)
-        self._step_count += 1
-        if not all(map(math.isfinite, new)):  # diverged
-            return self._diverged_step(
-                self._info(self._state, control, diverged=True), len(a),
-                metrics.glide_loss_cost_rate, metrics.glide_termination_penalty,
-            )
-        self._state = new
-        if not self._accel:
-            self._mdot_q = control[2]
-        self._flown.append((new[-2], new[-1]))
-        internal = internal_motion(new, self._accel, self.params.m_y, self._mdot_q)
-        obs, info = self._observe(control, False, internal)
-        self._last_obs = obs
-        reward = metrics.glide_step_reward(
-            info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"],
-            a, self.dt,
-        )
-        r1, _, mq, _, r3, _ = internal
-        terminated = bool(left_envelope(new[0], r1, mq, r3, self._limits, FLOAT_OPS))
-        truncated = (not terminated) and self._step_count >= self._n_steps
-        if terminated:
-            reward += metrics.glide_termination_penalty(
-                self.schedule.duration - self.time, len(a)
-            )
-        self._end_if_done(terminated, truncated)
-        return obs, reward, terminated, truncated, info
-
-    # ------------------------------------------------------------------ internals
-    def _build_step_kernel(self) -> Callable | bool:
-        """The compiled step of :mod:`airship_gym.envs.airship_glide_kernel` (also the vector
-        env's) and this env's segment tables for it; False without numba."""
-        from airship_gym.envs.airship_glide_kernel import compiled_kernels, task_tables
-
-        kernels = compiled_kernels(self._consts, self._accel)
-        if kernels is None:
-            return False
-        self._task = task_tables([self])
-        return kernels[2]
-
-    def _run_step_kernel(
-        self, kernel: Callable, a: tuple[float, ...], control: tuple[float, ...]
-    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """:meth:`step` in one compiled call (mean wind): RK4, observation, reward, envelope."""
-        inputs = (control[0], 0.0, control[1]) if self._accel else control
+        inputs = (control[0], 0.0, control[1]) if self._accel else control  # accel: U_y3 = 0
         step = self._step_count + 1
-        obs = np.empty((1, OBS_DIM), dtype=np.float32)
-        s, mdot_q, idx, V_a, xi, dev, reward, terminated, finite = kernel(
-            self._state, a, inputs, self._mdot_q, step, self.dt, self.substeps, self._task,
-            self._mean_wind_sample[:2], self._has_wind, self.params.m_y,
+        if self.wind.has_gusts:
+            self._draw_stage_winds(self._step_count * self.dt)
+        W1, W3 = self._wind_at(step * self.dt)
+        obs = np.empty(OBS_DIM, dtype=np.float32)
+        s, mdot_q, idx, V_a, xi, dev, reward, terminated, finite = task.single_step(
+            self._state, a, inputs, self._mdot_q, step, self.dt, self.substeps, self._consts,
+            self._tables, self._stage_winds, W1, W3, self._has_wind, self.params.m_y,
             self.segment_duration, self._limits, self.schedule.duration, obs,
         )
         self._step_count = step
+        reward, terminated = float(reward), bool(terminated)  # (numpy scalars uncompiled)
         if not finite:
-            return self._diverged_step(
-                self._info(self._state, control, diverged=True), len(a),
-                metrics.glide_loss_cost_rate, metrics.glide_termination_penalty,
-            )
+            self._episode_over = True
+            info = self._info_dict(step * self.dt, self._state, idx, V_a, xi, dev, control,
+                                   True)
+            return self._last_obs.copy(), reward, True, False, info
         self._state, self._mdot_q = s, mdot_q
         self._flown.append((s[-2], s[-1]))
-        obs = obs[0]
         self._last_obs = obs
         info = self._info_dict(step * self.dt, s, idx, V_a, xi, dev, control, False)
         truncated = (not terminated) and step >= self._n_steps
         self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ internals
+    def _draw_stage_winds(self, t0: float) -> None:
+        """The gusty wind's inertial samples at the start, middle and end of each RK4
+        substep of the control period from ``t0``."""
+        h = self.dt / self.substeps
+        for j in range(self.substeps):
+            tj = t0 + j * h
+            for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
+                self._stage_winds[0, j, stage] = self.wind.inertial(t)
+
+    def _wind_at(self, t: float) -> tuple[float, float]:
+        """The inertial wind ``(W1, W3)`` the observation at time ``t`` sees."""
+        if not self.wind.has_gusts:
+            return self.wind.mean
+        sample = self.wind.inertial(t)
+        return float(sample[0]), float(sample[1])
 
     def _trim_state(self, wind_sample: np.ndarray) -> np.ndarray:
         """Eq-(31) state of the first segment's air-relative trim in the wind ``(W1, W3, ..)``."""
@@ -608,70 +448,28 @@ class AirshipGlideEnv(AirshipPathEnv):
         x[9:11] = seg.start_position
         return x
 
-    def _integrate(self, t0: float, control: tuple[float, ...]) -> State:
-        """One control period of RK4 from ``self._state`` with ``control`` held."""
-        accel = self._accel
-        if accel:
-            inputs = (control[0], 0.0, control[1])  # U_y3 = 0: r_y3 fixed
-        else:
-            inputs = control
-        if self.use_fast_path:
-            if self.wind.has_gusts:
-                def inertial(t: float) -> tuple[float, ...]:
-                    return tuple(self.wind.inertial(t).tolist())
-            else:
-                inertial = self._mean_wind_sample
-            stepper = self._stepper
-            if stepper is None:  # looked up once (not pickled: a closure)
-                stepper = self._stepper = float_stepper(self._consts, accel)
-            return stepper(self._state, inputs, inertial, t0, self.dt, self.substeps)
-        rhs = transformed_rhs if accel else longitudinal_rhs
-        u_arr = np.asarray(inputs, dtype=float)
-
-        def f(t: float, x: np.ndarray) -> np.ndarray:
-            wind = body_wind(self.wind.inertial(t), x[0], x[1])
-            return rhs(x, u_arr, self.params, wind)
-
-        with np.errstate(all="ignore"):
-            x = rk4_step(f, t0, np.asarray(self._state), self.dt, self.substeps)
-        return tuple(x.tolist())
-
-    def _air_relative(self, s: State) -> tuple[float, float]:
-        """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad]."""
-        wind = self._wind_now() if self._has_wind else None
-        return air_relative_glide(s[0], s[2], s[3], wind, FLOAT_OPS)
-
-    def _wind_now(self) -> tuple[float, float]:
-        if not self.wind.has_gusts:
-            return self.wind.mean
-        s = self.wind.inertial(self.time)
-        return float(s[0]), float(s[1])
-
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
         """(r_y1, r_y1', m_q, m_q', r_y3, r_y3') from either state layout."""
-        return internal_motion(s, self._accel, self.params.m_y, self._mdot_q)
+        return task.internal_motion(tuple(s), self.params.m_y, self._mdot_q)
 
     def _observe(
-        self, control: tuple[float, ...], diverged: bool, internal: Sequence[float] | None = None
+        self, control: tuple[float, ...], diverged: bool
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        s = self._state
+        """Observation and info of the current state (:func:`~airship_gym.tasks.glide.
+        observe_rows`)."""
         t = self._step_count * self.dt
-        last = self._last_segment
-        idx = self.schedule.segment_index(t)
-        wind = self._wind_now() if self._has_wind else None
-        V_a, xi = air_relative_glide(s[0], s[2], s[3], wind, FLOAT_OPS)
-        dev = signed_path_deviation(s[-2], s[-1], self._legs)
-        target = self._targets[idx]
-        if internal is None:
-            internal = internal_motion(s, self._accel, self.params.m_y, self._mdot_q)
-        values = glide_observation(
-            s, internal, V_a, xi, target, self._targets[min(idx + 1, last)],
-            time_to_switch(t, target[4], idx == last, self.segment_duration, FLOAT_OPS),
-            dev, self._obs_gains,
+        obs = np.empty((1, OBS_DIM), dtype=np.float32)
+        seg = np.empty(1, dtype=np.int64)
+        V_a, xi, dev, seg_info = np.empty(1), np.empty(1), np.empty(1), np.empty((1, 7))
+        task.observe_rows(
+            np.array([self._state]), self._state_like, np.zeros(1, np.int64),
+            self._step_count, self.dt, np.array([self._mdot_q]), self._tables,
+            np.array([self._wind_at(t)]), self._has_wind_row, self.params.m_y,
+            self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
         )
-        values = clip_observation(values)
-        info = self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)
-        return np.array(values, dtype=np.float32), info
+        info = self._info_dict(t, self._state, int(seg[0]), float(V_a[0]), float(xi[0]),
+                               float(dev[0]), control, diverged)
+        return obs[0], info
 
     def _info_dict(
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
@@ -694,19 +492,6 @@ class AirshipGlideEnv(AirshipPathEnv):
             "control": control,
             "diverged": diverged,
         })
-
-    def _info(
-        self, s: State, control: tuple[float, ...], diverged: bool
-    ) -> dict[str, Any]:
-        t = self._step_count * self.dt
-        idx = self.schedule.segment_index(t)
-        V_a, xi = self._air_relative(s)
-        dev = signed_path_deviation(s[-2], s[-1], self._legs)
-        return self._info_dict(t, s, idx, V_a, xi, dev, control, diverged)
-
-    def _left_envelope(self, s: State) -> bool:
-        r1, _, mq, _, r3, _ = self._internal(s)
-        return bool(left_envelope(s[0], r1, mq, r3, self._limits, FLOAT_OPS))
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

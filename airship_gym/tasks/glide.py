@@ -1,0 +1,444 @@
+"""The airship glide task (Liu, Wu & Hu 2010, secs 3-4), every rule written once.
+
+The per-segment tables (:data:`Tables`, built by :func:`task_tables` from validated single
+envs: the equilibrium targets of eqs 42-49, the path legs, the observation gains) and plain
+scalar functions: airspeed and glide angle (:func:`air_relative_glide`), the observation
+(:func:`glide_observation`), the time to the switch, the envelope test, the segment index,
+the path deviation and the step (:func:`step_row`: RK4 of :mod:`airship_gym.airship.glide_rk4`
+on the shared rates of eqs 31 / 35-38, observation, reward of :mod:`airship_gym.metrics`,
+termination). Every runtime is a call or a loop around :func:`step_row`: :func:`single_step`
+for :class:`~airship_gym.envs.airship_glide.AirshipGlideEnv`, :func:`advance_rows` (with
+next-step autoresets) for :class:`~airship_gym.envs.airship_glide_vector.
+AirshipGlideVectorEnv`; :func:`observe_rows` observes episode starts.
+
+The state layout is the length of the state tuple: 12 components in ``"acceleration"`` mode
+(the transformed model, eqs 35-38), 11 in ``"force"`` mode (eq 31); :func:`rk4_substep` and
+:func:`state_row` pick theirs by it (numba overloads), so one compiled function serves both.
+The physics runs with :data:`~airship_gym.airship.aerodynamics.COMPILED_MATH`.
+
+Wind: ``stage_winds`` holds the inertial samples ``(W1, W3, dW1, dW3)`` at the start, middle
+and end of every RK4 substep, (substeps, 3, 4) per env: the mean wind, or a gusty env's
+samples drawn in Python (:meth:`~airship_gym.wind.WindModel.inertial`) before the step;
+still air is the zero sample (the same values as the rates' ``None`` wind, up to the sign of
+zero terms).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numba.extending import overload
+
+from airship_gym.airship.aerodynamics import COMPILED_MATH
+from airship_gym.airship.glide_path import leg_offset
+from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
+from airship_gym.jit import jit
+from airship_gym.metrics import glide_loss_cost_rate, glide_step_reward, glide_termination_penalty
+
+OBS_DIM = 20
+OBS_BOUND = 100.0
+"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (NaN to 0)."""
+SEGMENT_INFO_SIZE = 7
+"""Target entries of a segment in ``info``: glide angle [deg], airspeed, r_y1e, m_qe, theta_e,
+u_e, w_e."""
+
+# Observation scales (the observation table of AirshipGlideEnv divides by these; the step
+# multiplies by their reciprocals).
+THETA_SCALE = 0.5  # rad
+Q_SCALE = 0.1  # rad/s
+ANGLE_SCALE = 0.5  # rad, glide angles
+BALLAST_RATE_SCALE = 0.5  # m/s
+BALLOONET_RATE_SCALE = 10.0  # kg/s
+PATH_SCALE = 20.0  # m (metrics.GLIDE_PATH_SCALE)
+_INV_THETA, _INV_Q, _INV_ANGLE = 1.0 / THETA_SCALE, 1.0 / Q_SCALE, 1.0 / ANGLE_SCALE
+_INV_BALLAST_RATE, _INV_BALLOONET_RATE = 1.0 / BALLAST_RATE_SCALE, 1.0 / BALLOONET_RATE_SCALE
+_INV_PATH = 1.0 / PATH_SCALE
+
+Tables = tuple[np.ndarray, ...]
+"""``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), gains (C, 6),
+segment_info (C, S, 7), config_of (N,))``: the per-segment tables of the C distinct
+conditions, padded to S segments, and each sub-env's condition (shared tables stay in cache;
+per-env copies were ~2 MB at N = 4096). ``targets`` rows are ``(xi_e [rad], V_e, r_y1e,
+m_qe, end time)``."""
+
+
+def task_tables(envs: Sequence[Any]) -> Tables:
+    """:data:`Tables` of single glide envs, one per sub-env (equal objects share a condition;
+    schedules padded with repeats of their last segment: the first nearest leg and the
+    clamped segment index are unchanged)."""
+    distinct = list({id(e): e for e in envs}.values())
+    index = {id(e): j for j, e in enumerate(distinct)}
+    width = max(len(e._targets) for e in distinct)
+
+    def padded(rows: Sequence[Any]) -> list[Any]:
+        return [*rows, *[rows[-1]] * (width - len(rows))]
+
+    longest = max(distinct, key=lambda e: len(e._targets)).schedule
+    return (
+        np.array([padded(e._targets) for e in distinct], dtype=float),
+        np.array([len(e._targets) - 1 for e in distinct], dtype=np.int64),
+        np.array(longest.switch_thresholds, dtype=float),
+        np.array([padded(e._legs) for e in distinct], dtype=float),
+        np.array([e._obs_gains for e in distinct], dtype=float),
+        np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in distinct],
+                 dtype=float),
+        np.array([index[id(e)] for e in envs], dtype=np.int64),
+    )
+
+
+# ------------------------------------------------------------------------ state layouts
+def rk4_substep(x: tuple, U: tuple, k: Any, w0: Any, wm: Any, w1: Any, h: float,
+                ops: Any) -> tuple:
+    """One RK4 substep of ``x``'s layout: :func:`~airship_gym.airship.glide_rk4.
+    rk4_substep_accel` for 12 components, ``rk4_substep_force`` for 11."""
+    step = rk4_substep_accel if len(x) == 12 else rk4_substep_force
+    return step(x, U, k, w0, wm, w1, h, ops)
+
+
+@overload(rk4_substep, inline="always")
+def _rk4_substep_of_layout(x, U, k, w0, wm, w1, h, ops):
+    if len(x) == 12:
+        return lambda x, U, k, w0, wm, w1, h, ops: rk4_substep_accel(x, U, k, w0, wm, w1, h,
+                                                                     ops)
+    return lambda x, U, k, w0, wm, w1, h, ops: rk4_substep_force(x, U, k, w0, wm, w1, h, ops)
+
+
+def state_row(x: np.ndarray, i: int, like: tuple) -> tuple:
+    """Row ``i`` of an (m, dim) state array as a tuple of ``like``'s length (dim)."""
+    return tuple(float(v) for v in x[i, : len(like)])
+
+
+@overload(state_row, inline="always")
+def _state_row_of_layout(x, i, like):
+    if len(like) == 12:
+        return lambda x, i, like: (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5],
+                                   x[i, 6], x[i, 7], x[i, 8], x[i, 9], x[i, 10], x[i, 11])
+    return lambda x, i, like: (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], x[i, 6],
+                               x[i, 7], x[i, 8], x[i, 9], x[i, 10])
+
+
+def action_row(a: np.ndarray, i: int, like: tuple) -> tuple:
+    """Row ``i`` of an (m, k) action array clipped to [-1, 1], a tuple of ``like``'s length."""
+    return tuple(min(max(float(v), -1.0), 1.0) for v in a[i, : len(like)])
+
+
+@overload(action_row, inline="always")
+def _action_row_of_layout(a, i, like):
+    if len(like) == 2:
+        return lambda a, i, like: (min(max(a[i, 0], -1.0), 1.0), min(max(a[i, 1], -1.0), 1.0))
+    return lambda a, i, like: (min(max(a[i, 0], -1.0), 1.0), min(max(a[i, 1], -1.0), 1.0),
+                               min(max(a[i, 2], -1.0), 1.0))
+
+
+# ------------------------------------------------------------------------------ task rules
+@jit(inline=True)
+def internal_motion(s: tuple, m_y: float, mdot_q: float) -> tuple[float, ...]:
+    """``(r_y1, r_y1', m_q, m_q', r_y3, r_y3')`` from either state layout (``mdot_q``: the
+    last u_b, force mode only)."""
+    if len(s) == 12:
+        return s[4], s[6], s[8], s[9], s[5], s[7]
+    q, u, w, r1, r3, G1, G3 = s[1], s[2], s[3], s[4], s[5], s[6], s[7]
+    # eq (31): r_y' = Gamma_y/m_y - V + r_y x Omega (longitudinal components)
+    return r1, G1 / m_y - u - r3 * q, s[8], mdot_q, r3, G3 / m_y - w + r1 * q
+
+
+@jit(inline=True)
+def air_relative_glide(theta: float, u: float, w: float, W1: float, W3: float,
+                       has_wind: bool) -> tuple[float, float]:
+    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
+    inertial wind ``(W1, W3)`` (ignored unless ``has_wind``)."""
+    if has_wind:
+        c, sn = math.cos(theta), math.sin(theta)
+        u = u - (c * W1 - sn * W3)  # V_a = V - R^T W (section 2.2)
+        w = w - (sn * W1 + c * W3)
+    return COMPILED_MATH.hypot(u, w), theta - math.atan2(w, u)
+
+
+@jit(inline=True)
+def glide_observation(
+    s: tuple, internal: tuple, V_a: float, xi: float, target: tuple, following: tuple,
+    to_switch: float, path_deviation: float, gains: tuple,
+) -> tuple[float, ...]:
+    """The 20 observation components (the env's docstring table), before clipping.
+
+    ``target`` / ``following`` are the current / next segment's ``(xi_e [rad], V_e, r_y1e,
+    m_qe)``; ``gains`` is :func:`observation_gains`. Each division by a scale is a product
+    with its reciprocal (the observation is float32).
+    """
+    inv_V, inv_travel, m_mid, inv_m_half, r_y3, inv_vtravel = gains
+    r1, dr1, mq, dmq, r3, dr3 = internal
+    xi_e, v_e, r1_e, mq_e = target[0], target[1], target[2], target[3]
+    return (
+        s[0] * _INV_THETA, s[1] * _INV_Q, s[2] * inv_V, s[3] * inv_V, V_a * inv_V,
+        xi * _INV_ANGLE, r1 * inv_travel, dr1 * _INV_BALLAST_RATE, (mq - m_mid) * inv_m_half,
+        dmq * _INV_BALLOONET_RATE, (r3 - r_y3) * inv_vtravel, dr3 * _INV_BALLAST_RATE,
+        xi_e * _INV_ANGLE, v_e * inv_V, following[0] * _INV_ANGLE, following[1] * inv_V,
+        to_switch, (r1 - r1_e) * inv_travel, (mq - mq_e) * inv_m_half,
+        path_deviation * _INV_PATH,
+    )
+
+
+def observation_gains(
+    airspeed: float, travel: float, m_mid: float, m_half: float, r_y3: float,
+    vertical_travel: float,
+) -> tuple[float, ...]:
+    """The per-env factors of :func:`glide_observation`: ``(1/V, 1/ballast_travel, m_mid,
+    1/m_half, r_y3, 1/vertical_travel)``."""
+    return (1.0 / airspeed, 1.0 / travel, m_mid, 1.0 / m_half, r_y3, 1.0 / vertical_travel)
+
+
+@jit(inline=True)
+def time_to_switch(t: float, end: float, last: bool, segment_duration: float) -> float:
+    """Observation 16: time to the next switch / segment_duration in [0, 1] (0 on the last)."""
+    return 0.0 if last else min(max((end - t) / segment_duration, 0.0), 1.0)
+
+
+@jit(inline=True)
+def left_envelope(theta: float, r1: float, mq: float, r3: float, limits: tuple) -> bool:
+    """Termination test; ``limits`` = ``(max_abs_theta_deg, ballast_travel, m_q low, m_q high,
+    params.r_y3, ballast_vertical_travel)``."""
+    max_theta, travel, lo, hi, r_y3, vtravel = limits
+    return (abs(math.degrees(theta)) > max_theta or abs(r1) > travel or mq < lo or mq > hi
+            or abs(r3 - r_y3) > vtravel)
+
+
+@jit(inline=True)
+def obs_entry(v: float) -> float:
+    """One observation entry clipped to [-OBS_BOUND, OBS_BOUND], NaN to 0."""
+    return min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0
+
+
+@jit(inline=True)
+def path_deviation_row(b1: float, b3: float, legs: np.ndarray, i: int) -> float:
+    """Signed distance [m] from (b1, b3) to condition ``i``'s path ``legs[i]`` (L, 4); positive
+    above it (:func:`~airship_gym.airship.glide_path.leg_offset` per leg, the first nearest
+    leg wins; :func:`~airship_gym.airship.glide_path.signed_path_deviation` is this loop)."""
+    best, best_sign = math.inf, 1.0
+    for j in range(legs.shape[1]):
+        d2, sign = leg_offset(b1, b3, legs[i, j, 0], legs[i, j, 1], legs[i, j, 2],
+                              legs[i, j, 3])
+        if d2 < best:
+            best, best_sign = d2, sign
+    best = math.sqrt(best)
+    return best_sign * best
+
+
+@jit(inline=True)
+def segment_of(thresholds: np.ndarray, t: float, last: int) -> int:
+    """The segment whose targets apply at time ``t``: ``bisect_right`` on the switch
+    thresholds (:meth:`~airship_gym.airship.glide_path.GlideSchedule.segment_index`), clamped
+    to the env's ``last`` segment."""
+    seg = 0
+    while seg < thresholds.shape[0] and thresholds[seg] <= t:
+        seg += 1
+    return min(seg, last)
+
+
+@jit(inline=True)
+def row_tables(tables: Tables, i: int, seg: int) -> tuple[Any, ...]:
+    """Condition ``i``'s table entries at segment ``seg`` as tuples: ``(target (xi_e, V_e,
+    r_y1e, m_qe, end time), following (4), observation gains (6), (target glide angle deg,
+    target airspeed), is the last segment)`` (scalar reads: no array reference counting)."""
+    targets, last, _, _, gains, info, _ = tables
+    nxt = min(seg + 1, last[i])
+    return (
+        (targets[i, seg, 0], targets[i, seg, 1], targets[i, seg, 2], targets[i, seg, 3],
+         targets[i, seg, 4]),
+        (targets[i, nxt, 0], targets[i, nxt, 1], targets[i, nxt, 2], targets[i, nxt, 3]),
+        (gains[i, 0], gains[i, 1], gains[i, 2], gains[i, 3], gains[i, 4], gains[i, 5]),
+        (info[i, seg, 0], info[i, seg, 1]),
+        seg == last[i],
+    )
+
+
+@jit(inline=True)
+def observe_values(
+    s: tuple, t: float, mdot_q: float, tables: tuple, dev: float, W1: float, W3: float,
+    has_wind: bool, m_y: float, segment_duration: float,
+) -> tuple[Any, float, float]:
+    """The observation of state ``s`` at time ``t`` (``tables`` from :func:`row_tables`,
+    ``dev`` the path deviation, ``(W1, W3)`` the inertial wind then): ``(20 values before
+    clipping, V_a, xi)``."""
+    target, following, gains, _, is_last = tables
+    V_a, xi = air_relative_glide(s[0], s[2], s[3], W1, W3, has_wind)
+    values = glide_observation(
+        s, internal_motion(s, m_y, mdot_q), V_a, xi,
+        (target[0], target[1], target[2], target[3]), following,
+        time_to_switch(t, target[4], is_last, segment_duration), dev, gains,
+    )
+    return values, V_a, xi
+
+
+@jit(inline=True)
+def stage_wind(winds: np.ndarray, i: int, j: int, stage: int) -> tuple[float, ...]:
+    """The inertial wind sample of env ``i``'s substep ``j`` at ``stage`` (0, 1, 2)."""
+    return (winds[i, j, stage, 0], winds[i, j, stage, 1], winds[i, j, stage, 2],
+            winds[i, j, stage, 3])
+
+
+# ------------------------------------------------------------------------------ the step
+@jit(inline=True)
+def step_row(
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
+    consts: Any, tables: tuple, legs: np.ndarray, ci: int, winds: np.ndarray, i: int,
+    W1: float, W3: float, has_wind: bool, m_y: float, segment_duration: float,
+    limits: tuple, duration: float,
+) -> tuple[Any, ...]:
+    """One env's step from its clipped action ``act`` and inputs ``U`` to step count
+    ``step``; ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its
+    path, ``winds[i]`` (substeps, 3, 4) its RK4 stage winds, ``(W1, W3)`` the inertial wind
+    after the step (the observation's). RK4, observation, reward (the termination penalty
+    included) and envelope test; returns ``(state kept, m_q' kept, observation values (of
+    the kept state when the step diverged: the caller keeps the last observation), V_a,
+    xi, path deviation, reward, terminated, finite)``."""
+    h = dt / substeps
+    new = s
+    for j in range(substeps):
+        new = rk4_substep(new, U, consts, stage_wind(winds, i, j, 0),
+                          stage_wind(winds, i, j, 1), stage_wind(winds, i, j, 2), h,
+                          COMPILED_MATH)
+    ok = True
+    for v in new:
+        ok = ok and math.isfinite(v)
+    if ok:
+        s = new
+        if len(act) == 3:  # force mode: m_q' is the input u_b
+            mdot_q = U[2]
+    dev = path_deviation_row(s[-2], s[-1], legs, ci)
+    values, V_a, xi = observe_values(s, step * dt, mdot_q, tables, dev, W1, W3, has_wind, m_y,
+                                     segment_duration)
+    target_deg, target_speed = tables[3]
+    reward = glide_step_reward(math.degrees(xi) - target_deg, V_a - target_speed, dev, act,
+                               dt)
+    r1, _, mq, _, r3, _ = internal_motion(s, m_y, mdot_q)
+    lost = not ok or left_envelope(s[0], r1, mq, r3, limits)
+    if lost:
+        if not ok:  # a diverged step costs the worst rate
+            reward = -dt * glide_loss_cost_rate(len(act))
+        reward += glide_termination_penalty(duration - step * dt, len(act))
+    return s, mdot_q, values, V_a, xi, dev, reward, lost, ok
+
+
+@jit(inline=True)
+def inputs_of(control: np.ndarray, i: int, k: int) -> tuple[float, float, float]:
+    """The model inputs of row ``i``'s control: ``(U_y1, 0, U_b)`` in acceleration mode
+    (``k = 2``: U_y3 = 0, r_y3 fixed), ``(u_y1, u_y3, u_b)`` in force mode."""
+    if k == 2:
+        return control[i, 0], 0.0, control[i, 1]
+    return control[i, 0], control[i, 1], control[i, 2]
+
+
+@jit
+def observe_rows(
+    x: np.ndarray, like: tuple, idx: np.ndarray, step: int, dt: float, mdot_q: np.ndarray,
+    tables: Tables, wind: np.ndarray, has_wind: np.ndarray, m_y: float,
+    segment_duration: float, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
+) -> None:
+    """Observations (and info columns) of sub-envs ``idx`` at step ``step``: output row ``j``
+    and ``x[j]``, ``mdot_q[j]``, ``wind[j]`` (the inertial wind then) are sub-env
+    ``idx[j]``'s; ``like`` a state tuple of the layout."""
+    _, last, thresholds, legs, _, info, config_of = tables
+    t = step * dt
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        ci = config_of[i]
+        s = state_row(x, j, like)
+        seg[j] = segment_of(thresholds, t, last[ci])
+        dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
+        values, V_a[j], xi[j] = observe_values(
+            s, t, mdot_q[j], row_tables(tables, ci, seg[j]), dev[j], wind[j, 0], wind[j, 1],
+            has_wind[i], m_y, segment_duration)
+        for c in range(len(values)):
+            obs[j, c] = obs_entry(values[c])
+        for c in range(SEGMENT_INFO_SIZE):
+            segment_info[j, c] = info[ci, seg[j], c]
+
+
+@jit
+def single_step(
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
+    consts: Any, tables: Tables, winds: np.ndarray, W1: float, W3: float, has_wind: bool,
+    m_y: float, segment_duration: float, limits: tuple, duration: float, obs: np.ndarray,
+) -> tuple[Any, ...]:
+    """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``):
+    writes the observation into ``obs`` (20; when the state is finite); returns ``(state
+    kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated, finite)``."""
+    _, last, thresholds, legs, _, _, _ = tables
+    seg = segment_of(thresholds, step * dt, last[0])
+    s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
+        s, act, U, mdot_q, step, dt, substeps, consts, row_tables(tables, 0, seg), legs, 0,
+        winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration)
+    if ok:
+        for c in range(len(values)):
+            obs[c] = obs_entry(values[c])
+    return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
+
+
+@jit
+def advance_rows(
+    x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
+    bounds: np.ndarray, consts: Any, dt: float, substeps: int, mdot_q: np.ndarray,
+    obs_prev: np.ndarray, tables: Tables, winds: np.ndarray, wind: np.ndarray,
+    has_wind: np.ndarray, m_y: float, segment_duration: float, limits: tuple,
+    n_steps: np.ndarray, duration: np.ndarray, restart: np.ndarray, starts: np.ndarray,
+    x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray,
+    reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
+    diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
+    dev: np.ndarray, segment_info: np.ndarray,
+) -> None:
+    """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the
+    output rows (``segment_info``: the info's 7 target entries of the row's segment).
+    ``like`` / ``act_like`` are a state / action tuple of the layout, ``winds`` (N,
+    substeps, 3, 4) the stage winds, ``wind`` (N, 2) the inertial wind after the step (the
+    observation's), ``obs_prev`` the observations diverged rows keep. Rows with
+    ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset: step
+    0, reward 0, not done, zero control; ``wind[i]`` then the wind at t = 0)."""
+    _, last, thresholds, legs, _, info, config_of = tables
+    n_act = a.shape[1]
+    for i in range(x.shape[0]):
+        ci = config_of[i]
+        if restart[i]:
+            s = state_row(starts, i, like)
+            seg[i] = segment_of(thresholds, 0.0, last[ci])
+            dev[i] = path_deviation_row(s[-2], s[-1], legs, ci)
+            values, V_a[i], xi[i] = observe_values(
+                s, 0.0, 0.0, row_tables(tables, ci, seg[i]), dev[i], wind[i, 0], wind[i, 1],
+                has_wind[i], m_y, segment_duration)
+            for c in range(len(values)):
+                obs[i, c] = obs_entry(values[c])
+            for c in range(len(s)):
+                x_out[i, c] = s[c]
+            for c in range(n_act):
+                control[i, c] = 0.0
+            k_out[i] = 0
+            mdot_q_out[i] = reward[i] = 0.0
+            terminated[i] = truncated[i] = diverged[i] = False
+            for c in range(SEGMENT_INFO_SIZE):
+                segment_info[i, c] = info[ci, seg[i], c]
+            continue
+        act = action_row(a, i, act_like)
+        for c in range(len(act)):
+            control[i, c] = act[c] * bounds[c]
+        step = k[i] + 1
+        k_out[i] = step
+        seg[i] = segment_of(thresholds, step * dt, last[ci])
+        s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
+            state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, dt,
+            substeps, consts, row_tables(tables, ci, seg[i]), legs, ci, winds, i, wind[i, 0],
+            wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i])
+        if ok:
+            for c in range(len(values)):
+                obs[i, c] = obs_entry(values[c])
+        else:
+            obs[i] = obs_prev[i]
+        for c in range(len(s)):
+            x_out[i, c] = s[c]
+        terminated[i] = lost
+        truncated[i] = not lost and step >= n_steps[i]
+        diverged[i] = not ok
+        for c in range(SEGMENT_INFO_SIZE):
+            segment_info[i, c] = info[ci, seg[i], c]
