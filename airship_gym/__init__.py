@@ -12,46 +12,54 @@ Importing the package registers the environments:
 
 from __future__ import annotations
 
-import gymnasium as gym
-
 from airship_gym import jit
+from airship_gym.registry import ENVS, EnvRecord, register_env
 
 __version__ = "0.1.0"
 
-ENV_IDS = (
-    "airship_gym/PVTOLTrack-v0",
-    "airship_gym/AirshipGlide-v0",
-    "airship_gym/Airship6DOF-v0",
-)
-
-
-_ENTRY_POINTS = {
-    # id: (entry_point, vector_entry_point or None)
-    "airship_gym/PVTOLTrack-v0": (
-        "airship_gym.envs.pvtol_track:PVTOLTrackEnv",
-        "airship_gym.envs.pvtol_track_vector:PVTOLTrackVectorEnv",
-    ),
-    "airship_gym/AirshipGlide-v0": (
-        "airship_gym.envs.airship_glide:AirshipGlideEnv",
-        "airship_gym.envs.airship_glide_vector:AirshipGlideVectorEnv",
-    ),
-    "airship_gym/Airship6DOF-v0": ("airship_gym.envs.airship_6dof:Airship6DOFEnv", None),
+_PVTOL_BASELINES = {
+    "iid-lqr": "baselines.pvtol_iid_lqr:IIDLQRPolicy",
+    "zero-iid-lqr": "baselines.pvtol_iid_lqr:ZeroIIDLQRPolicy",
+    "exact-iid-lqr": "baselines.pvtol_iid_lqr:ExactIIDLQRPolicy",
+    "min-norm": "baselines.pvtol_min_norm:MinNormPolicy",
+    "flatness": "baselines.pvtol_flatness:FlatnessPolicy",
+}
+_GLIDE_BASELINES = {
+    "planned-transition": "baselines.glide_planned:PlannedTransitionPolicy",
+    "pd": "baselines.glide_pd:PDPolicy",
 }
 
+for _record in (
+    EnvRecord(
+        id="airship_gym/PVTOLTrack-v0",
+        entry_point="airship_gym.envs.pvtol_track:PVTOLTrackEnv",
+        vector_entry_point="airship_gym.envs.pvtol_track_vector:PVTOLTrackVectorEnv",
+        suite="airship_gym.suites:pvtol_suite", suite_durations=(40.0, 2.0),
+        headline=("rms_tracking_error", True), baselines=_PVTOL_BASELINES,
+        trajectory="airship_gym.envs.pvtol_track:plane_trajectory",
+        speed_targets={"single_env": 1.0, "vector_env 4096": 0.5, "ppo": 0.9},
+    ),
+    EnvRecord(
+        id="airship_gym/AirshipGlide-v0",
+        entry_point="airship_gym.envs.airship_glide:AirshipGlideEnv",
+        vector_entry_point="airship_gym.envs.airship_glide_vector:AirshipGlideVectorEnv",
+        suite="airship_gym.suites:glide_suite", suite_durations=(60.0, 5.0),
+        headline=("rms_glide_angle_error_deg", True), baselines=_GLIDE_BASELINES,
+        trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
+        speed_targets={"single_env": 0.6, "vector_env 4096": 0.15, "ppo": 0.9},
+    ),
+    EnvRecord(
+        id="airship_gym/Airship6DOF-v0",
+        entry_point="airship_gym.envs.airship_6dof:Airship6DOFEnv",
+        suite="airship_gym.suites:sixdof_suite", suite_durations=(60.0, 5.0),
+        headline=("rms_path_deviation", True),
+        baselines={"pd-heading": "baselines.sixdof_pd_heading:PDHeadingPolicy"},
+        trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
+    ),
+):
+    register_env(_record)
 
-def _register() -> None:
-    registry = gym.envs.registration.registry
-    for env_id in ENV_IDS:
-        if env_id in registry:
-            continue
-        entry_point, vector_entry_point = _ENTRY_POINTS[env_id]
-        gym.register(
-            id=env_id,
-            entry_point=entry_point,
-            vector_entry_point=vector_entry_point,
-            disable_env_checker=False,
-        )
+ENV_IDS = tuple(ENVS)
+"""The package's env ids (the registry's records: :data:`airship_gym.registry.ENVS`)."""
 
-
-_register()
 jit.initialize()

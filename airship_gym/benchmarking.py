@@ -33,6 +33,8 @@ from typing import Any
 
 import gymnasium as gym
 
+from airship_gym.registry import ENVS
+
 CARTPOLE_ID = "CartPole-v1"
 PENDULUM_ID = "Pendulum-v1"
 """PPO reference with a continuous (Gaussian) action head like the airship_gym envs'."""
@@ -226,15 +228,6 @@ def _wrapper_names(env: gym.Env) -> list[str]:
     return [*names, type(env).__name__]
 
 
-TARGETS = {
-    # (section, env id): minimum ratio to CartPole (issue 5)
-    ("single_env", "airship_gym/PVTOLTrack-v0"): 1.0,
-    ("single_env", "airship_gym/AirshipGlide-v0"): 0.6,
-    ("vector_env 4096", "airship_gym/PVTOLTrack-v0"): 0.5,
-    ("vector_env 4096", "airship_gym/AirshipGlide-v0"): 0.15,
-    ("ppo", "airship_gym/PVTOLTrack-v0"): 0.9,
-    ("ppo", "airship_gym/AirshipGlide-v0"): 0.9,
-}
 
 
 def result_rows(result: dict[str, Any]) -> list[list[Any]]:
@@ -248,7 +241,8 @@ def result_rows(result: dict[str, Any]) -> list[list[Any]]:
         for env_id, e in entries.items():
             r = e["rate"]
             ratio = e.get("ratio")
-            target = TARGETS.get((section, env_id))
+            record = ENVS.get(env_id)
+            target = record.speed_targets.get(section) if record else None
             rows.append([
                 section, env_id, f"{r['median']:.4g} [{r['min']:.3g}-{r['max']:.3g}]",
                 "" if ratio is None else

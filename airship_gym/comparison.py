@@ -31,6 +31,7 @@ import numpy as np
 from airship_gym.evaluation import EpisodeRecord, episode_metrics, run_episode
 from airship_gym.metrics import cvar
 from airship_gym.models import atomic_path, atomic_write_json, atomic_write_text
+from airship_gym.registry import ENVS, load
 from airship_gym.suites import Condition, Headline, headline
 
 CVAR_ALPHA = 0.1
@@ -81,26 +82,15 @@ def make_policy(spec: PolicySpec, env: gym.Env, options: dict[str, Any]) -> Any:
 
 
 def trajectory(env: gym.Env, record: EpisodeRecord) -> dict[str, list[float]] | None:
-    """Actual and reference path of an episode for plotting (``None`` if the env has none).
-
-    PVTOL: ``(y, z)`` over ``(y_d, z_d)``; airship: glide angle over its target, vs time.
-    """
+    """Actual and reference path of an episode for plotting (``None`` if the env has none):
+    the function its registry record names (PVTOL: ``(y, z)`` over ``(y_d, z_d)``; airship:
+    glide angle over its target, vs time)."""
     infos = record.infos
-    if not infos:
+    env_id = getattr(getattr(env, "spec", None), "id", None)
+    target = ENVS[env_id].trajectory if env_id in ENVS else None
+    if not infos or target is None:
         return None
-    first = infos[0]
-    equal = True
-    if "reference" in first and "state" in first and np.size(first["reference"]) == 2:
-        actual = np.array([(i["state"][0], i["state"][2]) for i in infos], dtype=float)
-        ref = np.array([i["reference"] for i in infos], dtype=float)
-        labels = ("y", "z")
-    elif "glide_angle_deg" in first and "target_glide_angle_deg" in first:
-        t = np.array([i["time"] for i in infos], dtype=float)
-        actual = np.stack([t, [i["glide_angle_deg"] for i in infos]], axis=1)
-        ref = np.stack([t, [i["target_glide_angle_deg"] for i in infos]], axis=1)
-        labels, equal = ("t [s]", "glide angle [deg]"), False
-    else:
-        return None
+    actual, ref, labels, equal = load(target)(infos)
     step = max(1, len(infos) // MAX_TRAJECTORY_POINTS)
     return {
         "x": actual[::step, 0].tolist(), "y": actual[::step, 1].tolist(),

@@ -12,8 +12,9 @@ that defines* a compiled function, but a compiled step inlines or links its call
 other files (the reward in :mod:`airship_gym.metrics`, eq (5) in
 :mod:`airship_gym.pvtol.dynamics`): an edit there would leave the step's cached machine code
 stale. :func:`jit` therefore gives each dispatcher a cache whose source stamp is a content
-hash of every ``.py`` file of the package (:func:`package_source_stamp`): any edit of the
-package recompiles every cached function once, on its next call. The cache lives where
+hash of every ``.py`` file of the package (:func:`package_source_stamp`), with numba's own
+stamp of the defining file: any edit of the package recompiles every cached function once,
+on its next call (an installed package compiles once per install). The cache lives where
 numba puts it (``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` beside the source, else the
 user-wide cache directory).
 """
@@ -47,10 +48,11 @@ def package_source_stamp() -> str:
 
 
 class _PackageStamp:
-    """Locator mixin: the package's source stamp instead of the defining file's."""
+    """Locator mixin: the package's source stamp with the defining file's (numba's own
+    stamp: a function defined outside the package, e.g. a test's env, is keyed by both)."""
 
-    def get_source_stamp(self) -> str:
-        return package_source_stamp()
+    def get_source_stamp(self) -> tuple[Any, str]:
+        return super().get_source_stamp(), package_source_stamp()  # type: ignore[misc]
 
 
 def _locator(name: str) -> type:

@@ -17,6 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from airship_gym.registry import ENVS, env_record, load
+
 PVTOL_ID = "airship_gym/PVTOLTrack-v0"
 GLIDE_ID = "airship_gym/AirshipGlide-v0"
 SIXDOF_ID = "airship_gym/Airship6DOF-v0"
@@ -31,16 +33,12 @@ class Headline:
     lower_is_better: bool = True
 
 
-HEADLINES = {
-    PVTOL_ID: Headline("rms_tracking_error"),
-    GLIDE_ID: Headline("rms_glide_angle_error_deg"),
-    SIXDOF_ID: Headline("rms_path_deviation"),
-}
-
-
 def headline(env_id: str) -> Headline:
-    """The headline metric of ``env_id`` (episode return, higher better, for other envs)."""
-    return HEADLINES.get(env_id, Headline("episode_return", lower_is_better=False))
+    """The headline metric of ``env_id`` (its registry record; episode return, higher
+    better, for ids without one)."""
+    record = ENVS.get(env_id)
+    metric, lower = record.headline if record else ("episode_return", False)
+    return Headline(metric, lower_is_better=lower)
 
 
 @dataclass(frozen=True)
@@ -83,7 +81,7 @@ PVTOL_TRANSIENT = 20.0
 from the paper's x(0) (error 0.71 at t = 0); the maneuver's switch (t = 60 s) stays inside."""
 
 
-def _pvtol_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
+def pvtol_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
     kw = {} if duration is None else {"episode_duration": duration}
     window = (PVTOL_TRANSIENT, duration or 120.0) if (duration or 120.0) > PVTOL_TRANSIENT else None
     conditions = [
@@ -108,7 +106,7 @@ def _pvtol_suite(duration: float | None, seeds: tuple[int, ...], names: set[str]
     return [c for c in conditions if names is None or c.name in names]
 
 
-def _glide_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
+def glide_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
     kw: dict[str, Any] = {} if duration is None else {"segment_duration": duration}
     if duration is not None and duration <= 10.0:  # default transition_time is 10 s
         kw["transition_time"] = duration / 2
@@ -126,9 +124,9 @@ def _glide_suite(duration: float | None, seeds: tuple[int, ...], names: set[str]
     return [c for c in conditions if names is None or c.name in names]
 
 
-def _sixdof_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
+def sixdof_suite(duration: float | None, seeds: tuple[int, ...], names: set[str] | None):
     """The glide conditions (same kwargs) plus a crosswind across the first segment."""
-    conditions = _glide_suite(duration, seeds, None)
+    conditions = glide_suite(duration, seeds, None)
     kw = dict(conditions[0].env_kwargs)
     conditions.insert(2, Condition(
         "crosswind", {**kw, "wind_speed": 0.5, "wind_angle_deg": 0.0, "wind_heading_deg": 90.0},
@@ -137,23 +135,30 @@ def _sixdof_suite(duration: float | None, seeds: tuple[int, ...], names: set[str
 
 
 def suite(env_id: str, name: str = "full") -> list[Condition]:
-    """The conditions of suite ``name`` (``full``, ``demo``, ``smoke``) for ``env_id``."""
-    builders = {PVTOL_ID: _pvtol_suite, GLIDE_ID: _glide_suite, SIXDOF_ID: _sixdof_suite}
-    if env_id not in builders:
-        raise ValueError(f"no evaluation suite for {env_id!r}; suites exist for {sorted(builders)}")
+    """The conditions of suite ``name`` (``full``, ``demo``, ``smoke``) for ``env_id``
+    (its registry record's builder and durations)."""
+    ids = suite_env_ids()
+    if env_id not in ids:
+        raise ValueError(f"no evaluation suite for {env_id!r}; suites exist for {sorted(ids)}")
+    record = env_record(env_id)
+    build = load(record.suite)
+    demo_duration, smoke_duration = record.suite_durations
     if name == "full":
-        return builders[env_id](None, RANDOM_SEEDS, None)
+        return build(None, RANDOM_SEEDS, None)
     if name == "demo":
-        demo_names = {"nominal", "eps-0.8", "actuator-limits", "random-start"}
-        return builders[env_id](40.0 if env_id == PVTOL_ID else 60.0, (0, 1, 2), demo_names)
+        return build(demo_duration, (0, 1, 2),
+                     {"nominal", "eps-0.8", "actuator-limits", "random-start"})
     if name == "smoke":
-        return builders[env_id](2.0 if env_id == PVTOL_ID else 5.0, (0, 1), {"nominal", "gusts"})
+        return build(smoke_duration, (0, 1), {"nominal", "gusts"})
     raise ValueError(f"suite must be one of {list(SUITE_NAMES)}, got {name!r}")
 
 
 SUITE_NAMES = ("full", "demo", "smoke")
-SUITE_ENV_IDS = (PVTOL_ID, GLIDE_ID, SIXDOF_ID)
-"""Env ids with suites."""
+
+
+def suite_env_ids() -> tuple[str, ...]:
+    """Registered env ids with an evaluation suite."""
+    return tuple(env_id for env_id, record in ENVS.items() if record.suite)
 
 
 def select(conditions: list[Condition], names: list[str] | None) -> list[Condition]:

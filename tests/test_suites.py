@@ -9,10 +9,10 @@ from baselines import baseline_names, make_baseline
 
 
 def test_every_registered_env_has_a_suite():
-    assert set(airship_gym.ENV_IDS) <= set(suites.SUITE_ENV_IDS)
+    assert set(airship_gym.ENV_IDS) <= set(suites.suite_env_ids())
 
 
-@pytest.mark.parametrize("env_id", suites.SUITE_ENV_IDS)
+@pytest.mark.parametrize("env_id", suites.suite_env_ids())
 @pytest.mark.parametrize("name", suites.SUITE_NAMES)
 def test_every_condition_builds_its_env_and_baselines(env_id, name):
     conditions = suites.suite(env_id, name)
@@ -30,7 +30,7 @@ def test_every_condition_builds_its_env_and_baselines(env_id, name):
             env.close()
 
 
-@pytest.mark.parametrize("env_id", suites.SUITE_ENV_IDS)
+@pytest.mark.parametrize("env_id", suites.suite_env_ids())
 def test_full_suite_has_the_issue_conditions(env_id):
     names = {c.name for c in suites.suite(env_id)}
     expected = {"nominal", "gusts", "actuator-limits"}
@@ -49,7 +49,7 @@ def test_eps_mismatch_designs_baselines_at_nominal_epsilon():
 def test_headline_metric_is_a_key_of_the_env_metrics():
     from airship_gym.evaluation import evaluate
 
-    for env_id in suites.SUITE_ENV_IDS:
+    for env_id in suites.suite_env_ids():
         cond = suites.suite(env_id, "smoke")[0]
         name = baseline_names(env_id)[0]
         res = evaluate(env_id, lambda env, n=name: make_baseline(n, env),

@@ -57,6 +57,15 @@ def reference_rows(reference: task.ReferenceParameters, n: int = 1) -> np.ndarra
     return np.tile(np.array(reference, dtype=float), (n, 1))
 
 
+def plane_trajectory(
+    infos: Sequence[dict[str, Any]],
+) -> tuple[np.ndarray, np.ndarray, tuple[str, str], bool]:
+    """The comparison plot of an episode: flown ``(y, z)`` over the reference ``(y_d, z_d)``
+    (equal axes)."""
+    actual = np.array([(i["state"][0], i["state"][2]) for i in infos], dtype=float)
+    return actual, np.array([i["reference"] for i in infos], dtype=float), ("y", "z"), True
+
+
 class PVTOLTrackEnv(gym.Env):
     """Planar V/STOL aircraft tracking a circle or a maneuvering circle.
 

@@ -1,0 +1,131 @@
+"""Every registered env (the registry's records, a test-only env included) through the same
+checks: gymnasium's and SB3's check_env, determinism, pickling mid-episode, the native vector
+env against single envs, and the uncompiled source against the compiled steps."""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import double_integrator
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import airship_gym  # noqa: F401
+from airship_gym.registry import ENVS
+
+IDS = list(ENVS)
+VECTOR_IDS = [env_id for env_id, record in ENVS.items() if record.vector_entry_point]
+SHORT = {  # short episodes, so that the checks see episode ends
+    "airship_gym/PVTOLTrack-v0": {"episode_duration": 0.5},
+    "airship_gym/AirshipGlide-v0": {"segment_duration": 5.0, "transition_time": 2.0},
+    "airship_gym/Airship6DOF-v0": {"segment_duration": 5.0, "transition_time": 2.0},
+    double_integrator.ENV_ID: {"episode_steps": 20},
+}
+
+
+def _actions(env: gym.Env, n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    shape = (n, *env.action_space.shape)
+    return (rng.uniform(-1.0, 1.0, shape) * rng.uniform(0.0, 1.0, (n, 1)) ** 3).astype(
+        np.float32)
+
+
+def _rollout(env: gym.Env, actions: np.ndarray, seed: int) -> list:
+    out = [env.reset(seed=seed)[0].tolist()]
+    for a in actions:
+        obs, reward, terminated, truncated, _ = env.step(a)
+        out.append((obs.tolist(), float(reward), bool(terminated), bool(truncated)))
+        if terminated or truncated:
+            out.append(env.reset()[0].tolist())
+    return out
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_is_clean(env_id: str) -> None:
+    from gymnasium.utils.env_checker import check_env as gym_check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make(env_id).unwrapped, skip_render_check=True)
+        sb3_check_env(gym.make(env_id), warn=True)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_and_actions_give_the_same_episode(env_id: str) -> None:
+    env_a, env_b = gym.make(env_id, **SHORT[env_id]), gym.make(env_id, **SHORT[env_id])
+    actions = _actions(env_a, 60)
+    assert _rollout(env_a, actions, 7) == _rollout(env_b, actions, 7)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_pickled_env_continues_the_same_episode(env_id: str) -> None:
+    env = gym.make(env_id).unwrapped
+    actions = _actions(env, 20)
+    env.reset(seed=3)
+    for a in actions[:10]:
+        env.step(a)
+    clone = pickle.loads(pickle.dumps(env))
+    for a in actions[10:]:
+        out, out_clone = env.step(a), clone.step(a)
+        np.testing.assert_array_equal(out[0], out_clone[0])
+        assert out[1:4] == out_clone[1:4]
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+@pytest.mark.parametrize("env_id", VECTOR_IDS)
+def test_vector_env_rows_are_the_single_envs(env_id: str, mode: AutoresetMode) -> None:
+    vec = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point",
+                       autoreset_mode=mode, **SHORT[env_id])
+    ref = SyncVectorEnv([lambda: gym.make(env_id, **SHORT[env_id])] * 3, autoreset_mode=mode)
+    np.testing.assert_array_equal(vec.reset(seed=5)[0], ref.reset(seed=5)[0])
+    ends = 0
+    for a in _batched_actions(vec, 90):
+        out_v, out_s = vec.step(a), ref.step(a)
+        for j in range(4):
+            np.testing.assert_array_equal(out_v[j], out_s[j])
+        ends += int(np.sum(out_s[2] | out_s[3]))
+    assert ends > 0
+
+
+def _batched_actions(vec: gym.vector.VectorEnv, n: int) -> np.ndarray:
+    rng = np.random.default_rng(1)
+    return rng.uniform(-0.5, 0.5, (n, *vec.action_space.shape)).astype(np.float32)
+
+
+ROLLOUT = """
+import json, sys
+import gymnasium as gym, numpy as np
+import airship_gym, double_integrator
+from test_registered_envs import SHORT, _actions, _rollout
+env_id = sys.argv[1]
+env = gym.make(env_id, **SHORT[env_id])
+print(json.dumps(_rollout(env, _actions(env, 25), 2)))
+"""
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_uncompiled_source_runs_the_same_episode(env_id: str) -> None:
+    """``NUMBA_DISABLE_JIT=1`` (numba's switch) runs the same task source as Python."""
+    env = gym.make(env_id, **SHORT[env_id])
+    compiled = json.loads(json.dumps(_rollout(env, _actions(env, 25), 2)))
+    done = subprocess.run(
+        [sys.executable, "-c", ROLLOUT, env_id], capture_output=True, text=True,
+        env={**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(Path(__file__).parent)})
+    assert done.returncode == 0, done.stderr
+    python = json.loads(done.stdout)
+    assert len(python) == len(compiled)
+    for got, want in zip(python, compiled, strict=True):
+        if isinstance(want[0], list):  # a step: (obs, reward, terminated, truncated)
+            assert got[0] == want[0] and got[2:] == want[2:]
+            assert got[1] == pytest.approx(want[1], rel=3e-16, abs=0.0)  # numba: ** 0.5 as sqrt
+        else:
+            assert got == want
