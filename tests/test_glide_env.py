@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from uncompiled import as_json, uncompiled
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship.aerodynamics import FLOAT_MATH
@@ -247,21 +248,9 @@ def episodes(kwargs: dict) -> list:
 def test_uncompiled_step_is_the_compiled_step(kwargs):
     """``NUMBA_DISABLE_JIT=1`` runs the task's source as Python: the same functions, IEEE
     operations and C library sin/cos/atan2, so the same bits."""
-    import json
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    compiled = json.loads(json.dumps(episodes(kwargs)))
+    compiled = as_json(episodes(kwargs))
     assert "end" in compiled
-    code = ("import json, sys; from test_glide_env import episodes; "
-            "print(json.dumps(episodes(json.loads(sys.argv[1]))))")
-    done = subprocess.run(
-        [sys.executable, "-c", code, json.dumps(kwargs)], capture_output=True, text=True,
-        env={**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(Path(__file__).parent)})
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout) == compiled
+    assert uncompiled("test_glide_env", "episodes", kwargs) == compiled
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from uncompiled import as_json, uncompiled
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
@@ -345,22 +346,9 @@ def test_uncompiled_step_is_the_compiled_step(kwargs: dict) -> None:
     """``NUMBA_DISABLE_JIT=1`` runs the task's source as Python: equal bits (the reward to an
     ulp: numba takes ``** 0.5`` as sqrt), across losses, a divergence, resets and states set
     from outside."""
-    import json
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    compiled = episodes_with_losses(kwargs)
+    compiled = as_json(episodes_with_losses(kwargs))
     assert compiled.count("end") == 5
-    code = ("import json, sys; from test_pvtol_env import episodes_with_losses; "
-            "print(json.dumps(episodes_with_losses(json.loads(sys.argv[1]))))")
-    done = subprocess.run(
-        [sys.executable, "-c", code, json.dumps(kwargs)], capture_output=True, text=True,
-        env={**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(Path(__file__).parent)})
-    assert done.returncode == 0, done.stderr
-    python = json.loads(done.stdout)
-    compiled = json.loads(json.dumps(compiled))  # tuples as lists, like the subprocess's
+    python = uncompiled("test_pvtol_env", "episodes_with_losses", kwargs)
     assert len(python) == len(compiled)
     for got, want in zip(python, compiled, strict=True):
         if isinstance(want, list) and len(want) == 5 and isinstance(want[4], dict):

@@ -4,19 +4,15 @@ env against single envs, and the uncompiled source against the compiled steps.""
 
 from __future__ import annotations
 
-import json
-import os
 import pickle
-import subprocess
-import sys
 import warnings
-from pathlib import Path
 
 import double_integrator
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from uncompiled import as_json, uncompiled
 
 import airship_gym  # noqa: F401
 from airship_gym.registry import ENVS
@@ -101,27 +97,17 @@ def _batched_actions(vec: gym.vector.VectorEnv, n: int) -> np.ndarray:
     return rng.uniform(-0.5, 0.5, (n, *vec.action_space.shape)).astype(np.float32)
 
 
-ROLLOUT = """
-import json, sys
-import gymnasium as gym, numpy as np
-import airship_gym, double_integrator
-from test_registered_envs import SHORT, _actions, _rollout
-env_id = sys.argv[1]
-env = gym.make(env_id, **SHORT[env_id])
-print(json.dumps(_rollout(env, _actions(env, 25), 2)))
-"""
+def uncompiled_rollout(env_id: str) -> list:
+    """A short episode of ``env_id`` (steps with actions of :func:`_actions`)."""
+    env = gym.make(env_id, **SHORT[env_id])
+    return _rollout(env, _actions(env, 25), 2)
 
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_uncompiled_source_runs_the_same_episode(env_id: str) -> None:
     """``NUMBA_DISABLE_JIT=1`` (numba's switch) runs the same task source as Python."""
-    env = gym.make(env_id, **SHORT[env_id])
-    compiled = json.loads(json.dumps(_rollout(env, _actions(env, 25), 2)))
-    done = subprocess.run(
-        [sys.executable, "-c", ROLLOUT, env_id], capture_output=True, text=True,
-        env={**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(Path(__file__).parent)})
-    assert done.returncode == 0, done.stderr
-    python = json.loads(done.stdout)
+    compiled = as_json(uncompiled_rollout(env_id))
+    python = uncompiled("test_registered_envs", "uncompiled_rollout", env_id)
     assert len(python) == len(compiled)
     for got, want in zip(python, compiled, strict=True):
         if isinstance(want[0], list):  # a step: (obs, reward, terminated, truncated)
