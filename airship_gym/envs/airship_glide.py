@@ -296,6 +296,8 @@ class AirshipGlideEnv(AirshipPathEnv):
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = longitudinal_constants(self.params)
+        # None: Table 1's, folded into the compiled step (tasks.glide.TABLE1_CONSTANTS)
+        self._step_consts = None if self._consts == task.TABLE1_CONSTANTS else self._consts
         self._targets = tuple(
             (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
             for g in self.schedule.segments
@@ -321,9 +323,8 @@ class AirshipGlideEnv(AirshipPathEnv):
                         self.params.r_y3, self.ballast_vertical_travel)
         self._tables = task.task_tables([self])
         self._has_wind_row = np.array([self._has_wind])
-        # the RK4 stage winds of a step (mean wind: fixed; gusts: drawn before each step)
+        # a gusty wind's RK4 stage samples, drawn before each step
         self._stage_winds = np.zeros((1, self.substeps, 3, 4))
-        self._stage_winds[..., :2] = self.wind.mean
         self._state_like = (0.0,) * len(self.state_names)
         self._start_state: State | None = None  # the trim start, cached without gusts
         self._state: State = ()
@@ -406,8 +407,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         W1, W3 = self._wind_at(step * self.dt)
         obs = np.empty(OBS_DIM, dtype=np.float32)
         s, mdot_q, idx, V_a, xi, dev, reward, terminated, finite = task.single_step(
-            self._state, a, inputs, self._mdot_q, step, self.dt, self.substeps, self._consts,
-            self._tables, self._stage_winds, W1, W3, self._has_wind, self.params.m_y,
+            self._state, a, inputs, self._mdot_q, step, self.dt, self.substeps,
+            self._step_consts, self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
+            self._has_wind, self.params.m_y,
             self.segment_duration, self._limits, self.schedule.duration, obs,
         )
         self._step_count = step

@@ -117,6 +117,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             for c in configs
         ])
         self._consts = longitudinal_constants(self.params)
+        self._step_consts = None if self._consts == task.TABLE1_CONSTANTS else self._consts
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = template.observation_space
@@ -128,9 +129,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._has_wind_rows = np.array([c._has_wind for c in configs])
         self._state_like = (0.0,) * len(self.state_names)
         self._action_like = (0.0,) * len(self.control_bounds)
-        # the RK4 stage winds (N, substeps, 3, 4): the mean wind, gusty rows drawn each step
+        # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
         self._stage_winds = np.zeros((n, self.substeps, 3, 4))
-        self._stage_winds[..., :2] = self._mean_wind[:, None, None, :]
 
         self._x = self._starts.copy()
         self._k = np.zeros(n, dtype=np.int64)
@@ -279,8 +279,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         k = np.empty(n, dtype=np.int64)
         task.advance_rows(
             np.ascontiguousarray(self._x), self._state_like, self._action_like, self._k, a,
-            self.control_bounds, self._consts, self.dt, self.substeps, self._mdot_q,
-            self._obs, self._tables, self._stage_winds, wind, self._has_wind_rows,
+            self.control_bounds, self._step_consts, self.dt, self.substeps, self._mdot_q,
+            self._obs, self._tables, self._gusty, self._stage_winds, wind, self._has_wind_rows,
             self.params.m_y, self.segment_duration, self._limits, self._n_steps,
             self._duration, restart, starts, x, k, mdot_q, obs, reward, terminated,
             truncated, control, diverged, seg, V_a, xi, dev, seg_info,

@@ -16,11 +16,15 @@ The state layout is the length of the state tuple: 12 components in ``"accelerat
 :func:`state_row` pick theirs by it (numba overloads), so one compiled function serves both.
 The physics runs with :data:`~airship_gym.airship.aerodynamics.COMPILED_MATH`.
 
-Wind: ``stage_winds`` holds the inertial samples ``(W1, W3, dW1, dW3)`` at the start, middle
-and end of every RK4 substep, (substeps, 3, 4) per env: the mean wind, or a gusty env's
-samples drawn in Python (:meth:`~airship_gym.wind.WindModel.inertial`) before the step;
-still air is the zero sample (the same values as the rates' ``None`` wind, up to the sign of
-zero terms).
+Wind: a gusty env's inertial samples ``(W1, W3, dW1, dW3)`` at the start, middle and end of
+every RK4 substep, (substeps, 3, 4) per env, are drawn in Python
+(:meth:`~airship_gym.wind.WindModel.inertial`) before the step; the other envs fly in their
+mean wind ``(W1, W3, 0, 0)``, or in still air the rates' ``None`` wind.
+
+Model constants: ``consts`` is a :class:`~airship_gym.airship.longitudinal.
+LongitudinalConstants`, or ``None`` for Table 1's (:data:`TABLE1_CONSTANTS`, a module
+constant the compiled code folds: the default envs' RK4 runs ~30 % faster than with the
+constants passed in).
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ from numba.extending import overload
 from airship_gym.airship.aerodynamics import COMPILED_MATH
 from airship_gym.airship.glide_path import leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
+from airship_gym.airship.longitudinal import longitudinal_constants
+from airship_gym.airship.parameters import TABLE1
 from airship_gym.jit import jit
 from airship_gym.metrics import glide_loss_cost_rate, glide_step_reward, glide_termination_penalty
 
@@ -56,6 +62,9 @@ PATH_SCALE = 20.0  # m (metrics.GLIDE_PATH_SCALE)
 _INV_THETA, _INV_Q, _INV_ANGLE = 1.0 / THETA_SCALE, 1.0 / Q_SCALE, 1.0 / ANGLE_SCALE
 _INV_BALLAST_RATE, _INV_BALLOONET_RATE = 1.0 / BALLAST_RATE_SCALE, 1.0 / BALLOONET_RATE_SCALE
 _INV_PATH = 1.0 / PATH_SCALE
+
+TABLE1_CONSTANTS = longitudinal_constants(TABLE1)
+"""The model constants of Table 1 (``consts=None``)."""
 
 Tables = tuple[np.ndarray, ...]
 """``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), gains (C, 6),
@@ -90,20 +99,30 @@ def task_tables(envs: Sequence[Any]) -> Tables:
 
 
 # ------------------------------------------------------------------------ state layouts
-def rk4_substep(x: tuple, U: tuple, k: Any, w0: Any, wm: Any, w1: Any, h: float,
-                ops: Any) -> tuple:
-    """One RK4 substep of ``x``'s layout: :func:`~airship_gym.airship.glide_rk4.
-    rk4_substep_accel` for 12 components, ``rk4_substep_force`` for 11."""
-    step = rk4_substep_accel if len(x) == 12 else rk4_substep_force
-    return step(x, U, k, w0, wm, w1, h, ops)
+@jit
+def accel_substep(x: tuple, U: tuple, k: Any, w0: Any, wm: Any, w1: Any, h: float) -> tuple:
+    """:func:`~airship_gym.airship.glide_rk4.rk4_substep_accel` with ``COMPILED_MATH``: a
+    compiled call of its own (one per wind form: a sample, or ``None`` for still air)."""
+    return rk4_substep_accel(x, U, k, w0, wm, w1, h, COMPILED_MATH)
+
+
+@jit
+def force_substep(x: tuple, U: tuple, k: Any, w0: Any, wm: Any, w1: Any, h: float) -> tuple:
+    """:func:`~airship_gym.airship.glide_rk4.rk4_substep_force` with ``COMPILED_MATH``."""
+    return rk4_substep_force(x, U, k, w0, wm, w1, h, COMPILED_MATH)
+
+
+def rk4_substep(x: tuple, U: tuple, k: Any, w0: Any, wm: Any, w1: Any, h: float) -> tuple:
+    """One RK4 substep of ``x``'s layout: :func:`accel_substep` for 12 components,
+    :func:`force_substep` for 11."""
+    return (accel_substep if len(x) == 12 else force_substep)(x, U, k, w0, wm, w1, h)
 
 
 @overload(rk4_substep, inline="always")
-def _rk4_substep_of_layout(x, U, k, w0, wm, w1, h, ops):
+def _rk4_substep_of_layout(x, U, k, w0, wm, w1, h):
     if len(x) == 12:
-        return lambda x, U, k, w0, wm, w1, h, ops: rk4_substep_accel(x, U, k, w0, wm, w1, h,
-                                                                     ops)
-    return lambda x, U, k, w0, wm, w1, h, ops: rk4_substep_force(x, U, k, w0, wm, w1, h, ops)
+        return lambda x, U, k, w0, wm, w1, h: accel_substep(x, U, k, w0, wm, w1, h)
+    return lambda x, U, k, w0, wm, w1, h: force_substep(x, U, k, w0, wm, w1, h)
 
 
 def state_row(x: np.ndarray, i: int, like: tuple) -> tuple:
@@ -283,23 +302,30 @@ def stage_wind(winds: np.ndarray, i: int, j: int, stage: int) -> tuple[float, ..
 @jit(inline=True)
 def step_row(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
-    consts: Any, tables: tuple, legs: np.ndarray, ci: int, winds: np.ndarray, i: int,
-    W1: float, W3: float, has_wind: bool, m_y: float, segment_duration: float,
+    consts: Any, tables: tuple, legs: np.ndarray, ci: int, gusty: bool, winds: np.ndarray,
+    i: int, W1: float, W3: float, has_wind: bool, m_y: float, segment_duration: float,
     limits: tuple, duration: float,
 ) -> tuple[Any, ...]:
-    """One env's step from its clipped action ``act`` and inputs ``U`` to step count
-    ``step``; ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its
-    path, ``winds[i]`` (substeps, 3, 4) its RK4 stage winds, ``(W1, W3)`` the inertial wind
-    after the step (the observation's). RK4, observation, reward (the termination penalty
-    included) and envelope test; returns ``(state kept, m_q' kept, observation values (of
-    the kept state when the step diverged: the caller keeps the last observation), V_a,
-    xi, path deviation, reward, terminated, finite)``."""
+    """One env's step from its clipped action ``act`` and inputs ``U`` to step count ``step``;
+    ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its path,
+    ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty`` (else its mean wind ``(W1,
+    W3)``), ``(W1, W3)`` the inertial wind after the step (the observation's). RK4, observation,
+    reward (the termination penalty included) and envelope test; returns ``(state kept, m_q'
+    kept, observation values (of the kept state when the step diverged: the caller keeps the
+    last observation), V_a, xi, path deviation, reward, terminated, finite)``."""
     h = dt / substeps
     new = s
+    still = not gusty and W1 == 0.0 and W3 == 0.0
     for j in range(substeps):
-        new = rk4_substep(new, U, consts, stage_wind(winds, i, j, 0),
-                          stage_wind(winds, i, j, 1), stage_wind(winds, i, j, 2), h,
-                          COMPILED_MATH)
+        if still:  # the rates' still-air form (~10 % faster compiled than a zero sample)
+            new = rk4_substep(new, U, consts, None, None, None, h)
+            continue
+        if gusty:
+            w0, wm, w1 = (stage_wind(winds, i, j, 0), stage_wind(winds, i, j, 1),
+                          stage_wind(winds, i, j, 2))
+        else:
+            w0 = wm = w1 = (W1, W3, 0.0, 0.0)
+        new = rk4_substep(new, U, consts, w0, wm, w1, h)
     ok = True
     for v in new:
         ok = ok and math.isfinite(v)
@@ -361,17 +387,19 @@ def observe_rows(
 @jit
 def single_step(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
-    consts: Any, tables: Tables, winds: np.ndarray, W1: float, W3: float, has_wind: bool,
-    m_y: float, segment_duration: float, limits: tuple, duration: float, obs: np.ndarray,
+    consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
+    has_wind: bool, m_y: float, segment_duration: float, limits: tuple, duration: float,
+    obs: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``):
     writes the observation into ``obs`` (20; when the state is finite); returns ``(state
     kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated, finite)``."""
+    k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
     seg = segment_of(thresholds, step * dt, last[0])
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
-        s, act, U, mdot_q, step, dt, substeps, consts, row_tables(tables, 0, seg), legs, 0,
-        winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration)
+        s, act, U, mdot_q, step, dt, substeps, k, row_tables(tables, 0, seg), legs, 0,
+        gusty, winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration)
     if ok:
         for c in range(len(values)):
             obs[c] = obs_entry(values[c])
@@ -382,7 +410,8 @@ def single_step(
 def advance_rows(
     x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
     bounds: np.ndarray, consts: Any, dt: float, substeps: int, mdot_q: np.ndarray,
-    obs_prev: np.ndarray, tables: Tables, winds: np.ndarray, wind: np.ndarray,
+    obs_prev: np.ndarray, tables: Tables, gusty: np.ndarray, winds: np.ndarray,
+    wind: np.ndarray,
     has_wind: np.ndarray, m_y: float, segment_duration: float, limits: tuple,
     n_steps: np.ndarray, duration: np.ndarray, restart: np.ndarray, starts: np.ndarray,
     x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray,
@@ -390,13 +419,14 @@ def advance_rows(
     diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
     dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
-    """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the
-    output rows (``segment_info``: the info's 7 target entries of the row's segment).
-    ``like`` / ``act_like`` are a state / action tuple of the layout, ``winds`` (N,
-    substeps, 3, 4) the stage winds, ``wind`` (N, 2) the inertial wind after the step (the
-    observation's), ``obs_prev`` the observations diverged rows keep. Rows with
-    ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step autoreset: step
-    0, reward 0, not done, zero control; ``wind[i]`` then the wind at t = 0)."""
+    """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the output
+    rows (``segment_info``: the info's 7 target entries of the row's segment). ``like`` /
+    ``act_like`` are a state / action tuple of the layout, ``winds`` (N, substeps, 3, 4) the
+    stage winds of the ``gusty`` rows, ``wind`` (N, 2) the inertial wind after the step (the
+    observation's; the mean wind of the others), ``obs_prev`` the observations diverged rows
+    keep. Rows with ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step
+    autoreset: step 0, reward 0, not done, zero control; ``wind[i]`` then the wind at t = 0)."""
+    k_model = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, info, config_of = tables
     n_act = a.shape[1]
     for i in range(x.shape[0]):
@@ -428,8 +458,8 @@ def advance_rows(
         seg[i] = segment_of(thresholds, step * dt, last[ci])
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
             state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, dt,
-            substeps, consts, row_tables(tables, ci, seg[i]), legs, ci, winds, i, wind[i, 0],
-            wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i])
+            substeps, k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i,
+            wind[i, 0], wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i])
         if ok:
             for c in range(len(values)):
                 obs[i, c] = obs_entry(values[c])
