@@ -34,6 +34,9 @@ SWITCH_TOLERANCE = 1e-9
 segment_index`)."""
 
 
+PAPER_PATH_DEG = (20.0, -20.0, 30.0, -30.0)
+"""Section 4's glide path: four steady segments (Table 2)."""
+
 @dataclass(frozen=True)
 class GlideSegment:
     """One steady glide of the schedule.

@@ -22,6 +22,7 @@ from gymnasium import spaces
 from airship_gym import metrics
 from airship_gym.airship import sixdof as sd
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
+from airship_gym.airship.glide_path import PAPER_PATH_DEG
 from airship_gym.airship.path_3d import Path3D, build_path_3d, path_deviation_3d, wrap_angle
 from airship_gym.airship.sixdof_fast import fast_rhs_mismatch, rk4_step_fast, sixdof_constants
 from airship_gym.envs.airship_common import (
@@ -36,7 +37,6 @@ from airship_gym.envs.airship_common import (
     observation_box,
     resolve_params,
 )
-from airship_gym.envs.airship_glide import PAPER_PATH_DEG
 from airship_gym.integrators import rk4_step
 from airship_gym.validation import (
     check_choice,

@@ -18,7 +18,12 @@ from gymnasium import spaces
 
 from airship_gym import metrics
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG, glide_equilibrium_in_wind
-from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, ground_velocity
+from airship_gym.airship.glide_path import (
+    PAPER_PATH_DEG,
+    GlideSchedule,
+    build_glide_schedule,
+    ground_velocity,
+)
 from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES, to_transformed_state
@@ -50,8 +55,6 @@ from airship_gym.validation import (
 )
 from airship_gym.wind import GUST_KINDS, WindModel, body_wind
 
-PAPER_PATH_DEG = (20.0, -20.0, 30.0, -30.0)
-"""Section 4's glide path: four steady segments (Table 2)."""
 ACTION_MODES = ("acceleration", "force")
 State = Sequence[float]
 
