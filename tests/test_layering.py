@@ -49,7 +49,7 @@ def test_no_import_cycle() -> None:
             if node.startswith(dep + ".") or dep.startswith(node + "."):
                 continue  # package <-> its own submodule
             if state.get(dep) == 1:
-                cycle = stack[stack.index(dep):] + [dep]
+                cycle = [*stack[stack.index(dep):], dep]
                 pytest.fail("import cycle: " + " -> ".join(cycle))
             if dep not in state:
                 visit(dep)
