@@ -31,3 +31,8 @@ def atan2(y: float, x: float) -> float:
 @jit(inline=True)
 def absolute(x: float) -> float:
     return abs(x)
+
+
+@jit(inline=True)
+def sqrt(x: float) -> float:
+    return math.sqrt(x)

@@ -285,15 +285,18 @@ def body_wind_3d(inertial_sample: np.ndarray, R: np.ndarray, Omega: np.ndarray) 
     R' = R Omega^); Omega_w = Omega_w' = 0 (uniform wind). In the vertical plane it is
     :func:`body_wind` embedded by :func:`airship_gym.airship.sixdof.from_longitudinal_wind`.
     """
+    from airship_gym.airship.sixdof_rates import uniform_body_wind
+    from airship_gym.jit import python_function
+
     s = np.asarray(inertial_sample, dtype=float)
     R = np.asarray(R, dtype=float)
     Om = np.asarray(Omega, dtype=float)
-    Rt = np.swapaxes(R, -1, -2)
-    V_w = np.einsum("...ij,...j->...i", Rt, s[..., 0:3])  # R^T W
-    Om_w = np.broadcast_to(Om, np.broadcast_shapes(Om.shape, V_w.shape))
-    rate = np.cross(V_w, Om_w) + np.einsum("...ij,...j->...i", Rt, s[..., 3:6])  # -Om x V_w
-    z = np.zeros_like(V_w)
-    return np.concatenate([V_w, z, rate, z], axis=-1)
+    batch = np.broadcast_shapes(s.shape[:-1], R.shape[:-2], Om.shape[:-1])
+    cols = python_function(uniform_body_wind)(
+        np.moveaxis(R.reshape(*R.shape[:-2], 9), -1, 0), np.moveaxis(Om, -1, 0),
+        np.moveaxis(s, -1, 0))
+    cols = [np.broadcast_to(c, batch) for c in cols]
+    return np.stack(cols, axis=-1)
 
 
 def inertial_from_body_3d(V_w: np.ndarray, R: np.ndarray) -> np.ndarray:

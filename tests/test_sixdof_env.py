@@ -13,14 +13,13 @@ import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship import sixdof as sd
 from airship_gym.airship.parameters import TABLE1
 from airship_gym.airship.path_3d import build_path_3d, path_deviation_3d
-from airship_gym.airship.sixdof_fast import (
-    fast_rhs_mismatch,
-    rk4_step_fast,
+from airship_gym.airship.sixdof_rates import (
+    force_form_rates,
     sixdof_constants,
-    sixdof_rhs_fast,
-    transformed_rhs_fast,
+    transformed_rates,
 )
 from airship_gym.envs.airship_6dof import Airship6DOFEnv
+from airship_gym.integrators import rk4_step
 from airship_gym.wind import body_wind_3d
 
 ENV_ID = "airship_gym/Airship6DOF-v0"
@@ -213,39 +212,50 @@ def test_leaving_envelope_terminates_and_costs_more_than_flying_on():
 
 
 @pytest.mark.parametrize("munk", ["air-relative", "paper"])
-def test_fast_rhs_matches_shared_rhs_at_random_states(munk):
+def test_compiled_rates_are_the_numpy_rhs_at_random_states(munk):
+    """The env's compiled rates (sixdof_rates, COMPILED_MATH) and the public numpy rhs (the
+    same source on columns, ARRAY_MATH) at random states, inputs and uniform winds."""
+    from airship_gym.airship.aerodynamics import COMPILED_MATH
+
     params = replace(TABLE1, wind_munk_moment=munk, r_p=(-3.0, 0.2, 1.0))
-    assert fast_rhs_mismatch(params, n=30, seed=7) < 1e-12
     c = sixdof_constants(params)
     rng = np.random.default_rng(2)
-    x = sd.make_state(params, rpy=(0.3, -0.4, 2.0), V=(1.5, 0.4, -0.3), Omega=(0.1, -0.05, 0.2),
-                      r_y=(0.5, 0.3, 2.5), rdot_y=(0.1, -0.2, 0.05), m_q=70.0)
-    u, W = rng.normal(size=11), rng.normal(size=6)
-    wind = body_wind_3d(W, sd.attitude(x), x[15:18])
-    np.testing.assert_allclose(sixdof_rhs_fast(list(x), list(u), c, list(W)),
-                               sd.sixdof_rhs(x, u, params, wind), rtol=1e-12, atol=1e-12)
-    z = sd.to_transformed_state(x, params, mdot_q=0.3)
-    np.testing.assert_allclose(transformed_rhs_fast(list(z), list(u), c, list(W)),
-                               sd.transformed_sixdof_rhs(z, u, params, wind),
-                               rtol=1e-12, atol=1e-12)
-    # one step equals sixdof_step (RK4 + SO(3) projection), still air
-    np.testing.assert_allclose(
-        rk4_step_fast(list(z), list(u), c, [0.0] * 6, 0.0, 0.25, 2),
-        sd.sixdof_step(z, u, params, 0.25, 2, transformed=True), rtol=1e-12, atol=1e-12)
+    for _ in range(10):
+        x = sd.make_state(params, rpy=rng.uniform(-1.0, 1.0, 3), V=rng.normal(size=3) + 1.5,
+                          Omega=rng.normal(size=3) * 0.1,
+                          r_y=rng.normal(size=3) + np.array([0.0, 0.0, 2.5]),
+                          rdot_y=rng.normal(size=3) * 0.1, m_q=70.0)
+        u, W = rng.normal(size=11), rng.normal(size=6)
+        wind = body_wind_3d(W, sd.attitude(x), x[15:18])
+        z = sd.to_transformed_state(x, params, mdot_q=0.3)
+        compiled = transformed_rates(z, tuple(u), c, tuple(wind), True, True, COMPILED_MATH)
+        np.testing.assert_allclose(compiled, sd.transformed_sixdof_rhs(z, u, params, wind),
+                                   rtol=1e-13, atol=1e-13)
+        compiled = force_form_rates(x, tuple(u), c, tuple(wind), True, True, COMPILED_MATH)
+        np.testing.assert_allclose(compiled, sd.sixdof_rhs(x, u, params, wind),
+                                   rtol=1e-13, atol=1e-13)
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"wind_speed": 0.4, "gust_intensity": 0.2}])
-def test_fast_path_steps_match_shared_numpy_path(kwargs):
-    fast, shared = Airship6DOFEnv(**kwargs), Airship6DOFEnv(**kwargs)
-    shared.use_fast_path = False
-    fast.reset(seed=4)
-    shared.reset(seed=4)
+def test_env_step_is_rk4_of_the_numpy_rhs(kwargs):
+    """Each compiled step equals the generic RK4 of the public numpy rhs in the env's wind,
+    then the SO(3) projection (sixdof_step's rule), to round-off."""
+    env = Airship6DOFEnv(**kwargs)
+    env.reset(seed=4)
     rng = np.random.default_rng(1)
     for _ in range(20):
-        a = rng.uniform(-0.3, 0.3, fast.action_space.shape)
-        fast.step(a)
-        shared.step(a)
-    np.testing.assert_allclose(fast.state, shared.state, rtol=1e-10, atol=1e-10)
+        a = rng.uniform(-0.3, 0.3, env.action_space.shape)
+        z0, t0 = env.state, env.time
+        u = np.asarray(env.model_inputs(tuple(np.clip(a, -1, 1) * env.control_bounds)))
+        env.step(a)
+
+        def f(t, z, u=u):
+            return sd.transformed_sixdof_rhs(
+                z, u, env.params, body_wind_3d(np.asarray(env.wind_sample(t)), sd.attitude(z),
+                                               z[15:18]))
+
+        expected = sd.renormalize_attitude(rk4_step(f, t0, z0, env.dt, env.substeps))
+        np.testing.assert_allclose(env.state, expected, rtol=1e-11, atol=1e-11)
 
 
 def test_attitude_stays_orthonormal_over_an_episode_with_turns():

@@ -51,6 +51,7 @@ class MathOps(NamedTuple):
     abs: Callable[[Any], Any]
     direction: Callable[[Any, Any, Any], tuple[Any, Any]]
     """``(u/V, w/V)``, the cosine and sine of atan2(w, u) for V = hypot(u, w); (1, 0) at V = 0."""
+    sqrt: Callable[[Any], Any]
 
 
 @jit(inline=True)
@@ -88,10 +89,12 @@ def _direction_array(u: np.ndarray, w: np.ndarray, V: np.ndarray) -> tuple[Any, 
     return np.where(moving, u * inv, 1.0), np.where(moving, w * inv, 0.0)
 
 
-FLOAT_MATH = MathOps(math.sin, math.cos, hypot_float, math.atan2, abs, direction_float)
-ARRAY_MATH = MathOps(np.sin, np.cos, hypot_array, np.arctan2, np.abs, _direction_array)
+FLOAT_MATH = MathOps(math.sin, math.cos, hypot_float, math.atan2, abs, direction_float,
+                     math.sqrt)
+ARRAY_MATH = MathOps(np.sin, np.cos, hypot_array, np.arctan2, np.abs, _direction_array,
+                     np.sqrt)
 COMPILED_MATH = MathOps(elementwise.sin, elementwise.cos, hypot_float, elementwise.atan2,
-                        elementwise.absolute, direction_float)
+                        elementwise.absolute, direction_float, elementwise.sqrt)
 """``FLOAT_MATH`` as compiled functions: the ``ops`` of the compiled glide steps (a module
 constant of theirs: numba's cache cannot store a function taking functions as arguments)."""
 

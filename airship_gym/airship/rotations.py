@@ -13,7 +13,11 @@ Every function broadcasts over leading batch dimensions: vectors ``(..., 3)``, m
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+
+from airship_gym.jit import jit, python_function
 
 _I1 = np.array([1, 2, 0])
 _I2 = np.array([2, 0, 1])
@@ -99,8 +103,25 @@ def orthonormalize(R: np.ndarray) -> np.ndarray:
     not bias the attitude; it leaves an exactly orthonormal ``R`` unchanged up to rounding.
     """
     R = np.asarray(R, dtype=float)
-    RtR = np.swapaxes(R, -1, -2) @ R
-    return 0.5 * (R @ (3.0 * np.eye(3) - RtR))
+    rows = python_function(orthonormalized)(np.moveaxis(R.reshape(*R.shape[:-2], 9), -1, 0))
+    return np.stack(np.broadcast_arrays(*rows), axis=-1).reshape(R.shape)
+
+
+@jit(inline=True)
+def orthonormalized(R: Any) -> tuple[Any, ...]:
+    """:func:`orthonormalize` of a row-major R given as its 9 components (floats or arrays):
+    ``R (3 I - R^T R) / 2``."""
+    a, b, c_, d, e, f, g, h, i = R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8]
+    # S = R^T R (symmetric), A = 3 I - S
+    s11, s22, s33 = a * a + d * d + g * g, b * b + e * e + h * h, c_ * c_ + f * f + i * i
+    s12, s13, s23 = a * b + d * e + g * h, a * c_ + d * f + g * i, b * c_ + e * f + h * i
+    A11, A22, A33 = 3.0 - s11, 3.0 - s22, 3.0 - s33
+    return (0.5 * (a * A11 - b * s12 - c_ * s13), 0.5 * (-a * s12 + b * A22 - c_ * s23),
+            0.5 * (-a * s13 - b * s23 + c_ * A33),
+            0.5 * (d * A11 - e * s12 - f * s13), 0.5 * (-d * s12 + e * A22 - f * s23),
+            0.5 * (-d * s13 - e * s23 + f * A33),
+            0.5 * (g * A11 - h * s12 - i * s13), 0.5 * (-g * s12 + h * A22 - i * s23),
+            0.5 * (-g * s13 - h * s23 + i * A33))
 
 
 def orthonormality_error(R: np.ndarray) -> np.ndarray:

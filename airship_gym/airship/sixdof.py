@@ -88,7 +88,8 @@ from __future__ import annotations
 import numpy as np
 
 from airship_gym.airship import longitudinal as _long
-from airship_gym.airship.aero_6dof import aerodynamics_6dof
+from airship_gym.airship import sixdof_rates as _rates
+from airship_gym.airship.aerodynamics import ARRAY_MATH
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.rotations import (
     cross,
@@ -98,6 +99,7 @@ from airship_gym.airship.rotations import (
     rpy_from_rotation,
 )
 from airship_gym.integrators import rk4_step
+from airship_gym.jit import python_function
 
 STATE_NAMES = (
     "R11", "R12", "R13", "R21", "R22", "R23", "R31", "R32", "R33",
@@ -200,56 +202,21 @@ def ballast_velocity(x: np.ndarray, params: AirshipParameters) -> np.ndarray:
     return G_y / params.m_y - V + cross(r_y, Om)  # eq (23): V_y = Gamma_y/m_y - V + r_y^ Omega
 
 
-def _generalized_forces(
-    x: np.ndarray,
-    u_delta: np.ndarray,
-    u_p: np.ndarray,
-    params: AirshipParameters,
-    wind: np.ndarray | None,
-    aerodynamics: bool,
-    gravity: bool,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(F0, T0)``: F_s and T_s of eq (23) without their ballast-force (u_y) terms."""
-    Rm = attitude(x)
-    V, Om, r_y, G_y, m_q = x[..., _V], x[..., _OM], x[..., _RY], x[..., _GY], x[..., _MQ]
-    V_w, Om_w, dV_w, dOm_w = _wind(wind, V)
-    M, J = np.asarray(params.M), np.asarray(params.J)
-    M_wf, J_wf = np.asarray(params.M_wf), np.asarray(params.J_wf)
-    r_p = np.asarray(params.r_p)
-
-    lin = M * V - M_wf * V_w  # M V - M_wf V_w (Gamma without the ballast, eq 17)
-    ang = J * Om - J_wf * Om_w + cross(r_y, G_y)  # Pi of eq (17)
-    # eq (23): F_s = (M V - M_wf V_w + Gamma_y) x Omega + u_p + M_wf V_w'   [+ aero, gravity]
-    F0 = cross(lin + G_y, Om) + u_p + M_wf * dV_w
-    # eq (23): T_s = (J Omega - J_wf Omega_w + r_y^ Gamma_y) x Omega + (Omega^ r_y) x Gamma_y
-    #              + J_wf Omega_w' + r_p^ u_p + (Munk moment)               [+ M_A, gravity]
-    if params.wind_munk_moment == "paper":
-        munk = cross(lin, V)  # eq (23): (M V - M_wf V_w) x V, as printed
-    else:  # deviation (module docstring): (M_f V_a) x V_a, Galilean invariant
-        V_a = V - V_w
-        munk = cross(np.asarray(params.M_f) * V_a, V_a)
-    T0 = (cross(ang, Om) + cross(cross(Om, r_y), G_y) + J_wf * dOm_w
-          + cross(r_p, u_p) + munk)
-    if gravity:
-        k_body = x[..., 6:9]  # R^T k = third row of R
-        m_bar = params.m_bar(m_q)  # section 2.5: m_bar = m_j + m_q + m_y - m_w
-        F0 = F0 + (m_bar * params.g)[..., None] * k_body  # eq (23): m_bar g R^T k
-        T0 = T0 + params.m_y * params.g * cross(r_y, k_body)  # eq (23): m_y r_y^ g R^T k
-    if aerodynamics:
-        phi = np.arctan2(Rm[..., 2, 1], Rm[..., 2, 2])  # RPY roll, enters eq (4)
-        F_A, M_A = aerodynamics_6dof(params, V - V_w, Om - Om_w, phi, u_delta)
-        F0 = F0 + F_A  # eq (23): R_ab F_A
-        T0 = T0 + M_A  # eq (23): M_A (eq 3)
-    return F0, T0
+def _columns(a: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The components of ``a`` (last axis) as a tuple of arrays (or floats)."""
+    return tuple(np.moveaxis(np.asarray(a, dtype=float), -1, 0))
 
 
-def _kinematics(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(R', b')`` of eq (6): R' = R Omega^ (flattened row-major), b' = R V."""
-    Rm = attitude(x)
-    V, Om = x[..., _V], x[..., _OM]
-    # eq (6): row i of R Omega^ is (R_i.) Omega^ = -(Omega x R_i.) = R_i. x Omega
-    dR = cross(Rm, Om[..., None, :])
-    return dR.reshape(*x.shape[:-1], 9), _mv(Rm, V)  # eq (6): b' = R V
+def _wind_columns(wind: np.ndarray | None, like: np.ndarray) -> tuple:
+    if wind is None:
+        return (0.0,) * len(WIND_NAMES)
+    return _columns(_rows("wind", wind, len(WIND_NAMES)))
+
+
+def _stacked(cols: tuple, like: np.ndarray) -> np.ndarray:
+    """Components back along a last axis, broadcast to ``like``'s batch."""
+    cols = np.broadcast_arrays(*cols, like[..., 0])[:-1]
+    return np.stack(cols, axis=-1)
 
 
 def _broadcast_pair(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -266,7 +233,8 @@ def sixdof_rhs(
     aerodynamics: bool = True,
     gravity: bool = True,
 ) -> np.ndarray:
-    """Time derivative of the 6-DOF state (eq 23), shape of ``x`` broadcast with ``inputs``.
+    """Time derivative of the 6-DOF state (eq 23), shape of ``x`` broadcast with ``inputs``:
+    :func:`airship_gym.airship.sixdof_rates.force_form_rates` on numpy columns.
 
     ``aerodynamics=False`` drops R_ab F_A and M_A (with the viscous damping);
     ``gravity=False`` drops gravity and buoyancy (m_bar g and the ballast's moment). Both off
@@ -275,15 +243,10 @@ def sixdof_rhs(
     x, inputs = _broadcast_pair(
         _rows("x", x, len(STATE_NAMES)), _rows("inputs", inputs, len(INPUT_NAMES))
     )
-    u_delta, u_p, u_y, u_b = inputs[..., 0:4], inputs[..., 4:7], inputs[..., 7:10], inputs[..., 10]
-    F0, T0 = _generalized_forces(x, u_delta, u_p, params, wind, aerodynamics, gravity)
-    r_y = x[..., _RY]
-    dV = (F0 - u_y) / np.asarray(params.M)  # eq (23): V' = M^-1 F_s (F_s has -u_y)
-    dOm = (T0 - cross(r_y, u_y)) / np.asarray(params.J)  # eq (23): J^-1 T_s (-r_y^ u_y)
-    dR, db = _kinematics(x)
-    dr_y = ballast_velocity(x, params)  # eq (23): r_y' = V_y
-    # eq (23): Gamma_y' = u_y, m_q' = u_b (eqs 20-21)
-    return np.concatenate([dR, db, dV, dOm, dr_y, u_y, u_b[..., None]], axis=-1)
+    cols = python_function(_rates.force_form_rates)(
+        _columns(x), _columns(inputs), _rates.sixdof_constants(params),
+        _wind_columns(wind, x), aerodynamics, gravity, ARRAY_MATH)
+    return _stacked(cols, x)
 
 
 # --------------------------------------------------------------------------------------------
@@ -315,15 +278,6 @@ def ballast_coupling(r_y: np.ndarray, params: AirshipParameters) -> np.ndarray:
     return C
 
 
-def _drift(
-    x: np.ndarray, F0: np.ndarray, T0: np.ndarray, params: AirshipParameters
-) -> np.ndarray:
-    """P(x) of eq (25): -M^-1 F0 + r_y^ J^-1 T0 - Omega x rdot_y."""
-    Om, r_y = x[..., _OM], x[..., _RY]
-    return (-F0 / np.asarray(params.M) + cross(r_y, T0 / np.asarray(params.J))
-            - cross(Om, ballast_velocity(x, params)))
-
-
 def ballast_force_for_acceleration(
     x: np.ndarray,
     U_y: np.ndarray,
@@ -335,15 +289,22 @@ def ballast_force_for_acceleration(
     aerodynamics: bool = True,
     gravity: bool = True,
 ) -> np.ndarray:
-    """Ballast force u_y [N] that gives r_y'' = U_y in the force-form state ``x`` (eq 26/28)."""
+    """Ballast force u_y [N] that gives r_y'' = U_y in the force-form state ``x`` (eq 26/28):
+    :func:`airship_gym.airship.sixdof_rates.ballast_force` on numpy columns."""
     x = _rows("x", x, len(STATE_NAMES))
-    F0, T0 = _generalized_forces(
-        x, np.asarray(u_delta, float), np.asarray(u_p, float), params, wind, aerodynamics,
-        gravity,
-    )
-    rhs = np.asarray(U_y, dtype=float) - _drift(x, F0, T0, params)
-    C = ballast_coupling(x[..., _RY], params)
-    return np.linalg.solve(C, rhs[..., None])[..., 0]  # eq (26): u_y = C^-1 (U - P)
+    z = to_transformed_state(x, params)
+    U_y, u_delta, u_p = (np.asarray(a, dtype=float) for a in (U_y, u_delta, u_p))
+    batch = _batch(z, U_y, u_delta, u_p)
+    inputs = np.concatenate([np.broadcast_to(a, (*batch, a.shape[-1]))
+                             for a in (u_delta, u_p, U_y, np.zeros((*batch, 1)))], axis=-1)
+    z = np.broadcast_to(z, (*batch, z.shape[-1]))
+    c = _rates.sixdof_constants(params)
+    zc, uc = _columns(z), _columns(inputs)
+    F0, T0 = python_function(_rates.generalized_forces)(
+        zc, python_function(_rates.ballast_momentum)(zc, c.m_y), uc, c,
+        _wind_columns(wind, z), aerodynamics, gravity, ARRAY_MATH)
+    u_y = python_function(_rates.ballast_force)(zc, uc[7:10], F0, T0, c)
+    return _stacked(u_y, z)
 
 
 def transformed_sixdof_rhs(
@@ -355,24 +316,16 @@ def transformed_sixdof_rhs(
     aerodynamics: bool = True,
     gravity: bool = True,
 ) -> np.ndarray:
-    """Time derivative of the transformed state (eq 30), shape of ``z`` with ``inputs``."""
+    """Time derivative of the transformed state (eq 30), shape of ``z`` with ``inputs``:
+    :func:`airship_gym.airship.sixdof_rates.transformed_rates` on numpy columns."""
     z, inputs = _broadcast_pair(
         _rows("z", z, len(TRANSFORMED_STATE_NAMES)),
         _rows("inputs", inputs, len(TRANSFORMED_INPUT_NAMES)),
     )
-    u_delta, u_p, U_y, U_b = inputs[..., 0:4], inputs[..., 4:7], inputs[..., 7:10], inputs[..., 10]
-    x = from_transformed_state(z, params)
-    F0, T0 = _generalized_forces(x, u_delta, u_p, params, wind, aerodynamics, gravity)
-    C = ballast_coupling(x[..., _RY], params)
-    u_y = np.linalg.solve(C, (U_y - _drift(x, F0, T0, params))[..., None])[..., 0]  # eq (28)
-    r_y = x[..., _RY]
-    dV = (F0 - u_y) / np.asarray(params.M)  # eq (30): V' = M^-1 F~ (u_y = Q_y)
-    dOm = (T0 - cross(r_y, u_y)) / np.asarray(params.J)  # eq (30): Omega' = J^-1 T~
-    dR, db = _kinematics(x)
-    # eq (30): r_y' = rdot_y, rdot_y' = U_y, m_q' = mdot_q, mdot_q' = U_b (eq 29)
-    return np.concatenate(
-        [dR, db, dV, dOm, z[..., 21:24], U_y, z[..., 25:26], U_b[..., None]], axis=-1
-    )
+    cols = python_function(_rates.transformed_rates)(
+        _columns(z), _columns(inputs), _rates.sixdof_constants(params),
+        _wind_columns(wind, z), aerodynamics, gravity, ARRAY_MATH)
+    return _stacked(cols, z)
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,8 +1,8 @@
 """Airship 3-D path following on the full 6-DOF model (Liu, Wu & Hu 2010, sections 2-4).
 
 A thin Gymnasium layer over the feedback-transformed 6-DOF model
-(:func:`airship_gym.airship.sixdof.transformed_sixdof_rhs`, eqs 24-30, stepped through its
-scalar transcription :mod:`airship_gym.airship.sixdof_fast`), the equilibrium design
+(:mod:`airship_gym.airship.sixdof_rates`, eqs 24-30, the one definition of the rhs, stepped
+by its compiled RK4), the equilibrium design
 (:mod:`airship_gym.airship.equilibrium`, eqs 39-49), the 3-D glide path
 (:mod:`airship_gym.airship.path_3d`) and the 3-D wind (:class:`airship_gym.wind.WindModel3D`);
 the reward comes from :mod:`airship_gym.metrics`. Conventions follow the glide env
@@ -12,7 +12,6 @@ the reward comes from :mod:`airship_gym.metrics`. Conventions follow the glide e
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -24,7 +23,7 @@ from airship_gym.airship import sixdof as sd
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
 from airship_gym.airship.glide_path import PAPER_PATH_DEG
 from airship_gym.airship.path_3d import Path3D, build_path_3d, path_deviation_3d, wrap_angle
-from airship_gym.airship.sixdof_fast import fast_rhs_mismatch, rk4_step_fast, sixdof_constants
+from airship_gym.airship.sixdof_rates import sixdof_constants, transformed_rk4_step
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     check_mass_range,
@@ -37,14 +36,13 @@ from airship_gym.envs.airship_common import (
     observation_box,
     resolve_params,
 )
-from airship_gym.integrators import rk4_step
 from airship_gym.validation import (
     check_choice,
     check_finite,
     check_nonnegative,
     check_positive,
 )
-from airship_gym.wind import GUST_KINDS, WindModel3D, body_wind_3d
+from airship_gym.wind import GUST_KINDS, WindModel3D
 
 PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
 """Default headings of the four segments: a +30 deg turn at every switch."""
@@ -223,8 +221,6 @@ class Airship6DOFEnv(AirshipPathEnv):
     * v0: initial version.
     """
 
-    use_fast_path: bool = True
-    """Step with :mod:`airship_gym.airship.sixdof_fast` (False: the shared numpy rhs)."""
 
     def __init__(
         self,
@@ -309,18 +305,15 @@ class Airship6DOFEnv(AirshipPathEnv):
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = sixdof_constants(self.params)
-        if fast_rhs_mismatch(self.params) > 1e-9:
-            warnings.warn(  # the shared physics changed under the transcription
-                "Airship6DOFEnv: the scalar fast path disagrees with the shared rhs; "
-                "stepping the shared numpy functions (slower)", stacklevel=2,
-            )
-            self.use_fast_path = False
         self._segments = tuple(
             (math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi)
             for s, psi in zip(self.schedule.segments, self.schedule.headings, strict=True)
         )
         self._legs = self.schedule.legs
         self._mean_wind = (*self.wind.mean, 0.0, 0.0, 0.0)
+        # the RK4 stage winds (substeps, 3, 6): the mean wind, or gusts drawn each step
+        self._stage_winds = np.zeros((self.substeps, 3, 6))
+        self._stage_winds[...] = self._mean_wind
         self._m_mid = 0.5 * (lo + hi)
         self._m_half = 0.5 * (hi - lo)
         self._state: list[float] = []
@@ -413,21 +406,18 @@ class Airship6DOFEnv(AirshipPathEnv):
         return sd.to_transformed_state(x, self.params)
 
     def _integrate(self, t0: float, inputs: tuple[float, ...]) -> list[float]:
-        """One control period of RK4 (inputs held) and the SO(3) projection."""
-        wind = self.wind_sample if self.wind.has_gusts else self._mean_wind
-        if self.use_fast_path:
-            return rk4_step_fast(self._state, inputs, self._consts, wind, t0, self.dt,
-                                 self.substeps)
-        u = np.asarray(inputs, dtype=float)
-
-        def f(t: float, z: np.ndarray) -> np.ndarray:
-            W = np.asarray(wind(t) if callable(wind) else wind)
-            w = body_wind_3d(W, sd.attitude(z), z[15:18])
-            return sd.transformed_sixdof_rhs(z, u, self.params, w)
-
-        with np.errstate(all="ignore"):
-            z = rk4_step(f, t0, np.asarray(self._state), self.dt, self.substeps)
-            return sd.renormalize_attitude(z).tolist()
+        """One control period of RK4 (inputs held) and the SO(3) projection, compiled
+        (:func:`airship_gym.airship.sixdof_rates.transformed_rk4_step`); a gusty wind's
+        samples at the stages are drawn here."""
+        if self.wind.has_gusts:
+            h = self.dt / self.substeps
+            for j in range(self.substeps):
+                tj = t0 + j * h
+                for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
+                    self._stage_winds[j, stage] = self.wind_sample(t)
+        z = transformed_rk4_step(np.array(self._state), tuple(inputs), self._consts,
+                                 self._stage_winds, self.dt, self.substeps)
+        return z.tolist()
 
     def _observe(
         self, control: tuple[float, ...], diverged: bool

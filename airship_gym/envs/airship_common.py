@@ -166,8 +166,6 @@ class AirshipPathEnv(gym.Env):
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
-    use_fast_path: bool = True
-    """Step with the scalar (float) path of the physics (False: the shared numpy rhs)."""
 
     dt: float
     control_bounds: tuple[float, ...]
@@ -237,7 +235,4 @@ class AirshipPathEnv(gym.Env):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_figure"] = None  # matplotlib figures are rebuilt on demand
-        for name in ("_stepper", "_step_kernel"):  # compiled: looked up again on the next step
-            if name in state:
-                state[name] = None
         return state
