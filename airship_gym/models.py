@@ -14,6 +14,11 @@ Files of a model ``DIR/NAME.zip`` (written by ``train.train``, each atomically):
   ``replay_buffer`` (checkpoints of off-policy runs), ``residual`` (null or
   ``{"baseline", "scale", "options"}``);
 * the ``VecNormalize`` pickle named in the metadata.
+
+A model saved by RL Baselines3 Zoo (``logs/ALGO/ENV_N/ENV.zip`` with ``ENV/vecnormalize.pkl``,
+``ENV/config.yml`` and ``ENV/args.yml`` beside it, ``ENV`` the id with ``/`` as ``-``) loads
+the same way: :func:`zoo_metadata` reads that folder into the metadata above, and a zoo run
+directory resolves to its ``ENV.zip``.
 """
 
 from __future__ import annotations
@@ -103,19 +108,67 @@ def metadata_path(model_path: str | os.PathLike[str]) -> Path:
 
 
 def resolve_model_path(path: str | os.PathLike[str]) -> Path:
-    """A model zip from a zip path or a run directory (its ``model.zip``)."""
+    """A model zip from a zip path or a run directory (its ``model.zip``, or RL Zoo's
+    ``ENV.zip`` beside its ``ENV/`` folder)."""
     p = Path(path)
     if p.is_dir():
-        p = p / MODEL_FILE
+        zoo = [z for z in sorted(p.glob("*.zip")) if (p / z.stem / ZOO_CONFIG).is_file()]
+        p = p / MODEL_FILE if (p / MODEL_FILE).is_file() or not zoo else zoo[0]
     if not p.is_file():
         raise ValueError(f"policy {str(path)!r} is neither a baseline name nor a model file")
     return p
 
 
+ZOO_CONFIG = "config.yml"
+ZOO_RESIDUAL_WRAPPER = "train.residual.ResidualActionWrapper"
+
+
+def _zoo_yaml(path: Path) -> dict[str, Any]:
+    """A YAML file RL Zoo wrote (``yaml.dump`` of an ``OrderedDict``), as a plain dict."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    def ordered(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
+        return dict(loader.construct_sequence(node.value[0], deep=True))
+
+    Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+                           ordered)
+    try:
+        return yaml.load(path.read_text(encoding="utf-8"), Loader=Loader) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"RL Zoo file {str(path)!r} is unreadable: {exc}") from None
+
+
+def zoo_metadata(model_path: Path) -> dict[str, Any] | None:
+    """Our metadata for a model in RL Zoo's layout (None when ``model_path`` is not one)."""
+    folder = model_path.parent / model_path.stem
+    if not (folder / ZOO_CONFIG).is_file():
+        return None
+    config = _zoo_yaml(folder / ZOO_CONFIG)
+    args = _zoo_yaml(folder / "args.yml") if (folder / "args.yml").is_file() else {}
+    residual = None
+    wrappers = config.get("env_wrapper") or []
+    for item in wrappers if isinstance(wrappers, list) else [wrappers]:
+        if isinstance(item, dict) and ZOO_RESIDUAL_WRAPPER in item:
+            kw = dict(item[ZOO_RESIDUAL_WRAPPER] or {})
+            residual = {"baseline": kw.pop("baseline"), "scale": float(kw.pop("scale", 0.2)),
+                        "options": {k: v for k, v in kw.items() if k != "penalty"}}
+    stats = folder / "vecnormalize.pkl"
+    return {"algo": args.get("algo"), "env_id": args.get("env"),
+            "env_kwargs": config.get("env_kwargs") or {}, "residual": residual,
+            "vecnormalize": f"{folder.name}/{stats.name}" if stats.is_file() else None,
+            "source": "rl_zoo3"}
+
+
 def read_model_metadata(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Metadata of a model (an empty dict for a bare SB3 zip without one)."""
-    meta = metadata_path(resolve_model_path(path))
-    return read_json(meta, "model metadata") if meta.is_file() else {}
+    """Metadata of a model (RL Zoo's folder read as such; empty for a bare SB3 zip)."""
+    model_path = resolve_model_path(path)
+    meta = metadata_path(model_path)
+    if meta.is_file():
+        return read_json(meta, "model metadata")
+    return zoo_metadata(model_path) or {}
 
 
 # --------------------------------------------------------------------------- policies

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Create .venv and install airship-gym with every extra the tests and the main job need.
+# Create .venv and install airship-gym with every extra the tests and the main job need
+# (tune: optuna + rl_zoo3, cluster: ray; the integration tests exercise both).
 # torch==2.13.0 (CPU build) is installed first so the `train` extra's range is already met
 # and pip never pulls a multi-GB CUDA build.
 set -euo pipefail
@@ -12,6 +13,6 @@ STAMP=.venv/.airship-gym-installed
 if [ ! -f "$STAMP" ] || [ pyproject.toml -nt "$STAMP" ]; then
   .venv/bin/python -m pip install --quiet --upgrade pip
   .venv/bin/python -m pip install --quiet "torch==2.13.0"
-  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev,jit]"
+  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev,jit,tune,cluster]"
   touch "$STAMP"
 fi

@@ -7,6 +7,9 @@
 * :class:`AtomicCheckpointCallback` -- a ``CheckpointCallback`` (model, VecNormalize, replay
   buffer) whose files are written temp + ``os.replace`` and committed by a metadata JSON
   written last; old checkpoints are pruned.
+* :class:`SharedMetricsZooCallback` -- the same evaluation built as RL Zoo builds a
+  ``callback:`` of a hyperparameter file: from keyword arguments only (env id and env kwargs
+  are read from the training env).
 * :class:`SignalStop` -- SIGINT/SIGTERM set a flag; training stops at the next step so the
   caller can checkpoint and exit (a second signal aborts at once).
 """
@@ -15,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import re
 import signal
 import time
@@ -186,6 +190,8 @@ class SharedMetricsEvalCallback(EvalCallback):
     rate and return are appended to ``learning_curve.csv`` and TensorBoard (``eval/*``). The
     best model (fewest failures, then lowest metric) is saved as ``best_model.zip``. On
     resume, rows past the resumed timestep are dropped and the best score is restored.
+    ``out_dir=None`` writes no file. With an Optuna ``trial`` each evaluation is reported to
+    it (:meth:`trial_value`) and training stops once the trial's pruner says so (``pruned``).
     """
 
     def __init__(
@@ -194,34 +200,39 @@ class SharedMetricsEvalCallback(EvalCallback):
         env_kwargs: dict[str, Any],
         seeds: list[int],
         eval_freq: int,
-        out_dir: Path,
+        out_dir: Path | None,
         metadata: dict[str, Any],
         residual: dict[str, Any] | None = None,
         stop: SignalStop | None = None,
         window: tuple[float, float] | None = None,
         verbose: int = 0,
+        trial: Any = None,
     ) -> None:
         from airship_gym.suites import headline
 
         self.raw_eval_env = gym.make(env_id, **env_kwargs)
         super().__init__(self.raw_eval_env, n_eval_episodes=len(seeds), eval_freq=eval_freq,
-                         best_model_save_path=str(out_dir), deterministic=True,
-                         verbose=verbose, warn=False)
+                         best_model_save_path=None if out_dir is None else str(out_dir),
+                         deterministic=True, verbose=verbose, warn=False)
         self.seeds = list(seeds)
-        self.out_dir = Path(out_dir)
+        self.out_dir = None if out_dir is None else Path(out_dir)
+        self.trial = trial
+        self.pruned = False
         self.metadata = metadata
         self.residual = residual
         self.stop = stop
         self.window = window
         self.headline = headline(env_id)
         self._sign = 1.0 if self.headline.lower_is_better else -1.0
-        self.curve_path = self.out_dir / LEARNING_CURVE_FILE
+        self.curve_path = None if self.out_dir is None else self.out_dir / LEARNING_CURVE_FILE
         self.rows: list[dict[str, float]] = []
         self.best_score: tuple[float, float] = (np.inf, np.inf)
         self._t0 = time.monotonic()
         self._wall_offset = 0.0
 
     def _init_callback(self) -> None:  # the eval env is raw on purpose: no type warning
+        if self.out_dir is None:
+            return
         self.out_dir.mkdir(parents=True, exist_ok=True)
         resumed = int(self.model.num_timesteps)
         self.rows = [r for r in read_learning_curve(self.curve_path) if r["timesteps"] <= resumed]
@@ -274,14 +285,30 @@ class SharedMetricsEvalCallback(EvalCallback):
         if score < self.best_score:
             self.best_score = score
             self.best_mean_reward = row["episode_return"]
-            save_model_files(self.model, self.out_dir / "best_model.zip",
-                             {**self.metadata, "selected_by": key})
+            if self.out_dir is not None:
+                save_model_files(self.model, self.out_dir / "best_model.zip",
+                                 {**self.metadata, "selected_by": key})
         if self.verbose >= 1:
             print(f"eval t={self.num_timesteps}: {key}={row['metric']:.4g} "
                   f"fail={row['failure_rate']:.2f}")
         return row
 
+    @staticmethod
+    def trial_value(row: dict[str, float]) -> float:
+        """An evaluation as one number for Optuna: the headline metric when no episode failed,
+        else infinitely bad (``inf``; the study's direction follows the headline's)."""
+        return row["metric"] if row["failure_rate"] == 0 else math.inf
+
+    def _report(self, row: dict[str, float]) -> bool:
+        """Report ``row`` to the trial; False when the pruner stops it."""
+        value = self.trial_value(row)
+        self.trial.report(value if self._sign > 0 else -value, int(row["timesteps"]))
+        self.pruned = bool(self.trial.should_prune())
+        return not self.pruned
+
     def _write_curve(self) -> None:
+        if self.curve_path is None:
+            return
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=CURVE_FIELDS)
         writer.writeheader()
@@ -293,5 +320,66 @@ class SharedMetricsEvalCallback(EvalCallback):
 
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
-            self.evaluate_now()
+            row = self.evaluate_now()
+            if row is not None and self.trial is not None:
+                return self._report(row)
         return True
+
+
+class SharedMetricsZooCallback(BaseCallback):
+    """:class:`SharedMetricsEvalCallback` as a ``callback:`` entry of an RL Zoo file.
+
+    Zoo builds callbacks from keyword arguments only, before it knows the env, so the
+    evaluation is built at training start from the training env: its id and kwargs, plus
+    ``eval_env_kwargs``; a residual training env (``env_wrapper:``
+    :class:`~train.residual.ResidualActionWrapper`) is scored with its baseline. Seeds are
+    ``eval_seed .. eval_seed + eval_episodes - 1``; ``eval_freq`` counts env steps (divided by
+    ``n_envs`` as zoo does); ``out_dir`` (default none) receives the learning curve.
+    """
+
+    def __init__(
+        self,
+        eval_freq: int = 10_000,
+        eval_episodes: int = 3,
+        eval_seed: int = 10_000,
+        eval_env_kwargs: dict[str, Any] | None = None,
+        eval_window: tuple[float, float] | list[float] | None = None,
+        out_dir: str | None = None,
+        verbose: int = 0,
+    ) -> None:
+        super().__init__(verbose)
+        self.settings = {
+            "eval_freq": int(float(eval_freq)), "eval_episodes": int(eval_episodes),
+            "eval_seed": int(eval_seed), "eval_env_kwargs": dict(eval_env_kwargs or {}),
+            "eval_window": tuple(eval_window) if eval_window else None,
+        }
+        self.out_dir = out_dir
+        self.evaluation: SharedMetricsEvalCallback | None = None
+
+    def _init_callback(self) -> None:
+        from train.residual import ResidualActionWrapper
+
+        env = self.training_env
+        spec = env.get_attr("spec", [0])[0]
+        s = self.settings
+        residual = None
+        if env.env_is_wrapped(ResidualActionWrapper, [0])[0]:
+            wrapper = env.get_attr("residual_settings", [0])[0]
+            residual = {"baseline": wrapper["baseline"], "scale": wrapper["scale"],
+                        "options": wrapper["options"]}
+        self.evaluation = SharedMetricsEvalCallback(
+            spec.id, {**spec.kwargs, **s["eval_env_kwargs"]},
+            list(range(s["eval_seed"], s["eval_seed"] + s["eval_episodes"])),
+            max(s["eval_freq"] // env.num_envs, 1), None if self.out_dir is None else
+            Path(self.out_dir), {"env_id": spec.id}, residual, window=s["eval_window"],
+            verbose=self.verbose)
+        self.evaluation.init_callback(self.model)
+
+    def _on_training_start(self) -> None:
+        self.evaluation.on_training_start(self.locals, self.globals)
+
+    def _on_step(self) -> bool:
+        return self.evaluation.on_step()
+
+    def _on_training_end(self) -> None:
+        self.evaluation.raw_eval_env.close()

@@ -1,11 +1,14 @@
-"""Training configuration: RL-Zoo-style YAML hyperparameters, CLI overrides, SB3 kwargs.
+"""Training configuration: RL Zoo hyperparameter files, CLI overrides, SB3 kwargs.
 
-``train/hyperparams/{ppo,sac}.yml`` hold one block per env id. A block mixes the algorithm's
-constructor arguments (``n_steps``, ``batch_size``, ``learning_rate``, ``gamma``,
-``policy_kwargs``, ...) with the run keys of :data:`RUN_KEYS` (``n_envs``, ``n_timesteps``,
-``normalize``, evaluation and checkpoint cadence, residual settings). ``-p key=value``
-overrides any key (values parsed as YAML; ``policy_kwargs.net_arch=[64,64]`` sets a nested
-key). Schedules are written ``lin_3e-4`` (linear decay to 0), activations by name.
+``train/hyperparams/{ppo,sac}.yml`` are RL Baselines3 Zoo files (zoo trains with them as
+they are): one block per env id, and a ``default:`` block for any id without one (zoo's
+convention, followed here). :func:`load_hyperparams` reads a block into flat keys
+(:func:`train.zoo_format.flatten`: the SB3 constructor arguments plus the run keys of
+:data:`RUN_KEYS`; evaluation settings come from the ``callback`` entry's arguments, a
+residual from ``env_wrapper``) and adds ``train/hyperparams/run.yml``, the run keys zoo has
+no name for (checkpoint cadence, residual options). ``-p key=value`` overrides any flat key
+(values parsed as YAML; ``policy_kwargs.net_arch=[64,64]`` sets a nested key). Schedules are
+written ``lin_3e-4`` (linear decay to 0, as zoo), activations by name.
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ from typing import Any
 import yaml
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+RUN_SETTINGS_FILE = HYPERPARAMS_DIR / "run.yml"
+DEFAULT_BLOCK = "default"
 
 RUN_KEYS = {
     "n_envs": 1,
@@ -31,6 +36,7 @@ RUN_KEYS = {
     "eval_env_kwargs": {},
     "eval_window": None,
     "checkpoint_freq": 50_000,
+    "residual_baseline": None,
     "residual_scale": 0.2,
     "residual_options": {},
     "residual_penalty": 0.0,
@@ -40,19 +46,33 @@ RUN_KEYS = {
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu")
 
 
-def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
-    """The block of ``env_id`` in ``path`` (default ``train/hyperparams/<algo>.yml``)."""
-    file = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
+def _read_yaml(file: Path) -> dict[str, Any]:
     try:
-        table = yaml.safe_load(file.read_text(encoding="utf-8")) or {}
+        return yaml.safe_load(file.read_text(encoding="utf-8")) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ValueError(f"hyperparameter file {str(file)!r} is unreadable: {exc}") from None
-    if env_id not in table:
-        raise ValueError(
-            f"{file.name} has no block for {env_id!r} (has: {sorted(table)}); add one or pass "
-            "--hyperparams FILE"
-        )
-    return dict(table[env_id])
+
+
+def env_block(table: dict[str, Any], env_id: str, where: str) -> dict[str, Any]:
+    """The block of ``env_id`` in ``table``, else its ``default:`` block (RL Zoo's rule)."""
+    if env_id in table:
+        return dict(table[env_id] or {})
+    if DEFAULT_BLOCK in table:
+        return dict(table[DEFAULT_BLOCK] or {})
+    raise ValueError(f"{where} has no block for {env_id!r} and no {DEFAULT_BLOCK!r} block "
+                     f"(has: {sorted(table)}); add one or pass --hyperparams FILE")
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
+    """Flat keys of ``env_id``'s block in the zoo file ``path`` (default
+    ``train/hyperparams/<algo>.yml``) with its run settings from ``run.yml``."""
+    from train.zoo_format import flatten
+
+    file = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
+    block = flatten(env_block(_read_yaml(file), env_id, file.name))
+    settings = _read_yaml(RUN_SETTINGS_FILE).get(algo, {})
+    extra = env_block(settings, env_id, f"{RUN_SETTINGS_FILE.name} [{algo}]") if settings else {}
+    return {**extra, **block}
 
 
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:
@@ -138,6 +158,7 @@ def build_config(
     run = {k: hp.pop(k, default) for k, default in RUN_KEYS.items()}
     merged_env_kwargs = deep_merge(run["env_kwargs"] or {}, env_kwargs or {})
     residual = None
+    residual_on = residual_on or run["residual_baseline"]
     if residual_on:
         residual = {
             "baseline": residual_on,

@@ -42,6 +42,9 @@ class ResidualActionWrapper(gym.Wrapper):
         self.baseline_name = baseline
         self.scale = float(scale)
         self.baseline = make_baseline(baseline, env, **options)
+        self.residual_settings = {"baseline": baseline, "scale": self.scale,
+                                  "options": dict(options)}
+        """What an evaluator needs to rebuild the policy (as :mod:`airship_gym.models` does)."""
         self._obs: np.ndarray | None = None
         self._state: Any = None
         self._start = True

@@ -1,0 +1,153 @@
+"""RL Baselines3 Zoo: our hyperparameter files in zoo's loader, zoo's saved models scored by us."""
+
+import inspect
+import json
+import subprocess
+import sys
+from argparse import Namespace
+
+import pytest
+
+import airship_gym
+from train.config import HYPERPARAMS_DIR, build_config, load_hyperparams, sb3_kwargs
+from train.zoo_format import flatten, python_value
+
+rl_zoo3 = pytest.importorskip("rl_zoo3")
+PVTOL = "airship_gym/PVTOLTrack-v0"
+ALGOS = ("ppo", "sac")
+
+
+def zoo_hyperparams(algo: str, env_id: str):
+    """What RL Zoo's experiment manager passes to the SB3 constructor, and its run settings."""
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    manager = ExperimentManager(Namespace(), algo, env_id, "/nonexistent-zoo-logs",
+                                config=str(HYPERPARAMS_DIR / f"{algo}.yml"))
+    hyperparams, _ = manager.read_hyperparameters()
+    kwargs, wrapper, callbacks, _ = manager._preprocess_hyperparams(hyperparams)
+    return manager, kwargs, wrapper, callbacks
+
+
+@pytest.mark.parametrize("env_id", airship_gym.ENV_IDS)
+@pytest.mark.parametrize("algo", ALGOS)
+def test_zoo_loader_reads_every_block_into_valid_constructor_arguments(algo, env_id):
+    import stable_baselines3 as sb3
+
+    from train.callbacks import SharedMetricsZooCallback
+
+    manager, kwargs, wrapper, callbacks = zoo_hyperparams(algo, env_id)
+    cls = getattr(sb3, algo.upper())
+    accepted = set(inspect.signature(cls.__init__).parameters)
+    assert set(kwargs) <= accepted, set(kwargs) - accepted
+    assert wrapper is None
+    assert [type(c) for c in callbacks] == [SharedMetricsZooCallback]
+    assert manager.normalize and manager.normalize_kwargs["clip_obs"] == 10.0
+    ours = build_config(algo, env_id, load_hyperparams(algo, env_id))
+    assert ours.total_timesteps == manager.n_timesteps and ours.n_envs == manager.n_envs
+    assert ours.env_kwargs == manager.env_kwargs
+    assert {**ours.normalize_kwargs, "gamma": ours.algo_kwargs["gamma"]} == \
+        manager.normalize_kwargs
+    assert callbacks[0].settings["eval_freq"] == ours.eval_freq
+    ours_kwargs = sb3_kwargs(ours)
+    assert set(ours_kwargs) == set(kwargs) - {"policy"}
+    assert ours_kwargs["policy_kwargs"] == kwargs["policy_kwargs"]  # nn classes, both sides
+
+
+def test_an_env_without_a_block_gets_the_default_block():
+    sixdof = "airship_gym/Airship6DOF-v0"
+    import yaml
+
+    table = yaml.safe_load((HYPERPARAMS_DIR / "ppo.yml").read_text())
+    assert sixdof not in table
+    assert load_hyperparams("ppo", sixdof) == load_hyperparams("ppo", "Other-v0")
+    cfg = build_config("ppo", sixdof, load_hyperparams("ppo", sixdof))
+    assert cfg.algo_kwargs["n_steps"] == table["default"]["n_steps"]
+
+
+def test_missing_block_without_default_is_a_clear_error(tmp_path):
+    f = tmp_path / "ppo.yml"
+    f.write_text(f"{PVTOL}:\n  n_timesteps: 10\n")
+    with pytest.raises(ValueError, match="no block for 'X-v0' and no 'default'"):
+        load_hyperparams("ppo", "X-v0", f)
+
+
+def test_zoo_python_strings_read_without_eval():
+    assert python_value("dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-2.0)") \
+        == {"net_arch": [64, 64], "activation_fn": "tanh", "log_std_init": -2.0}
+    assert python_value("{'norm_obs': True, 'norm_reward': False}") == {
+        "norm_obs": True, "norm_reward": False}
+    assert python_value("dict(net_arch=dict(pi=[64], vf=[64]))") == {
+        "net_arch": {"pi": [64], "vf": [64]}}
+    with pytest.raises(ValueError, match="as RL Zoo writes it"):
+        python_value("__import__('os').system('true')")
+
+
+def test_env_wrapper_entry_is_our_residual_and_others_are_refused():
+    flat = flatten({"env_wrapper": [{"train.residual.ResidualActionWrapper": {
+        "baseline": "iid-lqr", "scale": 0.1, "model_epsilon": 0.5}}], "normalize": True})
+    assert flat["residual_baseline"] == "iid-lqr" and flat["residual_scale"] == 0.1
+    assert flat["residual_options"] == {"model_epsilon": 0.5} and flat["normalize"] is True
+    cfg = build_config("ppo", PVTOL, flat)
+    assert cfg.residual == {"baseline": "iid-lqr", "scale": 0.1,
+                            "options": {"model_epsilon": 0.5}}
+    with pytest.raises(ValueError, match=r"not supported by train\.train"):
+        flatten({"env_wrapper": "rl_zoo3.wrappers.TimeFeatureWrapper"})
+
+
+def zoo_train(tmp_path, *extra: str) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", PVTOL,
+           "--gym-packages", "airship_gym", "-conf", str(HYPERPARAMS_DIR / "ppo.yml"),
+           "-n", "256", "--eval-freq", "-1", "--seed", "0", "--log-folder",
+           str(tmp_path / "logs"), "--env-kwargs", "episode_duration:2.0",
+           "-params", "n_steps:32", "batch_size:64", "n_epochs:1", *extra]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.integration
+def test_zoo_trained_model_is_scored_by_evaluate_and_compare(tmp_path, capsys):
+    from airship_gym.cli import main
+
+    proc = zoo_train(tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    run = tmp_path / "logs" / "ppo" / "airship_gym-PVTOLTrack-v0_1"
+    assert (run / "airship_gym-PVTOLTrack-v0.zip").is_file()
+    assert (run / "airship_gym-PVTOLTrack-v0" / "vecnormalize.pkl").is_file()
+    kw = json.dumps({"episode_duration": 2.0})
+    assert main(["evaluate", "--env", PVTOL, "--policy", str(run), "--env-kwargs", kw,
+                 "--json"]) == 0
+    scored = json.loads(capsys.readouterr().out)
+    assert scored["episodes"] == 1 and scored["rms_tracking_error"] > 0
+    assert main(["compare", "--env", PVTOL, "--suite", "smoke", "--conditions", "nominal",
+                 "--baselines", "iid-lqr", "--models", f"zoo={run}", "--no-progress",
+                 "--json"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert set(table["summary"]) == {"iid-lqr", "zoo"}
+
+
+@pytest.mark.integration
+def test_zoo_residual_model_is_scored_with_its_baseline(tmp_path):
+    import gymnasium as gym
+
+    from airship_gym.models import load_model_policy
+
+    wrapper = ("env_wrapper:[{'train.residual.ResidualActionWrapper': "
+               "{'baseline': 'iid-lqr', 'scale': 0.1, 'model_epsilon': 0.5}}]")
+    proc = zoo_train(tmp_path, wrapper)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    run = tmp_path / "logs" / "ppo" / "airship_gym-PVTOLTrack-v0_1"
+    policy = load_model_policy(run, gym.make(PVTOL, episode_duration=2.0))
+    assert policy.baseline is not None and policy.residual_scale == 0.1
+    assert policy.metadata["residual"]["options"] == {"model_epsilon": 0.5}
+
+
+@pytest.mark.integration
+def test_train_cli_on_an_env_without_a_block_uses_the_default(tmp_path):
+    from train.train import main
+
+    rc = main(["--algo", "ppo", "--env", "airship_gym/Airship6DOF-v0", "--timesteps", "64",
+               "--n-envs", "1", "--no-progress-bar", "--out", str(tmp_path / "run"),
+               "-p", "n_steps=64", "-p", "batch_size=32", "-p", "n_epochs=1",
+               "-p", "eval_freq=1000000",
+               "-p", "env_kwargs={segment_duration: 5.0, transition_time: 2.0}"])
+    assert rc == 0
+    assert json.loads((tmp_path / "run" / "model.json").read_text())["complete"] is True

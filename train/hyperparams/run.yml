@@ -1,0 +1,24 @@
+# Run settings of `airship-gym train` that RL Zoo has no key for (zoo never reads this file):
+# checkpoint cadence and the residual options of `--residual-on BASELINE` (zoo users pass the
+# residual as `env_wrapper`, see docs/rl-zoo.md). Keyed by algorithm, then env id, with a
+# `default:` block as in ppo.yml / sac.yml; keys and defaults: train/config.py RUN_KEYS.
+
+ppo:
+  default:
+    checkpoint_freq: 100000
+    residual_scale: 0.2         # --residual-on: correction of at most 20 % of each range
+  airship_gym/PVTOLTrack-v0:
+    checkpoint_freq: 100000
+    residual_scale: 0.2
+    residual_options: {model_epsilon: 0.5}   # iid-lqr designed for the nominal plant
+  airship_gym/AirshipGlide-v0:
+    checkpoint_freq: 100000
+    # residual on pd, 300k steps (measured): return -432 -> -268 in wind, but segment-end
+    # errors grew from 0.04 deg to 1.8 deg: the reward's path-distance term trades glide angle
+    # for path in wind. A smaller scale (0.05) bounds that trade -- untested next step.
+    residual_scale: 0.2
+
+sac:
+  default:
+    checkpoint_freq: 10000
+    residual_scale: 0.2
