@@ -17,6 +17,7 @@ COMMAND_MODULES = [
     "airship_gym.commands.train",
     "airship_gym.commands.compare",
     "airship_gym.commands.benchmark",
+    "airship_gym.commands.tune",
     "airship_gym.commands.bench",
     "airship_gym.commands.equilibrium",
     "airship_gym.commands.linearize",

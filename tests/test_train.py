@@ -44,8 +44,8 @@ def test_config_splits_run_keys_from_sb3_kwargs():
     assert cfg.n_envs == 2 and cfg.total_timesteps == 1000
     assert cfg.algo_kwargs["n_steps"] == 32 and "n_envs" not in cfg.algo_kwargs
     assert cfg.env_kwargs["epsilon"] == 0.6 and "initial_state_noise" in cfg.env_kwargs
-    with pytest.raises(ValueError, match="no block"):
-        load_hyperparams("ppo", "CartPole-v1")
+    # an id without a block gets the file's `default:` block (RL Zoo's rule; test_zoo.py)
+    assert load_hyperparams("ppo", "CartPole-v1")["n_steps"] == 1024
 
 
 @pytest.mark.parametrize("env_id", [PVTOL, GLIDE])

@@ -21,6 +21,7 @@ import io
 import math
 import re
 import signal
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -97,6 +98,8 @@ class SignalStop:
     def __init__(self) -> None:
         self.signum: int | None = None
         self._previous: dict[int, Any] = {}
+        if threading.current_thread() is not threading.main_thread():
+            return  # signals reach the main thread only (e.g. a Ray or Optuna worker thread)
         for sig in (signal.SIGINT, signal.SIGTERM):
             self._previous[sig] = signal.signal(sig, self._handle)
 
@@ -293,16 +296,14 @@ class SharedMetricsEvalCallback(EvalCallback):
                   f"fail={row['failure_rate']:.2f}")
         return row
 
-    @staticmethod
-    def trial_value(row: dict[str, float]) -> float:
+    def trial_value(self, row: dict[str, float]) -> float:
         """An evaluation as one number for Optuna: the headline metric when no episode failed,
-        else infinitely bad (``inf``; the study's direction follows the headline's)."""
-        return row["metric"] if row["failure_rate"] == 0 else math.inf
+        else infinitely bad (the study's direction is the headline's)."""
+        return row["metric"] if row["failure_rate"] == 0 else self._sign * math.inf
 
     def _report(self, row: dict[str, float]) -> bool:
         """Report ``row`` to the trial; False when the pruner stops it."""
-        value = self.trial_value(row)
-        self.trial.report(value if self._sign > 0 else -value, int(row["timesteps"]))
+        self.trial.report(self.trial_value(row), int(row["timesteps"]))
         self.pruned = bool(self.trial.should_prune())
         return not self.pruned
 

@@ -176,8 +176,12 @@ def read_sessions(run_dir: str | Path) -> list[dict[str, Any]]:
 
 
 def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False,
-          progress_bar: bool = True, verbose: int = 0) -> dict[str, Any]:
-    """Run (or continue) training; returns a summary with ``status`` and ``exit_code``."""
+          progress_bar: bool = True, verbose: int = 0, trial: Any = None) -> dict[str, Any]:
+    """Run (or continue) training; returns a summary with ``status`` and ``exit_code``.
+
+    With an Optuna ``trial`` every evaluation is reported to it and a pruned run ends with
+    status ``"pruned"`` (no final model).
+    """
     import torch
     from stable_baselines3.common.callbacks import CallbackList
 
@@ -213,7 +217,7 @@ def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False,
         cfg.env_id, {**cfg.env_kwargs, **cfg.eval_env_kwargs},
         list(range(cfg.eval_seed, cfg.eval_seed + cfg.eval_episodes)),
         max(cfg.eval_freq // cfg.n_envs, 1), run_dir, metadata, cfg.residual, stop,
-        window=cfg.eval_window, verbose=verbose,
+        window=cfg.eval_window, verbose=verbose, trial=trial,
     )
     t0 = time.monotonic()
     try:
@@ -231,6 +235,8 @@ def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False,
         }
         if stop.requested:
             summary.update(status="interrupted", exit_code=128 + int(stop.signum))
+        elif evaluator.pruned:
+            summary.update(status="pruned", exit_code=0, final_eval=evaluator.rows[-1])
         else:
             if not evaluator.rows or evaluator.rows[-1]["timesteps"] < model.num_timesteps:
                 evaluator.evaluate_now()

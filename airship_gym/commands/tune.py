@@ -1,0 +1,66 @@
+"""``airship-gym tune``: Optuna search of a block's hyperparameters (see :mod:`train.tune`)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("tune", help="hyperparameter search on the shared metric (Optuna; "
+                                    "resumable: rerun with the same storage)")
+    p.add_argument("--env", required=True, help="env id, e.g. airship_gym/PVTOLTrack-v0")
+    p.add_argument("--algo", required=True, choices=("ppo", "sac"))
+    p.add_argument("--trials", type=int, default=20, help="trials of the study (all workers)")
+    p.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="stop starting trials after S seconds (per worker)")
+    p.add_argument("--timesteps", type=float, default=None,
+                   help="budget per trial (default: the block's n_timesteps)")
+    p.add_argument("--evaluations", type=int, default=4,
+                   help="evaluations per trial, each reported to the median pruner")
+    p.add_argument("--storage", default=None, metavar="URL",
+                   help="Optuna storage: FILE.log (journal, one machine) or an RDB URL "
+                        "(default OUT/study.log)")
+    p.add_argument("--study-name", default=None, help="default <algo>-<env>")
+    p.add_argument("--workers", type=int, default=1,
+                   help="parallel workers sharing the storage (processes, or Ray tasks)")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="run the workers as Ray tasks: a local instance, or join ADDRESS "
+                        "(auto, ray://host:port)")
+    p.add_argument("--out", default=None, help="trials and results (default runs/tune/...)")
+    p.add_argument("--seed", type=int, default=0, help="sampler and training seed")
+    p.add_argument("--env-kwargs", default=None, help="JSON object of training env kwargs")
+    p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="fixed hyperparameter override under every trial")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from airship_gym.commands.evaluate import parse_json_dict
+    from airship_gym.commands.output import print_json
+    from train.benchmark import env_short
+    from train.config import parse_overrides
+    from train.tune import TuneConfig, load_summary, run_tune
+
+    if args.trials < 1:
+        raise ValueError(f"--trials must be >= 1, got {args.trials}")
+    name = args.study_name or f"{args.algo}-{env_short(args.env)}"
+    out = Path(args.out or Path("runs") / "tune" / name).resolve()
+    cfg = TuneConfig(
+        algo=args.algo, env_id=args.env, out=str(out),
+        storage=args.storage or str(out / "study.log"), study_name=name, trials=args.trials,
+        timesteps=int(args.timesteps) if args.timesteps else None,
+        evaluations=args.evaluations, seed=args.seed, overrides=parse_overrides(args.param),
+        env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs), timeout=args.timeout,
+    )
+    rc = run_tune(cfg, workers=args.workers, ray=args.ray)
+    if rc != 0:
+        return rc
+    summary = load_summary(out)
+    if args.json:
+        print_json(summary)
+    else:
+        print((out / "summary.md").read_text(encoding="utf-8"))
+        print(f"best block: {out / 'best.yml'}")
+    return 0

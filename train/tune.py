@@ -1,0 +1,319 @@
+"""Hyperparameter search on the shared metric (``airship-gym tune``).
+
+An Optuna study: RL Zoo's search space of the algorithm (``rl_zoo3.hyperparams_opt``: the
+same sampler functions and zoo-spelled results as ``rl_zoo3.train -optimize``), the TPE
+sampler and the median pruner that zoo uses. The objective is *ours*: each trial is a
+:func:`train.train.train` run of the env's shipped block with the sampled keys on top, whose
+:class:`~train.callbacks.SharedMetricsEvalCallback` reports the headline metric (the suite's
+unit, failed evaluations infinitely bad) to the pruner; the trial's value is its last
+evaluation. Zoo's own ``-optimize`` cannot take this metric: its objective returns the mean
+episode return of its ``TrialEvalCallback`` (docs/rl-zoo.md).
+
+Workers share one storage: a journal file (``*.log``, one machine; SQLite locks under
+parallel writers) or an RDB URL (``postgresql://...``, a cluster). ``workers`` processes, or
+Ray tasks with ``ray_address``, each run trials until ``trials`` are finished or running.
+Rerunning with the same storage continues the study. The driver then writes ``OUT/best.yml``
+(the best trial as a ready zoo block), ``summary.json`` / ``summary.md`` (best value, the
+shipped block's value at the same budget, parameter importances) and ``trials.csv`` /
+``trials.json``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from airship_gym.models import atomic_write_json, atomic_write_text, read_json
+from train.config import HYPERPARAMS_DIR, build_config, deep_merge, env_block, load_hyperparams
+
+STUDY_COUNTED = ("COMPLETE", "PRUNED", "RUNNING")
+"""Trial states that count toward ``trials`` (a FAIL, e.g. an interrupted trial, is rerun)."""
+
+
+@dataclass
+class TuneConfig:
+    """One study: what is tuned, on what budget, where it is stored."""
+
+    algo: str
+    env_id: str
+    out: str
+    storage: str
+    study_name: str
+    trials: int = 20
+    timesteps: int | None = None
+    evaluations: int = 4
+    seed: int = 0
+    overrides: dict[str, Any] = field(default_factory=dict)
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    timeout: float | None = None
+    startup_trials: int = 5
+
+
+def open_study(cfg: TuneConfig):
+    """Create or load the study (TPE sampler, median pruner; direction of the headline)."""
+    import optuna
+
+    from airship_gym.suites import headline
+
+    storage: Any = cfg.storage
+    if storage.endswith(".log"):
+        Path(storage).parent.mkdir(parents=True, exist_ok=True)
+        storage = optuna.storages.JournalStorage(
+            optuna.storages.journal.JournalFileBackend(storage))
+    budget = _budget(cfg)
+    return optuna.create_study(
+        storage=storage, study_name=cfg.study_name, load_if_exists=True,
+        direction="minimize" if headline(cfg.env_id).lower_is_better else "maximize",
+        sampler=optuna.samplers.TPESampler(n_startup_trials=cfg.startup_trials, seed=cfg.seed,
+                                           multivariate=True),
+        pruner=optuna.pruners.MedianPruner(n_startup_trials=cfg.startup_trials,
+                                           n_warmup_steps=budget // 3),
+    )
+
+
+def _budget(cfg: TuneConfig) -> int:
+    base = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg))
+    return int(cfg.timesteps or base.total_timesteps)
+
+
+def _base_hyperparams(cfg: TuneConfig) -> dict[str, Any]:
+    return deep_merge(load_hyperparams(cfg.algo, cfg.env_id), cfg.overrides)
+
+
+def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
+    """Zoo's sampled hyperparameters as flat JSON keys (activation names, not classes).
+
+    PPO's rollout (``n_steps`` x ``n_envs``) is capped to the trial budget so a short study's
+    trial is not one oversized rollout; the value used is what the trial records.
+    """
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+
+    from train.zoo_format import ACTIVATION_NAMES
+
+    base = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg))
+    extra = {"using_her_replay_buffer": False, "her_kwargs": {}}
+    params = HYPERPARAMS_SAMPLER[cfg.algo](trial, 0, base.n_envs, extra)
+    pk = dict(params.pop("policy_kwargs", {}) or {})
+    if "activation_fn" in pk:
+        pk["activation_fn"] = ACTIVATION_NAMES[pk["activation_fn"].__name__]
+    params["policy_kwargs"] = pk
+    if "n_steps" in params:
+        params["n_steps"] = max(8, min(params["n_steps"], _budget(cfg) // base.n_envs))
+        params["batch_size"] = min(params["batch_size"], params["n_steps"] * base.n_envs)
+    return params
+
+
+def objective(trial: Any, cfg: TuneConfig) -> float:
+    """Train one trial; its last evaluation's value (pruned trials raise ``TrialPruned``)."""
+    import optuna
+
+    from train.train import train
+
+    params = sample(trial, cfg)
+    budget = _budget(cfg)
+    cadence = max(budget // max(cfg.evaluations, 1), 1)
+    overrides = deep_merge(params, {"eval_freq": cadence, "checkpoint_freq": budget})
+    run = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg), overrides, seed=cfg.seed,
+                       timesteps=budget, env_kwargs=cfg.env_kwargs)
+    trial.set_user_attr("hyperparams", params)
+    summary = train(run, Path(cfg.out) / "trials" / f"trial_{trial.number}", progress_bar=False,
+                    trial=trial)
+    if summary["status"] == "interrupted":
+        raise KeyboardInterrupt  # the trial is marked FAIL and rerun by the next session
+    if summary["status"] == "pruned":
+        raise optuna.TrialPruned()
+    row = summary["final_eval"]
+    return row["metric"] if row["failure_rate"] == 0 else _worst(cfg)
+
+
+def _worst(cfg: TuneConfig) -> float:
+    from airship_gym.suites import headline
+
+    return math.inf if headline(cfg.env_id).lower_is_better else -math.inf
+
+
+def counted(study: Any) -> int:
+    """Trials that count toward the study's size."""
+    import optuna
+
+    states = [getattr(optuna.trial.TrialState, s) for s in STUDY_COUNTED]
+    return len(study.get_trials(deepcopy=False, states=states))
+
+
+def run_worker(cfg_dict: dict[str, Any]) -> int:
+    """One worker: trials until ``trials`` are counted in the study; returns that count."""
+    import optuna
+    import torch
+
+    torch.set_num_threads(1)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    _sigterm_interrupts()
+    cfg = TuneConfig(**cfg_dict)
+    study = open_study(cfg)
+    if counted(study) < cfg.trials:
+        states = tuple(getattr(optuna.trial.TrialState, s) for s in STUDY_COUNTED)
+        study.optimize(lambda t: objective(t, cfg), timeout=cfg.timeout, gc_after_trial=True,
+                       callbacks=[optuna.study.MaxTrialsCallback(cfg.trials, states=states)],
+                       catch=(ValueError,))
+    return counted(study)
+
+
+def _sigterm_interrupts() -> None:
+    """SIGTERM between trials ends the worker as Ctrl-C does (a running trial -> FAIL, so a
+    rerun repeats it); during training :class:`~train.callbacks.SignalStop` handles it."""
+    import signal
+    import threading
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, interrupt)
+
+
+def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
+    """Run the study's workers (processes, or Ray tasks with ``ray`` = ``"local"`` or a
+    cluster address), then write its results."""
+    payload = asdict(cfg)
+    try:
+        if ray is not None:
+            from train.ray_tasks import ray_map
+
+            ray_map(run_worker, [(payload,)] * max(workers, 1),
+                    None if ray == "local" else ray)
+        elif workers <= 1:
+            run_worker(payload)
+        else:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+                list(pool.map(run_worker, [payload] * workers))
+    except KeyboardInterrupt:
+        print("tune: interrupted; rerun the same command to continue the study",
+              file=sys.stderr)
+        return 130
+    write_results(cfg)
+    return 0
+
+
+def shipped_value(cfg: TuneConfig) -> dict[str, Any] | None:
+    """The shipped block's last evaluation at the study's budget (trained once, then cached)."""
+    from train.train import run_status, train
+
+    run_dir = Path(cfg.out) / "shipped"
+    budget = _budget(cfg)
+    cadence = max(budget // max(cfg.evaluations, 1), 1)
+    run = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg),
+                       {"eval_freq": cadence, "checkpoint_freq": budget}, seed=cfg.seed,
+                       timesteps=budget, env_kwargs=cfg.env_kwargs)
+    status = run_status(run_dir, budget)
+    summary = train(run, run_dir, resume=status != "new", progress_bar=False)
+    if summary["status"] != "complete":
+        return None
+    curve = (run_dir / "learning_curve.csv").read_text().splitlines()
+    last = dict(zip(curve[0].split(","), map(float, curve[-1].split(",")), strict=True))
+    return {"metric": last["metric"], "failure_rate": last["failure_rate"]}
+
+
+def zoo_block(cfg: TuneConfig, params: dict[str, Any]) -> dict[str, Any]:
+    """The env's shipped zoo block with ``params`` in zoo's spelling (ready for ``-conf``)."""
+    import yaml
+
+    from train.zoo_format import ACTIVATION_NAMES
+
+    file = HYPERPARAMS_DIR / f"{cfg.algo}.yml"
+    block = env_block(yaml.safe_load(file.read_text(encoding="utf-8")), cfg.env_id, file.name)
+    params = dict(params)
+    pk = params.pop("policy_kwargs", {}) or {}
+    if pk:
+        from train.zoo_format import python_value
+
+        old = python_value(block.get("policy_kwargs") or "dict()")
+        merged = {**old, **pk}
+        names = {v: k for k, v in ACTIVATION_NAMES.items()}
+        text = ", ".join(f"{k}=nn.{names[v]}" if k == "activation_fn" else f"{k}={v!r}"
+                         for k, v in merged.items())
+        block["policy_kwargs"] = f"dict({text})"
+    return {**block, **params}
+
+
+def write_results(cfg: TuneConfig) -> dict[str, Any]:
+    """``best.yml``, ``summary.json``/``.md``, ``trials.csv``/``.json`` under ``cfg.out``."""
+    import optuna
+    import yaml
+
+    from airship_gym.commands.output import markdown_table
+
+    study = open_study(cfg)
+    out = Path(cfg.out)
+    complete = study.get_trials(deepcopy=False,
+                                states=[optuna.trial.TrialState.COMPLETE])
+    table = trials_table(study)
+    atomic_write_text(out / "trials.csv", _csv(table))
+    atomic_write_json(out / "trials.json", table)
+    summary: dict[str, Any] = {
+        "study": cfg.study_name, "storage": cfg.storage, "algo": cfg.algo,
+        "env_id": cfg.env_id, "direction": study.direction.name.lower(),
+        "timesteps_per_trial": _budget(cfg),
+        "trials": {s.name.lower(): len(study.get_trials(deepcopy=False, states=[s]))
+                   for s in optuna.trial.TrialState},
+        "shipped": shipped_value(cfg),
+    }
+    if complete:
+        best = study.best_trial
+        summary.update(best_value=best.value, best_trial=best.number, best_params=best.params,
+                       best_hyperparams=best.user_attrs.get("hyperparams", {}))
+        try:
+            importances = optuna.importance.get_param_importances(study)
+        except (RuntimeError, ValueError):  # fewer than 2 finite complete trials
+            importances = {}
+        summary["importances"] = {k: float(v) for k, v in importances.items()}
+        block = zoo_block(cfg, summary["best_hyperparams"])
+        header = (f"# best trial {best.number} of study {cfg.study_name!r} "
+                  f"({cfg.storage}): value {best.value:.6g} at {_budget(cfg)} timesteps\n")
+        atomic_write_text(out / "best.yml",
+                          header + yaml.safe_dump({cfg.env_id: block}, sort_keys=False))
+    atomic_write_json(out / "summary.json", summary)
+    keys = sorted({k for t in study.trials for k in t.params})
+    md = [f"# Tuning {cfg.algo} on {cfg.env_id}", "",
+          f"best value {summary.get('best_value')} (trial {summary.get('best_trial')}); "
+          f"shipped block: {summary['shipped']}", "",
+          markdown_table(["parameter", "importance"],
+                         list(summary.get("importances", {}).items())), "",
+          markdown_table(["trial", "state", "value", "seconds", *keys],
+                         [[r["number"], r["state"], r["value"], r["seconds"],
+                           *(r.get(k) for k in keys)] for r in table])]
+    atomic_write_text(out / "summary.md", "\n".join(md) + "\n")
+    return summary
+
+
+def trials_table(study: Any) -> list[dict[str, Any]]:
+    """One row per trial: number, state, value, wall seconds, sampled parameters."""
+    rows = []
+    for t in study.trials:
+        seconds = ((t.datetime_complete - t.datetime_start).total_seconds()
+                   if t.datetime_complete and t.datetime_start else None)
+        rows.append({"number": t.number, "state": t.state.name, "value": t.value,
+                     "seconds": seconds, **t.params})
+    return rows
+
+
+def _csv(rows: list[dict[str, Any]]) -> str:
+    import csv
+    import io
+
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=fields)
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def load_summary(out: str | Path) -> dict[str, Any]:
+    """The ``summary.json`` a study wrote."""
+    return read_json(Path(out) / "summary.json", "tuning summary")
