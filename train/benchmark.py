@@ -11,10 +11,14 @@ the generated section of ``docs/benchmarks.md``.
 
 SIGINT/SIGTERM: the runs in flight checkpoint and stop; nothing new starts; rerun the same
 command to continue.
+
+``ray`` (``"local"`` or a cluster address) runs the same plan as Ray tasks
+(:mod:`train.ray_benchmark`): same commands, caches and outputs, gathered to the driver.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
@@ -131,8 +135,13 @@ def run_benchmark(
     env_kwargs: dict[str, dict[str, Any]] | None = None,
     dry_run: bool = False,
     progress: bool = True,
+    only: list[str] | None = None,
+    ray: str | None = None,
 ) -> int:
-    """Run (or continue) the benchmark; returns an exit code (``128 + signum`` if cut)."""
+    """Run (or continue) the benchmark; returns an exit code (``128 + signum`` if cut).
+
+    ``only``: run names of the plan to keep (e.g. ``["ppo-s0"]``); ``ray``: run on Ray.
+    """
     import airship_gym
     from airship_gym import suites
     from airship_gym.comparison import PolicySpec, compare, write_outputs
@@ -144,6 +153,12 @@ def run_benchmark(
     params = list(params or [])
     out, results = Path(out), Path(results)
     runs = plan(env_ids)
+    if only:
+        unknown = set(only) - {r.name for r in runs}
+        if unknown:
+            raise ValueError(f"--runs: {sorted(unknown)} not in the plan "
+                             f"({sorted({r.name for r in runs})})")
+        runs = [r for r in runs if r.name in only]
     commands = {r: train_command(r, out / env_short(r.env_id) / r.name, budget_scale, params,
                                  (env_kwargs or {}).get(r.env_id)) for r in runs}
     if dry_run:
@@ -157,11 +172,15 @@ def run_benchmark(
     previous = {s: signal.signal(s, children.handle) for s in (signal.SIGINT, signal.SIGTERM)}
     child_env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
+    def complete(r: BenchmarkRun) -> bool:
+        steps = budget(r, budget_scale, params)["timesteps"]
+        return run_status(out / env_short(r.env_id) / r.name, steps) == "complete"
+
     def execute(r: BenchmarkRun) -> int:
         run_dir = out / env_short(r.env_id) / r.name
         if children.signum is not None:
             return -1
-        if run_status(run_dir, budget(r, budget_scale, params)["timesteps"]) == "complete":
+        if complete(r):
             return 0
         run_dir.mkdir(parents=True, exist_ok=True)
         cmd = train_command(r, run_dir, budget_scale, params, (env_kwargs or {}).get(r.env_id))
@@ -179,31 +198,50 @@ def run_benchmark(
         return rc
 
     try:
-        with ThreadPoolExecutor(max(jobs, 1)) as pool:
-            codes = dict(zip(runs, pool.map(execute, runs), strict=True))
-        if children.signum is not None:
-            print("benchmark: interrupted; rerun the same command to continue", file=sys.stderr)
-            return 128 + children.signum
-        failed = [r.name for r, c in codes.items() if c != 0]
-        if failed:
-            print(f"benchmark: runs failed: {failed} (see their train.log)", file=sys.stderr)
-            return 1
-        sections = []
-        for env_id in env_ids:
-            short = env_short(env_id)
-            env_runs = [r for r in runs if r.env_id == env_id]
-            specs = [PolicySpec.baseline(n) for n in baseline_names(env_id)]
-            specs += [PolicySpec.model(f"{r.name}={out / short / r.name}") for r in env_runs]
-            conditions = suites.suite(env_id, suite_name)
-            result = compare(env_id, specs, conditions, episodes=episodes, jobs=jobs,
-                             progress=progress, suite_name=suite_name,
-                             cache_dir=out / short / "compare-cache")
-            write_outputs(result, results / short)
-            sections.append(_section(env_id, result, env_runs, out, results, budget_scale,
-                                     params, env_kwargs, suite_name, episodes))
-        if doc is not None:
-            write_doc_section(Path(doc), "\n\n".join(sections), budget_scale)
-        return 0
+        with contextlib.ExitStack() as stack:
+            if ray is None:
+                with ThreadPoolExecutor(max(jobs, 1)) as pool:
+                    codes = dict(zip(runs, pool.map(execute, runs), strict=True))
+            else:
+                from train.ray_benchmark import fill_compare_cache, train_on_ray
+                from train.ray_tasks import ray_session
+
+                session = stack.enter_context(
+                    ray_session(None if ray == "local" else ray, num_cpus=max(jobs, 1)))
+                for s in previous:  # ours again, over any Ray installed
+                    signal.signal(s, children.handle)
+                todo = [r for r in runs if not complete(r)]
+                codes = {r: 0 for r in runs}
+                codes.update(train_on_ray(session, todo, {r: out / env_short(r.env_id) / r.name
+                                                          for r in todo}, budget_scale, params,
+                                          env_kwargs, lambda: children.signum is not None))
+            if children.signum is not None:
+                print("benchmark: interrupted; rerun the same command to continue",
+                      file=sys.stderr)
+                return 128 + children.signum
+            failed = [r.name for r, c in codes.items() if c != 0]
+            if failed:
+                print(f"benchmark: runs failed: {failed} (see their train.log)", file=sys.stderr)
+                return 1
+            sections = []
+            for env_id in env_ids:
+                short = env_short(env_id)
+                env_runs = [r for r in runs if r.env_id == env_id]
+                specs = [PolicySpec.baseline(n) for n in baseline_names(env_id)]
+                specs += [PolicySpec.model(f"{r.name}={out / short / r.name}") for r in env_runs]
+                conditions = suites.suite(env_id, suite_name)
+                if ray is not None:
+                    fill_compare_cache(session, env_id, specs, conditions, episodes,
+                                       out / short / "compare-cache")
+                result = compare(env_id, specs, conditions, episodes=episodes,
+                                 jobs=jobs if ray is None else 1, progress=progress,
+                                 suite_name=suite_name, cache_dir=out / short / "compare-cache")
+                write_outputs(result, results / short)
+                sections.append(_section(env_id, result, env_runs, out, results, budget_scale,
+                                         params, env_kwargs, suite_name, episodes))
+            if doc is not None:
+                write_doc_section(Path(doc), "\n\n".join(sections), budget_scale)
+            return 0
     finally:
         for s, h in previous.items():
             signal.signal(s, h)

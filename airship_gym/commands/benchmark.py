@@ -20,6 +20,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int, default=None, help="at most N seeds per condition")
     p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                    help="hyperparameter override passed to every run")
+    p.add_argument("--runs", nargs="*", default=None, metavar="NAME",
+                   help="only these runs of the plan (e.g. ppo-s0 sac-s1)")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="each run and comparison shard a Ray task: a local Ray instance "
+                        "(--jobs CPUs), or join ADDRESS (auto, ray://host:port)")
     p.add_argument("--dry-run", action="store_true", help="print each run's status and command")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -32,5 +37,5 @@ def run(args: argparse.Namespace) -> int:
         out=args.out, results=args.results, doc=args.doc or None,
         budget_scale=args.budget_scale, jobs=args.jobs, env_ids=args.envs,
         suite_name=args.suite, episodes=args.episodes, params=args.param,
-        dry_run=args.dry_run, progress=not args.no_progress,
+        dry_run=args.dry_run, progress=not args.no_progress, only=args.runs, ray=args.ray,
     )
