@@ -52,8 +52,12 @@ class TuneConfig:
     startup_trials: int = 5
 
 
-def open_study(cfg: TuneConfig):
-    """Create or load the study (TPE sampler, median pruner; direction of the headline)."""
+def open_study(cfg: TuneConfig, worker: int = 0):
+    """Create or load the study (TPE sampler, median pruner; direction of the headline).
+
+    Worker ``i``'s sampler is seeded ``seed + i``: equally seeded parallel workers would draw
+    the same start-up trials.
+    """
     import optuna
 
     from airship_gym.suites import headline
@@ -67,8 +71,8 @@ def open_study(cfg: TuneConfig):
     return optuna.create_study(
         storage=storage, study_name=cfg.study_name, load_if_exists=True,
         direction="minimize" if headline(cfg.env_id).lower_is_better else "maximize",
-        sampler=optuna.samplers.TPESampler(n_startup_trials=cfg.startup_trials, seed=cfg.seed,
-                                           multivariate=True),
+        sampler=optuna.samplers.TPESampler(n_startup_trials=cfg.startup_trials,
+                                           seed=cfg.seed + worker, multivariate=True),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=cfg.startup_trials,
                                            n_warmup_steps=budget // 3),
     )
@@ -143,8 +147,9 @@ def counted(study: Any) -> int:
     return len(study.get_trials(deepcopy=False, states=states))
 
 
-def run_worker(cfg_dict: dict[str, Any]) -> int:
-    """One worker: trials until ``trials`` are counted in the study; returns that count."""
+def run_worker(cfg_dict: dict[str, Any], worker: int = 0) -> int:
+    """Worker number ``worker``: trials until ``trials`` are counted in the study; returns
+    that count."""
     import optuna
     import torch
 
@@ -152,7 +157,7 @@ def run_worker(cfg_dict: dict[str, Any]) -> int:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     _sigterm_interrupts()
     cfg = TuneConfig(**cfg_dict)
-    study = open_study(cfg)
+    study = open_study(cfg, worker)
     if counted(study) < cfg.trials:
         states = tuple(getattr(optuna.trial.TrialState, s) for s in STUDY_COUNTED)
         study.optimize(lambda t: objective(t, cfg), timeout=cfg.timeout, gc_after_trial=True,
@@ -182,7 +187,7 @@ def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
         if ray is not None:
             from train.ray_tasks import ray_map
 
-            ray_map(run_worker, [(payload,)] * max(workers, 1),
+            ray_map(run_worker, [(payload, i) for i in range(max(workers, 1))],
                     None if ray == "local" else ray)
         elif workers <= 1:
             run_worker(payload)
@@ -191,7 +196,7 @@ def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
             from concurrent.futures import ProcessPoolExecutor
 
             with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
-                list(pool.map(run_worker, [payload] * workers))
+                list(pool.map(run_worker, [payload] * workers, range(workers)))
     except KeyboardInterrupt:
         print("tune: interrupted; rerun the same command to continue the study",
               file=sys.stderr)
