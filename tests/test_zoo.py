@@ -151,3 +151,29 @@ def test_train_cli_on_an_env_without_a_block_uses_the_default(tmp_path):
                "-p", "env_kwargs={segment_duration: 5.0, transition_time: 2.0}"])
     assert rc == 0
     assert json.loads((tmp_path / "run" / "model.json").read_text())["complete"] is True
+
+
+def test_zoo_callback_scores_a_residual_training_env_with_its_baseline(tmp_path):
+    """The callback as zoo builds it (kwargs only) finds env id, kwargs and residual itself."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from airship_gym.models import load_model_policy
+    from train.callbacks import SharedMetricsZooCallback
+    from train.residual import ResidualActionWrapper
+
+    venv = make_vec_env(PVTOL, n_envs=2, seed=0, env_kwargs={"episode_duration": 2.0},
+                        wrapper_class=ResidualActionWrapper,
+                        wrapper_kwargs={"baseline": "iid-lqr", "scale": 0.1})
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=32, n_epochs=1, seed=0,
+                device="cpu")
+    callback = SharedMetricsZooCallback(eval_freq=64, eval_episodes=1, out_dir=str(tmp_path))
+    model.learn(128, callback=callback)
+    curve = (tmp_path / "learning_curve.csv").read_text().splitlines()
+    assert [int(r.split(",")[0]) for r in curve[1:]] == [0, 64, 128]
+    meta = json.loads((tmp_path / "best_model.json").read_text())
+    assert meta["residual"] == {"baseline": "iid-lqr", "scale": 0.1, "options": {}}
+    assert meta["env_kwargs"]["episode_duration"] == 2.0
+    policy = load_model_policy(tmp_path / "best_model.zip", gym.make(PVTOL, episode_duration=2.0))
+    assert policy.baseline is not None and policy.residual_scale == 0.1

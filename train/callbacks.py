@@ -372,8 +372,9 @@ class SharedMetricsZooCallback(BaseCallback):
             spec.id, {**spec.kwargs, **s["eval_env_kwargs"]},
             list(range(s["eval_seed"], s["eval_seed"] + s["eval_episodes"])),
             max(s["eval_freq"] // env.num_envs, 1), None if self.out_dir is None else
-            Path(self.out_dir), {"env_id": spec.id}, residual, window=s["eval_window"],
-            verbose=self.verbose)
+            Path(self.out_dir), {"algo": type(self.model).__name__.lower(), "env_id": spec.id,
+                                 "env_kwargs": dict(spec.kwargs), "residual": residual},
+            residual, window=s["eval_window"], verbose=self.verbose)
         self.evaluation.init_callback(self.model)
 
     def _on_training_start(self) -> None:

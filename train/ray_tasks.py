@@ -25,7 +25,10 @@ RUNTIME_ENV = {"env_vars": {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}}
 @contextlib.contextmanager
 def ray_session(address: str | None = None, num_cpus: int | None = None) -> Iterator[Any]:
     """The ``ray`` module with a session open: the caller's, a cluster's or a local one."""
-    import ray
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("--ray needs the 'cluster' extra: pip install -e '.[cluster]'") from None
 
     opened = not ray.is_initialized()
     if opened:

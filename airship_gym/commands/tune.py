@@ -43,6 +43,11 @@ def run(args: argparse.Namespace) -> int:
     from train.config import parse_overrides
     from train.tune import TuneConfig, load_summary, run_tune
 
+    try:
+        import optuna  # noqa: F401
+        import rl_zoo3  # noqa: F401
+    except ImportError:
+        raise ValueError("tune needs the 'tune' extra: pip install -e '.[tune]'") from None
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
     name = args.study_name or f"{args.algo}-{env_short(args.env)}"
