@@ -141,6 +141,17 @@ def _zoo_yaml(path: Path) -> dict[str, Any]:
         raise ValueError(f"RL Zoo file {str(path)!r} is unreadable: {exc}") from None
 
 
+def zoo_residual(env_wrapper: Any) -> dict[str, Any] | None:
+    """The residual wrapper of a zoo ``env_wrapper:`` value: ``baseline``, ``scale``,
+    ``penalty`` and the baseline ``options`` (None without one)."""
+    for item in env_wrapper if isinstance(env_wrapper, list) else [env_wrapper]:
+        if isinstance(item, dict) and ZOO_RESIDUAL_WRAPPER in item:
+            kw = dict(item[ZOO_RESIDUAL_WRAPPER] or {})
+            return {"baseline": kw.pop("baseline"), "scale": float(kw.pop("scale", 0.2)),
+                    "penalty": float(kw.pop("penalty", 0.0)), "options": kw}
+    return None
+
+
 def zoo_metadata(model_path: Path) -> dict[str, Any] | None:
     """Our metadata for a model in RL Zoo's layout (None when ``model_path`` is not one)."""
     folder = model_path.parent / model_path.stem
@@ -148,13 +159,9 @@ def zoo_metadata(model_path: Path) -> dict[str, Any] | None:
         return None
     config = _zoo_yaml(folder / ZOO_CONFIG)
     args = _zoo_yaml(folder / "args.yml") if (folder / "args.yml").is_file() else {}
-    residual = None
-    wrappers = config.get("env_wrapper") or []
-    for item in wrappers if isinstance(wrappers, list) else [wrappers]:
-        if isinstance(item, dict) and ZOO_RESIDUAL_WRAPPER in item:
-            kw = dict(item[ZOO_RESIDUAL_WRAPPER] or {})
-            residual = {"baseline": kw.pop("baseline"), "scale": float(kw.pop("scale", 0.2)),
-                        "options": {k: v for k, v in kw.items() if k != "penalty"}}
+    residual = zoo_residual(config.get("env_wrapper"))
+    if residual:
+        residual.pop("penalty")  # training only
     stats = folder / "vecnormalize.pkl"
     return {"algo": args.get("algo"), "env_id": args.get("env"),
             "env_kwargs": config.get("env_kwargs") or {}, "residual": residual,

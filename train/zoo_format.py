@@ -14,8 +14,9 @@ from __future__ import annotations
 import ast
 from typing import Any
 
+from airship_gym.models import ZOO_RESIDUAL_WRAPPER, zoo_residual
+
 EVAL_CALLBACK = "train.callbacks.SharedMetricsZooCallback"
-RESIDUAL_WRAPPER = "train.residual.ResidualActionWrapper"
 ACTIVATION_NAMES = {"Tanh": "tanh", "ReLU": "relu", "ELU": "elu", "LeakyReLU": "leaky_relu",
                     "GELU": "gelu"}
 """``torch.nn`` class -> the name :func:`train.config.sb3_kwargs` resolves."""
@@ -86,10 +87,9 @@ def flatten(block: dict[str, Any]) -> dict[str, Any]:
         hp["policy_kwargs"] = python_value(hp["policy_kwargs"])
     for k, v in _only("callback", hp.pop("callback", None), EVAL_CALLBACK).items():
         out[k] = v
-    wrapper = _only("env_wrapper", hp.pop("env_wrapper", None), RESIDUAL_WRAPPER)
-    if wrapper:
-        out["residual_baseline"] = wrapper.pop("baseline")
-        out["residual_scale"] = wrapper.pop("scale", 0.2)
-        out["residual_penalty"] = wrapper.pop("penalty", 0.0)
-        out["residual_options"] = wrapper
+    wrapper = hp.pop("env_wrapper", None)
+    _only("env_wrapper", wrapper, ZOO_RESIDUAL_WRAPPER)
+    residual = zoo_residual(wrapper)
+    if residual:
+        out.update({f"residual_{k}": v for k, v in residual.items()})
     return {**hp, **out}
