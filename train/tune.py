@@ -221,7 +221,8 @@ def shipped_value(cfg: TuneConfig) -> dict[str, Any] | None:
         return None
     curve = (run_dir / "learning_curve.csv").read_text().splitlines()
     last = dict(zip(curve[0].split(","), map(float, curve[-1].split(",")), strict=True))
-    return {"metric": last["metric"], "failure_rate": last["failure_rate"]}
+    value = last["metric"] if last["failure_rate"] == 0 else _worst(cfg)
+    return {"value": value, "metric": last["metric"], "failure_rate": last["failure_rate"]}
 
 
 def zoo_block(cfg: TuneConfig, params: dict[str, Any]) -> dict[str, Any]:
@@ -286,7 +287,7 @@ def write_results(cfg: TuneConfig) -> dict[str, Any]:
     keys = sorted({k for t in study.trials for k in t.params})
     md = [f"# Tuning {cfg.algo} on {cfg.env_id}", "",
           f"best value {summary.get('best_value')} (trial {summary.get('best_trial')}); "
-          f"shipped block: {summary['shipped']}", "",
+          f"the shipped block at the same budget: {summary['shipped']}", "",
           markdown_table(["parameter", "importance"],
                          list(summary.get("importances", {}).items())), "",
           markdown_table(["trial", "state", "value", "seconds", *keys],
