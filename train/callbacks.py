@@ -72,6 +72,14 @@ def save_model_files(
     return meta
 
 
+def trial_value(row: dict[str, float], lower_is_better: bool = True) -> float:
+    """An evaluation row as one number for Optuna: the headline metric when no episode
+    failed, else infinitely bad (``inf``, or ``-inf`` for a higher-is-better metric)."""
+    if row["failure_rate"] == 0:
+        return row["metric"]
+    return math.inf if lower_is_better else -math.inf
+
+
 def checkpoint_steps(checkpoint_dir: Path) -> list[int]:
     """Timesteps of the committed checkpoints in ``checkpoint_dir``, ascending."""
     if not Path(checkpoint_dir).is_dir():
@@ -194,7 +202,7 @@ class SharedMetricsEvalCallback(EvalCallback):
     best model (fewest failures, then lowest metric) is saved as ``best_model.zip``. On
     resume, rows past the resumed timestep are dropped and the best score is restored.
     ``out_dir=None`` writes no file. With an Optuna ``trial`` each evaluation is reported to
-    it (:meth:`trial_value`) and training stops once the trial's pruner says so (``pruned``).
+    it (:func:`trial_value`) and training stops once the trial's pruner says so (``pruned``).
     """
 
     def __init__(
@@ -296,14 +304,10 @@ class SharedMetricsEvalCallback(EvalCallback):
                   f"fail={row['failure_rate']:.2f}")
         return row
 
-    def trial_value(self, row: dict[str, float]) -> float:
-        """An evaluation as one number for Optuna: the headline metric when no episode failed,
-        else infinitely bad (the study's direction is the headline's)."""
-        return row["metric"] if row["failure_rate"] == 0 else self._sign * math.inf
-
     def _report(self, row: dict[str, float]) -> bool:
-        """Report ``row`` to the trial; False when the pruner stops it."""
-        self.trial.report(self.trial_value(row), int(row["timesteps"]))
+        """Report ``row`` to the trial (:func:`trial_value`); False when the pruner stops it."""
+        self.trial.report(trial_value(row, self.headline.lower_is_better),
+                          int(row["timesteps"]))
         self.pruned = bool(self.trial.should_prune())
         return not self.pruned
 
@@ -365,9 +369,7 @@ class SharedMetricsZooCallback(BaseCallback):
         s = self.settings
         residual = None
         if env.env_is_wrapped(ResidualActionWrapper, [0])[0]:
-            wrapper = env.get_attr("residual_settings", [0])[0]
-            residual = {"baseline": wrapper["baseline"], "scale": wrapper["scale"],
-                        "options": wrapper["options"]}
+            residual = dict(env.get_attr("residual_settings", [0])[0])
         self.evaluation = SharedMetricsEvalCallback(
             spec.id, {**spec.kwargs, **s["eval_env_kwargs"]},
             list(range(s["eval_seed"], s["eval_seed"] + s["eval_episodes"])),

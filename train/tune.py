@@ -20,7 +20,6 @@ shipped block's value at the same budget, parameter importances) and ``trials.cs
 
 from __future__ import annotations
 
-import math
 import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -110,6 +109,16 @@ def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
     return params
 
 
+def trial_config(cfg: TuneConfig, params: dict[str, Any] | None = None):
+    """The training run of a trial with ``params`` (none: the shipped block) at the budget,
+    evaluated ``cfg.evaluations`` times and checkpointed at the end."""
+    budget = _budget(cfg)
+    cadence = max(budget // max(cfg.evaluations, 1), 1)
+    overrides = deep_merge(params or {}, {"eval_freq": cadence, "checkpoint_freq": budget})
+    return build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg), overrides,
+                        seed=cfg.seed, timesteps=budget, env_kwargs=cfg.env_kwargs)
+
+
 def objective(trial: Any, cfg: TuneConfig) -> float:
     """Train one trial; its last evaluation's value (pruned trials raise ``TrialPruned``)."""
     import optuna
@@ -117,26 +126,21 @@ def objective(trial: Any, cfg: TuneConfig) -> float:
     from train.train import train
 
     params = sample(trial, cfg)
-    budget = _budget(cfg)
-    cadence = max(budget // max(cfg.evaluations, 1), 1)
-    overrides = deep_merge(params, {"eval_freq": cadence, "checkpoint_freq": budget})
-    run = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg), overrides, seed=cfg.seed,
-                       timesteps=budget, env_kwargs=cfg.env_kwargs)
     trial.set_user_attr("hyperparams", params)
-    summary = train(run, Path(cfg.out) / "trials" / f"trial_{trial.number}", progress_bar=False,
-                    trial=trial)
+    run_dir = Path(cfg.out) / "trials" / f"trial_{trial.number}"
+    summary = train(trial_config(cfg, params), run_dir, progress_bar=False, trial=trial)
     if summary["status"] == "interrupted":
         raise KeyboardInterrupt  # the trial is marked FAIL and rerun by the next session
     if summary["status"] == "pruned":
         raise optuna.TrialPruned()
-    row = summary["final_eval"]
-    return row["metric"] if row["failure_rate"] == 0 else _worst(cfg)
+    return _value(cfg, summary["final_eval"])
 
 
-def _worst(cfg: TuneConfig) -> float:
+def _value(cfg: TuneConfig, row: dict[str, float]) -> float:
     from airship_gym.suites import headline
+    from train.callbacks import trial_value
 
-    return math.inf if headline(cfg.env_id).lower_is_better else -math.inf
+    return trial_value(row, headline(cfg.env_id).lower_is_better)
 
 
 def counted(study: Any) -> int:
@@ -207,22 +211,17 @@ def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
 
 def shipped_value(cfg: TuneConfig) -> dict[str, Any] | None:
     """The shipped block's last evaluation at the study's budget (trained once, then cached)."""
+    from airship_gym.comparison import LEARNING_CURVE_FILE, read_learning_curve
     from train.train import run_status, train
 
     run_dir = Path(cfg.out) / "shipped"
-    budget = _budget(cfg)
-    cadence = max(budget // max(cfg.evaluations, 1), 1)
-    run = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg),
-                       {"eval_freq": cadence, "checkpoint_freq": budget}, seed=cfg.seed,
-                       timesteps=budget, env_kwargs=cfg.env_kwargs)
-    status = run_status(run_dir, budget)
-    summary = train(run, run_dir, resume=status != "new", progress_bar=False)
+    status = run_status(run_dir, _budget(cfg))
+    summary = train(trial_config(cfg), run_dir, resume=status != "new", progress_bar=False)
     if summary["status"] != "complete":
         return None
-    curve = (run_dir / "learning_curve.csv").read_text().splitlines()
-    last = dict(zip(curve[0].split(","), map(float, curve[-1].split(",")), strict=True))
-    value = last["metric"] if last["failure_rate"] == 0 else _worst(cfg)
-    return {"value": value, "metric": last["metric"], "failure_rate": last["failure_rate"]}
+    last = read_learning_curve(run_dir / LEARNING_CURVE_FILE)[-1]
+    return {"value": _value(cfg, last), "metric": last["metric"],
+            "failure_rate": last["failure_rate"]}
 
 
 def zoo_block(cfg: TuneConfig, params: dict[str, Any]) -> dict[str, Any]:
