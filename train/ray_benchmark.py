@@ -11,8 +11,8 @@ and returns the rows, which the driver stores in the comparison cache, so
 local runner's.
 
 A signal on the driver sets a stop flag the training tasks poll: each sends SIGTERM to its
-run (which checkpoints, as under the local runner) and returns the directory, so a cut run
-resumes from its newest checkpoint.
+run once the run is training (which then checkpoints, as under the local runner) and
+returns the directory, so a cut run resumes from its newest checkpoint.
 """
 
 from __future__ import annotations
@@ -49,6 +49,7 @@ def train_task(run: Any, archive: bytes | None, scale: float, params: list[str],
     """Train (or resume) ``run`` in a scratch directory; exit code and the directory."""
     import ray
 
+    from airship_gym.comparison import LEARNING_CURVE_FILE
     from train.benchmark import train_command
 
     if ray.get(flag.is_set.remote()):
@@ -65,11 +66,15 @@ def train_task(run: Any, archive: bytes | None, scale: float, params: list[str],
             log.flush()
             proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
                                     start_new_session=True)
-            stopping = False
+            requested = signalled = False
             while proc.poll() is None:
-                if not stopping and ray.get(flag.is_set.remote()):
+                requested = requested or ray.get(flag.is_set.remote())
+                # signal a new run once it trains (its first evaluation is written): in start-up
+                # SIGTERM finds no handler and kills it; a resumed run, signalled at once,
+                # loses nothing that way (its checkpoints are the archive's)
+                if requested and not signalled and (run_dir / LEARNING_CURVE_FILE).is_file():
                     proc.send_signal(signal.SIGTERM)
-                    stopping = True
+                    signalled = True
                 time.sleep(POLL_S)
         return proc.returncode, pack(run_dir)
 
