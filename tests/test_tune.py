@@ -72,5 +72,9 @@ def test_study_interrupted_and_resumed_from_its_storage(tmp_path):
     (env_id, block), = yaml.safe_load((out / "best.yml").read_text()).items()
     best = study.best_trial.user_attrs["hyperparams"]
     assert env_id == PVTOL and flatten(block)["n_steps"] == best["n_steps"]
+    from zoo_checks import accepted_by, zoo_hyperparams
+
+    _, kwargs, _, _ = zoo_hyperparams("ppo", PVTOL, out / "best.yml")  # zoo reads it as is
+    assert not accepted_by("ppo", kwargs) and kwargs["n_steps"] == best["n_steps"]
     again = main(["tune", *SMOKE, "--out", str(out), "--json"])  # complete: no new trial
     assert again == 0 and len(_study(out / "study.log").trials) == len(study.trials)

@@ -1,12 +1,11 @@
 """RL Baselines3 Zoo: our hyperparameter files in zoo's loader, zoo's saved models scored by us."""
 
-import inspect
 import json
 import subprocess
 import sys
-from argparse import Namespace
 
 import pytest
+from zoo_checks import accepted_by, zoo_hyperparams
 
 import airship_gym
 from train.config import HYPERPARAMS_DIR, build_config, load_hyperparams, sb3_kwargs
@@ -17,28 +16,14 @@ PVTOL = "airship_gym/PVTOLTrack-v0"
 ALGOS = ("ppo", "sac")
 
 
-def zoo_hyperparams(algo: str, env_id: str):
-    """What RL Zoo's experiment manager passes to the SB3 constructor, and its run settings."""
-    from rl_zoo3.exp_manager import ExperimentManager
-
-    manager = ExperimentManager(Namespace(), algo, env_id, "/nonexistent-zoo-logs",
-                                config=str(HYPERPARAMS_DIR / f"{algo}.yml"))
-    hyperparams, _ = manager.read_hyperparameters()
-    kwargs, wrapper, callbacks, _ = manager._preprocess_hyperparams(hyperparams)
-    return manager, kwargs, wrapper, callbacks
-
-
 @pytest.mark.parametrize("env_id", airship_gym.ENV_IDS)
 @pytest.mark.parametrize("algo", ALGOS)
 def test_zoo_loader_reads_every_block_into_valid_constructor_arguments(algo, env_id):
-    import stable_baselines3 as sb3
-
     from train.callbacks import SharedMetricsZooCallback
 
-    manager, kwargs, wrapper, callbacks = zoo_hyperparams(algo, env_id)
-    cls = getattr(sb3, algo.upper())
-    accepted = set(inspect.signature(cls.__init__).parameters)
-    assert set(kwargs) <= accepted, set(kwargs) - accepted
+    manager, kwargs, wrapper, callbacks = zoo_hyperparams(algo, env_id,
+                                                          HYPERPARAMS_DIR / f"{algo}.yml")
+    assert not accepted_by(algo, kwargs)
     assert wrapper is None
     assert [type(c) for c in callbacks] == [SharedMetricsZooCallback]
     assert manager.normalize and manager.normalize_kwargs["clip_obs"] == 10.0
