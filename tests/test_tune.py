@@ -78,3 +78,20 @@ def test_study_interrupted_and_resumed_from_its_storage(tmp_path):
     assert not accepted_by("ppo", kwargs) and kwargs["n_steps"] == best["n_steps"]
     again = main(["tune", *SMOKE, "--out", str(out), "--json"])  # complete: no new trial
     assert again == 0 and len(_study(out / "study.log").trials) == len(study.trials)
+
+
+@pytest.mark.integration
+def test_study_workers_as_ray_tasks_share_one_storage(tmp_path):
+    ray = pytest.importorskip("ray")
+    from airship_gym.cli import main
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        rc = main(["tune", *SMOKE, "--out", str(tmp_path), "--ray", "--workers", "2", "--json"])
+    finally:
+        ray.shutdown()
+    assert rc == 0
+    study = _study(tmp_path / "study.log")
+    assert [t.state.name for t in study.trials] == ["COMPLETE", "COMPLETE"]
+    assert study.trials[0].params != study.trials[1].params  # the workers' samplers differ
+    assert sorted(p.name for p in (tmp_path / "trials").iterdir()) == ["trial_0", "trial_1"]
