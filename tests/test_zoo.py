@@ -65,6 +65,13 @@ def test_zoo_python_strings_read_without_eval():
         "net_arch": {"pi": [64], "vf": [64]}}
     with pytest.raises(ValueError, match="as RL Zoo writes it"):
         python_value("__import__('os').system('true')")
+    import torch.nn as nn
+
+    from train.config import parse_overrides
+
+    cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), parse_overrides(
+        ["policy_kwargs=dict(net_arch=[8], activation_fn=nn.ReLU)"]))  # -p in zoo's spelling
+    assert sb3_kwargs(cfg)["policy_kwargs"] == {"net_arch": [8], "activation_fn": nn.ReLU}
 
 
 def test_env_wrapper_entry_is_our_residual_and_others_are_refused():

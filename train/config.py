@@ -217,7 +217,10 @@ def sb3_kwargs(cfg: TrainConfig) -> dict[str, Any]:
     for k in ("buffer_size", "learning_starts", "n_steps", "batch_size", "train_freq"):
         if isinstance(kwargs.get(k), float):
             kwargs[k] = int(kwargs[k])
-    policy_kwargs = dict(kwargs.pop("policy_kwargs", None) or {})
+    from train.zoo_format import python_value
+
+    # zoo's spelling also from -p policy_kwargs="dict(...)"
+    policy_kwargs = dict(python_value(kwargs.pop("policy_kwargs", None)) or {})
     act = policy_kwargs.get("activation_fn")
     if isinstance(act, str):
         classes = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU,
