@@ -89,8 +89,9 @@ def _base_hyperparams(cfg: TuneConfig) -> dict[str, Any]:
 def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
     """Zoo's sampled hyperparameters as flat JSON keys (activation names, not classes).
 
-    PPO's rollout (``n_steps`` x ``n_envs``) is capped to the trial budget so a short study's
-    trial is not one oversized rollout; the value used is what the trial records.
+    PPO's rollout (``n_steps`` x ``n_envs``) is capped to the trial budget (``n_steps`` to
+    the power of two below ``timesteps / n_envs``) so a short study's trial is not one
+    oversized rollout; the value used is what the trial records.
     """
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
 
@@ -103,8 +104,9 @@ def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
     if "activation_fn" in pk:
         pk["activation_fn"] = ACTIVATION_NAMES[pk["activation_fn"].__name__]
     params["policy_kwargs"] = pk
-    if "n_steps" in params:
-        params["n_steps"] = max(8, min(params["n_steps"], _budget(cfg) // base.n_envs))
+    if "n_steps" in params:  # capped at a power of two, as zoo samples it
+        cap = 1 << max(3, (_budget(cfg) // base.n_envs).bit_length() - 1)
+        params["n_steps"] = min(params["n_steps"], cap)
         params["batch_size"] = min(params["batch_size"], params["n_steps"] * base.n_envs)
     return params
 
