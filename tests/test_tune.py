@@ -17,7 +17,8 @@ SMOKE = ["--env", PVTOL, "--algo", "ppo", "--trials", "2", "--timesteps", "2000"
 
 
 def test_best_trial_becomes_a_zoo_block_with_our_spelling(tmp_path):
-    from train.tune import TuneConfig, zoo_block
+    from train.tune import TuneConfig
+    from train.tune_report import zoo_block
     from train.zoo_format import flatten
 
     cfg = TuneConfig("ppo", PVTOL, str(tmp_path), str(tmp_path / "s.log"), "s")

@@ -11,11 +11,9 @@ episode return of its ``TrialEvalCallback`` (docs/rl-zoo.md).
 
 Workers share one storage: a journal file (``*.log``, one machine; SQLite locks under
 parallel writers) or an RDB URL (``postgresql://...``, a cluster). ``workers`` processes, or
-Ray tasks with ``ray_address``, each run trials until ``trials`` are finished or running.
-Rerunning with the same storage continues the study. The driver then writes ``OUT/best.yml``
-(the best trial as a ready zoo block), ``summary.json`` / ``summary.md`` (best value, the
-shipped block's value at the same budget, parameter importances) and ``trials.csv`` /
-``trials.json``.
+Ray tasks with ``ray``, each run trials until ``trials`` are finished or running.
+Rerunning with the same storage continues the study. The driver then writes the results
+(:mod:`train.tune_report`).
 """
 
 from __future__ import annotations
@@ -25,8 +23,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from airship_gym.models import atomic_write_json, atomic_write_text, read_json
-from train.config import HYPERPARAMS_DIR, build_config, deep_merge, env_block, load_hyperparams
+from train.config import build_config, deep_merge, load_hyperparams
 
 STUDY_COUNTED = ("COMPLETE", "PRUNED", "RUNNING")
 """Trial states that count toward ``trials`` (a FAIL, e.g. an interrupted trial, is rerun)."""
@@ -66,7 +63,7 @@ def open_study(cfg: TuneConfig, worker: int = 0):
         Path(storage).parent.mkdir(parents=True, exist_ok=True)
         storage = optuna.storages.JournalStorage(
             optuna.storages.journal.JournalFileBackend(storage))
-    budget = _budget(cfg)
+    budget = trial_budget(cfg)
     return optuna.create_study(
         storage=storage, study_name=cfg.study_name, load_if_exists=True,
         direction="minimize" if headline(cfg.env_id).lower_is_better else "maximize",
@@ -77,7 +74,8 @@ def open_study(cfg: TuneConfig, worker: int = 0):
     )
 
 
-def _budget(cfg: TuneConfig) -> int:
+def trial_budget(cfg: TuneConfig) -> int:
+    """Timesteps of one trial: ``cfg.timesteps``, else the block's ``n_timesteps``."""
     base = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg))
     return int(cfg.timesteps or base.total_timesteps)
 
@@ -105,7 +103,7 @@ def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
         pk["activation_fn"] = ACTIVATION_NAMES[pk["activation_fn"].__name__]
     params["policy_kwargs"] = pk
     if "n_steps" in params:  # capped at a power of two, as zoo samples it
-        cap = 1 << max(3, (_budget(cfg) // base.n_envs).bit_length() - 1)
+        cap = 1 << max(3, (trial_budget(cfg) // base.n_envs).bit_length() - 1)
         params["n_steps"] = min(params["n_steps"], cap)
         params["batch_size"] = min(params["batch_size"], params["n_steps"] * base.n_envs)
     return params
@@ -114,7 +112,7 @@ def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
 def trial_config(cfg: TuneConfig, params: dict[str, Any] | None = None):
     """The training run of a trial with ``params`` (none: the shipped block) at the budget,
     evaluated ``cfg.evaluations`` times and checkpointed at the end."""
-    budget = _budget(cfg)
+    budget = trial_budget(cfg)
     cadence = max(budget // max(cfg.evaluations, 1), 1)
     overrides = deep_merge(params or {}, {"eval_freq": cadence, "checkpoint_freq": budget})
     return build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg), overrides,
@@ -135,10 +133,11 @@ def objective(trial: Any, cfg: TuneConfig) -> float:
         raise KeyboardInterrupt  # the trial is marked FAIL and rerun by the next session
     if summary["status"] == "pruned":
         raise optuna.TrialPruned()
-    return _value(cfg, summary["final_eval"])
+    return row_value(cfg, summary["final_eval"])
 
 
-def _value(cfg: TuneConfig, row: dict[str, float]) -> float:
+def row_value(cfg: TuneConfig, row: dict[str, float]) -> float:
+    """An evaluation row as the study's value (:func:`train.callbacks.trial_value`)."""
     from airship_gym.suites import headline
     from train.callbacks import trial_value
 
@@ -207,120 +206,7 @@ def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
         print("tune: interrupted; rerun the same command to continue the study",
               file=sys.stderr)
         return 130
+    from train.tune_report import write_results
+
     write_results(cfg)
     return 0
-
-
-def shipped_value(cfg: TuneConfig) -> dict[str, Any] | None:
-    """The shipped block's last evaluation at the study's budget (trained once, then cached)."""
-    from airship_gym.comparison import LEARNING_CURVE_FILE, read_learning_curve
-    from train.train import run_status, train
-
-    run_dir = Path(cfg.out) / "shipped"
-    status = run_status(run_dir, _budget(cfg))
-    summary = train(trial_config(cfg), run_dir, resume=status != "new", progress_bar=False)
-    if summary["status"] != "complete":
-        return None
-    last = read_learning_curve(run_dir / LEARNING_CURVE_FILE)[-1]
-    return {"value": _value(cfg, last), "metric": last["metric"],
-            "failure_rate": last["failure_rate"]}
-
-
-def zoo_block(cfg: TuneConfig, params: dict[str, Any]) -> dict[str, Any]:
-    """The env's shipped zoo block with ``params`` in zoo's spelling (ready for ``-conf``)."""
-    import yaml
-
-    from train.zoo_format import ACTIVATION_NAMES
-
-    file = HYPERPARAMS_DIR / f"{cfg.algo}.yml"
-    block = env_block(yaml.safe_load(file.read_text(encoding="utf-8")), cfg.env_id, file.name)
-    params = dict(params)
-    pk = params.pop("policy_kwargs", {}) or {}
-    if pk:
-        from train.zoo_format import python_value
-
-        old = python_value(block.get("policy_kwargs") or "dict()")
-        merged = {**old, **pk}
-        names = {v: k for k, v in ACTIVATION_NAMES.items()}
-        text = ", ".join(f"{k}=nn.{names[v]}" if k == "activation_fn" else f"{k}={v!r}"
-                         for k, v in merged.items())
-        block["policy_kwargs"] = f"dict({text})"
-    return {**block, **params}
-
-
-def write_results(cfg: TuneConfig) -> dict[str, Any]:
-    """``best.yml``, ``summary.json``/``.md``, ``trials.csv``/``.json`` under ``cfg.out``."""
-    import optuna
-    import yaml
-
-    from airship_gym.commands.output import markdown_table
-
-    study = open_study(cfg)
-    out = Path(cfg.out)
-    complete = study.get_trials(deepcopy=False,
-                                states=[optuna.trial.TrialState.COMPLETE])
-    table = trials_table(study)
-    atomic_write_text(out / "trials.csv", _csv(table))
-    atomic_write_json(out / "trials.json", table)
-    summary: dict[str, Any] = {
-        "study": cfg.study_name, "storage": cfg.storage, "algo": cfg.algo,
-        "env_id": cfg.env_id, "direction": study.direction.name.lower(),
-        "timesteps_per_trial": _budget(cfg),
-        "trials": {s.name.lower(): len(study.get_trials(deepcopy=False, states=[s]))
-                   for s in optuna.trial.TrialState},
-        "shipped": shipped_value(cfg),
-    }
-    if complete:
-        best = study.best_trial
-        summary.update(best_value=best.value, best_trial=best.number, best_params=best.params,
-                       best_hyperparams=best.user_attrs.get("hyperparams", {}))
-        try:
-            importances = optuna.importance.get_param_importances(study)
-        except (RuntimeError, ValueError):  # fewer than 2 finite complete trials
-            importances = {}
-        summary["importances"] = {k: float(v) for k, v in importances.items()}
-        block = zoo_block(cfg, summary["best_hyperparams"])
-        header = (f"# best trial {best.number} of study {cfg.study_name!r} "
-                  f"({cfg.storage}): value {best.value:.6g} at {_budget(cfg)} timesteps\n")
-        atomic_write_text(out / "best.yml",
-                          header + yaml.safe_dump({cfg.env_id: block}, sort_keys=False))
-    atomic_write_json(out / "summary.json", summary)
-    keys = sorted({k for t in study.trials for k in t.params})
-    md = [f"# Tuning {cfg.algo} on {cfg.env_id}", "",
-          f"best value {summary.get('best_value')} (trial {summary.get('best_trial')}); "
-          f"the shipped block at the same budget: {summary['shipped']}", "",
-          markdown_table(["parameter", "importance"],
-                         list(summary.get("importances", {}).items())), "",
-          markdown_table(["trial", "state", "value", "seconds", *keys],
-                         [[r["number"], r["state"], r["value"], r["seconds"],
-                           *(r.get(k) for k in keys)] for r in table])]
-    atomic_write_text(out / "summary.md", "\n".join(md) + "\n")
-    return summary
-
-
-def trials_table(study: Any) -> list[dict[str, Any]]:
-    """One row per trial: number, state, value, wall seconds, sampled parameters."""
-    rows = []
-    for t in study.trials:
-        seconds = ((t.datetime_complete - t.datetime_start).total_seconds()
-                   if t.datetime_complete and t.datetime_start else None)
-        rows.append({"number": t.number, "state": t.state.name, "value": t.value,
-                     "seconds": seconds, **t.params})
-    return rows
-
-
-def _csv(rows: list[dict[str, Any]]) -> str:
-    import csv
-    import io
-
-    fields = list(dict.fromkeys(k for r in rows for k in r))
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=fields)
-    writer.writeheader()
-    writer.writerows(rows)
-    return buf.getvalue()
-
-
-def load_summary(out: str | Path) -> dict[str, Any]:
-    """The ``summary.json`` a study wrote."""
-    return read_json(Path(out) / "summary.json", "tuning summary")

@@ -41,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from airship_gym.commands.output import print_json
     from train.benchmark import env_short
     from train.config import parse_overrides
-    from train.tune import TuneConfig, load_summary, run_tune
+    from train.tune import TuneConfig, run_tune
+    from train.tune_report import load_summary
 
     try:
         import optuna  # noqa: F401
