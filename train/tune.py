@@ -1,0 +1,212 @@
+"""Hyperparameter search on the shared metric (``airship-gym tune``).
+
+An Optuna study: RL Zoo's search space of the algorithm (``rl_zoo3.hyperparams_opt``: the
+same sampler functions and zoo-spelled results as ``rl_zoo3.train -optimize``), the TPE
+sampler and the median pruner that zoo uses. The objective is *ours*: each trial is a
+:func:`train.train.train` run of the env's shipped block with the sampled keys on top, whose
+:class:`~train.callbacks.SharedMetricsEvalCallback` reports the headline metric (the suite's
+unit, failed evaluations infinitely bad) to the pruner; the trial's value is its last
+evaluation. Zoo's own ``-optimize`` cannot take this metric: its objective returns the mean
+episode return of its ``TrialEvalCallback`` (docs/rl-zoo.md).
+
+Workers share one storage: a journal file (``*.log``, one machine; SQLite locks under
+parallel writers) or an RDB URL (``postgresql://...``, a cluster). ``workers`` processes, or
+Ray tasks with ``ray``, each run trials until ``trials`` are finished or running.
+Rerunning with the same storage continues the study. The driver then writes the results
+(:mod:`train.tune_report`).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from train.config import build_config, deep_merge, load_hyperparams
+
+STUDY_COUNTED = ("COMPLETE", "PRUNED", "RUNNING")
+"""Trial states that count toward ``trials`` (a FAIL, e.g. an interrupted trial, is rerun)."""
+
+
+@dataclass
+class TuneConfig:
+    """One study: what is tuned, on what budget, where it is stored."""
+
+    algo: str
+    env_id: str
+    out: str
+    storage: str
+    study_name: str
+    trials: int = 20
+    timesteps: int | None = None
+    evaluations: int = 4
+    seed: int = 0
+    overrides: dict[str, Any] = field(default_factory=dict)
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    timeout: float | None = None
+    startup_trials: int = 5
+
+
+def open_study(cfg: TuneConfig, worker: int = 0):
+    """Create or load the study (TPE sampler, median pruner; direction of the headline).
+
+    Worker ``i``'s sampler is seeded ``seed + i``: equally seeded parallel workers would draw
+    the same start-up trials.
+    """
+    import optuna
+
+    from airship_gym.suites import headline
+
+    storage: Any = cfg.storage
+    if storage.endswith(".log"):
+        Path(storage).parent.mkdir(parents=True, exist_ok=True)
+        storage = optuna.storages.JournalStorage(
+            optuna.storages.journal.JournalFileBackend(storage))
+    budget = trial_budget(cfg)
+    return optuna.create_study(
+        storage=storage, study_name=cfg.study_name, load_if_exists=True,
+        direction="minimize" if headline(cfg.env_id).lower_is_better else "maximize",
+        sampler=optuna.samplers.TPESampler(n_startup_trials=cfg.startup_trials,
+                                           seed=cfg.seed + worker, multivariate=True),
+        pruner=optuna.pruners.MedianPruner(n_startup_trials=cfg.startup_trials,
+                                           n_warmup_steps=budget // 3),
+    )
+
+
+def trial_budget(cfg: TuneConfig) -> int:
+    """Timesteps of one trial: ``cfg.timesteps``, else the block's ``n_timesteps``."""
+    base = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg))
+    return int(cfg.timesteps or base.total_timesteps)
+
+
+def _base_hyperparams(cfg: TuneConfig) -> dict[str, Any]:
+    return deep_merge(load_hyperparams(cfg.algo, cfg.env_id), cfg.overrides)
+
+
+def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
+    """Zoo's sampled hyperparameters as flat JSON keys (activation names, not classes).
+
+    PPO's rollout (``n_steps`` x ``n_envs``) is capped to the trial budget (``n_steps`` to
+    the power of two below ``timesteps / n_envs``) so a short study's trial is not one
+    oversized rollout; the value used is what the trial records.
+    """
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+
+    from train.zoo_format import ACTIVATION_NAMES
+
+    base = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg))
+    extra = {"using_her_replay_buffer": False, "her_kwargs": {}}
+    params = HYPERPARAMS_SAMPLER[cfg.algo](trial, 0, base.n_envs, extra)
+    pk = dict(params.pop("policy_kwargs", {}) or {})
+    if "activation_fn" in pk:
+        pk["activation_fn"] = ACTIVATION_NAMES[pk["activation_fn"].__name__]
+    params["policy_kwargs"] = pk
+    if "n_steps" in params:  # capped at a power of two, as zoo samples it
+        cap = 1 << max(3, (trial_budget(cfg) // base.n_envs).bit_length() - 1)
+        params["n_steps"] = min(params["n_steps"], cap)
+        params["batch_size"] = min(params["batch_size"], params["n_steps"] * base.n_envs)
+    return params
+
+
+def trial_config(cfg: TuneConfig, params: dict[str, Any] | None = None):
+    """The training run of a trial with ``params`` (none: the shipped block) at the budget,
+    evaluated ``cfg.evaluations`` times and checkpointed at the end."""
+    budget = trial_budget(cfg)
+    cadence = max(budget // max(cfg.evaluations, 1), 1)
+    overrides = deep_merge(params or {}, {"eval_freq": cadence, "checkpoint_freq": budget})
+    return build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg), overrides,
+                        seed=cfg.seed, timesteps=budget, env_kwargs=cfg.env_kwargs)
+
+
+def objective(trial: Any, cfg: TuneConfig) -> float:
+    """Train one trial; its last evaluation's value (pruned trials raise ``TrialPruned``)."""
+    import optuna
+
+    from train.train import train
+
+    params = sample(trial, cfg)
+    trial.set_user_attr("hyperparams", params)
+    run_dir = Path(cfg.out) / "trials" / f"trial_{trial.number}"
+    summary = train(trial_config(cfg, params), run_dir, progress_bar=False, trial=trial)
+    if summary["status"] == "interrupted":
+        raise KeyboardInterrupt  # the trial is marked FAIL and rerun by the next session
+    if summary["status"] == "pruned":
+        raise optuna.TrialPruned()
+    return row_value(cfg, summary["final_eval"])
+
+
+def row_value(cfg: TuneConfig, row: dict[str, float]) -> float:
+    """An evaluation row as the study's value (:func:`train.callbacks.trial_value`)."""
+    from airship_gym.suites import headline
+    from train.callbacks import trial_value
+
+    return trial_value(row, headline(cfg.env_id).lower_is_better)
+
+
+def counted(study: Any) -> int:
+    """Trials that count toward the study's size."""
+    import optuna
+
+    states = [getattr(optuna.trial.TrialState, s) for s in STUDY_COUNTED]
+    return len(study.get_trials(deepcopy=False, states=states))
+
+
+def run_worker(cfg_dict: dict[str, Any], worker: int = 0) -> int:
+    """Worker number ``worker``: trials until ``trials`` are counted in the study; returns
+    that count."""
+    import optuna
+    import torch
+
+    torch.set_num_threads(1)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    _sigterm_interrupts()
+    cfg = TuneConfig(**cfg_dict)
+    study = open_study(cfg, worker)
+    if counted(study) < cfg.trials:
+        states = tuple(getattr(optuna.trial.TrialState, s) for s in STUDY_COUNTED)
+        study.optimize(lambda t: objective(t, cfg), timeout=cfg.timeout, gc_after_trial=True,
+                       callbacks=[optuna.study.MaxTrialsCallback(cfg.trials, states=states)],
+                       catch=(ValueError,))
+    return counted(study)
+
+
+def _sigterm_interrupts() -> None:
+    """SIGTERM between trials ends the worker as Ctrl-C does (a running trial -> FAIL, so a
+    rerun repeats it); during training :class:`~train.callbacks.SignalStop` handles it."""
+    import signal
+    import threading
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, interrupt)
+
+
+def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
+    """Run the study's workers (processes, or Ray tasks with ``ray`` = ``"local"`` or a
+    cluster address), then write its results."""
+    payload = asdict(cfg)
+    try:
+        if ray is not None:
+            from train.ray_tasks import ray_map
+
+            ray_map(run_worker, [(payload, i) for i in range(max(workers, 1))],
+                    None if ray == "local" else ray)
+        elif workers <= 1:
+            run_worker(payload)
+        else:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+                list(pool.map(run_worker, [payload] * workers, range(workers)))
+    except KeyboardInterrupt:
+        print("tune: interrupted; rerun the same command to continue the study",
+              file=sys.stderr)
+        return 130
+    from train.tune_report import write_results
+
+    write_results(cfg)
+    return 0
