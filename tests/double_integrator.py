@@ -128,9 +128,6 @@ class DoubleIntegratorVectorEnv(BatchedVectorEnv):
         self._obs = self._x.astype(np.float32)
         return self._obs[idx], {}
 
-    def _restarts_in_advance(self) -> bool:
-        return self.autoreset_mode == gym.vector.AutoresetMode.NEXT_STEP
-
     def _advance(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                 np.ndarray, dict]:
         n = self.num_envs

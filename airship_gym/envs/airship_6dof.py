@@ -521,7 +521,6 @@ class Airship6DOFEnv(AirshipPathEnv):
         window: tuple[float, float] | None = None,
     ) -> dict[str, Any]:
         """Shared 6-DOF metrics of one episode (:func:`metrics.summarize_sixdof_episode`)."""
-        segs = self.schedule.segments
 
         def col(key: str) -> np.ndarray:
             return np.array([i[key] for i in infos], dtype=float)
@@ -535,9 +534,7 @@ class Airship6DOFEnv(AirshipPathEnv):
             roll_deg=col("roll_deg"),
             actions=np.asarray(actions), rewards=np.asarray(rewards),
             diverged=any(i["diverged"] for i in infos),
-            segment_end_times=[s.end_time for s in segs],
-            segment_glide_angles_deg=[s.glide_angle_deg for s in segs],
-            segment_airspeeds=[s.airspeed for s in segs],
+            **self._segment_targets(),
             segment_headings_deg=self.headings_deg,
             window=window,
         )
@@ -545,14 +542,11 @@ class Airship6DOFEnv(AirshipPathEnv):
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:
         """Top view (b2 east, b1 north) and profile (altitude vs horizontal distance flown)."""
-        if self.render_mode != "rgb_array" or not self._state:
+        fig = self._render_figure()
+        if fig is None:
             return None
-        from airship_gym.rendering import agg_figure, figure_to_rgb_array
+        from airship_gym.rendering import figure_to_rgb_array
 
-        if self._figure is None:
-            self._figure = agg_figure(720, 360)
-        fig = self._figure
-        fig.clear()
         ax_top, ax_side = fig.subplots(1, 2)
         v = np.array(self.schedule.vertices)
         flown = np.asarray(self._flown)

@@ -229,6 +229,26 @@ class AirshipPathEnv(gym.Env):
         self._episode_over = True
         return self._last_obs.copy(), reward, True, False, info
 
+    def _render_figure(self) -> Any:
+        """The cleared Agg figure (720 x 360) of ``rgb_array`` rendering, or None when there
+        is nothing to render (no ``rgb_array`` mode, before the first reset)."""
+        if self.render_mode != "rgb_array" or not self._state:
+            return None
+        from airship_gym.rendering import agg_figure
+
+        if self._figure is None:
+            self._figure = agg_figure(720, 360)
+        self._figure.clear()
+        return self._figure
+
+    def _segment_targets(self) -> dict[str, list[float]]:
+        """The schedule's segment end times, glide angles and airspeeds (the episode
+        summaries' per-segment arguments)."""
+        segs = self.schedule.segments
+        return {"segment_end_times": [s.end_time for s in segs],
+                "segment_glide_angles_deg": [s.glide_angle_deg for s in segs],
+                "segment_airspeeds": [s.airspeed for s in segs]}
+
     def close(self) -> None:
         self._figure = None
 

@@ -517,7 +517,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         window: tuple[float, float] | None = None,
     ) -> dict[str, Any]:
         """Shared glide metrics of one episode (:func:`metrics.summarize_glide_episode`)."""
-        segs = self.schedule.segments
         return metrics.summarize_glide_episode(
             times=np.array([i["time"] for i in infos]),
             glide_angle_error_deg=np.array([i["glide_angle_error_deg"] for i in infos]),
@@ -527,24 +526,19 @@ class AirshipGlideEnv(AirshipPathEnv):
             actions=np.asarray(actions),
             rewards=np.asarray(rewards),
             diverged=any(i["diverged"] for i in infos),
-            segment_end_times=[s.end_time for s in segs],
-            segment_glide_angles_deg=[s.glide_angle_deg for s in segs],
-            segment_airspeeds=[s.airspeed for s in segs],
+            **self._segment_targets(),
             window=window,
         )
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array" or not self._state:
+        fig = self._render_figure()
+        if fig is None:
             return None
         from matplotlib.patches import Ellipse
 
-        from airship_gym.rendering import agg_figure, figure_to_rgb_array
+        from airship_gym.rendering import figure_to_rgb_array
 
-        if self._figure is None:
-            self._figure = agg_figure(720, 360)
-        fig = self._figure
-        fig.clear()
         ax_path, ax_hull = fig.subplots(1, 2, gridspec_kw={"width_ratios": [2, 1]})
         v = self.schedule.path_vertices
         flown = np.asarray(self._flown)

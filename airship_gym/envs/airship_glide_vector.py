@@ -221,9 +221,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 x0[j] = self._configs[i].start_state(wind.inertial(0.0))
         return x0
 
-    def _restarts_in_advance(self) -> bool:
-        return self.autoreset_mode == AutoresetMode.NEXT_STEP
-
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
         if "state" not in options:

@@ -254,8 +254,9 @@ class BatchedVectorEnv(VectorEnv):
 
     def _restarts_in_advance(self) -> bool:
         """True when :meth:`_advance` itself restarts the sub-envs flagged for a next-step
-        autoreset (their outputs are then the reset ones: obs, reward 0, not done, info)."""
-        return False
+        autoreset (their outputs are then the reset ones: obs, reward 0, not done, info):
+        the compiled passes do, in next-step mode."""
+        return self.autoreset_mode == AutoresetMode.NEXT_STEP
 
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None,

@@ -219,9 +219,6 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
                 self._gust_paths[i] = path
         return x0
 
-    def _restarts_in_advance(self) -> bool:
-        return self.autoreset_mode == AutoresetMode.NEXT_STEP
-
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
         if "initial_state" not in options:
