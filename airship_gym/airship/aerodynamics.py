@@ -36,10 +36,10 @@ ArrayLike = float | np.ndarray
 
 # ------------------------------------------------------------------ floats or arrays
 # The longitudinal equations (here, in longitudinal.py and transformed.py) are written once
-# with plain arithmetic and the element functions of a MathOps: FLOAT_MATH runs them on one
-# state of Python floats (the glide env's hot path, no numpy call), ARRAY_MATH on numpy
-# columns with any leading batch shape (the public functions, the vector env). Both run the
-# same IEEE operations in the same order, as airship_gym.pvtol.dynamics does for the PVTOL.
+# with plain arithmetic and the element functions of a MathOps: COMPILED_MATH in the compiled
+# task steps (airship_gym.tasks), FLOAT_MATH on one state of Python floats, ARRAY_MATH on numpy
+# columns with any leading batch shape (the public functions). All run the same IEEE
+# operations in the same order (the 6-DOF rates in sixdof_rates.py too).
 class MathOps(NamedTuple):
     """Element functions for Python floats or numpy arrays."""
 

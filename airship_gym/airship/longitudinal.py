@@ -49,8 +49,9 @@ pins both.
 One source of truth: :func:`generalized_forces` and :func:`force_mode_rates` are written
 once, generic over Python floats and numpy arrays (:class:`~airship_gym.airship.aerodynamics.
 MathOps`), on the components of the state and the constants :func:`longitudinal_constants`;
-the public array functions below call them with ``ARRAY_MATH``, the glide env's float
-stepper (:mod:`airship_gym.airship.glide_rk4`) with ``FLOAT_MATH``. cos/sin(theta) are
+the public array functions below call their Python source with ``ARRAY_MATH``
+(:func:`~airship_gym.jit.python_function`), the glide task's compiled step
+(:mod:`airship_gym.tasks.glide`) inlines them with ``COMPILED_MATH``. cos/sin(theta) are
 passed in (computed once per stage) and hypot/atan2 of the air velocity evaluated once.
 """
 

@@ -25,7 +25,8 @@ from r_y3 q' (-r_y3 r_y1 u_y3/J2), hence -s.
 
 :func:`acceleration_mode_rates` is written once, generic over floats and arrays (as
 :func:`airship_gym.airship.longitudinal.force_mode_rates`): :func:`transformed_rhs` runs it on
-numpy columns, the glide env's float stepper on one state.
+numpy columns (through :func:`~airship_gym.jit.python_function`), the glide task's compiled
+step on one state (:mod:`airship_gym.tasks.glide`).
 """
 
 from __future__ import annotations
