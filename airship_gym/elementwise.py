@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from airship_gym.jit import jit
+from airship_gym.jit import jit, python_function
 
 
 @jit(inline=True)
@@ -36,3 +36,22 @@ def absolute(x: float) -> float:
 @jit(inline=True)
 def sqrt(x: float) -> float:
     return math.sqrt(x)
+
+
+OBS_BOUND = 100.0
+"""Every airship observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the
+flight envelope)."""
+
+
+@jit(inline=True)
+def obs_entry(v: float) -> float:
+    """One observation entry clipped to [-OBS_BOUND, OBS_BOUND], NaN to 0."""
+    return min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0
+
+
+def clip_observation(values: list[float]) -> list[float]:
+    """:func:`obs_entry` of every entry (``values`` itself when all are inside the bounds)."""
+    total = sum(values)  # NaN when any entry is (NaN != NaN)
+    if total == total and max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND:
+        return values
+    return [python_function(obs_entry)(v) for v in values]

@@ -22,7 +22,7 @@ from airship_gym import metrics
 from airship_gym.airship import sixdof as sd
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
 from airship_gym.airship.glide_path import PAPER_PATH_DEG
-from airship_gym.airship.path_3d import Path3D, build_path_3d, path_deviation_3d, wrap_angle
+from airship_gym.airship.path_3d import Path3D, build_path_3d
 from airship_gym.airship.sixdof_rates import sixdof_constants, transformed_rk4_step
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
@@ -32,9 +32,17 @@ from airship_gym.envs.airship_common import (
     check_segments_fit,
     check_timing,
     checked_action,
-    clip_observation,
     observation_box,
     resolve_params,
+)
+from airship_gym.tasks import sixdof as task
+from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, for baselines)
+    ANGLE_SCALE,
+    BALLAST_RATE_SCALE,
+    BALLOONET_RATE_SCALE,
+    OBS_DIM,
+    PATH_SCALE,
+    RATE_SCALE,
 )
 from airship_gym.validation import (
     check_choice,
@@ -47,16 +55,6 @@ from airship_gym.wind import GUST_KINDS, WindModel3D
 PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
 """Default headings of the four segments: a +30 deg turn at every switch."""
 
-# Observation scales (the observation table of Airship6DOFEnv divides by these); the shared
-# ones have the glide env's values.
-ANGLE_SCALE = 0.5  # rad: roll, pitch, heading error, glide angles, sideslip
-RATE_SCALE = 0.1  # rad/s: p, q, r
-BALLAST_RATE_SCALE = 0.5  # m/s
-BALLOONET_RATE_SCALE = 10.0  # kg/s
-PATH_SCALE = metrics.GLIDE_PATH_SCALE  # m
-OBS_DIM = 30
-DIVERGENCE_LIMIT = 1e6
-"""A state component beyond this magnitude (or non-finite) counts as diverged."""
 
 
 class Airship6DOFEnv(AirshipPathEnv):
@@ -314,8 +312,11 @@ class Airship6DOFEnv(AirshipPathEnv):
         # the RK4 stage winds (substeps, 3, 6): the mean wind, or gusts drawn each step
         self._stage_winds = np.zeros((self.substeps, 3, 6))
         self._stage_winds[...] = self._mean_wind
-        self._m_mid = 0.5 * (lo + hi)
-        self._m_half = 0.5 * (hi - lo)
+        self.task = task.SixdofTask(
+            self.airspeed, self.segment_duration, self.ballast_axes, self.thrust,
+            self.ballast_travel, self.ballast_lateral_travel, self.ballast_vertical_travel,
+            float(self.params.r_y3), (lo, hi), self.max_abs_theta_deg, self.max_abs_roll_deg,
+        )
         self._state: list[float] = []
         self._wind_memo: dict[float, tuple[float, ...]] = {}
         self._step_count = 0
@@ -331,12 +332,7 @@ class Airship6DOFEnv(AirshipPathEnv):
 
     def model_inputs(self, control: Sequence[float]) -> tuple[float, ...]:
         """Physical control -> the 11 inputs of ``transformed_sixdof_rhs`` (action table)."""
-        n = self.ballast_axes
-        U_y = (control[0], control[1], control[2] if n == 3 else 0.0)
-        U_b, d_e, d_r = control[n], control[n + 1], control[n + 2]
-        u_p1 = control[n + 3] if self.thrust else 0.0
-        # section 2.2: u_dea = d_el + d_er = 2 d_e, u_dra = d_rb + d_rt = 2 d_r
-        return (2.0 * d_e, 0.0, 2.0 * d_r, 0.0, u_p1, 0.0, 0.0, *U_y, U_b)
+        return task.model_inputs(control, self.task)
 
     def wind_sample(self, t: float) -> tuple[float, ...]:
         """Inertial wind ``(W1, W2, W3, dW1, dW2, dW3)`` at time ``t``."""
@@ -372,7 +368,7 @@ class Airship6DOFEnv(AirshipPathEnv):
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
         new = self._integrate(self._step_count * self.dt, self.model_inputs(control))
         self._step_count += 1
-        if not all(-DIVERGENCE_LIMIT < v < DIVERGENCE_LIMIT for v in new):  # also catches nan
+        if task.diverged(new):
             return self._diverged_step(
                 self._info(self._state, control, diverged=True), len(a),
                 metrics.sixdof_loss_cost_rate, metrics.sixdof_termination_penalty,
@@ -381,11 +377,8 @@ class Airship6DOFEnv(AirshipPathEnv):
         self._flown.append((new[9], new[10], new[11]))
         obs, info = self._observe(control, diverged=False)
         self._last_obs = obs
-        reward = metrics.sixdof_step_reward(
-            info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"],
-            info["heading_error_deg"], a, self.dt,
-        )
-        terminated = self._left_envelope(new, info)
+        reward = task.step_reward(info, a, self.dt)
+        terminated = task.left_envelope(new, info, self.task)
         truncated = (not terminated) and self._step_count >= self._n_steps
         if terminated:
             reward += metrics.sixdof_termination_penalty(self.schedule.duration - self.time,
@@ -422,33 +415,10 @@ class Airship6DOFEnv(AirshipPathEnv):
     def _observe(
         self, control: tuple[float, ...], diverged: bool
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        s = self._state
-        info = self._info(s, control, diverged)
-        V = self.airspeed
-        idx = info["segment"]
-        xi_e, v_e, r1_e, mq_e, end, psi_e = self._segments[idx]
-        nxt = self._segments[min(idx + 1, len(self._segments) - 1)]
-        last = idx == len(self._segments) - 1
-        to_switch = 0.0 if last else min(max((end - info["time"]) / self.segment_duration,
-                                             0.0), 1.0)
-        rad = math.radians
-        values = [
-            rad(info["roll_deg"]) / ANGLE_SCALE, rad(info["pitch_deg"]) / ANGLE_SCALE,
-            rad(info["heading_error_deg"]) / ANGLE_SCALE,
-            s[12] / V, s[13] / V, s[14] / V,
-            s[15] / RATE_SCALE, s[16] / RATE_SCALE, s[17] / RATE_SCALE,
-            info["airspeed"] / V, info["glide_angle_rad"] / ANGLE_SCALE,
-            rad(info["sideslip_deg"]) / ANGLE_SCALE,
-            s[18] / self.ballast_travel, s[19] / self.ballast_lateral_travel,
-            (s[20] - self.params.r_y3) / self.ballast_vertical_travel,
-            s[21] / BALLAST_RATE_SCALE, s[22] / BALLAST_RATE_SCALE, s[23] / BALLAST_RATE_SCALE,
-            (s[24] - self._m_mid) / self._m_half, s[25] / BALLOONET_RATE_SCALE,
-            xi_e / ANGLE_SCALE, v_e / V, nxt[0] / ANGLE_SCALE, nxt[1] / V,
-            wrap_angle(nxt[5] - psi_e) / ANGLE_SCALE, to_switch,
-            (s[18] - r1_e) / self.ballast_travel, (s[24] - mq_e) / self._m_half,
-            info["lateral_deviation"] / PATH_SCALE, info["vertical_deviation"] / PATH_SCALE,
-        ]
-        values = clip_observation(values)
+        info = self._info(self._state, control, diverged)
+        idx, last = info["segment"], len(self._segments) - 1
+        values = task.observation(self._state, info, self._segments[idx],
+                                  self._segments[min(idx + 1, last)], idx == last, self.task)
         return np.array(values, dtype=np.float32), info
 
     def _info(
@@ -456,61 +426,8 @@ class Airship6DOFEnv(AirshipPathEnv):
     ) -> dict[str, Any]:
         t = self._step_count * self.dt
         idx = self.schedule.segment_index(t)
-        seg = self.schedule.segments[idx]
-        psi_e = self._segments[idx][5]
-        R = s[0:9]
-        W = self.wind_sample(t)
-        # V_a = V - R^T W (section 2.2), body frame; its inertial direction gives xi
-        Va = [s[12 + i] - (R[i] * W[0] + R[3 + i] * W[1] + R[6 + i] * W[2]) for i in range(3)]
-        V_a = math.hypot(Va[0], Va[1], Va[2])
-        down = R[6] * Va[0] + R[7] * Va[1] + R[8] * Va[2]
-        xi = math.asin(max(-1.0, min(1.0, -down / V_a))) if V_a > 0.0 else 0.0
-        beta = math.atan2(Va[1], math.hypot(Va[0], Va[2]))  # aero_6dof.wind_axes
-        phi = math.atan2(R[7], R[8])  # rotations.rpy_from_rotation
-        theta = math.asin(max(-1.0, min(1.0, -R[6])))
-        psi = math.atan2(R[3], R[0])
-        dev = path_deviation_3d(s[9], s[10], s[11], self._legs)
-        xi_deg = math.degrees(xi)
-        return {
-            "time": t,
-            "state": np.array(s),
-            "segment": idx,
-            "target_glide_angle_deg": seg.glide_angle_deg,
-            "target_airspeed": seg.airspeed,
-            "target_r_y1": seg.r_y1,
-            "target_m_q": seg.m_q,
-            "target_theta": float(seg.equilibrium.theta),
-            "target_u": float(seg.equilibrium.u),
-            "target_w": float(seg.equilibrium.w),
-            "target_heading_deg": math.degrees(psi_e),
-            "glide_angle_deg": xi_deg,
-            "glide_angle_rad": xi,
-            "airspeed": V_a,
-            "glide_angle_error_deg": xi_deg - seg.glide_angle_deg,
-            "airspeed_error": V_a - seg.airspeed,
-            "roll_deg": math.degrees(phi),
-            "pitch_deg": math.degrees(theta),
-            "heading_deg": math.degrees(psi),
-            "heading_error_deg": math.degrees(wrap_angle(psi - psi_e)),
-            "sideslip_deg": math.degrees(beta),
-            "position": (s[9], s[10], s[11]),
-            "path_deviation": dev.distance,
-            "lateral_deviation": dev.lateral,
-            "vertical_deviation": dev.vertical,
-            "control": control,
-            "diverged": diverged,
-        }
-
-    def _left_envelope(self, s: Sequence[float], info: dict[str, Any]) -> bool:
-        lo, hi = self.balloonet_mass_range
-        return (
-            abs(info["pitch_deg"]) > self.max_abs_theta_deg
-            or abs(info["roll_deg"]) > self.max_abs_roll_deg
-            or abs(s[18]) > self.ballast_travel
-            or abs(s[19]) > self.ballast_lateral_travel
-            or abs(s[20] - self.params.r_y3) > self.ballast_vertical_travel
-            or not lo <= s[24] <= hi
-        )
+        return task.step_info(t, s, idx, self.schedule.segments[idx], self._segments[idx][5],
+                              self.wind_sample(t), self._legs, control, diverged)
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

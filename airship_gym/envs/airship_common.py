@@ -20,10 +20,8 @@ import numpy as np
 from gymnasium import spaces
 
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.elementwise import OBS_BOUND
 from airship_gym.validation import EPISODE_OVER, check_interval, check_positive, check_range
-
-OBS_BOUND = 100.0
-"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (O(1) inside the envelope)."""
 
 
 # ---------------------------------------------------------------------- argument checks
@@ -135,14 +133,6 @@ def action_from_control(control: np.ndarray, bounds: Sequence[float]) -> np.ndar
     """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
     u = np.asarray(control, dtype=float) / np.asarray(bounds)
     return np.clip(u, -1.0, 1.0).astype(np.float32)
-
-
-def clip_observation(values: Sequence[float]) -> Sequence[float]:
-    """Entries clipped to [-OBS_BOUND, OBS_BOUND], NaN to 0 (a no-op inside the envelope)."""
-    total = sum(values)  # NaN when any entry is (NaN != NaN)
-    if total == total and max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND:
-        return values
-    return [min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0 for v in values]
 
 
 def observation_box(dim: int, nonnegative: Sequence[int], unit: int) -> spaces.Box:

@@ -41,12 +41,11 @@ from airship_gym.airship.glide_path import leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
 from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.airship.parameters import TABLE1
+from airship_gym.elementwise import obs_entry
 from airship_gym.jit import jit
 from airship_gym.metrics import glide_loss_cost_rate, glide_step_reward, glide_termination_penalty
 
 OBS_DIM = 20
-OBS_BOUND = 100.0
-"""Every observation entry is clipped to [-OBS_BOUND, OBS_BOUND] (NaN to 0)."""
 SEGMENT_INFO_SIZE = 7
 """Target entries of a segment in ``info``: glide angle [deg], airspeed, r_y1e, m_qe, theta_e,
 u_e, w_e."""
@@ -222,12 +221,6 @@ def left_envelope(theta: float, r1: float, mq: float, r3: float, limits: tuple) 
     max_theta, travel, lo, hi, r_y3, vtravel = limits
     return (abs(math.degrees(theta)) > max_theta or abs(r1) > travel or mq < lo or mq > hi
             or abs(r3 - r_y3) > vtravel)
-
-
-@jit(inline=True)
-def obs_entry(v: float) -> float:
-    """One observation entry clipped to [-OBS_BOUND, OBS_BOUND], NaN to 0."""
-    return min(max(v, -OBS_BOUND), OBS_BOUND) if v == v else 0.0
 
 
 @jit(inline=True)
