@@ -47,10 +47,9 @@ from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, f
 from airship_gym.validation import (
     check_choice,
     check_finite,
-    check_nonnegative,
     check_positive,
 )
-from airship_gym.wind import GUST_KINDS, WindModel3D
+from airship_gym.wind import WindModel3D
 
 PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
 """Default headings of the four segments: a +30 deg turn at every switch."""
@@ -279,13 +278,9 @@ class Airship6DOFEnv(AirshipPathEnv):
             bounds.append(max_thrust)
         self.control_bounds = tuple(bounds)
         self.wind = WindModel3D(
-            speed=check_nonnegative("wind_speed", wind_speed),
-            angle_deg=check_finite("wind_angle_deg", wind_angle_deg),
             heading_deg=check_finite("wind_heading_deg", wind_heading_deg),
-            gust_intensity=check_nonnegative("gust_intensity", gust_intensity),
-            gust_length_scale=check_positive("gust_length_scale", gust_length_scale),
-            airspeed_for_gusts=self.airspeed,
-            kind=check_choice("gust_kind", gust_kind, GUST_KINDS),
+            **self._wind_arguments(wind_speed, wind_angle_deg, gust_intensity,
+                                   gust_length_scale, gust_kind),
         )
         self.path = check_path(path)
         self.schedule: Path3D = build_path_3d(

@@ -219,6 +219,24 @@ class AirshipPathEnv(gym.Env):
         self._episode_over = True
         return self._last_obs.copy(), reward, True, False, info
 
+    def _wind_arguments(
+        self, wind_speed: float, wind_angle_deg: float, gust_intensity: float,
+        gust_length_scale: float, gust_kind: str,
+    ) -> dict[str, Any]:
+        """The validated keyword arguments of the wind model (``WindModel``/``WindModel3D``)
+        shared by the airship envs (``self.airspeed`` set first)."""
+        from airship_gym.validation import check_choice, check_finite, check_nonnegative
+        from airship_gym.wind import GUST_KINDS
+
+        return {
+            "speed": check_nonnegative("wind_speed", wind_speed),
+            "angle_deg": check_finite("wind_angle_deg", wind_angle_deg),
+            "gust_intensity": check_nonnegative("gust_intensity", gust_intensity),
+            "gust_length_scale": check_positive("gust_length_scale", gust_length_scale),
+            "airspeed_for_gusts": self.airspeed,
+            "kind": check_choice("gust_kind", gust_kind, GUST_KINDS),
+        }
+
     def _render_figure(self) -> Any:
         """The cleared Agg figure (720 x 360) of ``rgb_array`` rendering, or None when there
         is nothing to render (no ``rgb_array`` mode, before the first reset)."""

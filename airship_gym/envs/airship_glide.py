@@ -49,11 +49,9 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
 )
 from airship_gym.validation import (
     check_choice,
-    check_finite,
-    check_nonnegative,
     check_positive,
 )
-from airship_gym.wind import GUST_KINDS, WindModel, body_wind
+from airship_gym.wind import WindModel, body_wind
 
 ACTION_MODES = ("acceleration", "force")
 State = Sequence[float]
@@ -274,14 +272,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         force_bounds = (force, force, check_positive("max_balloonet_rate", max_balloonet_rate))
         bounds = accel_bounds if self.action_mode == "acceleration" else force_bounds
         self.control_bounds = bounds
-        self.wind = WindModel(
-            speed=check_nonnegative("wind_speed", wind_speed),
-            angle_deg=check_finite("wind_angle_deg", wind_angle_deg),
-            gust_intensity=check_nonnegative("gust_intensity", gust_intensity),
-            gust_length_scale=check_positive("gust_length_scale", gust_length_scale),
-            airspeed_for_gusts=self.airspeed,
-            kind=check_choice("gust_kind", gust_kind, GUST_KINDS),
-        )
+        self.wind = WindModel(**self._wind_arguments(wind_speed, wind_angle_deg,
+                                                     gust_intensity, gust_length_scale,
+                                                     gust_kind))
         self.path = check_path(path)
         self.schedule: GlideSchedule = build_glide_schedule(
             self.path, self.airspeed, self.segment_duration, self.transition_time,
