@@ -24,6 +24,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import types
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
@@ -91,13 +92,17 @@ def jit(func: F | None = None, *, inline: bool = False) -> Any:
     """
     if func is None:
         return functools.partial(jit, inline=inline)
-    dispatcher = numba.njit(
-        cache=True, error_model="numpy", inline="always" if inline else "never"
-    )(func)
-    if isinstance(dispatcher, numba.core.dispatcher.Dispatcher):
-        # numba builds its FunctionCache in enable_caching(); the same cache class with
-        # the package stamp replaces it before anything is compiled
-        dispatcher._cache = PackageFunctionCache(dispatcher.py_func)
+    options = {"error_model": "numpy", "inline": "always" if inline else "never"}
+    try:
+        dispatcher = numba.njit(cache=True, **options)(func)
+        if isinstance(dispatcher, numba.core.dispatcher.Dispatcher):
+            # numba builds its FunctionCache in enable_caching(); the same cache class with
+            # the package stamp replaces it before anything is compiled
+            dispatcher._cache = PackageFunctionCache(dispatcher.py_func)
+    except RuntimeError:  # no writable cache directory: compiled in every process
+        warnings.warn(f"airship_gym.jit: no writable numba cache directory for "
+                      f"{func.__qualname__}; set NUMBA_CACHE_DIR", stacklevel=2)
+        dispatcher = numba.njit(**options)(func)
     return dispatcher
 
 

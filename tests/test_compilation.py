@@ -99,3 +99,15 @@ def test_package_import_leaves_the_first_step_to_load_cached_code() -> None:
     env = gym.make("airship_gym/PVTOLTrack-v0")
     env.reset(seed=0)
     env.step(np.zeros(2, dtype=np.float32))
+
+
+def test_a_function_without_a_cache_directory_compiles_with_a_warning() -> None:
+    """No writable cache location (here: source defined in a string): numba compiles it in
+    every process, and the user is told how to give it a cache directory."""
+    from airship_gym.jit import jit
+
+    namespace: dict = {}
+    exec("def add_one(x):\n    return x + 1.0\n", namespace)
+    with pytest.warns(UserWarning, match="NUMBA_CACHE_DIR"):
+        add_one = jit(namespace["add_one"])
+    assert add_one(1.0) == 2.0
