@@ -113,7 +113,12 @@ def evaluate_condition(
     except ImportError:  # pragma: no cover - baselines-only install
         pass
     seeds = condition.seeds[:max_episodes] if max_episodes else condition.seeds
-    env = gym.make(env_id, **condition.env_kwargs)
+    env_kwargs = dict(condition.env_kwargs)
+    if spec.kind == "model":
+        from airship_gym.models import policy_env_kwargs
+
+        env_kwargs = policy_env_kwargs(spec.target, env_id, env_kwargs)
+    env = gym.make(env_id, **env_kwargs)
     rows, traj = [], None
     try:
         policy = make_policy(spec, env, dict(condition.baseline_kwargs))

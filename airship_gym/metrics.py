@@ -67,19 +67,29 @@ def window_mask(times: np.ndarray, window: tuple[float, float] | None) -> np.nda
 
 # --------------------------------------------------------------------------- PVTOL
 @jit(inline=True)
-def pvtol_step_reward(error_y: Any, error_z: Any, action: Sequence[Any], dt: float) -> Any:
-    """PVTOL per-step reward: ``-dt * (||e|| + 0.01 ||a||^2)``.
+def pvtol_step_reward(
+    error_y: Any, error_z: Any, action: Sequence[Any], dt: float, tolerance: float
+) -> Any:
+    """PVTOL reward of one plant step ``dt``:
+    ``dt * (exp(-||e|| / tolerance) - ||e|| - 0.01 ||a||^2)``.
 
-    ``||e||`` is the Euclidean position error and ``a`` the normalized action in [-1, 1]^2, so
-    a policy that tracks with error 0.05 everywhere earns about ``-0.05`` per simulated
-    second; the effort term costs at most ``0.02`` per second at full deflection.
+    ``||e||`` is the Euclidean position error and ``a`` the normalized action in [-1, 1]^2.
+    The linear term pulls from any distance (-0.05 per simulated second at error 0.05); the
+    exponential kernel (at most +1 per second, at ``||e|| = 0``) keeps pulling where the
+    linear one is flat: its slope is ``1 / tolerance`` at zero error, 20x the linear one at the
+    default ``tolerance = 0.05``, still 13x at ``||e|| = 0.02``. Annealing ``tolerance``
+    sharpens it; ``tolerance = 0`` drops the kernel (``-dt (||e|| + 0.01 ||a||^2)``). The
+    effort term costs at most ``0.02`` per second at full deflection.
 
     Compiled (:func:`~airship_gym.jit.jit`) into the env steps; on arrays, call
     ``jit.python_function(pvtol_step_reward)`` with ``action`` as its two component arrays.
     """
     a1, a2 = action[0], action[1]
     distance = (error_y * error_y + error_z * error_z) ** 0.5
-    return -dt * (distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2))
+    cost = distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2)
+    if tolerance > 0.0:
+        return dt * (np.exp(-distance / tolerance) - cost)
+    return -dt * cost
 
 
 @jit(inline=True)

@@ -178,6 +178,22 @@ def read_model_metadata(path: str | os.PathLike[str]) -> dict[str, Any]:
     return zoo_metadata(model_path) or {}
 
 
+def policy_env_kwargs(
+    path: str | os.PathLike[str], env_id: str, env_kwargs: dict[str, Any]
+) -> dict[str, Any]:
+    """``env_kwargs`` of a condition with the model's own values of the env's policy
+    interface (its registry record's ``policy_interface``: control period, preview) taken
+    from the training run's ``env_kwargs``: a learned policy acts as it was trained to."""
+    from airship_gym.registry import ENVS
+
+    record = ENVS.get(env_id)
+    if record is None or not record.policy_interface:
+        return dict(env_kwargs)
+    trained = read_model_metadata(path).get("env_kwargs") or {}
+    own = {k: trained[k] for k in record.policy_interface if k in trained}
+    return {**env_kwargs, **own}
+
+
 # --------------------------------------------------------------------------- policies
 def residual_action(base: np.ndarray, agent: np.ndarray, scale: float) -> np.ndarray:
     """Residual RL action: ``clip(base + scale * clip(agent, -1, 1), -1, 1)`` (float32)."""

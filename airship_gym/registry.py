@@ -46,6 +46,10 @@ class EnvRecord:
     hyperparameters: str | None = None
     """Key of its blocks in ``train/hyperparams/*.yml`` (default: the id; a missing block
     falls back to the files' ``default:`` block)."""
+    policy_interface: tuple[str, ...] = ()
+    """Env arguments that set what a policy observes and how often it acts (e.g. the
+    control period): a learned policy is scored with the values it was trained with, on
+    every condition (:func:`airship_gym.models.policy_env_kwargs`)."""
     speed_targets: Mapping[str, float] = field(default_factory=dict)
     """``airship-gym bench`` targets: row name (``single_env``, ``vector_env 4096``, ``ppo``)
     to the minimum ratio against CartPole."""

@@ -77,3 +77,21 @@ def check_interval(name: str, value: Sequence[float]) -> tuple[float, float]:
     if not low < high:
         raise ValueError(f"{name} must satisfy low < high, got {value!r}")
     return low, high
+
+
+def check_interval_closed(name: str, value: Sequence[float]) -> tuple[float, float]:
+    """A (low, high) pair of finite floats with low <= high, or ``ValueError``."""
+    low, high = check_vector(name, value, 2)
+    if not low <= high:
+        raise ValueError(f"{name} must satisfy low <= high, got {value!r}")
+    return low, high
+
+
+def multiple_of(name: str, value: float, unit: float, unit_name: str) -> int:
+    """``round(value / unit)`` when ``value`` is a positive multiple of ``unit`` (to 1e-6 of
+    ``unit``), else ``ValueError`` naming both."""
+    v = check_positive(name, value)
+    n = round(v / unit)
+    if n < 1 or abs(n * unit - v) > 1e-6 * unit:
+        raise ValueError(f"{name} must be a positive multiple of {unit_name}={unit}, got {value!r}")
+    return int(n)

@@ -195,14 +195,14 @@ class GlideController(AnalyticPolicy):
         )
 
     def acceleration(
-        self, obs: np.ndarray, s: InternalState, state: Any
-    ) -> tuple[tuple[float, float, float], Any]:
-        """Commanded (U_y1, U_y3, U_b) [m/s^2, m/s^2, kg/s^2] and the next controller state."""
+        self, obs: np.ndarray, s: InternalState, step: int
+    ) -> tuple[float, float, float]:
+        """Commanded (U_y1, U_y3, U_b) [m/s^2, m/s^2, kg/s^2] at control step ``step``."""
         raise NotImplementedError
 
-    def act(self, observation: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
+    def act(self, observation: np.ndarray, state: Any, step: int) -> tuple[np.ndarray, Any]:
         s = self.internal_state(observation)
-        (U1, U3, Ub), state = self.acceleration(observation, s, state)
+        U1, U3, Ub = self.acceleration(observation, s, step)
         bounds = self.declared.control_bounds
         if self.action_mode == "acceleration":
             return action_from_control(np.array([U1, Ub]), bounds), state
@@ -249,10 +249,10 @@ class PDPolicy(GlideController):
         return cls(GlideDeclaration.from_env(cls.unwrap(env)), **options)
 
     def acceleration(
-        self, obs: np.ndarray, s: InternalState, state: Any
-    ) -> tuple[tuple[float, float, float], Any]:
+        self, obs: np.ndarray, s: InternalState, step: int
+    ) -> tuple[float, float, float]:
         g = self.gains
         U1 = pd_acceleration(s.r_y1_error, s.rdot_y1, g.p1, g.d1)
         U3 = pd_acceleration(s.r_y3 - self.params.r_y3, s.rdot_y3, g.p3, g.d3)
         Ub = pd_acceleration(s.m_q_error, s.mdot_q, g.p4, g.d4)
-        return (U1, U3, Ub), state
+        return U1, U3, Ub

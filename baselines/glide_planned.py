@@ -32,8 +32,8 @@ from baselines.glide_pd import (
 class PlannedTransitionPolicy(GlideController):
     """Section 3.1's planned transitions along the env's declared schedule.
 
-    The controller state is the number of steps since the episode start (the time is
-    ``steps * env.dt``). Options: ``tracking_gain`` (as :class:`baselines.glide_pd.PDPolicy`'s
+    Time is the policy's step count since the episode start times ``env.dt``
+    (:class:`~airship_gym.policy.AnalyticPolicy`'s clock). Options: ``tracking_gain`` (as :class:`baselines.glide_pd.PDPolicy`'s
     ``gain``; default ``"paper-1"``).
     """
 
@@ -48,13 +48,10 @@ class PlannedTransitionPolicy(GlideController):
     def from_env(cls, env: Any, **options: Any) -> PlannedTransitionPolicy:
         return cls(GlideDeclaration.from_env(cls.unwrap(env)), **options)
 
-    def initial_state(self) -> int:
-        return 0
-
     def acceleration(
-        self, obs: np.ndarray, s: InternalState, state: Any
-    ) -> tuple[tuple[float, float, float], Any]:
-        t = state * self.dt
+        self, obs: np.ndarray, s: InternalState, step: int
+    ) -> tuple[float, float, float]:
+        t = step * self.dt
         now = self.schedule.planned_motion(t)
         nxt = self.schedule.planned_motion(t + self.dt)
         g = self.gains
@@ -65,4 +62,4 @@ class PlannedTransitionPolicy(GlideController):
         U1 += pd_acceleration(s.r_y1 - now.r_y1, s.rdot_y1 - now.rdot_y1, g.p1, g.d1)
         Ub += pd_acceleration(s.m_q - now.m_q, s.mdot_q - now.mdot_q, g.p4, g.d4)
         U3 = pd_acceleration(s.r_y3 - self.params.r_y3, s.rdot_y3, g.p3, g.d3)
-        return (U1, U3, Ub), state + 1
+        return U1, U3, Ub

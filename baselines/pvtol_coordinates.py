@@ -163,6 +163,10 @@ def high_gain_z(e3: float, e4: float, gains: tuple[float, float] = PAPER_Z_GAINS
 
 
 # ------------------------------------------------------------------ policy plumbing
+OBSERVED_STATE = 7
+"""The observation entries the baselines read: ``obs[0:7]`` = ``(e_y, e_z, e_y', e_z', sin phi,
+cos phi, phi')`` (the rest, feedforward and preview, is for learned policies)."""
+
 @dataclass
 class PVTOLStep:
     """One decoded observation: time, eq (12) coordinates and the reference sample."""
@@ -178,14 +182,16 @@ class PVTOLStep:
 class PVTOLBaseline(AnalyticPolicy):
     """Shared plumbing of the PVTOL baselines.
 
-    Reads only the observation and the env's declared parameters: ``epsilon``, ``dt``,
-    ``episode_duration``, ``reference`` and the action mapping ``control_to_action``. Time is
-    reconstructed from ``obs[13] * episode_duration`` and snapped to the ``dt`` grid (the
-    float32 observation holds it only to ~1e-5 s), then the exact reference derivatives are
-    taken from ``reference.sample(t)``; ``phi = atan2(obs[4], obs[5])``.
+    Reads only the observation and the env's declared parameters: ``epsilon``, the control
+    period ``dt`` (the env's ``control_period``), ``episode_duration``, ``reference`` and the
+    action mapping ``control_to_action``. Time is the policy's own clock, ``t = step * dt``
+    (:class:`~airship_gym.policy.AnalyticPolicy` counts the steps from the episode start;
+    :meth:`start_step` reads a later start from the reset's ``info["time"]``), and the exact
+    reference derivatives are taken from ``reference.sample(t)``; the observation gives the
+    errors ``obs[0:4]``, ``phi = atan2(obs[4], obs[5])`` and ``phi' = obs[6]``.
     """
 
-    obs_shape = (14,)
+    obs_shape = (OBSERVED_STATE,)  # 1-D observations (the length varies with the preview)
 
     def __init__(
         self,
@@ -211,7 +217,7 @@ class PVTOLBaseline(AnalyticPolicy):
         u = env.unwrapped
         return {
             "epsilon": u.epsilon,
-            "dt": u.dt,
+            "dt": u.control_period,
             "episode_duration": u.episode_duration,
             "reference": u.reference,
             "control_to_action": u.control_to_action,
@@ -222,17 +228,17 @@ class PVTOLBaseline(AnalyticPolicy):
         """Build the policy for ``env`` (options: ``model_epsilon`` and the class's own)."""
         return cls(**cls.env_parameters(env), **options)
 
-    def time(self, observation: np.ndarray) -> float:
-        """Env time of ``observation``, snapped to the ``dt`` grid."""
-        t = float(observation[13]) * self.episode_duration
-        return round(t / self.dt) * self.dt
+    def start_step(self, info: dict[str, Any]) -> int:
+        """The control step of an episode start at ``info["time"]`` (0 without one)."""
+        return round(float(info.get("time", 0.0)) / self.dt)
 
-    def decode(self, observation: np.ndarray) -> PVTOLStep:
-        """Eq (12) coordinates of one observation (with the model ``epsilon``)."""
+    def decode(self, observation: np.ndarray, step: int) -> PVTOLStep:
+        """Eq (12) coordinates of one observation at control step ``step`` (with the model
+        ``epsilon``)."""
         o = observation
         e = np.array([o[0], o[2], o[1], o[3]], dtype=float)  # (e_y, e_y', e_z, e_z')
         phi = math.atan2(float(o[4]), float(o[5]))
-        t = self.time(o)
+        t = step * self.dt
         eta = internal_coordinates(e, phi, float(o[6]), self.epsilon)
         return PVTOLStep(t, e, eta, phi, float(o[6]), self.reference.sample(t))
 

@@ -91,8 +91,8 @@ class FlatnessPolicy(PVTOLBaseline):
         z_fd = np.asarray(ref.z, dtype=float) + self.epsilon * g.real
         return y_fd, z_fd
 
-    def act(self, observation: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
-        step = self.decode(observation)
+    def act(self, observation: np.ndarray, state: Any, k: int) -> tuple[np.ndarray, Any]:
+        step = self.decode(observation, k)
         eps, phi, w_phi = self.epsilon, step.phi, step.phi_dot
         s, c = math.sin(phi), math.cos(phi)
         y_fd, z_fd = self.flat_reference_derivatives(step.t, step.ref)

@@ -75,8 +75,8 @@ class IIDLQRPolicy(PVTOLBaseline):
         z = np.array([step.e[0], step.e[1], step.eta[0] - eta_d[0], step.eta[1] - eta_d[1]])
         return float(-self.lqr.gain @ z)  # eq (30)
 
-    def act(self, observation: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
-        step = self.decode(observation)
+    def act(self, observation: np.ndarray, state: Any, k: int) -> tuple[np.ndarray, Any]:
+        step = self.decode(observation, k)
         eta_d, state = self.iid.update(state, step.t, step.ref)
         v = np.array([
             self.lateral_pseudo_control(step, eta_d),

@@ -165,7 +165,8 @@ class PDHeadingPolicy(AnalyticPolicy):
     Options: ``longitudinal`` -- ``"planned-transition"`` (default) or ``"pd"``;
     ``longitudinal_gain`` -- the glide baseline's gain (``tracking_gain`` / ``gain``, default
     ``"paper-1"``); ``lookahead`` [m] -- line-of-sight distance (default 40; ``None``: hold
-    the planned heading only). The controller state is the step count (time = steps * dt).
+    the planned heading only). Time is the policy's step count times ``dt`` (:class:`~airship_gym.policy.AnalyticPolicy`'s
+    clock).
     """
 
     obs_shape = (OBS_DIM,)
@@ -207,9 +208,6 @@ class PDHeadingPolicy(AnalyticPolicy):
             raise ValueError(f"env must be an Airship6DOF env, got {type(base).__name__}")
         return cls(SixDOFDeclaration.from_env(base), **options)
 
-    def initial_state(self) -> int:
-        return 0
-
     def internal_state(self, obs: np.ndarray) -> InternalState:
         """The glide baselines' internal-mass state from the observation (inverse scaling)."""
         env = self.declared
@@ -236,14 +234,14 @@ class PDHeadingPolicy(AnalyticPolicy):
             obs[16] * BALLAST_RATE_SCALE,
         ])
 
-    def act(self, observation: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
+    def act(self, observation: np.ndarray, state: Any, step: int) -> tuple[np.ndarray, Any]:
         env = self.declared
-        t = state * env.dt
-        (U1, U3, Ub), _ = self.longitudinal.acceleration(
-            observation, self.internal_state(observation), state
+        t = step * env.dt
+        U1, U3, Ub = self.longitudinal.acceleration(
+            observation, self.internal_state(observation), step
         )
         K = self.gains[self.path.segment_index(t)]
         delta_r, U2 = -K @ self.lateral_error(observation, t)
         ballast = [U1, U2, U3][: env.ballast_axes]
         control = [*ballast, Ub, 0.0, delta_r] + ([0.0] if env.thrust else [])
-        return action_from_control(np.array(control), env.control_bounds), state + 1
+        return action_from_control(np.array(control), env.control_bounds), state

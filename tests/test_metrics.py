@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from airship_gym import metrics
+from airship_gym.jit import python_function
 
 
 def test_rms_and_max_of_known_values():
@@ -36,17 +37,31 @@ def test_cvar_is_the_mean_of_the_worst_tail():
 
 def test_pvtol_reward_float_and_batched_paths_agree():
     ey, ez, a = 0.3, -0.4, (0.5, -1.0)
-    r = metrics.pvtol_step_reward(ey, ez, a, 0.01)
+    r = metrics.pvtol_step_reward(ey, ez, a, 0.01, 0.0)
     assert r == pytest.approx(-0.01 * (0.5 + metrics.PVTOL_EFFORT_WEIGHT * 1.25))
+    reward = python_function(metrics.pvtol_step_reward)
     batch = np.array([[0.5, -1.0], [0.0, 0.0]])
-    rb = metrics.pvtol_step_reward(np.array([ey, 0.0]), np.array([ez, 0.0]), batch.T, 0.01)
-    np.testing.assert_allclose(rb, [r, 0.0], rtol=0, atol=1e-15)
+    for tol in (0.0, 0.05):
+        one = metrics.pvtol_step_reward(ey, ez, a, 0.01, tol)
+        rb = reward(np.array([ey, 0.0]), np.array([ez, 0.0]), batch.T, 0.01, tol)
+        np.testing.assert_allclose(rb, [one, 0.01 if tol else 0.0], rtol=1e-15, atol=1e-15)
+
+
+def test_pvtol_reward_kernel_keeps_pulling_below_a_hundredth():
+    """The exponential kernel's slope at small errors is ~1/tolerance, 20x the linear one."""
+    def gain(e_small: float, e_large: float, tol: float) -> float:
+        r = [metrics.pvtol_step_reward(e, 0.0, (0.0, 0.0), 1.0, tol) for e in (e_small, e_large)]
+        return (r[0] - r[1]) / (e_large - e_small)
+
+    assert gain(0.005, 0.01, 0.0) == pytest.approx(1.0)
+    assert gain(0.005, 0.01, 0.05) > 15.0
+    assert metrics.pvtol_step_reward(0.0, 0.0, (0.0, 0.0), 0.01, 0.05) == pytest.approx(0.01)
 
 
 def test_termination_penalty_makes_ending_early_no_better():
     # staying at the loss limit for the rest of the episode costs the same as the penalty
     limit, left, dt = 5.0, 10.0, 0.01
-    stay = sum(metrics.pvtol_step_reward(limit, 0.0, (0.0, 0.0), dt) for _ in range(1000))
+    stay = sum(metrics.pvtol_step_reward(limit, 0.0, (0.0, 0.0), dt, 0.0) for _ in range(1000))
     assert metrics.pvtol_termination_penalty(left, limit) == pytest.approx(stay)
 
 

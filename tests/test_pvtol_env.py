@@ -150,7 +150,7 @@ def test_truncation_exactly_at_episode_duration() -> None:
         if terminated or truncated:
             break
     assert truncated and not terminated
-    assert steps == 50 and info["time"] == pytest.approx(1.0) and obs[13] == 1.0
+    assert steps == 50 and info["time"] == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("action", [(0.0, 0.0), (-1.0, 1.0)])  # truncated / terminated
@@ -171,7 +171,8 @@ def test_step_after_the_episode_ended_raises_until_reset(action) -> None:
 def test_info_keys_and_physical_values() -> None:
     env = PVTOLTrackEnv()
     obs, info = env.reset(seed=0)
-    keys = {"time", "state", "reference", "tracking_error", "control", "phi", "diverged"}
+    keys = {"time", "state", "reference", "tracking_error", "control", "phi", "diverged",
+            "plant_path"}
     assert set(info) == keys
     np.testing.assert_array_equal(info["state"], (1.5, 0.0, -0.5, 0.2, 0.28, 0.0))
     obs, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
@@ -199,7 +200,7 @@ BAD_KWARGS = [
 
 @pytest.mark.parametrize(("field", "value"), BAD_KWARGS)
 def test_every_kwarg_is_validated_naming_the_field(field: str, value) -> None:
-    expected = "initial_state" if field == "initial_state_noise" else field
+    expected = {"initial_state_noise": "initial_state", "dt": "dt|control_period"}.get(field, field)
     with pytest.raises(ValueError, match=expected):
         PVTOLTrackEnv(**{field: value})
 

@@ -80,25 +80,26 @@ def test_vector_env_has_gymnasium_spaces_and_metadata() -> None:
     obs, info = vec.reset(seed=0)
     assert vec.observation_space.contains(obs)
     obs, reward, _term, _trunc, info = vec.step(vec.action_space.sample())
-    assert obs.shape == (3, 14) and obs.dtype == np.float32 and reward.shape == (3,)
+    assert obs.shape == (3, 29) and obs.dtype == np.float32 and reward.shape == (3,)
     assert info["state"].shape == (3, 6) and info["_state"].all()
 
 
 def test_reset_mask_resets_only_those_envs() -> None:
     vec = PVTOLTrackVectorEnv(3, autoreset_mode="disabled", episode_duration=0.05)
     obs, _info = check_reset_mask(vec, 5)
-    assert obs[0, 13] == 0.0 and obs[1, 13] == 1.0
+    start = PVTOLTrackEnv(episode_duration=0.05).reset(seed=0)[0]
+    np.testing.assert_array_equal(obs[0], start)  # reset: the start observation
+    assert not np.array_equal(obs[1], start)  # kept: the truncated episode's last one
 
 
 def test_reference_terms_match_the_reference_objects() -> None:
     for kwargs in ({}, {"reference": "maneuver", "switch_time": 0.3},
                    {"reference": "maneuver", "continuous_phase": True, "switch_time": 0.3}):
         env = PVTOLTrackEnv(episode_duration=1.0, **kwargs)
-        table = task.reference_table(env.n_steps, env.dt, env.reference_parameters)
+        table = task.reference_table(env.n_steps + 1, env.dt, env.reference_parameters)
         for k in range(env.n_steps + 1):
             s = env.reference.sample(k * env.dt)
-            expected = (*s.y[:3], *s.z[:3], math.sin(s.phase), math.cos(s.phase), s.omega,
-                        s.radius)
+            expected = (*s.y[:3], *s.z[:3])
             assert task.reference_terms(k * env.dt, *env.reference_parameters) == expected
             assert tuple(table[k].tolist()) == expected
 

@@ -50,8 +50,14 @@ def run(args: argparse.Namespace) -> int:
     import airship_gym  # noqa: F401  (registers the envs)
     from airship_gym.evaluation import evaluate
 
+    from baselines import BASELINES
+
     env_kwargs = parse_json_dict("--env-kwargs", args.env_kwargs)
     policy_kwargs = parse_json_dict("--policy-kwargs", args.policy_kwargs)
+    if args.policy not in BASELINES:  # a model acts with the interface it was trained with
+        from airship_gym.models import policy_env_kwargs
+
+        env_kwargs = policy_env_kwargs(args.policy, args.env, env_kwargs)
     result = evaluate(
         args.env,
         resolve_policy(args.policy, policy_kwargs),

@@ -26,28 +26,42 @@ from airship_gym.validation import (
     EPISODE_OVER,
     check_choice,
     check_interval,
+    check_interval_closed,
     check_nonnegative,
     check_positive,
     check_range,
     check_vector,
+    multiple_of,
 )
 
 PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 """x(0) of the paper's simulations (sec 3)."""
 
-_NO_TABLE = np.zeros((0, 10))
+_NO_TABLE = np.zeros((0, task.REFERENCE_TERMS))
 """The reference "table" of an episode too long for one: the steps evaluate the terms."""
+
+NO_DISTURBANCE = np.zeros((0, 2))
+"""The disturbance path of an episode without one."""
+
+DEFAULT_PREVIEW_STEPS = 10
+DEFAULT_PREVIEW_PERIOD = 0.2
+DEFAULT_REWARD_TOLERANCE = 0.05
+
+POLICY_INTERFACE = ("control_period", "preview_steps", "preview_period")
+"""Arguments that define what a policy sees and how often it acts: a learned policy is
+scored with the values it was trained with (:func:`airship_gym.comparison.policy_env_kwargs`),
+whatever the suite's condition."""
 
 
 @functools.lru_cache(maxsize=8)
 def shared_reference_table(
-    n_steps: int, dt: float, reference: task.ReferenceParameters
+    n_rows: int, dt: float, reference: task.ReferenceParameters
 ) -> np.ndarray:
     """:func:`~airship_gym.tasks.pvtol.reference_table`, read-only and shared by the envs
     with the same reference; an empty table beyond ``MAX_TABLE_STEPS``."""
-    if n_steps > task.MAX_TABLE_STEPS:
+    if n_rows > task.MAX_TABLE_STEPS:
         return _NO_TABLE
-    table = task.reference_table(n_steps, dt, reference)
+    table = task.reference_table(n_rows, dt, reference)
     table.flags.writeable = False
     return table
 
@@ -55,6 +69,33 @@ def shared_reference_table(
 def reference_rows(reference: task.ReferenceParameters, n: int = 1) -> np.ndarray:
     """``n`` rows (n, 6) of a reference's parameters (the steps' per-env references)."""
     return np.tile(np.array(reference, dtype=float), (n, 1))
+
+
+def plant_samples(
+    infos: Sequence[dict[str, Any]], dt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Times (m,), ``(e_y, e_z, phi)`` rows (m, 3) of every plant step of an episode's step
+    infos (the finite rows of ``info["plant_path"]``), and the number of plant steps of each
+    step (a step without any counts as one sample, at ``info["time"]``)."""
+    times, rows, held = [], [], []
+    for info in infos:
+        path = info.get("plant_path")
+        if path is not None:
+            path = np.asarray(path, dtype=float)
+            path = path[np.isfinite(path[:, 0])]
+        if path is None or len(path) == 0:
+            e = info["tracking_error"]
+            times.append(float(info["time"]))
+            rows.append((float(e[0]), float(e[1]), float(info["phi"])))
+            held.append(1)
+            continue
+        n = len(path)
+        end = float(info["time"])
+        times.extend(end - (n - 1 - m) * dt for m in range(n))
+        rows.extend(map(tuple, np.asarray(path, dtype=float).tolist()))
+        held.append(n)
+    return (np.array(times, dtype=float), np.array(rows, dtype=float).reshape(-1, 3),
+            np.array(held, dtype=int))
 
 
 def plane_trajectory(
@@ -83,8 +124,11 @@ class PVTOLTrackEnv(gym.Env):
     ``phi'' = sin(phi)/eps``, eq 7). The aircraft must follow ``(y_d(t), z_d(t))``: the circle
     ``y_d = R cos(omega t), z_d = R sin(omega t)`` (Sim 1) or the Sim-2 maneuver, which switches
     to radius ``radius2`` and rate ``omega2`` at ``switch_time``. The state is integrated with
-    classical RK4 (``substeps`` per control period ``dt``), input and disturbance held over the
-    period. Units, frames and signs: :mod:`airship_gym.pvtol.dynamics`.
+    classical RK4 (``substeps`` per plant step ``dt``, input and disturbance held over it); the
+    action is held for ``control_period`` (default ``dt``; a multiple of it), and the metrics
+    are sampled at every plant step whatever the control period, so a policy acting every
+    0.05 s and one acting every 0.01 s are scored at the same instants. Units, frames and
+    signs: :mod:`airship_gym.pvtol.dynamics`.
 
     ## Action Space
 
@@ -98,36 +142,43 @@ class PVTOLTrackEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box((14,), float32)``; errors are *actual minus desired*:
+    ``Box((9 + 2 * preview_steps,), float32)`` (29 by default): the tracking situation, not the
+    clock. Errors are *actual minus desired*, in the inertial frame (gravity is fixed in it;
+    the PVTOL is not invariant under rotations, so no other frame removes the reference's
+    phase from the dynamics):
 
-    | index | observation                                  | min          | max         |
-    |-------|----------------------------------------------|--------------|-------------|
-    | 0     | ``e_y = y - y_d``                            | -max_pos_err | max_pos_err |
-    | 1     | ``e_z = z - z_d``                            | -max_pos_err | max_pos_err |
-    | 2     | ``y' - y_d'``                                | -v_max       | v_max       |
-    | 3     | ``z' - z_d'``                                | -v_max       | v_max       |
-    | 4     | ``sin(phi)``                                 | -1           | 1           |
-    | 5     | ``cos(phi)``                                 | -1           | 1           |
-    | 6     | ``phi'`` [rad/s]                             | -1e6         | 1e6         |
-    | 7     | ``y_d''`` (reference acceleration)           | -max R w^2   | max R w^2   |
-    | 8     | ``z_d''``                                    | -max R w^2   | max R w^2   |
-    | 9     | ``sin(phase)`` of the reference point        | -1           | 1           |
-    | 10    | ``cos(phase)``                               | -1           | 1           |
-    | 11    | ``omega``, current reference rate [rad/s]    | 0            | max omega   |
-    | 12    | ``R``, current reference radius              | 0            | max R       |
-    | 13    | ``t / episode_duration``                     | 0            | 1           |
+    | index      | observation                                            | bound       |
+    |------------|--------------------------------------------------------|-------------|
+    | 0          | ``e_y = y - y_d``                                      | max_pos_err |
+    | 1          | ``e_z = z - z_d``                                      | max_pos_err |
+    | 2          | ``y' - y_d'``                                          | v_max       |
+    | 3          | ``z' - z_d'``                                          | v_max       |
+    | 4          | ``sin(phi)``                                           | 1           |
+    | 5          | ``cos(phi)``                                           | 1           |
+    | 6          | ``phi'`` [rad/s]                                       | 1e6         |
+    | 7          | ``y_d''`` (reference acceleration, the feedforward)    | max R w^2   |
+    | 8          | ``z_d''``                                              | max R w^2   |
+    | 9 + 2m     | ``y_d(t + (m+1) preview_period) - y``, m < preview_steps | p_max     |
+    | 10 + 2m    | ``z_d(t + (m+1) preview_period) - z``                  | p_max       |
 
-    ``max_pos_err`` is ``max_position_error``; indices 0-1 are clipped to it, which only binds on
-    the terminating step. Maxima are over the reference's segments (7, 8, 11, 12);
-    ``v_max = 1e6 + max R omega`` follows from the divergence limit 1e6 on the state (below).
+    Bounds are symmetric. ``max_pos_err`` is ``max_position_error``; indices 0-1 are clipped
+    to it, which only binds on the terminating step; the preview (the future reference
+    relative to the aircraft: the non-minimum-phase aircraft must roll ahead of the path, and
+    the maneuver's switch is seen ``preview_steps * preview_period`` seconds early) is
+    clipped to ``p_max = max_pos_err + 2 max R``. ``v_max = 1e6 + max R omega`` follows
+    from the divergence limit 1e6 on the state (below). The analytic baselines read indices
+    0-6 and count time themselves (:class:`~airship_gym.policy.AnalyticPolicy`).
 
     ## Rewards
 
-    Each step (:func:`airship_gym.tasks.pvtol.step_row`)
-    ``metrics.pvtol_step_reward(e_y, e_z, a, dt) = -dt (||e|| + 0.01 ||a||^2)``
-    (errors after the step, ``a`` the clipped normalized action). When the aircraft is lost
-    (terminated) ``metrics.pvtol_termination_penalty(time_left, max_position_error)`` is added,
-    so leaving early never raises the return.
+    Each plant step of a control step (:func:`airship_gym.tasks.pvtol.step_row`) adds
+    ``metrics.pvtol_step_reward(e_y, e_z, a, dt, reward_tolerance) =
+    dt (exp(-||e|| / reward_tolerance) - ||e|| - 0.01 ||a||^2)``
+    (errors after the plant step, ``a`` the clipped normalized action): the linear term pulls
+    from far, the exponential kernel keeps pulling below 1e-2 (``reward_tolerance = 0``
+    drops it). When the aircraft is lost (terminated)
+    ``metrics.pvtol_termination_penalty(time_left, max_position_error)`` is added, so leaving
+    early never raises the return. The evaluation scores the shared metrics, not the return.
 
     ## Starting State
 
@@ -135,6 +186,13 @@ class PVTOLTrackEnv(gym.Env):
     ``initial_state_noise`` is given, independent uniform offsets in ``[-w_i, w_i]`` per
     component drawn from ``self.np_random``. ``reset(options={"initial_state": x0})`` overrides
     the initial state for one episode. With gusts on, the episode's gust path is drawn at reset.
+
+    ``start_time_range=(low, high)`` (training: many short episodes from different parts of
+    the reference) starts each episode at a time drawn uniformly from the control instants in
+    ``[low, high]``, after the draws above; ``initial_state`` (and its noise) then means the
+    same errors from the reference as at ``t = 0`` (position and velocity moved along with the
+    reference, :func:`~airship_gym.tasks.pvtol.start_offset`). ``info["time"]`` is the
+    absolute time. The suites start at ``t = 0``.
 
     ## Episode End
 
@@ -144,9 +202,10 @@ class PVTOLTrackEnv(gym.Env):
       and altitude cannot be held; the paper's controller stays below 0.50 rad), or the state is
       non-finite or exceeds 1e6 (``info["diverged"] = True``; the observation and
       ``info["state"]`` are then the last finite ones).
-    * Truncated: ``t`` reaches ``episode_duration`` after exactly
-      ``round(episode_duration / dt)`` steps. The env counts time itself (no ``TimeLimit``
-      wrapper is registered).
+    * Truncated: ``episode_duration`` after the episode start, after exactly
+      ``round(episode_duration / control_period)`` steps. The env counts time itself (no
+      ``TimeLimit`` wrapper is registered). A loss inside a control period ends the step at
+      that plant step.
 
     ## Arguments
 
@@ -163,9 +222,14 @@ class PVTOLTrackEnv(gym.Env):
     | ``continuous_phase``     | bool         | False       | 2nd circle starts at 1st's phase    |
     | ``initial_state``        | 6 floats     | paper x(0)  | (y, y', z, z', phi, phi')           |
     | ``initial_state_noise``  | 6 floats >=0 | None        | uniform half-widths per component   |
-    | ``dt``                   | float > 0    | 0.01        | control period [s]                  |
-    | ``substeps``             | int >= 1     | 1           | RK4 steps per control period        |
-    | ``episode_duration``     | float > 0    | 120.0       | a multiple of ``dt`` [s]            |
+    | ``dt``                   | float > 0    | 0.01        | plant (integration) step [s]        |
+    | ``substeps``             | int >= 1     | 1           | RK4 steps per plant step            |
+    | ``control_period``       | float > 0    | ``dt``      | action hold, a multiple of ``dt``   |
+    | ``episode_duration``     | float > 0    | 120.0       | multiple of ``control_period`` [s]  |
+    | ``start_time_range``     | (low, high)  | None        | random episode start time [s]       |
+    | ``preview_steps``        | int >= 0     | 10          | future reference points observed    |
+    | ``preview_period``       | float > 0    | 0.2         | their spacing, a multiple of ``dt`` |
+    | ``reward_tolerance``     | float >= 0   | 0.05        | reward kernel width (0: none)       |
     | ``u1_bounds``            | (low, high)  | (-1.0, 4.0) | thrust/weight range, contains 1     |
     | ``u2_bounds``            | (low, high)  | (-10, 10)   | roll accel. [rad/s^2], contains 0   |
     | ``disturbance_constant`` | 2 floats     | (0, 0)      | constant (d_y, d_z) [g]             |
@@ -194,7 +258,12 @@ class PVTOLTrackEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial version.
+    * v0 (unreleased, changed in place): the observation holds the tracking situation (errors,
+      attitude, feedforward, a preview of the reference) instead of the clock, the reference
+      phase, rate and radius (was ``Box((14,))`` with ``t / episode_duration`` last); the
+      reward gained the exponential kernel ``reward_tolerance``; ``control_period``,
+      ``start_time_range``, ``preview_steps``, ``preview_period`` added; metrics sampled at
+      every plant step. Initial version before that.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -214,7 +283,12 @@ class PVTOLTrackEnv(gym.Env):
         initial_state_noise: Sequence[float] | None = None,
         dt: float = 0.01,
         substeps: int = 1,
+        control_period: float | None = None,
         episode_duration: float = 120.0,
+        start_time_range: Sequence[float] | None = None,
+        preview_steps: int = DEFAULT_PREVIEW_STEPS,
+        preview_period: float = DEFAULT_PREVIEW_PERIOD,
+        reward_tolerance: float = DEFAULT_REWARD_TOLERANCE,
         u1_bounds: Sequence[float] = (-1.0, 4.0),
         u2_bounds: Sequence[float] = (-10.0, 10.0),
         disturbance_constant: Sequence[float] = (0.0, 0.0),
@@ -251,14 +325,32 @@ class PVTOLTrackEnv(gym.Env):
         if substeps < 1:
             raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
         self.substeps = int(substeps)
+        self.hold = 1 if control_period is None else multiple_of(
+            "control_period", control_period, self.dt, "dt")
+        self.control_period = self.hold * self.dt
         self.episode_duration = check_positive("episode_duration", episode_duration)
-        n_steps = round(self.episode_duration / self.dt)
-        if n_steps < 1 or abs(n_steps * self.dt - self.episode_duration) > 1e-6 * self.dt:
-            raise ValueError(
-                f"episode_duration must be a positive multiple of dt={self.dt}, "
-                f"got {episode_duration!r}"
-            )
-        self.n_steps = int(n_steps)
+        self.n_steps = multiple_of("episode_duration", episode_duration, self.control_period,
+                                   "control_period")
+        self.n_plant_steps = self.n_steps * self.hold
+        self.start_steps: tuple[int, int] | None = None
+        if start_time_range is not None:
+            low, high = check_interval_closed("start_time_range", start_time_range)
+            if low < 0.0:
+                raise ValueError(f"start_time_range must satisfy 0 <= low <= high, got "
+                                 f"{(low, high)}")
+            self.start_steps = (math.ceil(low / self.control_period - 1e-9) * self.hold,
+                                math.floor(high / self.control_period + 1e-9) * self.hold)
+            if self.start_steps[0] > self.start_steps[1]:
+                raise ValueError(f"start_time_range {(low, high)} holds no control instant "
+                                 f"(multiples of control_period={self.control_period})")
+        if isinstance(preview_steps, bool) or not isinstance(preview_steps, (int, np.integer)):
+            raise ValueError(f"preview_steps must be an integer >= 0, got {preview_steps!r}")
+        if preview_steps < 0:
+            raise ValueError(f"preview_steps must be an integer >= 0, got {preview_steps!r}")
+        self.preview_steps = int(preview_steps)
+        self.preview_stride = multiple_of("preview_period", preview_period, self.dt, "dt")
+        self.preview_period = self.preview_stride * self.dt
+        self.reward_tolerance = check_nonnegative("reward_tolerance", reward_tolerance)
 
         self.u1_bounds = check_interval("u1_bounds", u1_bounds)
         self.u2_bounds = check_interval("u2_bounds", u2_bounds)
@@ -302,12 +394,10 @@ class PVTOLTrackEnv(gym.Env):
         rate = task.DIVERGENCE_LIMIT  # non-diverged states are below it (see step)
         vel = rate + max(r * w for r, w in segments)
         e = self.max_position_error
-        low = [-e, -e, -vel, -vel, -1, -1, -rate, -acc, -acc, -1, -1, 0.0, 0.0, 0.0]
-        high = [e, e, vel, vel, 1, 1, rate, acc, acc, 1, 1,
-                max(w for _, w in segments), max(r for r, _ in segments), 1.0]
-        self.observation_space = spaces.Box(
-            np.array(low, dtype=np.float32), np.array(high, dtype=np.float32), dtype=np.float32
-        )
+        self.preview_bound = e + 2.0 * max(r for r, _ in segments)
+        high = np.array([e, e, vel, vel, 1, 1, rate, acc, acc]
+                        + [self.preview_bound] * (2 * self.preview_steps), dtype=np.float32)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self.reference_parameters = task.reference_parameters(self.reference)
         self.task = self._make_task(self.epsilon)
 
@@ -317,7 +407,8 @@ class PVTOLTrackEnv(gym.Env):
         self._step_count = 0
         self._table: np.ndarray = _NO_TABLE  # the reference table, set at reset
         self._refs = reference_rows(self.reference_parameters)
-        self._disturbance_path: list[tuple[float, float]] | None = None
+        self._base = 0  # the episode's start plant step
+        self._disturbance_path: np.ndarray = NO_DISTURBANCE
         self._last_obs: np.ndarray | None = None
         self._episode_over = False
         self._trace: list[tuple[float, float]] = []
@@ -359,9 +450,21 @@ class PVTOLTrackEnv(gym.Env):
         return task.PVTOLTask(
             HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0],
             HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1],
-            float(epsilon), self.dt, self.substeps, self.n_steps, self.max_position_error,
-            self.max_abs_phi, self.episode_duration,
+            float(epsilon), self.dt, self.substeps, self.hold, self.n_steps,
+            self.max_position_error, self.max_abs_phi, self.episode_duration,
+            self.reward_tolerance, self.preview_steps, self.preview_stride, self.preview_bound,
         )
+
+    @property
+    def table_rows(self) -> int:
+        """Plant steps the reference table covers: the latest start, the episode and the
+        preview beyond its end."""
+        latest = 0 if self.start_steps is None else self.start_steps[1]
+        return latest + self.n_plant_steps + self.preview_steps * self.preview_stride + 1
+
+    @property
+    def observation_size(self) -> int:
+        return task.STATE_OBSERVATION_SIZE + 2 * self.preview_steps
 
     # ------------------------------------------------------------ action mapping
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
@@ -380,12 +483,14 @@ class PVTOLTrackEnv(gym.Env):
         return np.clip(du / np.where(du >= 0.0, above, below), -1.0, 1.0)
 
     # ---------------------------------------------------------------- core loop
-    def _info(self, buf: np.ndarray, diverged: bool) -> StepInfo:
-        """The step's info from the 12 floats the task step wrote (fresh views each step)."""
+    def _info(self, buf: np.ndarray, diverged: bool, path: np.ndarray) -> StepInfo:
+        """The step's info from the 12 floats the task step wrote (fresh views each step) and
+        the ``(e_y, e_z, phi)`` rows of its plant steps (``path`` (hold, 3), the metrics'
+        samples; NaN rows for the plant steps after a loss)."""
         return StepInfo({
             "time": self.time, "state": buf[0:6], "reference": buf[6:8],
             "tracking_error": buf[8:10], "control": buf[10:12], "phi": self.state[4],
-            "diverged": diverged,
+            "diverged": diverged, "plant_path": path,
         })
 
     def reset(
@@ -397,21 +502,23 @@ class PVTOLTrackEnv(gym.Env):
         if options and "initial_state" in options:
             x0 = check_vector("options['initial_state']", options["initial_state"], 6)
             self._check_start("options['initial_state']", x0, self.initial_state_noise)
-        self.state, path = task.draw_episode_start(
-            self.np_random, x0, self.initial_state_noise, self.disturbance, self.n_steps, self.dt
+        x0, path, self._base = task.draw_episode_start(
+            self.np_random, x0, self.initial_state_noise, self.disturbance,
+            self.n_plant_steps, self.dt, self.start_steps, self.hold,
         )
-        self._disturbance_path = None if path is None else list(map(tuple, path.tolist()))
+        self.state = task.start_offset(x0, self.reference, self._base * self.dt)
+        self._disturbance_path = NO_DISTURBANCE if path is None else np.ascontiguousarray(path)
         if self.epsilon_range is not None:  # after the start draws: their streams stay as is
             self.epsilon = float(self.np_random.uniform(*self.epsilon_range))
             self.task = self._make_task(self.epsilon)
-        self.time = 0.0
+        self.time = self._base * self.dt
         self._step_count = 0
-        self._table = shared_reference_table(self.n_steps, self.dt, self.reference_parameters)
-        obs = np.empty((1, task.OBSERVATION_SIZE), dtype=np.float32)
+        self._table = shared_reference_table(self.table_rows, self.dt, self.reference_parameters)
+        obs = np.empty((1, self.observation_size), dtype=np.float32)
         sin_cos = np.empty((2, 1))
         buf = np.empty((1, task.INFO_SIZE))
-        task.observe_rows(np.array([self.state]), self._table, self._refs,
-                          self.max_position_error, obs, sin_cos, buf)
+        task.observe_rows(np.array([self.state]), np.array([self._base]), self.task,
+                          self._table, self._refs, obs, sin_cos, buf)
         self._phi_trig = (self.state[4], sin_cos[0, 0], sin_cos[1, 0])
         self._last_obs = obs = obs[0]
         self._episode_over = False
@@ -419,7 +526,7 @@ class PVTOLTrackEnv(gym.Env):
             self._trace = [(self.state[0], self.state[2])]
             if self.render_mode == "human":
                 self.render()
-        return obs, self._info(buf[0], False)
+        return obs, self._info(buf[0], False, np.full((self.hold, task.PATH_SIZE), np.nan))
 
     def step(
         self, action: np.ndarray
@@ -439,19 +546,21 @@ class PVTOLTrackEnv(gym.Env):
         if not (math.isfinite(a1) and math.isfinite(a2)):
             raise ValueError(f"action must be finite, got {action!r}")
         k = self._step_count
-        d_y, d_z = (0.0, 0.0) if self._disturbance_path is None else self._disturbance_path[k]
         x = self.state
         phi_kept, s, c = self._phi_trig
         if type(x) is not tuple or phi_kept != x[4]:  # a state set from outside
             x = tuple(map(float, x))  # (the step is compiled for a tuple of floats)
             s, c = math.sin(x[4]), math.cos(x[4])
-        k += 1
-        obs = np.empty(task.OBSERVATION_SIZE, dtype=np.float32)
+        obs = np.empty((1, self.observation_size), dtype=np.float32)
         buf = np.empty(task.INFO_SIZE)
-        x, s, c, reward, terminated, finite = task.single_step(
-            x, s, c, a1, a2, k, self.task, d_y, d_z, self._table, self._refs, obs, buf)
+        path = np.full((self.hold, task.PATH_SIZE), np.nan)
+        x, s, c, reward, terminated, finite, taken = task.single_step(
+            x, s, c, a1, a2, k, self._base, self.task, self._disturbance_path, self._table,
+            self._refs, obs, buf, path)
+        self.time = (self._base + k * self.hold + taken) * self.dt
+        k += 1
         self._step_count = k
-        self.time = k * self.dt
+        obs = obs[0]
         if finite:
             self.state = x
             self._phi_trig = (x[4], s, c)
@@ -464,7 +573,7 @@ class PVTOLTrackEnv(gym.Env):
             self._trace.append((x[0], x[2]))
             if self.render_mode == "human":
                 self.render()
-        return obs, reward, terminated, truncated, self._info(buf, not finite)
+        return obs, reward, terminated, truncated, self._info(buf, not finite, path)
 
     # ----------------------------------------------------------------- metrics
     def episode_metrics(
@@ -474,12 +583,13 @@ class PVTOLTrackEnv(gym.Env):
         rewards: np.ndarray,
         window: tuple[float, float] | None = None,
     ) -> dict[str, float | bool]:
-        """Shared PVTOL metrics (:func:`airship_gym.metrics.summarize_pvtol_episode`)."""
-        times = np.array([i["time"] for i in infos], dtype=float)
-        errors = np.array([i["tracking_error"] for i in infos], dtype=float).reshape(-1, 2)
-        phi = np.array([i["phi"] for i in infos], dtype=float)
+        """Shared PVTOL metrics (:func:`airship_gym.metrics.summarize_pvtol_episode`),
+        sampled at every plant step (``info["plant_path"]``), whatever the control period;
+        each action counts once per plant step it was held."""
+        times, samples, held = plant_samples(infos, self.dt)
+        acts = np.repeat(np.asarray(actions, dtype=float).reshape(len(infos), -1), held, axis=0)
         return metrics.summarize_pvtol_episode(
-            times, errors[:, 0], errors[:, 1], phi, np.asarray(actions), np.asarray(rewards),
+            times, samples[:, 0], samples[:, 1], samples[:, 2], acts, np.asarray(rewards),
             any(bool(i["diverged"]) for i in infos), window,
         )
 

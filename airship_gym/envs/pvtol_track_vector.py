@@ -60,14 +60,16 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     (num_envs, 6), ``options={"reset_mask": mask}`` resets only some envs.
 
     Gust paths are drawn per episode like the single env's and held in memory:
-    ``16 * round(episode_duration / dt)`` bytes per sub-env with gusts on.
+    ``16 * round(episode_duration / dt)`` bytes per sub-env with gusts on. ``info["time"]``
+    is the time of the control instant (a loss inside a control period ends the row's
+    episode there; the single env's ``info["time"]`` is that plant step's time).
 
     Example::
 
         envs = gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
                             vectorization_mode="vector_entry_point",
                             domain_randomization={"epsilon": (0.3, 0.7)})
-        obs, info = envs.reset(seed=0)                    # obs: (1024, 14) float32
+        obs, info = envs.reset(seed=0)                    # obs: (1024, 29) float32
         obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
     """
 
@@ -97,6 +99,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             configs = [template] * n
         self._configs = configs
         self.dt, self.n_steps, self.substeps = template.dt, template.n_steps, template.substeps
+        self.hold, self.control_period = template.hold, template.control_period
+        self.n_plant_steps, self.start_steps = template.n_plant_steps, template.start_steps
         self.episode_duration = template.episode_duration
         self.max_position_error = template.max_position_error
         self.max_abs_phi = template.max_abs_phi
@@ -116,25 +120,27 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._refs = np.array([c.reference_parameters for c in configs], dtype=float)
         shared_reference = all(c.reference_parameters == template.reference_parameters
                                for c in configs)
-        self._table = (shared_reference_table(self.n_steps, self.dt,
-                                              template.reference_parameters)
-                       if shared_reference else np.zeros((0, 10)))
+        rows = max(c.table_rows for c in configs)
+        self._table = (shared_reference_table(rows, self.dt, template.reference_parameters)
+                       if shared_reference else np.zeros((0, task.REFERENCE_TERMS)))
         self._task = template.task
         self._initial_states = np.array([c.initial_state for c in configs], dtype=float)
         self._no_restart = np.zeros(n, dtype=bool)
         self._random_start = [
-            c.initial_state_noise is not None or c.disturbance.has_gusts for c in configs
+            c.initial_state_noise is not None or c.disturbance.has_gusts
+            or c.start_steps is not None for c in configs
         ]
         self._any_random_start = any(self._random_start)
-        constants = np.array([c.disturbance.constant for c in configs])
-        self._constant_disturbance = constants if np.any(constants) else None
-        self._gusty = np.array([c.disturbance.has_gusts for c in configs])
-        self._gust_paths = np.zeros((n, self.n_steps, 2)) if self._gusty.any() else None
+        # disturbance paths per plant step (N, L, 2): L = 0 none, 1 constant, else gusts
+        gusty = any(c.disturbance.has_gusts for c in configs)
+        constant = any(not c.disturbance.is_zero for c in configs)
+        length = self.n_plant_steps if gusty else int(constant)
+        self._dist = np.zeros((n, length, 2))
+        for i, c in enumerate(configs):
+            if length:
+                self._dist[i, :] = c.disturbance.constant
         self._epsilon_column = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
-        self._constant_rows = (
-            np.zeros((n, 2)) if self._constant_disturbance is None
-            else np.ascontiguousarray(self._constant_disturbance, dtype=float)
-        )
+        self._base = np.zeros(n, dtype=np.int64)
 
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
@@ -146,7 +152,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
 
         self._x = np.ascontiguousarray(self._initial_states)
         self._k = np.zeros(n, dtype=np.int64)
-        self._obs = np.zeros((n, 14), dtype=np.float32)
+        self._obs = np.zeros((n, template.observation_size), dtype=np.float32)
         self._sin_cos_phi = np.empty((2, n))  # of self._x's rolls (set at reset)
 
     # ------------------------------------------------------------------ conditions
@@ -182,27 +188,31 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         it created and has not returned yet).
         """
         x0 = self._initial_states[idx] if initial_state is None else initial_state[idx]
-        x0 = np.ascontiguousarray(self._drawn_starts(idx, x0), dtype=float)
+        x0, base = self._drawn_starts(idx, x0)
+        x0 = np.ascontiguousarray(x0, dtype=float)
         if copy:  # earlier steps returned these arrays
             self._x = self._x.copy()
-            self._obs, self._k = self._obs.copy(), self._k.copy()
+            self._obs, self._k, self._base = self._obs.copy(), self._k.copy(), self._base.copy()
         self._x[idx] = x0
         self._k[idx] = 0
+        self._base[idx] = base
         m = len(idx)
-        obs = np.empty((m, task.OBSERVATION_SIZE), dtype=np.float32)
+        obs = np.empty((m, self._obs.shape[1]), dtype=np.float32)
         sc = np.empty((2, m))
         rows = np.empty((m, task.INFO_SIZE))
-        task.observe_rows(x0, self._table, np.ascontiguousarray(self._refs[idx]),
-                          self.max_position_error, obs, sc, rows)
+        task.observe_rows(x0, base, self._task, self._table,
+                          np.ascontiguousarray(self._refs[idx]), obs, sc, rows)
         self._obs[idx] = obs
         self._sin_cos_phi[:, idx] = sc
-        return obs, self._info(np.zeros(m), rows, np.zeros(m, bool))
+        return obs, self._info(base * self.dt, rows, np.zeros(m, bool))
 
-    def _drawn_starts(self, idx: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    def _drawn_starts(self, idx: np.ndarray, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Episode starts of sub-envs ``idx`` from their start states ``x0`` (rows of
-        ``idx``): initial-state noise and gust paths drawn from each one's generator."""
+        ``idx``): initial-state noise, gust paths and start steps drawn from each one's
+        generator; the states (moved to the start times) and the start plant steps."""
+        base = np.zeros(len(idx), dtype=np.int64)
         if not self._any_random_start:
-            return x0
+            return x0, base
         x0 = np.array(x0)
         for j, i in enumerate(idx.tolist()):
             if not self._random_start[i]:
@@ -210,14 +220,14 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             c = self._configs[i]
             if self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(None)[0]
-            start, path = task.draw_episode_start(
+            start, path, base[j] = task.draw_episode_start(
                 self._rngs[i], tuple(x0[j]), c.initial_state_noise, c.disturbance,
-                self.n_steps, self.dt,
+                self.n_plant_steps, self.dt, c.start_steps, self.hold,
             )
-            x0[j] = start
-            if path is not None and self._gust_paths is not None and self._gusty[i]:
-                self._gust_paths[i] = path
-        return x0
+            x0[j] = task.start_offset(start, c.reference, base[j] * self.dt)
+            if path is not None and c.disturbance.has_gusts:
+                self._dist[i] = path
+        return x0, base
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
@@ -230,51 +240,42 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)
         return x0
 
-    def _disturbances(self) -> np.ndarray | None:
-        """(N, 2) disturbances held over this step (None: zero everywhere)."""
-        d = self._constant_disturbance
-        if self._gust_paths is not None:
-            rows = np.minimum(self._k, self.n_steps - 1)
-            gust = self._gust_paths[np.arange(self.num_envs), rows]
-            d = np.where(self._gusty[:, None], gust, 0.0 if d is None else d)
-        return d
-
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Every sub-env's step by :func:`~airship_gym.tasks.pvtol.advance_rows` into fresh
         output arrays (the arrays returned by earlier steps are the caller's)."""
         n = self.num_envs
-        d = self._disturbances()
-        d = self._constant_rows if d is None else np.ascontiguousarray(d, dtype=float)
         restart, starts = self._no_restart, self._initial_states
+        start_base = self._base
         if self._restarts_in_advance():  # the next-step autoresets, in the same pass
             restart = self._autoreset
             idx = np.flatnonzero(restart)
             if idx.size and self._any_random_start:
-                starts = starts.copy()
-                starts[idx] = self._drawn_starts(idx, starts[idx])
+                starts, start_base = starts.copy(), self._base.copy()
+                starts[idx], start_base[idx] = self._drawn_starts(idx, starts[idx])
         x = np.empty((n, 6))
         k = np.empty(n, dtype=np.int64)
+        base = np.empty(n, dtype=np.int64)
         sc = np.empty((2, n))
-        obs = np.empty((n, task.OBSERVATION_SIZE), dtype=np.float32)
+        obs = np.empty(self._obs.shape, dtype=np.float32)
         reward = np.empty(n)
         terminated = np.empty(n, dtype=bool)
         truncated = np.empty(n, dtype=bool)
-        u = np.empty((n, 2))
+        rows = np.empty((n, task.INFO_SIZE))
         diverged = np.empty(n, dtype=bool)
-        reference = np.empty((n, 2))
-        error = np.empty((n, 2))
         task.advance_rows(
-            self._x, self._sin_cos_phi, self._k, a, self._task, self._epsilon_column, d,
-            self._table, self._refs, self._obs, restart, starts, x, sc, k, obs, reward,
-            terminated, truncated, u, diverged, reference, error,
+            self._x, self._sin_cos_phi, self._k, self._base, a, self._task,
+            self._epsilon_column, self._dist, self._table, self._refs, self._obs, restart,
+            starts, start_base, x, sc, k, base, obs, reward, terminated, truncated, rows,
+            diverged,
         )
-        self._x, self._k, self._obs, self._sin_cos_phi = x, k, obs, sc
+        self._x, self._k, self._base, self._obs, self._sin_cos_phi = x, k, base, obs, sc
         mask = np.ones(n, dtype=bool)
         info = {  # "state": the env's state array (no copy), read-only to the caller
-            "time": k * self.dt, "state": read_only_view(x), "reference": reference,
-            "tracking_error": error, "control": u, "phi": x[:, 4].copy(), "diverged": diverged,
+            "time": (base + k * self.hold) * self.dt, "state": read_only_view(x),
+            "reference": rows[:, 6:8], "tracking_error": rows[:, 8:10],
+            "control": rows[:, 10:12], "phi": x[:, 4].copy(), "diverged": diverged,
         }
         for key in _INFO_KEYS:
             info["_" + key] = mask
@@ -286,4 +287,4 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
 
     def _sync_renderer(self, r: PVTOLTrackEnv, i: int) -> None:
         r.state = tuple(self._x[i].tolist())
-        r.time = float(self._k[i] * self.dt)
+        r.time = float((self._base[i] + self._k[i] * self.hold) * self.dt)

@@ -26,20 +26,33 @@ from airship_gym.jit import jit
 from airship_gym.metrics import pvtol_step_reward, pvtol_termination_penalty
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_substeps
 
-OBSERVATION_SIZE = 14
+STATE_OBSERVATION_SIZE = 9
+"""Observation entries before the preview: errors (4), sin/cos of the roll, roll rate and the
+reference's feedforward accelerations ``y_d'', z_d''``."""
+
 INFO_SIZE = 12
 """Floats per step the compiled step writes for ``info``: state (6), ``y_d, z_d``,
 ``e_y, e_z``, ``u1, u2``."""
+
+PATH_SIZE = 3
+"""Floats per plant step of the path the compiled step writes: ``e_y, e_z, phi``."""
 
 DIVERGENCE_LIMIT = 1e6
 """A state component beyond this magnitude (or non-finite) counts as diverged."""
 
 MAX_TABLE_STEPS = 200_000
-"""Episodes up to this many steps look the reference up in a table (80 B per step)."""
+"""Episodes up to this many plant steps look the reference up in a table (48 B per step)."""
+
+REFERENCE_TERMS = 6
+"""Columns of the reference table: ``(y_d, y_d', y_d'', z_d, z_d', z_d'')``."""
 
 
 class PVTOLTask(NamedTuple):
-    """The step's constants, built from an env's validated arguments (frozen)."""
+    """The step's constants, built from an env's validated arguments (frozen).
+
+    Time runs on the plant grid ``dt``; one control step holds the action for ``hold`` plant
+    steps (``control_period = hold * dt``); step counts ``k`` are control steps.
+    """
 
     u1_below: float
     """``trim - low`` of ``u1_bounds`` (the scale of negative ``a1``)."""
@@ -49,10 +62,18 @@ class PVTOLTask(NamedTuple):
     epsilon: float
     dt: float
     substeps: int
+    hold: int
     n_steps: int
+    """Control steps per episode."""
     max_position_error: float
     max_abs_phi: float
     episode_duration: float
+    reward_tolerance: float
+    preview_steps: int
+    preview_stride: int
+    """Plant steps between two preview points."""
+    preview_bound: float
+    """Clip of the preview entries (reference point minus aircraft position)."""
 
 
 class ReferenceParameters(NamedTuple):
@@ -91,8 +112,8 @@ def control_from_action(a1: float, a2: float, p: PVTOLTask) -> tuple[float, floa
 def reference_terms(
     t: float, radius: float, omega: float, switch_time: float, radius2: float, omega2: float,
     continuous_phase: bool,
-) -> tuple[float, float, float, float, float, float, float, float, float, float]:
-    """``(y_d, y_d', y_d'', z_d, z_d', z_d'', sin, cos of phase, omega, R)`` at time ``t``.
+) -> tuple[float, float, float, float, float, float]:
+    """``(y_d, y_d', y_d'', z_d, z_d', z_d'')`` at time ``t``.
 
     The arithmetic of ``CircleReference`` / ``ManeuverReference.sample`` (tests pin the two).
     """
@@ -108,47 +129,60 @@ def reference_terms(
     r1 = r * w
     r2 = r1 * w
     # y_d = R cos(omega t), z_d = R sin(omega t) (sec 3) and their derivatives
-    return (r * c, -r1 * s, -r2 * c, r * s, r1 * c, -r2 * s, s, c, w, r)
+    return (r * c, -r1 * s, -r2 * c, r * s, r1 * c, -r2 * s)
 
 
 @jit
-def reference_table(n_steps: int, dt: float, ref: ReferenceParameters) -> np.ndarray:
-    """:func:`reference_terms` at ``t = k dt`` for ``k = 0..n_steps``, (n_steps + 1, 10):
-    the reference depends on the step index only, so the steps look it up."""
-    table = np.empty((n_steps + 1, 10))
-    for k in range(n_steps + 1):
-        row = reference_terms(k * dt, ref[0], ref[1], ref[2], ref[3], ref[4], ref[5])
-        for j in range(10):
-            table[k, j] = row[j]
+def reference_table(n_rows: int, dt: float, ref: ReferenceParameters) -> np.ndarray:
+    """:func:`reference_terms` at ``t = j dt`` for plant steps ``j = 0..n_rows - 1``,
+    (n_rows, 6): the reference depends on the plant step index only, so the steps look it
+    up."""
+    table = np.empty((n_rows, REFERENCE_TERMS))
+    for j in range(n_rows):
+        row = reference_terms(j * dt, ref[0], ref[1], ref[2], ref[3], ref[4], ref[5])
+        for c in range(REFERENCE_TERMS):
+            table[j, c] = row[c]
     return table
 
 
 @jit(inline=True)
 def reference_at(
-    table: np.ndarray, refs: np.ndarray, i: int, step: int, dt: float
-) -> tuple[float, ...]:
-    """Reference terms at ``step``: the row of ``table`` (n_steps + 1, 10) when it has rows,
+    table: np.ndarray, refs: np.ndarray, i: int, j: int, dt: float
+) -> tuple[float, float, float, float, float, float]:
+    """Reference terms at plant step ``j``: the row of ``table`` (n, 6) when it has rows,
     else :func:`reference_terms` of row ``i`` of ``refs`` (m, 6) (per-env references)."""
     if table.shape[0]:
-        k = min(step, table.shape[0] - 1)
-        return (table[k, 0], table[k, 1], table[k, 2], table[k, 3], table[k, 4], table[k, 5],
-                table[k, 6], table[k, 7], table[k, 8], table[k, 9])
-    return reference_terms(step * dt, refs[i, 0], refs[i, 1], refs[i, 2], refs[i, 3],
+        k = min(j, table.shape[0] - 1)
+        return (table[k, 0], table[k, 1], table[k, 2], table[k, 3], table[k, 4], table[k, 5])
+    return reference_terms(j * dt, refs[i, 0], refs[i, 1], refs[i, 2], refs[i, 3],
                            refs[i, 4], refs[i, 5] != 0.0)
 
 
 @jit(inline=True)
-def tracking_observation(
-    x: tuple[float, ...], r: tuple[float, ...], frac: float, lim: float, sin_phi: float,
-    cos_phi: float,
-) -> tuple[float, ...]:
-    """The 14 observation components (the env's docstring table) from state and reference."""
+def write_observation(
+    obs: np.ndarray, row: int, x: tuple[float, ...], sin_phi: float, cos_phi: float, j: int,
+    p: PVTOLTask, table: np.ndarray, refs: np.ndarray, i: int,
+) -> None:
+    """The observation (the env's docstring table) of state ``x`` at plant step ``j`` into
+    ``obs[row]``: tracking errors, attitude, feedforward, then ``preview_steps`` future
+    reference points relative to the aircraft (``preview_stride`` plant steps apart)."""
     y, vy, z, vz, _, w = x
-    y_d, vy_d, ay_d, z_d, vz_d, az_d, s, c, omega, radius = r
-    return (
-        clip(y - y_d, -lim, lim), clip(z - z_d, -lim, lim), vy - vy_d, vz - vz_d,
-        sin_phi, cos_phi, w, ay_d, az_d, s, c, omega, radius, frac,
-    )
+    y_d, vy_d, ay_d, z_d, vz_d, az_d = reference_at(table, refs, i, j, p.dt)
+    lim = p.max_position_error
+    obs[row, 0] = clip(y - y_d, -lim, lim)
+    obs[row, 1] = clip(z - z_d, -lim, lim)
+    obs[row, 2] = vy - vy_d
+    obs[row, 3] = vz - vz_d
+    obs[row, 4] = sin_phi
+    obs[row, 5] = cos_phi
+    obs[row, 6] = w
+    obs[row, 7] = ay_d
+    obs[row, 8] = az_d
+    b = p.preview_bound
+    for m in range(p.preview_steps):
+        r = reference_at(table, refs, i, j + (m + 1) * p.preview_stride, p.dt)
+        obs[row, STATE_OBSERVATION_SIZE + 2 * m] = clip(r[0] - y, -b, b)
+        obs[row, STATE_OBSERVATION_SIZE + 2 * m + 1] = clip(r[3] - z, -b, b)
 
 
 @jit(inline=True)
@@ -167,68 +201,100 @@ def is_lost(e_y: float, e_z: float, phi: float, max_position_error: float,
     return e_y * e_y + e_z * e_z > max_position_error**2 or abs(phi) > max_abs_phi
 
 
+def start_offset(
+    initial_state: tuple[float, ...], reference: Any, start_time: float
+) -> tuple[float, ...]:
+    """``initial_state`` moved along with the reference from ``t = 0`` to ``start_time``:
+    the same position and velocity errors, the same roll (an episode that starts later
+    starts in the same tracking situation)."""
+    if start_time == 0.0:
+        return initial_state
+    r0, r1 = reference.sample(0.0), reference.sample(start_time)
+    shift = (r1.y[0] - r0.y[0], r1.y[1] - r0.y[1], r1.z[0] - r0.z[0], r1.z[1] - r0.z[1])
+    x = initial_state
+    return (x[0] + shift[0], x[1] + shift[1], x[2] + shift[2], x[3] + shift[3], x[4], x[5])
+
+
 def draw_episode_start(
     rng: np.random.Generator, initial_state: tuple[float, ...],
-    noise: tuple[float, ...] | None, disturbance: Any, n_steps: int, dt: float,
-) -> tuple[tuple[float, ...], np.ndarray | None]:
-    """Initial state (with uniform noise) and disturbance path (None if zero) of an episode,
-    drawn from ``rng`` in a fixed order (noise, then gusts): equal seeds, equal starts."""
+    noise: tuple[float, ...] | None, disturbance: Any, n_plant_steps: int, dt: float,
+    start_steps: tuple[int, int] | None = None, hold: int = 1,
+) -> tuple[tuple[float, ...], np.ndarray | None, int]:
+    """Initial state (with uniform noise), disturbance path (per plant step; None if zero)
+    and start plant step of an episode, drawn from ``rng`` in a fixed order (noise, gusts,
+    then the start step when ``start_steps = (low, high)`` plant steps, a multiple of
+    ``hold``, is given): equal seeds, equal starts. The state is still the one at ``t = 0``
+    (the env moves it to the start time with :func:`start_offset`)."""
     x0 = initial_state
     if noise is not None:
         w = np.asarray(noise)
         x0 = tuple((np.asarray(x0) + rng.uniform(-w, w)).tolist())
-    path = None if disturbance.is_zero else disturbance.sample_path(rng, n_steps, dt)
-    return tuple(float(v) for v in x0), path
+    path = None if disturbance.is_zero else disturbance.sample_path(rng, n_plant_steps, dt)
+    start = 0
+    if start_steps is not None:
+        low, high = start_steps[0] // hold, start_steps[1] // hold
+        start = int(rng.integers(low, high + 1)) * hold
+    return tuple(float(v) for v in x0), path, start
 
 
 # ------------------------------------------------------------------------------ the step
 @jit(inline=True)
 def step_row(
-    x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, step: int,
-    p: PVTOLTask, epsilon: float, d_y: float, d_z: float, r: tuple[float, ...],
+    x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
+    base: int, p: PVTOLTask, epsilon: float, dist: np.ndarray, table: np.ndarray,
+    refs: np.ndarray, i: int, path: np.ndarray,
 ) -> tuple[Any, ...]:
-    """One env's step to step count ``step``: ``x`` the state, ``sin_phi, cos_phi`` of its
-    roll, ``epsilon`` the plant's (``p.epsilon`` in the single env), ``r`` the reference
-    terms after the step, ``(d_y, d_z)`` the disturbance held.
+    """One env's control step ``k -> k + 1``: the clipped action held for ``p.hold`` plant
+    steps, each an RK4 of :mod:`airship_gym.pvtol.dynamics` under the disturbance
+    ``dist[j]`` (``dist`` (L, 2) per plant step ``j`` of the episode, the last row held;
+    empty: none), the reward of :mod:`airship_gym.metrics` summed over the plant steps and
+    the loss checked after each. ``x`` the state, ``sin_phi, cos_phi`` of its roll,
+    ``epsilon`` the plant's; the reference of row ``i`` at absolute plant step
+    ``base + j``; ``path`` (hold, 3) receives ``(e_y, e_z, phi)`` of each plant step taken.
 
-    Returns ``(state kept, sin, cos of its roll, observation (14 floats; unused when the
-    state diverged), u1, u2, e_y, e_z, reward, terminated, finite)``; a diverged step keeps
-    the last finite state and the termination penalty is included.
+    Returns ``(state kept, sin, cos of its roll, u1, u2, e_y, e_z, reward, terminated,
+    finite, plant steps taken)``; a diverged plant step keeps the last finite state, a lost
+    one ends the control step there, and the termination penalty is included.
     """
     a1 = clip(a1, -1.0, 1.0)
     a2 = clip(a2, -1.0, 1.0)
     u1, u2 = control_from_action(a1, a2, p)
-    xn, sn, cn = rk4_substeps(x, u1, u2, epsilon, d_y, d_z, p.dt, p.substeps, sin_phi,
-                              cos_phi)
-    ok = within_limits(xn)
-    s, c = sin_phi, cos_phi
-    if ok:
-        x = xn
-        s, c = sn, cn
     lim = p.max_position_error
-    o = tracking_observation(x, r, step / p.n_steps, lim, s, c)
-    e_y = x[0] - r[0]
-    e_z = x[2] - r[3]
-    lost = not ok or is_lost(e_y, e_z, x[4], lim, p.max_abs_phi)
-    reward = pvtol_step_reward(e_y, e_z, (a1, a2), p.dt)
+    j0 = k * p.hold
+    n_dist = dist.shape[0]
+    reward = 0.0
+    ok = True
+    lost = False
+    e_y = e_z = 0.0
+    taken = 0
+    for h in range(p.hold):
+        j = j0 + h
+        d_y = d_z = 0.0
+        if n_dist:
+            d_y, d_z = dist[min(j, n_dist - 1), 0], dist[min(j, n_dist - 1), 1]
+        xn, sn, cn = rk4_substeps(x, u1, u2, epsilon, d_y, d_z, p.dt, p.substeps, sin_phi,
+                                  cos_phi)
+        if not within_limits(xn):
+            ok = False
+            lost = True
+            break
+        x, sin_phi, cos_phi = xn, sn, cn
+        taken = h + 1
+        r = reference_at(table, refs, i, base + j + 1, p.dt)
+        e_y = x[0] - r[0]
+        e_z = x[2] - r[3]
+        path[h, 0], path[h, 1], path[h, 2] = e_y, e_z, x[4]
+        reward += pvtol_step_reward(e_y, e_z, (a1, a2), p.dt, p.reward_tolerance)
+        if is_lost(e_y, e_z, x[4], lim, p.max_abs_phi):
+            lost = True
+            break
+    if taken == 0:  # diverged on the first plant step: the kept state's errors
+        r = reference_at(table, refs, i, base + j0 + 1, p.dt)
+        e_y = x[0] - r[0]
+        e_z = x[2] - r[3]
     if lost:
-        reward += pvtol_termination_penalty(p.episode_duration - step * p.dt, lim)
-    return x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok
-
-
-@jit(inline=True)
-def start_row(
-    x: tuple[float, ...], r: tuple[float, ...], lim: float, obs: np.ndarray,
-    sin_cos: np.ndarray, j: int,
-) -> None:
-    """An episode start's observation of state ``x`` (reference ``r`` at t = 0) into
-    ``obs[j]``, and sin/cos of its roll into ``sin_cos[:, j]``."""
-    s, c = math.sin(x[4]), math.cos(x[4])
-    o = tracking_observation(x, r, 0.0, lim, s, c)
-    for i in range(OBSERVATION_SIZE):
-        obs[j, i] = o[i]
-    sin_cos[0, j] = s
-    sin_cos[1, j] = c
+        reward += pvtol_termination_penalty(p.episode_duration - (j0 + taken) * p.dt, lim)
+    return x, sin_phi, cos_phi, u1, u2, e_y, e_z, reward, lost, ok, taken
 
 
 @jit(inline=True)
@@ -237,100 +303,111 @@ def state_row(x: np.ndarray, i: int) -> tuple[float, float, float, float, float,
     return (x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5])
 
 
+@jit(inline=True)
+def start_row(
+    x: tuple[float, ...], base: int, p: PVTOLTask, table: np.ndarray, refs: np.ndarray,
+    i: int, obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray,
+) -> None:
+    """An episode start at plant step ``base`` in state ``x``: its observation into
+    ``obs[i]``, sin/cos of its roll into ``sin_cos[:, i]`` and the info row of
+    :func:`single_step` (hover control) into ``info[i]``."""
+    s, c = math.sin(x[4]), math.cos(x[4])
+    write_observation(obs, i, x, s, c, base, p, table, refs, i)
+    sin_cos[0, i] = s
+    sin_cos[1, i] = c
+    r = reference_at(table, refs, i, base, p.dt)
+    for m in range(6):
+        info[i, m] = x[m]
+    info[i, 6], info[i, 7] = r[0], r[3]
+    info[i, 8], info[i, 9] = x[0] - r[0], x[2] - r[3]
+    info[i, 10], info[i, 11] = HOVER_CONTROL
+
+
 @jit
 def observe_rows(
-    x: np.ndarray, table: np.ndarray, refs: np.ndarray, lim: float, obs: np.ndarray,
-    sin_cos: np.ndarray, info: np.ndarray,
+    x: np.ndarray, base: np.ndarray, p: PVTOLTask, table: np.ndarray, refs: np.ndarray,
+    obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray,
 ) -> None:
-    """Episode starts of the states ``x`` (m, 6): observations into ``obs`` (m, 14), sin/cos
-    of their rolls into ``sin_cos`` (2, m) and the info rows of :func:`single_step` into
-    ``info`` (m, 12; hover control); references as :func:`reference_at` at step 0."""
+    """Episode starts of the states ``x`` (m, 6) at plant steps ``base`` (m,) (references as
+    :func:`reference_at`, row ``j`` of ``refs``): :func:`start_row` of each."""
     for j in range(x.shape[0]):
-        xs = state_row(x, j)
-        r = reference_at(table, refs, j, 0, 0.0)
-        start_row(xs, r, lim, obs, sin_cos, j)
-        for i in range(6):
-            info[j, i] = xs[i]
-        info[j, 6], info[j, 7] = r[0], r[3]
-        info[j, 8], info[j, 9] = xs[0] - r[0], xs[2] - r[3]
-        info[j, 10], info[j, 11] = HOVER_CONTROL
+        start_row(state_row(x, j), base[j], p, table, refs, j, obs, sin_cos, info)
 
 
 @jit
 def single_step(
-    x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, step: int,
-    p: PVTOLTask, d_y: float, d_z: float, table: np.ndarray, refs: np.ndarray,
-    obs: np.ndarray, info: np.ndarray,
+    x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
+    base: int, p: PVTOLTask, dist: np.ndarray, table: np.ndarray, refs: np.ndarray,
+    obs: np.ndarray, info: np.ndarray, path: np.ndarray,
 ) -> tuple[Any, ...]:
-    """:func:`step_row` for the single env: writes the observation into ``obs`` (14; when the
-    state is finite) and ``(state, y_d, z_d, e_y, e_z, u1, u2)`` into ``info`` (12); returns
-    ``(state kept, sin, cos, reward, terminated, finite)``."""
-    r = reference_at(table, refs, 0, step, p.dt)
-    x, s, c, o, u1, u2, e_y, e_z, reward, lost, ok = step_row(
-        x, sin_phi, cos_phi, a1, a2, step, p, p.epsilon, d_y, d_z, r)
+    """:func:`step_row` for the single env: writes the observation into ``obs`` (1, n; when
+    the state is finite), ``(state, y_d, z_d, e_y, e_z, u1, u2)`` into ``info`` (12) and the
+    plant steps' ``(e_y, e_z, phi)`` into ``path``; returns ``(state kept, sin, cos, reward,
+    terminated, finite, plant steps taken)``."""
+    x, s, c, u1, u2, e_y, e_z, reward, lost, ok, taken = step_row(
+        x, sin_phi, cos_phi, a1, a2, k, base, p, p.epsilon, dist, table, refs, 0, path)
+    j = base + k * p.hold + taken
     if ok:
-        for j in range(OBSERVATION_SIZE):
-            obs[j] = o[j]
-    for j in range(6):
-        info[j] = x[j]
+        write_observation(obs, 0, x, s, c, j, p, table, refs, 0)
+    r = reference_at(table, refs, 0, j, p.dt)
+    for m in range(6):
+        info[m] = x[m]
     info[6], info[7], info[8], info[9], info[10], info[11] = r[0], r[3], e_y, e_z, u1, u2
-    return x, s, c, reward, lost, ok
+    return x, s, c, reward, lost, ok, taken
 
 
 @jit
 def advance_rows(
-    x: np.ndarray, sin_cos: np.ndarray, k: np.ndarray, a: np.ndarray, p: PVTOLTask,
-    epsilon: np.ndarray, d: np.ndarray, table: np.ndarray, refs: np.ndarray,
-    obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
-    x_out: np.ndarray, sin_cos_out: np.ndarray, k_out: np.ndarray, obs: np.ndarray,
-    reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, u: np.ndarray,
-    diverged: np.ndarray, reference: np.ndarray, error: np.ndarray,
+    x: np.ndarray, sin_cos: np.ndarray, k: np.ndarray, base: np.ndarray, a: np.ndarray,
+    p: PVTOLTask, epsilon: np.ndarray, dist: np.ndarray, table: np.ndarray, refs: np.ndarray,
+    obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray, start_base: np.ndarray,
+    x_out: np.ndarray, sin_cos_out: np.ndarray, k_out: np.ndarray, base_out: np.ndarray,
+    obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
+    info: np.ndarray, diverged: np.ndarray,
 ) -> None:
     """:func:`step_row` of every row ``i`` of ``x`` (N, 6) with action ``a[i]`` and plant
     ``epsilon[i]``, into the ``*_out`` rows; rows with ``restart[i]`` start an episode from
-    ``starts[i]`` instead (a next-step autoreset: step 0, reward 0, not done, hover control).
+    ``starts[i]`` at plant step ``start_base[i]`` instead (a next-step autoreset: step 0,
+    reward 0, not done, hover control).
 
-    ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the step counts before the step;
-    ``table`` / ``refs`` as :func:`reference_at`; ``d`` (N, 2) the disturbances held;
-    ``obs_prev`` the observations a diverged row keeps.
+    ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the control step counts before the
+    step and ``base`` the rows' episode-start plant steps; ``dist`` (N, L, 2) the rows'
+    disturbance paths (L = 0: none); ``table`` / ``refs`` as :func:`reference_at`;
+    ``obs_prev`` the observations a diverged row keeps; ``info`` (N, 12) as
+    :func:`single_step`'s.
     """
-    lim = p.max_position_error
+    path = np.empty((p.hold, PATH_SIZE))
     for i in range(x.shape[0]):
         if restart[i]:
             xs = state_row(starts, i)
-            r = reference_at(table, refs, i, 0, p.dt)
-            start_row(xs, r, lim, obs, sin_cos_out, i)
-            for j in range(6):
-                x_out[i, j] = xs[j]
+            start_row(xs, start_base[i], p, table, refs, i, obs, sin_cos_out, info)
+            for m in range(6):
+                x_out[i, m] = xs[m]
             k_out[i] = 0
+            base_out[i] = start_base[i]
             reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
-            u[i, 0], u[i, 1] = HOVER_CONTROL
-            reference[i, 0], reference[i, 1] = r[0], r[3]
-            error[i, 0], error[i, 1] = xs[0] - r[0], xs[2] - r[3]
             continue
+        xi, s, c, u1, u2, e_y, e_z, rew, lost, ok, taken = step_row(
+            state_row(x, i), sin_cos[0, i], sin_cos[1, i], a[i, 0], a[i, 1], k[i], base[i],
+            p, epsilon[i], dist[i], table, refs, i, path)
         step = k[i] + 1
         k_out[i] = step
-        r = reference_at(table, refs, i, step, p.dt)
-        xi, s, c, o, u1, u2, e_y, e_z, rew, lost, ok = step_row(
-            state_row(x, i), sin_cos[0, i], sin_cos[1, i], a[i, 0], a[i, 1], step,
-            p, epsilon[i], d[i, 0], d[i, 1], r)
+        base_out[i] = base[i]
+        j = base[i] + k[i] * p.hold + taken
         if ok:
-            for j in range(OBSERVATION_SIZE):
-                obs[i, j] = o[j]
+            write_observation(obs, i, xi, s, c, j, p, table, refs, i)
         else:
             obs[i] = obs_prev[i]
-        for j in range(6):
-            x_out[i, j] = xi[j]
+        for m in range(6):
+            x_out[i, m] = xi[m]
+            info[i, m] = xi[m]
+        r = reference_at(table, refs, i, j, p.dt)
+        info[i, 6], info[i, 7], info[i, 8], info[i, 9] = r[0], r[3], e_y, e_z
+        info[i, 10], info[i, 11] = u1, u2
         sin_cos_out[0, i] = s
         sin_cos_out[1, i] = c
         reward[i] = rew
         terminated[i] = lost
         truncated[i] = not lost and step >= p.n_steps
-        u[i, 0] = u1
-        u[i, 1] = u2
         diverged[i] = not ok
-        reference[i, 0] = r[0]
-        reference[i, 1] = r[3]
-        error[i, 0] = e_y
-        error[i, 1] = e_z
