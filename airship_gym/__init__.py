@@ -37,7 +37,7 @@ for _record in (
         suite="airship_gym.suites:pvtol_suite", suite_durations=(40.0, 2.0),
         headline=("rms_tracking_error", True), baselines=_PVTOL_BASELINES,
         trajectory="airship_gym.envs.pvtol_track:plane_trajectory",
-        policy_interface=("control_period", "preview_steps", "preview_period"),
+        policy_interface=("control_period", "preview_steps", "preview_period", "action_scale"),
         speed_targets={"single_env": 1.0, "vector_env 4096": 0.5, "ppo": 0.9},
     ),
     EnvRecord(

@@ -33,8 +33,8 @@ class PlannedTransitionPolicy(GlideController):
     """Section 3.1's planned transitions along the env's declared schedule.
 
     Time is the policy's step count since the episode start times ``env.dt``
-    (:class:`~airship_gym.policy.AnalyticPolicy`'s clock). Options: ``tracking_gain`` (as :class:`baselines.glide_pd.PDPolicy`'s
-    ``gain``; default ``"paper-1"``).
+    (:class:`~airship_gym.policy.AnalyticPolicy`'s clock). Options: ``tracking_gain`` (as
+    :class:`baselines.glide_pd.PDPolicy`'s ``gain``; default ``"paper-1"``).
     """
 
     def __init__(

@@ -165,8 +165,8 @@ class PDHeadingPolicy(AnalyticPolicy):
     Options: ``longitudinal`` -- ``"planned-transition"`` (default) or ``"pd"``;
     ``longitudinal_gain`` -- the glide baseline's gain (``tracking_gain`` / ``gain``, default
     ``"paper-1"``); ``lookahead`` [m] -- line-of-sight distance (default 40; ``None``: hold
-    the planned heading only). Time is the policy's step count times ``dt`` (:class:`~airship_gym.policy.AnalyticPolicy`'s
-    clock).
+    the planned heading only). Time is the policy's step count times ``dt``
+    (:class:`~airship_gym.policy.AnalyticPolicy`'s clock).
     """
 
     obs_shape = (OBS_DIM,)

@@ -145,7 +145,7 @@ def test_truncation_exactly_at_episode_duration() -> None:
     env.reset(seed=0)
     steps = 0
     while True:
-        obs, _, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+        _, _, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
         steps += 1
         if terminated or truncated:
             break

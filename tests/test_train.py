@@ -218,3 +218,38 @@ def test_train_cli_parses_and_reports_bad_input(capsys):
     assert main(["--algo", "ppo", "--env", PVTOL, "--env-kwargs", "{bad"]) == 2
     assert "--env-kwargs" in capsys.readouterr().err
     assert main(["--resume", "/nonexistent/run"]) == 2
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_a_residual_model_starts_as_exactly_its_baseline(algo):
+    """Zeroed action layer: the untrained residual policy's deterministic action is its
+    baseline's, bit for bit (residual RL improves on the base controller from there)."""
+    import stable_baselines3 as sb3
+
+    from airship_gym.models import ModelPolicy
+    from baselines import make_baseline
+    from train.train import zero_action_layer
+
+    env = gym.make(PVTOL, **SHORT[PVTOL])
+    model = getattr(sb3, algo.upper())("MlpPolicy", env, seed=0, device="cpu")
+    zero_action_layer(model)
+    policy = ModelPolicy(model, None, make_baseline("iid-lqr", env), 0.2)
+    base = make_baseline("iid-lqr", env)
+    obs, _ = env.reset(seed=0)
+    s_p = s_b = None
+    start = np.array([True])
+    for _ in range(50):
+        a_p, s_p = policy.predict(obs, s_p, start)
+        a_b, s_b = base.predict(obs, s_b, start)
+        start = np.array([False])
+        np.testing.assert_array_equal(a_p, a_b)
+        obs, *_ = env.step(a_p)
+
+
+def test_residual_wrapper_starts_its_baseline_at_the_episode_start_time():
+    from train.residual import ResidualActionWrapper
+
+    env = ResidualActionWrapper(gym.make(PVTOL, start_time_range=(10.0, 20.0),
+                                         episode_duration=1.0), "iid-lqr")
+    _, info = env.reset(seed=4)
+    assert env._state.step == round(info["time"] / 0.01) and info["time"] >= 10.0

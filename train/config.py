@@ -40,6 +40,7 @@ RUN_KEYS = {
     "residual_scale": 0.2,
     "residual_options": {},
     "residual_penalty": 0.0,
+    "residual_zero_init": True,
 }
 """Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
 
@@ -167,6 +168,8 @@ def build_config(
         }
         if run["residual_penalty"]:  # checked (>= 0) by the wrapper, the one place that uses it
             residual["penalty"] = float(run["residual_penalty"])
+        if not run["residual_zero_init"]:  # default: the policy starts as its baseline
+            residual["zero_init"] = False
     total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")

@@ -2,7 +2,9 @@
 
 :class:`ResidualActionWrapper` executes ``clip(base + scale * clip(agent, -1, 1), -1, 1)``
 where ``base`` is the baseline's ``predict`` on the observation the agent saw, with the
-baseline's own controller state (reset at every episode start). ``penalty`` (training only)
+baseline's own controller state and clock (started at every reset from the reset's ``info``,
+:meth:`~airship_gym.policy.AnalyticPolicy.start_state`, so episodes that start at a random
+time are served). ``penalty`` (training only)
 subtracts ``penalty * dt * ||clip(agent, -1, 1)||^2`` from each step's reward, so a correction
 is paid for and stays near zero where the baseline already does well. The same formula,
 :func:`airship_gym.models.residual_action`, rebuilds the policy at evaluation time, so a saved
@@ -51,7 +53,8 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
-        self._obs, self._state, self._start = obs, None, True
+        # the baseline's clock starts where the episode does (a random start time: info)
+        self._obs, self._state, self._start = obs, self.baseline.start_state(info), False
         return obs, info
 
     def base_action(self) -> np.ndarray:

@@ -136,6 +136,20 @@ def _make_venv(cfg: TrainConfig, seed: int):
                         wrapper_class=wrapper, wrapper_kwargs=wrapper_kwargs)
 
 
+def zero_action_layer(model: Any) -> None:
+    """Zero the weights and bias of the policy's action output (PPO's ``action_net``, SAC's
+    ``actor.mu``): the deterministic action is 0 for every observation, so a residual policy
+    starts as exactly its baseline (``residual_action(base, 0) == base``)."""
+    import torch
+
+    layer = getattr(model.policy, "action_net", None)
+    if layer is None:
+        layer = model.actor.mu
+    with torch.no_grad():
+        layer.weight.zero_()
+        layer.bias.zero_()
+
+
 def _build_model(cfg: TrainConfig, run_dir: Path, checkpoint: Path | None):
     import stable_baselines3 as sb3
     from stable_baselines3.common.vec_env import VecNormalize
@@ -151,6 +165,8 @@ def _build_model(cfg: TrainConfig, run_dir: Path, checkpoint: Path | None):
             venv = VecNormalize(venv, **nk)
         model = cls(cfg.policy, venv, seed=cfg.seed, device="cpu", tensorboard_log=tb,
                     verbose=0, **sb3_kwargs(cfg))
+        if cfg.residual and cfg.residual.get("zero_init", True):
+            zero_action_layer(model)
         return model, False
     meta = read_json(metadata_path(checkpoint), "checkpoint metadata")
     venv = _make_venv(cfg, cfg.seed + int(meta["num_timesteps"]))  # fresh episodes on resume

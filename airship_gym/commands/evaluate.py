@@ -49,7 +49,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import airship_gym  # noqa: F401  (registers the envs)
     from airship_gym.evaluation import evaluate
-
     from baselines import BASELINES
 
     env_kwargs = parse_json_dict("--env-kwargs", args.env_kwargs)

@@ -47,7 +47,7 @@ DEFAULT_PREVIEW_STEPS = 10
 DEFAULT_PREVIEW_PERIOD = 0.2
 DEFAULT_REWARD_TOLERANCE = 0.05
 
-POLICY_INTERFACE = ("control_period", "preview_steps", "preview_period")
+POLICY_INTERFACE = ("control_period", "preview_steps", "preview_period", "action_scale")
 """Arguments that define what a policy sees and how often it acts: a learned policy is
 scored with the values it was trained with (:func:`airship_gym.comparison.policy_env_kwargs`),
 whatever the suite's condition."""
@@ -136,6 +136,10 @@ class PVTOLTrackEnv(gym.Env):
     piecewise linear with ``a = 0`` the hover trim ``(u1, u2) = (1, 0)``, ``a = +1`` the upper
     and ``a = -1`` the lower bound of ``u1_bounds`` / ``u2_bounds``:
     ``u = trim + a (high - trim)`` for ``a >= 0``, ``u = trim + a (trim - low)`` for ``a < 0``.
+    ``action_scale = (s1, s2)`` instead makes ``a = +-1`` the trim ``+- s`` (a policy's
+    resolution: the paper's controller needs ``|u2| <= 0.56`` of the default +-10 on the
+    nominal circle) and the command saturates at the bounds (the actuator's limits, which
+    the suites' ``actuator-limits`` condition tightens).
     :meth:`action_to_control` / :meth:`control_to_action` implement the map (vectorized over
     leading dims). Actions outside [-1, 1] are clipped; the reward's effort term uses the
     clipped action. A NaN/inf action raises ``ValueError``.
@@ -232,6 +236,7 @@ class PVTOLTrackEnv(gym.Env):
     | ``reward_tolerance``     | float >= 0   | 0.05        | reward kernel width (0: none)       |
     | ``u1_bounds``            | (low, high)  | (-1.0, 4.0) | thrust/weight range, contains 1     |
     | ``u2_bounds``            | (low, high)  | (-10, 10)   | roll accel. [rad/s^2], contains 0   |
+    | ``action_scale``         | 2 floats > 0 | None        | ``u - trim`` at ``a = +-1``         |
     | ``disturbance_constant`` | 2 floats     | (0, 0)      | constant (d_y, d_z) [g]             |
     | ``gust_intensity``       | float >= 0   | 0.0         | stationary std of OU gusts [g]      |
     | ``gust_time_constant``   | float > 0    | 1.0         | gust correlation time [s]           |
@@ -262,8 +267,8 @@ class PVTOLTrackEnv(gym.Env):
       attitude, feedforward, a preview of the reference) instead of the clock, the reference
       phase, rate and radius (was ``Box((14,))`` with ``t / episode_duration`` last); the
       reward gained the exponential kernel ``reward_tolerance``; ``control_period``,
-      ``start_time_range``, ``preview_steps``, ``preview_period`` added; metrics sampled at
-      every plant step. Initial version before that.
+      ``start_time_range``, ``preview_steps``, ``preview_period``, ``action_scale`` added;
+      metrics sampled at every plant step. Initial version before that.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -291,6 +296,7 @@ class PVTOLTrackEnv(gym.Env):
         reward_tolerance: float = DEFAULT_REWARD_TOLERANCE,
         u1_bounds: Sequence[float] = (-1.0, 4.0),
         u2_bounds: Sequence[float] = (-10.0, 10.0),
+        action_scale: Sequence[float] | None = None,
         disturbance_constant: Sequence[float] = (0.0, 0.0),
         gust_intensity: float = 0.0,
         gust_time_constant: float = 1.0,
@@ -354,6 +360,12 @@ class PVTOLTrackEnv(gym.Env):
 
         self.u1_bounds = check_interval("u1_bounds", u1_bounds)
         self.u2_bounds = check_interval("u2_bounds", u2_bounds)
+        self.action_scale: tuple[float, float] | None = None
+        if action_scale is not None:
+            scale = check_vector("action_scale", action_scale, 2)
+            for i, v in enumerate(scale):
+                check_positive(f"action_scale[{i}]", v)
+            self.action_scale = scale
         for name, (low, high), trim in (
             ("u1_bounds", self.u1_bounds, HOVER_CONTROL[0]),
             ("u2_bounds", self.u2_bounds, HOVER_CONTROL[1]),
@@ -447,10 +459,15 @@ class PVTOLTrackEnv(gym.Env):
         """The step's constants (:class:`~airship_gym.tasks.pvtol.PVTOLTask`) for plant
         ``epsilon``."""
         (low1, high1), (low2, high2) = self.u1_bounds, self.u2_bounds
+        if self.action_scale is None:
+            scales = (HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0],
+                      HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1])
+        else:
+            s1, s2 = self.action_scale
+            scales = (s1, s1, s2, s2)
         return task.PVTOLTask(
-            HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0],
-            HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1],
-            float(epsilon), self.dt, self.substeps, self.hold, self.n_steps,
+            *scales, low1, high1, low2, high2, float(epsilon), self.dt, self.substeps,
+            self.hold, self.n_steps,
             self.max_position_error, self.max_abs_phi, self.episode_duration,
             self.reward_tolerance, self.preview_steps, self.preview_stride, self.preview_bound,
         )
@@ -475,7 +492,8 @@ class PVTOLTrackEnv(gym.Env):
         return np.array(rows, dtype=np.float64).reshape(a.shape)
 
     def control_to_action(self, control: np.ndarray) -> np.ndarray:
-        """Inverse of :meth:`action_to_control` for ``(..., 2)`` inputs, clipped to [-1, 1]."""
+        """Inverse of :meth:`action_to_control` for ``(..., 2)`` inputs within the bounds,
+        clipped to [-1, 1]."""
         du = np.asarray(control, dtype=np.float64) - np.asarray(HOVER_CONTROL)
         p = self.task
         below = np.array([p.u1_below, p.u2_below])

@@ -55,10 +55,15 @@ class PVTOLTask(NamedTuple):
     """
 
     u1_below: float
-    """``trim - low`` of ``u1_bounds`` (the scale of negative ``a1``)."""
+    """The ``u1`` change of ``a1 = -1`` (``trim - low`` of ``u1_bounds`` by default)."""
     u1_above: float
     u2_below: float
     u2_above: float
+    u1_low: float
+    """Actuator bounds: the commanded inputs saturate at them."""
+    u1_high: float
+    u2_low: float
+    u2_high: float
     epsilon: float
     dt: float
     substeps: int
@@ -101,11 +106,11 @@ def reference_parameters(reference: Any) -> ReferenceParameters:
 @jit(inline=True)
 def control_from_action(a1: float, a2: float, p: PVTOLTask) -> tuple[float, float]:
     """Clipped normalized action ``(a1, a2)`` to physical ``(u1, u2)``: piecewise linear,
-    ``a = 0`` the hover trim, ``a = +-1`` the bounds."""
-    return (
-        HOVER_CONTROL[0] + a1 * (p.u1_above if a1 >= 0.0 else p.u1_below),
-        HOVER_CONTROL[1] + a2 * (p.u2_above if a2 >= 0.0 else p.u2_below),
-    )
+    ``a = 0`` the hover trim, ``a = +-1`` the trim plus or minus the action scale (by default
+    the bounds), saturated at the actuator bounds."""
+    u1 = HOVER_CONTROL[0] + a1 * (p.u1_above if a1 >= 0.0 else p.u1_below)
+    u2 = HOVER_CONTROL[1] + a2 * (p.u2_above if a2 >= 0.0 else p.u2_below)
+    return clip(u1, p.u1_low, p.u1_high), clip(u2, p.u2_low, p.u2_high)
 
 
 @jit(inline=True)

@@ -32,40 +32,42 @@ default:
 
 airship_gym/PVTOLTrack-v0:
   n_envs: 8
-  n_timesteps: !!float 1.2e6            # measured: plain 2.4k steps/s (~8.5 min), residual 1.85k (~11 min)
+  n_timesteps: !!float 1.0e6
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
-  # Training env (tuning notes in docs/benchmarks.md):
-  # * dt 0.05 (5x the suite's 0.01): 2400 steps per 120 s episode, 5x more flight time per
-  #   sample; iid-lqr at dt 0.05 still tracks (rms 2.0e-5, measured) and the eval/suite run the
-  #   policy at dt 0.01. episode_duration stays 120 s: obs[13] = t / episode_duration and the
-  #   reference phase (obs 9-10) must cover the same range as in evaluation.
-  # * epsilon 0.8, the hardest plant of the suite: a residual on iid-lqr designed at 0.5
-  #   (run.yml residual_options) trained there survives eps-0.8 (iid-lqr is lost at t = 8 s) and
-  #   is insensitive to the plant in 0.3..0.8 (rms within 1e-5 across the four, measured). The
-  #   learned policy never observes epsilon. (Plain PPO on this plant is untested; for a
-  #   nominal-plant run pass -p env_kwargs.epsilon=0.5.)
-  # * random starts around the paper's x(0) widen the visited states.
-  env_kwargs: {dt: 0.05, epsilon: 0.8, initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]}
+  # The task as a learner sees it (the env manual, docs/benchmarks.md "Ablation"):
+  # * control_period 0.05 over the suites' plant dt 0.01: the policy acts at 20 Hz in
+  #   training and in every evaluation (policy_interface: the comparison keeps it);
+  # * action_scale: a = +-1 is u1 = 1 +- 0.5, u2 = +-2 (the paper's controller needs
+  #   |u2| <= 0.56), saturated at the suites' actuator bounds;
+  # * the maneuver reference from random start times over its 120 s: 20 s episodes from
+  #   both circles and across the switch, starting at the paper's x(0) error (+ noise);
+  # * clock-free observation with a 10-point, 2 s preview (the env's default).
+  env_kwargs:
+    control_period: 0.05
+    action_scale: [0.5, 2.0]
+    reference: maneuver
+    start_time_range: [0.0, 100.0]
+    episode_duration: 20.0
+    initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]
   callback:
     - train.callbacks.SharedMetricsZooCallback:
-        # learning curve = the suite's `nominal` condition (paper plant and x(0), dt 0.01)
-        eval_env_kwargs: {dt: 0.01, epsilon: 0.5, initial_state_noise: null}
+        # learning curve = the suite's `nominal` condition (the policy's own control period)
+        eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
+                          initial_state_noise: null}
         eval_window: [20.0, 120.0]  # as the suites: tracking after the initial transient
-        eval_freq: 100000
+        eval_freq: 50000
         eval_episodes: 1            # nominal is deterministic: one episode is the whole story
-  n_steps: 1024                 # x 8 envs = 8192 samples (3.4 episodes) per update
-  batch_size: 512
+  n_steps: 512                  # x 8 envs = 4096 samples per update
+  batch_size: 256
   n_epochs: 10
-  learning_rate: lin_1e-3       # 3e-4 gave approx_kl ~0.005: 1e-3 survives in 300k, not 400k+
-  gamma: 0.99                   # dt 0.05: horizon ~5 s, beyond the zero dynamics' 0.7 s
+  learning_rate: lin_5e-4
+  gamma: 0.98                   # control period 0.05: horizon ~2.5 s, beyond the zero dynamics' 0.7 s
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-  # the paper's controller uses |u2| <= 0.56 of the +-10 range (a ~ 0.06): std exp(-2) =
-  # 0.14 (plain) / 0.2 x 0.14 (residual) of each range; -1 lost the aircraft in every eval.
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-2.0)"
+  policy_kwargs: "dict(net_arch=[128, 128], activation_fn=nn.Tanh, log_std_init=-1.0)"
 
 airship_gym/AirshipGlide-v0:
   n_envs: 8
