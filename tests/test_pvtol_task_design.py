@@ -126,3 +126,27 @@ def test_task_design_arguments_are_validated(field, value, match):
     kw = {"control_period": 0.05} if field == "episode_duration" else {}
     with pytest.raises(ValueError, match=match):
         PVTOLTrackEnv(**{field: value, **kw})
+
+
+def test_action_scale_sets_the_resolution_and_the_bounds_saturate():
+    env = PVTOLTrackEnv(action_scale=(0.5, 2.0), u1_bounds=(0.8, 1.2), u2_bounds=(-0.4, 0.4))
+    u = env.action_to_control(np.array([[0.2, -0.1], [1.0, -1.0], [-1.0, 0.05]]))
+    np.testing.assert_allclose(u, [[1.1, -0.2], [1.2, -0.4], [0.8, 0.1]], rtol=1e-12)
+    np.testing.assert_allclose(env.control_to_action(np.array([1.1, -0.2])), [0.2, -0.1])
+    with pytest.raises(ValueError, match=r"action_scale\[1\]"):
+        PVTOLTrackEnv(action_scale=(0.5, 0.0))
+
+
+def test_a_model_is_scored_with_the_policy_interface_it_was_trained_with(tmp_path):
+    """The comparison builds a learned policy's env from the condition plus the model's own
+    control period, preview and action scale (the env record's policy_interface)."""
+    from airship_gym.models import atomic_write_json, policy_env_kwargs
+
+    trained = {"control_period": 0.05, "preview_steps": 4, "action_scale": [0.5, 2.0],
+               "epsilon": 0.8, "start_time_range": [0.0, 100.0]}
+    (tmp_path / "model.zip").write_bytes(b"")
+    atomic_write_json(tmp_path / "model.json", {"env_kwargs": trained})
+    kw = policy_env_kwargs(tmp_path, "airship_gym/PVTOLTrack-v0", {"epsilon": 0.3})
+    assert kw == {"epsilon": 0.3, "control_period": 0.05, "preview_steps": 4,
+                  "action_scale": [0.5, 2.0]}
+    assert policy_env_kwargs(tmp_path, "CartPole-v1", {"x": 1}) == {"x": 1}

@@ -41,6 +41,7 @@ RUN_KEYS = {
     "residual_options": {},
     "residual_penalty": 0.0,
     "residual_zero_init": True,
+    "residual_env_kwargs": {},
 }
 """Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
 
@@ -157,9 +158,12 @@ def build_config(
     """Merge YAML block, ``-p`` overrides and explicit flags (flags win) into a config."""
     hp = deep_merge(hyperparams, overrides or {})
     run = {k: hp.pop(k, default) for k, default in RUN_KEYS.items()}
-    merged_env_kwargs = deep_merge(run["env_kwargs"] or {}, env_kwargs or {})
     residual = None
     residual_on = residual_on or run["residual_baseline"]
+    base_env_kwargs = run["env_kwargs"] or {}
+    if residual_on:  # the residual's training env (e.g. randomized plants) over the block's
+        base_env_kwargs = deep_merge(base_env_kwargs, run["residual_env_kwargs"] or {})
+    merged_env_kwargs = deep_merge(base_env_kwargs, env_kwargs or {})
     if residual_on:
         residual = {
             "baseline": residual_on,

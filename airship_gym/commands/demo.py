@@ -36,9 +36,8 @@ QUICK_ENV_KWARGS = {PVTOL_ID: {"episode_duration": 2.0}, GLIDE_ID: {"segment_dur
 
 DEMO_TIMESTEPS = 300_000
 """PPO budget of the demo: ~2-4 min at 1.5-2.5k steps/s (8 envs, one torch thread)."""
-DEMO_TRAIN_KWARGS = {"episode_duration": 40.0,
-                     "initial_state_noise": [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]}
-"""Training episodes of the demo: the demo suite's 40 s, random starts around x(0)."""
+DEMO_EVAL_KWARGS = {"episode_duration": 40.0}
+"""The demo's learning curve: the recipe's nominal evaluation, 40 s as the demo suite."""
 QUICK_TIMESTEPS = 2048
 
 
@@ -81,13 +80,15 @@ def train_demo_model(out: Path, quick: bool, timesteps: int | None) -> dict[str,
     from train.train import run_status, train
 
     run_dir = out / "ppo-pvtol"
-    env_kwargs = QUICK_ENV_KWARGS[PVTOL_ID] if quick else DEMO_TRAIN_KWARGS
+    env_kwargs = QUICK_ENV_KWARGS[PVTOL_ID] if quick else None  # the recipe's task
     steps = timesteps or (QUICK_TIMESTEPS if quick else DEMO_TIMESTEPS)
     overrides: dict[str, Any] = {"eval_window": None if quick else [20.0, 40.0],
                                  "eval_freq": max(steps // 6, 1024),
                                  "checkpoint_freq": max(steps // 6, 1024)}
     if quick:
-        overrides.update(n_steps=128)
+        overrides.update(n_steps=128, eval_env_kwargs=QUICK_ENV_KWARGS[PVTOL_ID])
+    else:
+        overrides["eval_env_kwargs"] = DEMO_EVAL_KWARGS
     cfg = build_config("ppo", PVTOL_ID, load_hyperparams("ppo", PVTOL_ID), overrides,
                        seed=0, timesteps=steps, env_kwargs=env_kwargs)
     status = run_status(run_dir, steps)

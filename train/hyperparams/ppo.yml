@@ -54,7 +54,7 @@ airship_gym/PVTOLTrack-v0:
     - train.callbacks.SharedMetricsZooCallback:
         # learning curve = the suite's `nominal` condition (the policy's own control period)
         eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
-                          initial_state_noise: null}
+                          initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0}
         eval_window: [20.0, 120.0]  # as the suites: tracking after the initial transient
         eval_freq: 50000
         eval_episodes: 1            # nominal is deterministic: one episode is the whole story
@@ -86,6 +86,29 @@ airship_gym/AirshipGlide-v0:
   n_epochs: 10
   learning_rate: lin_1e-3
   gamma: 0.995                  # dt 0.25: horizon ~50 s, the slowest mode's ~37 s
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.5)"
+
+airship_gym/Airship6DOF-v0:
+  n_envs: 8
+  n_timesteps: !!float 3.0e5            # the 6-DOF step is Python + a compiled RK4: ~1k steps/s with PPO
+  policy: MlpPolicy
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
+  # the glide block's settings on the 6-DOF env (same control period 0.25 s, same glide
+  # schedule, plus heading changes); trained and scored in the suite's `wind` condition
+  env_kwargs: {wind_speed: 0.5}
+  callback:
+    - train.callbacks.SharedMetricsZooCallback:
+        eval_freq: 50000
+        eval_episodes: 1
+  n_steps: 1024
+  batch_size: 512
+  n_epochs: 10
+  learning_rate: lin_1e-3
+  gamma: 0.995                  # dt 0.25: horizon ~50 s, the slowest glide mode's ~37 s
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0

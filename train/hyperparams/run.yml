@@ -9,8 +9,14 @@ ppo:
     residual_scale: 0.2         # --residual-on: correction of at most 20 % of each range
   airship_gym/PVTOLTrack-v0:
     checkpoint_freq: 100000
-    residual_scale: 0.2
+    # --residual-on iid-lqr: the policy starts as iid-lqr (zeroed action layer) and learns
+    # a correction of at most 5 % of each input range (u1 +-0.25, u2 +-1) on randomized
+    # plants: eps in [0.3, 0.8] each episode, gusts as the suite's (0.1 g); the baseline
+    # keeps the full input range (no action_scale: it would clip the baseline's commands).
+    residual_scale: 0.05
+    residual_penalty: 0.1
     residual_options: {model_epsilon: 0.5}   # iid-lqr designed for the nominal plant
+    residual_env_kwargs: {action_scale: null, epsilon_range: [0.3, 0.8], gust_intensity: 0.1}
   airship_gym/AirshipGlide-v0:
     checkpoint_freq: 100000
     # residual on pd, 300k steps (measured): return -432 -> -268 in wind, but segment-end

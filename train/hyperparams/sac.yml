@@ -27,30 +27,38 @@ default:
   policy_kwargs: "dict(net_arch=[256, 256])"
 
 airship_gym/PVTOLTrack-v0:
-  n_envs: 1
-  n_timesteps: !!float 8.0e4
+  n_envs: 2
+  n_timesteps: !!float 2.0e5
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': False, 'clip_obs': 10.0}"
-  # dt 0.05 as in ppo.yml: 80k samples are 67 min of flight (33 episodes) instead of 6.7
-  # episodes at the suite's dt 0.01; eval (learning curve, suite) runs at dt 0.01.
-  # Nominal plant (PPO's block trains on epsilon 0.8 for its residual variant; SAC has none).
-  env_kwargs: {dt: 0.05, initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]}
+  # The task of ppo.yml's block (control period 0.05, action_scale, maneuver from random
+  # start times, 20 s episodes); 2 envs with one gradient step per 2 samples and a 128x128
+  # network: ~4x the samples per second of the earlier block (1 env, one step per sample,
+  # 256x256; 69 samples/s measured).
+  env_kwargs:
+    control_period: 0.05
+    action_scale: [0.5, 2.0]
+    reference: maneuver
+    start_time_range: [0.0, 100.0]
+    episode_duration: 20.0
+    initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]
   callback:
     - train.callbacks.SharedMetricsZooCallback:
-        eval_env_kwargs: {dt: 0.01, initial_state_noise: null}
+        eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
+                          initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0}
         eval_window: [20.0, 120.0]
-        eval_freq: 10000
+        eval_freq: 20000
         eval_episodes: 1
-  buffer_size: 200000           # the whole budget fits: nothing is forgotten
+  buffer_size: 300000           # the whole budget fits: nothing is forgotten
   learning_starts: 5000
   batch_size: 256
-  learning_rate: 3.0e-4
-  gamma: 0.99                   # dt 0.05: horizon ~5 s (as ppo.yml)
-  tau: 0.005
+  learning_rate: 7.0e-4
+  gamma: 0.98                   # control period 0.05: horizon ~2.5 s (as ppo.yml)
+  tau: 0.01
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[128, 128])"
 
 airship_gym/AirshipGlide-v0:
   n_envs: 1
@@ -71,3 +79,24 @@ airship_gym/AirshipGlide-v0:
   gradient_steps: 1
   ent_coef: auto
   policy_kwargs: "dict(net_arch=[256, 256])"
+
+airship_gym/Airship6DOF-v0:
+  n_envs: 2
+  n_timesteps: !!float 1.0e5
+  policy: MlpPolicy
+  normalize: "{'norm_obs': True, 'norm_reward': False, 'clip_obs': 10.0}"
+  env_kwargs: {wind_speed: 0.5}
+  callback:
+    - train.callbacks.SharedMetricsZooCallback:
+        eval_freq: 20000
+        eval_episodes: 1
+  buffer_size: 200000
+  learning_starts: 5000
+  batch_size: 256
+  learning_rate: 3.0e-4
+  gamma: 0.995
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  policy_kwargs: "dict(net_arch=[128, 128])"
