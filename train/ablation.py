@@ -16,7 +16,6 @@ generated ablation section of ``docs/benchmarks.md``.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shlex
 import subprocess
