@@ -29,7 +29,7 @@ import os
 import pickle
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -148,7 +148,8 @@ def zoo_residual(env_wrapper: Any) -> dict[str, Any] | None:
         if isinstance(item, dict) and ZOO_RESIDUAL_WRAPPER in item:
             kw = dict(item[ZOO_RESIDUAL_WRAPPER] or {})
             return {"baseline": kw.pop("baseline"), "scale": float(kw.pop("scale", 0.2)),
-                    "penalty": float(kw.pop("penalty", 0.0)), "options": kw}
+                    "penalty": float(kw.pop("penalty", 0.0)), "gate": kw.pop("gate", None),
+                    "options": kw}
     return None
 
 
@@ -195,11 +196,46 @@ def policy_env_kwargs(
 
 
 # --------------------------------------------------------------------------- policies
-def residual_action(base: np.ndarray, agent: np.ndarray, scale: float) -> np.ndarray:
-    """Residual RL action: ``clip(base + scale * clip(agent, -1, 1), -1, 1)`` (float32)."""
+def residual_action(
+    base: np.ndarray, agent: np.ndarray, scale: float, gate: Any = 1.0
+) -> np.ndarray:
+    """Residual RL action: ``clip(base + gate * scale * clip(agent, -1, 1), -1, 1)``
+    (float32); ``gate`` a factor in [0, 1] (per row for a batch, shape (n, 1))."""
     a = np.clip(np.asarray(agent, dtype=np.float64), -1.0, 1.0)
-    out = np.clip(np.asarray(base, dtype=np.float64) + scale * a, -1.0, 1.0)
+    out = np.clip(np.asarray(base, dtype=np.float64) + gate * scale * a, -1.0, 1.0)
     return out.astype(np.float32)
+
+
+class ResidualGate(NamedTuple):
+    """A residual's authority as a function of the tracking error it observes:
+    ``e / (e + error)`` with ``e = ||obs[entries]||``. Where the baseline already tracks
+    (``e << error``) the correction vanishes, so the residual cannot degrade it there; a
+    growing error (a plant the baseline was not designed for) opens it."""
+
+    entries: tuple[int, ...]
+    error: float
+
+    @classmethod
+    def from_settings(cls, settings: Any) -> ResidualGate | None:
+        """From the residual's ``gate`` setting ``{"entries": [...], "error": e0}`` (None:
+        no gate); ``ValueError`` naming a bad field."""
+        if settings is None:
+            return None
+        if not isinstance(settings, dict) or set(settings) != {"entries", "error"}:
+            raise ValueError(f"residual_gate must be {{'entries': [indices], 'error': > 0}}, "
+                             f"got {settings!r}")
+        entries = tuple(int(i) for i in settings["entries"])
+        error = float(settings["error"])
+        if not entries or not error > 0:
+            raise ValueError(f"residual_gate needs entries and error > 0, got {settings!r}")
+        return cls(entries, error)
+
+    def factor(self, observation: np.ndarray) -> Any:
+        """The gate of one observation (a float) or a batch ((n, 1))."""
+        obs = np.asarray(observation, dtype=np.float64)
+        e = np.sqrt(np.sum(obs[..., list(self.entries)] ** 2, axis=-1, keepdims=obs.ndim > 1))
+        g = e / (e + self.error)
+        return float(g) if obs.ndim == 1 else g
 
 
 class ModelPolicy:
@@ -207,7 +243,8 @@ class ModelPolicy:
 
     ``obs_normalizer`` is the training run's ``VecNormalize`` (frozen) or None; with
     ``baseline`` the action is :func:`residual_action` of the baseline's action for the same
-    raw observation (its controller state is this policy's ``state``) and the agent's.
+    raw observation (its controller state is this policy's ``state``) and the agent's, with
+    the ``gate`` (:class:`ResidualGate`) of that observation when there is one.
     """
 
     def __init__(
@@ -217,12 +254,14 @@ class ModelPolicy:
         baseline: Any = None,
         residual_scale: float = 1.0,
         metadata: dict[str, Any] | None = None,
+        gate: ResidualGate | None = None,
     ) -> None:
         self.model = model
         self.obs_normalizer = obs_normalizer
         self.baseline = baseline
         self.residual_scale = float(residual_scale)
         self.metadata = dict(metadata or {})
+        self.gate = gate
 
     def agent_action(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
         """The network's own action for raw observation(s) (normalized as in training)."""
@@ -243,7 +282,8 @@ class ModelPolicy:
         if self.baseline is None:
             return agent, None
         base, state = self.baseline.predict(observation, state, episode_start, deterministic)
-        return residual_action(base, agent, self.residual_scale), state
+        gate = 1.0 if self.gate is None else self.gate.factor(observation)
+        return residual_action(base, agent, self.residual_scale, gate), state
 
 
 def _load_sb3(path: Path, algo: str | None) -> tuple[Any, str]:
@@ -309,7 +349,7 @@ def load_model_policy(
     vecnorm = None
     if meta.get("vecnormalize"):
         vecnorm = _load_vecnormalize(model_path.parent / meta["vecnormalize"], env)
-    baseline, scale = None, 1.0
+    baseline, scale, gate = None, 1.0, None
     residual = meta.get("residual")
     if residual:
         if env is None:
@@ -319,4 +359,5 @@ def load_model_policy(
         options = {**residual.get("options", {}), **baseline_options}
         baseline = make_baseline(residual["baseline"], env, **options)
         scale = float(residual["scale"])
-    return ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name})
+        gate = ResidualGate.from_settings(residual.get("gate"))
+    return ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name}, gate)

@@ -172,7 +172,7 @@ def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
     assert policy.baseline is not None and policy.residual_scale == cfg.residual["scale"]
     raw = gym.make(PVTOL, **SHORT[PVTOL])
     wrapped = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr",
-                                    cfg.residual["scale"])
+                                    cfg.residual["scale"], gate=cfg.residual.get("gate"))
     obs_r, _ = raw.reset(seed=1)
     obs_w, _ = wrapped.reset(seed=1)
     state, start = None, np.array([True])
@@ -253,3 +253,21 @@ def test_residual_wrapper_starts_its_baseline_at_the_episode_start_time():
                                          episode_duration=1.0), "iid-lqr")
     _, info = env.reset(seed=4)
     assert env._state.step == round(info["time"] / 0.01) and info["time"] >= 10.0
+
+
+def test_residual_gate_scales_the_correction_by_the_observed_error():
+    from airship_gym.models import ResidualGate
+
+    gate = ResidualGate.from_settings({"entries": [0, 1], "error": 0.01})
+    assert gate.factor(np.array([3e-3, 4e-3, 9.0])) == pytest.approx(0.005 / 0.015)
+    np.testing.assert_allclose(gate.factor(np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])),
+                               [[0.0], [1.0 / 1.01]])
+    base = np.array([0.1, -0.2])
+    np.testing.assert_allclose(residual_action(base, np.ones(2), 0.2, 0.5), [0.2, -0.1],
+                               rtol=1e-6)
+    for bad in ({"entries": [], "error": 0.1}, {"entries": [0], "error": 0.0}, {"e": 1}):
+        with pytest.raises(ValueError, match="residual_gate"):
+            ResidualGate.from_settings(bad)
+    cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), residual_on="iid-lqr")
+    assert cfg.residual["gate"] == {"entries": [0, 1], "error": 0.01}
+    assert cfg.env_kwargs["epsilon_range"] == [0.3, 0.8]  # the residual's training env

@@ -32,7 +32,13 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 
 from airship_gym.comparison import LEARNING_CURVE_FILE, read_learning_curve, score_episode
 from airship_gym.evaluation import run_episode
-from airship_gym.models import ModelPolicy, atomic_path, atomic_write_json, metadata_path
+from airship_gym.models import (
+    ModelPolicy,
+    ResidualGate,
+    atomic_path,
+    atomic_write_json,
+    metadata_path,
+)
 
 CHECKPOINT_PREFIX = "ckpt"
 CURVE_FIELDS = (
@@ -258,14 +264,16 @@ class SharedMetricsEvalCallback(EvalCallback):
 
     def policy(self) -> ModelPolicy:
         """The model as the evaluator's policy, with the live observation statistics."""
-        baseline, scale = None, 1.0
+        baseline, scale, gate = None, 1.0, None
         if self.residual:
             from baselines import make_baseline
 
             baseline = make_baseline(self.residual["baseline"], self.raw_eval_env,
                                      **self.residual.get("options", {}))
             scale = self.residual["scale"]
-        return ModelPolicy(self.model, self.model.get_vec_normalize_env(), baseline, scale)
+            gate = ResidualGate.from_settings(self.residual.get("gate"))
+        return ModelPolicy(self.model, self.model.get_vec_normalize_env(), baseline, scale,
+                           gate=gate)
 
     def evaluate_now(self) -> dict[str, float] | None:
         """Run the seed set now; record and return the row (None if a stop cut it short)."""

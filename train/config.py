@@ -42,6 +42,7 @@ RUN_KEYS = {
     "residual_penalty": 0.0,
     "residual_zero_init": True,
     "residual_env_kwargs": {},
+    "residual_gate": None,
 }
 """Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
 
@@ -172,6 +173,8 @@ def build_config(
         }
         if run["residual_penalty"]:  # checked (>= 0) by the wrapper, the one place that uses it
             residual["penalty"] = float(run["residual_penalty"])
+        if run["residual_gate"] is not None:
+            residual["gate"] = dict(run["residual_gate"])
         if not run["residual_zero_init"]:  # default: the policy starts as its baseline
             residual["zero_init"] = False
     total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))

@@ -6,7 +6,9 @@ baseline's own controller state and clock (started at every reset from the reset
 :meth:`~airship_gym.policy.AnalyticPolicy.start_state`, so episodes that start at a random
 time are served). ``penalty`` (training only)
 subtracts ``penalty * dt * ||clip(agent, -1, 1)||^2`` from each step's reward, so a correction
-is paid for and stays near zero where the baseline already does well. The same formula,
+is paid for and stays near zero where the baseline already does well. ``gate`` (a
+:class:`~airship_gym.models.ResidualGate` setting) scales the correction by the observed
+tracking error, so it vanishes where the baseline tracks. The same formula,
 :func:`airship_gym.models.residual_action`, rebuilds the policy at evaluation time, so a saved
 residual model scores on the raw env exactly as it trained.
 """
@@ -18,7 +20,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from airship_gym.models import residual_action
+from airship_gym.models import ResidualGate, residual_action
 
 
 class ResidualActionWrapper(gym.Wrapper):
@@ -30,7 +32,7 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def __init__(
         self, env: gym.Env, baseline: str, scale: float = 0.2, penalty: float = 0.0,
-        **options: Any,
+        gate: dict[str, Any] | None = None, **options: Any,
     ) -> None:
         super().__init__(env)
         from baselines import make_baseline
@@ -44,8 +46,9 @@ class ResidualActionWrapper(gym.Wrapper):
         self.baseline_name = baseline
         self.scale = float(scale)
         self.baseline = make_baseline(baseline, env, **options)
+        self.gate = ResidualGate.from_settings(gate)
         self.residual_settings = {"baseline": baseline, "scale": self.scale,
-                                  "options": dict(options)}
+                                  "options": dict(options), "gate": gate}
         """What an evaluator needs to rebuild the policy (as :mod:`airship_gym.models` does)."""
         self._obs: np.ndarray | None = None
         self._state: Any = None
@@ -68,7 +71,8 @@ class ResidualActionWrapper(gym.Wrapper):
         return np.asarray(action, dtype=np.float32)
 
     def step(self, action: np.ndarray):
-        combined = residual_action(self.base_action(), action, self.scale)
+        gate = 1.0 if self.gate is None else self.gate.factor(self._obs)
+        combined = residual_action(self.base_action(), action, self.scale, gate)
         obs, reward, terminated, truncated, info = self.env.step(combined)
         if self.penalty:
             a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)

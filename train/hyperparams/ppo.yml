@@ -32,7 +32,7 @@ default:
 
 airship_gym/PVTOLTrack-v0:
   n_envs: 8
-  n_timesteps: !!float 1.0e6
+  n_timesteps: !!float 1.5e6            # ~10 min idle at ~2.5k steps/s; 600k reached rms 0.034 (seed 0)
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # The task as a learner sees it (the env manual, docs/benchmarks.md "Ablation"):

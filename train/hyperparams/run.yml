@@ -17,6 +17,9 @@ ppo:
     residual_penalty: 0.1
     residual_options: {model_epsilon: 0.5}   # iid-lqr designed for the nominal plant
     residual_env_kwargs: {action_scale: null, epsilon_range: [0.3, 0.8], gust_intensity: 0.1}
+    # the correction's authority grows with the observed position error ||obs[0:2]||:
+    # e / (e + 0.01), so where iid-lqr tracks (e ~ 2e-5) the residual cannot degrade it
+    residual_gate: {entries: [0, 1], error: 0.01}
   airship_gym/AirshipGlide-v0:
     checkpoint_freq: 100000
     # residual on pd, 300k steps (measured): return -432 -> -268 in wind, but segment-end

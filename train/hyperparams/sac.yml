@@ -28,7 +28,7 @@ default:
 
 airship_gym/PVTOLTrack-v0:
   n_envs: 2
-  n_timesteps: !!float 2.0e5
+  n_timesteps: !!float 1.5e5
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': False, 'clip_obs': 10.0}"
   # The task of ppo.yml's block (control period 0.05, action_scale, maneuver from random
