@@ -47,10 +47,12 @@ def test_model_and_baselines_are_scored_on_the_same_seeds(model_dir, tmp_path):
 
 def test_model_policy_matches_the_evaluate_command(model_dir, capsys):
     from airship_gym.evaluation import evaluate
-    from airship_gym.models import load_model_policy
+    from airship_gym.models import load_model_policy, policy_env_kwargs
 
     kw = {"episode_duration": 2.0}
-    direct = evaluate(PVTOL, lambda env: load_model_policy(model_dir, env), env_kwargs=kw)
+    trained = policy_env_kwargs(model_dir, PVTOL, kw)  # the model's control period etc.
+    assert trained["control_period"] == 0.05
+    direct = evaluate(PVTOL, lambda env: load_model_policy(model_dir, env), env_kwargs=trained)
     assert main(["evaluate", "--env", PVTOL, "--policy", str(model_dir),
                  "--env-kwargs", json.dumps(kw), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -90,8 +92,8 @@ def test_demo_quick_trains_compares_and_plots(tmp_path, capsys):
 def test_benchmark_dry_run_lists_the_plan(tmp_path, capsys):
     assert main(["benchmark", "--dry-run", "--out", str(tmp_path)]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 14 and all(line.startswith("[new]") for line in lines)
-    assert sum("--residual-on" in line for line in lines) == 4
+    assert len(lines) == 21 and all(line.startswith("[new]") for line in lines)  # 3 envs x 7
+    assert sum("--residual-on" in line for line in lines) == 6
 
 
 @pytest.mark.slow

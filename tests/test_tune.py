@@ -24,7 +24,7 @@ def test_best_trial_becomes_a_zoo_block_with_our_spelling(tmp_path):
     cfg = TuneConfig("ppo", PVTOL, str(tmp_path), str(tmp_path / "s.log"), "s")
     block = zoo_block(cfg, {"n_steps": 256, "policy_kwargs": {"activation_fn": "relu",
                                                               "net_arch": [8]}})
-    assert block["policy_kwargs"] == "dict(net_arch=[8], activation_fn=nn.ReLU, log_std_init=-2.0)"
+    assert block["policy_kwargs"] == "dict(net_arch=[8], activation_fn=nn.ReLU, log_std_init=-1.0)"
     flat = flatten(block)
     assert flat["n_steps"] == 256 and flat["policy_kwargs"]["activation_fn"] == "relu"
     assert flat["eval_window"] == [20.0, 120.0]  # the shipped block's callback settings kept

@@ -39,13 +39,13 @@ def test_zoo_loader_reads_every_block_into_valid_constructor_arguments(algo, env
 
 
 def test_an_env_without_a_block_gets_the_default_block():
-    sixdof = "airship_gym/Airship6DOF-v0"
+    other = "airship_gym/NoSuchBlock-v0"
     import yaml
 
     table = yaml.safe_load((HYPERPARAMS_DIR / "ppo.yml").read_text())
-    assert sixdof not in table
-    assert load_hyperparams("ppo", sixdof) == load_hyperparams("ppo", "Other-v0")
-    cfg = build_config("ppo", sixdof, load_hyperparams("ppo", sixdof))
+    assert other not in table and "airship_gym/Airship6DOF-v0" in table
+    assert load_hyperparams("ppo", other) == load_hyperparams("ppo", "Other-v0")
+    cfg = build_config("ppo", other, load_hyperparams("ppo", other))
     assert cfg.algo_kwargs["n_steps"] == table["default"]["n_steps"]
 
 
@@ -165,7 +165,8 @@ def test_zoo_callback_scores_a_residual_training_env_with_its_baseline(tmp_path)
     curve = (tmp_path / "learning_curve.csv").read_text().splitlines()
     assert [int(r.split(",")[0]) for r in curve[1:]] == [0, 64, 128]
     meta = json.loads((tmp_path / "best_model.json").read_text())
-    assert meta["residual"] == {"baseline": "iid-lqr", "scale": 0.1, "options": {}}
+    assert meta["residual"] == {"baseline": "iid-lqr", "scale": 0.1, "options": {},
+                                "gate": None}
     assert meta["env_kwargs"]["episode_duration"] == 2.0
     policy = load_model_policy(tmp_path / "best_model.zip", gym.make(PVTOL, episode_duration=2.0))
     assert policy.baseline is not None and policy.residual_scale == 0.1
