@@ -1,21 +1,63 @@
-"""Validation of configuration values: every bad value names its field and allowed range."""
+"""Validation of configuration values: every bad value names its field and allowed range.
+
+One set of rules for every env, vector env and command of the package:
+
+* a real number is an ``int``/``float`` or a numpy integer/floating scalar: never a bool
+  (``dt=True``) nor a string (``epsilon="0.5"``); the wrong type raises
+  :class:`ArgumentTypeError` (a ``TypeError`` and a ``ValueError``), a non-finite or
+  out-of-range value ``ValueError``, each naming the field and its allowed range;
+* an integer field takes an ``int`` or numpy integer only: ``substeps=2.0`` is refused;
+* a sequence is a list, tuple or 1-D array of real numbers, never a string
+  (``u1_bounds="04"``);
+* an action has exactly the action space's shape ``(k,)``: ``(1, k)`` is refused;
+* ``reset(options=...)`` refuses keys it does not know, listing the known ones;
+* the work an argument can ask for is bounded: :data:`MAX_SUBSTEPS` integrator steps per
+  control period, :data:`MAX_EPISODE_STEPS` control periods per episode,
+  :data:`MAX_NUM_ENVS` sub-envs.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import numbers
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
+
+import numpy as np
 
 EPISODE_OVER = "episode is over (terminated or truncated): call reset()"
 """The RuntimeError message of a step after the episode ended (every env of the package)."""
 
+MAX_SUBSTEPS = 1000
+"""Integrator substeps per control period (a step's work is bounded by it)."""
+MAX_EPISODE_STEPS = 1_000_000
+"""Control periods per episode (bounds the per-episode memory, e.g. a drawn gust path)."""
+MAX_NUM_ENVS = 100_000
+"""Sub-envs of a native vector env."""
+MAX_PATH_SEGMENTS = 100
+"""Segments of an airship glide path."""
+
+
+class ArgumentTypeError(TypeError, ValueError):
+    """A value of the wrong type (both a ``TypeError`` and a ``ValueError``, so callers
+    catching configuration errors as ``ValueError`` see it too)."""
+
+
+def _interval(low: float, high: float, open_low: bool, open_high: bool) -> str:
+    return f"{'(' if open_low else '['}{low:g}, {high:g}{')' if open_high else ']'}"
+
+
+def is_real(value: Any) -> bool:
+    """True for a real number that is not a bool (int, float, numpy scalars)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
 
 def check_finite(name: str, value: float) -> float:
-    """``value`` as float, or ``ValueError`` if it is not a finite number."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number, got {value!r}") from None
+    """``value`` as float; ``ArgumentTypeError`` unless a real number (no bool, no string),
+    ``ValueError`` unless finite."""
+    if not is_real(value):
+        raise ArgumentTypeError(f"{name} must be a finite number, got {value!r}")
+    v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     return v
@@ -38,42 +80,147 @@ def check_nonnegative(name: str, value: float) -> float:
 
 
 def check_range(
-    name: str, value: float, low: float, high: float, *, inclusive: bool = True
+    name: str, value: float, low: float, high: float, *, inclusive: bool = True,
+    open_low: bool = False, open_high: bool = False,
 ) -> float:
-    """``value`` as float, or ``ValueError`` unless ``low <= value <= high`` (or strict)."""
+    """``value`` as float, or ``ValueError`` unless inside ``[low, high]`` (``open_low`` /
+    ``open_high`` exclude an end, ``inclusive=False`` both)."""
     v = check_finite(name, value)
-    ok = (low <= v <= high) if inclusive else (low < v < high)
-    if not ok:
-        brackets = ("[", "]") if inclusive else ("(", ")")
+    open_low, open_high = open_low or not inclusive, open_high or not inclusive
+    if v < low or v > high or (open_low and v == low) or (open_high and v == high):
         raise ValueError(
-            f"{name} must be in {brackets[0]}{low}, {high}{brackets[1]}, got {value!r}"
+            f"{name} must be in {_interval(low, high, open_low, open_high)}, got {value!r}"
         )
     return v
 
 
+def check_int(name: str, value: Any, low: int, high: int) -> int:
+    """``value`` as int: ``ArgumentTypeError`` unless an int or numpy integer (no bool, no
+    float such as ``2.0``), ``ValueError`` unless in ``[low, high]``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise ArgumentTypeError(
+            f"{name} must be an integer in [{low}, {high}], got {value!r}"
+        )
+    if not low <= int(value) <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    return int(value)
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """``value`` as bool, or ``ArgumentTypeError`` unless a bool (or numpy bool)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ArgumentTypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def _matches(value: Any, choice: Any) -> bool:
+    """``value`` is ``choice`` by value and kind (``2.0`` and ``True`` are not ``2``)."""
+    if choice is None or isinstance(choice, str):
+        return value is choice or (isinstance(value, str) and value == choice)
+    if isinstance(choice, numbers.Integral) and not isinstance(choice, bool):
+        integral = isinstance(value, numbers.Integral)
+        return integral and not isinstance(value, (bool, np.bool_)) and value == choice
+    return bool(value == choice)
+
+
 def check_choice(name: str, value: Any, choices: Sequence[Any]) -> Any:
-    """``value`` unchanged, or ``ValueError`` unless it is one of ``choices``."""
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {list(choices)}, got {value!r}")
-    return value
+    """The matching choice, or ``ValueError`` unless ``value`` is one of ``choices`` (by
+    kind too: ``2.0`` or ``True`` is not the choice ``2``, ``b"x"`` not ``"x"``)."""
+    for choice in choices:
+        if _matches(value, choice):
+            return choice
+    raise ValueError(f"{name} must be one of {list(choices)}, got {value!r}")
 
 
-def check_vector(name: str, value: Sequence[float], length: int) -> tuple[float, ...]:
-    """A tuple of ``length`` finite floats, or ``ValueError`` naming the field."""
-    try:
-        items = [float(v) for v in value]
-    except TypeError:
-        raise ValueError(f"{name} must be a sequence of {length} numbers, got {value!r}") from None
+def check_sequence(name: str, value: Any) -> list[Any]:
+    """The items of a list, tuple or 1-D array; ``ArgumentTypeError`` for anything else
+    (a string is not a sequence of numbers)."""
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        return value.tolist()
+    if not isinstance(value, (list, tuple)):
+        raise ArgumentTypeError(f"{name} must be a list or tuple of numbers, got {value!r}")
+    return list(value)
+
+
+def check_vector(
+    name: str, value: Sequence[float], length: int, bound: float = math.inf
+) -> tuple[float, ...]:
+    """A tuple of ``length`` finite floats (each ``|v| <= bound``), or an error naming the
+    field."""
+    items = check_sequence(name, value)
     if len(items) != length:
         raise ValueError(f"{name} must have {length} entries, got {len(items)}")
-    for i, v in enumerate(items):
-        check_finite(f"{name}[{i}]", v)
-    return tuple(items)
+    return tuple(_bounded(f"{name}[{i}]", v, bound) for i, v in enumerate(items))
 
 
-def check_interval(name: str, value: Sequence[float]) -> tuple[float, float]:
-    """A (low, high) pair of finite floats with low < high, or ``ValueError``."""
-    low, high = check_vector(name, value, 2)
+def _bounded(name: str, value: Any, bound: float) -> float:
+    if math.isinf(bound):
+        return check_finite(name, value)
+    return check_range(name, value, -bound, bound)
+
+
+def check_interval(name: str, value: Sequence[float], bound: float = math.inf) -> tuple[
+    float, float
+]:
+    """A (low, high) pair of finite floats with low < high (each ``|v| <= bound``)."""
+    low, high = check_vector(name, value, 2, bound)
     if not low < high:
         raise ValueError(f"{name} must satisfy low < high, got {value!r}")
     return low, high
+
+
+def check_mapping(name: str, value: Any) -> Mapping[str, Any]:
+    """``value`` unchanged, or ``ArgumentTypeError`` unless a dict-like mapping."""
+    if not isinstance(value, Mapping):
+        raise ArgumentTypeError(f"{name} must be a dict, got {value!r}")
+    return value
+
+
+def check_options(options: Mapping[str, Any] | None, known: Iterable[str]) -> dict[str, Any]:
+    """``reset``'s ``options`` as a dict; ``ValueError`` for a key not in ``known``."""
+    if options is None:
+        return {}
+    check_mapping("options", options)
+    known = sorted(known)
+    unknown = sorted(str(k) for k in options if k not in known)
+    if unknown:
+        raise ValueError(f"reset options {unknown} are unknown; known options: {known}")
+    return dict(options)
+
+
+def check_action(action: Any, k: int) -> tuple[float, ...]:
+    """The action as ``k`` finite floats (not clipped); ``ValueError`` unless its shape is
+    exactly ``(k,)`` (a list of k numbers, or an array; ``(1, k)`` is refused) and finite."""
+    if type(action) is np.ndarray and action.shape == (k,) and action.dtype.kind == "f":
+        vals = action.tolist()
+    else:
+        try:
+            arr = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be {k} finite numbers, got {action!r}") from None
+        if arr.shape != (k,):
+            raise ValueError(f"action must have shape ({k},), got {arr.shape}")
+        vals = arr.tolist()
+    if not all(map(math.isfinite, vals)):
+        raise ValueError(f"action must be finite, got {vals}")
+    return tuple(vals)
+
+
+def check_state(
+    name: str, value: Any, names: Sequence[str], bound: float
+) -> tuple[float, ...]:
+    """A start state: ``len(names)`` finite floats with ``|x_i| <= bound``, else an error
+    naming the field, its layout and the bound."""
+    try:
+        return check_vector(name, value, len(names), bound)
+    except ValueError as exc:
+        raise type(exc)(f"{exc} (layout {', '.join(names)}; |x_i| <= {bound:g})") from None
+
+
+def check_episode_steps(name: str, steps: float, limit: int = MAX_EPISODE_STEPS) -> None:
+    """``ValueError`` when an episode of ``steps`` control periods exceeds ``limit``."""
+    if steps > limit:
+        raise ValueError(
+            f"{name} asks for {steps:.4g} control periods per episode, more than the limit "
+            f"{limit}: raise dt or shorten the episode"
+        )
