@@ -57,7 +57,10 @@ def check_finite(name: str, value: float) -> float:
     ``ValueError`` unless finite."""
     if not is_real(value):
         raise ArgumentTypeError(f"{name} must be a finite number, got {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
     if not math.isfinite(v):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     return v
@@ -224,3 +227,21 @@ def check_episode_steps(name: str, steps: float, limit: int = MAX_EPISODE_STEPS)
             f"{name} asks for {steps:.4g} control periods per episode, more than the limit "
             f"{limit}: raise dt or shorten the episode"
         )
+
+
+def check_state_rows(
+    name: str, value: Any, names: Sequence[str], num_envs: int, bound: float
+) -> np.ndarray:
+    """A vector env's start states: one state for all or one per env, as a
+    ``(num_envs, len(names))`` array, each checked by :func:`check_state`."""
+    if isinstance(value, np.ndarray):
+        rows, per_env = list(value), value.ndim == 2
+    else:
+        rows = check_sequence(name, value)
+        per_env = bool(rows) and not is_real(rows[0])
+    if per_env:
+        if len(rows) != num_envs:
+            raise ValueError(f"{name} holds {len(rows)} states for {num_envs} envs")
+        return np.array([check_state(f"{name}[{i}]", r, names, bound)
+                         for i, r in enumerate(rows)])
+    return np.tile(np.array(check_state(name, value, names, bound)), (num_envs, 1))

@@ -26,6 +26,7 @@ from airship_gym.airship.path_3d import Path3D, build_path_3d
 from airship_gym.airship.sixdof_rates import sixdof_constants, transformed_rk4_step
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
+    check_episode_length,
     check_mass_range,
     check_open_range,
     check_path,
@@ -44,11 +45,7 @@ from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, f
     PATH_SCALE,
     RATE_SCALE,
 )
-from airship_gym.validation import (
-    check_choice,
-    check_finite,
-    check_positive,
-)
+from airship_gym.validation import check_bool, check_choice, check_range, check_vector
 from airship_gym.wind import WindModel3D
 
 PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
@@ -255,41 +252,43 @@ class Airship6DOFEnv(AirshipPathEnv):
         (self.airspeed, self.segment_duration, self.transition_time, self.dt,
          self.substeps) = check_timing(airspeed, segment_duration, transition_time, dt, substeps)
         self.ballast_axes = check_choice("ballast_axes", ballast_axes, (2, 3))
-        if not isinstance(thrust, (bool, np.bool_)):
-            raise ValueError(f"thrust must be True or False, got {thrust!r}")
-        self.thrust = bool(thrust)
-        for name, value in (("ballast_travel", ballast_travel),
-                            ("ballast_lateral_travel", ballast_lateral_travel),
-                            ("ballast_vertical_travel", ballast_vertical_travel)):
-            setattr(self, name, check_positive(name, value))
+        self.thrust = check_bool("thrust", thrust)
+        for name, value, high in (("ballast_travel", ballast_travel, 10.0),
+                                  ("ballast_lateral_travel", ballast_lateral_travel, 3.0),
+                                  ("ballast_vertical_travel", ballast_vertical_travel, 3.0)):
+            setattr(self, name, check_open_range(name, value, 0.0, high))
         self.balloonet_mass_range = check_mass_range(balloonet_mass_range)
         self.max_abs_theta_deg = check_open_range(
             "max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0
         )
         self.max_abs_roll_deg = check_open_range("max_abs_roll_deg", max_abs_roll_deg, 0.0, 90.0)
-        a_y = check_positive("max_ballast_acceleration", max_ballast_acceleration)
+        a_y = check_open_range("max_ballast_acceleration", max_ballast_acceleration, 0.0, 100.0)
         bounds = [a_y] * self.ballast_axes + [
-            check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
+            check_open_range("max_balloonet_acceleration", max_balloonet_acceleration, 0.0,
+                             1000.0),
             math.radians(check_open_range("max_elevator_deg", max_elevator_deg, 0.0, 45.0)),
             math.radians(check_open_range("max_rudder_deg", max_rudder_deg, 0.0, 45.0)),
         ]
-        max_thrust = check_positive("max_thrust", max_thrust)  # validated even when unused
+        max_thrust = check_open_range("max_thrust", max_thrust, 0.0, 1e4)  # even when unused
         if self.thrust:
             bounds.append(max_thrust)
         self.control_bounds = tuple(bounds)
         self.wind = WindModel3D(
-            heading_deg=check_finite("wind_heading_deg", wind_heading_deg),
+            heading_deg=check_range("wind_heading_deg", wind_heading_deg, -360.0, 360.0),
             **self._wind_arguments(wind_speed, wind_angle_deg, gust_intensity,
                                    gust_length_scale, gust_kind),
         )
         self.path = check_path(path)
+        headings_deg = check_vector("headings_deg", headings_deg, len(self.path), 360.0)
         self.schedule: Path3D = build_path_3d(
             self.path, headings_deg, self.airspeed, self.segment_duration,
             self.transition_time, self.params, wind_velocity=self.wind.mean,
         )
         self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
         lo, hi = self.balloonet_mass_range
-        check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range)
+        check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
+                           self.max_abs_theta_deg)
+        check_episode_length(self.schedule.duration, self.dt)
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
 
         self.state_names = sd.TRANSFORMED_STATE_NAMES

@@ -21,7 +21,26 @@ from gymnasium import spaces
 
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
-from airship_gym.validation import EPISODE_OVER, check_interval, check_positive, check_range
+from airship_gym.validation import (
+    EPISODE_OVER,
+    MAX_PATH_SEGMENTS,
+    MAX_SUBSTEPS,
+    check_action,
+    check_episode_steps,
+    check_int,
+    check_interval,
+    check_options,
+    check_range,
+    check_sequence,
+    check_state,
+)
+
+AIRSPEED_RANGE = (0.05, 20.0)
+"""Target airspeed [m/s]: above ~4.5 m/s Table 1's airship cannot trim any feasible glide
+(it would need a negative balloonet mass)."""
+STATE_BOUND = 1e6
+"""Bound on every entry of a start state given to ``reset(options={"state": ...})`` (the
+6-DOF env's divergence limit)."""
 
 
 # ---------------------------------------------------------------------- argument checks
@@ -41,15 +60,12 @@ def resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters
 
 def check_path(path: Sequence[float]) -> tuple[float, ...]:
     """Glide angles [deg], each in [-90, 90], at least one."""
-    try:
-        angles = tuple(float(a) for a in path)
-    except (TypeError, ValueError):
-        raise ValueError(f"path must be a sequence of glide angles [deg], got {path!r}") from None
-    if not angles:
-        raise ValueError("path must hold at least one glide angle, got ()")
-    for i, a in enumerate(angles):
-        check_range(f"path[{i}]", a, -90.0, 90.0)
-    return angles
+    items = check_sequence("path", path)
+    if not 1 <= len(items) <= MAX_PATH_SEGMENTS:
+        raise ValueError(
+            f"path must hold 1 to {MAX_PATH_SEGMENTS} glide angles, got {len(items)}"
+        )
+    return tuple(check_range(f"path[{i}]", a, -90.0, 90.0) for i, a in enumerate(items))
 
 
 def check_open_range(name: str, value: float, low: float, high: float) -> float:
@@ -61,19 +77,18 @@ def check_open_range(name: str, value: float, low: float, high: float) -> float:
 
 
 def check_substeps(substeps: Any) -> int:
-    if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
-        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-    return int(substeps)
+    """RK4 steps per control period: an int in [1, MAX_SUBSTEPS]."""
+    return check_int("substeps", substeps, 1, MAX_SUBSTEPS)
 
 
 def check_timing(
     airspeed: float, segment_duration: float, transition_time: float, dt: float, substeps: Any
 ) -> tuple[float, float, float, float, int]:
     """``(airspeed, segment_duration, transition_time, dt, substeps)``, validated."""
-    V = check_positive("airspeed", airspeed)
-    D = check_positive("segment_duration", segment_duration)
+    V = check_range("airspeed", airspeed, *AIRSPEED_RANGE)
+    D = check_open_range("segment_duration", segment_duration, 0.0, 1e5)
     tz = check_open_range("transition_time", transition_time, 0.0, D)
-    h = check_positive("dt", dt)
+    h = check_open_range("dt", dt, 0.0, 10.0)
     if h > tz:
         raise ValueError(f"dt must be <= transition_time ({tz}), got {dt}")
     return V, D, tz, h, check_substeps(substeps)
@@ -81,19 +96,26 @@ def check_timing(
 
 def check_mass_range(balloonet_mass_range: Sequence[float]) -> tuple[float, float]:
     """The allowed balloonet mass [kg]: an interval with low >= 0."""
-    lo, hi = check_interval("balloonet_mass_range", balloonet_mass_range)
+    lo, hi = check_interval("balloonet_mass_range", balloonet_mass_range, 1e4)
     if lo < 0.0:
         raise ValueError(f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}")
     return lo, hi
 
 
 def check_segments_fit(
-    segments: Sequence[Any], ballast_travel: float, balloonet_mass_range: tuple[float, float]
+    segments: Sequence[Any], ballast_travel: float, balloonet_mass_range: tuple[float, float],
+    max_abs_theta_deg: float = 90.0,
 ) -> None:
-    """Each segment's trim inside the ballast travel and the balloonet range, else ValueError
-    naming ``path[i]``."""
+    """Each segment's trim inside the envelope (ballast travel, balloonet range, pitch
+    limit: the start is the first one's), else ValueError naming ``path[i]``."""
     lo, hi = balloonet_mass_range
     for seg in segments:
+        theta = math.degrees(float(seg.equilibrium.theta))
+        if abs(theta) >= max_abs_theta_deg:
+            raise ValueError(
+                f"path[{seg.index}] = {seg.glide_angle_deg} deg needs theta = {theta:.4g} deg,"
+                f" outside max_abs_theta_deg = {max_abs_theta_deg} deg"
+            )
         if abs(seg.r_y1) > ballast_travel:
             raise ValueError(
                 f"path[{seg.index}] = {seg.glide_angle_deg} deg needs r_y1 = {seg.r_y1:.4g} m,"
@@ -107,19 +129,15 @@ def check_segments_fit(
 
 
 def checked_action(action: Any, k: int) -> tuple[float, ...]:
-    """The action as k floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
-    try:
-        if isinstance(action, np.ndarray) and action.ndim == 1:
-            vals = action.tolist()
-        else:
-            vals = np.asarray(action, dtype=np.float64).ravel().tolist()
-    except (TypeError, ValueError):
-        raise ValueError(f"action must be {k} finite numbers, got {action!r}") from None
-    if len(vals) != k:
-        raise ValueError(f"action must have {k} entries, got {len(vals)}")
-    if not all(map(math.isfinite, vals)):
-        raise ValueError(f"action must be finite, got {vals}")
+    """The action as k floats clipped to [-1, 1]; ValueError unless of shape (k,) and finite
+    (:func:`airship_gym.validation.check_action`)."""
+    vals = check_action(action, k)
     return tuple([-1.0 if v < -1.0 else (1.0 if v > 1.0 else float(v)) for v in vals])
+
+
+def check_episode_length(duration: float, dt: float) -> None:
+    """``ValueError`` when ``len(path) * segment_duration / dt`` exceeds the step limit."""
+    check_episode_steps("len(path) * segment_duration / dt", duration / dt)
 
 
 # ---------------------------------------------------------------------- action map
@@ -183,16 +201,13 @@ class AirshipPathEnv(gym.Env):
         return action_from_control(control, self.control_bounds)
 
     def _state_option(self, options: dict[str, Any] | None) -> tuple[float, ...] | None:
-        """``options["state"]`` as a validated tuple (None when not given)."""
-        if not options or "state" not in options:
+        """``options["state"]`` as a validated tuple (None when not given); other keys
+        are refused."""
+        options = check_options(options, ("state",))
+        if "state" not in options:
             return None
-        x = np.asarray(options["state"], dtype=float)
-        if x.shape != (len(self.state_names),) or not np.all(np.isfinite(x)):
-            raise ValueError(
-                f"options['state'] must be {len(self.state_names)} finite numbers "
-                f"({', '.join(self.state_names)}), got {options['state']!r}"
-            )
-        return tuple(float(v) for v in x)
+        return check_state("options['state']", options["state"], self.state_names,
+                           STATE_BOUND)
 
     def _start_episode(self) -> None:
         self._step_count = 0
@@ -225,14 +240,15 @@ class AirshipPathEnv(gym.Env):
     ) -> dict[str, Any]:
         """The validated keyword arguments of the wind model (``WindModel``/``WindModel3D``)
         shared by the airship envs (``self.airspeed`` set first)."""
-        from airship_gym.validation import check_choice, check_finite, check_nonnegative
+        from airship_gym.validation import check_choice
         from airship_gym.wind import GUST_KINDS
 
         return {
-            "speed": check_nonnegative("wind_speed", wind_speed),
-            "angle_deg": check_finite("wind_angle_deg", wind_angle_deg),
-            "gust_intensity": check_nonnegative("gust_intensity", gust_intensity),
-            "gust_length_scale": check_positive("gust_length_scale", gust_length_scale),
+            "speed": check_range("wind_speed", wind_speed, 0.0, 20.0),
+            "angle_deg": check_range("wind_angle_deg", wind_angle_deg, -360.0, 360.0),
+            "gust_intensity": check_range("gust_intensity", gust_intensity, 0.0, 5.0),
+            "gust_length_scale": check_range("gust_length_scale", gust_length_scale, 1.0,
+                                             1e4),
             "airspeed_for_gusts": self.airspeed,
             "kind": check_choice("gust_kind", gust_kind, GUST_KINDS),
         }

@@ -29,6 +29,7 @@ from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES, to_transformed_state
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
+    check_episode_length,
     check_mass_range,
     check_open_range,
     check_path,
@@ -47,10 +48,7 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
     Q_SCALE,
     THETA_SCALE,
 )
-from airship_gym.validation import (
-    check_choice,
-    check_positive,
-)
+from airship_gym.validation import check_choice
 from airship_gym.wind import WindModel, body_wind
 
 ACTION_MODES = ("acceleration", "force")
@@ -151,7 +149,12 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     The first segment's equilibrium (Table 2's first column by default) at b = (0, 0),
     exactly; ``reset`` is deterministic except for the gust history, drawn from the seed.
-    ``options={"state": x}`` starts from ``x`` instead (layout :attr:`state_names`).
+    With gusts the start is the trim in the gust at t = 0; when that gust makes the trim
+    infeasible (e.g. it tilts the ground path beyond 90 deg) or puts it outside the envelope,
+    the episode starts from the trim in the mean wind instead (always feasible: checked at
+    construction), the gust still blowing; ``reset`` never raises for a valid configuration.
+    ``options={"state": x}`` starts from ``x`` instead (layout :attr:`state_names`, each
+    ``|x_i| <= 1e6``); any other option key raises ``ValueError``.
 
     ## Episode End
 
@@ -255,9 +258,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         (self.airspeed, self.segment_duration, self.transition_time, self.dt,
          self.substeps) = check_timing(airspeed, segment_duration, transition_time, dt, substeps)
         self.action_mode = check_choice("action_mode", action_mode, ACTION_MODES)
-        self.ballast_travel = check_positive("ballast_travel", ballast_travel)
-        self.ballast_vertical_travel = check_positive(
-            "ballast_vertical_travel", ballast_vertical_travel
+        self.ballast_travel = check_open_range("ballast_travel", ballast_travel, 0.0, 10.0)
+        self.ballast_vertical_travel = check_open_range(
+            "ballast_vertical_travel", ballast_vertical_travel, 0.0, 3.0
         )
         self.balloonet_mass_range = check_mass_range(balloonet_mass_range)
         self.max_abs_theta_deg = check_open_range(
@@ -265,11 +268,13 @@ class AirshipGlideEnv(AirshipPathEnv):
         )
         # every bound is validated whatever the mode (a bad one is a bad argument either way)
         accel_bounds = (
-            check_positive("max_ballast_acceleration", max_ballast_acceleration),
-            check_positive("max_balloonet_acceleration", max_balloonet_acceleration),
+            check_open_range("max_ballast_acceleration", max_ballast_acceleration, 0.0, 100.0),
+            check_open_range("max_balloonet_acceleration", max_balloonet_acceleration, 0.0,
+                             1000.0),
         )
-        force = check_positive("max_ballast_force", max_ballast_force)
-        force_bounds = (force, force, check_positive("max_balloonet_rate", max_balloonet_rate))
+        force = check_open_range("max_ballast_force", max_ballast_force, 0.0, 1e5)
+        force_bounds = (force, force, check_open_range("max_balloonet_rate", max_balloonet_rate,
+                                                       0.0, 1000.0))
         bounds = accel_bounds if self.action_mode == "acceleration" else force_bounds
         self.control_bounds = bounds
         self.wind = WindModel(**self._wind_arguments(wind_speed, wind_angle_deg,
@@ -280,7 +285,9 @@ class AirshipGlideEnv(AirshipPathEnv):
             self.path, self.airspeed, self.segment_duration, self.transition_time,
             self.params, wind_velocity=self.wind.mean,
         )
-        check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range)
+        check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
+                           self.max_abs_theta_deg)
+        check_episode_length(self.schedule.duration, self.dt)
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
 
         self.state_names = (
@@ -343,8 +350,32 @@ class AirshipGlideEnv(AirshipPathEnv):
                 f"airspeed {self.airspeed} m/s) has no trim in this wind ({exc}); lower "
                 "wind_speed or change the path"
             ) from None
+        if not self._inside_envelope(start):
+            raise ValueError(
+                f"wind_speed={self.wind.speed}, wind_angle_deg={self.wind.angle_deg}: the "
+                "first segment's trim in this wind is outside the envelope (ballast_travel, "
+                "balloonet_mass_range, max_abs_theta_deg); lower wind_speed or widen them"
+            )
+        self._mean_wind_start = start
         if not self.wind.has_gusts:
             self._start_state = start
+
+    def _inside_envelope(self, x: State) -> bool:
+        """Whether state ``x`` is inside the termination limits (an episode may start there)."""
+        r_y1, _, m_q, _, _, _ = self._internal(x)
+        lo, hi = self.balloonet_mass_range
+        return (abs(math.degrees(x[0])) < self.max_abs_theta_deg
+                and abs(r_y1) <= self.ballast_travel and lo <= m_q <= hi)
+
+    def gust_start_state(self, inertial_wind: np.ndarray) -> tuple[float, ...]:
+        """The start in a gusty wind: the first segment's trim in the gust sample at t = 0,
+        or the trim in the mean wind when that gust makes it infeasible or puts it outside the
+        envelope (Starting State)."""
+        try:
+            x = self.start_state(inertial_wind)
+        except (ValueError, ArithmeticError):
+            return self._mean_wind_start
+        return x if self._inside_envelope(x) else self._mean_wind_start
 
     # ------------------------------------------------------------------ public helpers
     @property
@@ -379,7 +410,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         if given is not None:
             self._state = given
         elif self.wind.has_gusts:  # the trim depends on the gust at t = 0
-            self._state = self.start_state(self.wind.inertial(0.0))
+            self._state = self.gust_start_state(self.wind.inertial(0.0))
         else:
             if self._start_state is None:
                 self._start_state = self.start_state()

@@ -27,10 +27,12 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.airship.longitudinal import longitudinal_constants
+from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.glide import OBS_DIM
+from airship_gym.validation import check_state_rows
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar, -1: a sequence of any length)
@@ -85,6 +87,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     _info_keys = INFO_KEYS
     _trace_attr = "_flown"
     _info_rows_writable = False
+    _reset_options = ("state",)
 
     def _build(self) -> None:
         """The sub-envs' conditions, spaces and state arrays."""
@@ -218,22 +221,15 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 self._rngs[i] = seeding.np_random(None)[0]
             wind.reset(self._rngs[i])  # type: ignore[arg-type]
             if not given:
-                x0[j] = self._configs[i].start_state(wind.inertial(0.0))
+                x0[j] = self._configs[i].gust_start_state(wind.inertial(0.0))
         return x0
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
         if "state" not in options:
             return None
-        n = self.num_envs
-        dim = len(self.state_names)
-        states = np.asarray(options["state"], dtype=float)
-        if states.shape not in {(dim,), (n, dim)} or not np.all(np.isfinite(states)):
-            raise ValueError(
-                f"options['state'] must be {dim} finite numbers or ({n}, {dim}) "
-                f"({', '.join(self.state_names)})"
-            )
-        return np.broadcast_to(states, (n, dim))
+        return check_state_rows("options['state']", options["state"], self.state_names,
+                                self.num_envs, STATE_BOUND)
 
     def _draw_stage_winds(self, rows: np.ndarray) -> None:
         """The gusty sub-envs' (``rows``) inertial samples at the start, middle and end of

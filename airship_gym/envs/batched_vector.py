@@ -22,6 +22,16 @@ import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from airship_gym.validation import (
+    MAX_NUM_ENVS,
+    check_bool,
+    check_int,
+    check_mapping,
+    check_options,
+    check_sequence,
+    check_vector,
+)
+
 
 def parse_autoreset_mode(autoreset_mode: AutoresetMode | str) -> AutoresetMode:
     """An ``AutoresetMode`` from itself, its value or its name (case-insensitive)."""
@@ -42,7 +52,10 @@ def sub_env_seeds(seed: int | Sequence[int | None] | None, n: int) -> list[int |
         return [None] * n
     if isinstance(seed, (int, np.integer)):
         return [int(seed) + i for i in range(n)]
-    seeds = list(seed)
+    seeds = check_sequence("seed", seed)
+    for i, s in enumerate(seeds):
+        if s is not None:
+            check_int(f"seed[{i}]", s, 0, 2**63 - 1)
     if len(seeds) != n:
         raise ValueError(f"seed holds {len(seeds)} values for {n} envs")
     return seeds
@@ -76,27 +89,26 @@ def per_env_values(
 
     ``options[name]`` is the length of one value: 0 a scalar, -1 a sequence of any length.
     """
-    if value is None:
-        return None
+    if value is None or isinstance(value, (str, bytes)) or not np.iterable(value):
+        return None  # a shared value (the single env validates it)
+    rows = list(value)
     width = options[name]
-    if width < 0:  # per env: a sequence of sequences (may be ragged)
-        if isinstance(value, str) or not len(value) or np.ndim(value[0]) == 0:
-            return None
-        if len(value) != num_envs:
-            raise ValueError(f"{name} holds {len(value)} per-env values for {num_envs} envs")
-        return [tuple(float(v) for v in row) for row in value]
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == (2 if width else 1):
-        if arr.shape[0] != num_envs:
-            raise ValueError(f"{name} holds {arr.shape[0]} per-env values for {num_envs} envs")
-        return [tuple(v) if width else float(v) for v in arr.tolist()]
-    return None
+    if not rows or (width and np.ndim(rows[0]) == 0):
+        return None  # one sequence shared by all envs
+    if len(rows) != num_envs:
+        raise ValueError(f"{name} holds {len(rows)} per-env values for {num_envs} envs")
+    if not width:
+        return rows  # each validated by its sub-env's single env
+    return [tuple(r) if isinstance(r, (list, tuple, np.ndarray)) else r for r in rows]
 
 
 def draw_randomization(
     config: Mapping[str, Any], num_envs: int, seed: int | None, options: Mapping[str, int]
 ) -> dict[str, list[Any]]:
     """Per-env values drawn uniformly from ``{option: (low, high)}`` (vectors element-wise)."""
+    check_mapping("domain_randomization", config)
+    if seed is not None:
+        check_int("domain_randomization_seed", seed, 0, 2**63 - 1)
     rng = np.random.default_rng(seed)
     drawn: dict[str, list[Any]] = {}
     for name in sorted(config):
@@ -105,10 +117,7 @@ def draw_randomization(
                 f"domain_randomization: {name!r} cannot vary per env; allowed: "
                 f"{sorted(options)}"
             )
-        try:
-            low, high = (np.asarray(b, dtype=float) for b in config[name])
-        except (TypeError, ValueError):
-            raise ValueError(f"domain_randomization[{name!r}] must be (low, high)") from None
+        low, high = randomization_bounds(name, config[name])
         width = options[name]
         if width < 0:  # a sequence of any length: the bounds' length
             width = max(1, int(np.prod(np.broadcast_shapes(low.shape, high.shape))))
@@ -118,6 +127,22 @@ def draw_randomization(
         values = rng.uniform(low, high, size=shape).tolist()
         drawn[name] = [tuple(v) for v in values] if width else values
     return drawn
+
+
+def randomization_bounds(name: str, value: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``domain_randomization[name]`` as ``(low, high)`` arrays: each a finite number or a
+    sequence of finite numbers (``ValueError``/``TypeError`` naming the entry)."""
+    field = f"domain_randomization[{name!r}]"
+    pair = check_sequence(field, value)
+    if len(pair) != 2:
+        raise ValueError(f"{field} must be (low, high), got {value!r}")
+    bounds = []
+    for label, b in zip(("low", "high"), pair, strict=True):
+        if np.ndim(b) == 0:
+            bounds.append(np.array(check_vector(f"{field} {label}", [b], 1)[0]))
+        else:
+            bounds.append(np.array(check_vector(f"{field} {label}", b, len(b))))
+    return bounds[0], bounds[1]
 
 
 class BatchedVectorEnv(VectorEnv):
@@ -138,6 +163,8 @@ class BatchedVectorEnv(VectorEnv):
     _trace_attr: ClassVar[str]
     """The renderer's attribute holding its flown trace (a list of points)."""
     _info_rows_writable: ClassVar[bool] = True
+    _reset_options: ClassVar[tuple[str, ...]] = ()
+    """The ``reset`` option keys besides ``reset_mask`` (others are refused)."""
     """Whether the info arrays of :meth:`_advance` may be written (else copied first)."""
 
     def __init__(
@@ -153,11 +180,7 @@ class BatchedVectorEnv(VectorEnv):
     ) -> None:
         """Validate the vector arguments, split ``env_kwargs`` into shared and per-env, then
         :meth:`_build` the task."""
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or (
-            num_envs < 1
-        ):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.num_envs = n = int(num_envs)
+        self.num_envs = n = check_int("num_envs", num_envs, 1, MAX_NUM_ENVS)
         self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -189,7 +212,7 @@ class BatchedVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._autoreset = np.zeros(n, dtype=bool)
         self._started = False
-        self.render_all = bool(render_all)
+        self.render_all = check_bool("render_all", render_all)
         self._renderers: dict[int, Any] = {}
         self._build()
 
@@ -266,7 +289,7 @@ class BatchedVectorEnv(VectorEnv):
         n = self.num_envs
         super().reset(seed=seed if isinstance(seed, int) else None)
         seeds = sub_env_seeds(seed, n)
-        options = dict(options or {})
+        options = check_options(options, ("reset_mask", *self._reset_options))
         masked = reset_indices(options, n, self._started)
         idx = np.arange(n) if masked is None else masked
         states = self._reset_states(options, idx)

@@ -24,16 +24,26 @@ from airship_gym.pvtol.references import REFERENCES, make_reference
 from airship_gym.tasks import pvtol as task
 from airship_gym.validation import (
     EPISODE_OVER,
+    MAX_SUBSTEPS,
+    check_action,
     check_choice,
+    check_episode_steps,
+    check_int,
     check_interval,
     check_nonnegative,
+    check_options,
     check_positive,
     check_range,
+    check_state,
     check_vector,
 )
 
 PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 """x(0) of the paper's simulations (sec 3)."""
+STATE_NAMES = ("y", "y'", "z", "z'", "phi", "phi'")
+STATE_BOUND = 100.0
+"""Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
+or ``options["initial_state"]``), in the model's normalized units."""
 
 _NO_TABLE = np.zeros((0, 10))
 """The reference "table" of an episode too long for one: the steps evaluate the terms."""
@@ -224,20 +234,20 @@ class PVTOLTrackEnv(gym.Env):
         max_abs_phi: float = math.pi / 2,
         render_mode: str | None = None,
     ) -> None:
-        self.epsilon = check_positive("epsilon", epsilon)
+        self.epsilon = check_range("epsilon", epsilon, 0.0, 10.0, open_low=True)
         self.epsilon_range = None if epsilon_range is None else self._check_epsilon_range(
             epsilon_range)
         check_choice("reference", reference, list(REFERENCES))
         if not isinstance(continuous_phase, (bool, np.bool_)):
             raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
         ref_fields: dict[str, Any] = {
-            "radius": check_positive("radius", radius),
-            "omega": check_positive("omega", omega),
+            "radius": check_range("radius", radius, 0.0, 100.0, open_low=True),
+            "omega": check_range("omega", omega, 0.0, 10.0, open_low=True),
         }
         maneuver_fields = {
-            "switch_time": check_nonnegative("switch_time", switch_time),
-            "radius2": check_positive("radius2", radius2),
-            "omega2": check_positive("omega2", omega2),
+            "switch_time": check_range("switch_time", switch_time, 0.0, 1e6),
+            "radius2": check_range("radius2", radius2, 0.0, 100.0, open_low=True),
+            "omega2": check_range("omega2", omega2, 0.0, 10.0, open_low=True),
             "continuous_phase": bool(continuous_phase),
         }
         if reference == "maneuver":
@@ -245,13 +255,11 @@ class PVTOLTrackEnv(gym.Env):
         self.reference_name = reference
         self.reference = make_reference(reference, **ref_fields)
 
-        self.dt = check_positive("dt", dt)
-        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        if substeps < 1:
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        self.substeps = int(substeps)
-        self.episode_duration = check_positive("episode_duration", episode_duration)
+        self.dt = check_range("dt", dt, 0.0, 1.0, open_low=True)
+        self.substeps = check_int("substeps", substeps, 1, MAX_SUBSTEPS)
+        self.episode_duration = check_range("episode_duration", episode_duration, 0.0, 1e6,
+                                            open_low=True)
+        check_episode_steps("episode_duration / dt", self.episode_duration / self.dt)
         n_steps = round(self.episode_duration / self.dt)
         if n_steps < 1 or abs(n_steps * self.dt - self.episode_duration) > 1e-6 * self.dt:
             raise ValueError(
@@ -260,8 +268,8 @@ class PVTOLTrackEnv(gym.Env):
             )
         self.n_steps = int(n_steps)
 
-        self.u1_bounds = check_interval("u1_bounds", u1_bounds)
-        self.u2_bounds = check_interval("u2_bounds", u2_bounds)
+        self.u1_bounds = check_interval("u1_bounds", u1_bounds, 100.0)
+        self.u2_bounds = check_interval("u2_bounds", u2_bounds, 100.0)
         for name, (low, high), trim in (
             ("u1_bounds", self.u1_bounds, HOVER_CONTROL[0]),
             ("u2_bounds", self.u2_bounds, HOVER_CONTROL[1]),
@@ -276,15 +284,16 @@ class PVTOLTrackEnv(gym.Env):
             gust_intensity=gust_intensity,
             gust_time_constant=gust_time_constant,
         )
-        self.max_position_error = check_positive("max_position_error", max_position_error)
+        self.max_position_error = check_range("max_position_error", max_position_error, 0.0,
+                                              1000.0, open_low=True)
         check_positive("max_abs_phi", max_abs_phi)
         self.max_abs_phi = check_range("max_abs_phi", max_abs_phi, 0.0, math.pi)
 
-        self.initial_state = check_vector("initial_state", initial_state, 6)
+        self.initial_state = check_vector("initial_state", initial_state, 6, STATE_BOUND)
         if initial_state_noise is None:
             self.initial_state_noise: tuple[float, ...] | None = None
         else:
-            noise = check_vector("initial_state_noise", initial_state_noise, 6)
+            noise = check_vector("initial_state_noise", initial_state_noise, 6, STATE_BOUND)
             for i, w in enumerate(noise):
                 check_nonnegative(f"initial_state_noise[{i}]", w)
             self.initial_state_noise = noise
@@ -329,15 +338,23 @@ class PVTOLTrackEnv(gym.Env):
     def _check_epsilon_range(epsilon_range: Sequence[float]) -> tuple[float, float]:
         """``(low, high)`` with ``0 < low <= high``."""
         low, high = check_vector("epsilon_range", epsilon_range, 2)
-        if not 0.0 < low <= high:
-            raise ValueError(f"epsilon_range must satisfy 0 < low <= high, got {(low, high)}")
+        if not 0.0 < low <= high <= 10.0:
+            raise ValueError(
+                f"epsilon_range must satisfy 0 < low <= high <= 10, got {(low, high)}")
         return low, high
 
     def _check_start(
         self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
     ) -> None:
-        """Reject initial states (with the worst noise) that are already lost."""
+        """Reject initial states (with the worst noise) that are already lost or beyond
+        :data:`STATE_BOUND`."""
         w = noise or (0.0,) * 6
+        worst = max(abs(x) + wi for x, wi in zip(x0, w, strict=True))
+        if worst > STATE_BOUND:
+            raise ValueError(
+                f"{name} (with initial_state_noise) must satisfy |x_i| <= {STATE_BOUND:g}, "
+                f"worst case {worst:.3g}"
+            )
         r = self.reference.sample(0.0)
         ey = abs(x0[0] - r.y[0]) + w[0]
         ez = abs(x0[2] - r.z[0]) + w[2]
@@ -394,8 +411,10 @@ class PVTOLTrackEnv(gym.Env):
         """Start an episode; ``options={"initial_state": x0}`` overrides the initial state."""
         super().reset(seed=seed)
         x0 = self.initial_state
-        if options and "initial_state" in options:
-            x0 = check_vector("options['initial_state']", options["initial_state"], 6)
+        options = check_options(options, ("initial_state",))
+        if "initial_state" in options:
+            x0 = check_state("options['initial_state']", options["initial_state"],
+                             STATE_NAMES, STATE_BOUND)
             self._check_start("options['initial_state']", x0, self.initial_state_noise)
         self.state, path = task.draw_episode_start(
             self.np_random, x0, self.initial_state_noise, self.disturbance, self.n_steps, self.dt
@@ -429,15 +448,7 @@ class PVTOLTrackEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._episode_over:
             raise RuntimeError(EPISODE_OVER)
-        if type(action) is np.ndarray and action.shape == (2,):
-            a1, a2 = action.tolist()
-        else:
-            arr = np.asarray(action, dtype=np.float64)
-            if arr.shape != (2,):
-                raise ValueError(f"action must have shape (2,), got {arr.shape}")
-            a1, a2 = arr.tolist()
-        if not (math.isfinite(a1) and math.isfinite(a2)):
-            raise ValueError(f"action must be finite, got {action!r}")
+        a1, a2 = check_action(action, 2)
         k = self._step_count
         d_y, d_z = (0.0, 0.0) if self._disturbance_path is None else self._disturbance_path[k]
         x = self.state

@@ -26,8 +26,14 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
-from airship_gym.envs.pvtol_track import PVTOLTrackEnv, shared_reference_table
+from airship_gym.envs.pvtol_track import (
+    STATE_BOUND,
+    STATE_NAMES,
+    PVTOLTrackEnv,
+    shared_reference_table,
+)
 from airship_gym.tasks import pvtol as task
+from airship_gym.validation import check_state_rows
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar)
@@ -80,6 +86,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     per_env_options = PER_ENV_OPTIONS
     _info_keys = _INFO_KEYS
     _trace_attr = "_trace"
+    _reset_options = ("initial_state",)
 
     def _build(self) -> None:
         """The sub-envs' conditions, spaces and state arrays."""
@@ -223,8 +230,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
         if "initial_state" not in options:
             return None
-        x0 = np.asarray(options["initial_state"], dtype=float)
-        x0 = np.broadcast_to(x0, (self.num_envs, 6))
+        x0 = check_state_rows("options['initial_state']", options["initial_state"],
+                              STATE_NAMES, self.num_envs, STATE_BOUND)
         for i in idx.tolist():
             c = self._configs[i]
             c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from airship_gym.validation import check_nonnegative, check_positive, check_vector
+from airship_gym.validation import check_range, check_vector
 
 
 @dataclass(frozen=True)
@@ -39,14 +39,16 @@ class ForceDisturbance:
     gust_time_constant: float = 1.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "constant", check_vector("disturbance_constant", self.constant, 2))
         object.__setattr__(
-            self, "gust_intensity", check_nonnegative("gust_intensity", self.gust_intensity)
+            self, "constant", check_vector("disturbance_constant", self.constant, 2, 10.0)
+        )
+        object.__setattr__(
+            self, "gust_intensity", check_range("gust_intensity", self.gust_intensity, 0.0, 10.0)
         )
         object.__setattr__(
             self,
             "gust_time_constant",
-            check_positive("gust_time_constant", self.gust_time_constant),
+            check_range("gust_time_constant", self.gust_time_constant, 0.0, 1e4, open_low=True),
         )
 
     @property
