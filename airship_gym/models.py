@@ -267,8 +267,30 @@ def _load_vecnormalize(path: Path, env: Any) -> Any:
     return vecnorm
 
 
+UNNORMALIZED_HINT = ("pass allow_unnormalized=True (--allow-unnormalized) to run it on raw "
+                     "observations anyway")
+
+
+def normalization_evidence(model_path: Path, meta: dict[str, Any]) -> str | None:
+    """Why the model at ``model_path`` must have been trained with VecNormalize although no
+    statistics file will be loaded (None: nothing says so)."""
+    named = meta.get("vecnormalize")
+    if named and not (model_path.parent / named).is_file():
+        return f"its VecNormalize statistics {str(model_path.parent / named)!r} are missing"
+    if named:
+        return None
+    for sibling in (f"{model_path.stem}_vecnormalize.pkl", "vecnormalize.pkl"):
+        if (model_path.parent / sibling).is_file():
+            return f"{sibling} lies beside it but its metadata names no statistics"
+    run_file = model_path.parent / "run.json"
+    if run_file.is_file() and read_json(run_file, "run config").get("normalize"):
+        return f"{run_file} says it was trained with VecNormalize"
+    return None
+
+
 def load_model_policy(
-    path: str | os.PathLike[str], env: Any = None, algo: str | None = None, **baseline_options: Any
+    path: str | os.PathLike[str], env: Any = None, algo: str | None = None,
+    allow_unnormalized: bool = False, **baseline_options: Any,
 ) -> ModelPolicy:
     """Load a saved model (zip, or a run directory's ``model.zip``) as a :class:`ModelPolicy`.
 
@@ -277,10 +299,16 @@ def load_model_policy(
     ``model_epsilon``) go to a residual model's baseline and are ignored otherwise, so a
     suite condition's policy options apply to baselines and residual models alike.
 
+    A model trained with ``VecNormalize`` whose statistics are missing (or not named by its
+    metadata) is refused unless ``allow_unnormalized`` (then it sees raw observations).
+
     Raises ``ValueError`` for a missing, corrupted or mismatched model.
     """
     model_path = resolve_model_path(path)
     meta = read_model_metadata(model_path)
+    missing = normalization_evidence(model_path, meta)
+    if missing and not allow_unnormalized:
+        raise ValueError(f"model {str(path)!r}: {missing}; {UNNORMALIZED_HINT}")
     spec_id = getattr(getattr(env, "spec", None), "id", None)
     if meta.get("env_id") and spec_id is not None and spec_id != meta["env_id"]:
         raise ValueError(f"model {str(path)!r} was trained on {meta['env_id']}, not {spec_id}")
@@ -291,7 +319,7 @@ def load_model_policy(
             f"{model.observation_space.shape}, env gives {env.observation_space.shape}"
         )
     vecnorm = None
-    if meta.get("vecnormalize"):
+    if meta.get("vecnormalize") and not missing:
         vecnorm = _load_vecnormalize(model_path.parent / meta["vecnormalize"], env)
     baseline, scale = None, 1.0
     residual = meta.get("residual")

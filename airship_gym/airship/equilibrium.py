@@ -35,9 +35,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
-from airship_gym.validation import check_finite, check_nonnegative, check_positive
+from airship_gym.validation import check_finite, check_nonnegative, check_range
 
 STATE_SIZE = 11  # eq (31) state incl. the inertial position (b1, b3)
+MAX_SPEED = 1000.0
+"""Largest airspeed / ground speed [m/s] a trim is solved for (far above any feasible one:
+Table 1's airship trims no glide above ~4.5 m/s; beyond it the formulas overflow)."""
 
 TABLE2: dict[str, tuple[float, ...]] = {
     "glide_angle_deg": (20.0, -20.0, 30.0, -30.0),
@@ -267,7 +270,7 @@ def glide_equilibrium(
     non-positive airspeed, or a trim that needs a negative balloonet mass.
     """
     xi_deg = check_finite("glide_angle_deg", glide_angle_deg)
-    V = check_positive("airspeed", airspeed)
+    V = check_range("airspeed", airspeed, 0.0, MAX_SPEED, open_low=True)
     ry3 = params.r_y3 if r_y3 is None else check_nonnegative("r_y3", r_y3)
     return _design(math.radians(xi_deg), V, params, ry3, "glide angle")
 
@@ -301,7 +304,7 @@ def glide_equilibrium_in_wind(
     xi_g = math.radians(check_finite("ground_path_angle_deg", ground_path_angle_deg))
     if not -math.pi / 2 <= xi_g <= math.pi / 2:
         raise ValueError(f"ground_path_angle_deg must be in [-90, 90], got {ground_path_angle_deg}")
-    Vg = check_positive("ground_speed", ground_speed)
+    Vg = check_range("ground_speed", ground_speed, 0.0, MAX_SPEED, open_low=True)
     W = _wind_vector(check_nonnegative("wind_speed", wind_speed),
                      check_finite("wind_angle_deg", wind_angle_deg))
     ry3 = params.r_y3 if r_y3 is None else check_nonnegative("r_y3", r_y3)
@@ -337,7 +340,7 @@ def table3_paper_reading(
     :func:`glide_equilibrium_in_wind`.
     """
     xi = math.radians(check_finite("glide_angle_deg", glide_angle_deg))
-    V = check_positive("airspeed", airspeed)
+    V = check_range("airspeed", airspeed, 0.0, MAX_SPEED, open_low=True)
     W = _wind_vector(check_nonnegative("wind_speed", wind_speed),
                      check_finite("wind_angle_deg", wind_angle_deg))
     V_ground = _inertial_velocity(V, xi) + W  # section 4.1: V_e = V_ae + V_we

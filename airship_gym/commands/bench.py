@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import argparse
 
+from airship_gym.commands.checks import check_env_ids, positive_int
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("bench", help="single/vector env step rates and PPO fps vs CartPole")
     p.add_argument("--envs", nargs="*", default=None, help="env ids (default: all airship_gym)")
     p.add_argument("--quick", action="store_true", help="a test-sized run (seconds)")
-    p.add_argument("--repeats", type=int, default=None, help="repeats (default 7, quick 2)")
-    p.add_argument("--sizes", type=int, nargs="*", default=None,
+    p.add_argument("--repeats", type=positive_int, default=None,
+                   help="repeats (default 7, quick 2)")
+    p.add_argument("--sizes", type=positive_int, nargs="*", default=None,
                    help="vector env sizes (default 1 16 256 4096)")
     p.add_argument("--no-ppo", action="store_true", help="skip the PPO fps measurement")
     p.add_argument("--no-ppo-diagnostics", action="store_true",
@@ -25,7 +28,8 @@ def run(args: argparse.Namespace) -> int:
     from airship_gym.commands.output import markdown_table, print_json
 
     sizes = tuple(args.sizes) if args.sizes else ((1, 16) if args.quick else VECTOR_SIZES)
-    result = run_benchmark(list(args.envs or airship_gym.ENV_IDS), quick=args.quick,
+    env_ids = check_env_ids("--envs", args.envs) if args.envs else list(airship_gym.ENV_IDS)
+    result = run_benchmark(env_ids, quick=args.quick,
                            repeats=args.repeats, sizes=sizes, ppo=not args.no_ppo,
                            ppo_diagnostics=not args.no_ppo_diagnostics)
     if args.json:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from airship_gym.commands.checks import check_env_ids, positive_float, positive_int
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("benchmark", help="train PPO/SAC/residual runs, compare, write docs "
@@ -12,12 +14,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--results", default="docs/benchmarks", help="tables/plots/JSON per env")
     p.add_argument("--doc", default="docs/benchmarks.md",
                    help="markdown file whose generated section is rewritten ('' for none)")
-    p.add_argument("--budget-scale", type=float, default=1.0,
+    p.add_argument("--budget-scale", type=positive_float, default=1.0,
                    help="multiply every run's timesteps (0.01: a quick smoke version)")
-    p.add_argument("--jobs", type=int, default=2, help="runs at a time (one core each)")
+    p.add_argument("--jobs", type=positive_int, default=2,
+                   help="runs at a time (one core each)")
     p.add_argument("--envs", nargs="*", default=None, help="env ids (default: all registered)")
-    p.add_argument("--suite", default="full", help="evaluation suite of the comparison")
-    p.add_argument("--episodes", type=int, default=None, help="at most N seeds per condition")
+    p.add_argument("--suite", default="full", choices=("full", "demo", "smoke"),
+                   help="evaluation suite of the comparison")
+    p.add_argument("--episodes", type=positive_int, default=None,
+                   help="at most N seeds per condition")
     p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                    help="hyperparameter override passed to every run")
     p.add_argument("--runs", nargs="*", default=None, metavar="NAME",
@@ -33,9 +38,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from train.benchmark import run_benchmark
 
+    env_ids = check_env_ids("--envs", args.envs) if args.envs else None
     return run_benchmark(
         out=args.out, results=args.results, doc=args.doc or None,
-        budget_scale=args.budget_scale, jobs=args.jobs, env_ids=args.envs,
+        budget_scale=args.budget_scale, jobs=args.jobs, env_ids=env_ids,
         suite_name=args.suite, episodes=args.episodes, params=args.param,
         dry_run=args.dry_run, progress=not args.no_progress, only=args.runs, ray=args.ray,
     )

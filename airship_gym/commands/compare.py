@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from airship_gym.commands.checks import check_writable_dir, positive_int
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="compare models and baselines on an evaluation suite")
@@ -14,9 +16,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="baseline names (default: every baseline of the env; none: --baselines)")
     p.add_argument("--suite", default="full", help="full | demo | smoke (airship_gym.suites)")
     p.add_argument("--conditions", nargs="*", default=None, help="subset of the suite")
-    p.add_argument("--episodes", type=int, default=None, help="at most N seeds per condition")
+    p.add_argument("--episodes", type=positive_int, default=None,
+                   help="at most N seeds per condition")
     p.add_argument("--out", default=None, help="write CSV/JSON/markdown/plots here")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes")
+    p.add_argument("--jobs", type=positive_int, default=1, help="worker processes")
     p.add_argument("--no-plots", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -31,9 +34,12 @@ def run(args: argparse.Namespace) -> int:
 
     names = baseline_names(args.env) if args.baselines is None else args.baselines
     specs = [PolicySpec.baseline(n) for n in names] + [PolicySpec.model(m) for m in args.models]
+    for spec, text in zip(specs[len(names):], args.models, strict=True):
+        if not spec.label or not spec.target:
+            raise ValueError(f"--models {text!r}: expected PATH or LABEL=PATH with both parts")
     conditions = suites.select(suites.suite(args.env, args.suite), args.conditions)
-    if args.episodes is not None and args.episodes < 1:
-        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.out:  # before the evaluation, not after it
+        check_writable_dir("--out", args.out)
     result = compare(args.env, specs, conditions, episodes=args.episodes, jobs=args.jobs,
                      progress=not args.no_progress, suite_name=args.suite)
     if args.out:

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from airship_gym.commands.checks import positive_int
 from airship_gym.commands.output import markdown_table, print_json
 
 PVTOL_ID = "airship_gym/PVTOLTrack-v0"
@@ -46,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="baselines, a short PPO run and the comparison table")
     p.add_argument("--quick", action="store_true", help="seconds-long version (tests)")
     p.add_argument("--out", default="results/demo", help="plots, tables and the PPO run")
-    p.add_argument("--timesteps", type=int, default=None,
+    p.add_argument("--timesteps", type=positive_int, default=None,
                    help=f"PPO budget (default {DEMO_TIMESTEPS}, {QUICK_TIMESTEPS} with --quick)")
     p.add_argument("--no-train", action="store_true", help="baselines table only")
     p.add_argument("--json", action="store_true", help="print one JSON object")

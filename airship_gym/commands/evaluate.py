@@ -6,6 +6,7 @@ import argparse
 import json
 from typing import Any
 
+from airship_gym.commands.checks import check_env_kwargs, nonnegative_int, positive_int
 from airship_gym.commands.output import markdown_table, print_json
 
 
@@ -22,15 +23,23 @@ def parse_json_dict(name: str, text: str | None) -> dict[str, Any]:
     return value
 
 
-def resolve_policy(name: str, policy_kwargs: dict[str, Any]):
-    """A ``make_policy(env)`` for a baseline name or a saved model path."""
+def resolve_policy(name: str, policy_kwargs: dict[str, Any], allow_unnormalized: bool = False):
+    """A ``make_policy(env)`` for a baseline name or a saved model path (a model trained with
+    VecNormalize needs its statistics unless ``allow_unnormalized``)."""
+    from airship_gym.models import load_model_policy
     from baselines import BASELINES, make_baseline
 
-    if name in BASELINES:
-        return lambda env: make_baseline(name, env, **policy_kwargs)
-    from airship_gym.models import load_model_policy
+    build, extra = make_baseline, {}
+    if name not in BASELINES:
+        build, extra = load_model_policy, {"allow_unnormalized": allow_unnormalized}
 
-    return lambda env: load_model_policy(name, env, **policy_kwargs)
+    def make_policy(env: Any) -> Any:
+        try:
+            return build(name, env, **policy_kwargs, **extra)
+        except TypeError as exc:  # an option the policy does not take
+            raise ValueError(f"--policy-kwargs {policy_kwargs}: {exc}") from None
+
+    return make_policy
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,8 +48,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", required=True, help="baseline name or path to a saved model")
     p.add_argument("--env-kwargs", default=None, help="JSON object of env kwargs")
     p.add_argument("--policy-kwargs", default=None, help="JSON object of policy options")
-    p.add_argument("--episodes", type=int, default=1)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--episodes", type=positive_int, default=1)
+    p.add_argument("--seed", type=nonnegative_int, default=0)
+    p.add_argument("--allow-unnormalized", action="store_true",
+                   help="run a VecNormalize-trained model without its missing statistics")
     p.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"), default=None)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -50,11 +61,12 @@ def run(args: argparse.Namespace) -> int:
     import airship_gym  # noqa: F401  (registers the envs)
     from airship_gym.evaluation import evaluate
 
-    env_kwargs = parse_json_dict("--env-kwargs", args.env_kwargs)
+    env_kwargs = check_env_kwargs("--env-kwargs", args.env,
+                                  parse_json_dict("--env-kwargs", args.env_kwargs))
     policy_kwargs = parse_json_dict("--policy-kwargs", args.policy_kwargs)
     result = evaluate(
         args.env,
-        resolve_policy(args.policy, policy_kwargs),
+        resolve_policy(args.policy, policy_kwargs, args.allow_unnormalized),
         env_kwargs=env_kwargs,
         episodes=args.episodes,
         seed=args.seed,

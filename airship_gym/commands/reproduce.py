@@ -19,10 +19,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from airship_gym.commands.checks import check_writable_dir
     from airship_gym.reproduction import load_target
 
     target = load_target(args.target)
-    out = args.out or target.DEFAULT_OUT
+    out = check_writable_dir("--out", args.out or target.DEFAULT_OUT)
     result = target.run(target.default_config(), out, progress=not args.no_progress)
     if args.json:
         print_json(result)

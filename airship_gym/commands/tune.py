@@ -5,30 +5,33 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from airship_gym.commands.checks import nonnegative_int, positive_float, positive_int
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("tune", help="hyperparameter search on the shared metric (Optuna; "
                                     "resumable: rerun with the same storage)")
     p.add_argument("--env", required=True, help="env id, e.g. airship_gym/PVTOLTrack-v0")
     p.add_argument("--algo", required=True, choices=("ppo", "sac"))
-    p.add_argument("--trials", type=int, default=20, help="trials of the study (all workers)")
-    p.add_argument("--timeout", type=float, default=None, metavar="S",
+    p.add_argument("--trials", type=positive_int, default=20,
+                   help="trials of the study (all workers)")
+    p.add_argument("--timeout", type=positive_float, default=None, metavar="S",
                    help="stop starting trials after S seconds (per worker)")
-    p.add_argument("--timesteps", type=float, default=None,
+    p.add_argument("--timesteps", type=positive_float, default=None,
                    help="budget per trial (default: the block's n_timesteps)")
-    p.add_argument("--evaluations", type=int, default=4,
+    p.add_argument("--evaluations", type=positive_int, default=4,
                    help="evaluations per trial, each reported to the median pruner")
     p.add_argument("--storage", default=None, metavar="URL",
                    help="Optuna storage: FILE.log (journal, one machine) or an RDB URL "
                         "(default OUT/study.log)")
     p.add_argument("--study-name", default=None, help="default <algo>-<env>")
-    p.add_argument("--workers", type=int, default=1,
+    p.add_argument("--workers", type=positive_int, default=1,
                    help="parallel workers sharing the storage (processes, or Ray tasks)")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                    help="run the workers as Ray tasks: a local instance, or join ADDRESS "
                         "(auto, ray://host:port)")
     p.add_argument("--out", default=None, help="trials and results (default runs/tune/...)")
-    p.add_argument("--seed", type=int, default=0, help="sampler and training seed")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="sampler and training seed")
     p.add_argument("--env-kwargs", default=None, help="JSON object of training env kwargs")
     p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                    help="fixed hyperparameter override under every trial")
