@@ -13,6 +13,7 @@ written ``lin_3e-4`` (linear decay to 0, as zoo), activations by name.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,63 @@ RUN_KEYS = {
 """Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
 
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu")
+
+INT_KEYS = {"n_steps": 1, "batch_size": 1, "n_epochs": 1, "buffer_size": 1,
+            "learning_starts": 0, "gradient_steps": -1, "n_envs": 1, "eval_freq": 1,
+            "eval_episodes": 1, "eval_seed": 0, "checkpoint_freq": 1, "n_timesteps": 1}
+"""Integer hyperparameters and run keys: their smallest allowed value."""
+REAL_KEYS = {"learning_rate": (0.0, 1.0), "gamma": (0.0, 1.0), "gae_lambda": (0.0, 1.0),
+             "clip_range": (0.0, 10.0), "ent_coef": (0.0, 10.0), "vf_coef": (0.0, 1e3),
+             "max_grad_norm": (0.0, 1e6), "tau": (0.0, 1.0), "residual_scale": (0.0, 1.0),
+             "residual_penalty": (0.0, 1e6)}
+"""Real hyperparameters (``lin_X`` schedules and SAC's ``auto`` entropy allowed): [low,
+high]."""
+
+
+def check_hyperparameters(algo: str, hp: dict[str, Any]) -> None:
+    """``ValueError`` naming a key of ``hp`` (flat keys: run keys and the SB3 constructor's)
+    that SB3 does not take or whose value is out of range, before anything is built."""
+    known = sb3_parameters(algo) | set(RUN_KEYS)
+    unknown = sorted(set(hp) - known)
+    if unknown:
+        raise ValueError(f"unknown hyperparameter(s) {unknown} for {algo}; known: "
+                         f"{sorted(known)}")
+    for key, value in hp.items():
+        if key in INT_KEYS:
+            _check_int_key(key, value, INT_KEYS[key])
+        elif key in REAL_KEYS:
+            _check_real_key(key, value, *REAL_KEYS[key])
+
+
+def sb3_parameters(algo: str) -> set[str]:
+    """The keyword arguments of SB3's ``algo`` class (not ``policy``/``env``)."""
+    import inspect
+
+    import stable_baselines3 as sb3
+
+    params = set(inspect.signature(getattr(sb3, algo.upper())).parameters)
+    return params - {"policy", "env", "self"}
+
+
+def _check_int_key(key: str, value: Any, low: int) -> None:
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not (number and math.isfinite(value) and float(value).is_integer() and value >= low):
+        raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+
+
+def _check_real_key(key: str, value: Any, low: float, high: float) -> None:
+    if isinstance(value, str) and value.startswith("lin_"):
+        text = value[4:]
+    elif isinstance(value, str) and key == "ent_coef" and value.startswith("auto"):
+        text = value[5:] or "1.0"
+    else:
+        text = value
+    try:
+        number = float(text) if not isinstance(text, bool) else None
+    except (TypeError, ValueError):
+        number = None
+    if number is None or not low <= number <= high:
+        raise ValueError(f"{key} must be a number in [{low:g}, {high:g}], got {value!r}")
 
 
 def _read_yaml(file: Path) -> dict[str, Any]:
@@ -155,6 +213,7 @@ def build_config(
 ) -> TrainConfig:
     """Merge YAML block, ``-p`` overrides and explicit flags (flags win) into a config."""
     hp = deep_merge(hyperparams, overrides or {})
+    check_hyperparameters(algo, hp)
     run = {k: hp.pop(k, default) for k, default in RUN_KEYS.items()}
     merged_env_kwargs = deep_merge(run["env_kwargs"] or {}, env_kwargs or {})
     residual = None

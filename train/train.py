@@ -13,8 +13,12 @@ checkpoint / shared-metric eval / signal callbacks, save. Output directory::
     OUT/tb/                       TensorBoard logs
 
 SIGINT/SIGTERM save a checkpoint and exit with ``128 + signum``; ``--resume OUT`` continues
-from the newest checkpoint with ``reset_num_timesteps=False``. Every file is written
-atomically (temp + ``os.replace``).
+from the newest checkpoint with ``reset_num_timesteps=False`` (flags that would change the
+run, e.g. another ``--algo``, are refused). Every file is written atomically (temp +
+``os.replace``). A training holds an exclusive lock on ``OUT/.lock`` while it runs (released
+by the OS if the process dies): a second training on the same ``OUT`` fails at once. A
+configuration the checks or SB3 refuse leaves no ``run.json``, so the corrected command
+starts afresh.
 """
 
 from __future__ import annotations
@@ -26,6 +30,13 @@ import time
 from pathlib import Path
 from typing import Any
 
+from airship_gym.commands.checks import (
+    check_env_kwargs,
+    check_writable_dir,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+)
 from airship_gym.models import (
     MODEL_FILE,
     atomic_write_json,
@@ -39,6 +50,7 @@ RUN_FILE = "run.json"
 SESSIONS_FILE = "sessions.json"
 """One entry per training session of a run (steps, wall time, steps/s, how it ended)."""
 CHECKPOINT_DIR = "checkpoints"
+LOCK_FILE = ".lock"
 
 
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
@@ -46,9 +58,11 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", choices=ALGOS, help="ppo or sac (required unless --resume)")
     p.add_argument("--env", help="env id, e.g. airship_gym/PVTOLTrack-v0")
     p.add_argument("--env-kwargs", default=None, help="JSON object of env kwargs")
-    p.add_argument("--timesteps", type=float, default=None, help="total budget (default: YAML)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: YAML)")
+    p.add_argument("--timesteps", type=positive_float, default=None,
+                   help="total budget (default: YAML)")
+    p.add_argument("--seed", type=nonnegative_int, default=None, help="default 0")
+    p.add_argument("--n-envs", type=positive_int, default=None,
+                   help="parallel envs (default: YAML)")
     p.add_argument("--out", default=None, help="run directory (default runs/<algo>-<env>-s<seed>)")
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run in DIR from its newest checkpoint")
@@ -58,7 +72,7 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
                    help="YAML file (default train/hyperparams/<algo>.yml)")
     p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                    help="override a hyperparameter (YAML value; dotted keys nest)")
-    p.add_argument("--torch-threads", type=int, default=1,
+    p.add_argument("--torch-threads", type=positive_int, default=1,
                    help="torch threads (1: fastest per process on 2 shared cores)")
     p.add_argument("--no-progress-bar", action="store_true")
     p.add_argument("--json", action="store_true", help="print one JSON summary at the end")
@@ -79,21 +93,41 @@ def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
         if not (run_dir / RUN_FILE).is_file():
             raise ValueError(f"--resume {args.resume!r}: no {RUN_FILE} there")
         cfg = TrainConfig.from_dict(read_json(run_dir / RUN_FILE, "run config"))
+        check_resume_flags(args, cfg)
         if args.timesteps is not None:  # extend (or set) the budget
             cfg.total_timesteps = int(args.timesteps)
         cfg.torch_threads = args.torch_threads
         return cfg, run_dir
     if not args.algo or not args.env:
         raise ValueError("--algo and --env are required (or --resume DIR)")
+    env_kwargs = parse_json_dict("--env-kwargs", args.env_kwargs)
+    check_env_kwargs("--env-kwargs", args.env, env_kwargs)
     hp = load_hyperparams(args.algo, args.env, args.hyperparams)
     cfg = build_config(
-        args.algo, args.env, hp, parse_overrides(args.param), seed=args.seed,
-        timesteps=args.timesteps, n_envs=args.n_envs,
-        env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs),
-        residual_on=args.residual_on,
+        args.algo, args.env, hp, parse_overrides(args.param),
+        seed=0 if args.seed is None else args.seed, timesteps=args.timesteps,
+        n_envs=args.n_envs, env_kwargs=env_kwargs, residual_on=args.residual_on,
     )
     cfg.torch_threads = args.torch_threads
-    return cfg, Path(args.out) if args.out else default_out(cfg)
+    out = Path(args.out) if args.out else default_out(cfg)
+    check_writable_dir("--out", out)
+    return cfg, out
+
+
+def check_resume_flags(args: argparse.Namespace, cfg: TrainConfig) -> None:
+    """``ValueError`` for a flag given with ``--resume`` that would change the saved run
+    (only ``--timesteps``, ``--torch-threads`` and output flags may be given)."""
+    kept = {"--algo": (args.algo, cfg.algo), "--env": (args.env, cfg.env_id),
+            "--seed": (args.seed, cfg.seed), "--n-envs": (args.n_envs, cfg.n_envs)}
+    problems = [f"{flag} {new!r} (the run has {old!r})" for flag, (new, old) in kept.items()
+                if new is not None and new != old]
+    problems += [flag for flag, value in (("--env-kwargs", args.env_kwargs), ("-p", args.param),
+                                          ("--hyperparams", args.hyperparams),
+                                          ("--residual-on", args.residual_on),
+                                          ("--out", args.out)) if value]
+    if problems:
+        raise ValueError(f"--resume {args.resume}: cannot change the saved run "
+                         f"({', '.join(problems)}); start a new run with another --out")
 
 
 def run_status(run_dir: str | Path, total_timesteps: int | None = None) -> str:
@@ -175,13 +209,47 @@ def read_sessions(run_dir: str | Path) -> list[dict[str, Any]]:
     return read_json(path, "sessions").get("sessions", []) if path.is_file() else []
 
 
+def run_lock(run_dir: Path) -> Any:
+    """The exclusive lock of a run directory (``with run_lock(d):``); ``ValueError`` at once
+    when another training holds it."""
+    import contextlib
+
+    from filelock import FileLock, Timeout
+
+    lock = FileLock(str(run_dir / LOCK_FILE), timeout=0)
+
+    @contextlib.contextmanager
+    def held() -> Any:
+        try:
+            lock.acquire()
+        except Timeout:
+            raise ValueError(f"{run_dir} is in use by another training ({run_dir / LOCK_FILE} "
+                             "is locked); wait for it or choose another --out") from None
+        try:
+            yield
+        finally:
+            lock.release()
+
+    return held()
+
+
 def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False,
           progress_bar: bool = True, verbose: int = 0, trial: Any = None) -> dict[str, Any]:
     """Run (or continue) training; returns a summary with ``status`` and ``exit_code``.
 
-    With an Optuna ``trial`` every evaluation is reported to it and a pruned run ends with
-    status ``"pruned"`` (no final model).
+    Holds the run directory's lock throughout (:func:`run_lock`). With an Optuna ``trial``
+    every evaluation is reported to it and a pruned run ends with status ``"pruned"`` (no
+    final model).
     """
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with run_lock(run_dir):
+        return _train_locked(cfg, run_dir, resume, progress_bar, verbose, trial)
+
+
+def _train_locked(cfg: TrainConfig, run_dir: Path, resume: bool, progress_bar: bool,
+                  verbose: int, trial: Any) -> dict[str, Any]:
+    """:func:`train` with the run directory's lock held."""
     import torch
     from stable_baselines3.common.callbacks import CallbackList
 
@@ -195,17 +263,21 @@ def train(cfg: TrainConfig, run_dir: str | Path, resume: bool = False,
     )
 
     torch.set_num_threads(cfg.torch_threads)
-    run_dir = Path(run_dir)
     if not resume and run_status(run_dir) != "new":
         raise ValueError(f"{run_dir} already holds a run; pass --resume {run_dir} to continue it")
-    run_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(run_dir / RUN_FILE, cfg.to_dict())
+    if resume:
+        atomic_write_json(run_dir / RUN_FILE, cfg.to_dict())
     if resume and run_status(run_dir, cfg.total_timesteps) == "complete":
         meta = read_json(metadata_path(run_dir / MODEL_FILE))
         return {"status": "complete", "exit_code": 0, "run_dir": str(run_dir),
                 "num_timesteps": meta["num_timesteps"], "steps_per_second": None}
     checkpoint = latest_checkpoint(run_dir / CHECKPOINT_DIR) if resume else None
-    model, resumed = _build_model(cfg, run_dir, checkpoint)
+    try:
+        model, resumed = _build_model(cfg, run_dir, checkpoint)
+    except (TypeError, ValueError, AssertionError) as exc:  # SB3's checks of the values
+        raise ValueError(f"the configuration is refused: {type(exc).__name__}: {exc}") from None
+    if not resume:  # only a configuration that built is saved (nothing blocks a retry)
+        atomic_write_json(run_dir / RUN_FILE, cfg.to_dict())
     start_steps = int(model.num_timesteps)
     metadata = _model_metadata(cfg)
     stop = SignalStop()
