@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except ValueError as exc:  # configuration errors: one clear line, exit code 2
+    except (ValueError, OSError) as exc:  # configuration errors: one clear line, exit code 2
         print(f"airship-gym {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -80,7 +80,7 @@ def sb3_parameters(algo: str) -> set[str]:
     import stable_baselines3 as sb3
 
     params = set(inspect.signature(getattr(sb3, algo.upper())).parameters)
-    return params - {"policy", "env", "self"}
+    return {p for p in params if not p.startswith("_")} - {"policy", "env"}
 
 
 def _check_int_key(key: str, value: Any, low: int) -> None:

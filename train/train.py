@@ -345,7 +345,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return run(args)
-    except ValueError as exc:
+    except (ValueError, OSError) as exc:
         print(f"train: error: {exc}", file=sys.stderr)
         return 2
 
