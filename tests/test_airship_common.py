@@ -72,7 +72,7 @@ def test_step_after_divergence_raises(env_id):
     env.reset(seed=0)
     bad = np.array(env.state)
     bad[2 if env_id == GLIDE else 12] = 1e300  # u: the next step overflows
-    env.reset(options={"state": bad})
+    env._state = type(env._state)(bad.tolist())  # beyond what options["state"] accepts
     terminated = env.step(np.zeros(env.action_space.shape, dtype=np.float32))[2]
     assert terminated
     with pytest.raises(RuntimeError, match="call reset"):

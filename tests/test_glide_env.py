@@ -151,8 +151,8 @@ def test_divergence_terminates_with_diverged_flag():
     env = AirshipGlideEnv()
     env.reset(seed=0)
     x = env.state
-    x[2] = 1e200  # absurd forward speed: the dynamic pressure overflows
-    env.reset(seed=0, options={"state": x})
+    x[2] = 1e200  # absurd forward speed (beyond options["state"]): the dynamic pressure
+    env._state = tuple(x)  # overflows
     obs, reward, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
     assert terminated and not truncated and info["diverged"]
     assert np.all(np.isfinite(obs)) and math.isfinite(reward)

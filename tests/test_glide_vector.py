@@ -109,9 +109,11 @@ def test_divergence_terminates_like_the_single_env() -> None:
     vec = AirshipGlideVectorEnv(2)
     single = gym.make(ENV_ID).unwrapped
     x = np.array(single.reset(seed=0)[1]["state"])
-    x[2] = 1e200
-    vec.reset(seed=0, options={"state": np.stack([x, np.array(single.start_state())])})
-    single.reset(seed=0, options={"state": x})
+    x[2] = 1e200  # beyond what options["state"] accepts: set directly
+    vec.reset(seed=0)
+    vec._x[0] = x
+    single.reset(seed=0)
+    single._state = tuple(x)
     obs, reward, term, _, info = vec.step(np.zeros((2, 2), np.float32))
     obs1, reward1, term1, *_ = single.step(np.zeros(2, np.float32))
     assert term[0] and term1 and info["diverged"][0] and not info["diverged"][1]

@@ -130,9 +130,9 @@ def test_loss_terminates_with_penalty_and_finite_observation(kwargs: dict, actio
 
 
 def test_divergence_sets_info_flag_and_keeps_last_finite_observation() -> None:
-    env = PVTOLTrackEnv(u2_bounds=(-1e306, 1e306))
+    env = PVTOLTrackEnv()
     obs0, _ = env.reset(seed=0)
-    state0 = env.state
+    env.state = state0 = (1.5, 1e300, -0.5, 0.2, 0.28, 0.0)  # beyond any accepted argument
     obs, reward, terminated, truncated, info = env.step(np.array([0.0, 1.0], dtype=np.float32))
     assert terminated and not truncated and info["diverged"]
     assert np.array_equal(obs, obs0) and env.state == state0

@@ -191,8 +191,8 @@ def test_divergence_terminates_with_diverged_flag():
     env = Airship6DOFEnv()
     env.reset(seed=0)
     z = env.state
-    z[12] = 1e200  # absurd forward speed: the dynamic pressure overflows
-    env.reset(seed=0, options={"state": z})
+    z[12] = 1e200  # absurd forward speed (beyond options["state"]): the dynamic pressure
+    env._state = z.tolist()  # overflows
     obs, reward, terminated, truncated, info = env.step(np.zeros(5, dtype=np.float32))
     assert terminated and not truncated and info["diverged"]
     assert np.all(np.isfinite(obs)) and math.isfinite(reward)

@@ -56,7 +56,7 @@ def test_every_env_applies_the_same_rule(env_cls, field, value):
     (PVTOLTrackEnv, {"omega": 1e20}, "omega"),
     (PVTOLTrackEnv, {"initial_state": (1.5, 1e40, -0.5, 0.2, 0.28, 0.0)}, "initial_state"),
     (PVTOLTrackEnv, {"initial_state": (1.5, 1.0, -0.5, 0.2, 0.28, 0.0),
-                     "initial_state_noise": (0, 99.5, 0, 0, 0, 0)}, "initial_state_noise"),
+                     "initial_state_noise": (0, 1e6 - 0.5, 0, 0, 0, 0)}, "initial_state_noise"),
     (PVTOLTrackEnv, {"gust_intensity": 0.1, "dt": 1e-6}, str(MAX_EPISODE_STEPS)),
     (AirshipGlideEnv, {"airspeed": 1e-300}, "airspeed"),
     (AirshipGlideEnv, {"gust_length_scale": 1e-300}, "gust_length_scale"),

@@ -41,9 +41,9 @@ from airship_gym.validation import (
 PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 """x(0) of the paper's simulations (sec 3)."""
 STATE_NAMES = ("y", "y'", "z", "z'", "phi", "phi'")
-STATE_BOUND = 100.0
+STATE_BOUND = task.DIVERGENCE_LIMIT
 """Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
-or ``options["initial_state"]``), in the model's normalized units."""
+or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
 
 _NO_TABLE = np.zeros((0, 10))
 """The reference "table" of an episode too long for one: the steps evaluate the terms."""
