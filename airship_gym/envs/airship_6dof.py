@@ -206,6 +206,28 @@ class Airship6DOFEnv(AirshipPathEnv):
     in the glide env; (2) :mod:`airship_gym.wind` (155 deg with azimuth 0 = Table 3's wind,
     blowing backward and down along the first segment).
 
+    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
+    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
+    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
+    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
+    range. Ranges: ``path`` 1..100 angles in [-90, 90]; ``airspeed`` [0.05, 20] m/s;
+    ``segment_duration`` (0, 1e5]; ``dt`` (0, min(10, transition_time)]; ``substeps``
+    1..1000; at most 1e6 steps of ``dt`` per episode; ``wind_speed`` [0, 20];
+    ``wind_angle_deg``, ``wind_heading_deg`` and ``headings_deg`` (one per segment)
+    [-360, 360]; ``gust_intensity`` [0, 5]; ``gust_length_scale`` [1, 1e4]; ``ballast_axes``
+    the int 2 or 3; ``thrust`` a bool; ``max_ballast_acceleration`` (0, 100];
+    ``max_balloonet_acceleration`` (0, 1000]; ``max_elevator_deg``, ``max_rudder_deg``
+    (0, 45]; ``max_thrust`` (0, 1e4]; ``ballast_travel`` (0, 10]; ``ballast_lateral_travel``,
+    ``ballast_vertical_travel`` (0, 3]; ``max_abs_roll_deg`` (0, 90];
+    ``balloonet_mass_range`` 0 <= low < high <= 1e4; ``max_abs_theta_deg`` (0, 90]. Every
+    segment's trim must lie inside the envelope (ballast travel, balloonet range,
+    ``|theta_e| < max_abs_theta_deg``): an episode never starts outside it. ``reset``
+    refuses option keys other than ``state`` and a state with an entry beyond 1e6; ``step``
+    takes an action of shape ``(k,)`` only (``(1, k)`` raises).
+
+    Gusts change only the body velocity of the start (V = V_a + R^T W), never its
+    feasibility: ``reset`` never raises for a valid configuration.
+
     ## Vectorized environment
 
     ``gym.make_vec("airship_gym/Airship6DOF-v0", num_envs=4, vectorization_mode="sync")``.

@@ -215,6 +215,23 @@ class AirshipGlideEnv(AirshipPathEnv):
     default envelope in the third segment (``ballast_travel=4, max_abs_theta_deg=89``
     completes it).
 
+    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
+    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
+    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
+    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
+    range. Ranges: ``path`` 1..100 angles in [-90, 90]; ``airspeed`` [0.05, 20] m/s;
+    ``segment_duration`` (0, 1e5]; ``dt`` (0, min(10, transition_time)]; ``substeps``
+    1..1000; at most 1e6 steps of ``dt`` per episode; ``wind_speed`` [0, 20];
+    ``wind_angle_deg`` [-360, 360]; ``gust_intensity`` [0, 5]; ``gust_length_scale``
+    [1, 1e4]; ``max_ballast_acceleration`` (0, 100]; ``max_balloonet_acceleration``
+    (0, 1000]; ``max_ballast_force`` (0, 1e5]; ``max_balloonet_rate`` (0, 1000];
+    ``ballast_travel`` (0, 10]; ``ballast_vertical_travel`` (0, 3]; ``balloonet_mass_range``
+    0 <= low < high <= 1e4; ``max_abs_theta_deg`` (0, 90]. Every segment's trim, and the
+    first one's in the mean wind, must lie inside the envelope (ballast travel, balloonet
+    range, ``|theta| < max_abs_theta_deg``): an episode never starts outside it. ``reset``
+    refuses option keys other than ``state`` and a state with an entry beyond 1e6; ``step``
+    takes an action of shape ``(k,)`` only (``(1, k)`` raises).
+
     ## Vectorized environment
 
     ``gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=8, vectorization_mode="sync")``,

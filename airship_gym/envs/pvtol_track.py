@@ -193,6 +193,23 @@ class PVTOLTrackEnv(gym.Env):
     leave margin and the nominal controller never saturates. Pass ``u1_bounds=(0, 4)`` for a
     physical non-negative thrust.
 
+    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
+    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
+    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
+    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
+    range. Ranges: ``epsilon`` (0, 10] (``epsilon_range`` 0 < low <= high <= 10);
+    ``radius``, ``radius2`` (0, 100]; ``omega``, ``omega2`` (0, 10] rad/s; ``switch_time``
+    [0, 1e6]; ``dt`` (0, 1]; ``substeps`` 1..1000; ``episode_duration`` (0, 1e6] and at most
+    1e6 steps of ``dt`` (bounds the gust path drawn at reset: 16 bytes a step);
+    ``u1_bounds``, ``u2_bounds`` inside [-100, 100]; ``disturbance_constant`` [-10, 10] each;
+    ``gust_intensity`` [0, 10]; ``gust_time_constant`` (0, 1e4]; ``max_position_error``
+    (0, 1000]; ``max_abs_phi`` (0, pi]. The start (``initial_state`` with the worst
+    ``initial_state_noise``, or ``options["initial_state"]``) must lie within
+    ``max_position_error`` of the reference, with ``|phi| < max_abs_phi`` and every
+    ``|x_i| <= 1e6`` (not diverged): so every observation is finite and inside the
+    observation space. ``reset`` refuses option keys other than ``initial_state``; ``step``
+    takes an action of shape ``(2,)`` only (``(1, 2)`` raises).
+
     ## Vectorized environment
 
     ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
