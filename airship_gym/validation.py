@@ -13,7 +13,7 @@ One set of rules for every env, vector env and command of the package:
 * ``reset(options=...)`` refuses keys it does not know, listing the known ones;
 * the work an argument can ask for is bounded: :data:`MAX_SUBSTEPS` integrator steps per
   control period, :data:`MAX_EPISODE_STEPS` control periods per episode,
-  :data:`MAX_NUM_ENVS` sub-envs.
+  :data:`MAX_NUM_ENVS` sub-envs, :data:`MAX_ALLOCATION` bytes of buffers.
 """
 
 from __future__ import annotations
@@ -36,6 +36,8 @@ MAX_NUM_ENVS = 100_000
 """Sub-envs of a native vector env."""
 MAX_PATH_SEGMENTS = 100
 """Segments of an airship glide path."""
+MAX_ALLOCATION = 2**30
+"""Bytes an env may allocate for its per-episode or per-step buffers (1 GiB)."""
 
 
 class ArgumentTypeError(TypeError, ValueError):
@@ -245,3 +247,12 @@ def check_state_rows(
         return np.array([check_state(f"{name}[{i}]", r, names, bound)
                          for i, r in enumerate(rows)])
     return np.tile(np.array(check_state(name, value, names, bound)), (num_envs, 1))
+
+
+def check_allocation(what: str, nbytes: float, limit: int = MAX_ALLOCATION) -> None:
+    """``ValueError`` when the buffers ``what`` would take more than ``limit`` bytes."""
+    if nbytes > limit:
+        raise ValueError(
+            f"{what} would allocate {nbytes / 2**30:.3g} GiB, more than the limit "
+            f"{limit / 2**30:.3g} GiB: use fewer envs, substeps or steps per episode"
+        )

@@ -153,3 +153,36 @@ def test_glide_gust_fallback_start_is_the_mean_wind_trim():
     env = AirshipGlideEnv(gust_intensity=1.0)
     env.reset(seed=26)
     assert env.state.tolist() == list(env._mean_wind_start)
+
+
+@pytest.mark.parametrize(("vec_cls", "kwargs", "field"), [
+    (PVTOLTrackVectorEnv, {"num_envs": 2000, "gust_intensity": 0.1, "episode_duration": 1e4},
+     "gust paths"),
+    (AirshipGlideVectorEnv, {"num_envs": 20_000, "substeps": 1000}, "stage winds"),
+])
+def test_vector_buffers_are_bounded(vec_cls, kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        vec_cls(**kwargs)
+
+
+def test_readme_bad_input_paragraph_states_the_code_limits():
+    from pathlib import Path
+
+    from airship_gym.envs.airship_common import AIRSPEED_RANGE
+    from airship_gym.validation import MAX_NUM_ENVS, MAX_PATH_SEGMENTS
+
+    readme = Path(__file__).resolve().parents[1] / "README.md"
+    text = readme.read_text().split("### Bad input", 1)[1].split("\n## ", 1)[0]
+    text = " ".join(text.split())
+    assert f"`substeps` <= {MAX_SUBSTEPS}" in text
+    assert f"at most {MAX_EPISODE_STEPS:.0e}".replace("+0", "") in text
+    assert f"{MAX_PATH_SEGMENTS} path segments" in text
+    assert f"{MAX_NUM_ENVS:.0e}".replace("+0", "") + " sub-envs" in text
+    assert f"[{AIRSPEED_RANGE[0]}, {AIRSPEED_RANGE[1]:g}] m/s" in text
+    for env_cls, kwargs in ((PVTOLTrackEnv, {"omega": 10.5}), (AirshipGlideEnv,
+                            {"airspeed": 20.5}), (Airship6DOFEnv, {"gust_intensity": 5.5})):
+        with pytest.raises(ValueError):  # the ranges the paragraph quotes
+            env_cls(**kwargs)
+    for env_cls in ENVS:  # "substeps=2.0 raises in every env"
+        with pytest.raises(TypeError):
+            env_cls(substeps=2.0)

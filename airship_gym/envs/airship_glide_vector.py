@@ -32,7 +32,7 @@ from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.glide import OBS_DIM
-from airship_gym.validation import check_state_rows
+from airship_gym.validation import check_allocation, check_state_rows
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar, -1: a sequence of any length)
@@ -133,6 +133,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._state_like = (0.0,) * len(self.state_names)
         self._action_like = (0.0,) * len(self.control_bounds)
         # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
+        check_allocation("RK4 stage winds (num_envs x substeps)", 96.0 * n * self.substeps)
         self._stage_winds = np.zeros((n, self.substeps, 3, 4))
 
         self._x = self._starts.copy()

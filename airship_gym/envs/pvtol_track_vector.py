@@ -33,7 +33,7 @@ from airship_gym.envs.pvtol_track import (
     shared_reference_table,
 )
 from airship_gym.tasks import pvtol as task
-from airship_gym.validation import check_state_rows
+from airship_gym.validation import check_allocation, check_state_rows
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar)
@@ -136,6 +136,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         constants = np.array([c.disturbance.constant for c in configs])
         self._constant_disturbance = constants if np.any(constants) else None
         self._gusty = np.array([c.disturbance.has_gusts for c in configs])
+        check_allocation("gust paths (num_envs x episode_duration / dt)",
+                         16.0 * n * self.n_steps * bool(self._gusty.any()))
         self._gust_paths = np.zeros((n, self.n_steps, 2)) if self._gusty.any() else None
         self._epsilon_column = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
         self._constant_rows = (
