@@ -88,3 +88,28 @@ def test_resume_refuses_flags_it_would_ignore(tmp_path: Path, capsys, extra) -> 
     (out / "run.json").write_text(json.dumps({"algo": "ppo", "env_id": PVTOL}))
     assert main(["--resume", str(out), *extra]) == 2
     assert extra[0] in capsys.readouterr().err
+
+
+def test_vecnormalize_model_without_its_statistics_is_refused(tmp_path: Path, capsys) -> None:
+    import gymnasium as gym
+
+    from airship_gym.cli import main as cli_main
+    from airship_gym.models import load_model_policy
+
+    out = tmp_path / "run"
+    assert main([*TINY, "--out", str(out)]) == 0
+    env = gym.make(PVTOL, episode_duration=0.5)
+    (out / "model_vecnormalize.pkl").rename(tmp_path / "stats.pkl")
+    with pytest.raises(ValueError, match="allow_unnormalized"):
+        load_model_policy(out, env)
+    assert load_model_policy(out, env, allow_unnormalized=True).obs_normalizer is None
+    evaluate = ["evaluate", "--env", PVTOL, "--policy", str(out), "--env-kwargs",
+                '{"episode_duration": 0.5}']
+    assert cli_main(evaluate) == 2
+    assert "--allow-unnormalized" in capsys.readouterr().err
+    assert cli_main([*evaluate, "--allow-unnormalized"]) == 0
+    # the statistics beside a bare model zip (metadata lost) are not silently ignored either
+    (tmp_path / "stats.pkl").rename(out / "model_vecnormalize.pkl")
+    (out / "model.json").unlink()
+    with pytest.raises(ValueError, match="vecnormalize"):
+        load_model_policy(out / "model.zip", env)
