@@ -24,18 +24,28 @@ from airship_gym.pvtol.references import REFERENCES, make_reference
 from airship_gym.tasks import pvtol as task
 from airship_gym.validation import (
     EPISODE_OVER,
+    MAX_SUBSTEPS,
+    check_action,
     check_choice,
+    check_episode_steps,
+    check_int,
     check_interval,
     check_interval_closed,
     check_nonnegative,
+    check_options,
     check_positive,
     check_range,
+    check_state,
     check_vector,
     multiple_of,
 )
 
 PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 """x(0) of the paper's simulations (sec 3)."""
+STATE_NAMES = ("y", "y'", "z", "z'", "phi", "phi'")
+STATE_BOUND = task.DIVERGENCE_LIMIT
+"""Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
+or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
 
 _NO_TABLE = np.zeros((0, task.REFERENCE_TERMS))
 """The reference "table" of an episode too long for one: the steps evaluate the terms."""
@@ -46,6 +56,7 @@ NO_DISTURBANCE = np.zeros((0, 2))
 DEFAULT_PREVIEW_STEPS = 10
 DEFAULT_PREVIEW_PERIOD = 0.2
 DEFAULT_REWARD_TOLERANCE = 0.05
+MAX_PREVIEW_STEPS = 100
 
 POLICY_INTERFACE = ("control_period", "preview_steps", "preview_period", "action_scale")
 """Arguments that define what a policy sees and how often it acts: a learned policy is
@@ -252,6 +263,23 @@ class PVTOLTrackEnv(gym.Env):
     leave margin and the nominal controller never saturates. Pass ``u1_bounds=(0, 4)`` for a
     physical non-negative thrust.
 
+    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
+    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
+    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
+    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
+    range. Ranges: ``epsilon`` (0, 10] (``epsilon_range`` 0 < low <= high <= 10);
+    ``radius``, ``radius2`` (0, 100]; ``omega``, ``omega2`` (0, 10] rad/s; ``switch_time``
+    [0, 1e6]; ``dt`` (0, 1]; ``substeps`` 1..1000; ``episode_duration`` (0, 1e6] and at most
+    1e6 steps of ``dt`` (bounds the gust path drawn at reset: 16 bytes a step);
+    ``u1_bounds``, ``u2_bounds`` inside [-100, 100]; ``disturbance_constant`` [-10, 10] each;
+    ``gust_intensity`` [0, 10]; ``gust_time_constant`` (0, 1e4]; ``max_position_error``
+    (0, 1000]; ``max_abs_phi`` (0, pi]. The start (``initial_state`` with the worst
+    ``initial_state_noise``, or ``options["initial_state"]``) must lie within
+    ``max_position_error`` of the reference, with ``|phi| < max_abs_phi`` and every
+    ``|x_i| <= 1e6`` (not diverged): so every observation is finite and inside the
+    observation space. ``reset`` refuses option keys other than ``initial_state``; ``step``
+    takes an action of shape ``(2,)`` only (``(1, 2)`` raises).
+
     ## Vectorized environment
 
     ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
@@ -304,20 +332,20 @@ class PVTOLTrackEnv(gym.Env):
         max_abs_phi: float = math.pi / 2,
         render_mode: str | None = None,
     ) -> None:
-        self.epsilon = check_positive("epsilon", epsilon)
+        self.epsilon = check_range("epsilon", epsilon, 0.0, 10.0, open_low=True)
         self.epsilon_range = None if epsilon_range is None else self._check_epsilon_range(
             epsilon_range)
         check_choice("reference", reference, list(REFERENCES))
         if not isinstance(continuous_phase, (bool, np.bool_)):
             raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
         ref_fields: dict[str, Any] = {
-            "radius": check_positive("radius", radius),
-            "omega": check_positive("omega", omega),
+            "radius": check_range("radius", radius, 0.0, 100.0, open_low=True),
+            "omega": check_range("omega", omega, 0.0, 10.0, open_low=True),
         }
         maneuver_fields = {
-            "switch_time": check_nonnegative("switch_time", switch_time),
-            "radius2": check_positive("radius2", radius2),
-            "omega2": check_positive("omega2", omega2),
+            "switch_time": check_range("switch_time", switch_time, 0.0, 1e6),
+            "radius2": check_range("radius2", radius2, 0.0, 100.0, open_low=True),
+            "omega2": check_range("omega2", omega2, 0.0, 10.0, open_low=True),
             "continuous_phase": bool(continuous_phase),
         }
         if reference == "maneuver":
@@ -325,44 +353,41 @@ class PVTOLTrackEnv(gym.Env):
         self.reference_name = reference
         self.reference = make_reference(reference, **ref_fields)
 
-        self.dt = check_positive("dt", dt)
-        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        if substeps < 1:
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        self.substeps = int(substeps)
+        self.dt = check_range("dt", dt, 0.0, 1.0, open_low=True)
+        self.substeps = check_int("substeps", substeps, 1, MAX_SUBSTEPS)
         self.hold = 1 if control_period is None else multiple_of(
-            "control_period", control_period, self.dt, "dt")
+            "control_period", check_range("control_period", control_period, 0.0, 10.0,
+                                          open_low=True), self.dt, "dt")
         self.control_period = self.hold * self.dt
-        self.episode_duration = check_positive("episode_duration", episode_duration)
+        self.episode_duration = check_range("episode_duration", episode_duration, 0.0, 1e6,
+                                            open_low=True)
+        check_episode_steps("episode_duration / dt", self.episode_duration / self.dt)
         self.n_steps = multiple_of("episode_duration", episode_duration, self.control_period,
                                    "control_period")
         self.n_plant_steps = self.n_steps * self.hold
         self.start_steps: tuple[int, int] | None = None
         if start_time_range is not None:
             low, high = check_interval_closed("start_time_range", start_time_range)
-            if low < 0.0:
-                raise ValueError(f"start_time_range must satisfy 0 <= low <= high, got "
-                                 f"{(low, high)}")
+            if not 0.0 <= low <= high <= 1e6:
+                raise ValueError(f"start_time_range must satisfy 0 <= low <= high <= 1e6, "
+                                 f"got {(low, high)}")
             self.start_steps = (math.ceil(low / self.control_period - 1e-9) * self.hold,
                                 math.floor(high / self.control_period + 1e-9) * self.hold)
             if self.start_steps[0] > self.start_steps[1]:
                 raise ValueError(f"start_time_range {(low, high)} holds no control instant "
                                  f"(multiples of control_period={self.control_period})")
-        if isinstance(preview_steps, bool) or not isinstance(preview_steps, (int, np.integer)):
-            raise ValueError(f"preview_steps must be an integer >= 0, got {preview_steps!r}")
-        if preview_steps < 0:
-            raise ValueError(f"preview_steps must be an integer >= 0, got {preview_steps!r}")
-        self.preview_steps = int(preview_steps)
-        self.preview_stride = multiple_of("preview_period", preview_period, self.dt, "dt")
+        self.preview_steps = check_int("preview_steps", preview_steps, 0, MAX_PREVIEW_STEPS)
+        self.preview_stride = multiple_of(
+            "preview_period", check_range("preview_period", preview_period, 0.0, 100.0,
+                                          open_low=True), self.dt, "dt")
         self.preview_period = self.preview_stride * self.dt
-        self.reward_tolerance = check_nonnegative("reward_tolerance", reward_tolerance)
+        self.reward_tolerance = check_range("reward_tolerance", reward_tolerance, 0.0, 100.0)
 
-        self.u1_bounds = check_interval("u1_bounds", u1_bounds)
-        self.u2_bounds = check_interval("u2_bounds", u2_bounds)
+        self.u1_bounds = check_interval("u1_bounds", u1_bounds, 100.0)
+        self.u2_bounds = check_interval("u2_bounds", u2_bounds, 100.0)
         self.action_scale: tuple[float, float] | None = None
         if action_scale is not None:
-            scale = check_vector("action_scale", action_scale, 2)
+            scale = check_vector("action_scale", action_scale, 2, 100.0)
             for i, v in enumerate(scale):
                 check_positive(f"action_scale[{i}]", v)
             self.action_scale = scale
@@ -380,15 +405,16 @@ class PVTOLTrackEnv(gym.Env):
             gust_intensity=gust_intensity,
             gust_time_constant=gust_time_constant,
         )
-        self.max_position_error = check_positive("max_position_error", max_position_error)
+        self.max_position_error = check_range("max_position_error", max_position_error, 0.0,
+                                              1000.0, open_low=True)
         check_positive("max_abs_phi", max_abs_phi)
         self.max_abs_phi = check_range("max_abs_phi", max_abs_phi, 0.0, math.pi)
 
-        self.initial_state = check_vector("initial_state", initial_state, 6)
+        self.initial_state = check_vector("initial_state", initial_state, 6, STATE_BOUND)
         if initial_state_noise is None:
             self.initial_state_noise: tuple[float, ...] | None = None
         else:
-            noise = check_vector("initial_state_noise", initial_state_noise, 6)
+            noise = check_vector("initial_state_noise", initial_state_noise, 6, STATE_BOUND)
             for i, w in enumerate(noise):
                 check_nonnegative(f"initial_state_noise[{i}]", w)
             self.initial_state_noise = noise
@@ -432,15 +458,23 @@ class PVTOLTrackEnv(gym.Env):
     def _check_epsilon_range(epsilon_range: Sequence[float]) -> tuple[float, float]:
         """``(low, high)`` with ``0 < low <= high``."""
         low, high = check_vector("epsilon_range", epsilon_range, 2)
-        if not 0.0 < low <= high:
-            raise ValueError(f"epsilon_range must satisfy 0 < low <= high, got {(low, high)}")
+        if not 0.0 < low <= high <= 10.0:
+            raise ValueError(
+                f"epsilon_range must satisfy 0 < low <= high <= 10, got {(low, high)}")
         return low, high
 
     def _check_start(
         self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
     ) -> None:
-        """Reject initial states (with the worst noise) that are already lost."""
+        """Reject initial states (with the worst noise) that are already lost or beyond
+        :data:`STATE_BOUND`."""
         w = noise or (0.0,) * 6
+        worst = max(abs(x) + wi for x, wi in zip(x0, w, strict=True))
+        if worst > STATE_BOUND:
+            raise ValueError(
+                f"{name} (with initial_state_noise) must satisfy |x_i| <= {STATE_BOUND:g}, "
+                f"worst case {worst:.3g}"
+            )
         r = self.reference.sample(0.0)
         ey = abs(x0[0] - r.y[0]) + w[0]
         ez = abs(x0[2] - r.z[0]) + w[2]
@@ -517,8 +551,10 @@ class PVTOLTrackEnv(gym.Env):
         """Start an episode; ``options={"initial_state": x0}`` overrides the initial state."""
         super().reset(seed=seed)
         x0 = self.initial_state
-        if options and "initial_state" in options:
-            x0 = check_vector("options['initial_state']", options["initial_state"], 6)
+        options = check_options(options, ("initial_state",))
+        if "initial_state" in options:
+            x0 = check_state("options['initial_state']", options["initial_state"],
+                             STATE_NAMES, STATE_BOUND)
             self._check_start("options['initial_state']", x0, self.initial_state_noise)
         x0, path, self._base = task.draw_episode_start(
             self.np_random, x0, self.initial_state_noise, self.disturbance,
@@ -554,15 +590,7 @@ class PVTOLTrackEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._episode_over:
             raise RuntimeError(EPISODE_OVER)
-        if type(action) is np.ndarray and action.shape == (2,):
-            a1, a2 = action.tolist()
-        else:
-            arr = np.asarray(action, dtype=np.float64)
-            if arr.shape != (2,):
-                raise ValueError(f"action must have shape (2,), got {arr.shape}")
-            a1, a2 = arr.tolist()
-        if not (math.isfinite(a1) and math.isfinite(a2)):
-            raise ValueError(f"action must be finite, got {action!r}")
+        a1, a2 = check_action(action, 2)
         k = self._step_count
         x = self.state
         phi_kept, s, c = self._phi_trig
