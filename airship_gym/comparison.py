@@ -104,8 +104,15 @@ def evaluate_condition(
     spec: PolicySpec,
     condition: Condition,
     max_episodes: int | None = None,
+    episode_cache: Path | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, list[float]] | None]:
-    """Play ``condition``'s seeds with ``spec``; per-episode rows and the first trajectory."""
+    """Play ``condition``'s seeds with ``spec``; per-episode rows and the first trajectory.
+
+    With ``episode_cache`` every finished episode is stored there as it ends
+    (:func:`_episode_file`) and a stored one is not played again: a cut condition resumes
+    at its first unfinished seed (an MPC's condition can take hours). The env and the policy
+    are built only if some seed is left to play.
+    """
     try:
         import torch
 
@@ -118,25 +125,36 @@ def evaluate_condition(
         from airship_gym.models import policy_env_kwargs
 
         env_kwargs = policy_env_kwargs(spec.target, env_id, env_kwargs)
-    env = gym.make(env_id, **env_kwargs)
     rows, traj = [], None
+    env = policy = None
     try:
-        policy = make_policy(spec, env, dict(condition.baseline_kwargs))
-        for seed in seeds:
-            rec = run_episode(env, policy, seed=int(seed), deterministic=True)
-            metrics = score_episode(env, rec, condition.window)
-            rows.append({"policy": spec.label, "condition": condition.name, **metrics,
-                         "steps": len(rec.actions)})
-            if traj is None:
-                traj = trajectory(env, rec)
+        for i, seed in enumerate(seeds):
+            path = (None if episode_cache is None
+                    else _episode_file(episode_cache, env_id, spec, condition, int(seed)))
+            stored = _read_cached(path)
+            if stored is not None:
+                row, episode_traj = stored
+            else:
+                if env is None:
+                    env = gym.make(env_id, **env_kwargs)
+                    policy = make_policy(spec, env, dict(condition.baseline_kwargs))
+                rec = run_episode(env, policy, seed=int(seed), deterministic=True)
+                row = {"policy": spec.label, "condition": condition.name,
+                       **score_episode(env, rec, condition.window), "steps": len(rec.actions)}
+                episode_traj = trajectory(env, rec) if i == 0 else None
+                if path is not None:
+                    atomic_write_json(path, {"rows": [row], "trajectory": episode_traj})
+            rows.append(row)
+            if i == 0:
+                traj = episode_traj
     finally:
-        env.close()
+        if env is not None:
+            env.close()
     return rows, traj
 
 
-def _cache_file(cache_dir: Path, env_id: str, spec: PolicySpec, condition: Condition,
-                episodes: int | None) -> Path:
-    """Cache entry of one (policy, condition) evaluation; a model's file stamp is in the key."""
+def _cache_key(env_id: str, spec: PolicySpec, condition: Condition, extra: Any) -> str:
+    """Hash of what a cached result depends on; a model's file stamp is in the key."""
     import hashlib
 
     stamp = None
@@ -145,8 +163,36 @@ def _cache_file(cache_dir: Path, env_id: str, spec: PolicySpec, condition: Condi
 
         st = resolve_model_path(spec.target).stat()
         stamp = (st.st_size, st.st_mtime_ns)
-    key = json.dumps([env_id, asdict(spec), asdict(condition), episodes, stamp], default=str)
-    return cache_dir / f"{hashlib.sha1(key.encode()).hexdigest()[:16]}.json"
+    key = json.dumps([env_id, asdict(spec), asdict(condition), extra, stamp], default=str)
+    return hashlib.sha1(key.encode()).hexdigest()[:16]
+
+
+def _cache_file(cache_dir: Path, env_id: str, spec: PolicySpec, condition: Condition,
+                episodes: int | None) -> Path:
+    """Cache entry of one (policy, condition) evaluation."""
+    return cache_dir / f"{_cache_key(env_id, spec, condition, episodes)}.json"
+
+
+def _episode_file(cache_dir: Path, env_id: str, spec: PolicySpec, condition: Condition,
+                  seed: int) -> Path:
+    """Cache entry of one finished episode (seed) of a (policy, condition) evaluation."""
+    return cache_dir / f"{_cache_key(env_id, spec, condition, ['seed', seed])}.json"
+
+
+def _read_cached(path: Path | None) -> tuple[Any, Any] | None:
+    """``(rows or row, trajectory)`` of a cache entry; None if absent or unreadable."""
+    if path is None or not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        rows = data["rows"]
+        return (rows[0] if len(rows) == 1 else rows), data["trajectory"]
+    except (OSError, ValueError, KeyError, IndexError):
+        return None
+
+
+EPISODE_CACHE = "episodes"
+"""Subdirectory of a comparison cache holding its finished episodes."""
 
 
 def _evaluate_cached(env_id: str, spec: PolicySpec, condition: Condition,
@@ -160,7 +206,8 @@ def _evaluate_cached(env_id: str, spec: PolicySpec, condition: Condition,
             return data["rows"], data["trajectory"]
         except (OSError, ValueError, KeyError):
             pass
-    rows, traj = evaluate_condition(env_id, spec, condition, episodes)
+    rows, traj = evaluate_condition(env_id, spec, condition, episodes,
+                                    episode_cache=cache_dir / EPISODE_CACHE)
     atomic_write_json(path, {"rows": rows, "trajectory": traj})
     return rows, traj
 
@@ -191,7 +238,8 @@ def compare(
     """Evaluate every policy on every condition; rows, summaries and trajectories.
 
     With ``cache_dir`` each (policy, condition) result is stored there and reused by a later
-    call with the same policy file, condition and episode count (a cut comparison resumes).
+    call with the same policy file, condition and episode count, and so is each finished
+    episode (a cut comparison resumes, within a condition too).
     """
     import airship_gym  # noqa: F401  (registers the envs)
 

@@ -4,6 +4,12 @@ A policy is anything with SB3's ``predict`` (analytic baselines and trained mode
 Each env's unwrapped class provides ``episode_metrics(infos, actions, rewards, window)``,
 which delegates to the shared metrics module, so the reward the agent trained on and the
 numbers in the table come from the same code.
+
+A policy may report on its own episode: ``episode_diagnostics(state)`` (optional), called with
+the last ``predict`` state when the episode ends, returns flat scalar entries (e.g. an MPC's
+solver status counts and solve times) that join the per-episode record; a true
+``policy_failed`` among them makes the episode a failure (a solve that found no feasible
+input is a failed episode, whatever the plant did).
 """
 
 from __future__ import annotations
@@ -30,6 +36,12 @@ class EpisodeRecord:
     infos: list[dict[str, Any]] = field(default_factory=list)
     terminated: bool = False
     truncated: bool = False
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+    """The policy's ``episode_diagnostics(state)`` at the episode's end (empty without)."""
+
+
+POLICY_FAILED = "policy_failed"
+"""The diagnostics entry that makes an episode a failure (module docstring)."""
 
 
 def run_episode(
@@ -53,6 +65,9 @@ def run_episode(
         record.infos.append(info)
         if terminated or truncated:
             record.terminated, record.truncated = bool(terminated), bool(truncated)
+            report = getattr(policy, "episode_diagnostics", None)
+            if callable(report):
+                record.diagnostics = dict(report(state))
             return record
 
 
@@ -68,9 +83,11 @@ def _as_applied(space: gym.Space, action: Any) -> np.ndarray:
 def episode_metrics(
     env: gym.Env, record: EpisodeRecord, window: tuple[float, float] | None = None
 ) -> dict[str, Any]:
-    """The shared metrics of one recorded episode plus ``failed`` and ``end_time``.
+    """The shared metrics of one recorded episode plus ``failed``, ``end_time`` and the
+    policy's diagnostics (:attr:`EpisodeRecord.diagnostics`).
 
-    ``failed``: the episode ended by termination (aircraft lost, envelope left) or diverged.
+    ``failed``: the episode ended by termination (aircraft lost, envelope left), diverged, or
+    the policy reported ``policy_failed`` (e.g. an MPC solve without a feasible input).
     An episode lost before ``window`` opens is scored over all its steps (its window would be
     empty); a window no sample falls in gives NaN error metrics (``null`` in JSON), never a
     perfect 0. Envs without ``episode_metrics`` (e.g. ``Pendulum-v1``) get
@@ -85,14 +102,18 @@ def episode_metrics(
         )
     else:
         metrics = {"episode_return": float(np.sum(record.rewards))}
-    failed = bool(record.terminated) or bool(metrics.get("diverged", False))
-    return {"seed": record.seed, **metrics, "failed": failed, "end_time": end_time}
+    failed = (bool(record.terminated) or bool(metrics.get("diverged", False))
+              or bool(record.diagnostics.get(POLICY_FAILED, False)))
+    return {"seed": record.seed, **metrics, **record.diagnostics, "failed": failed,
+            "end_time": end_time}
 
 
 def aggregate(episodes: list[dict[str, Any]]) -> dict[str, Any]:
-    """Mean of each scalar metric over episodes; booleans become rates (``diverged`` -> share)."""
+    """Mean of each scalar metric over episodes; booleans become rates (``diverged`` -> share);
+    text entries (a solver's status counts) are left out."""
     out: dict[str, Any] = {"episodes": len(episodes)}
-    keys = [k for k in episodes[0] if k != "seed"] if episodes else []
+    keys = [k for k in episodes[0] if k != "seed"
+            and not isinstance(episodes[0][k], str)] if episodes else []
     for k in keys:
         vals = [e[k] for e in episodes]
         if all(isinstance(v, bool) for v in vals):

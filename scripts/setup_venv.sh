@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Create .venv and install airship-gym with every extra the tests and the main job need
-# (tune: optuna + rl_zoo3, cluster: ray; the integration tests exercise both).
+# (tune: optuna + rl_zoo3, cluster: ray; the integration tests exercise both; mpc: casadi
+# for the model-predictive baselines, which their tests exercise).
 # torch==2.13.0 (CPU build) is installed first so the `train` extra's range is already met
 # and pip never pulls a multi-GB CUDA build.
 set -euo pipefail
@@ -13,6 +14,6 @@ STAMP=.venv/.airship-gym-installed
 if [ ! -f "$STAMP" ] || [ pyproject.toml -nt "$STAMP" ]; then
   .venv/bin/python -m pip install --quiet --upgrade pip
   .venv/bin/python -m pip install --quiet "torch==2.13.0"
-  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev,jit,tune,cluster]"
+  .venv/bin/python -m pip install --quiet -e ".[train,test,plot,dev,jit,tune,cluster,mpc]"
   touch "$STAMP"
 fi

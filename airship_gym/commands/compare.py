@@ -17,6 +17,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int, default=None, help="at most N seeds per condition")
     p.add_argument("--out", default=None, help="write CSV/JSON/markdown/plots here")
     p.add_argument("--jobs", type=int, default=1, help="worker processes")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="keep every finished episode and condition here; a rerun of the same "
+                        "command resumes (within a condition too)")
     p.add_argument("--no-plots", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -35,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
     if args.episodes is not None and args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     result = compare(args.env, specs, conditions, episodes=args.episodes, jobs=args.jobs,
-                     progress=not args.no_progress, suite_name=args.suite)
+                     progress=not args.no_progress, suite_name=args.suite,
+                     cache_dir=args.cache)
     if args.out:
         write_outputs(result, args.out, plots=not args.no_plots)
     if args.json:

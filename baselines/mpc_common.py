@@ -1,0 +1,300 @@
+"""What the model-predictive baselines share: CasADi, the shooting problem, the solve log.
+
+* :func:`casadi` -- the lazily imported CasADi module (the ``mpc`` extra), a clear error
+  naming the extra when it is missing: importing :mod:`baselines` never needs it.
+* :func:`casadi_math` -- the :class:`~airship_gym.airship.aerodynamics.MathOps` record of
+  CasADi's element functions, so the airship's equations (written once over ``ops``) evaluate
+  on symbols.
+* :class:`ShootingProblem` -- a direct multiple-shooting transcription: nodes ``X_0..X_N``
+  and piecewise-constant inputs ``U_0..U_{N-1}`` as decision variables, the prediction step
+  ``X_{k+1} = F(X_k, U_k, p_k)`` as equality constraints, box bounds on inputs and states
+  (``X_0`` fixed to the measured state), solved by ``nlpsol`` (IPOPT or ``sqpmethod``) or,
+  for a linear model and a quadratic cost, by ``qpsol``; warm-started from the previous
+  solution shifted by one control period (:func:`shifted_guess`).
+* :class:`SolveLog` -- per episode: the solver's status counts, iterations and wall times,
+  summarized by :meth:`SolveLog.diagnostics` into the evaluator's per-episode record
+  (:func:`airship_gym.evaluation.run_episode` reads ``policy.episode_diagnostics``). A solve
+  that does not succeed is counted, the input the solver returned is applied as it is (no
+  fallback hides it) and the episode counts as failed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from airship_gym.airship.aerodynamics import MathOps
+
+SOLVERS = ("ipopt", "sqpmethod")
+"""Nonlinear MPC solvers: IPOPT (interior point, in CasADi's wheel) or CasADi's SQP with the
+``qrqp`` active-set QP solver."""
+QP_SOLVERS = ("qrqp", "osqp")
+"""QP solvers of the linear MPCs (``osqp`` only if CasADi's plugin loads)."""
+
+
+def casadi() -> Any:
+    """The ``casadi`` module; ``ImportError`` naming the ``mpc`` extra if it is missing."""
+    try:
+        import casadi as ca
+    except ImportError as exc:  # pragma: no cover - depends on the install
+        raise ImportError(
+            "the MPC baselines need CasADi: pip install 'airship-gym[mpc]' (or casadi>=3.6)"
+        ) from exc
+    return ca
+
+
+def casadi_math() -> MathOps:
+    """:class:`MathOps` on CasADi symbols (``direction`` assumes a non-zero airspeed, which
+    the glide envelope guarantees)."""
+    ca = casadi()
+
+    def hypot(x: Any, y: Any) -> Any:
+        return ca.sqrt(x * x + y * y)  # the airspeed rule of every path (hypot_float)
+
+    def direction(u: Any, w: Any, V: Any) -> tuple[Any, Any]:
+        return u / V, w / V
+
+    return MathOps(ca.sin, ca.cos, hypot, ca.atan2, ca.fabs, direction, ca.sqrt)
+
+
+# ------------------------------------------------------------------------- validation
+def check_horizon(horizon: float, prediction_step: float, control_period: float) -> int:
+    """Number of prediction intervals of ``horizon`` [s]; ``ValueError`` unless
+    ``control_period <= prediction_step <= horizon`` (the first predicted input is the one
+    applied for a control period)."""
+    for name, value in (("horizon", horizon), ("prediction_step", prediction_step)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
+    if horizon < control_period:
+        raise ValueError(f"horizon={horizon} s is shorter than one control period "
+                         f"({control_period} s): the MPC would predict no applied input")
+    if not control_period - 1e-12 <= prediction_step <= horizon + 1e-12:
+        raise ValueError(f"prediction_step must be in [control period {control_period}, "
+                         f"horizon {horizon}] s, got {prediction_step}")
+    return max(1, round(horizon / prediction_step))
+
+
+def positive_weights(name: str, values: Sequence[float], size: int,
+                     allow_zero: bool = True) -> np.ndarray:
+    """A diagonal weight of ``size`` entries, each finite and >= 0 (> 0 unless
+    ``allow_zero``): ``ValueError`` otherwise (the cost would not be positive
+    (semi)definite and the MPC could not be served)."""
+    w = np.asarray(values, dtype=float).reshape(-1)
+    if w.size == 1:
+        w = np.full(size, float(w[0]))
+    if w.size != size:
+        raise ValueError(f"{name} must have {size} entries (a diagonal weight), got {w.size}")
+    if not np.all(np.isfinite(w)) or np.any(w < 0) or (not allow_zero and np.any(w == 0)):
+        need = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be finite and {need} (a positive "
+                         f"{'semi' if allow_zero else ''}definite diagonal weight), got "
+                         f"{w.tolist()}")
+    return w
+
+
+def positive_definite(name: str, matrix: np.ndarray) -> np.ndarray:
+    """A symmetric positive-definite weight matrix, ``ValueError`` otherwise."""
+    m = np.atleast_2d(np.asarray(matrix, dtype=float))
+    if m.shape[0] != m.shape[1] or not np.allclose(m, m.T) or not np.all(np.isfinite(m)):
+        raise ValueError(f"{name} must be a finite symmetric matrix, got {m.tolist()}")
+    if np.linalg.eigvalsh(m).min() <= 0.0:
+        raise ValueError(f"{name} must be positive definite, eigenvalues "
+                         f"{np.linalg.eigvalsh(m).tolist()}")
+    return m
+
+
+# -------------------------------------------------------------------------- solve log
+@dataclass
+class SolveLog:
+    """One episode's solves: wall time [s], iterations and status of each."""
+
+    times: list[float] = field(default_factory=list)
+    iterations: list[int] = field(default_factory=list)
+    statuses: Counter = field(default_factory=Counter)
+    failures: int = 0
+    first_failure_step: int | None = None
+
+    def add(self, seconds: float, iterations: int, status: str, success: bool,
+            step: int) -> None:
+        self.times.append(seconds)
+        self.iterations.append(iterations)
+        self.statuses[status] += 1
+        if not success:
+            self.failures += 1
+            if self.first_failure_step is None:
+                self.first_failure_step = step
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Flat per-episode entries: solves, failures (``policy_failed``: the evaluator counts
+        the episode as failed), wall-time median,
+        99th percentile and max [ms], mean iterations, the status counts as one string."""
+        t = np.asarray(self.times) * 1e3
+        have = t.size > 0
+        return {
+            "solves": len(self.times),
+            "solver_failures": self.failures,
+            "policy_failed": self.failures > 0,
+            "first_failed_solve": -1 if self.first_failure_step is None
+            else self.first_failure_step,
+            "solve_ms_median": float(np.median(t)) if have else math.nan,
+            "solve_ms_p99": float(np.percentile(t, 99)) if have else math.nan,
+            "solve_ms_max": float(t.max()) if have else math.nan,
+            "solver_iterations_mean": float(np.mean(self.iterations)) if have else math.nan,
+            "solver_status": ";".join(f"{k}:{v}" for k, v in sorted(self.statuses.items())),
+        }
+
+
+@dataclass
+class MPCState:
+    """The controller state an MPC carries between steps: the last solution (the warm
+    start) and the episode's :class:`SolveLog`."""
+
+    guess: tuple[np.ndarray, np.ndarray] | None = None
+    multipliers: tuple[np.ndarray, np.ndarray] | None = None
+    applied: np.ndarray | None = None
+    """The input applied at the last step (the first ``du`` of the cost is taken from it)."""
+    log: SolveLog = field(default_factory=SolveLog)
+    warm_started: int = 0
+    """Solves that started from the shifted previous solution."""
+
+
+# ---------------------------------------------------------------------- the transcription
+@dataclass(frozen=True)
+class Solution:
+    """One solve: the nodes ``(N+1, n_x)``, inputs ``(N, n_u)`` and how it went."""
+
+    states: np.ndarray
+    inputs: np.ndarray
+    vector: np.ndarray
+    multipliers: tuple[np.ndarray, np.ndarray]
+    status: str
+    success: bool
+    iterations: int
+    seconds: float
+
+
+class ShootingProblem:
+    """Direct multiple shooting of ``N`` intervals over a one-step prediction model.
+
+    ``step(x, u, p)`` is a CasADi function of the node state (n_x), the interval's input
+    (n_u) and the interval's parameters (n_p, e.g. the reference there); ``stage_cost(x, u,
+    du, p)`` the cost of a node after its interval's input, ``du`` the change from the
+    previous interval's input (the applied one for ``k = 0``); ``terminal_cost(x, p)``.
+    Decision vector ``[X_0..X_N, U_0..U_{N-1}]``; ``X_0`` is bounded to the measured state.
+    ``qp=True`` (linear ``step``, quadratic costs) solves with ``qpsol``.
+    """
+
+    def __init__(
+        self,
+        step: Callable[[Any, Any, Any], Any],
+        stage_cost: Callable[[Any, Any, Any, Any], Any],
+        terminal_cost: Callable[[Any, Any], Any],
+        n_x: int, n_u: int, n_p: int, intervals: int,
+        input_bounds: tuple[np.ndarray, np.ndarray],
+        state_bounds: tuple[np.ndarray, np.ndarray],
+        solver: str = "ipopt", qp: bool = False, max_iterations: int = 100,
+        tolerance: float = 1e-8,
+    ) -> None:
+        ca = casadi()
+        self.n_x, self.n_u, self.n_p, self.N = n_x, n_u, n_p, intervals
+        N = intervals
+        X = ca.SX.sym("X", n_x, N + 1)
+        U = ca.SX.sym("U", n_u, N)
+        P = ca.SX.sym("P", n_p, N + 1)
+        u_applied = ca.SX.sym("u_prev", n_u)
+        cost, gaps = 0, []
+        for k in range(N):
+            du = U[:, k] - (u_applied if k == 0 else U[:, k - 1])
+            gaps.append(X[:, k + 1] - step(X[:, k], U[:, k], P[:, k]))
+            cost += stage_cost(X[:, k + 1], U[:, k], du, P[:, k + 1])
+        cost += terminal_cost(X[:, N], P[:, N])
+        w = ca.vertcat(ca.vec(X), ca.vec(U))
+        p = ca.vertcat(ca.vec(P), u_applied)
+        problem = {"x": w, "f": cost, "g": ca.vertcat(*gaps), "p": p}
+        self.solver_name = solver
+        if qp:
+            if solver not in QP_SOLVERS:
+                raise ValueError(f"qp solver must be one of {list(QP_SOLVERS)}, got {solver!r}")
+            opts = {"error_on_fail": False}
+            if solver == "qrqp":
+                opts.update({"print_iter": False, "print_header": False, "print_info": False})
+            else:
+                opts.update({"verbose": False, "osqp": {"verbose": False, "eps_abs": 1e-9,
+                                                          "eps_rel": 1e-9, "polish": True}})
+            self.solver = ca.qpsol("mpc", solver, problem, opts)
+        elif solver == "ipopt":
+            self.solver = ca.nlpsol("mpc", "ipopt", problem, {
+                "print_time": False, "error_on_fail": False,
+                "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iterations,
+                          "tol": tolerance, "acceptable_tol": 1e3 * tolerance,
+                          "warm_start_init_point": "yes", "mu_init": 1e-3,
+                          "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                          "linear_solver": "mumps", "hessian_approximation": "exact"}})
+        elif solver == "sqpmethod":
+            self.solver = ca.nlpsol("mpc", "sqpmethod", problem, {
+                "print_time": False, "print_header": False, "print_iteration": False,
+                "print_status": False, "error_on_fail": False, "max_iter": max_iterations,
+                "tol_pr": tolerance, "tol_du": 1e2 * tolerance, "qpsol": "qrqp",
+                "qpsol_options": {"print_iter": False, "print_header": False,
+                                  "print_info": False, "error_on_fail": False}})
+        else:
+            raise ValueError(f"solver must be one of {list(SOLVERS)}, got {solver!r}")
+        lo_u, hi_u = (np.asarray(b, dtype=float) for b in input_bounds)
+        lo_x, hi_x = (np.asarray(b, dtype=float) for b in state_bounds)
+        self.input_bounds = (lo_u, hi_u)
+        self._lbw = np.concatenate([np.tile(lo_x, N + 1), np.tile(lo_u, N)])
+        self._ubw = np.concatenate([np.tile(hi_x, N + 1), np.tile(hi_u, N)])
+        self._n_g = N * n_x
+
+    def split(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Decision vector -> nodes ``(N+1, n_x)``, inputs ``(N, n_u)``."""
+        n = (self.N + 1) * self.n_x
+        return (w[:n].reshape(self.N + 1, self.n_x), w[n:].reshape(self.N, self.n_u))
+
+    def join(self, states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.ravel(states), np.ravel(inputs)])
+
+    def solve(self, x0: np.ndarray, parameters: np.ndarray, u_applied: np.ndarray,
+              guess: np.ndarray, multipliers: tuple[np.ndarray, np.ndarray] | None = None,
+              ) -> Solution:
+        """Solve from the measured ``x0`` with the node parameters ``(N+1, n_p)``."""
+        lbw, ubw = self._lbw.copy(), self._ubw.copy()
+        lbw[:self.n_x] = ubw[:self.n_x] = x0
+        p = np.concatenate([np.ravel(np.asarray(parameters, dtype=float).T),
+                            np.asarray(u_applied, dtype=float)])
+        args: dict[str, Any] = {"x0": guess, "p": p, "lbx": lbw, "ubx": ubw,
+                                "lbg": 0.0, "ubg": 0.0}
+        if multipliers is not None:
+            args["lam_x0"], args["lam_g0"] = multipliers
+        start = time.perf_counter()
+        out = self.solver(**args)
+        seconds = time.perf_counter() - start
+        stats = self.solver.stats()
+        w = np.asarray(out["x"]).ravel()
+        states, inputs = self.split(w)
+        status = str(stats.get("return_status", "unknown"))
+        iterations = int(stats.get("iter_count", stats.get("iter", 0)) or 0)
+        success = bool(stats.get("success", False)) and bool(np.all(np.isfinite(w)))
+        return Solution(states, inputs, w,
+                        (np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()),
+                        status.replace(" ", "_"), success, iterations, seconds)
+
+
+def shifted_guess(states: np.ndarray, inputs: np.ndarray, fraction: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The previous solution moved ``fraction`` of a prediction interval forward in time
+    (one control period / prediction step): nodes linearly interpolated, inputs taken from
+    the interval the shifted instant falls in, the last ones held."""
+    n = len(states) - 1
+    grid = np.arange(n + 1) + fraction
+    idx = np.clip(np.floor(grid).astype(int), 0, n - 1)
+    frac = np.clip(grid - idx, 0.0, 1.0)[:, None]
+    new_states = (1.0 - frac) * states[idx] + frac * states[idx + 1]
+    new_inputs = inputs[np.clip(np.floor(np.arange(n) + fraction + 1e-9).astype(int), 0, n - 1)]
+    return new_states, new_inputs
