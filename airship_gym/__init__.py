@@ -23,10 +23,14 @@ _PVTOL_BASELINES = {
     "exact-iid-lqr": "baselines.pvtol_iid_lqr:ExactIIDLQRPolicy",
     "min-norm": "baselines.pvtol_min_norm:MinNormPolicy",
     "flatness": "baselines.pvtol_flatness:FlatnessPolicy",
+    "mpc": "baselines.pvtol_mpc:MPCPolicy",
+    "linear-mpc": "baselines.pvtol_mpc:LinearMPCPolicy",
 }
 _GLIDE_BASELINES = {
     "planned-transition": "baselines.glide_planned:PlannedTransitionPolicy",
     "pd": "baselines.glide_pd:PDPolicy",
+    "mpc": "baselines.glide_mpc:GlideMPCPolicy",
+    "linear-mpc": "baselines.glide_mpc:GlideLinearMPCPolicy",
 }
 
 for _record in (

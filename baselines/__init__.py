@@ -3,11 +3,18 @@
 Every baseline is built from the env it controls, ``make_baseline(name, env, **options)``,
 and acts through ``predict(obs, state, episode_start, deterministic)``. Each env's registry
 record (:mod:`airship_gym.registry`) maps the CLI names of its baselines to the classes
-implementing them (imported lazily so that importing :mod:`baselines` stays cheap).
+implementing them (imported lazily so that importing :mod:`baselines` stays cheap). A name
+may serve several envs (``mpc``, ``linear-mpc``): the env decides which class it is.
+
+A baseline module may declare ``REQUIRES`` (import names of optional dependencies, e.g.
+``("casadi",)`` for the MPCs, the ``mpc`` extra): :func:`baseline_names` lists only the
+baselines whose requirements are installed, so the suites, ``compare`` and ``benchmark`` run
+without the extra; asking for such a baseline by name gives an error naming the extra.
 """
 
 from __future__ import annotations
 
+import importlib.util
 from typing import Any
 
 import airship_gym  # noqa: F401  (registers the envs' records)
@@ -19,18 +26,46 @@ SIXDOF_ID = "airship_gym/Airship6DOF-v0"
 
 
 def baseline_targets() -> dict[str, tuple[str, str]]:
-    """``{name: (env id, "module:Class")}`` of every registered env's baselines."""
-    return {name: (env_id, target) for env_id, record in ENVS.items()
-            for name, target in record.baselines.items()}
+    """``{name: (env id, "module:Class")}`` of every registered env's baselines (a name
+    several envs share maps to the first env's; :func:`make_baseline` picks by env)."""
+    out: dict[str, tuple[str, str]] = {}
+    for env_id, record in ENVS.items():
+        for name, target in record.baselines.items():
+            out.setdefault(name, (env_id, target))
+    return out
 
 
 BASELINES = baseline_targets()
 """The package's baselines (at import; :func:`baseline_targets` sees later records too)."""
 
 
-def baseline_names(env_id: str | None = None) -> list[str]:
-    """Names of the baselines (for one env id when given)."""
-    return [n for n, (eid, _) in baseline_targets().items() if env_id is None or eid == env_id]
+def installed(target: str) -> bool:
+    """Whether the optional dependencies a baseline's module declares (``REQUIRES``) are
+    importable."""
+    module = importlib.import_module(target.partition(":")[0])
+    return all(importlib.util.find_spec(m) is not None for m in getattr(module, "REQUIRES", ()))
+
+
+def baseline_names(env_id: str | None = None, available: bool = True) -> list[str]:
+    """Names of the baselines (for one env id when given); with ``available`` only those
+    whose optional dependencies are installed."""
+    names: list[str] = []
+    for eid, record in ENVS.items():
+        if env_id is not None and eid != env_id:
+            continue
+        names += [n for n, target in record.baselines.items()
+                  if n not in names and (not available or installed(target))]
+    return names
+
+
+def _env_record_of(env: Any) -> Any:
+    """The registry record of ``env`` (its spec id, else its unwrapped class), or None."""
+    spec_id = getattr(getattr(env, "spec", None), "id", None)
+    if spec_id in ENVS:
+        return ENVS[spec_id]
+    cls = type(getattr(env, "unwrapped", env))
+    entry = f"{cls.__module__}:{cls.__name__}"
+    return next((r for r in ENVS.values() if r.entry_point == entry), None)
 
 
 def make_baseline(name: str, env: Any, **options: Any) -> Any:
@@ -38,6 +73,9 @@ def make_baseline(name: str, env: Any, **options: Any) -> Any:
     targets = baseline_targets()
     if name not in targets:
         raise ValueError(f"policy must be one of {sorted(targets)}, got {name!r}")
+    record = _env_record_of(env)
+    if record is not None and name in record.baselines:
+        return load(record.baselines[name]).from_env(env, **options)
     env_id, target = targets[name]
     spec_id = getattr(getattr(env, "spec", None), "id", None)
     if spec_id is not None and spec_id != env_id:

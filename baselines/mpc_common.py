@@ -266,7 +266,7 @@ class ShootingProblem:
         """Solve from the measured ``x0`` with the node parameters ``(N+1, n_p)``."""
         lbw, ubw = self._lbw.copy(), self._ubw.copy()
         lbw[:self.n_x] = ubw[:self.n_x] = x0
-        p = np.concatenate([np.ravel(np.asarray(parameters, dtype=float).T),
+        p = np.concatenate([np.ravel(np.asarray(parameters, dtype=float)),  # node-major
                             np.asarray(u_applied, dtype=float)])
         args: dict[str, Any] = {"x0": guess, "p": p, "lbx": lbw, "ubx": ubw,
                                 "lbg": 0.0, "ubg": 0.0}

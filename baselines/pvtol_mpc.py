@@ -16,7 +16,8 @@ constraint on every node. Each solve is warm-started from the previous solution 
 one control period (:func:`~baselines.mpc_common.shifted_guess`).
 
 Cost per node ``k = 1..N`` (weights ``weights``, diagonal):
-``q_pos |p - p_r|^2 + q_vel |p' - p_r'|^2 + q_roll_rate (phi' - phi_r')^2
+``q_pos |p - p_r|^2 + q_vel |p' - p_r'|^2 + q_roll (phi - phi_r)^2
++ q_roll_rate (phi' - phi_r')^2
 + r (u - u_r)^2 + r_rate (u_k - u_{k-1})^2``, and ``terminal`` times the node terms at the
 end. The reference state ``x_r`` and input ``u_r`` along the path are those of eq (5) with
 the ``eps u2`` coupling neglected: ``phi_r = atan2(-y_d'', 1 + z_d'')``,
@@ -31,8 +32,10 @@ the aircraft is near the path, wrong far from it (a roll of 0.28 rad at the pape
 
 Options (both): ``horizon`` [s], ``prediction_step`` [s], ``weights`` (dict of the keys of
 :data:`DEFAULT_WEIGHTS`), ``model_epsilon``, ``roll_margin`` [rad], ``warm_start``;
-``mpc``: ``solver`` (``"ipopt"`` default, or ``"sqpmethod"``: SQP with ``qrqp``),
-``max_iterations``; ``linear-mpc``: ``solver`` (``"qrqp"`` or ``"osqp"``).
+``mpc``: ``solver`` (``"sqpmethod"`` default: CasADi's SQP with the ``qrqp`` QP solver and
+the exact Hessian, warm-started it needs 1-2 iterations and measured ~5x faster than
+``"ipopt"``, the other choice; docs/benchmarks.md), ``max_iterations``; ``linear-mpc``:
+``solver`` (``"qrqp"`` or ``"osqp"``).
 """
 
 from __future__ import annotations
@@ -55,6 +58,9 @@ from baselines.mpc_common import (
 )
 from baselines.pvtol_coordinates import PVTOLBaseline
 
+REQUIRES = ("casadi",)
+"""Optional dependencies (the ``mpc`` extra): without them the baselines are not listed."""
+
 N_X, N_U = 6, 2
 REF_SIZE = N_X + N_U
 """Node parameters of the nonlinear MPC: the reference state and input there."""
@@ -62,6 +68,7 @@ REF_SIZE = N_X + N_U
 DEFAULT_WEIGHTS: dict[str, Any] = {
     "position": 100.0,  # on (y - y_d, z - z_d)
     "velocity": 10.0,  # on (y' - y_d', z' - z_d')
+    "roll": 1.0,  # on phi - phi_r
     "roll_rate": 0.1,  # on phi' - phi_r'
     "input": (0.1, 0.1),  # on u - u_r
     "input_rate": (1.0, 0.1),  # on u_k - u_{k-1}
@@ -114,7 +121,7 @@ class PVTOLMPCBase(PVTOLBaseline):
         weights: dict[str, Any] | None = None,
         roll_margin: float = 0.05,
         warm_start: bool = True,
-        solver: str = "ipopt",
+        solver: str = "sqpmethod",
         max_iterations: int = 100,
         **params: Any,
     ) -> None:
@@ -128,6 +135,7 @@ class PVTOLMPCBase(PVTOLBaseline):
         self.weights = {
             "position": positive_weights("weights['position']", w["position"], 2, False),
             "velocity": positive_weights("weights['velocity']", w["velocity"], 2),
+            "roll": positive_weights("weights['roll']", w["roll"], 1),
             "roll_rate": positive_weights("weights['roll_rate']", w["roll_rate"], 1),
             "input": positive_weights("weights['input']", w["input"], 2),
             "input_rate": positive_weights("weights['input_rate']", w["input_rate"], 2),
@@ -178,7 +186,7 @@ class PVTOLMPCBase(PVTOLBaseline):
         e = x - xr
         return (w["position"][0] * e[0] ** 2 + w["position"][1] * e[2] ** 2
                 + w["velocity"][0] * e[1] ** 2 + w["velocity"][1] * e[3] ** 2
-                + w["roll_rate"][0] * e[5] ** 2)
+                + w["roll"][0] * e[4] ** 2 + w["roll_rate"][0] * e[5] ** 2)
 
     def stage_cost(self, x: Any, u: Any, du: Any, p: Any) -> Any:
         _, ur = self.reference_part(p)
@@ -238,7 +246,7 @@ class PVTOLMPCBase(PVTOLBaseline):
 
 
 class MPCPolicy(PVTOLMPCBase):
-    """Nonlinear MPC on eq (5) (module docstring), IPOPT by default."""
+    """Nonlinear MPC on eq (5) (module docstring), SQP (``qrqp``) by default."""
 
     def make_step(self) -> Any:
         F = prediction_step(self.epsilon, self.h)
