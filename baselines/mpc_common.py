@@ -218,6 +218,7 @@ class ShootingProblem:
         p = ca.vertcat(ca.vec(P), u_applied)
         problem = {"x": w, "f": cost, "g": ca.vertcat(*gaps), "p": p}
         self.solver_name = solver
+        self.uses_multipliers = not qp  # the QP solvers start from the primal guess only
         if qp:
             if solver not in QP_SOLVERS:
                 raise ValueError(f"qp solver must be one of {list(QP_SOLVERS)}, got {solver!r}")
@@ -298,3 +299,53 @@ def shifted_guess(states: np.ndarray, inputs: np.ndarray, fraction: float
     new_states = (1.0 - frac) * states[idx] + frac * states[idx + 1]
     new_inputs = inputs[np.clip(np.floor(np.arange(n) + fraction + 1e-9).astype(int), 0, n - 1)]
     return new_states, new_inputs
+
+
+# ------------------------------------------------------------------- the receding horizon
+class RecedingHorizon:
+    """The step of every MPC baseline (a mixin of an :class:`~airship_gym.policy.
+    AnalyticPolicy`): warm start, solve, log, the first input to apply; and the episode's
+    diagnostics for the evaluator.
+
+    Subclasses set ``problem`` (a :class:`ShootingProblem`), ``warm_start`` and
+    ``shift`` (a control period in prediction intervals)."""
+
+    problem: ShootingProblem
+    warm_start: bool = True
+    shift: float = 1.0
+
+    def initial_state(self) -> MPCState:
+        return MPCState()
+
+    def receding_step(self, state: MPCState, x0: np.ndarray, parameters: np.ndarray,
+                      cold: tuple[np.ndarray, np.ndarray], step: int) -> np.ndarray:
+        """Solve from ``x0`` (node parameters ``(N+1, n_p)``), warm-started from the last
+        solution shifted by a control period (``cold``: the guess of the first solve);
+        returns the first input within the input box (what the actuator applies: a failed
+        solve is logged, never replaced)."""
+        lo, hi = self.problem.input_bounds
+        if state.guess is not None and self.warm_start:
+            states, inputs = shifted_guess(*state.guess, self.shift)
+            multipliers = state.multipliers
+            state.warm_started += 1
+        else:
+            states, inputs = (np.array(a, dtype=float) for a in cold)
+            multipliers = None
+        states[0] = x0
+        inputs = np.clip(inputs, lo, hi)
+        u_applied = inputs[0] if state.applied is None else state.applied
+        sol = self.problem.solve(x0, parameters, u_applied, self.problem.join(states, inputs),
+                                 multipliers)
+        state.log.add(sol.seconds, sol.iterations, sol.status, sol.success, step)
+        state.guess = (sol.states, sol.inputs)
+        state.multipliers = sol.multipliers if self.problem.uses_multipliers else None
+        state.applied = np.clip(sol.inputs[0], lo, hi)
+        return state.applied
+
+    def episode_diagnostics(self, state: Any) -> dict[str, Any]:
+        """The solver record of the episode that ended in ``state`` (the evaluator's
+        per-episode entries, :meth:`SolveLog.diagnostics`)."""
+        controller = getattr(state, "controller", state)
+        if not isinstance(controller, MPCState):
+            return {}
+        return {**controller.log.diagnostics(), "warm_started_solves": controller.warm_started}

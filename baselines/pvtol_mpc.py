@@ -50,11 +50,11 @@ from airship_gym.jit import python_function
 from airship_gym.pvtol.dynamics import accelerations
 from baselines.mpc_common import (
     MPCState,
+    RecedingHorizon,
     ShootingProblem,
     casadi,
     check_horizon,
     positive_weights,
-    shifted_guess,
 )
 from baselines.pvtol_coordinates import PVTOLBaseline
 
@@ -106,7 +106,7 @@ def prediction_step(epsilon: float, h: float, substeps: int = 1) -> Any:
     return ca.Function("F", [x, u], [rk4_step(rhs, 0.0, x, h, substeps)], ["x", "u"], ["x+"])
 
 
-class PVTOLMPCBase(PVTOLBaseline):
+class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
     """Shared set-up of the two PVTOL MPCs: options, bounds, cost, the solve loop."""
 
     qp = False
@@ -152,6 +152,7 @@ class PVTOLMPCBase(PVTOLBaseline):
                              f"max_abs_phi={max_abs_phi}")
         self.roll_limit = limit
         self.warm_start = bool(warm_start)
+        self.shift = self.dt / self.h
         x_low = np.full(N_X, -np.inf)
         x_high = np.full(N_X, np.inf)
         x_low[4], x_high[4] = -limit, limit  # the roll limit, a state constraint
@@ -203,9 +204,6 @@ class PVTOLMPCBase(PVTOLBaseline):
         return reference
 
     # ------------------------------------------------------------------------ the loop
-    def initial_state(self) -> MPCState:
-        return MPCState()
-
     def state_from(self, observation: np.ndarray, step: int) -> tuple[float, np.ndarray]:
         """Time and absolute state ``(y, y', z, z', phi, phi')`` from the observation."""
         s = self.decode(observation, step)
@@ -216,33 +214,9 @@ class PVTOLMPCBase(PVTOLBaseline):
     def act(self, observation: np.ndarray, state: MPCState, k: int) -> tuple[np.ndarray, Any]:
         t, x0 = self.state_from(observation, k)
         ref = reference_trajectory(self.reference, t + self.h * np.arange(self.intervals + 1))
-        if state.guess is not None and self.warm_start:
-            states, inputs = shifted_guess(*state.guess, self.dt / self.h)
-            multipliers = state.multipliers
-            state.warm_started += 1
-        else:  # cold: the reference trajectory from the measured state
-            states = ref[:, :N_X].copy()
-            inputs = ref[:-1, N_X:].copy()
-            multipliers = None
-        states[0] = x0
-        inputs = np.clip(inputs, self.u_low, self.u_high)
-        u_applied = inputs[0] if state.applied is None else state.applied
-        sol = self.problem.solve(x0, self.node_parameters(ref), u_applied,
-                                 self.problem.join(states, inputs), multipliers)
-        state.log.add(sol.seconds, sol.iterations, sol.status, sol.success, k)
-        state.guess = (sol.states, sol.inputs)
-        state.multipliers = sol.multipliers if not self.qp else None
-        u = np.clip(sol.inputs[0], self.u_low, self.u_high)  # the actuator's box (no fallback)
-        state.applied = u
+        cold = (ref[:, :N_X], ref[:-1, N_X:])  # the reference trajectory
+        u = self.receding_step(state, x0, self.node_parameters(ref), cold, k)
         return self.action(u), state
-
-    def episode_diagnostics(self, state: Any) -> dict[str, Any]:
-        """The solver record of the episode that ended in ``state`` (the evaluator's
-        per-episode entries, :meth:`~baselines.mpc_common.SolveLog.diagnostics`)."""
-        controller = getattr(state, "controller", state)
-        if not isinstance(controller, MPCState):
-            return {}
-        return {**controller.log.diagnostics(), "warm_started_solves": controller.warm_started}
 
 
 class MPCPolicy(PVTOLMPCBase):
