@@ -68,8 +68,8 @@ REF_SIZE = N_X + N_U
 DEFAULT_WEIGHTS: dict[str, Any] = {
     "position": 100.0,  # on (y - y_d, z - z_d)
     "velocity": 10.0,  # on (y' - y_d', z' - z_d')
-    "roll": 1.0,  # on phi - phi_r
-    "roll_rate": 0.1,  # on phi' - phi_r'
+    "roll": 20.0,  # on phi - phi_r (the unstable zero dynamics: no roll left at the end)
+    "roll_rate": 2.0,  # on phi' - phi_r'
     "input": (1.0, 10.0),  # on u - u_r (u2 dear: robust to an eps mismatch, docs)
     "input_rate": (1.0, 1.0),  # on u_k - u_{k-1}
     "terminal": 10.0,  # multiplies the node terms at the last node
