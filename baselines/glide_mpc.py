@@ -60,6 +60,7 @@ from baselines.mpc_common import (
     casadi,
     casadi_math,
     check_horizon,
+    check_solver,
     positive_weights,
 )
 
@@ -136,11 +137,15 @@ class GlideMPCBase(RecedingHorizon, GlideController):
             math.radians(1.0), 0.05, 0.01, d.ballast_travel, 0.1, d.m_half, 1.0,
             d.ballast_vertical_travel])
         self.trims = [self.segment_trim(i) for i in range(len(self.schedule.segments))]
-        lo, hi = self.state_bounds(float(max_abs_theta_deg), float(margin))
-        self.problem = ShootingProblem(
+        self.bounds = self.state_bounds(float(max_abs_theta_deg), float(margin))
+        self.solver_options = {"solver": check_solver(solver, self.qp),
+                               "max_iterations": int(max_iterations)}
+
+    def build_problem(self) -> ShootingProblem:
+        return ShootingProblem(
             self.make_step(), self.stage_cost, self.terminal_cost, self.n_x, self.n_u,
-            self.n_parameters, self.intervals, (-self.u_bound, self.u_bound), (lo, hi),
-            solver=solver, qp=self.qp, max_iterations=int(max_iterations))
+            self.n_parameters, self.intervals, (-self.u_bound, self.u_bound), self.bounds,
+            qp=self.qp, **self.solver_options)
 
     @classmethod
     def from_env(cls, env: Any, **options: Any) -> GlideMPCBase:

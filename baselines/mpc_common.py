@@ -80,6 +80,14 @@ def check_horizon(horizon: float, prediction_step: float, control_period: float)
     return max(1, round(horizon / prediction_step))
 
 
+def check_solver(solver: str, qp: bool) -> str:
+    """``solver`` if it is one of :data:`QP_SOLVERS` (``qp``) or :data:`SOLVERS`."""
+    known = QP_SOLVERS if qp else SOLVERS
+    if solver not in known:
+        raise ValueError(f"solver must be one of {list(known)}, got {solver!r}")
+    return solver
+
+
 def positive_weights(name: str, values: Sequence[float], size: int,
                      allow_zero: bool = True) -> np.ndarray:
     """A diagonal weight of ``size`` entries, each finite and >= 0 (> 0 unless
@@ -307,12 +315,24 @@ class RecedingHorizon:
     AnalyticPolicy`): warm start, solve, log, the first input to apply; and the episode's
     diagnostics for the evaluator.
 
-    Subclasses set ``problem`` (a :class:`ShootingProblem`), ``warm_start`` and
-    ``shift`` (a control period in prediction intervals)."""
+    Subclasses implement :meth:`build_problem` (a :class:`ShootingProblem`, built at the
+    first step: building the solver takes 0.5-8 s, so constructing a policy to check its
+    options stays cheap) and set ``warm_start`` and ``shift`` (a control period in
+    prediction intervals)."""
 
-    problem: ShootingProblem
     warm_start: bool = True
     shift: float = 1.0
+    _problem: ShootingProblem | None = None
+
+    def build_problem(self) -> ShootingProblem:
+        raise NotImplementedError
+
+    @property
+    def problem(self) -> ShootingProblem:
+        """The transcription, built once on first use."""
+        if self._problem is None:
+            self._problem = self.build_problem()
+        return self._problem
 
     def initial_state(self) -> MPCState:
         return MPCState()

@@ -54,6 +54,7 @@ from baselines.mpc_common import (
     ShootingProblem,
     casadi,
     check_horizon,
+    check_solver,
     positive_weights,
 )
 from baselines.pvtol_coordinates import PVTOLBaseline
@@ -153,13 +154,18 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         self.roll_limit = limit
         self.warm_start = bool(warm_start)
         self.shift = self.dt / self.h
+        self.solver_options = {"solver": check_solver(solver, self.qp),
+                               "max_iterations": int(max_iterations)}
+
+    def build_problem(self) -> ShootingProblem:
         x_low = np.full(N_X, -np.inf)
         x_high = np.full(N_X, np.inf)
-        x_low[4], x_high[4] = -limit, limit  # the roll limit, a state constraint
-        self.problem = ShootingProblem(
+        x_low[4], x_high[4] = -self.roll_limit, self.roll_limit  # the roll limit (a state
+        # constraint on every node)
+        return ShootingProblem(
             self.make_step(), self.stage_cost, self.terminal_cost, N_X, N_U, self.n_parameters,
-            self.intervals, (self.u_low, self.u_high), (x_low, x_high), solver=solver,
-            qp=self.qp, max_iterations=int(max_iterations))
+            self.intervals, (self.u_low, self.u_high), (x_low, x_high), qp=self.qp,
+            **self.solver_options)
 
     n_parameters = REF_SIZE
 
