@@ -20,6 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="at most N seeds per condition")
     p.add_argument("--out", default=None, help="write CSV/JSON/markdown/plots here")
     p.add_argument("--jobs", type=positive_int, default=1, help="worker processes")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="keep every finished episode and condition here; a rerun of the same "
+                        "command resumes (within a condition too)")
     p.add_argument("--no-plots", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -41,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
     if args.out:  # before the evaluation, not after it
         check_writable_dir("--out", args.out)
     result = compare(args.env, specs, conditions, episodes=args.episodes, jobs=args.jobs,
-                     progress=not args.no_progress, suite_name=args.suite)
+                     progress=not args.no_progress, suite_name=args.suite,
+                     cache_dir=args.cache)
     if args.out:
         write_outputs(result, args.out, plots=not args.no_plots)
     if args.json:
