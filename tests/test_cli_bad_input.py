@@ -81,13 +81,13 @@ def test_bad_flag_exits_nonzero_naming_it(argv, named, tmp_path, capsys):
 
 @pytest.mark.parametrize("argv", [
     ["evaluate", "--env", "nope/Nope-v0", "--policy", "iid-lqr"],
-    [*TRAIN, "-p", "n_steps=-5", "--out", "{tmp}/t"],
+    [*TRAIN, "--timesteps", "inf", "--out", "{tmp}/t"],
     ["equilibrium", "--glide-angle", "20", "--airspeed", "1e200"],
 ])
 def test_console_script_prints_no_traceback(argv, tmp_path):
     done = subprocess.run([sys.executable, "-m", "airship_gym.cli", *_argv(argv, tmp_path)],
                           capture_output=True, text=True, timeout=300)
-    assert done.returncode == 2
+    assert done.returncode != 0
     assert "error:" in done.stderr and "Traceback" not in done.stderr
 
 

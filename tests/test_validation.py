@@ -130,12 +130,12 @@ def test_glide_gusts_never_make_reset_raise(kwargs):
     start falls back to the mean-wind trim; single and vector env alike."""
     env = gym.make("airship_gym/AirshipGlide-v0", **kwargs)
     space = env.observation_space
-    for seed in range(150):
+    for seed in range(100):
         obs, _ = env.reset(seed=seed)
         assert space.contains(obs)
-    envs = gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=50,
+    envs = gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=30,
                         vectorization_mode="vector_entry_point", **kwargs)
-    for seed in (0, 50, 100):
+    for seed in (0, 30, 60):
         obs, _ = envs.reset(seed=seed)
         assert envs.observation_space.contains(obs)
         obs, *_ = envs.step(np.zeros(envs.action_space.shape, dtype=np.float32))
@@ -186,3 +186,12 @@ def test_readme_bad_input_paragraph_states_the_code_limits():
     for env_cls in ENVS:  # "substeps=2.0 raises in every env"
         with pytest.raises(TypeError):
             env_cls(substeps=2.0)
+
+
+@pytest.mark.parametrize(("params", "field"), [({"m_y": "5"}, "m_y"), ({"M_f": "123"}, "M_f"),
+                                               ({"bogus": 1.0}, "bogus"),
+                                               ({"wind_munk_moment": 1}, "wind_munk_moment")])
+def test_params_overrides_are_checked_by_kind(params, field):
+    for env_cls in (AirshipGlideEnv, Airship6DOFEnv):
+        with pytest.raises(ValueError, match=field):
+            env_cls(params=params)

@@ -100,14 +100,16 @@ def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
         return cfg, run_dir
     if not args.algo or not args.env:
         raise ValueError("--algo and --env are required (or --resume DIR)")
-    env_kwargs = parse_json_dict("--env-kwargs", args.env_kwargs)
-    check_env_kwargs("--env-kwargs", args.env, env_kwargs)
+    check_env_kwargs("--env-kwargs", args.env, {})  # the id first
     hp = load_hyperparams(args.algo, args.env, args.hyperparams)
     cfg = build_config(
         args.algo, args.env, hp, parse_overrides(args.param),
         seed=0 if args.seed is None else args.seed, timesteps=args.timesteps,
-        n_envs=args.n_envs, env_kwargs=env_kwargs, residual_on=args.residual_on,
+        n_envs=args.n_envs, env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs),
+        residual_on=args.residual_on,
     )
+    # the YAML block's env kwargs merged with the flag's, as the run will build its envs
+    check_env_kwargs("--env-kwargs", args.env, cfg.env_kwargs)
     cfg.torch_threads = args.torch_threads
     out = Path(args.out) if args.out else default_out(cfg)
     check_writable_dir("--out", out)

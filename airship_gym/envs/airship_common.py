@@ -25,14 +25,18 @@ from airship_gym.validation import (
     EPISODE_OVER,
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
+    ArgumentTypeError,
     check_action,
+    check_choice,
     check_episode_steps,
+    check_finite,
     check_int,
     check_interval,
     check_options,
     check_range,
     check_sequence,
     check_state,
+    check_vector,
 )
 
 AIRSPEED_RANGE = (0.05, 20.0)
@@ -51,11 +55,23 @@ def resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters
     if isinstance(params, AirshipParameters):
         return params
     if isinstance(params, dict):
-        try:
-            return replace(TABLE1, **params)
-        except TypeError as exc:
-            raise ValueError(f"params: {exc}") from None
+        return replace(TABLE1, **{k: _param_override(k, v) for k, v in params.items()})
     raise ValueError(f"params must be AirshipParameters, a dict or None, got {params!r}")
+
+
+def _param_override(name: str, value: Any) -> Any:
+    """A Table-1 override checked by the kind of its default (a 3-vector, a model choice
+    string or a number), else an error naming ``params[name]``."""
+    if name not in TABLE1.__dataclass_fields__:
+        raise ValueError(f"params: unknown parameter {name!r}; known: {sorted(TABLE1.as_dict())}")
+    default, field = getattr(TABLE1, name), f"params[{name!r}]"
+    if isinstance(default, tuple):
+        return check_vector(field, value, len(default))
+    if isinstance(default, str):  # a model choice: the dataclass checks the value
+        if not isinstance(value, str):
+            raise ArgumentTypeError(f"{field} must be a string, got {value!r}")
+        return value
+    return check_finite(field, value)
 
 
 def check_path(path: Sequence[float]) -> tuple[float, ...]:
@@ -240,7 +256,6 @@ class AirshipPathEnv(gym.Env):
     ) -> dict[str, Any]:
         """The validated keyword arguments of the wind model (``WindModel``/``WindModel3D``)
         shared by the airship envs (``self.airspeed`` set first)."""
-        from airship_gym.validation import check_choice
         from airship_gym.wind import GUST_KINDS
 
         return {

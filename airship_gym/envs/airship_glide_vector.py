@@ -94,6 +94,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
         # one validated single env per distinct condition: the single source of parameters
         template = AirshipGlideEnv(**shared)
+        # the RK4 stage winds of the gusty rows (below), bounded before anything is built
+        check_allocation("RK4 stage winds (num_envs x substeps)", 96.0 * n * template.substeps)
         distinct: dict[str, AirshipGlideEnv] = {}
         configs = []
         for i in range(n if per_env else 0):
@@ -133,7 +135,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._state_like = (0.0,) * len(self.state_names)
         self._action_like = (0.0,) * len(self.control_bounds)
         # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
-        check_allocation("RK4 stage winds (num_envs x substeps)", 96.0 * n * self.substeps)
         self._stage_winds = np.zeros((n, self.substeps, 3, 4))
 
         self._x = self._starts.copy()
