@@ -15,6 +15,7 @@ Conventions
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -170,12 +171,22 @@ def glide_step_reward(
     path_deviation: float,
     action: tuple[float, ...],
     dt: float,
+    angle_tolerance_deg: float,
+    speed_tolerance: float,
 ) -> float:
-    """Glide per-step reward ``-dt * (c_xi + c_V + c_path + 0.01 ||a||^2)``.
+    """Glide per-step reward ``dt * (b_xi + b_V - c_xi - c_V - c_path - 0.01 ||a||^2)``.
 
     ``c_xi = min(|e_xi| / 10 deg, 1)``, ``c_V = min(|e_V| / 0.2 m/s, 1)``,
     ``c_path = min(|d| / 20 m, 1)``; ``a`` is the normalized action. Tracking within 1 deg,
-    0.02 m/s and 2 m costs about 0.3 per simulated second. Compiled into the glide step.
+    0.02 m/s and 2 m costs about 0.3 per simulated second.
+
+    The exponential kernels ``b_xi = exp(-|e_xi| / angle_tolerance_deg)`` and
+    ``b_V = exp(-|e_V| / speed_tolerance)`` (each at most +1 per second, at zero error; a
+    tolerance of 0 drops its kernel: both 0 is the linear cost alone) keep pulling below the
+    targets' 1 deg and 0.05 m/s, where the linear terms are flat: their slope at zero error
+    is ``1 / tolerance``, 10x (glide angle, tolerance 1 deg) and 4x (speed, 0.05 m/s) the
+    linear ones. The kernels are >= 0, so :func:`glide_termination_penalty` (the worst cost
+    rate for the time left) still makes ending early never pay. Compiled into the glide step.
     """
     effort = 0.0
     for a in action:  # a loop, no list: compiled by numba (the vector env) it allocates none
@@ -186,7 +197,12 @@ def glide_step_reward(
         + min(abs(path_deviation) / GLIDE_PATH_SCALE, 1.0)
         + GLIDE_EFFORT_WEIGHT * effort
     )
-    return -dt * cost
+    bonus = 0.0
+    if angle_tolerance_deg > 0.0:
+        bonus += math.exp(-abs(glide_angle_error_deg) / angle_tolerance_deg)
+    if speed_tolerance > 0.0:
+        bonus += math.exp(-abs(speed_error) / speed_tolerance)
+    return dt * (bonus - cost)
 
 
 @jit(inline=True)
@@ -282,7 +298,8 @@ def sixdof_step_reward(
 ) -> float:
     """6-DOF per-step reward: :func:`glide_step_reward` (with the 3-D path distance) minus
     ``dt * min(|e_psi| / 20 deg, 1)``. Pure Python (called every step)."""
-    return glide_step_reward(glide_angle_error_deg, speed_error, path_distance, action, dt) - (
+    return glide_step_reward(glide_angle_error_deg, speed_error, path_distance, action, dt,
+                             0.0, 0.0) - (
         dt * min(abs(heading_error_deg) / SIXDOF_HEADING_SCALE_DEG, 1.0)
     )
 

@@ -119,7 +119,8 @@ class InternalState:
 class GlideDeclaration:
     """What a glide controller may know of its env: the declared configuration only.
 
-    ``control_bounds`` are the env's symmetric action bounds (layout of ``action_mode``);
+    ``control_bounds`` are the commands of the env's actions ``+-1`` (layout of
+    ``action_mode``: its ``action_scales``, by default the symmetric action bounds);
     ``airspeed``, ``ballast_travel``, ``ballast_vertical_travel`` and
     ``balloonet_mass_range`` are the observation scales; ``mean_wind`` the inertial mean
     wind (W1, W3) [m/s].
@@ -140,7 +141,7 @@ class GlideDeclaration:
     def from_env(cls, env: AirshipGlideEnv) -> GlideDeclaration:
         return cls(
             schedule=env.schedule, params=env.params, dt=env.dt, action_mode=env.action_mode,
-            control_bounds=tuple(env.control_bounds), airspeed=env.airspeed,
+            control_bounds=tuple(env.action_scales), airspeed=env.airspeed,
             ballast_travel=env.ballast_travel,
             ballast_vertical_travel=env.ballast_vertical_travel,
             balloonet_mass_range=tuple(env.balloonet_mass_range),
@@ -179,6 +180,12 @@ class GlideController(AnalyticPolicy):
         self._m_mid = env.m_mid
         self._m_half = env.m_half
         self._mean_wind = np.array([*env.mean_wind, 0.0, 0.0])
+
+    def start_step(self, info: dict[str, Any]) -> int:
+        """The control step of an episode start at ``info["time"]`` (the schedule's clock;
+        0 without one): an episode that starts at a later segment (``start_segment_range``)
+        starts the clock there."""
+        return round(float(info.get("time", 0.0)) / self.dt)
 
     def internal_state(self, obs: np.ndarray) -> InternalState:
         """Internal-mass state from the observation (inverse of the documented scaling)."""

@@ -75,7 +75,7 @@ def test_batched_predict_matches_single():
     single, state = policy.predict(obs)
     batch, states = policy.predict(np.stack([obs, obs]))
     np.testing.assert_array_equal(batch[0], single)
-    assert states == [state, state] == [1, 1]
+    assert states == [state, state] and state.step == 1
 
 
 def test_evaluate_cli_runs_for_the_glide_env(capsys):

@@ -28,6 +28,15 @@ CONDITIONS = [
     {"path": [(20.0, -20.0), (30.0,), (15.0, -25.0, 25.0), (-20.0, 20.0), (25.0, -15.0)],
      "domain_randomization": {"wind_speed": (0.0, 0.8), "airspeed": (1.8, 2.5),
                               "wind_angle_deg": (-180.0, 180.0)}},
+    # the task for learning: action scale (saturated at tighter bounds), reward kernels,
+    # random start segments with short episodes (per-env paths: per-config start steps)
+    {"action_scale": (8.0, 80.0), "max_balloonet_acceleration": 40.0,
+     "reward_angle_tolerance_deg": 1.0, "reward_speed_tolerance": 0.05,
+     "start_segment_range": (0, 3), "episode_duration": 12.5, "wind_speed": 0.5},
+    {"action_mode": "force", "action_scale": (100.0, 100.0, 5.0),
+     "start_segment_range": (1, 1), "episode_duration": 6.0,
+     "path": [(20.0, -20.0), (30.0, -30.0), (20.0, -20.0), (25.0, -15.0), (20.0, -30.0)],
+     "gust_intensity": [0.0, 0.2, 0.0, 0.1, 0.0], "reward_angle_tolerance_deg": 2.0},
 ]
 STEPS = 2 * 80 + 7
 

@@ -29,6 +29,7 @@ from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES, to_transformed_state
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
+    action_from_control,
     check_mass_range,
     check_open_range,
     check_path,
@@ -49,12 +50,19 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
 )
 from airship_gym.validation import (
     check_choice,
+    check_nonnegative,
     check_positive,
+    check_vector,
 )
 from airship_gym.wind import WindModel, body_wind
 
 ACTION_MODES = ("acceleration", "force")
 State = Sequence[float]
+
+POLICY_INTERFACE = ("action_scale",)
+"""Arguments that define what a policy's action means: a learned policy is scored with the
+values it was trained with (:func:`airship_gym.comparison.policy_env_kwargs`), whatever the
+suite's condition (whose actuator bounds still saturate the command)."""
 
 
 def glide_angle_trajectory(
@@ -102,13 +110,22 @@ class AirshipGlideEnv(AirshipPathEnv):
     * ``"force"`` (k = 3): ``(u_y1, u_y3, u_b) = a * (max_ballast_force, max_ballast_force,
       max_balloonet_rate)`` [N, N, kg/s].
 
+    ``action_scale`` (k values, the mode's inputs in the units above) instead makes ``a = +-1``
+    the command ``+-action_scale``, saturated at the bounds (the actuator's limits, which the
+    suites' ``actuator-limits`` condition tightens): ``clip(a * action_scale, -bound,
+    bound)``. It is a policy's resolution: the baselines command at most 0.12-2.9 m/s^2 and
+    1-25 kg/s^2 of the default 5 m/s^2 and 50 kg/s^2 (note 4 of the arguments), so with the
+    default map a learner must resolve actions of ~1e-3 under its exploration noise. The
+    baselines map their commands through the same scale (their actions stay the same
+    commands, up to the saturation at ``+-action_scale``).
+
     :meth:`action_to_control` / :meth:`control_to_action` implement the map (vectorized).
     Actions outside [-1, 1] are clipped (the effort term uses the clipped action); a NaN/inf
     action raises ``ValueError``.
 
     ## Observation Space
 
-    ``Box((20,), float32)``. ``V`` = the ``airspeed`` argument; ``m_mid``, ``m_half`` = centre
+    ``Box((22,), float32)``. ``V`` = the ``airspeed`` argument; ``m_mid``, ``m_half`` = centre
     and half-width of ``balloonet_mass_range``; "target" = the current segment's equilibrium.
 
     | index | observation                                          | unit   | min  | max |
@@ -133,19 +150,28 @@ class AirshipGlideEnv(AirshipPathEnv):
     | 17    | (r_y1 - r_y1e) / ballast_travel                      | m      |  -B  |  B  |
     | 18    | (m_q - m_qe) / m_half                                | kg     |  -B  |  B  |
     | 19    | signed distance to the desired path / 20 (+ above)   | m      |  -B  |  B  |
+    | 20    | glide-angle error xi - xi_e / 1 deg                  | deg    |  -B  |  B  |
+    | 21    | airspeed error V_a - V_e / 0.05                      | m/s    |  -B  |  B  |
 
     Entries are clipped to [-100, 100] (the observation space's bounds, shown as -B/B); inside
-    the envelope they are O(1). In ``"force"`` mode m_q' (index 9) is the last applied u_b (0
-    after reset); in ``"acceleration"`` mode indices 10-11 are 0.
+    the envelope they are O(1), the errors 20-21 in units of the target (1 deg, 0.05 m/s).
+    The observation holds the tracking situation only: the state, the current and next
+    targets, the errors to them and the time to the next switch relative to the segment (no
+    absolute clock: a policy acts the same at every switch). In ``"force"`` mode m_q'
+    (index 9) is the last applied u_b (0 after reset); in ``"acceleration"`` mode indices
+    10-11 are 0.
 
     ## Rewards
 
     :func:`airship_gym.metrics.glide_step_reward`: per step
     ``-dt * (min(|e_xi|/10 deg, 1) + min(|e_V|/0.2 m/s, 1) + min(|d|/20 m, 1) + 0.01 ||a||^2)``
     with the glide-angle and airspeed errors against the target in force and ``d`` the
-    distance to the desired inertial path. On termination
-    :func:`airship_gym.metrics.glide_termination_penalty` charges the worst per-second cost
-    for the time left, so ending early never pays.
+    distance to the desired inertial path, plus ``dt * (exp(-|e_xi| / reward_angle_tolerance_deg)
+    + exp(-|e_V| / reward_speed_tolerance))``, kernels that keep pulling below the target's
+    1 deg and 0.05 m/s where the linear terms are flat (a tolerance of 0, the default, drops
+    its kernel). On termination :func:`airship_gym.metrics.glide_termination_penalty` charges
+    the worst per-second cost for the time left in the episode, so ending early never pays
+    (the kernels are >= 0).
 
     ## Starting State
 
@@ -153,13 +179,25 @@ class AirshipGlideEnv(AirshipPathEnv):
     exactly; ``reset`` is deterministic except for the gust history, drawn from the seed.
     ``options={"state": x}`` starts from ``x`` instead (layout :attr:`state_names`).
 
+    ``start_segment_range = (low, high)`` (training): the episode starts at a segment ``k``
+    drawn uniformly from ``low..high`` (from the seed, after the gust history), at the first
+    control step in which ``k``'s targets are in force (its switch), in the previous
+    segment's equilibrium (in the mean wind, or the gust then) at ``k``'s path vertex: the
+    beginning of ``k``'s transition as a whole episode would meet it from a perfect
+    equilibrium (``k = 0``: the default start). ``episode_duration`` [s] shortens the episode
+    (it ends at the schedule's end at the latest). ``info["time"]`` and the segment rule use
+    the schedule's clock (absolute time); the gusts are stationary and drawn from the
+    episode's start. Baselines start their clock from the reset's ``info["time"]``
+    (:meth:`~baselines.glide_pd.GlideController.start_step`).
+
     ## Episode End
 
     * Termination: |theta| > ``max_abs_theta_deg``; |r_y1| > ``ballast_travel``; m_q
       outside ``balloonet_mass_range``; (force mode) |r_y3 - params.r_y3| >
       ``ballast_vertical_travel``; a non-finite state (``info["diverged"] = True``, the last
       finite observation is returned).
-    * Truncation: at the end of the last segment (``len(path) * segment_duration``).
+    * Truncation: at the end of the last segment (``len(path) * segment_duration``), or
+      ``episode_duration`` after the start.
 
     Stepping after either raises ``RuntimeError`` (call ``reset``). The segment in force at
     step k is ``schedule.segment_index(k * dt)`` (a switch time reached up to round-off
@@ -197,6 +235,11 @@ class AirshipGlideEnv(AirshipPathEnv):
     | ``ballast_vertical_travel``  | float       | 0.5            | r_y3 - r_y3e limit [m]   |
     | ``balloonet_mass_range``     | (low, high) | (0, 150)       | allowed m_q [kg]         |
     | ``max_abs_theta_deg``        | float       | 60.0           | pitch limit [deg]        |
+    | ``action_scale``             | k floats > 0| None           | command at a = +-1 (5)   |
+    | ``reward_angle_tolerance_deg``| float >= 0 | 0.0            | xi kernel [deg], 0: off  |
+    | ``reward_speed_tolerance``   | float >= 0  | 0.0            | V kernel [m/s], 0: off   |
+    | ``start_segment_range``      | (low, high) | None           | random start segment     |
+    | ``episode_duration``         | float       | None           | [s], None: to the end    |
     | ``params``                   | params/dict | Table 1        | or overrides of Table 1  |
     | ``render_mode``              | str or None | None           | "rgb_array"              |
 
@@ -210,7 +253,8 @@ class AirshipGlideEnv(AirshipPathEnv):
     path (pd with |w| = 1: U_y1 2.9 m/s^2, U_b 25 kg/s^2; force mode 260 N, 14 kg/s). With
     |w| = 0.1 the pd baseline overshoots to theta ~ 67 deg and |r_y1| ~ 3.3 m and leaves the
     default envelope in the third segment (``ballast_travel=4, max_abs_theta_deg=89``
-    completes it).
+    completes it). (5) None: the bounds (4); a learned policy is scored with the value it
+    was trained with (:data:`POLICY_INTERFACE`).
 
     ## Vectorized environment
 
@@ -222,7 +266,12 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     ## Version History
 
-    * v0: initial version.
+    * v0 (changed in place, unreleased): the task for learning (issue 13): ``action_scale``
+      (the command of a = +-1, saturated at the bounds), the reward kernels
+      ``reward_angle_tolerance_deg`` / ``reward_speed_tolerance``, random episode starts at
+      segment switches (``start_segment_range``, ``episode_duration``; ``info["time"]`` on
+      the schedule's clock), observations 20-21 (the glide-angle and airspeed errors, was
+      ``Box((20,))``). Initial version before that.
     """
 
     def __init__(
@@ -247,6 +296,11 @@ class AirshipGlideEnv(AirshipPathEnv):
         ballast_vertical_travel: float = 0.5,
         balloonet_mass_range: Sequence[float] = (0.0, 150.0),
         max_abs_theta_deg: float = 60.0,
+        action_scale: Sequence[float] | None = None,
+        reward_angle_tolerance_deg: float = 0.0,
+        reward_speed_tolerance: float = 0.0,
+        start_segment_range: Sequence[int] | None = None,
+        episode_duration: float | None = None,
         params: AirshipParameters | dict | None = None,
         render_mode: str | None = None,
     ) -> None:
@@ -272,6 +326,18 @@ class AirshipGlideEnv(AirshipPathEnv):
         force_bounds = (force, force, check_positive("max_balloonet_rate", max_balloonet_rate))
         bounds = accel_bounds if self.action_mode == "acceleration" else force_bounds
         self.control_bounds = bounds
+        self.action_scale: tuple[float, ...] | None = None
+        if action_scale is not None:
+            scale = check_vector("action_scale", action_scale, len(bounds))
+            for i, v in enumerate(scale):
+                check_positive(f"action_scale[{i}]", v)
+            self.action_scale = scale
+        self.action_scales: tuple[float, ...] = self.action_scale or bounds
+        """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
+        self.reward_tolerances = (
+            check_nonnegative("reward_angle_tolerance_deg", reward_angle_tolerance_deg),
+            check_nonnegative("reward_speed_tolerance", reward_speed_tolerance),
+        )
         self.wind = WindModel(**self._wind_arguments(wind_speed, wind_angle_deg,
                                                      gust_intensity, gust_length_scale,
                                                      gust_kind))
@@ -281,6 +347,13 @@ class AirshipGlideEnv(AirshipPathEnv):
             self.params, wind_velocity=self.wind.mean,
         )
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range)
+        self.start_segment_range = self._check_start_segments(start_segment_range)
+        self.episode_duration: float | None = None
+        if episode_duration is not None:
+            self.episode_duration = check_positive("episode_duration", episode_duration)
+            if self.episode_duration < self.dt:
+                raise ValueError(f"episode_duration must be >= dt ({self.dt}), got "
+                                 f"{episode_duration!r}")
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
 
         self.state_names = (
@@ -291,6 +364,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         self.observation_space = observation_box(OBS_DIM, (13, 15, 16), 16)
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
+        self._episode_steps = self._n_steps if self.episode_duration is None else max(
+            1, math.ceil(self.episode_duration / self.dt - 1e-9))
+        self._segment_steps = self._segment_start_steps()
         self._consts = longitudinal_constants(self.params)
         # None: Table 1's, folded into the compiled step (tasks.glide.TABLE1_CONSTANTS)
         self._step_consts = None if self._consts == task.TABLE1_CONSTANTS else self._consts
@@ -322,9 +398,11 @@ class AirshipGlideEnv(AirshipPathEnv):
         # a gusty wind's RK4 stage samples, drawn before each step
         self._stage_winds = np.zeros((1, self.substeps, 3, 4))
         self._state_like = (0.0,) * len(self.state_names)
-        self._start_state: State | None = None  # the trim start, cached without gusts
+        self._start_states: dict[int, State] = {}  # trim starts per segment, without gusts
         self._state: State = ()
-        self._step_count = 0
+        self._step_count = 0  # control steps since the episode start
+        self._base = 0  # the episode's start step on the schedule's clock
+        self._end_step, self._end_time = self._episode_end(0)
         self._mdot_q = 0.0  # force mode: the last u_b
         self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
         self._flown: list[tuple[float, float]] = []
@@ -332,21 +410,93 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._check_start_trim()
 
     def _check_start_trim(self) -> None:
-        """Solve the first segment's trim in the mean wind now (reset starts there), so a
-        wind that makes it infeasible is a construction error naming the fields."""
+        """Solve the start trims in the mean wind now (reset starts there: the first
+        segment's, and with ``start_segment_range`` the previous segment's of each start
+        segment), so a wind that makes one infeasible is a construction error naming the
+        fields."""
+        low, high = self.start_segment_range or (0, 0)
+        for k in range(low, high + 1):
+            seg = self.schedule.segments[max(k - 1, 0)]
+            try:
+                start = self.start_state((*self.wind.mean, 0.0, 0.0), k)
+            except ValueError as exc:
+                raise ValueError(
+                    f"wind_speed={self.wind.speed}, wind_angle_deg={self.wind.angle_deg}: "
+                    f"segment {seg.index} (glide angle {seg.glide_angle_deg} deg, airspeed "
+                    f"{self.airspeed} m/s) has no trim in this wind ({exc}); lower "
+                    "wind_speed or change the path"
+                ) from None
+            if not self.wind.has_gusts:
+                self._start_states[k] = start
+
+    def _check_start_segments(self, value: Sequence[int] | None) -> tuple[int, int] | None:
+        """``start_segment_range``: None, or segment indices ``0 <= low <= high < len(path)``."""
+        if value is None:
+            return None
+        n = len(self.path)
         try:
-            start = self.start_state((*self.wind.mean, 0.0, 0.0))
-        except ValueError as exc:
-            raise ValueError(
-                f"wind_speed={self.wind.speed}, wind_angle_deg={self.wind.angle_deg}: the "
-                f"first segment (glide angle {self.schedule.segments[0].glide_angle_deg} deg, "
-                f"airspeed {self.airspeed} m/s) has no trim in this wind ({exc}); lower "
-                "wind_speed or change the path"
-            ) from None
-        if not self.wind.has_gusts:
-            self._start_state = start
+            low, high = value
+            ok = all(not isinstance(v, bool) and int(v) == v for v in (low, high))
+        except (TypeError, ValueError):
+            ok = False
+        if not ok or not 0 <= low <= high < n:
+            raise ValueError(f"start_segment_range must be two segment indices 0 <= low <= high"
+                             f" <= {n - 1} (len(path) - 1), got {value!r}")
+        return int(low), int(high)
+
+    def _segment_start_steps(self) -> tuple[int, ...]:
+        """The first control step at which each segment's targets are in force (0 for the
+        first): the segment rule of :meth:`~airship_gym.airship.glide_path.GlideSchedule.
+        segment_index` at ``step * dt``."""
+        steps = [0]
+        index = self.schedule.segment_index
+        for k in range(1, len(self.schedule.segments)):
+            j = max(math.ceil(self.schedule.segments[k].start_time / self.dt) - 1, steps[-1])
+            while index(j * self.dt) < k:
+                j += 1
+            steps.append(j)
+        return tuple(steps)
+
+    def draw_start(self, rng: np.random.Generator) -> tuple[int, int]:
+        """An episode's start segment and start step (``(0, 0)`` without
+        ``start_segment_range``: nothing drawn)."""
+        if self.start_segment_range is None:
+            return 0, 0
+        low, high = self.start_segment_range
+        k = int(rng.integers(low, high + 1))
+        return k, self._segment_steps[k]
+
+    def _episode_end(self, base: int) -> tuple[int, float]:
+        """The step and time an episode starting at step ``base`` ends at (truncation): at
+        ``episode_duration`` after the start, at the schedule's end at the latest."""
+        end = base + self._episode_steps
+        if end >= self._n_steps:
+            return self._n_steps, self.schedule.duration
+        return end, end * self.dt
+
+    def segment_start_state(self, segment: int, inertial_wind: np.ndarray | None = None
+                            ) -> State:
+        """:meth:`start_state` of an episode starting at ``segment`` (cached in the mean
+        wind: ``inertial_wind`` None, without gusts)."""
+        if inertial_wind is not None:
+            return self.start_state(inertial_wind, segment)
+        if segment not in self._start_states:
+            self._start_states[segment] = self.start_state(None, segment)
+        return self._start_states[segment]
 
     # ------------------------------------------------------------------ public helpers
+    def action_to_control(self, action: np.ndarray) -> np.ndarray:
+        """Normalized action(s) -> physical command, last axis k: ``clip(a, -1, 1) *
+        action_scales`` saturated at the bounds."""
+        u = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * np.asarray(self.action_scales)
+        b = np.asarray(self.control_bounds)
+        return np.clip(u, -b, b)
+
+    def control_to_action(self, control: np.ndarray) -> np.ndarray:
+        """Physical command(s) -> normalized action ``control / action_scales``, clipped to
+        [-1, 1] (float32)."""
+        return action_from_control(control, self.action_scales)
+
     @property
     def state(self) -> np.ndarray:
         """Physical state (layout :attr:`state_names`: eq 31 in force mode, else eqs 35-38)."""
@@ -357,14 +507,23 @@ class AirshipGlideEnv(AirshipPathEnv):
         return body_wind(self.wind.inertial(t), theta, q)
 
     # ------------------------------------------------------------------ gym API
-    def start_state(self, inertial_wind: np.ndarray | None = None) -> tuple[float, ...]:
-        """The episode's start (layout :attr:`state_names`): the first segment's trim in the
-        wind sample at t = 0 (default: the mean wind)."""
+    @property
+    def time(self) -> float:
+        """Simulated time [s] on the schedule's clock (the episode's start time plus the time
+        since reset)."""
+        return (self._base + self._step_count) * self.dt
+
+    def start_state(
+        self, inertial_wind: np.ndarray | None = None, segment: int = 0
+    ) -> tuple[float, ...]:
+        """The start (layout :attr:`state_names`) of an episode starting at ``segment``: the
+        previous segment's trim (the first's for segment 0) at ``segment``'s path vertex, in
+        the wind sample at the start (default: the mean wind)."""
         if inertial_wind is None:
             inertial_wind = self.wind.inertial(0.0) if not self.wind.has_gusts else None
             if inertial_wind is None:
                 raise ValueError("a gusty wind needs its sample at t = 0")
-        x = self._trim_state(inertial_wind)
+        x = self._trim_state(inertial_wind, segment)
         if self.action_mode == "acceleration":
             x = to_transformed_state(x, self.params)
         return tuple(float(v) for v in x)
@@ -375,15 +534,15 @@ class AirshipGlideEnv(AirshipPathEnv):
         super().reset(seed=seed)
         if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
             self.wind.reset(self.np_random)
+        segment, self._base = self.draw_start(self.np_random)
+        self._end_step, self._end_time = self._episode_end(self._base)
         given = self._state_option(options)
         if given is not None:
             self._state = given
-        elif self.wind.has_gusts:  # the trim depends on the gust at t = 0
-            self._state = self.start_state(self.wind.inertial(0.0))
+        elif self.wind.has_gusts:  # the trim depends on the gust at the start
+            self._state = self.start_state(self.wind.inertial(0.0), segment)
         else:
-            if self._start_state is None:
-                self._start_state = self.start_state()
-            self._state = self._start_state
+            self._state = self.segment_start_state(segment)
         self._start_episode()
         self._mdot_q = 0.0
         self._flown = [(self._state[-2], self._state[-1])]
@@ -395,38 +554,40 @@ class AirshipGlideEnv(AirshipPathEnv):
         """One control period (:func:`airship_gym.tasks.glide.single_step`)."""
         self._check_can_step()
         a = checked_action(action, len(self.control_bounds))
-        control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
+        control = tuple([min(max(ai * c, -b), b) for ai, c, b in
+                         zip(a, self.action_scales, self.control_bounds, strict=True)])
         inputs = (control[0], 0.0, control[1]) if self._accel else control  # accel: U_y3 = 0
         step = self._step_count + 1
         if self.wind.has_gusts:
             self._draw_stage_winds(self._step_count * self.dt)
         W1, W3 = self._wind_at(step * self.dt)
         obs = np.empty(OBS_DIM, dtype=np.float32)
+        now = self._base + step  # the schedule's clock
         s, mdot_q, idx, V_a, xi, dev, reward, terminated, finite = task.single_step(
-            self._state, a, inputs, self._mdot_q, step, self.dt, self.substeps,
+            self._state, a, inputs, self._mdot_q, now, self.dt, self.substeps,
             self._step_consts, self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
             self._has_wind, self.params.m_y,
-            self.segment_duration, self._limits, self.schedule.duration, obs,
+            self.segment_duration, self._limits, self._end_time, self.reward_tolerances, obs,
         )
         self._step_count = step
         reward, terminated = float(reward), bool(terminated)  # (numpy scalars uncompiled)
         if not finite:
             self._episode_over = True
-            info = self._info_dict(step * self.dt, self._state, idx, V_a, xi, dev, control,
+            info = self._info_dict(now * self.dt, self._state, idx, V_a, xi, dev, control,
                                    True)
             return self._last_obs.copy(), reward, True, False, info
         self._state, self._mdot_q = s, mdot_q
         self._flown.append((s[-2], s[-1]))
         self._last_obs = obs
-        info = self._info_dict(step * self.dt, s, idx, V_a, xi, dev, control, False)
-        truncated = (not terminated) and step >= self._n_steps
+        info = self._info_dict(now * self.dt, s, idx, V_a, xi, dev, control, False)
+        truncated = (not terminated) and now >= self._end_step
         self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
     def _draw_stage_winds(self, t0: float) -> None:
         """The gusty wind's inertial samples at the start, middle and end of each RK4
-        substep of the control period from ``t0``."""
+        substep of the control period from ``t0`` (time since the episode start)."""
         h = self.dt / self.substeps
         for j in range(self.substeps):
             tj = t0 + j * h
@@ -434,15 +595,17 @@ class AirshipGlideEnv(AirshipPathEnv):
                 self._stage_winds[0, j, stage] = self.wind.inertial(t)
 
     def _wind_at(self, t: float) -> tuple[float, float]:
-        """The inertial wind ``(W1, W3)`` the observation at time ``t`` sees."""
+        """The inertial wind ``(W1, W3)`` the observation at time ``t`` (since the episode
+        start) sees."""
         if not self.wind.has_gusts:
             return self.wind.mean
         sample = self.wind.inertial(t)
         return float(sample[0]), float(sample[1])
 
-    def _trim_state(self, wind_sample: np.ndarray) -> np.ndarray:
-        """Eq-(31) state of the first segment's air-relative trim in the wind ``(W1, W3, ..)``."""
-        seg = self.schedule.segments[0]
+    def _trim_state(self, wind_sample: np.ndarray, segment: int = 0) -> np.ndarray:
+        """Eq-(31) state of the previous segment's air-relative trim (the first's for
+        ``segment`` 0) in the wind ``(W1, W3, ..)``, at ``segment``'s path vertex."""
+        seg = self.schedule.segments[max(segment - 1, 0)]
         W1, W3 = float(wind_sample[0]), float(wind_sample[1])
         if W1 == 0.0 and W3 == 0.0:
             eq = seg.equilibrium
@@ -453,7 +616,7 @@ class AirshipGlideEnv(AirshipPathEnv):
                 math.degrees(math.atan2(W3, W1)), self.params,
             )
         x = eq.to_state(self.params)
-        x[9:11] = seg.start_position
+        x[9:11] = self.schedule.segments[segment].start_position
         return x
 
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
@@ -465,14 +628,15 @@ class AirshipGlideEnv(AirshipPathEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Observation and info of the current state (:func:`~airship_gym.tasks.glide.
         observe_rows`)."""
-        t = self._step_count * self.dt
+        t = self.time
         obs = np.empty((1, OBS_DIM), dtype=np.float32)
         seg = np.empty(1, dtype=np.int64)
         V_a, xi, dev, seg_info = np.empty(1), np.empty(1), np.empty(1), np.empty((1, 7))
         task.observe_rows(
             np.array([self._state]), self._state_like, np.zeros(1, np.int64),
-            self._step_count, self.dt, np.array([self._mdot_q]), self._tables,
-            np.array([self._wind_at(t)]), self._has_wind_row, self.params.m_y,
+            np.array([self._base + self._step_count]), self.dt, np.array([self._mdot_q]),
+            self._tables, np.array([self._wind_at(self._step_count * self.dt)]),
+            self._has_wind_row, self.params.m_y,
             self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
         )
         info = self._info_dict(t, self._state, int(seg[0]), float(V_a[0]), float(xi[0]),

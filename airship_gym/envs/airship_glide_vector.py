@@ -105,9 +105,15 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self.action_mode, self._accel = template.action_mode, template._accel
         self.segment_duration = template.segment_duration
         self.control_bounds = np.asarray(template.control_bounds)
+        self._scales = np.asarray(template.action_scales)
+        self._tolerances = template.reward_tolerances
         self._limits = template._limits
-        self._n_steps = np.array([c._n_steps for c in configs])
-        self._duration = np.array([c.schedule.duration for c in configs])
+        # each row's episode: its start step and the step / time it ends at (the schedule's
+        # clock); drawn at every (re)start when the starts are random
+        self._random_starts = template.start_segment_range is not None
+        self._base = np.zeros(n, dtype=np.int64)
+        self._n_steps = np.array([c._episode_end(0)[0] for c in configs])
+        self._duration = np.array([c._episode_end(0)[1] for c in configs])
         self._mean_wind = np.array([c.wind.mean for c in configs])  # (N, 2) inertial
         self._has_wind = any(c._has_wind for c in configs)
         self._gusty = np.array([c.wind.has_gusts for c in configs])
@@ -186,40 +192,60 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         """Reset sub-envs ``idx`` (fresh state arrays, whatever ``copy``); their observations
         and info (:func:`~airship_gym.tasks.glide.observe_rows`)."""
         x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
-        x0 = self._gusty_starts(idx, x0, given=states is not None)
+        x0, base = self._episode_starts(idx, x0, given=states is not None)
         self._x, self._k = self._x.copy(), self._k.copy()
         self._mdot_q = self._mdot_q.copy()
         self._obs = self._obs.copy()
         self._x[idx] = x0
-        self._k[idx] = 0
         self._mdot_q[idx] = 0.0
         m = len(idx)
+        self._base = self._base.copy()
+        self._n_steps, self._duration = self._n_steps.copy(), self._duration.copy()
+        self._k[idx] = self._base[idx] = base
+        self._n_steps[idx], self._duration[idx] = self._episode_ends(idx, base)
         obs = np.empty((m, OBS_DIM), dtype=np.float32)
         seg = np.empty(m, dtype=np.int64)
         V_a, xi, dev, seg_info = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 7))
         task.observe_rows(
-            np.ascontiguousarray(x0), self._state_like, idx, 0, self.dt, np.zeros(m),
+            np.ascontiguousarray(x0), self._state_like, idx, base, self.dt, np.zeros(m),
             self._tables, self._inertial_wind(np.zeros(m), idx), self._has_wind_rows,
             self.params.m_y, self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
         )
         self._obs[idx] = obs
         control = np.zeros((m, len(self.control_bounds)))
-        return obs, self._info(np.zeros(m), x0, seg, V_a, xi, dev, control, np.zeros(m, bool),
-                               seg_info)
+        return obs, self._info(base * self.dt, x0, seg, V_a, xi, dev, control,
+                               np.zeros(m, bool), seg_info)
 
-    def _gusty_starts(self, idx: np.ndarray, x0: np.ndarray, given: bool) -> np.ndarray:
-        """Reset the gusty sub-envs' winds among ``idx`` (each from its generator); unless
-        the states are ``given``, their starts are the trims in the gust at t = 0."""
+    def _episode_ends(self, idx: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The end steps and times of episodes of sub-envs ``idx`` starting at steps ``base``."""
+        ends = [self._configs[i]._episode_end(int(b)) for i, b in zip(idx.tolist(), base.tolist(),
+                                                                    strict=True)]
+        return np.array([e[0] for e in ends], dtype=np.int64), np.array([e[1] for e in ends])
+
+    def _episode_starts(
+        self, idx: np.ndarray, x0: np.ndarray, given: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Draw the episode starts of sub-envs ``idx``, each from its generator in the single
+        env's order: the gust history (gusty sub-envs), then the start segment
+        (``start_segment_range``); unless the states are ``given``, their starts are the
+        trims of :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state` (in the
+        gust at the start). Returns the states and the start steps."""
+        base = np.zeros(len(idx), dtype=np.int64)
         for j, i in enumerate(idx.tolist()):
             wind = self._winds[i]
-            if wind is None:
+            if wind is None and not self._random_starts:
                 continue
             if self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(None)[0]
-            wind.reset(self._rngs[i])  # type: ignore[arg-type]
+            rng = self._rngs[i]
+            if wind is not None:
+                wind.reset(rng)  # type: ignore[arg-type]
+            config = self._configs[i]
+            segment, base[j] = config.draw_start(rng)  # type: ignore[arg-type]
             if not given:
-                x0[j] = self._configs[i].start_state(wind.inertial(0.0))
-        return x0
+                x0[j] = config.segment_start_state(
+                    segment, None if wind is None else wind.inertial(0.0))
+        return x0, base
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
@@ -240,7 +266,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         each RK4 substep of this step (from their own times)."""
         h = self.dt / self.substeps
         for i in rows.tolist():
-            wind, t0 = self._winds[i], float(self._k[i] * self.dt)
+            wind, t0 = self._winds[i], float((self._k[i] - self._base[i]) * self.dt)
             for j in range(self.substeps):
                 tj = t0 + j * h
                 for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
@@ -254,15 +280,22 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         n = self.num_envs
         restart = self._autoreset if self._restarts_in_advance() else self._no_restart
         starts = self._starts
+        start_step = self._base  # (read for the restarting rows only)
         gusty = np.flatnonzero(self._gusty)
+        drawn = (np.flatnonzero(restart) if self._random_starts
+                 else gusty[restart[gusty]])  # the restarts that draw (winds, start segments)
+        if drawn.size:
+            starts, start_step = starts.copy(), np.zeros(n, dtype=np.int64)
+            starts[drawn], start_step[drawn] = self._episode_starts(drawn, starts[drawn], False)
+            self._base, self._n_steps = self._base.copy(), self._n_steps.copy()
+            self._duration = self._duration.copy()
+            self._base[drawn] = start_step[drawn]
+            self._n_steps[drawn], self._duration[drawn] = self._episode_ends(
+                drawn, start_step[drawn])
         if gusty.size:
-            restarting = gusty[restart[gusty]]
-            if restarting.size:  # their winds restart, their starts are the gust's trims
-                starts = starts.copy()
-                starts[restarting] = self._gusty_starts(restarting, starts[restarting], False)
             self._draw_stage_winds(gusty[~restart[gusty]])
-        k_next = np.where(restart, 0, self._k + 1)
-        wind = (self._inertial_wind(k_next * self.dt, np.arange(n)) if gusty.size
+        t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
+        wind = (self._inertial_wind(t_next, np.arange(n)) if gusty.size
                 else self._mean_wind)
         x = np.empty(self._x.shape)
         mdot_q, reward = np.empty(n), np.empty(n)
@@ -276,11 +309,12 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         k = np.empty(n, dtype=np.int64)
         task.advance_rows(
             np.ascontiguousarray(self._x), self._state_like, self._action_like, self._k, a,
-            self.control_bounds, self._step_consts, self.dt, self.substeps, self._mdot_q,
-            self._obs, self._tables, self._gusty, self._stage_winds, wind, self._has_wind_rows,
-            self.params.m_y, self.segment_duration, self._limits, self._n_steps,
-            self._duration, restart, starts, x, k, mdot_q, obs, reward, terminated,
-            truncated, control, diverged, seg, V_a, xi, dev, seg_info,
+            self._scales, self.control_bounds, self._step_consts, self.dt, self.substeps,
+            self._mdot_q, self._obs, self._tables, self._gusty, self._stage_winds, wind,
+            self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
+            self._n_steps, self._duration, self._tolerances, restart, starts, start_step, x,
+            k, mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi,
+            dev, seg_info,
         )
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(k * self.dt, x, seg, V_a, xi, dev, control, diverged, seg_info,
@@ -292,5 +326,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
 
     def _sync_renderer(self, r: AirshipGlideEnv, i: int) -> None:
         r._state = tuple(self._x[i].tolist())
-        r._step_count = int(self._k[i])
+        r._step_count = int(self._k[i] - self._base[i])
+        r._base = int(self._base[i])
         r._mdot_q = float(self._mdot_q[i])

@@ -45,7 +45,7 @@ from airship_gym.elementwise import obs_entry
 from airship_gym.jit import jit
 from airship_gym.metrics import glide_loss_cost_rate, glide_step_reward, glide_termination_penalty
 
-OBS_DIM = 20
+OBS_DIM = 22
 SEGMENT_INFO_SIZE = 7
 """Target entries of a segment in ``info``: glide angle [deg], airspeed, r_y1e, m_qe, theta_e,
 u_e, w_e."""
@@ -58,9 +58,13 @@ ANGLE_SCALE = 0.5  # rad, glide angles
 BALLAST_RATE_SCALE = 0.5  # m/s
 BALLOONET_RATE_SCALE = 10.0  # kg/s
 PATH_SCALE = 20.0  # m (metrics.GLIDE_PATH_SCALE)
+ANGLE_ERROR_SCALE_DEG = 1.0  # deg: the glide-angle error in units of the target's 1 deg
+SPEED_ERROR_SCALE = 0.05  # m/s: the airspeed error in units of the target's 0.05 m/s
 _INV_THETA, _INV_Q, _INV_ANGLE = 1.0 / THETA_SCALE, 1.0 / Q_SCALE, 1.0 / ANGLE_SCALE
 _INV_BALLAST_RATE, _INV_BALLOONET_RATE = 1.0 / BALLAST_RATE_SCALE, 1.0 / BALLOONET_RATE_SCALE
 _INV_PATH = 1.0 / PATH_SCALE
+_INV_ANGLE_ERROR = 1.0 / math.radians(ANGLE_ERROR_SCALE_DEG)  # from rad
+_INV_SPEED_ERROR = 1.0 / SPEED_ERROR_SCALE
 
 TABLE1_CONSTANTS = longitudinal_constants(TABLE1)
 """The model constants of Table 1 (``consts=None``)."""
@@ -180,7 +184,7 @@ def glide_observation(
     s: tuple, internal: tuple, V_a: float, xi: float, target: tuple, following: tuple,
     to_switch: float, path_deviation: float, gains: tuple,
 ) -> tuple[float, ...]:
-    """The 20 observation components (the env's docstring table), before clipping.
+    """The 22 observation components (the env's docstring table), before clipping.
 
     ``target`` / ``following`` are the current / next segment's ``(xi_e [rad], V_e, r_y1e,
     m_qe)``; ``gains`` is :func:`observation_gains`. Each division by a scale is a product
@@ -195,7 +199,8 @@ def glide_observation(
         dmq * _INV_BALLOONET_RATE, (r3 - r_y3) * inv_vtravel, dr3 * _INV_BALLAST_RATE,
         xi_e * _INV_ANGLE, v_e * inv_V, following[0] * _INV_ANGLE, following[1] * inv_V,
         to_switch, (r1 - r1_e) * inv_travel, (mq - mq_e) * inv_m_half,
-        path_deviation * _INV_PATH,
+        path_deviation * _INV_PATH, (xi - xi_e) * _INV_ANGLE_ERROR,
+        (V_a - v_e) * _INV_SPEED_ERROR,
     )
 
 
@@ -297,9 +302,11 @@ def step_row(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
     consts: Any, tables: tuple, legs: np.ndarray, ci: int, gusty: bool, winds: np.ndarray,
     i: int, W1: float, W3: float, has_wind: bool, m_y: float, segment_duration: float,
-    limits: tuple, duration: float,
+    limits: tuple, duration: float, tolerances: tuple,
 ) -> tuple[Any, ...]:
-    """One env's step from its clipped action ``act`` and inputs ``U`` to step count ``step``;
+    """One env's step from its clipped action ``act`` and inputs ``U`` to the absolute step
+    count ``step`` (time ``step * dt`` on the schedule's clock; ``duration`` is the time the
+    episode ends at, ``tolerances`` the reward kernels' ``(angle [deg], speed [m/s])``);
     ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its path,
     ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty`` (else its mean wind ``(W1,
     W3)``), ``(W1, W3)`` the inertial wind after the step (the observation's). RK4, observation,
@@ -331,7 +338,7 @@ def step_row(
                                      segment_duration)
     target_deg, target_speed = tables[3]
     reward = glide_step_reward(math.degrees(xi) - target_deg, V_a - target_speed, dev, act,
-                               dt)
+                               dt, tolerances[0], tolerances[1])
     r1, _, mq, _, r3, _ = internal_motion(s, m_y, mdot_q)
     lost = not ok or left_envelope(s[0], r1, mq, r3, limits)
     if lost:
@@ -352,17 +359,18 @@ def inputs_of(control: np.ndarray, i: int, k: int) -> tuple[float, float, float]
 
 @jit
 def observe_rows(
-    x: np.ndarray, like: tuple, idx: np.ndarray, step: int, dt: float, mdot_q: np.ndarray,
+    x: np.ndarray, like: tuple, idx: np.ndarray, steps: np.ndarray, dt: float,
+    mdot_q: np.ndarray,
     tables: Tables, wind: np.ndarray, has_wind: np.ndarray, m_y: float,
     segment_duration: float, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
     xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
-    """Observations (and info columns) of sub-envs ``idx`` at step ``step``: output row ``j``
-    and ``x[j]``, ``mdot_q[j]``, ``wind[j]`` (the inertial wind then) are sub-env
-    ``idx[j]``'s; ``like`` a state tuple of the layout."""
+    """Observations (and info columns) of sub-envs ``idx`` at absolute steps ``steps``:
+    output row ``j`` and ``x[j]``, ``steps[j]``, ``mdot_q[j]``, ``wind[j]`` (the inertial wind
+    then) are sub-env ``idx[j]``'s; ``like`` a state tuple of the layout."""
     _, last, thresholds, legs, _, info, config_of = tables
-    t = step * dt
     for j in range(idx.shape[0]):
+        t = steps[j] * dt
         i = idx[j]
         ci = config_of[i]
         s = state_row(x, j, like)
@@ -382,7 +390,7 @@ def single_step(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
     has_wind: bool, m_y: float, segment_duration: float, limits: tuple, duration: float,
-    obs: np.ndarray,
+    tolerances: tuple, obs: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``):
     writes the observation into ``obs`` (20; when the state is finite); returns ``(state
@@ -392,7 +400,8 @@ def single_step(
     seg = segment_of(thresholds, step * dt, last[0])
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
         s, act, U, mdot_q, step, dt, substeps, k, row_tables(tables, 0, seg), legs, 0,
-        gusty, winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration)
+        gusty, winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration,
+        tolerances)
     if ok:
         for c in range(len(values)):
             obs[c] = obs_entry(values[c])
@@ -402,23 +411,28 @@ def single_step(
 @jit
 def advance_rows(
     x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
-    bounds: np.ndarray, consts: Any, dt: float, substeps: int, mdot_q: np.ndarray,
+    scales: np.ndarray, bounds: np.ndarray, consts: Any, dt: float, substeps: int,
+    mdot_q: np.ndarray,
     obs_prev: np.ndarray, tables: Tables, gusty: np.ndarray, winds: np.ndarray,
     wind: np.ndarray,
     has_wind: np.ndarray, m_y: float, segment_duration: float, limits: tuple,
-    n_steps: np.ndarray, duration: np.ndarray, restart: np.ndarray, starts: np.ndarray,
-    x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray, obs: np.ndarray,
+    n_steps: np.ndarray, duration: np.ndarray, tolerances: tuple, restart: np.ndarray,
+    starts: np.ndarray, start_step: np.ndarray, x_out: np.ndarray, k_out: np.ndarray,
+    mdot_q_out: np.ndarray, obs: np.ndarray,
     reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
     diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
     dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
     """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the output
-    rows (``segment_info``: the info's 7 target entries of the row's segment). ``like`` /
-    ``act_like`` are a state / action tuple of the layout, ``winds`` (N, substeps, 3, 4) the
-    stage winds of the ``gusty`` rows, ``wind`` (N, 2) the inertial wind after the step (the
-    observation's; the mean wind of the others), ``obs_prev`` the observations diverged rows
-    keep. Rows with ``restart[i]`` start an episode from ``starts[i]`` instead (a next-step
-    autoreset: step 0, reward 0, not done, zero control; ``wind[i]`` then the wind at t = 0)."""
+    rows (``segment_info``: the info's 7 target entries of the row's segment). ``k`` are the
+    rows' absolute step counts (time ``k * dt`` on the schedule's clock), ``n_steps`` /
+    ``duration`` the step and time their episodes end at; the command is ``a * scales``
+    saturated at ``+-bounds``. ``like`` / ``act_like`` are a state / action tuple of the
+    layout, ``winds`` (N, substeps, 3, 4) the stage winds of the ``gusty`` rows, ``wind``
+    (N, 2) the inertial wind after the step (the observation's; the mean wind of the others),
+    ``obs_prev`` the observations diverged rows keep. Rows with ``restart[i]`` start an
+    episode from ``starts[i]`` at step ``start_step[i]`` instead (a next-step autoreset:
+    reward 0, not done, zero control; ``wind[i]`` then the wind at the start)."""
     k_model = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, info, config_of = tables
     n_act = a.shape[1]
@@ -426,10 +440,11 @@ def advance_rows(
         ci = config_of[i]
         if restart[i]:
             s = state_row(starts, i, like)
-            seg[i] = segment_of(thresholds, 0.0, last[ci])
+            t0 = start_step[i] * dt
+            seg[i] = segment_of(thresholds, t0, last[ci])
             dev[i] = path_deviation_row(s[-2], s[-1], legs, ci)
             values, V_a[i], xi[i] = observe_values(
-                s, 0.0, 0.0, row_tables(tables, ci, seg[i]), dev[i], wind[i, 0], wind[i, 1],
+                s, t0, 0.0, row_tables(tables, ci, seg[i]), dev[i], wind[i, 0], wind[i, 1],
                 has_wind[i], m_y, segment_duration)
             for c in range(len(values)):
                 obs[i, c] = obs_entry(values[c])
@@ -437,7 +452,7 @@ def advance_rows(
                 x_out[i, c] = s[c]
             for c in range(n_act):
                 control[i, c] = 0.0
-            k_out[i] = 0
+            k_out[i] = start_step[i]
             mdot_q_out[i] = reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
             for c in range(SEGMENT_INFO_SIZE):
@@ -445,14 +460,15 @@ def advance_rows(
             continue
         act = action_row(a, i, act_like)
         for c in range(len(act)):
-            control[i, c] = act[c] * bounds[c]
+            control[i, c] = min(max(act[c] * scales[c], -bounds[c]), bounds[c])
         step = k[i] + 1
         k_out[i] = step
         seg[i] = segment_of(thresholds, step * dt, last[ci])
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
             state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, dt,
             substeps, k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i,
-            wind[i, 0], wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i])
+            wind[i, 0], wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i],
+            tolerances)
         if ok:
             for c in range(len(values)):
                 obs[i, c] = obs_entry(values[c])

@@ -1,0 +1,222 @@
+"""The glide task as a learner sees it: action scale, reward kernels, random start segments.
+
+Each property that must hold: ``a = +-1`` is the action scale's command saturated at the
+actuator bounds (and the baselines command the same through it), the reward kernels keep
+pulling below the target while ending early still never pays, an episode that starts at a
+later segment starts in the previous segment's equilibrium on the schedule's clock -- the
+situation a whole episode meets there, bit for bit -- and the baselines' clock follows it.
+The vector env's equality with single envs under these arguments is in
+``tests/test_glide_vector.py``; the baselines' bitwise rollouts in
+``tests/test_baseline_rollouts.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from airship_gym import metrics
+from airship_gym.airship.transformed import to_transformed_state
+from airship_gym.envs.airship_glide import AirshipGlideEnv
+from baselines import make_baseline
+
+SHORT = {"segment_duration": 5.0, "transition_time": 2.0}  # 20 steps per segment
+
+
+def _reward(e_xi_deg: float, e_V: float, tol: tuple[float, float], dev: float = 0.0,
+            action: tuple[float, ...] = (0.0, 0.0), dt: float = 0.25) -> float:
+    return metrics.glide_step_reward(e_xi_deg, e_V, dev, action, dt, *tol)
+
+
+# ---------------------------------------------------------------------- action scale
+def test_action_scale_maps_plus_minus_one_and_saturates_at_the_bounds():
+    env = AirshipGlideEnv(action_scale=(0.2, 2.0), max_ballast_acceleration=0.1)
+    np.testing.assert_allclose(env.action_to_control([1.0, -0.5]), [0.1, -1.0])
+    np.testing.assert_allclose(env.action_to_control([0.25, 2.0]), [0.05, 2.0])
+    np.testing.assert_allclose(env.control_to_action([0.05, 1.0]), [0.25, 0.5])
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1.0, -0.5], np.float32))
+    assert info["control"] == pytest.approx((0.1, -1.0))  # saturated at 0.1 m/s^2
+    # the default is today's map: a * bounds
+    default = AirshipGlideEnv()
+    assert default.action_scales == default.control_bounds == (5.0, 50.0)
+    np.testing.assert_array_equal(default.action_to_control([0.3, -1.0]), [1.5, -50.0])
+    force = AirshipGlideEnv(action_mode="force", action_scale=(50.0, 50.0, 2.0))
+    np.testing.assert_allclose(force.action_to_control([1.0, -1.0, 0.5]), [50.0, -50.0, 1.0])
+
+
+def test_baselines_command_the_same_through_an_action_scale():
+    """The pd baseline's commands (<= 2.9 m/s^2, 25 kg/s^2 on the paper's path) fit inside a
+    scale of (3, 30): the same commands, up to the round-off of the map."""
+    def controls(**kw):
+        env = AirshipGlideEnv(**SHORT, **kw)
+        policy = make_baseline("pd", env)
+        obs, info = env.reset(seed=0)
+        state, out = policy.start_state(info), []
+        for _ in range(60):
+            a, state = policy.predict(obs, state)
+            obs, _, terminated, _truncated, info = env.step(a)
+            out.append(info["control"])
+            assert not terminated
+        return np.array(out)
+
+    np.testing.assert_allclose(controls(action_scale=(3.0, 30.0)), controls(), rtol=1e-5,
+                               atol=1e-9)
+
+
+# ---------------------------------------------------------------------- reward kernels
+def test_reward_kernels_keep_pulling_below_the_target():
+    tol = (1.0, 0.05)
+    # glide angle: between 0.2 and 0.4 deg the linear cost moves by 0.02 / s, the kernel
+    # by ~0.15 / s
+    linear = _reward(0.2, 0.0, (0.0, 0.0)) - _reward(0.4, 0.0, (0.0, 0.0))
+    kernel = _reward(0.2, 0.0, tol) - _reward(0.4, 0.0, tol)
+    assert linear > 0 and kernel > 5 * linear
+    # airspeed: between 0.01 and 0.02 m/s
+    linear = _reward(0.0, 0.01, (0.0, 0.0)) - _reward(0.0, 0.02, (0.0, 0.0))
+    kernel = _reward(0.0, 0.01, tol) - _reward(0.0, 0.02, tol)
+    assert linear > 0 and kernel > 3 * linear
+    # the kernels' values: dt * (exp(-|e_xi| / tol) + exp(-|e_V| / tol) - linear cost)
+    want = 0.25 * (math.exp(-0.5) + math.exp(-0.4) - (0.05 + 0.1 + 0.1 + 0.01 * 0.25))
+    assert _reward(0.5, -0.02, tol, dev=2.0, action=(0.5, 0.0)) == pytest.approx(want)
+    # tolerance 0 drops the kernel: today's linear reward, bit for bit
+    assert _reward(0.5, -0.02, (0.0, 0.0), dev=2.0) == -0.25 * (0.05 + 0.1 + 0.1)
+
+
+def test_ending_early_still_never_pays():
+    """Every step's reward is >= the worst cost rate (the kernels are >= 0), so the
+    termination penalty (the worst rate for the time left in the episode) makes a lost
+    episode's return <= that of any flight to the episode's end."""
+    rng = np.random.default_rng(0)
+    rate = metrics.glide_loss_cost_rate(2)
+    for _ in range(500):
+        e, v, d = rng.normal(0, 20), rng.normal(0, 1), rng.normal(0, 50)
+        a = tuple(rng.uniform(-1, 1, 2))
+        tol = (rng.uniform(0, 3), rng.uniform(0, 0.2))
+        assert -0.25 * rate <= _reward(e, v, tol, d, a) <= 0.25 * 2.0
+    # in the env: the lost step pays the worst rate for the time left in *its* episode
+    env = AirshipGlideEnv(**SHORT, start_segment_range=(1, 1), episode_duration=12.5,
+                          reward_angle_tolerance_deg=1.0, reward_speed_tolerance=0.05)
+    env.reset(seed=0)
+    for _ in range(50):
+        a = np.array([1.0, 1.0], np.float32)
+        _, reward, terminated, _truncated, info = env.step(a)
+        if terminated:
+            break
+    assert terminated and not info["diverged"]
+    step = metrics.glide_step_reward(info["glide_angle_error_deg"], info["airspeed_error"],
+                                     info["path_deviation"], (1.0, 1.0), 0.25, 1.0, 0.05)
+    time_left = 5.0 + 12.5 - info["time"]
+    assert time_left > 0
+    assert reward == pytest.approx(step - time_left * rate)
+
+
+# ---------------------------------------------------------------------- random starts
+def test_a_start_segment_starts_at_its_switch_in_the_previous_equilibrium():
+    env = AirshipGlideEnv(**SHORT, start_segment_range=(0, 3), episode_duration=7.5,
+                          wind_speed=0.0)
+    seen = set()
+    for seed in range(40):
+        obs, info = env.reset(seed=seed)
+        k = info["segment"]
+        seen.add(k)
+        segs = env.schedule.segments
+        assert info["time"] == k * 5.0 == segs[k].start_time
+        prev = segs[max(k - 1, 0)]
+        x = prev.equilibrium.to_state(env.params)
+        x[9:11] = segs[k].start_position
+        np.testing.assert_allclose(info["state"], to_transformed_state(x, env.params),
+                                   rtol=1e-12, atol=1e-12)
+        assert info["target_glide_angle_deg"] == segs[k].glide_angle_deg
+        # the errors to the new target: the previous equilibrium's
+        assert obs[20] == pytest.approx(prev.glide_angle_deg - segs[k].glide_angle_deg,
+                                        rel=1e-5, abs=1e-4)
+        assert obs[17] == pytest.approx((prev.r_y1 - segs[k].r_y1) / env.ballast_travel,
+                                        rel=1e-5, abs=1e-6)
+        n = 0
+        truncated = False
+        while not truncated:
+            _, _, terminated, truncated, info = env.step(np.zeros(2, np.float32))
+            assert not terminated
+            n += 1
+        assert n == (30 if k < 3 else 20)  # 7.5 s, or the schedule's end
+        assert info["time"] == pytest.approx(min(k * 5.0 + 7.5, 20.0))
+    assert seen == {0, 1, 2, 3}
+
+
+def test_a_later_start_is_the_situation_a_whole_episode_meets_there():
+    """From the whole episode's state at the first switch, an episode that starts at
+    segment 1 observes, steps and is rewarded bit for bit as the whole episode does."""
+    kw = {**SHORT, "wind_speed": 0.5, "reward_angle_tolerance_deg": 1.0,
+          "reward_speed_tolerance": 0.05, "action_scale": (0.5, 5.0)}
+    whole = AirshipGlideEnv(**kw)
+    later = AirshipGlideEnv(**kw, start_segment_range=(1, 1), episode_duration=10.0)
+    rng = np.random.default_rng(1)
+    actions = rng.uniform(-0.2, 0.2, (40, 2)).astype(np.float32)
+    obs, info = whole.reset(seed=0)
+    for a in actions[:20]:
+        obs, _, _, _, info = whole.step(a)
+    obs_l, info_l = later.reset(seed=0, options={"state": info["state"]})
+    np.testing.assert_array_equal(obs_l, obs)
+    assert info_l["time"] == info["time"] == 5.0 and info_l["segment"] == info["segment"] == 1
+    for a in actions[20:]:
+        o, r, _, _, i = whole.step(a)
+        o_l, r_l, _, _, i_l = later.step(a)
+        np.testing.assert_array_equal(o_l, o)
+        np.testing.assert_array_equal(i_l["state"], i["state"])
+        assert r_l == r and i_l["time"] == i["time"]
+
+
+@pytest.mark.parametrize("name", ["planned-transition", "pd"])
+def test_baselines_start_their_clock_at_a_later_start(name: str):
+    """The planned transition is a function of time: from a start at segment 2 with the
+    whole episode's state there, the baseline (started from the reset's info) acts as it
+    does in the whole episode."""
+    whole = AirshipGlideEnv(**SHORT)
+    later = AirshipGlideEnv(**SHORT, start_segment_range=(2, 2))
+    policy = make_baseline(name, whole)
+    obs, info = whole.reset(seed=0)
+    state = policy.start_state(info)
+    for _ in range(40):
+        a, state = policy.predict(obs, state)
+        obs, _, _, _, info = whole.step(a)
+    obs_l, info_l = later.reset(seed=0, options={"state": info["state"]})
+    state_l = policy.start_state(info_l)
+    assert state_l.step == state.step == 40
+    for _ in range(25):
+        a, state = policy.predict(obs, state)
+        a_l, state_l = policy.predict(obs_l, state_l)
+        np.testing.assert_array_equal(a_l, a)
+        obs, _, _, _, info = whole.step(a)
+        obs_l, _, _, _, info_l = later.step(a_l)
+        np.testing.assert_array_equal(info_l["state"], info["state"])
+
+
+def test_the_default_start_is_todays():
+    env = AirshipGlideEnv(start_segment_range=(0, 0))
+    obs, info = env.reset(seed=0)
+    obs_d, info_d = AirshipGlideEnv().reset(seed=0)
+    np.testing.assert_array_equal(obs, obs_d)
+    np.testing.assert_array_equal(info["state"], info_d["state"])
+    assert info["time"] == 0.0
+
+
+# ---------------------------------------------------------------------- validation
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"action_scale": (1.0,)}, "action_scale"),
+    ({"action_scale": (1.0, 0.0)}, "action_scale[1]"),
+    ({"action_mode": "force", "action_scale": (1.0, 1.0)}, "action_scale"),
+    ({"reward_angle_tolerance_deg": -1.0}, "reward_angle_tolerance_deg"),
+    ({"reward_speed_tolerance": float("nan")}, "reward_speed_tolerance"),
+    ({"start_segment_range": (0, 4)}, "start_segment_range"),
+    ({"start_segment_range": (2, 1)}, "start_segment_range"),
+    ({"start_segment_range": (0.5, 1)}, "start_segment_range"),
+    ({"start_segment_range": 1}, "start_segment_range"),
+    ({"episode_duration": 0.0}, "episode_duration"),
+    ({"episode_duration": 0.1}, "episode_duration"),
+])
+def test_invalid_task_arguments_name_the_field(kwargs: dict, field: str):
+    with pytest.raises(ValueError, match=field.replace("[", r"\[").replace("]", r"\]")):
+        AirshipGlideEnv(**kwargs)
