@@ -206,13 +206,23 @@ def glide_step_reward(
 
 
 @jit(inline=True)
-def glide_termination_penalty(time_left: float, action_dim: int) -> float:
+def glide_trim_cost(ballast_error: float, balloonet_error: float) -> float:
+    """The trim cost rate ``min(|e_r|, 1) + min(|e_m|, 1)`` of the ballast and balloonet
+    distances to the segment's equilibrium (``(r_y1 - r_y1e) / ballast_travel``,
+    ``(m_q - m_qe) / m_half``, observations 17-18): the reward's optional dense term (weight
+    ``reward_trim_weight`` of the glide env), at most 2 per second."""
+    return min(abs(ballast_error), 1.0) + min(abs(balloonet_error), 1.0)
+
+
+@jit(inline=True)
+def glide_termination_penalty(time_left: float, action_dim: int, trim_weight: float) -> float:
     """Reward charged once when the airship leaves its envelope: the worst cost for the time left.
 
-    Each step costs at most :func:`glide_loss_cost_rate` per second, so with this penalty
-    ending an episode early is never better than flying on, however badly.
+    Each step costs at most :func:`glide_loss_cost_rate` per second, plus ``2 trim_weight``
+    for the weighted :func:`glide_trim_cost`, so with this penalty ending an episode early is
+    never better than flying on, however badly.
     """
-    return termination_penalty(time_left, glide_loss_cost_rate(action_dim))
+    return termination_penalty(time_left, glide_loss_cost_rate(action_dim) + 2.0 * trim_weight)
 
 
 def segment_end_errors(

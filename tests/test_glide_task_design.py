@@ -96,21 +96,26 @@ def test_ending_early_still_never_pays():
         a = tuple(rng.uniform(-1, 1, 2))
         tol = (rng.uniform(0, 3), rng.uniform(0, 0.2))
         assert -0.25 * rate <= _reward(e, v, tol, d, a) <= 0.25 * 2.0
-    # in the env: the lost step pays the worst rate for the time left in *its* episode
-    env = AirshipGlideEnv(**SHORT, start_segment_range=(1, 1), episode_duration=12.5,
-                          reward_angle_tolerance_deg=1.0, reward_speed_tolerance=0.05)
-    env.reset(seed=0)
-    for _ in range(50):
-        a = np.array([1.0, 1.0], np.float32)
-        _, reward, terminated, _truncated, info = env.step(a)
-        if terminated:
-            break
-    assert terminated and not info["diverged"]
-    step = metrics.glide_step_reward(info["glide_angle_error_deg"], info["airspeed_error"],
-                                     info["path_deviation"], (1.0, 1.0), 0.25, 1.0, 0.05)
-    time_left = 5.0 + 12.5 - info["time"]
-    assert time_left > 0
-    assert reward == pytest.approx(step - time_left * rate)
+    assert 0.0 <= metrics.glide_trim_cost(-3.0, 0.4) == 1.4 <= 2.0
+    # in the env: the lost step pays the worst rate (the trim term's included) for the time
+    # left in *its* episode
+    for trim in (0.0, 0.5):
+        env = AirshipGlideEnv(**SHORT, start_segment_range=(1, 1), episode_duration=12.5,
+                              reward_angle_tolerance_deg=1.0, reward_speed_tolerance=0.05,
+                              reward_trim_weight=trim)
+        env.reset(seed=0)
+        for _ in range(50):
+            a = np.array([1.0, 1.0], np.float32)
+            obs, reward, terminated, _truncated, info = env.step(a)
+            if terminated:
+                break
+        assert terminated and not info["diverged"]
+        step = metrics.glide_step_reward(info["glide_angle_error_deg"], info["airspeed_error"],
+                                         info["path_deviation"], (1.0, 1.0), 0.25, 1.0, 0.05)
+        step -= 0.25 * trim * metrics.glide_trim_cost(obs[17], obs[18])
+        time_left = 5.0 + 12.5 - info["time"]
+        assert time_left > 0
+        assert reward == pytest.approx(step - time_left * (rate + 2 * trim), rel=1e-6)
 
 
 # ---------------------------------------------------------------------- random starts
@@ -210,6 +215,7 @@ def test_the_default_start_is_todays():
     ({"action_mode": "force", "action_scale": (1.0, 1.0)}, "action_scale"),
     ({"reward_angle_tolerance_deg": -1.0}, "reward_angle_tolerance_deg"),
     ({"reward_speed_tolerance": float("nan")}, "reward_speed_tolerance"),
+    ({"reward_trim_weight": -0.1}, "reward_trim_weight"),
     ({"start_segment_range": (0, 4)}, "start_segment_range"),
     ({"start_segment_range": (2, 1)}, "start_segment_range"),
     ({"start_segment_range": (0.5, 1)}, "start_segment_range"),

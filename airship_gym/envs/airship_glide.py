@@ -169,9 +169,14 @@ class AirshipGlideEnv(AirshipPathEnv):
     distance to the desired inertial path, plus ``dt * (exp(-|e_xi| / reward_angle_tolerance_deg)
     + exp(-|e_V| / reward_speed_tolerance))``, kernels that keep pulling below the target's
     1 deg and 0.05 m/s where the linear terms are flat (a tolerance of 0, the default, drops
-    its kernel). On termination :func:`airship_gym.metrics.glide_termination_penalty` charges
-    the worst per-second cost for the time left in the episode, so ending early never pays
-    (the kernels are >= 0).
+    its kernel), minus ``dt * reward_trim_weight * (min(|o17|, 1) + min(|o18|, 1))``
+    (:func:`airship_gym.metrics.glide_trim_cost`: the ballast and balloonet distances to the
+    segment's equilibrium, observations 17-18; the glide angle and above all the airspeed
+    follow the masses slowly, ~37 s, and the linear glide-angle term is flat beyond 10 deg,
+    so this dense term says at once which way a transition goes; 0, the default: off). On
+    termination :func:`airship_gym.metrics.glide_termination_penalty` charges the worst
+    per-second cost (the trim term's included) for the time left in the episode, so ending
+    early never pays (the kernels are >= 0).
 
     ## Starting State
 
@@ -238,6 +243,7 @@ class AirshipGlideEnv(AirshipPathEnv):
     | ``action_scale``             | k floats > 0| None           | command at a = +-1 (5)   |
     | ``reward_angle_tolerance_deg``| float >= 0 | 0.0            | xi kernel [deg], 0: off  |
     | ``reward_speed_tolerance``   | float >= 0  | 0.0            | V kernel [m/s], 0: off   |
+    | ``reward_trim_weight``       | float >= 0  | 0.0            | trim cost weight, 0: off |
     | ``start_segment_range``      | (low, high) | None           | random start segment     |
     | ``episode_duration``         | float       | None           | [s], None: to the end    |
     | ``params``                   | params/dict | Table 1        | or overrides of Table 1  |
@@ -268,7 +274,8 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     * v0 (changed in place, unreleased): the task for learning (issue 13): ``action_scale``
       (the command of a = +-1, saturated at the bounds), the reward kernels
-      ``reward_angle_tolerance_deg`` / ``reward_speed_tolerance``, random episode starts at
+      ``reward_angle_tolerance_deg`` / ``reward_speed_tolerance`` and the trim cost
+      ``reward_trim_weight``, random episode starts at
       segment switches (``start_segment_range``, ``episode_duration``; ``info["time"]`` on
       the schedule's clock), observations 20-21 (the glide-angle and airspeed errors, was
       ``Box((20,))``). Initial version before that.
@@ -299,6 +306,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         action_scale: Sequence[float] | None = None,
         reward_angle_tolerance_deg: float = 0.0,
         reward_speed_tolerance: float = 0.0,
+        reward_trim_weight: float = 0.0,
         start_segment_range: Sequence[int] | None = None,
         episode_duration: float | None = None,
         params: AirshipParameters | dict | None = None,
@@ -337,7 +345,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         self.reward_tolerances = (
             check_nonnegative("reward_angle_tolerance_deg", reward_angle_tolerance_deg),
             check_nonnegative("reward_speed_tolerance", reward_speed_tolerance),
+            check_nonnegative("reward_trim_weight", reward_trim_weight),
         )
+        """The reward's ``(angle kernel, speed kernel, trim weight)`` (the task's step)."""
         self.wind = WindModel(**self._wind_arguments(wind_speed, wind_angle_deg,
                                                      gust_intensity, gust_length_scale,
                                                      gust_kind))

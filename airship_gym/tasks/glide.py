@@ -43,7 +43,12 @@ from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.airship.parameters import TABLE1
 from airship_gym.elementwise import obs_entry
 from airship_gym.jit import jit
-from airship_gym.metrics import glide_loss_cost_rate, glide_step_reward, glide_termination_penalty
+from airship_gym.metrics import (
+    glide_loss_cost_rate,
+    glide_step_reward,
+    glide_termination_penalty,
+    glide_trim_cost,
+)
 
 OBS_DIM = 22
 SEGMENT_INFO_SIZE = 7
@@ -306,7 +311,8 @@ def step_row(
 ) -> tuple[Any, ...]:
     """One env's step from its clipped action ``act`` and inputs ``U`` to the absolute step
     count ``step`` (time ``step * dt`` on the schedule's clock; ``duration`` is the time the
-    episode ends at, ``tolerances`` the reward kernels' ``(angle [deg], speed [m/s])``);
+    episode ends at, ``tolerances`` the reward's ``(angle kernel [deg], speed kernel [m/s],
+    trim weight)``);
     ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its path,
     ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty`` (else its mean wind ``(W1,
     W3)``), ``(W1, W3)`` the inertial wind after the step (the observation's). RK4, observation,
@@ -339,12 +345,15 @@ def step_row(
     target_deg, target_speed = tables[3]
     reward = glide_step_reward(math.degrees(xi) - target_deg, V_a - target_speed, dev, act,
                                dt, tolerances[0], tolerances[1])
+    trim_weight = tolerances[2]
+    if trim_weight > 0.0:  # the masses' distance to the equilibrium (observations 17-18)
+        reward -= dt * trim_weight * glide_trim_cost(values[17], values[18])
     r1, _, mq, _, r3, _ = internal_motion(s, m_y, mdot_q)
     lost = not ok or left_envelope(s[0], r1, mq, r3, limits)
     if lost:
         if not ok:  # a diverged step costs the worst rate
-            reward = -dt * glide_loss_cost_rate(len(act))
-        reward += glide_termination_penalty(duration - step * dt, len(act))
+            reward = -dt * (glide_loss_cost_rate(len(act)) + 2.0 * trim_weight)
+        reward += glide_termination_penalty(duration - step * dt, len(act), trim_weight)
     return s, mdot_q, values, V_a, xi, dev, reward, lost, ok
 
 

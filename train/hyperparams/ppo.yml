@@ -71,26 +71,42 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   n_envs: 8
-  n_timesteps: !!float 1.2e6            # measured: residual on pd 2.5k steps/s (8 envs) -> ~8 min
+  n_timesteps: !!float 1.0e6
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
-  # train in the suite's `wind` condition (0.5 m/s), where the target is defined; the
-  # learning curve is scored there too (eval env = env_kwargs + eval_env_kwargs)
-  env_kwargs: {wind_speed: 0.5}
+  # The task as a learner sees it (the env manual):
+  # * train in the suite's `wind` condition (0.5 m/s), where the paper defines the target;
+  # * action_scale: a = +-1 is U_y1 = +-0.2 m/s^2, U_b = +-2 kg/s^2 (the baselines need
+  #   0.12-2.9 m/s^2, 1-25 kg/s^2 of the default +-5, +-50: the policy's resolution), still
+  #   saturated at the suites' bounds (policy_interface: scored with it);
+  # * exponential reward kernels at the target's own tolerances (1 deg, 0.05 m/s): the
+  #   reward keeps pulling below them where the linear terms are flat;
+  # * episodes of one segment (150 s, 600 steps) starting at a random switch (segment 0:
+  #   holding the first equilibrium), from the previous segment's equilibrium: every
+  #   episode is a transition, 4x as many per sample as the whole 600 s schedule.
+  env_kwargs:
+    wind_speed: 0.5
+    action_scale: [0.2, 2.0]
+    reward_angle_tolerance_deg: 1.0
+    reward_speed_tolerance: 0.05
+    start_segment_range: [0, 3]
+    episode_duration: 150.0
   callback:
     - train.callbacks.SharedMetricsZooCallback:
+        # learning curve = the suite's `wind` condition: the whole schedule from t = 0
+        eval_env_kwargs: {start_segment_range: null, episode_duration: null}
         eval_freq: 100000
-        eval_episodes: 1
-  n_steps: 1024                 # x 8 envs = 8192 samples (3.4 episodes of 2400 steps)
-  batch_size: 512
+        eval_episodes: 1            # wind is deterministic: one episode is the whole story
+  n_steps: 512                  # x 8 envs = 4096 samples per update (~7 episodes)
+  batch_size: 256
   n_epochs: 10
-  learning_rate: lin_1e-3
+  learning_rate: lin_5e-4
   gamma: 0.995                  # dt 0.25: horizon ~50 s, the slowest mode's ~37 s
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.5)"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
 
 airship_gym/Airship6DOF-v0:
   n_envs: 8

@@ -23,6 +23,9 @@ ppo:
     # errors grew from 0.04 deg to 1.8 deg: the reward's path-distance term trades glide angle
     # for path in wind. A smaller scale (0.05) bounds that trade -- untested next step.
     residual_scale: 0.2
+    # the baseline keeps the full input range (the plain recipe's action_scale would clip
+    # pd's commands: saturated at 0.2 m/s^2 it leaves the envelope in the last segment)
+    residual_env_kwargs: {action_scale: null}
 
 sac:
   default:
