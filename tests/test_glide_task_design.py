@@ -208,6 +208,35 @@ def test_the_default_start_is_todays():
     assert info["time"] == 0.0
 
 
+# ---------------------------------------------------------------------- wind speeds
+def test_a_wind_speed_range_draws_each_episodes_wind():
+    """Each episode flies in the wind of a fixed-wind env of the drawn speed, bit for bit."""
+    env = AirshipGlideEnv(**SHORT, wind_speed_range=(0.0, 0.6))
+    speeds = set()
+    actions = np.random.default_rng(2).uniform(-0.3, 0.3, (8, 2)).astype(np.float32)
+    for seed in range(6):
+        obs, _ = env.reset(seed=seed)
+        speed = env.wind.speed
+        assert 0.0 <= speed <= 0.6
+        speeds.add(speed)
+        fixed = AirshipGlideEnv(**SHORT, wind_speed=speed)
+        obs_f, _ = fixed.reset(seed=seed)
+        np.testing.assert_array_equal(obs, obs_f)
+        for a in actions:
+            o, r, _, _, _ = env.step(a)
+            o_f, r_f, _, _, _ = fixed.step(a)
+            np.testing.assert_array_equal(o, o_f)
+            assert r == r_f
+    assert len(speeds) == 6
+
+
+def test_the_vector_env_refuses_a_wind_speed_range():
+    from airship_gym.envs.airship_glide_vector import AirshipGlideVectorEnv
+
+    with pytest.raises(ValueError, match="wind_speed_range"):
+        AirshipGlideVectorEnv(2, wind_speed_range=(0.0, 0.5))
+
+
 # ---------------------------------------------------------------------- validation
 @pytest.mark.parametrize(("kwargs", "field"), [
     ({"action_scale": (1.0,)}, "action_scale"),
@@ -222,6 +251,8 @@ def test_the_default_start_is_todays():
     ({"start_segment_range": 1}, "start_segment_range"),
     ({"episode_duration": 0.0}, "episode_duration"),
     ({"episode_duration": 0.1}, "episode_duration"),
+    ({"wind_speed_range": (0.5, 0.1)}, "wind_speed_range"),
+    ({"wind_speed_range": (-0.1, 0.1)}, "wind_speed_range"),
 ])
 def test_invalid_task_arguments_name_the_field(kwargs: dict, field: str):
     with pytest.raises(ValueError, match=field.replace("[", r"\[").replace("]", r"\]")):

@@ -9,6 +9,7 @@ the rendering.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -50,6 +51,7 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
 )
 from airship_gym.validation import (
     check_choice,
+    check_interval_closed,
     check_nonnegative,
     check_positive,
     check_vector,
@@ -192,8 +194,12 @@ class AirshipGlideEnv(AirshipPathEnv):
     equilibrium (``k = 0``: the default start). ``episode_duration`` [s] shortens the episode
     (it ends at the schedule's end at the latest). ``info["time"]`` and the segment rule use
     the schedule's clock (absolute time); the gusts are stationary and drawn from the
-    episode's start. Baselines start their clock from the reset's ``info["time"]``
-    (:meth:`~baselines.glide_pd.GlideController.start_step`).
+    episode's start. ``wind_speed_range`` (training) draws each episode's mean wind speed
+    uniformly (first, from the seed; direction ``wind_angle_deg``), in place of
+    ``wind_speed``: a policy trained in one wind sees ground-relative velocities
+    (observations 2-3) it never saw in another (single env only: the vector env randomizes
+    ``wind_speed`` per sub-env, ``domain_randomization``). Baselines start their clock from
+    the reset's ``info["time"]`` (:meth:`~baselines.glide_pd.GlideController.start_step`).
 
     ## Episode End
 
@@ -246,6 +252,7 @@ class AirshipGlideEnv(AirshipPathEnv):
     | ``reward_trim_weight``       | float >= 0  | 0.0            | trim cost weight, 0: off |
     | ``start_segment_range``      | (low, high) | None           | random start segment     |
     | ``episode_duration``         | float       | None           | [s], None: to the end    |
+    | ``wind_speed_range``         | (low, high) | None           | random wind_speed [m/s]  |
     | ``params``                   | params/dict | Table 1        | or overrides of Table 1  |
     | ``render_mode``              | str or None | None           | "rgb_array"              |
 
@@ -277,8 +284,9 @@ class AirshipGlideEnv(AirshipPathEnv):
       ``reward_angle_tolerance_deg`` / ``reward_speed_tolerance`` and the trim cost
       ``reward_trim_weight``, random episode starts at
       segment switches (``start_segment_range``, ``episode_duration``; ``info["time"]`` on
-      the schedule's clock), observations 20-21 (the glide-angle and airspeed errors, was
-      ``Box((20,))``). Initial version before that.
+      the schedule's clock), per-episode wind speeds (``wind_speed_range``), observations
+      20-21 (the glide-angle and airspeed errors, was ``Box((20,))``). Initial version
+      before that.
     """
 
     def __init__(
@@ -309,6 +317,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         reward_trim_weight: float = 0.0,
         start_segment_range: Sequence[int] | None = None,
         episode_duration: float | None = None,
+        wind_speed_range: Sequence[float] | None = None,
         params: AirshipParameters | dict | None = None,
         render_mode: str | None = None,
     ) -> None:
@@ -352,11 +361,15 @@ class AirshipGlideEnv(AirshipPathEnv):
                                                      gust_intensity, gust_length_scale,
                                                      gust_kind))
         self.path = check_path(path)
-        self.schedule: GlideSchedule = build_glide_schedule(
-            self.path, self.airspeed, self.segment_duration, self.transition_time,
-            self.params, wind_velocity=self.wind.mean,
-        )
+        self.schedule: GlideSchedule = self._build_schedule()
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range)
+        self.wind_speed_range: tuple[float, float] | None = None
+        if wind_speed_range is not None:
+            low, high = check_interval_closed("wind_speed_range", wind_speed_range)
+            if low < 0.0:
+                raise ValueError(f"wind_speed_range must satisfy 0 <= low <= high, got "
+                                 f"{wind_speed_range!r}")
+            self.wind_speed_range = (low, high)
         self.start_segment_range = self._check_start_segments(start_segment_range)
         self.episode_duration: float | None = None
         if episode_duration is not None:
@@ -386,7 +399,8 @@ class AirshipGlideEnv(AirshipPathEnv):
         )
         self._legs = self.schedule.legs
         self._mean_wind_sample = (*self.wind.mean, 0.0, 0.0)
-        self._has_wind = self.wind.has_gusts or self.wind.speed > 0.0
+        self._has_wind = self.wind.has_gusts or self.wind.speed > 0.0 or (
+            self.wind_speed_range is not None and self.wind_speed_range[1] > 0.0)
         self._m_mid = 0.5 * sum(self.balloonet_mass_range)
         self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
         self._segment_info = tuple(
@@ -418,6 +432,29 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._flown: list[tuple[float, float]] = []
         self._figure = None
         self._check_start_trim()
+        if self.wind_speed_range is not None:  # the trims at both ends of the range
+            for v in self.wind_speed_range:
+                self._set_wind_speed(v)
+                self._check_start_trim()
+            self._set_wind_speed(self.wind.speed)
+
+    def _build_schedule(self) -> GlideSchedule:
+        """The glide schedule of the path in the mean wind (its inertial path)."""
+        return build_glide_schedule(
+            self.path, self.airspeed, self.segment_duration, self.transition_time,
+            self.params, wind_velocity=self.wind.mean,
+        )
+
+    def _set_wind_speed(self, speed: float) -> None:
+        """Fly the next episode in a mean wind of ``speed`` (``wind_speed_range``): the wind
+        model, the schedule's inertial path and the task tables (the targets are the
+        air-relative equilibria, the same in every wind)."""
+        self.wind = dataclasses.replace(self.wind, speed=float(speed))
+        self.schedule = self._build_schedule()
+        self._legs = self.schedule.legs
+        self._mean_wind_sample = (*self.wind.mean, 0.0, 0.0)
+        self._tables = task.task_tables([self])
+        self._start_states = {}
 
     def _check_start_trim(self) -> None:
         """Solve the start trims in the mean wind now (reset starts there: the first
@@ -542,6 +579,8 @@ class AirshipGlideEnv(AirshipPathEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        if self.wind_speed_range is not None:  # this episode's mean wind
+            self._set_wind_speed(self.np_random.uniform(*self.wind_speed_range))
         if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
             self.wind.reset(self.np_random)
         segment, self._base = self.draw_start(self.np_random)

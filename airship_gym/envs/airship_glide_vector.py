@@ -89,6 +89,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _build(self) -> None:
         """The sub-envs' conditions, spaces and state arrays."""
         n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
+        if shared.get("wind_speed_range") is not None:
+            raise ValueError("wind_speed_range is the single env's only: randomize wind_speed "
+                             "per sub-env with domain_randomization={'wind_speed': (low, high)}")
         # one validated single env per distinct condition: the single source of parameters
         template = AirshipGlideEnv(**shared)
         distinct: dict[str, AirshipGlideEnv] = {}

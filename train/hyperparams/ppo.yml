@@ -71,7 +71,7 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   n_envs: 8
-  n_timesteps: !!float 1.0e6
+  n_timesteps: !!float 5.0e5
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # The task as a learner sees it (the env manual):
@@ -81,6 +81,9 @@ airship_gym/AirshipGlide-v0:
   #   saturated at the suites' bounds (policy_interface: scored with it);
   # * exponential reward kernels at the target's own tolerances (1 deg, 0.05 m/s): the
   #   reward keeps pulling below them where the linear terms are flat;
+  # * the dense trim cost (the masses' distance to the segment's equilibrium): the glide
+  #   angle and airspeed follow the masses slowly (~37 s) and the linear glide-angle cost is
+  #   flat beyond 10 deg, so without it a 40-60 deg transition starts with no signal;
   # * episodes of one segment (150 s, 600 steps) starting at a random switch (segment 0:
   #   holding the first equilibrium), from the previous segment's equilibrium: every
   #   episode is a transition, 4x as many per sample as the whole 600 s schedule.
@@ -89,6 +92,7 @@ airship_gym/AirshipGlide-v0:
     action_scale: [0.2, 2.0]
     reward_angle_tolerance_deg: 1.0
     reward_speed_tolerance: 0.05
+    reward_trim_weight: 1.0
     start_segment_range: [0, 3]
     episode_duration: 150.0
   callback:
@@ -100,8 +104,8 @@ airship_gym/AirshipGlide-v0:
   n_steps: 512                  # x 8 envs = 4096 samples per update (~7 episodes)
   batch_size: 256
   n_epochs: 10
-  learning_rate: lin_5e-4
-  gamma: 0.995                  # dt 0.25: horizon ~50 s, the slowest mode's ~37 s
+  learning_rate: lin_1e-3
+  gamma: 0.99                   # dt 0.25: horizon ~25 s; the trim cost is immediate
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
@@ -114,7 +118,9 @@ airship_gym/Airship6DOF-v0:
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # the glide block's settings on the 6-DOF env (same control period 0.25 s, same glide
-  # schedule, plus heading changes); trained and scored in the suite's `wind` condition
+  # schedule, plus heading changes); trained and scored in the suite's `wind` condition.
+  # The glide block's task arguments (action_scale, reward kernels and trim cost, random
+  # start segments) are the glide env's only: the 6-DOF env does not take them (yet).
   env_kwargs: {wind_speed: 0.5}
   callback:
     - train.callbacks.SharedMetricsZooCallback:
