@@ -47,7 +47,7 @@ for _record in (
         suite="airship_gym.suites:glide_suite", suite_durations=(60.0, 5.0),
         headline=("rms_glide_angle_error_deg", True), baselines=_GLIDE_BASELINES,
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
-        policy_interface=("action_scale",),
+        policy_interface=("action_scale", "dt", "substeps"),
         speed_targets={"single_env": 0.6, "vector_env 4096": 0.15, "ppo": 0.9},
     ),
     EnvRecord(

@@ -208,6 +208,27 @@ def test_the_default_start_is_todays():
     assert info["time"] == 0.0
 
 
+# ---------------------------------------------------------------------- control period
+def test_dt_with_substeps_is_a_control_period_over_the_suites_plant_step():
+    """dt = 1 with 4 substeps: the action held over four RK4 steps of 0.25 s, the states of
+    the suites' plant at every second, bit for bit (the policy interface keeps dt and
+    substeps)."""
+    from airship_gym.registry import env_record
+
+    assert {"dt", "substeps"} <= set(env_record("airship_gym/AirshipGlide-v0").policy_interface)
+    kw = {**SHORT, "wind_speed": 0.5, "start_segment_range": (2, 2)}
+    held, fine = AirshipGlideEnv(dt=1.0, substeps=4, **kw), AirshipGlideEnv(**kw)
+    _, info_h = held.reset(seed=0)
+    _, info_f = fine.reset(seed=0)
+    assert info_h["time"] == info_f["time"] == 10.0
+    for a in np.random.default_rng(3).uniform(-0.02, 0.02, (8, 2)).astype(np.float32):
+        _, _, _, _, info_h = held.step(a)
+        for _ in range(4):
+            _, _, _, _, info_f = fine.step(a)
+        np.testing.assert_array_equal(info_h["state"], info_f["state"])
+        assert info_h["time"] == info_f["time"] and info_h["segment"] == info_f["segment"]
+
+
 # ---------------------------------------------------------------------- wind speeds
 def test_a_wind_speed_range_draws_each_episodes_wind():
     """Each episode flies in the wind of a fixed-wind env of the drawn speed, bit for bit."""

@@ -61,10 +61,13 @@ from airship_gym.wind import WindModel, body_wind
 ACTION_MODES = ("acceleration", "force")
 State = Sequence[float]
 
-POLICY_INTERFACE = ("action_scale",)
-"""Arguments that define what a policy's action means: a learned policy is scored with the
-values it was trained with (:func:`airship_gym.comparison.policy_env_kwargs`), whatever the
-suite's condition (whose actuator bounds still saturate the command)."""
+POLICY_INTERFACE = ("action_scale", "dt", "substeps")
+"""Arguments that define what a policy's action means and how often it acts: a learned
+policy is scored with the values it was trained with
+(:func:`airship_gym.comparison.policy_env_kwargs`), whatever the suite's condition (whose
+actuator bounds still saturate the command). ``dt = n * 0.25`` with ``substeps = n`` is a
+control period of ``dt`` over the suites' plant step 0.25 s (the same RK4 steps, the input
+held); the segment-end metrics are then sampled at the same instants (multiples of dt)."""
 
 
 def glide_angle_trajectory(
@@ -235,7 +238,7 @@ class AirshipGlideEnv(AirshipPathEnv):
     | ``gust_intensity``           | float       | 0.0            | gust sigma [m/s], 0: off |
     | ``gust_length_scale``        | float       | 50.0           | gust length L [m]        |
     | ``gust_kind``                | str         | "dryden"       | or "one-minus-cosine"    |
-    | ``dt``                       | float       | 0.25           | control period [s]       |
+    | ``dt``                       | float       | 0.25           | control period [s] (6)   |
     | ``substeps``                 | int         | 1              | RK4 steps per period     |
     | ``action_mode``              | str         | "acceleration" | or "force"               |
     | ``max_ballast_acceleration`` | float       | 5.0            | U_y1 bound [m/s^2] (4)   |
@@ -267,7 +270,10 @@ class AirshipGlideEnv(AirshipPathEnv):
     |w| = 0.1 the pd baseline overshoots to theta ~ 67 deg and |r_y1| ~ 3.3 m and leaves the
     default envelope in the third segment (``ballast_travel=4, max_abs_theta_deg=89``
     completes it). (5) None: the bounds (4); a learned policy is scored with the value it
-    was trained with (:data:`POLICY_INTERFACE`).
+    was trained with (:data:`POLICY_INTERFACE`). (6) with ``substeps`` in the policy
+    interface: ``dt = 1.0, substeps = 4`` holds the action for 1 s over the suites' RK4 step
+    of 0.25 s (the segment ends are multiples of 1 s; the rms metrics are then sampled
+    every 1 s instead of every 0.25 s).
 
     ## Vectorized environment
 

@@ -71,11 +71,12 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   n_envs: 8
-  n_timesteps: !!float 5.0e5
+  n_timesteps: !!float 3.0e5
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # The task as a learner sees it (the env manual):
-  # * train in the suite's `wind` condition (0.5 m/s), where the paper defines the target;
+  # * each episode in a mean wind of 0 to 0.5 m/s (the suite's `nominal` and `wind`): a
+  #   policy trained in one wind sees ground-relative velocities it never saw in the other;
   # * action_scale: a = +-1 is U_y1 = +-0.2 m/s^2, U_b = +-2 kg/s^2 (the baselines need
   #   0.12-2.9 m/s^2, 1-25 kg/s^2 of the default +-5, +-50: the policy's resolution), still
   #   saturated at the suites' bounds (policy_interface: scored with it);
@@ -87,30 +88,40 @@ airship_gym/AirshipGlide-v0:
   # * episodes of one segment (150 s, 600 steps) starting at a random switch (segment 0:
   #   holding the first equilibrium), from the previous segment's equilibrium: every
   #   episode is a transition, 4x as many per sample as the whole 600 s schedule.
+  # * a control period of 1 s over the suites' plant step 0.25 s (dt 1, 4 RK4 substeps of
+  #   0.25 s: the same plant; policy_interface: scored with it): each action moves the
+  #   masses 4x as far, 150 decisions per episode instead of 600.
   env_kwargs:
     wind_speed: 0.5
+    dt: 1.0
+    substeps: 4
     action_scale: [0.2, 2.0]
     reward_angle_tolerance_deg: 1.0
     reward_speed_tolerance: 0.05
     reward_trim_weight: 1.0
     start_segment_range: [0, 3]
     episode_duration: 150.0
+    wind_speed_range: [0.0, 0.5]
   callback:
     - train.callbacks.SharedMetricsZooCallback:
         # learning curve = the suite's `wind` condition: the whole schedule from t = 0
-        eval_env_kwargs: {start_segment_range: null, episode_duration: null}
+        eval_env_kwargs: {start_segment_range: null, episode_duration: null,
+                          wind_speed_range: null}
         eval_freq: 100000
         eval_episodes: 1            # wind is deterministic: one episode is the whole story
-  n_steps: 512                  # x 8 envs = 4096 samples per update (~7 episodes)
+  n_steps: 256                  # x 8 envs = 2048 samples per update (~14 episodes)
   batch_size: 256
   n_epochs: 10
   learning_rate: lin_1e-3
-  gamma: 0.99                   # dt 0.25: horizon ~25 s; the trim cost is immediate
+  gamma: 0.96                   # control period 1 s: horizon ~25 s; the trim cost is immediate
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+  # exploration std e^-1.5 = 0.22 of the scale held 1 s: wider noise random-walks the
+  # masses out of the envelope (measured at log_std_init -1 and dt 0.25: most early
+  # episodes lost)
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.5)"
 
 airship_gym/Airship6DOF-v0:
   n_envs: 8
