@@ -8,7 +8,7 @@
 # checkpoint cadence and the residual options of `--residual-on` are in run.yml.
 # Budgets are for the 2-core benchmark machine: ~10 min wall per PPO run, 1 torch thread.
 # Status: tuned in short runs (docs/benchmarks.md, "Tuning notes"): PVTOL block measured,
-# AirshipGlide block partly (residual on pd only).
+# AirshipGlide block measured (plain PPO meets the segment-end target on nominal and wind).
 
 default:
   n_envs: 8
@@ -71,7 +71,9 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   n_envs: 8
-  n_timesteps: !!float 3.0e5
+  n_timesteps: !!float 3.0e5            # measured (seed 0): 256 s wall beside other runs;
+  # every segment end within 0.28 deg / 0.027 m/s on the suite's nominal and wind (target
+  # 1 deg / 0.05 m/s), already met in wind at 100k
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # The task as a learner sees it (the env manual):
