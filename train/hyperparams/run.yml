@@ -24,8 +24,10 @@ ppo:
     # for path in wind. A smaller scale (0.05) bounds that trade -- untested next step.
     residual_scale: 0.2
     # the baseline keeps the full input range (the plain recipe's action_scale would clip
-    # pd's commands: saturated at 0.2 m/s^2 it leaves the envelope in the last segment)
-    residual_env_kwargs: {action_scale: null}
+    # pd's commands: saturated at 0.2 m/s^2 it leaves the envelope in the last segment) and
+    # its design rate (the plain recipe's 1 s control period is untested with pd); the
+    # residual with the plain recipe's other task arguments is untested
+    residual_env_kwargs: {action_scale: null, dt: 0.25, substeps: 1}
 
 sac:
   default:
