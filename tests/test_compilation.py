@@ -70,8 +70,9 @@ def test_cache_is_invalidated_by_an_edit_of_a_callee_in_another_file(tmp_path: P
     metrics = package / "airship_gym" / "metrics.py"
     source = metrics.read_text()
     edited = source.replace(
-        "return -dt * (distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2))",
-        "return -2.0 * dt * (distance + PVTOL_EFFORT_WEIGHT * (a1 * a1 + a2 * a2))")
+        "return dt * (np.exp(-distance / tolerance) - cost)",
+        "return 2.0 * dt * (np.exp(-distance / tolerance) - cost)").replace(
+        "return -dt * cost", "return -2.0 * dt * cost")
     assert edited != source
     metrics.write_text(edited)
     changed, log = _rollout("airship_gym/PVTOLTrack-v0", path=package, **cache)

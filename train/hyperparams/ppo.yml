@@ -8,7 +8,7 @@
 # checkpoint cadence and the residual options of `--residual-on` are in run.yml.
 # Budgets are for the 2-core benchmark machine: ~10 min wall per PPO run, 1 torch thread.
 # Status: tuned in short runs (docs/benchmarks.md, "Tuning notes"): PVTOL block measured,
-# AirshipGlide block partly (residual on pd only).
+# AirshipGlide block measured (plain PPO meets the segment-end target on nominal and wind).
 
 default:
   n_envs: 8
@@ -71,25 +71,58 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   n_envs: 8
-  n_timesteps: !!float 1.2e6            # measured: residual on pd 2.5k steps/s (8 envs) -> ~8 min
+  n_timesteps: !!float 3.0e5            # measured (seed 0): 256 s wall beside other runs;
+  # every segment end within 0.28 deg / 0.027 m/s on the suite's nominal and wind (target
+  # 1 deg / 0.05 m/s), already met in wind at 100k
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
-  # train in the suite's `wind` condition (0.5 m/s), where the target is defined; the
-  # learning curve is scored there too (eval env = env_kwargs + eval_env_kwargs)
-  env_kwargs: {wind_speed: 0.5}
+  # The task as a learner sees it (the env manual):
+  # * each episode in a mean wind of 0 to 0.5 m/s (the suite's `nominal` and `wind`): a
+  #   policy trained in one wind sees ground-relative velocities it never saw in the other;
+  # * action_scale: a = +-1 is U_y1 = +-0.2 m/s^2, U_b = +-2 kg/s^2 (the baselines need
+  #   0.12-2.9 m/s^2, 1-25 kg/s^2 of the default +-5, +-50: the policy's resolution), still
+  #   saturated at the suites' bounds (policy_interface: scored with it);
+  # * exponential reward kernels at the target's own tolerances (1 deg, 0.05 m/s): the
+  #   reward keeps pulling below them where the linear terms are flat;
+  # * the dense trim cost (the masses' distance to the segment's equilibrium): the glide
+  #   angle and airspeed follow the masses slowly (~37 s) and the linear glide-angle cost is
+  #   flat beyond 10 deg, so without it a 40-60 deg transition starts with no signal;
+  # * episodes of one segment (150 s, 600 steps) starting at a random switch (segment 0:
+  #   holding the first equilibrium), from the previous segment's equilibrium: every
+  #   episode is a transition, 4x as many per sample as the whole 600 s schedule.
+  # * a control period of 1 s over the suites' plant step 0.25 s (dt 1, 4 RK4 substeps of
+  #   0.25 s: the same plant; policy_interface: scored with it): each action moves the
+  #   masses 4x as far, 150 decisions per episode instead of 600.
+  env_kwargs:
+    wind_speed: 0.5
+    dt: 1.0
+    substeps: 4
+    action_scale: [0.2, 2.0]
+    reward_angle_tolerance_deg: 1.0
+    reward_speed_tolerance: 0.05
+    reward_trim_weight: 1.0
+    start_segment_range: [0, 3]
+    episode_duration: 150.0
+    wind_speed_range: [0.0, 0.5]
   callback:
     - train.callbacks.SharedMetricsZooCallback:
+        # learning curve = the suite's `wind` condition: the whole schedule from t = 0
+        eval_env_kwargs: {start_segment_range: null, episode_duration: null,
+                          wind_speed_range: null}
         eval_freq: 100000
-        eval_episodes: 1
-  n_steps: 1024                 # x 8 envs = 8192 samples (3.4 episodes of 2400 steps)
-  batch_size: 512
+        eval_episodes: 1            # wind is deterministic: one episode is the whole story
+  n_steps: 256                  # x 8 envs = 2048 samples per update (~14 episodes)
+  batch_size: 256
   n_epochs: 10
   learning_rate: lin_1e-3
-  gamma: 0.995                  # dt 0.25: horizon ~50 s, the slowest mode's ~37 s
+  gamma: 0.96                   # control period 1 s: horizon ~25 s; the trim cost is immediate
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
+  # exploration std e^-1.5 = 0.22 of the scale held 1 s: wider noise random-walks the
+  # masses out of the envelope (measured at log_std_init -1 and dt 0.25: most early
+  # episodes lost)
   policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.5)"
 
 airship_gym/Airship6DOF-v0:
@@ -98,7 +131,9 @@ airship_gym/Airship6DOF-v0:
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # the glide block's settings on the 6-DOF env (same control period 0.25 s, same glide
-  # schedule, plus heading changes); trained and scored in the suite's `wind` condition
+  # schedule, plus heading changes); trained and scored in the suite's `wind` condition.
+  # The glide block's task arguments (action_scale, reward kernels and trim cost, random
+  # start segments) are the glide env's only: the 6-DOF env does not take them (yet).
   env_kwargs: {wind_speed: 0.5}
   callback:
     - train.callbacks.SharedMetricsZooCallback:
