@@ -31,6 +31,10 @@ DEMO_KEYS = {
         "max_path_deviation", "max_abs_action", "episode_return", "diverged",
     ],
 }
+NOT_IN_DEMO = ("mpc", "linear-mpc")
+"""Baselines the demo leaves out: one solve per control step makes a PVTOL episode take
+minutes (`airship-gym compare --baselines mpc linear-mpc` scores them, docs/benchmarks.md)."""
+
 QUICK_ENV_KWARGS = {PVTOL_ID: {"episode_duration": 2.0}, GLIDE_ID: {"segment_duration": 5.0,
                                                              "transition_time": 2.0}}
 
@@ -65,7 +69,7 @@ def baseline_report(quick: bool, show: bool) -> dict[str, dict[str, Any]]:
             continue
         kwargs = QUICK_ENV_KWARGS[env_id] if quick else {}
         rows = []
-        for name in baseline_names(env_id):
+        for name in [n for n in baseline_names(env_id) if n not in NOT_IN_DEMO]:
             res = evaluate(env_id, lambda env, n=name: make_baseline(n, env), env_kwargs=kwargs)
             report.setdefault(env_id, {})[name] = res["mean"]
             rows.append([name, *[res["mean"].get(k) for k in keys]])
@@ -110,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
             print("demo: training interrupted; rerun to resume it", file=sys.stderr)
             return int(summary["exit_code"])
         suite_name = "smoke" if args.quick else "demo"
-        specs = [PolicySpec.baseline(n) for n in baseline_names(PVTOL_ID)]
+        specs = [PolicySpec.baseline(n) for n in baseline_names(PVTOL_ID)
+                 if n not in NOT_IN_DEMO]
         specs.append(PolicySpec.model(f"ppo={out / 'ppo-pvtol'}"))
         result = compare(PVTOL_ID, specs, suites.suite(PVTOL_ID, suite_name),
                          progress=not args.json, suite_name=suite_name)
