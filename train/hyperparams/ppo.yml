@@ -65,6 +65,7 @@ airship_gym/PVTOLTrack-v0:
   gamma: 0.98                   # control period 0.05: horizon ~2.5 s, beyond the zero dynamics' 0.7 s
   gae_lambda: 0.95
   clip_range: 0.2
+  target_kl: 0.015              # seed 0 without it: 0.026 at 650k, then lost from 700k on; with it 0.011 at 1M
   ent_coef: 0.0
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[128, 128], activation_fn=nn.Tanh, log_std_init=-1.0)"
