@@ -65,7 +65,8 @@ airship_gym/PVTOLTrack-v0:
   gamma: 0.98                   # control period 0.05: horizon ~2.5 s, beyond the zero dynamics' 0.7 s
   gae_lambda: 0.95
   clip_range: 0.2
-  target_kl: 0.015              # seed 0 without it: 0.026 at 650k, then lost from 700k on; with it 0.011 at 1M
+  # seed 0 collapsed late (lost in every eval from 700k; with target_kl 0.015 from 1.3M after
+  # 0.010 at 1.15M); seed 1 reached 0.0155 at 1.5M: docs/benchmarks.md, open in issue 13
   ent_coef: 0.0
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[128, 128], activation_fn=nn.Tanh, log_std_init=-1.0)"
