@@ -60,8 +60,10 @@ def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
     res = {k: tmp_path / k / "results" / "pvtoltrack" for k in ("local", "ray")}
     summaries = {k: json.loads((r / "summary.json").read_text())["summary"]
                  for k, r in res.items()}
-    assert set(summaries["ray"]) == {"ppo-s0", "ppo-s1", "iid-lqr", "zero-iid-lqr",
-                                     "exact-iid-lqr", "min-norm", "flatness"}
+    from baselines import baseline_names
+
+    # every baseline of the env (the MPCs too, when their casadi extra is installed)
+    assert set(summaries["ray"]) == {"ppo-s0", "ppo-s1", *baseline_names(PVTOL)}
     assert summaries["ray"] == summaries["local"]
     assert (res["ray"] / "episodes.csv").read_text() == (res["local"] / "episodes.csv").read_text()
     rows = {k: training_rows(tmp_path / k / "benchmarks.md") for k in ("local", "ray")}
