@@ -1,6 +1,7 @@
 """The benchmark on Ray: the same plan gives the local runner's table; cut runs resume."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -54,6 +55,16 @@ def test_unknown_run_name_is_a_clear_error(tmp_path):
 
 
 @pytest.mark.integration
+def _episodes(results: Path) -> list[dict[str, str]]:
+    """The comparison's per-episode rows without the wall-clock solve times (an MPC's
+    ``solve_ms_*`` diagnostics differ from run to run; every outcome must not)."""
+    import csv
+
+    with open(results / "episodes.csv", newline="", encoding="utf-8") as fh:
+        return [{k: v for k, v in row.items() if not k.startswith("solve_ms_")}
+                for row in csv.DictReader(fh)]
+
+
 def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
     assert run_benchmark(**smoke(tmp_path, "local")) == 0
     assert run_benchmark(**smoke(tmp_path, "ray", ray="local")) == 0
@@ -65,7 +76,7 @@ def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
     # every baseline of the env (the MPCs too, when their casadi extra is installed)
     assert set(summaries["ray"]) == {"ppo-s0", "ppo-s1", *baseline_names(PVTOL)}
     assert summaries["ray"] == summaries["local"]
-    assert (res["ray"] / "episodes.csv").read_text() == (res["local"] / "episodes.csv").read_text()
+    assert _episodes(res["ray"]) == _episodes(res["local"])
     rows = {k: training_rows(tmp_path / k / "benchmarks.md") for k in ("local", "ray")}
     assert len(rows["ray"]) == 2 and rows["ray"] == rows["local"]
     run = tmp_path / "ray" / "runs" / "pvtoltrack" / "ppo-s0"
