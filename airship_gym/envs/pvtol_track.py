@@ -507,6 +507,16 @@ class PVTOLTrackEnv(gym.Env):
         )
 
     @property
+    def task(self) -> task.PVTOLTask:
+        """The step's constants (:class:`airship_gym.tasks.pvtol.PVTOLTask`)."""
+        return self._task
+
+    @task.setter
+    def task(self, value: task.PVTOLTask) -> None:
+        self._task = value
+        self._task_fields = tuple(value)  # what the compiled step receives (single_step)
+
+    @property
     def table_rows(self) -> int:
         """Plant steps the reference table covers: the latest start, the episode and the
         preview beyond its end."""
@@ -597,16 +607,12 @@ class PVTOLTrackEnv(gym.Env):
         if type(x) is not tuple or phi_kept != x[4]:  # a state set from outside
             x = tuple(map(float, x))  # (the step is compiled for a tuple of floats)
             s, c = math.sin(x[4]), math.cos(x[4])
-        obs = np.empty((1, self.observation_size), dtype=np.float32)
-        buf = np.empty(task.INFO_SIZE)
-        path = np.full((self.hold, task.PATH_SIZE), np.nan)
-        x, s, c, reward, terminated, finite, taken = task.single_step(
-            x, s, c, a1, a2, k, self._base, self.task, self._disturbance_path, self._table,
-            self._refs, obs, buf, path)
+        x, s, c, reward, terminated, finite, taken, obs, buf, path = task.single_step(
+            x, s, c, a1, a2, k, self._base, self._task_fields, self._disturbance_path, self._table,
+            self._refs)
         self.time = (self._base + k * self.hold + taken) * self.dt
         k += 1
         self._step_count = k
-        obs = obs[0]
         if finite:
             self.state = x
             self._phi_trig = (x[4], s, c)

@@ -342,13 +342,22 @@ def observe_rows(
 @jit
 def single_step(
     x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
-    base: int, p: PVTOLTask, dist: np.ndarray, table: np.ndarray, refs: np.ndarray,
-    obs: np.ndarray, info: np.ndarray, path: np.ndarray,
+    base: int, task_fields: tuple[Any, ...], dist: np.ndarray, table: np.ndarray,
+    refs: np.ndarray,
 ) -> tuple[Any, ...]:
-    """:func:`step_row` for the single env: writes the observation into ``obs`` (1, n; when
-    the state is finite), ``(state, y_d, z_d, e_y, e_z, u1, u2)`` into ``info`` (12) and the
-    plant steps' ``(e_y, e_z, phi)`` into ``path``; returns ``(state kept, sin, cos, reward,
-    terminated, finite, plant steps taken)``."""
+    """:func:`step_row` for the single env, with its outputs allocated here (fresh arrays each
+    step, no Python-side allocation).
+
+    ``task_fields`` is ``tuple(PVTOLTask)``: numba types a NamedTuple argument in Python on
+    every call (~3.5 us, a fifth of a step), a plain tuple in C (~0.8 us); the record is
+    rebuilt inside the compiled code. Returns ``(state kept, sin, cos, reward, terminated,
+    finite, plant steps taken, obs, info, path)``: ``obs`` the observation (n,) float32 (unset
+    when the state is not finite), ``info`` (12) ``(state, y_d, z_d, e_y, e_z, u1, u2)``,
+    ``path`` (hold, 3) the plant steps' ``(e_y, e_z, phi)``, NaN after a loss."""
+    p = PVTOLTask(*task_fields)
+    obs = np.empty((1, STATE_OBSERVATION_SIZE + 2 * p.preview_steps), dtype=np.float32)
+    info = np.empty(INFO_SIZE)
+    path = np.full((p.hold, PATH_SIZE), np.nan)
     x, s, c, u1, u2, e_y, e_z, reward, lost, ok, taken = step_row(
         x, sin_phi, cos_phi, a1, a2, k, base, p, p.epsilon, dist, table, refs, 0, path)
     j = base + k * p.hold + taken
@@ -358,7 +367,7 @@ def single_step(
     for m in range(6):
         info[m] = x[m]
     info[6], info[7], info[8], info[9], info[10], info[11] = r[0], r[3], e_y, e_z, u1, u2
-    return x, s, c, reward, lost, ok, taken
+    return x, s, c, reward, lost, ok, taken, obs[0], info, path
 
 
 @jit
