@@ -208,33 +208,43 @@ def residual_action(
 
 class ResidualGate(NamedTuple):
     """A residual's authority as a function of the tracking error it observes:
-    ``e / (e + error)`` with ``e = ||obs[entries]||``. Where the baseline already tracks
-    (``e << error``) the correction vanishes, so the residual cannot degrade it there; a
-    growing error (a plant the baseline was not designed for) opens it."""
+    ``e^n / (e^n + error^n)`` with ``e = ||obs[entries]||`` and ``n = power`` (default 1).
+    Where the baseline already tracks (``e << error``) the correction vanishes, so the
+    residual cannot degrade it there (``power`` 2 makes it vanish quadratically: at
+    ``e = error / 1000`` the gate is 1e-6 instead of 1e-3); a growing error (a plant the
+    baseline was not designed for) opens it."""
 
     entries: tuple[int, ...]
     error: float
+    power: float = 1.0
 
     @classmethod
     def from_settings(cls, settings: Any) -> ResidualGate | None:
-        """From the residual's ``gate`` setting ``{"entries": [...], "error": e0}`` (None:
-        no gate); ``ValueError`` naming a bad field."""
+        """From the residual's ``gate`` setting ``{"entries": [...], "error": e0}`` with an
+        optional ``"power": n >= 1`` (None: no gate); ``ValueError`` naming a bad field."""
         if settings is None:
             return None
-        if not isinstance(settings, dict) or set(settings) != {"entries", "error"}:
-            raise ValueError(f"residual_gate must be {{'entries': [indices], 'error': > 0}}, "
-                             f"got {settings!r}")
+        if (not isinstance(settings, dict) or not {"entries", "error"} <= set(settings)
+                or not set(settings) <= {"entries", "error", "power"}):
+            raise ValueError(f"residual_gate must be {{'entries': [indices], 'error': > 0"
+                             f"[, 'power': >= 1]}}, got {settings!r}")
         entries = tuple(int(i) for i in settings["entries"])
         error = float(settings["error"])
-        if not entries or not error > 0:
-            raise ValueError(f"residual_gate needs entries and error > 0, got {settings!r}")
-        return cls(entries, error)
+        power = float(settings.get("power", 1.0))
+        if not entries or not error > 0 or not power >= 1:
+            raise ValueError(f"residual_gate needs entries, error > 0 and power >= 1, "
+                             f"got {settings!r}")
+        return cls(entries, error, power)
 
     def factor(self, observation: np.ndarray) -> Any:
         """The gate of one observation (a float) or a batch ((n, 1))."""
         obs = np.asarray(observation, dtype=np.float64)
         e = np.sqrt(np.sum(obs[..., list(self.entries)] ** 2, axis=-1, keepdims=obs.ndim > 1))
-        g = e / (e + self.error)
+        if self.power != 1.0:
+            e, e0 = e ** self.power, self.error ** self.power
+        else:
+            e0 = self.error
+        g = e / (e + e0)
         return float(g) if obs.ndim == 1 else g
 
 

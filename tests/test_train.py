@@ -265,7 +265,12 @@ def test_residual_gate_scales_the_correction_by_the_observed_error():
     base = np.array([0.1, -0.2])
     np.testing.assert_allclose(residual_action(base, np.ones(2), 0.2, 0.5), [0.2, -0.1],
                                rtol=1e-6)
-    for bad in ({"entries": [], "error": 0.1}, {"entries": [0], "error": 0.0}, {"e": 1}):
+    quadratic = ResidualGate.from_settings({"entries": [0, 1], "error": 0.01, "power": 2})
+    assert quadratic.factor(np.array([1e-5, 0.0, 9.0])) == pytest.approx(1e-6, rel=1e-5)
+    assert quadratic.factor(np.array([0.0, 0.01, 9.0])) == pytest.approx(0.5)
+    for bad in ({"entries": [], "error": 0.1}, {"entries": [0], "error": 0.0}, {"e": 1},
+                {"entries": [0], "error": 0.1, "power": 0.5},
+                {"entries": [0], "error": 0.1, "scale": 2}):
         with pytest.raises(ValueError, match="residual_gate"):
             ResidualGate.from_settings(bad)
     cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), residual_on="iid-lqr")
