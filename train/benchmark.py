@@ -307,13 +307,22 @@ def _section(env_id: str, result: dict[str, Any], runs: list[BenchmarkRun], out:
 
 
 def write_doc_section(doc: Path, body: str, scale: float) -> None:
-    """Replace the generated section of ``doc`` (created with a header if absent)."""
+    """Replace the generated benchmark section of ``doc`` (created with a header if absent)."""
     note = "" if scale == 1 else f"\n\n> budget scale {scale:g}: a smoke run, not the benchmark."
-    block = f"{BEGIN}\n\n{body.strip()}{note}\n\n{END}"
+    write_generated_section(doc, BEGIN, END, body.strip() + note,
+                            "## Training benchmark results")
+
+
+def write_generated_section(doc: Path, begin: str, end: str, body: str, heading: str) -> None:
+    """Replace the text between the markers ``begin`` and ``end`` of ``doc`` by ``body``;
+    without the markers, append ``heading`` and the marked block (``doc`` created if absent)."""
+    block = f"{begin}\n\n{body.strip()}\n\n{end}"
     text = doc.read_text(encoding="utf-8") if doc.is_file() else "# Benchmarks\n\n"
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + block + rest.split(END, 1)[1]
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        text = head + block + rest.split(end, 1)[1]
     else:
-        text = text.rstrip() + "\n\n## Training benchmark results\n\n" + block + "\n"
+        text = text.rstrip() + f"\n\n{heading}\n\n" + block + "\n"
     atomic_write_text(doc, text)
+
+
