@@ -32,7 +32,7 @@ default:
 
 airship_gym/PVTOLTrack-v0:
   n_envs: 8
-  n_timesteps: !!float 1.5e6            # ~10 min idle at ~2.5k steps/s; 600k reached rms 0.034 (seed 0)
+  n_timesteps: !!float 1.5e6            # ~13 min at ~1.9k steps/s, two runs side by side
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # The task as a learner sees it (the env manual, docs/benchmarks.md "Ablation"):
@@ -42,7 +42,10 @@ airship_gym/PVTOLTrack-v0:
   #   |u2| <= 0.56), saturated at the suites' actuator bounds;
   # * the maneuver reference from random start times over its 120 s: 20 s episodes from
   #   both circles and across the switch, starting at the paper's x(0) error (+ noise);
-  # * clock-free observation with a 10-point, 2 s preview (the env's default).
+  # * clock-free observation with a 10-point, 2 s preview (the env's default);
+  # * a new plant each episode, eps ~ U(0.3, 0.9): on one plant (eps 0.5) both seeds lost
+  #   training episodes late and seed 0 collapsed after 650k; with U(0.3, 0.8) and target_kl
+  #   neither collapsed but eps-0.8 (the range's edge) was lost by seed 0 (docs/benchmarks.md).
   env_kwargs:
     control_period: 0.05
     action_scale: [0.5, 2.0]
@@ -50,6 +53,7 @@ airship_gym/PVTOLTrack-v0:
     start_time_range: [0.0, 100.0]
     episode_duration: 20.0
     initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]
+    epsilon_range: [0.3, 0.9]     # a new plant each episode; the suite's eps-0.8 inside the range
   callback:
     - train.callbacks.SharedMetricsZooCallback:
         # learning curve = the suite's `nominal` condition (the policy's own control period)
@@ -65,8 +69,7 @@ airship_gym/PVTOLTrack-v0:
   gamma: 0.98                   # control period 0.05: horizon ~2.5 s, beyond the zero dynamics' 0.7 s
   gae_lambda: 0.95
   clip_range: 0.2
-  # seed 0 collapsed late (lost in every eval from 700k; with target_kl 0.015 from 1.3M after
-  # 0.010 at 1.15M); seed 1 reached 0.0155 at 1.5M: docs/benchmarks.md, open in issue 13
+  target_kl: 0.015              # stops an update's epochs early (approx. KL); with the eps range
   ent_coef: 0.0
   max_grad_norm: 0.5
   policy_kwargs: "dict(net_arch=[128, 128], activation_fn=nn.Tanh, log_std_init=-1.0)"
