@@ -42,6 +42,7 @@ airship_gym/PVTOLTrack-v0:
     start_time_range: [0.0, 100.0]
     episode_duration: 20.0
     initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]
+    epsilon_range: [0.3, 0.9]     # as ppo.yml: a new plant each episode
   callback:
     - train.callbacks.SharedMetricsZooCallback:
         eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
