@@ -14,7 +14,10 @@ other files (the reward in :mod:`airship_gym.metrics`, eq (5) in
 stale. :func:`jit` therefore gives each dispatcher a cache whose source stamp is a content
 hash of every ``.py`` file of the package (:func:`package_source_stamp`), with numba's own
 stamp of the defining file: any edit of the package recompiles every cached function once,
-on its next call (an installed package compiles once per install). The cache lives where
+on its next call (an installed package compiles once per install). A function of another
+package that uses :func:`jit` (the PVTOL baselines of ``baselines/`` inline each other's
+equations across files) is keyed by that package's sources too (:func:`source_stamp` of
+its outermost package directory, :func:`top_package`). The cache lives where
 numba puts it (``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` beside the source, else the
 user-wide cache directory).
 """
@@ -37,23 +40,44 @@ PACKAGE_ROOT = Path(__file__).resolve().parent
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-@functools.lru_cache(maxsize=1)
-def package_source_stamp() -> str:
-    """SHA-256 of the relative paths and contents of every ``.py`` file of the package
-    (~2 ms); the source stamp of every cached compiled function."""
+@functools.lru_cache(maxsize=8)
+def source_stamp(root: Path) -> str:
+    """SHA-256 of the relative paths and contents of every ``.py`` file under ``root``
+    (~2 ms for the package)."""
     digest = hashlib.sha256()
-    for path in sorted(PACKAGE_ROOT.rglob("*.py")):
-        digest.update(path.relative_to(PACKAGE_ROOT).as_posix().encode())
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
+def package_source_stamp() -> str:
+    """:func:`source_stamp` of the package: the source stamp of every cached compiled
+    function."""
+    return source_stamp(PACKAGE_ROOT)
+
+
+def top_package(py_file: str | Path) -> Path | None:
+    """The outermost package directory (``__init__.py`` in it and in every directory
+    between) holding ``py_file``; None for a file outside any package."""
+    top = None
+    folder = Path(py_file).resolve().parent
+    while (folder / "__init__.py").is_file():
+        top, folder = folder, folder.parent
+    return top
+
+
 class _PackageStamp:
     """Locator mixin: the package's source stamp with the defining file's (numba's own
-    stamp: a function defined outside the package, e.g. a test's env, is keyed by both)."""
+    stamp: a function defined outside the package, e.g. a test's env, is keyed by both),
+    and for a file of another package that package's :func:`source_stamp`."""
 
-    def get_source_stamp(self) -> tuple[Any, str]:
-        return super().get_source_stamp(), package_source_stamp()  # type: ignore[misc]
+    def get_source_stamp(self) -> tuple[Any, ...]:
+        stamp = (super().get_source_stamp(), package_source_stamp())  # type: ignore[misc]
+        top = top_package(self._py_file)  # type: ignore[attr-defined]
+        if top is not None and top != PACKAGE_ROOT:
+            stamp += (source_stamp(top),)
+        return stamp
 
 
 def _locator(name: str) -> type:

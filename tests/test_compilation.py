@@ -112,3 +112,32 @@ def test_a_function_without_a_cache_directory_compiles_with_a_warning() -> None:
     with pytest.warns(UserWarning, match="NUMBA_CACHE_DIR"):
         add_one = jit(namespace["add_one"])
     assert add_one(1.0) == 2.0
+
+
+def test_a_function_of_another_package_is_keyed_by_that_package_too(tmp_path: Path) -> None:
+    """The baselines' compiled steps inline equations of other files of ``baselines/``: an
+    edit of any file of the defining function's own package changes its cache stamp."""
+    from airship_gym import jit as jit_module
+
+    package = tmp_path / "other"
+    (package / "sub").mkdir(parents=True)
+    for folder in (package, package / "sub"):
+        (folder / "__init__.py").write_text("")
+    defining = package / "sub" / "steps.py"
+    defining.write_text("def step(x):\n    return x\n")
+    callee = package / "equations.py"
+    callee.write_text("A = 1.0\n")
+    assert jit_module.top_package(defining) == package.resolve()
+    assert jit_module.top_package(tmp_path / "loose.py") is None
+    assert jit_module.top_package(airship_gym.__file__) == jit_module.PACKAGE_ROOT
+
+    def stamp() -> tuple:
+        jit_module.source_stamp.cache_clear()
+        return jit_module._InTreeLocator(lambda: None, str(defining)).get_source_stamp()
+
+    before = stamp()
+    assert len(before) == 3 and before[1] == jit_module.package_source_stamp()
+    callee.write_text("A = 2.0\n")
+    assert stamp() != before
+    inside = jit_module._InTreeLocator(lambda: None, str(Path(jit_module.__file__)))
+    assert len(inside.get_source_stamp()) == 2  # the package's own functions: as before
