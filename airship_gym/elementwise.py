@@ -1,8 +1,20 @@
-"""Element-wise scalar functions of the compiled task rules (one definition each)."""
+"""Element-wise scalar functions of the compiled task rules (one definition each).
+
+Two of them pin the rounding of what Python or numpy computes, where numba would round
+differently: :func:`power` (the C library's ``pow``, as Python's and numpy's ``**`` on floats;
+numba strength-reduces a constant exponent 2 to ``x * x``, which differs from ``pow`` in the
+last bit for ~0.1% of ``x``) and :func:`fused_multiply_add` (one rounding, as numpy's complex
+multiply on CPUs with FMA, :func:`complex_product`).
+"""
 
 from __future__ import annotations
 
 import math
+from fractions import Fraction
+
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic, overload
 
 from airship_gym.jit import jit, python_function
 
@@ -55,3 +67,65 @@ def clip_observation(values: list[float]) -> list[float]:
     if total == total and max(values) <= OBS_BOUND and min(values) >= -OBS_BOUND:
         return values
     return [python_function(obs_entry)(v) for v in values]
+
+
+def power(x: float, y: float) -> float:
+    """``x ** y`` by the C library's ``pow`` (Python's and numpy's ``**`` on floats); compiled,
+    a call of the same ``pow`` that LLVM may not rewrite (``x * x`` for ``y = 2``)."""
+    return math.pow(x, y)
+
+
+def fused_multiply_add(x: float, y: float, z: float) -> float:
+    """``x * y + z`` rounded once (``math.fma`` of Python 3.13; compiled, ``llvm.fma``)."""
+    fma = getattr(math, "fma", None)
+    if fma is not None:
+        return fma(x, y, z)
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return x * y + z  # inf / NaN: no rounding to keep
+    exact = Fraction(x) * Fraction(y) + Fraction(z)
+    if exact == 0:
+        return x * y + z  # exact in floats too, with IEEE's sign of a zero sum
+    try:
+        return float(exact)  # one rounding
+    except OverflowError:
+        return x * y + z  # beyond the float range: inf, as the fused operation
+
+
+@intrinsic
+def _libm_pow(typingctx: object, x: types.Type, y: types.Type) -> tuple:
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(builder.module,
+                                            ir.FunctionType(double, [double, double]), "pow")
+        fn.attributes.add("nobuiltin")  # a call of pow itself, never simplified
+        return builder.call(fn, args)
+
+    return types.float64(types.float64, types.float64), codegen
+
+
+@intrinsic
+def _llvm_fma(typingctx: object, x: types.Type, y: types.Type, z: types.Type) -> tuple:
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [double],
+                                              ir.FunctionType(double, [double] * 3))
+        return builder.call(fn, args)
+
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
+@overload(power, inline="always")
+def _power_compiled(x, y):  # (numba compares the signature with the lambda's)
+    return lambda x, y: _libm_pow(x, y)
+
+
+@overload(fused_multiply_add, inline="always")
+def _fused_multiply_add_compiled(x, y, z):
+    return lambda x, y, z: _llvm_fma(x, y, z)
+
+
+@jit(inline=True)
+def complex_product(ar: float, ai: float, br: float, bi: float) -> tuple[float, float]:
+    """``(ar + j ai) (br + j bi)`` as numpy multiplies complex arrays on CPUs with FMA (its
+    AVX2 / AVX-512 loops: ``fmaddsub``), real and imaginary part."""
+    return (fused_multiply_add(ar, br, -(ai * bi)), fused_multiply_add(ar, bi, ai * br))
