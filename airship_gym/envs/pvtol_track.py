@@ -18,6 +18,7 @@ from gymnasium import spaces
 
 from airship_gym import metrics
 from airship_gym.envs.step_info import StepInfo
+from airship_gym.jit import python_function
 from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.pvtol.references import REFERENCES, make_reference
@@ -46,6 +47,9 @@ STATE_NAMES = ("y", "y'", "z", "z'", "phi", "phi'")
 STATE_BOUND = task.DIVERGENCE_LIMIT
 """Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
 or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
+
+_action_from_control = python_function(task.action_from_control)
+"""The action map's inverse as Python (the baselines' one control a step: no dispatch)."""
 
 _NO_TABLE = np.zeros((0, task.REFERENCE_TERMS))
 """The reference "table" of an episode too long for one: the steps evaluate the terms."""
@@ -537,12 +541,11 @@ class PVTOLTrackEnv(gym.Env):
 
     def control_to_action(self, control: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`action_to_control` for ``(..., 2)`` inputs within the bounds,
-        clipped to [-1, 1]."""
-        du = np.asarray(control, dtype=np.float64) - np.asarray(HOVER_CONTROL)
-        p = self.task
-        below = np.array([p.u1_below, p.u2_below])
-        above = np.array([p.u1_above, p.u2_above])
-        return np.clip(du / np.where(du >= 0.0, above, below), -1.0, 1.0)
+        clipped to [-1, 1] (:func:`~airship_gym.tasks.pvtol.action_from_control` per row, as
+        scalar Python: a baseline maps one control per step, ~1 us)."""
+        u = np.asarray(control, dtype=np.float64)
+        rows = [_action_from_control(u1, u2, self.task) for u1, u2 in u.reshape(-1, 2).tolist()]
+        return np.array(rows, dtype=np.float64).reshape(u.shape)
 
     # ---------------------------------------------------------------- core loop
     def _info(self, buf: np.ndarray, diverged: bool, path: np.ndarray) -> StepInfo:

@@ -5,7 +5,8 @@ arguments) and plain scalar functions: the action map (:func:`control_from_actio
 reference (:func:`reference_terms`), the observation (:func:`tracking_observation`), the
 divergence and loss tests, the episode start (:func:`draw_episode_start`) and the step
 (:func:`step_row`: action map, RK4 of :mod:`airship_gym.pvtol.dynamics`, reference,
-observation, reward of :mod:`airship_gym.metrics`, termination). All but the episode start are
+observation, reward of :mod:`airship_gym.metrics`, termination) and its inverse action map
+(:func:`action_from_control`, for the baselines). All but the episode start are
 :func:`~airship_gym.jit.jit` functions; every runtime is a call or a loop around
 :func:`step_row`: :func:`single_step` for :class:`~airship_gym.envs.pvtol_track.PVTOLTrackEnv`,
 :func:`advance_rows` (with next-step autoresets) for
@@ -111,6 +112,16 @@ def control_from_action(a1: float, a2: float, p: PVTOLTask) -> tuple[float, floa
     u1 = HOVER_CONTROL[0] + a1 * (p.u1_above if a1 >= 0.0 else p.u1_below)
     u2 = HOVER_CONTROL[1] + a2 * (p.u2_above if a2 >= 0.0 else p.u2_below)
     return clip(u1, p.u1_low, p.u1_high), clip(u2, p.u2_low, p.u2_high)
+
+
+@jit(inline=True)
+def action_from_control(u1: float, u2: float, p: PVTOLTask) -> tuple[float, float]:
+    """Physical ``(u1, u2)`` to the normalized action, clipped to [-1, 1]: the inverse of
+    :func:`control_from_action` within the bounds (NaN stays NaN)."""
+    du1 = u1 - HOVER_CONTROL[0]
+    du2 = u2 - HOVER_CONTROL[1]
+    return (clip(du1 / (p.u1_above if du1 >= 0.0 else p.u1_below), -1.0, 1.0),
+            clip(du2 / (p.u2_above if du2 >= 0.0 else p.u2_below), -1.0, 1.0))
 
 
 @jit(inline=True)
