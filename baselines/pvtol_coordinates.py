@@ -15,18 +15,29 @@ One source of truth for the equations every PVTOL policy uses:
 
 Every controller quantity uses the *model* coupling ``epsilon`` (``model_epsilon`` option),
 which defaults to the env's declared one, so model/plant mismatch can be studied.
+
+Why compiled. A residual policy runs a baseline inside every env step (``train/residual.py``),
+so a baseline step costs as much as the env step or more. The equations a step evaluates are
+:func:`~airship_gym.jit.jit` functions on floats and tuples (no array per step; inlined
+into the baselines' compiled steps, ``NUMBA_DISABLE_JIT=1`` runs the same source as Python);
+the numpy functions around them serve the tests and the set-up. Each keeps the operation
+order of the numpy code it replaced, so every rollout stays bitwise what it was
+(``tests/test_baseline_rollouts.py``): :func:`dot4` and :func:`matvec4` add the products in
+the order numpy's dot and 4x4 matrix-vector product do.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
 
+from airship_gym.jit import jit, python_function
 from airship_gym.policy import AnalyticPolicy
+from airship_gym.tasks.pvtol import action_from_control
 
 PAPER_EPSILON = 0.5
 """Coupling used throughout the paper's simulations (sec 3)."""
@@ -48,12 +59,33 @@ def error_coordinates(
     ``y_ref = (y_d, y_d')`` and ``z_ref = (z_d, z_d')``.
     """
     e = np.array([x[0] - y_ref[0], x[1] - y_ref[1], x[2] - z_ref[0], x[3] - z_ref[1]])
-    return e, internal_coordinates(e, x[4], x[5], epsilon)
+    return e, np.array(_internal_coordinates(e, x[4], x[5], epsilon))
 
 
-def internal_coordinates(e: np.ndarray, phi: float, phi_dot: float, epsilon: float) -> np.ndarray:
+@jit(inline=True)
+def internal_coordinates(
+    e: tuple[float, ...], phi: float, phi_dot: float, epsilon: float
+) -> tuple[float, float]:
     """Eq (12), last two rows: ``eta1 = x5``, ``eta2 = eps x6 - e2 cos x5 - e4 sin x5``."""
-    return np.array([phi, epsilon * phi_dot - e[1] * math.cos(phi) - e[3] * math.sin(phi)])
+    return phi, epsilon * phi_dot - e[1] * math.cos(phi) - e[3] * math.sin(phi)
+
+
+@jit(inline=True)
+def observed_coordinates(
+    o: np.ndarray, epsilon: float
+) -> tuple[tuple[float, float, float, float], tuple[float, float], float]:
+    """Eq (12) of an observation (float64): ``(e1..e4)``, ``(eta1, eta2)`` and ``phi'``.
+
+    ``obs[0:4] = (e_y, e_z, e_y', e_z')`` give ``e = (e_y, e_y', e_z, e_z')``,
+    ``phi = atan2(obs[4], obs[5])`` (``sin``, ``cos``) and ``phi' = obs[6]``.
+    """
+    e = (o[0], o[2], o[1], o[3])
+    phi = math.atan2(o[4], o[5])
+    return e, internal_coordinates(e, phi, o[6], epsilon), o[6]
+
+
+_internal_coordinates = python_function(internal_coordinates)
+_observed_coordinates = python_function(observed_coordinates)
 
 
 def error_dynamics(
@@ -79,17 +111,29 @@ def pseudo_controls(
     ])
 
 
+@jit(inline=True)
 def inputs_from_pseudo_controls(
-    v: np.ndarray, phi: float, yd_dd: float, zd_dd: float, epsilon: float
-) -> np.ndarray:
+    v: tuple[float, float], phi: float, yd_dd: float, zd_dd: float, epsilon: float
+) -> tuple[float, float]:
     """Eq (31): pseudo-controls ``(v1, v2)`` -> physical inputs ``(u1, u2)``."""
     c, s = math.cos(phi), math.sin(phi)
     ay = v[0] + yd_dd
     az = v[1] + zd_dd + 1.0
-    return np.array([
+    return (
         az * c - ay * s,  # eq (31), u1
         (az * s + ay * c) / epsilon,  # eq (31), u2
-    ])
+    )
+
+
+@jit(inline=True)
+def tracking_inputs(
+    v1: float, e: tuple[float, ...], phi: float, yd_dd: float, zd_dd: float,
+    z_gains: tuple[float, float], epsilon: float,
+) -> tuple[float, float]:
+    """The inputs eq (31) of the lateral pseudo-control ``v1`` with ``v2`` of the
+    minimum-phase loop eq (27) (:func:`high_gain_z`)."""
+    v2 = high_gain_z(e[2], e[3], z_gains)  # eq (27)
+    return inputs_from_pseudo_controls((v1, v2), phi, yd_dd, zd_dd, epsilon)  # eq (31)
 
 
 # ------------------------------------------------------- non-minimum-phase subsystem
@@ -131,9 +175,43 @@ def lqr_design(
     return LQRDesign(epsilon, gain, p, a, b)
 
 
+@jit(inline=True)
+def tracking_error(
+    e: tuple[float, ...], eta: tuple[float, float], eta_d: tuple[float, float]
+) -> tuple[float, float, float, float]:
+    """``z = (e1, e2, eta1 - eta1d, eta2 - eta2d)``, the state of eq (28)."""
+    return e[0], e[1], eta[0] - eta_d[0], eta[1] - eta_d[1]
+
+
+@jit(inline=True)
+def dot4(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    """``a @ b`` of two 4-vectors as numpy computes it: the products added in order."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+
+
+@jit(inline=True)
+def matvec4(m: tuple[tuple[float, ...], ...], z: tuple[float, ...]) -> tuple[float, ...]:
+    """``m @ z`` of a C-ordered 4x4 matrix as numpy computes it here (OpenBLAS's dgemv
+    kernel, measured: each row adds the products of columns 0, 2 and of 1, 3, then the two)."""
+    return (
+        (m[0][0] * z[0] + m[0][2] * z[2]) + (m[0][1] * z[1] + m[0][3] * z[3]),
+        (m[1][0] * z[0] + m[1][2] * z[2]) + (m[1][1] * z[1] + m[1][3] * z[3]),
+        (m[2][0] * z[0] + m[2][2] * z[2]) + (m[2][1] * z[1] + m[2][3] * z[3]),
+        (m[3][0] * z[0] + m[3][2] * z[2]) + (m[3][1] * z[1] + m[3][3] * z[3]),
+    )
+
+
+@jit(inline=True)
+def lqr_pseudo_control(negative_gain: tuple[float, ...], z: tuple[float, ...]) -> float:
+    """Eq (30): ``v1 = -k^ . z`` (``negative_gain = -k^``)."""
+    return dot4(negative_gain, z)  # eq (30)
+
+
+@jit(inline=True)
 def internal_error_nonlinearity(
-    e: np.ndarray, eta: np.ndarray, eta1_d: float, yd_dd: float, zd_dd: float, epsilon: float
-) -> np.ndarray:
+    e: tuple[float, ...], eta: tuple[float, float], eta1_d: float, yd_dd: float, zd_dd: float,
+    epsilon: float,
+) -> tuple[float, float]:
     """``Omega = (alpha1, alpha2 - beta)``, the nonlinear part of eq (28) (eqs 17, 19, 24)."""
     c, s = math.cos(eta[0]), math.sin(eta[0])
     alpha1 = (e[1] * c + e[3] * s - e[1]) / epsilon  # eq (17)
@@ -141,14 +219,16 @@ def internal_error_nonlinearity(
         (eta[1] + e[1] * c + e[3] * s) * (e[1] * s - e[3] * c) / epsilon
         + yd_dd * c + (1.0 + zd_dd) * s - eta[0]  # eq (17)
     )
-    return np.array([alpha1, alpha2 - ideal_internal_forcing(eta1_d, yd_dd, zd_dd)])
+    return alpha1, alpha2 - ideal_internal_forcing(eta1_d, yd_dd, zd_dd)
 
 
+@jit(inline=True)
 def ideal_internal_forcing(eta1_d: float, yd_dd: float, zd_dd: float) -> float:
     """``beta`` of eq (19): ``y_d'' cos(eta1d) + (1 + z_d'') sin(eta1d) - eta1d``."""
     return yd_dd * math.cos(eta1_d) + (1.0 + zd_dd) * math.sin(eta1_d) - eta1_d  # eq (19)
 
 
+@jit(inline=True)
 def high_gain_z(e3: float, e4: float, gains: tuple[float, float] = PAPER_Z_GAINS) -> float:
     """Minimum-phase loop eq (27), ``v2 = -k1 e3 - k2 e4``.
 
@@ -167,6 +247,31 @@ OBSERVED_STATE = 7
 """The observation entries the baselines read: ``obs[0:7]`` = ``(e_y, e_z, e_y', e_z', sin phi,
 cos phi, phi')`` (the rest, feedforward and preview, is for learned policies)."""
 
+class ActionScales(NamedTuple):
+    """The env's action map: the input change of the actions -1 and +1 of each input (the
+    first fields of :class:`~airship_gym.tasks.pvtol.PVTOLTask`)."""
+
+    u1_below: float
+    u1_above: float
+    u2_below: float
+    u2_above: float
+
+
+NO_ACTION_SCALES = (1.0, 1.0, 1.0, 1.0)
+"""What a compiled step gets without the env's scales (its action is then not used)."""
+
+
+@jit(inline=True)
+def step_outputs(
+    u: tuple[float, float], scales: tuple[float, float, float, float]
+) -> tuple[float, float, float, float]:
+    """A compiled step's ``(u1, u2, a1, a2)``: the inputs and their normalized action (the
+    env's map, :func:`~airship_gym.tasks.pvtol.action_from_control`)."""
+    a1, a2 = action_from_control(u[0], u[1],
+                                 ActionScales(scales[0], scales[1], scales[2], scales[3]))
+    return u[0], u[1], a1, a2
+
+
 @dataclass
 class PVTOLStep:
     """One decoded observation: time, eq (12) coordinates and the reference sample."""
@@ -184,11 +289,13 @@ class PVTOLBaseline(AnalyticPolicy):
 
     Reads only the observation and the env's declared parameters: ``epsilon``, the control
     period ``dt`` (the env's ``control_period``), ``episode_duration``, ``reference`` and the
-    action mapping ``control_to_action``. Time is the policy's own clock, ``t = step * dt``
-    (:class:`~airship_gym.policy.AnalyticPolicy` counts the steps from the episode start;
-    :meth:`start_step` reads a later start from the reset's ``info["time"]``), and the exact
-    reference derivatives are taken from ``reference.sample(t)``; the observation gives the
-    errors ``obs[0:4]``, ``phi = atan2(obs[4], obs[5])`` and ``phi' = obs[6]``.
+    action mapping ``control_to_action``, whose scales ``action_scales`` (:class:`ActionScales`)
+    let the compiled steps map the inputs themselves (:meth:`step_action`). Time is the
+    policy's own clock, ``t = step * dt`` (:class:`~airship_gym.policy.AnalyticPolicy` counts
+    the steps from the episode start; :meth:`start_step` reads a later start from the reset's
+    ``info["time"]``), and the exact reference derivatives are taken from
+    ``reference.sample(t)``; the observation gives the errors ``obs[0:4]``,
+    ``phi = atan2(obs[4], obs[5])`` and ``phi' = obs[6]``.
     """
 
     obs_shape = (OBSERVED_STATE,)  # 1-D observations (the length varies with the preview)
@@ -201,6 +308,7 @@ class PVTOLBaseline(AnalyticPolicy):
         reference: Any,
         control_to_action: Any,
         model_epsilon: float | None = None,
+        action_scales: tuple[float, float, float, float] | None = None,
     ) -> None:
         self.plant_epsilon = float(epsilon)
         self.epsilon = float(epsilon if model_epsilon is None else model_epsilon)
@@ -210,6 +318,11 @@ class PVTOLBaseline(AnalyticPolicy):
         self.episode_duration = float(episode_duration)
         self.reference = reference
         self.control_to_action = control_to_action
+        self.action_scales = None if action_scales is None else ActionScales(
+            *map(float, action_scales))
+        self.step_scales = NO_ACTION_SCALES if action_scales is None else tuple(
+            self.action_scales)
+        """The scales a compiled step gets (:func:`step_outputs`)."""
 
     @classmethod
     def env_parameters(cls, env: Any) -> dict[str, Any]:
@@ -221,6 +334,7 @@ class PVTOLBaseline(AnalyticPolicy):
             "episode_duration": u.episode_duration,
             "reference": u.reference,
             "control_to_action": u.control_to_action,
+            "action_scales": ActionScales(*u.task[:4]),
         }
 
     @classmethod
@@ -234,15 +348,21 @@ class PVTOLBaseline(AnalyticPolicy):
 
     def decode(self, observation: np.ndarray, step: int) -> PVTOLStep:
         """Eq (12) coordinates of one observation at control step ``step`` (with the model
-        ``epsilon``)."""
-        o = observation
-        e = np.array([o[0], o[2], o[1], o[3]], dtype=float)  # (e_y, e_y', e_z, e_z')
-        phi = math.atan2(float(o[4]), float(o[5]))
+        ``epsilon``; :func:`observed_coordinates`)."""
+        e, eta, phi_dot = _observed_coordinates(
+            np.asarray(observation, dtype=float).tolist(), self.epsilon)
         t = step * self.dt
-        eta = internal_coordinates(e, phi, float(o[6]), self.epsilon)
-        return PVTOLStep(t, e, eta, phi, float(o[6]), self.reference.sample(t))
+        return PVTOLStep(t, np.array(e), np.array(eta), eta[0], phi_dot,
+                         self.reference.sample(t))
 
-    def action(self, u: np.ndarray) -> np.ndarray:
+    def action(self, u: Any) -> np.ndarray:
         """Physical ``(u1, u2)`` -> normalized action, clipped to [-1, 1]."""
         a = np.asarray(self.control_to_action(np.asarray(u, dtype=float)), dtype=float)
-        return np.clip(a, -1.0, 1.0)
+        return np.minimum(np.maximum(a, -1.0), 1.0)  # np.clip's values (NaN kept), ~2 us less
+
+    def step_action(self, outputs: tuple[float, ...]) -> np.ndarray:
+        """The action of a compiled step's ``(u1, u2, a1, a2, ...)`` (:func:`step_outputs`):
+        its own ``(a1, a2)`` with the env's scales, else :meth:`action` of ``(u1, u2)``."""
+        if self.action_scales is None:
+            return self.action(outputs[:2])
+        return np.array(outputs[2:4])

@@ -7,6 +7,9 @@ ideal internal dynamics ``eta_d`` they track:
 * :class:`IIDLQRPolicy` (``iid-lqr``) -- the stable system center, eqs (20)-(23) (the paper's);
 * :class:`ZeroIIDLQRPolicy` (``zero-iid-lqr``) -- ``eta_d = 0`` (Sim 1's foil);
 * :class:`ExactIIDLQRPolicy` (``exact-iid-lqr``) -- the exact periodic IID of each segment.
+
+A step is the IID provider's update and one compiled law, :func:`iid_lqr_step` (why
+compiled: :mod:`baselines.pvtol_coordinates`).
 """
 
 from __future__ import annotations
@@ -15,15 +18,18 @@ from typing import Any
 
 import numpy as np
 
+from airship_gym.jit import jit
 from baselines.pvtol_coordinates import (
     PAPER_LQR_Q,
     PAPER_LQR_R,
     PAPER_Z_GAINS,
     PVTOLBaseline,
-    PVTOLStep,
-    high_gain_z,
-    inputs_from_pseudo_controls,
     lqr_design,
+    lqr_pseudo_control,
+    observed_coordinates,
+    step_outputs,
+    tracking_error,
+    tracking_inputs,
 )
 from baselines.pvtol_ideal_internal_dynamics import (
     SSC_POLES,
@@ -31,6 +37,21 @@ from baselines.pvtol_ideal_internal_dynamics import (
     StableSystemCenter,
     ZeroInternalDynamics,
 )
+
+
+@jit
+def iid_lqr_step(
+    o: np.ndarray, eta_d: tuple[float, float], yd_dd: float, zd_dd: float,
+    negative_gain: tuple[float, ...], z_gains: tuple[float, float], epsilon: float,
+    scales: tuple[float, float, float, float],
+) -> tuple[float, float, float, float]:
+    """Physical ``(u1, u2)`` and the action (env scales ``scales``) for observation ``o``
+    (float64) tracking ``eta_d``: eq (12), the LQR eq (30) (``negative_gain = -k^``), the
+    loop eq (27) and the inputs eq (31)."""
+    e, eta, _ = observed_coordinates(o, epsilon)  # eq (12)
+    v1 = lqr_pseudo_control(negative_gain, tracking_error(e, eta, eta_d))  # eq (30)
+    u = tracking_inputs(v1, e, eta[0], yd_dd, zd_dd, z_gains, epsilon)  # eqs (27), (31)
+    return step_outputs(u, scales)
 
 
 class IIDLQRPolicy(PVTOLBaseline):
@@ -57,6 +78,7 @@ class IIDLQRPolicy(PVTOLBaseline):
     ) -> None:
         super().__init__(**params)
         self.lqr = lqr_design(self.epsilon, tuple(lqr_q), float(lqr_r))
+        self.negative_gain = tuple((-self.lqr.gain).tolist())
         self.z_gains = (float(z_gains[0]), float(z_gains[1]))
         self.iid = self.make_internal_dynamics(
             ssc_poles=tuple(ssc_poles), ssc_forcing=ssc_forcing, ssc_init=ssc_init
@@ -70,21 +92,17 @@ class IIDLQRPolicy(PVTOLBaseline):
     def initial_state(self) -> Any:
         return self.iid.initial_state()
 
-    def lateral_pseudo_control(self, step: PVTOLStep, eta_d: np.ndarray) -> float:
-        """Eq (30): ``v1 = -k^ . (e1, e2, eta1 - eta1d, eta2 - eta2d)``."""
-        z = np.array([step.e[0], step.e[1], step.eta[0] - eta_d[0], step.eta[1] - eta_d[1]])
-        return float(-self.lqr.gain @ z)  # eq (30)
+    def step(self, o: np.ndarray, eta_d: tuple[float, float], ref: Any) -> tuple[float, ...]:
+        """``(u1, u2, a1, a2)`` for the float64 observation ``o`` (:func:`iid_lqr_step`)."""
+        return iid_lqr_step(o, eta_d, ref.y[2], ref.z[2], self.negative_gain, self.z_gains,
+                            self.epsilon, self.step_scales)
 
     def act(self, observation: np.ndarray, state: Any, k: int) -> tuple[np.ndarray, Any]:
-        step = self.decode(observation, k)
-        eta_d, state = self.iid.update(state, step.t, step.ref)
-        v = np.array([
-            self.lateral_pseudo_control(step, eta_d),
-            high_gain_z(step.e[2], step.e[3], self.z_gains),  # eq (27)
-        ])
-        u = inputs_from_pseudo_controls(v, step.phi, step.ref.y[2], step.ref.z[2],
-                                        self.epsilon)  # eq (31)
-        return self.action(u), state
+        t = k * self.dt
+        ref = self.reference.sample(t)
+        eta_d, state = self.iid.update(state, t, ref)
+        outputs = self.step(np.asarray(observation, dtype=np.float64), eta_d, ref)
+        return self.step_action(outputs), state
 
 
 class ZeroIIDLQRPolicy(IIDLQRPolicy):

@@ -18,7 +18,8 @@ non-minimum-phase subsystem eq (28) ``z' = A z + b v1 + Omega(z)``:
   ``delta`` (1e-10) regularizes what the nonlinear ``Omega`` leaves of the singularity the
   paper criticizes (refs [10-11] add a switching law there).
 
-The minimum-phase loop eq (27) and the inputs eq (31) are the paper's.
+The minimum-phase loop eq (27) and the inputs eq (31) are the paper's. A step is compiled,
+:func:`min_norm_step` (why: :mod:`baselines.pvtol_coordinates`).
 """
 
 from __future__ import annotations
@@ -28,8 +29,53 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from baselines.pvtol_coordinates import PVTOLStep, internal_error_nonlinearity
+from airship_gym.jit import jit
+from baselines.pvtol_coordinates import (
+    dot4,
+    internal_error_nonlinearity,
+    matvec4,
+    observed_coordinates,
+    step_outputs,
+    tracking_error,
+    tracking_inputs,
+)
 from baselines.pvtol_iid_lqr import IIDLQRPolicy
+
+Matrix4 = tuple[tuple[float, float, float, float], ...]
+
+
+@jit(inline=True)
+def min_norm_pseudo_control(
+    z: tuple[float, ...], omega: tuple[float, float], a: Matrix4, clf: Matrix4,
+    b: tuple[float, ...], gamma: float, regularization: float,
+) -> float:
+    """Pointwise min-norm ``v1`` for ``V = z^T P z`` (``P = clf``) along eq (28)'s drift
+    ``A z + (0, 0, Omega)``."""
+    az = matvec4(a, z)
+    drift = (az[0] + 0.0, az[1] + 0.0, az[2] + omega[0], az[3] + omega[1])  # eq (28), v1 = 0
+    pz = matvec4(clf, z)
+    two_pz = (2.0 * pz[0], 2.0 * pz[1], 2.0 * pz[2], 2.0 * pz[3])
+    a_lie = dot4(two_pz, drift)
+    c = 2.0 * dot4(pz, b)
+    need = a_lie + gamma * dot4(z, pz)
+    return -max(0.0, need) * c / (c * c + regularization)
+
+
+@jit
+def min_norm_step(
+    o: np.ndarray, eta_d: tuple[float, float], yd_dd: float, zd_dd: float, a: Matrix4,
+    clf: Matrix4, b: tuple[float, ...], gamma: float, regularization: float,
+    z_gains: tuple[float, float], epsilon: float, scales: tuple[float, float, float, float],
+) -> tuple[float, float, float, float]:
+    """Physical ``(u1, u2)`` and the action (env scales ``scales``) for observation ``o``
+    (float64) tracking ``eta_d``: eq (12), :func:`min_norm_pseudo_control` with ``Omega`` of
+    eqs (17), (19), (24), the loop eq (27) and the inputs eq (31)."""
+    e, eta, _ = observed_coordinates(o, epsilon)  # eq (12)
+    omega = internal_error_nonlinearity(e, eta, eta_d[0], yd_dd, zd_dd, epsilon)
+    v1 = min_norm_pseudo_control(tracking_error(e, eta, eta_d), omega, a, clf, b, gamma,
+                                 regularization)
+    u = tracking_inputs(v1, e, eta[0], yd_dd, zd_dd, z_gains, epsilon)  # eqs (27), (31)
+    return step_outputs(u, scales)
 
 
 class MinNormPolicy(IIDLQRPolicy):
@@ -49,16 +95,10 @@ class MinNormPolicy(IIDLQRPolicy):
         certified = 1.0 / float(np.linalg.eigvalsh(self.clf)[-1])
         self.gamma = float(decay_fraction) * certified
         self.regularization = float(regularization)
+        self._law = (tuple(map(tuple, self.lqr.a.tolist())), tuple(map(tuple, self.clf.tolist())),
+                     tuple(self.lqr.b[:, 0].tolist()), self.gamma, self.regularization)
 
-    def lateral_pseudo_control(self, step: PVTOLStep, eta_d: np.ndarray) -> float:
-        """Pointwise min-norm ``v1`` for ``V = z^T P z`` along eq (28)'s nonlinear drift."""
-        z = np.array([step.e[0], step.e[1], step.eta[0] - eta_d[0], step.eta[1] - eta_d[1]])
-        omega = internal_error_nonlinearity(
-            step.e, step.eta, eta_d[0], step.ref.y[2], step.ref.z[2], self.epsilon
-        )
-        drift = self.lqr.a @ z + np.concatenate([[0.0, 0.0], omega])  # eq (28), v1 = 0
-        pz = self.clf @ z
-        a = 2.0 * pz @ drift
-        c = 2.0 * float(pz @ self.lqr.b[:, 0])
-        need = a + self.gamma * float(z @ pz)
-        return -max(0.0, need) * c / (c * c + self.regularization)
+    def step(self, o: np.ndarray, eta_d: tuple[float, float], ref: Any) -> tuple[float, ...]:
+        """``(u1, u2, a1, a2)`` for the float64 observation ``o`` (:func:`min_norm_step`)."""
+        return min_norm_step(o, eta_d, ref.y[2], ref.z[2], *self._law, self.z_gains,
+                             self.epsilon, self.step_scales)
