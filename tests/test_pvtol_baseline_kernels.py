@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import math
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.elementwise import complex_product, fused_multiply_add, power
 from airship_gym.jit import jit, python_function
+from baselines import make_baseline
 from baselines.pvtol_coordinates import dot4, matvec4
 from baselines.pvtol_ideal_internal_dynamics import fourier_derivatives, pairwise_sum
 
@@ -125,3 +128,28 @@ def test_fourier_derivatives_match_the_numpy_series():
             assert got.tolist() == expected
         else:
             np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["zero-iid-lqr", "iid-lqr", "exact-iid-lqr", "min-norm",
+                                  "flatness"])
+def test_the_compiled_action_map_is_the_envs_control_to_action(name):
+    """With the env's action scales a compiled step maps its inputs itself; without them
+    ``control_to_action`` does: the same actions (saturating ones too)."""
+    env = gym.make("airship_gym/PVTOLTrack-v0", u1_bounds=(0.8, 1.2), u2_bounds=(-0.4, 0.4),
+                   initial_state_noise=[0.3] * 6)
+    compiled = make_baseline(name, env)
+    cls = type(compiled)
+    mapped = cls(**{**cls.env_parameters(env), "action_scales": None})
+    assert compiled.action_scales is not None and mapped.action_scales is None
+    obs, _ = env.reset(seed=2)
+    states = [None, None]
+    saturated = 0
+    for _ in range(200):
+        (a, states[0]), (b, states[1]) = (p.predict(obs, s) for p, s in
+                                          zip((compiled, mapped), states, strict=True))
+        assert np.array_equal(a, b)
+        saturated += int(np.any(np.abs(a) == 1.0))
+        obs, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            break
+    assert saturated > 0
