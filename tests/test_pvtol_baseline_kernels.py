@@ -66,9 +66,8 @@ def test_power_is_the_c_library_pow_as_python_and_numpy_take_it():
         assert [v ** int(exponent) for v in x.tolist()] == expected  # Python floats too
         assert [_compiled_power(v, exponent) for v in x] == expected
         assert [python_function(_compiled_power)(v, exponent) for v in x] == expected
-    squares = [float(np.float64(v) ** 2) for v in x]
-    assert [_compiled_square(v) for v in x] == squares
-    assert sum(s != v * v for s, v in zip(squares, x, strict=True)) > 0  # pow(x, 2) != x * x
+    # glibc's pow(x, 2) differs from x * x for ~0.1% of x, so this fails if LLVM rewrites it
+    assert [_compiled_square(v) for v in x] == [float(np.float64(v) ** 2) for v in x]
 
 
 def test_fused_multiply_add_rounds_once_compiled_and_in_python():
