@@ -41,6 +41,10 @@ QUICK_ENV_KWARGS = {PVTOL_ID: {"episode_duration": 2.0}, GLIDE_ID: {"segment_dur
 
 DEMO_TIMESTEPS = 300_000
 """PPO budget of the demo: ~2-4 min at 1.5-2.5k steps/s (8 envs, one torch thread)."""
+DEMO_ENV_KWARGS = {"epsilon_range": None}
+"""The recipe's task on its nominal plant: the recipe's new plant per episode (eps ~ U(0.3,
+0.9)) buys robustness with steps, rms 0.08-0.13 at the demo's 300k in three seeds against
+~0.03 on one plant (docs/benchmarks.md)."""
 DEMO_EVAL_KWARGS = {"episode_duration": 40.0}
 """The demo's learning curve: the recipe's nominal evaluation, 40 s as the demo suite."""
 QUICK_TIMESTEPS = 2048
@@ -85,7 +89,7 @@ def train_demo_model(out: Path, quick: bool, timesteps: int | None) -> dict[str,
     from train.train import run_status, train
 
     run_dir = out / "ppo-pvtol"
-    env_kwargs = QUICK_ENV_KWARGS[PVTOL_ID] if quick else None  # the recipe's task
+    env_kwargs = QUICK_ENV_KWARGS[PVTOL_ID] if quick else DEMO_ENV_KWARGS  # the recipe's task
     steps = timesteps or (QUICK_TIMESTEPS if quick else DEMO_TIMESTEPS)
     overrides: dict[str, Any] = {"eval_window": None if quick else [20.0, 40.0],
                                  "eval_freq": max(steps // 6, 1024),
