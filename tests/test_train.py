@@ -274,5 +274,5 @@ def test_residual_gate_scales_the_correction_by_the_observed_error():
         with pytest.raises(ValueError, match="residual_gate"):
             ResidualGate.from_settings(bad)
     cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), residual_on="iid-lqr")
-    assert cfg.residual["gate"] == {"entries": [0, 1], "error": 0.01}
-    assert cfg.env_kwargs["epsilon_range"] == [0.3, 0.8]  # the residual's training env
+    assert cfg.residual["gate"] == {"entries": [0, 1], "error": 0.05, "power": 4}
+    assert cfg.env_kwargs["epsilon_range"] == [0.3, 0.9]  # the residual's training env

@@ -10,16 +10,19 @@ ppo:
   airship_gym/PVTOLTrack-v0:
     checkpoint_freq: 100000
     # --residual-on iid-lqr: the policy starts as iid-lqr (zeroed action layer) and learns
-    # a correction of at most 5 % of each input range (u1 +-0.25, u2 +-1) on randomized
-    # plants: eps in [0.3, 0.8] each episode, gusts as the suite's (0.1 g); the baseline
-    # keeps the full input range (no action_scale: it would clip the baseline's commands).
-    residual_scale: 0.05
+    # a correction of at most 30 % of each input range (u1 +-0.75, u2 +-3) on randomized
+    # plants: eps in [0.3, 0.9] each episode (iid-lqr, designed at 0.5, is unstable at 0.8
+    # even from the reference), gusts as the suite's (0.1 g); the baseline keeps the full
+    # input range (no action_scale: it would clip the baseline's commands).
+    residual_scale: 0.3
     residual_penalty: 0.1
     residual_options: {model_epsilon: 0.5}   # iid-lqr designed for the nominal plant
-    residual_env_kwargs: {action_scale: null, epsilon_range: [0.3, 0.8], gust_intensity: 0.1}
-    # the correction's authority grows with the observed position error ||obs[0:2]||:
-    # e / (e + 0.01), so where iid-lqr tracks (e ~ 2e-5) the residual cannot degrade it
-    residual_gate: {entries: [0, 1], error: 0.01}
+    residual_env_kwargs: {action_scale: null, epsilon_range: [0.3, 0.9], gust_intensity: 0.1}
+    # the correction's authority is (e/0.05)^4 / (1 + (e/0.05)^4) of the observed position
+    # error e = ||obs[0:2]||: 3e-14 where iid-lqr tracks (e ~ 2e-5), 0.06 at e = 0.025, 0.5
+    # at 0.05. With e/(e + 0.01) (session 6) or (e/0.02)^2 the residual held the error near
+    # 0.01-0.1 on every plant (docs/benchmarks.md).
+    residual_gate: {entries: [0, 1], error: 0.05, power: 4}
   airship_gym/AirshipGlide-v0:
     checkpoint_freq: 100000
     # residual on pd, 300k steps (measured): return -432 -> -268 in wind, but segment-end
