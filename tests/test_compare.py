@@ -96,6 +96,29 @@ def test_benchmark_dry_run_lists_the_plan(tmp_path, capsys):
     assert sum("--residual-on" in line for line in lines) == 6
 
 
+def test_benchmark_ctrl_c_stops_its_comparison(tmp_path, monkeypatch):
+    """The trainings' signal handler (forward to the children, finish scheduling) is gone
+    once the comparison starts: Ctrl-C interrupts it (the comparison cache resumes)."""
+    import signal
+
+    import airship_gym.comparison
+    import train.benchmark
+
+    seen = []
+
+    def fake_compare(*args, **kwargs):
+        seen.append(signal.getsignal(signal.SIGINT))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(train.benchmark, "plan", lambda env_ids: [])
+    monkeypatch.setattr(airship_gym.comparison, "compare", fake_compare)
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        train.benchmark.run_benchmark(out=tmp_path / "runs", results=tmp_path / "res",
+                                      doc=None, env_ids=[PVTOL], progress=False)
+    assert seen == [before] and signal.getsignal(signal.SIGINT) == before
+
+
 @pytest.mark.slow
 def test_benchmark_smoke_runs_resumes_and_writes_docs(tmp_path):
     from train.benchmark import run_benchmark

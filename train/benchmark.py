@@ -240,6 +240,8 @@ def run_benchmark(
             if failed:
                 print(f"benchmark: runs failed: {failed} (see their train.log)", file=sys.stderr)
                 return 1
+            for s, h in previous.items():  # the comparison: Ctrl-C stops it, its cache resumes
+                signal.signal(s, h)
             sections = []
             for env_id in env_ids:
                 short = env_short(env_id)
