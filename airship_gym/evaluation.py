@@ -110,10 +110,11 @@ def episode_metrics(
 
 def aggregate(episodes: list[dict[str, Any]]) -> dict[str, Any]:
     """Mean of each scalar metric over episodes; booleans become rates (``diverged`` -> share);
-    text entries (a solver's status counts) are left out."""
+    text entries (a solver's status counts) and entries some episodes lack (rows cached by an
+    earlier version) are left out."""
     out: dict[str, Any] = {"episodes": len(episodes)}
-    keys = [k for k in episodes[0] if k != "seed"
-            and not isinstance(episodes[0][k], str)] if episodes else []
+    keys = [k for k in episodes[0] if k != "seed" and not isinstance(episodes[0][k], str)
+            and all(k in e for e in episodes)] if episodes else []
     for k in keys:
         vals = [e[k] for e in episodes]
         if all(isinstance(v, bool) for v in vals):

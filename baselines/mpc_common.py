@@ -13,9 +13,10 @@
   solution shifted by one control period (:func:`shifted_guess`).
 * :class:`SolveLog` -- per episode: the solver's status counts, iterations and wall times,
   summarized by :meth:`SolveLog.diagnostics` into the evaluator's per-episode record
-  (:func:`airship_gym.evaluation.run_episode` reads ``policy.episode_diagnostics``). A solve
-  that does not succeed is counted, the input the solver returned is applied as it is (no
-  fallback hides it) and the episode counts as failed.
+  (:func:`airship_gym.evaluation.run_episode` reads ``policy.episode_diagnostics``). When
+  ``sqpmethod`` fails, IPOPT re-solves the step from the cold guess (counted as a fallback,
+  both solves' time the step's); a solve that still does not succeed is counted, the input
+  the solver returned is applied as it is and the episode counts as failed.
 """
 
 from __future__ import annotations
@@ -127,6 +128,9 @@ class SolveLog:
     statuses: Counter = field(default_factory=Counter)
     failures: int = 0
     first_failure_step: int | None = None
+    fallbacks: int = 0
+    """Solves the primary solver failed and IPOPT re-solved (their time and iterations are
+    the step's: both solves')."""
 
     def add(self, seconds: float, iterations: int, status: str, success: bool,
             step: int) -> None:
@@ -147,6 +151,7 @@ class SolveLog:
         return {
             "solves": len(self.times),
             "solver_failures": self.failures,
+            "fallback_solves": self.fallbacks,
             "policy_failed": self.failures > 0,
             "first_failed_solve": -1 if self.first_failure_step is None
             else self.first_failure_step,
@@ -170,6 +175,29 @@ class MPCState:
     log: SolveLog = field(default_factory=SolveLog)
     warm_started: int = 0
     """Solves that started from the shifted previous solution."""
+
+
+def nlp_solver(name: str, problem: dict[str, Any], max_iterations: int, tolerance: float
+               ) -> Any:
+    """CasADi ``nlpsol`` ``name`` (one of :data:`SOLVERS`) on ``problem``, quiet, returning
+    on failure (``error_on_fail`` off) so the caller logs the status."""
+    ca = casadi()
+    if name == "ipopt":
+        return ca.nlpsol("mpc", "ipopt", problem, {
+            "print_time": False, "error_on_fail": False,
+            "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iterations,
+                      "tol": tolerance, "acceptable_tol": 1e3 * tolerance,
+                      "warm_start_init_point": "yes", "mu_init": 1e-3,
+                      "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                      "linear_solver": "mumps", "hessian_approximation": "exact"}})
+    if name == "sqpmethod":
+        return ca.nlpsol("mpc", "sqpmethod", problem, {
+            "print_time": False, "print_header": False, "print_iteration": False,
+            "print_status": False, "error_on_fail": False, "max_iter": max_iterations,
+            "tol_pr": tolerance, "tol_du": 1e2 * tolerance, "qpsol": "qrqp",
+            "qpsol_options": {"print_iter": False, "print_header": False,
+                              "print_info": False, "error_on_fail": False}})
+    raise ValueError(f"solver must be one of {list(SOLVERS)}, got {name!r}")
 
 
 # ---------------------------------------------------------------------- the transcription
@@ -237,23 +265,11 @@ class ShootingProblem:
                 opts.update({"verbose": False, "osqp": {"verbose": False, "eps_abs": 1e-9,
                                                           "eps_rel": 1e-9, "polish": True}})
             self.solver = ca.qpsol("mpc", solver, problem, opts)
-        elif solver == "ipopt":
-            self.solver = ca.nlpsol("mpc", "ipopt", problem, {
-                "print_time": False, "error_on_fail": False,
-                "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iterations,
-                          "tol": tolerance, "acceptable_tol": 1e3 * tolerance,
-                          "warm_start_init_point": "yes", "mu_init": 1e-3,
-                          "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
-                          "linear_solver": "mumps", "hessian_approximation": "exact"}})
-        elif solver == "sqpmethod":
-            self.solver = ca.nlpsol("mpc", "sqpmethod", problem, {
-                "print_time": False, "print_header": False, "print_iteration": False,
-                "print_status": False, "error_on_fail": False, "max_iter": max_iterations,
-                "tol_pr": tolerance, "tol_du": 1e2 * tolerance, "qpsol": "qrqp",
-                "qpsol_options": {"print_iter": False, "print_header": False,
-                                  "print_info": False, "error_on_fail": False}})
         else:
-            raise ValueError(f"solver must be one of {list(SOLVERS)}, got {solver!r}")
+            self.solver = nlp_solver(solver, problem, max_iterations, tolerance)
+        self._fallback_setup = (None if qp or solver == "ipopt"  # IPOPT's own budget
+                                else (problem, max(max_iterations, 100), tolerance))
+        self._fallback: Any = None
         lo_u, hi_u = (np.asarray(b, dtype=float) for b in input_bounds)
         lo_x, hi_x = (np.asarray(b, dtype=float) for b in state_bounds)
         self.input_bounds = (lo_u, hi_u)
@@ -269,10 +285,24 @@ class ShootingProblem:
     def join(self, states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
         return np.concatenate([np.ravel(states), np.ravel(inputs)])
 
+    @property
+    def has_fallback(self) -> bool:
+        """True when a failed solve is retried by IPOPT (the primary is ``sqpmethod``)."""
+        return self._fallback_setup is not None
+
+    def fallback_solver(self) -> Any:
+        """IPOPT on the same transcription, built at the first failed solve (0.5-8 s)."""
+        if self._fallback is None:
+            if self._fallback_setup is None:
+                raise RuntimeError(f"no fallback for solver {self.solver_name!r}")
+            self._fallback = nlp_solver("ipopt", *self._fallback_setup)
+        return self._fallback
+
     def solve(self, x0: np.ndarray, parameters: np.ndarray, u_applied: np.ndarray,
               guess: np.ndarray, multipliers: tuple[np.ndarray, np.ndarray] | None = None,
-              ) -> Solution:
-        """Solve from the measured ``x0`` with the node parameters ``(N+1, n_p)``."""
+              fallback: bool = False) -> Solution:
+        """Solve from the measured ``x0`` with the node parameters ``(N+1, n_p)``
+        (``fallback``: by :meth:`fallback_solver`)."""
         lbw, ubw = self._lbw.copy(), self._ubw.copy()
         lbw[:self.n_x] = ubw[:self.n_x] = x0
         p = np.concatenate([np.ravel(np.asarray(parameters, dtype=float)),  # node-major
@@ -281,10 +311,11 @@ class ShootingProblem:
                                 "lbg": 0.0, "ubg": 0.0}
         if multipliers is not None:
             args["lam_x0"], args["lam_g0"] = multipliers
+        solver = self.fallback_solver() if fallback else self.solver
         start = time.perf_counter()
-        out = self.solver(**args)
+        out = solver(**args)
         seconds = time.perf_counter() - start
-        stats = self.solver.stats()
+        stats = solver.stats()
         w = np.asarray(out["x"]).ravel()
         states, inputs = self.split(w)
         status = str(stats.get("return_status", "unknown"))
@@ -356,7 +387,19 @@ class RecedingHorizon:
         u_applied = inputs[0] if state.applied is None else state.applied
         sol = self.problem.solve(x0, parameters, u_applied, self.problem.join(states, inputs),
                                  multipliers)
-        state.log.add(sol.seconds, sol.iterations, sol.status, sol.success, step)
+        seconds, iterations = sol.seconds, sol.iterations
+        if not sol.success and self.problem.has_fallback:
+            # IPOPT from the cold guess: the failed SQP's point (and a warm start shifted from
+            # it) is no start for the next solve (measured: PVTOL random-start seed 5, every
+            # SQP solve of the episode failed after the first one did; IPOPT solved them all)
+            states, inputs = (np.array(a, dtype=float) for a in cold)
+            states[0] = x0
+            sol = self.problem.solve(x0, parameters, u_applied,
+                                     self.problem.join(states, np.clip(inputs, lo, hi)),
+                                     fallback=True)
+            seconds, iterations = seconds + sol.seconds, iterations + sol.iterations
+            state.log.fallbacks += 1
+        state.log.add(seconds, iterations, sol.status, sol.success, step)
         state.guess = (sol.states, sol.inputs)
         state.multipliers = sol.multipliers if self.problem.uses_multipliers else None
         state.applied = np.clip(sol.inputs[0], lo, hi)

@@ -34,7 +34,9 @@ Options (both): ``horizon`` [s], ``prediction_step`` [s], ``weights`` (dict of t
 :data:`DEFAULT_WEIGHTS`), ``model_epsilon``, ``roll_margin`` [rad], ``warm_start``;
 ``mpc``: ``solver`` (``"sqpmethod"`` default: CasADi's SQP with the ``qrqp`` QP solver and
 the exact Hessian, warm-started it needs 1-2 iterations and measured ~5x faster than
-``"ipopt"``, the other choice; docs/benchmarks.md), ``max_iterations``; ``linear-mpc``:
+``"ipopt"``, the other choice; docs/benchmarks.md; a failed SQP solve is re-solved by
+IPOPT from the cold guess, :mod:`baselines.mpc_common`), ``max_iterations`` (25: a cold
+SQP start takes 4-6; a failing one costs ~0.3 s per iteration); ``linear-mpc``:
 ``solver`` (``"qrqp"`` or ``"osqp"``).
 """
 
@@ -123,7 +125,7 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         roll_margin: float = 0.05,
         warm_start: bool = True,
         solver: str = "sqpmethod",
-        max_iterations: int = 100,
+        max_iterations: int = 25,  # a cold start takes 4-6 SQP iterations (measured)
         **params: Any,
     ) -> None:
         super().__init__(**params)

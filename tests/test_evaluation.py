@@ -66,3 +66,11 @@ def test_aggregate_means_numbers_rates_booleans_and_lists_elementwise():
     out = aggregate([{"seed": 0, "x": 1.0, "ok": True, "seg": [1.0, 3.0]},
                      {"seed": 1, "x": 3.0, "ok": False, "seg": [3.0, 5.0]}])
     assert out == {"episodes": 2, "x": 2.0, "ok": 0.5, "seg": [2.0, 4.0]}
+
+
+def test_aggregate_leaves_out_an_entry_some_episodes_lack():
+    # a cached row of an earlier version has no `fallback_solves`; the new one has
+    out = aggregate([{"seed": 0, "x": 1.0}, {"seed": 5, "x": 3.0, "fallback_solves": 1}])
+    assert out == {"episodes": 2, "x": 2.0}
+    out = aggregate([{"seed": 5, "x": 3.0, "fallback_solves": 1}, {"seed": 0, "x": 1.0}])
+    assert out == {"episodes": 2, "x": 2.0}

@@ -83,6 +83,13 @@ def test_an_infeasible_start_is_a_reported_failure():
     assert report["first_failed_solve"] == 0
 
 
+def test_a_failed_sqp_solve_is_resolved_by_the_ipopt_fallback():
+    # one SQP iteration cannot solve the cold start (4-6 needed): IPOPT re-solves it
+    _, _, _, report = play(PVTOL, "mpc", {"episode_duration": 0.03}, {"max_iterations": 1})
+    assert report["fallback_solves"] >= 1
+    assert report["solver_failures"] == 0 and not report["policy_failed"]
+
+
 def test_evaluator_counts_a_reported_policy_failure():
     class Reporting:
         def predict(self, obs, state=None, episode_start=None, deterministic=True):

@@ -25,10 +25,11 @@ ppo:
     residual_gate: {entries: [0, 1], error: 0.05, power: 4}
   airship_gym/AirshipGlide-v0:
     checkpoint_freq: 100000
-    # residual on pd, 300k steps (measured): return -432 -> -268 in wind, but segment-end
-    # errors grew from 0.04 deg to 1.8 deg: the reward's path-distance term trades glide angle
-    # for path in wind. A smaller scale (0.05) bounds that trade -- untested next step.
-    residual_scale: 0.2
+    # residual on pd, 300k steps (session 5, scale 0.2): return -432 -> -268 in wind, but
+    # segment-end errors grew from 0.04 deg to 1.8 deg: the reward's path-distance term
+    # trades glide angle for path in wind. Scale 0.05 bounds that trade (session 8: the
+    # benchmark's ppo-res-pd runs measure it).
+    residual_scale: 0.05
     # the baseline keeps the full input range (the plain recipe's action_scale would clip
     # pd's commands: saturated at 0.2 m/s^2 it leaves the envelope in the last segment) and
     # its design rate (the plain recipe's 1 s control period is untested with pd); the

@@ -63,18 +63,35 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   n_envs: 1
-  n_timesteps: !!float 8.0e4
+  n_timesteps: !!float 8.0e4     # 80k decisions of 1 s: ~530 one-segment episodes
   policy: MlpPolicy
-  normalize: "{'norm_obs': True, 'norm_reward': False, 'clip_obs': 10.0}"
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
+  # The task of ppo.yml's glide block (see its comments): control period 1 s over the plant
+  # step 0.25 s, action_scale, reward kernels and trim cost, one-segment episodes from random
+  # switches, random mean wind 0-0.5 m/s. Session 7's block trained on the whole 600 s
+  # schedule at dt 0.25 (4x the samples per transition).
+  env_kwargs:
+    wind_speed: 0.5
+    dt: 1.0
+    substeps: 4
+    action_scale: [0.2, 2.0]
+    reward_angle_tolerance_deg: 1.0
+    reward_speed_tolerance: 0.05
+    reward_trim_weight: 1.0
+    start_segment_range: [0, 3]
+    episode_duration: 150.0
+    wind_speed_range: [0.0, 0.5]
   callback:
     - train.callbacks.SharedMetricsZooCallback:
+        eval_env_kwargs: {start_segment_range: null, episode_duration: null,
+                          wind_speed_range: null}
         eval_freq: 10000
         eval_episodes: 1
   buffer_size: 200000
   learning_starts: 5000
   batch_size: 256
   learning_rate: 3.0e-4
-  gamma: 0.995
+  gamma: 0.96                    # as ppo.yml: control period 1 s, horizon ~25 s
   tau: 0.005
   train_freq: 1
   gradient_steps: 1
