@@ -324,6 +324,13 @@ class PVTOLBaseline(AnalyticPolicy):
             self.action_scales)
         """The scales a compiled step gets (:func:`step_outputs`)."""
 
+    def sync_actuators(self, env: Any) -> None:
+        """Follow ``env``'s current action map (an env with ``bounds_scale_range`` draws new
+        input bounds at every reset; the residual wrapper calls this after each reset)."""
+        if self.action_scales is not None:
+            self.action_scales = ActionScales(*map(float, env.unwrapped.task[:4]))
+            self.step_scales = tuple(self.action_scales)
+
     @classmethod
     def env_parameters(cls, env: Any) -> dict[str, Any]:
         """The declared parameters of ``env`` (possibly wrapped) a baseline may use."""

@@ -171,6 +171,13 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
 
     n_parameters = REF_SIZE
 
+    def sync_actuators(self, env: Any) -> None:
+        """The MPC's input box is its transcription's (built once): refuse other bounds."""
+        reach = env.unwrapped.action_to_control(np.array([[-1.0, -1.0], [1.0, 1.0]]))
+        if not (np.allclose(reach[0], self.u_low) and np.allclose(reach[1], self.u_high)):
+            raise ValueError("the MPC baselines are built for one input box; an env with "
+                             "bounds_scale_range draws new bounds each episode")
+
     @classmethod
     def env_parameters(cls, env: Any) -> dict[str, Any]:
         """The baselines' parameters plus the reachable input box (the bounds, within

@@ -89,6 +89,7 @@ PVTOL_FIELDS = {
     "disturbance_constant": vector(2, -1.0, 1.0), "gust_intensity": real(0.0, 2.0),
     "gust_time_constant": real(0.01, 10.0), "max_position_error": real(0.5, 20.0),
     "max_abs_phi": real(0.1, 3.2), "epsilon_range": interval(0.05, 2.0),
+    "bounds_scale_range": interval(0.05, 1.0),
 }
 AIRSHIP_FIELDS = {
     "path": Field(st.lists(st.sampled_from([-40.0, -20.0, 15.0, 30.0]), min_size=1,
@@ -221,7 +222,8 @@ def single_property(case: str, beyond: bool, settings_: settings) -> Callable[..
 
 def vector_property(case: str, beyond: bool, settings_: settings) -> Callable[..., None]:
     factory, fields, key, dim = VECTOR_CASES[case]
-    fields = {k: v for k, v in fields.items() if k != "epsilon_range"}  # a single-env option
+    fields = {k: v for k, v in fields.items()  # single-env options
+              if k not in ("epsilon_range", "bounds_scale_range")}
 
     @settings_
     @given(kwargs=kwargs_of({**fields, **VECTOR_FIELDS}, beyond), seed=SEEDS,

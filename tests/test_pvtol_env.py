@@ -303,6 +303,41 @@ def test_epsilon_range_rejects_bad_bounds(bad):
         PVTOLTrackEnv(epsilon_range=bad)
 
 
+def test_bounds_scale_range_draws_input_bounds_per_episode_from_the_seed():
+    env = PVTOLTrackEnv(bounds_scale_range=(0.04, 0.5))
+    drawn = []
+    for seed in (0, 1, 0):
+        env.reset(seed=seed)
+        t = env.task
+        drawn.append((t.u1_low, t.u1_high, t.u2_low, t.u2_high))
+        # u1 bounds (-1, 4) shrunk toward 1 by s1 in [0.04, 0.5], u2 (-10, 10) toward 0
+        s1 = (t.u1_high - 1.0) / 3.0
+        assert 0.04 <= s1 <= 0.5 and t.u1_low == pytest.approx(1.0 - 2.0 * s1)
+        assert 0.4 <= t.u2_high <= 5.0 and t.u2_low == -t.u2_high
+        # action_scale=None: a = +-1 commands the episode's bounds
+        np.testing.assert_allclose(env.action_to_control(np.array([1.0, -1.0])),
+                                   [t.u1_high, t.u2_low])
+    assert drawn[0] == drawn[2] != drawn[1]
+    # the plant streams are unchanged: the same start as without randomized bounds
+    plain = PVTOLTrackEnv(initial_state_noise=(0.1,) * 6, epsilon_range=(0.3, 0.8))
+    random_bounds = PVTOLTrackEnv(initial_state_noise=(0.1,) * 6, epsilon_range=(0.3, 0.8),
+                                  bounds_scale_range=(0.1, 1.0))
+    np.testing.assert_array_equal(plain.reset(seed=5)[0], random_bounds.reset(seed=5)[0])
+    assert plain.epsilon == random_bounds.epsilon
+
+
+@pytest.mark.parametrize("bad", [(0.0, 0.5), (0.6, 0.5), (0.5, 1.5), (0.5,)])
+def test_bounds_scale_range_rejects_bad_bounds(bad):
+    with pytest.raises(ValueError, match="bounds_scale_range"):
+        PVTOLTrackEnv(bounds_scale_range=bad)
+
+
+def test_vector_env_refuses_bounds_scale_range():
+    with pytest.raises(ValueError, match="bounds_scale_range"):
+        gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                     bounds_scale_range=(0.3, 0.8))
+
+
 def test_vector_env_points_epsilon_range_to_domain_randomization():
     with pytest.raises(ValueError, match="domain_randomization"):
         gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",

@@ -255,6 +255,42 @@ def test_residual_wrapper_starts_its_baseline_at_the_episode_start_time():
     assert env._state.step == round(info["time"] / 0.01) and info["time"] >= 10.0
 
 
+def test_residual_wrapper_baseline_follows_the_episode_input_bounds():
+    # bounds_scale_range: new bounds every reset; the baseline's action map follows them, so
+    # with a zero correction the wrapper is exactly the baseline built on those bounds
+    from baselines import make_baseline
+    from train.residual import ResidualActionWrapper
+
+    kwargs = {**SHORT[PVTOL], "bounds_scale_range": (0.05, 1.0)}
+    wrapped = ResidualActionWrapper(gym.make(PVTOL, **kwargs), "iid-lqr")
+    for seed in (1, 2):
+        wrapped.reset(seed=seed)
+        task = wrapped.env.unwrapped.task
+        assert wrapped.baseline.step_scales == tuple(task[:4])
+        plain = gym.make(PVTOL, **SHORT[PVTOL], u1_bounds=(task.u1_low, task.u1_high),
+                         u2_bounds=(task.u2_low, task.u2_high))
+        base = make_baseline("iid-lqr", plain)
+        obs_p, _ = plain.reset(seed=seed)
+        state, start = None, np.array([True])
+        for _ in range(50):
+            action, state = base.predict(obs_p, state, start)
+            start = np.array([False])
+            obs_p, *_ = plain.step(action)
+            obs_w, *_ = wrapped.step(np.zeros(2, dtype=np.float32))
+            np.testing.assert_allclose(obs_w, obs_p, rtol=1e-6, atol=1e-7)
+
+
+def test_mpc_refuses_an_env_that_draws_new_input_bounds():
+    pytest.importorskip("casadi")
+    from baselines import make_baseline
+
+    env = gym.make(PVTOL, **SHORT[PVTOL], bounds_scale_range=(0.05, 0.5))
+    policy = make_baseline("mpc", env)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="bounds_scale_range"):
+        policy.sync_actuators(env)
+
+
 def test_residual_gate_scales_the_correction_by_the_observed_error():
     from airship_gym.models import ResidualGate
 

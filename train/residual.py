@@ -56,6 +56,9 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
+        sync = getattr(self.baseline, "sync_actuators", None)
+        if sync is not None:  # the episode's input bounds (bounds_scale_range draws them)
+            sync(self.env)
         # the baseline's clock starts where the episode does (a random start time: info)
         self._obs, self._state, self._start = obs, self.baseline.start_state(info), False
         return obs, info

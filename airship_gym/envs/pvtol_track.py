@@ -252,12 +252,20 @@ class PVTOLTrackEnv(gym.Env):
     | ``u1_bounds``            | (low, high)  | (-1.0, 4.0) | thrust/weight range, contains 1     |
     | ``u2_bounds``            | (low, high)  | (-10, 10)   | roll accel. [rad/s^2], contains 0   |
     | ``action_scale``         | 2 floats > 0 | None        | ``u - trim`` at ``a = +-1``         |
+    | ``bounds_scale_range``   | (low, high)  | None        | random input bounds each reset (1)  |
     | ``disturbance_constant`` | 2 floats     | (0, 0)      | constant (d_y, d_z) [g]             |
     | ``gust_intensity``       | float >= 0   | 0.0         | stationary std of OU gusts [g]      |
     | ``gust_time_constant``   | float > 0    | 1.0         | gust correlation time [s]           |
     | ``max_position_error``   | float > 0    | 5.0         | loss limit on ``||e||``             |
     | ``max_abs_phi``          | (0, pi]      | pi/2        | loss limit on ``|phi|`` [rad]       |
     | ``render_mode``          | str or None  | None        | "rgb_array" or "human"              |
+
+    (1) Actuator randomization for training: each reset draws, per input, s ~ log-uniform
+    (low, high) and shrinks that input's bounds toward the hover trim, ``bounds = trim +
+    s (bounds - trim)`` (``action_scale=None``: the action map follows them); 0 < low <=
+    high <= 1. The episode's bounds are in :attr:`task` (``u1_low`` .. ``u2_high``). A
+    baseline reads the bounds when it is built: the residual wrapper
+    (:mod:`train.residual`) refreshes its baseline at every reset.
 
     Default ``substeps = 1``: against DOP853 (rtol 1e-10) over the 120 s closed loop the RK4
     state stays within 2e-10 relative. Default input bounds: the paper's controller (eqs 13,
@@ -300,7 +308,8 @@ class PVTOLTrackEnv(gym.Env):
       phase, rate and radius (was ``Box((14,))`` with ``t / episode_duration`` last); the
       reward gained the exponential kernel ``reward_tolerance``; ``control_period``,
       ``start_time_range``, ``preview_steps``, ``preview_period``, ``action_scale`` added;
-      metrics sampled at every plant step. Initial version before that.
+      metrics sampled at every plant step; ``epsilon_range`` and ``bounds_scale_range``
+      (randomized plants and actuators for training) added. Initial version before that.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -329,6 +338,7 @@ class PVTOLTrackEnv(gym.Env):
         u1_bounds: Sequence[float] = (-1.0, 4.0),
         u2_bounds: Sequence[float] = (-10.0, 10.0),
         action_scale: Sequence[float] | None = None,
+        bounds_scale_range: Sequence[float] | None = None,
         disturbance_constant: Sequence[float] = (0.0, 0.0),
         gust_intensity: float = 0.0,
         gust_time_constant: float = 1.0,
@@ -339,6 +349,8 @@ class PVTOLTrackEnv(gym.Env):
         self.epsilon = check_range("epsilon", epsilon, 0.0, 10.0, open_low=True)
         self.epsilon_range = None if epsilon_range is None else self._check_epsilon_range(
             epsilon_range)
+        self.bounds_scale_range = None if bounds_scale_range is None else (
+            self._check_bounds_scale_range(bounds_scale_range))
         check_choice("reference", reference, list(REFERENCES))
         if not isinstance(continuous_phase, (bool, np.bool_)):
             raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
@@ -467,6 +479,15 @@ class PVTOLTrackEnv(gym.Env):
                 f"epsilon_range must satisfy 0 < low <= high <= 10, got {(low, high)}")
         return low, high
 
+    @staticmethod
+    def _check_bounds_scale_range(scale_range: Sequence[float]) -> tuple[float, float]:
+        """``(low, high)`` with ``0 < low <= high <= 1``."""
+        low, high = check_vector("bounds_scale_range", scale_range, 2)
+        if not 0.0 < low <= high <= 1.0:
+            raise ValueError(
+                f"bounds_scale_range must satisfy 0 < low <= high <= 1, got {(low, high)}")
+        return low, high
+
     def _check_start(
         self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
     ) -> None:
@@ -493,10 +514,14 @@ class PVTOLTrackEnv(gym.Env):
                 f"{self.max_abs_phi}, worst case {abs(x0[4]) + w[4]:.3g}"
             )
 
-    def _make_task(self, epsilon: float) -> task.PVTOLTask:
+    def _make_task(self, epsilon: float, bounds_scale: tuple[float, float] = (1.0, 1.0)
+                   ) -> task.PVTOLTask:
         """The step's constants (:class:`~airship_gym.tasks.pvtol.PVTOLTask`) for plant
-        ``epsilon``."""
-        (low1, high1), (low2, high2) = self.u1_bounds, self.u2_bounds
+        ``epsilon``, each input's bounds shrunk toward the hover trim by ``bounds_scale``."""
+        (low1, high1), (low2, high2) = (
+            tuple(trim + s * (b - trim) for b in bounds)
+            for bounds, trim, s in zip((self.u1_bounds, self.u2_bounds), HOVER_CONTROL,
+                                       bounds_scale, strict=True))
         if self.action_scale is None:
             scales = (HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0],
                       HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1])
@@ -577,6 +602,11 @@ class PVTOLTrackEnv(gym.Env):
         self._disturbance_path = NO_DISTURBANCE if path is None else np.ascontiguousarray(path)
         if self.epsilon_range is not None:  # after the start draws: their streams stay as is
             self.epsilon = float(self.np_random.uniform(*self.epsilon_range))
+        if self.bounds_scale_range is not None:  # after eps: its stream stays as is
+            low, high = np.log(self.bounds_scale_range)
+            scale = tuple(np.exp(self.np_random.uniform(low, high, size=2)).tolist())
+            self.task = self._make_task(self.epsilon, scale)
+        elif self.epsilon_range is not None:
             self.task = self._make_task(self.epsilon)
         self.time = self._base * self.dt
         self._step_count = 0

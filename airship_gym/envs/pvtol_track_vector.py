@@ -100,6 +100,10 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
                 "epsilon_range (a new eps each episode) is a single-env option; the vector env "
                 "takes domain_randomization={'epsilon': (low, high)} (one eps per sub-env)"
             )
+        if template.bounds_scale_range is not None:
+            raise ValueError(
+                "bounds_scale_range (new input bounds each episode) is a single-env option; "
+                "the vector env takes per-env u1_bounds / u2_bounds")
         if per_env:
             configs = [PVTOLTrackEnv(**self.env_kwargs(i)) for i in range(n)]
         else:
