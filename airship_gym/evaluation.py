@@ -49,6 +49,9 @@ def run_episode(
 ) -> EpisodeRecord:
     """Roll out one episode of ``policy`` in ``env`` from ``reset(seed=seed)``."""
     obs, info = env.reset(seed=seed)
+    sync = getattr(policy, "sync_actuators", None)
+    if callable(sync):  # a baseline follows the episode's input bounds (bounds_scale_range)
+        sync(env)
     record = EpisodeRecord(seed=seed)
     record.observations.append(obs)
     state: Any = None

@@ -273,6 +273,13 @@ class ModelPolicy:
         self.metadata = dict(metadata or {})
         self.gate = gate
 
+    def sync_actuators(self, env: Any) -> None:
+        """Keep a residual's baseline on ``env``'s current action map (see
+        :meth:`baselines.pvtol_coordinates.PVTOLBaseline.sync_actuators`)."""
+        sync = getattr(self.baseline, "sync_actuators", None)
+        if sync is not None:
+            sync(env)
+
     def agent_action(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
         """The network's own action for raw observation(s) (normalized as in training)."""
         obs = np.asarray(observation, dtype=np.float32)

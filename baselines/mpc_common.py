@@ -25,7 +25,7 @@ import math
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -177,18 +177,20 @@ class MPCState:
     """Solves that started from the shifted previous solution."""
 
 
-def nlp_solver(name: str, problem: dict[str, Any], max_iterations: int, tolerance: float
-               ) -> Any:
+def nlp_solver(name: str, problem: dict[str, Any], max_iterations: int, tolerance: float,
+               warm: bool = True) -> Any:
     """CasADi ``nlpsol`` ``name`` (one of :data:`SOLVERS`) on ``problem``, quiet, returning
-    on failure (``error_on_fail`` off) so the caller logs the status."""
+    on failure (``error_on_fail`` off) so the caller logs the status; ``warm=False``: IPOPT
+    with its default (cold) start, for solves without multipliers."""
     ca = casadi()
     if name == "ipopt":
+        start = ({"warm_start_init_point": "yes", "mu_init": 1e-3,
+                  "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
+                 if warm else {})
         return ca.nlpsol("mpc", "ipopt", problem, {
             "print_time": False, "error_on_fail": False,
             "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iterations,
-                      "tol": tolerance, "acceptable_tol": 1e3 * tolerance,
-                      "warm_start_init_point": "yes", "mu_init": 1e-3,
-                      "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                      "tol": tolerance, "acceptable_tol": 1e3 * tolerance, **start,
                       "linear_solver": "mumps", "hessian_approximation": "exact"}})
     if name == "sqpmethod":
         return ca.nlpsol("mpc", "sqpmethod", problem, {
@@ -295,7 +297,7 @@ class ShootingProblem:
         if self._fallback is None:
             if self._fallback_setup is None:
                 raise RuntimeError(f"no fallback for solver {self.solver_name!r}")
-            self._fallback = nlp_solver("ipopt", *self._fallback_setup)
+            self._fallback = nlp_solver("ipopt", *self._fallback_setup, warm=False)
         return self._fallback
 
     def solve(self, x0: np.ndarray, parameters: np.ndarray, u_applied: np.ndarray,
@@ -311,8 +313,8 @@ class ShootingProblem:
                                 "lbg": 0.0, "ubg": 0.0}
         if multipliers is not None:
             args["lam_x0"], args["lam_g0"] = multipliers
+        start = time.perf_counter()  # a fallback's first use builds it: that time counts
         solver = self.fallback_solver() if fallback else self.solver
-        start = time.perf_counter()
         out = solver(**args)
         seconds = time.perf_counter() - start
         stats = solver.stats()
@@ -372,8 +374,9 @@ class RecedingHorizon:
                       cold: tuple[np.ndarray, np.ndarray], step: int) -> np.ndarray:
         """Solve from ``x0`` (node parameters ``(N+1, n_p)``), warm-started from the last
         solution shifted by a control period (``cold``: the guess of the first solve);
-        returns the first input within the input box (what the actuator applies: a failed
-        solve is logged, never replaced)."""
+        returns the first input within the input box (what the actuator applies). A failed
+        SQP solve is re-solved by IPOPT from ``cold`` (status ``"<sqp>->ipopt_<ipopt>"``);
+        a solve that still fails is logged and its input applied as it is."""
         lo, hi = self.problem.input_bounds
         if state.guess is not None and self.warm_start:
             states, inputs = shifted_guess(*state.guess, self.shift)
@@ -385,8 +388,8 @@ class RecedingHorizon:
         states[0] = x0
         inputs = np.clip(inputs, lo, hi)
         u_applied = inputs[0] if state.applied is None else state.applied
-        sol = self.problem.solve(x0, parameters, u_applied, self.problem.join(states, inputs),
-                                 multipliers)
+        sol = first = self.problem.solve(x0, parameters, u_applied,
+                                         self.problem.join(states, inputs), multipliers)
         seconds, iterations = sol.seconds, sol.iterations
         if not sol.success and self.problem.has_fallback:
             # IPOPT from the cold guess: the failed SQP's point (and a warm start shifted from
@@ -399,6 +402,7 @@ class RecedingHorizon:
                                      fallback=True)
             seconds, iterations = seconds + sol.seconds, iterations + sol.iterations
             state.log.fallbacks += 1
+            sol = replace(sol, status=f"{first.status}->ipopt_{sol.status}")
         state.log.add(seconds, iterations, sol.status, sol.success, step)
         state.guess = (sol.states, sol.inputs)
         state.multipliers = sol.multipliers if self.problem.uses_multipliers else None

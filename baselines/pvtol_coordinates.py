@@ -326,7 +326,8 @@ class PVTOLBaseline(AnalyticPolicy):
 
     def sync_actuators(self, env: Any) -> None:
         """Follow ``env``'s current action map (an env with ``bounds_scale_range`` draws new
-        input bounds at every reset; the residual wrapper calls this after each reset)."""
+        input bounds at every reset; the evaluator's ``run_episode`` and the residual wrapper
+        call this after each reset)."""
         if self.action_scales is not None:
             self.action_scales = ActionScales(*map(float, env.unwrapped.task[:4]))
             self.step_scales = tuple(self.action_scales)

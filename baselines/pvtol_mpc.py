@@ -35,8 +35,9 @@ Options (both): ``horizon`` [s], ``prediction_step`` [s], ``weights`` (dict of t
 ``mpc``: ``solver`` (``"sqpmethod"`` default: CasADi's SQP with the ``qrqp`` QP solver and
 the exact Hessian, warm-started it needs 1-2 iterations and measured ~5x faster than
 ``"ipopt"``, the other choice; docs/benchmarks.md; a failed SQP solve is re-solved by
-IPOPT from the cold guess, :mod:`baselines.mpc_common`), ``max_iterations`` (25: a cold
-SQP start takes 4-6; a failing one costs ~0.3 s per iteration); ``linear-mpc``:
+IPOPT from the cold guess, :mod:`baselines.mpc_common`), ``max_iterations`` (default 25
+for SQP, whose cold start takes 4-6 and a failing one ~0.3 s per iteration; 100 for IPOPT);
+``linear-mpc``:
 ``solver`` (``"qrqp"`` or ``"osqp"``).
 """
 
@@ -125,7 +126,7 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         roll_margin: float = 0.05,
         warm_start: bool = True,
         solver: str = "sqpmethod",
-        max_iterations: int = 25,  # a cold start takes 4-6 SQP iterations (measured)
+        max_iterations: int | None = None,
         **params: Any,
     ) -> None:
         super().__init__(**params)
@@ -156,8 +157,10 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         self.roll_limit = limit
         self.warm_start = bool(warm_start)
         self.shift = self.dt / self.h
-        self.solver_options = {"solver": check_solver(solver, self.qp),
-                               "max_iterations": int(max_iterations)}
+        solver = check_solver(solver, self.qp)
+        if max_iterations is None:  # a cold SQP start takes 4-6 (measured); IPOPT more
+            max_iterations = 25 if solver == "sqpmethod" else 100
+        self.solver_options = {"solver": solver, "max_iterations": int(max_iterations)}
 
     def build_problem(self) -> ShootingProblem:
         x_low = np.full(N_X, -np.inf)

@@ -74,3 +74,15 @@ def test_aggregate_leaves_out_an_entry_some_episodes_lack():
     assert out == {"episodes": 2, "x": 2.0}
     out = aggregate([{"seed": 5, "x": 3.0, "fallback_solves": 1}, {"seed": 0, "x": 1.0}])
     assert out == {"episodes": 2, "x": 2.0}
+
+
+def test_run_episode_syncs_a_baseline_to_the_episode_input_bounds():
+    import gymnasium as gym
+
+    from airship_gym.evaluation import run_episode
+
+    env = gym.make("airship_gym/PVTOLTrack-v0", episode_duration=0.05,
+                   bounds_scale_range=(0.05, 0.5))
+    policy = make_baseline("iid-lqr", env)
+    run_episode(env, policy, seed=3)
+    assert policy.step_scales == tuple(env.unwrapped.task[:4]) != (2.0, 3.0, 10.0, 10.0)

@@ -81,6 +81,8 @@ def test_an_infeasible_start_is_a_reported_failure():
     report = policy.episode_diagnostics(state)
     assert report["policy_failed"] and report["solver_failures"] >= 1
     assert report["first_failed_solve"] == 0
+    # IPOPT's fallback was tried and failed too: nothing hides the failure
+    assert report["fallback_solves"] == report["solver_failures"]
 
 
 def test_a_failed_sqp_solve_is_resolved_by_the_ipopt_fallback():
@@ -88,6 +90,7 @@ def test_a_failed_sqp_solve_is_resolved_by_the_ipopt_fallback():
     _, _, _, report = play(PVTOL, "mpc", {"episode_duration": 0.03}, {"max_iterations": 1})
     assert report["fallback_solves"] >= 1
     assert report["solver_failures"] == 0 and not report["policy_failed"]
+    assert "Maximum_Iterations_Exceeded->ipopt_Solve_Succeeded" in report["solver_status"]
 
 
 def test_evaluator_counts_a_reported_policy_failure():

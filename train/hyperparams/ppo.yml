@@ -58,7 +58,8 @@ airship_gym/PVTOLTrack-v0:
     - train.callbacks.SharedMetricsZooCallback:
         # learning curve = the suite's `nominal` condition (the policy's own control period)
         eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
-                          initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0}
+                          initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0,
+                          bounds_scale_range: null}
         eval_window: [20.0, 120.0]  # as the suites: tracking after the initial transient
         eval_freq: 50000
         eval_episodes: 1            # nominal is deterministic: one episode is the whole story

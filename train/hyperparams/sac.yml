@@ -46,7 +46,8 @@ airship_gym/PVTOLTrack-v0:
   callback:
     - train.callbacks.SharedMetricsZooCallback:
         eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
-                          initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0}
+                          initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0,
+                          bounds_scale_range: null}
         eval_window: [20.0, 120.0]
         eval_freq: 20000
         eval_episodes: 1
