@@ -196,11 +196,30 @@ def policy_env_kwargs(
 
 
 # --------------------------------------------------------------------------- policies
+def action_half_ranges(env: Any) -> np.ndarray:
+    """Per input, the mean half-range of ``env``'s current action map (the input change of
+    the actions -1 and +1, averaged): a residual's ``units`` are divided by it. PVTOL only
+    (its :attr:`task` declares the map; ``bounds_scale_range`` redraws it every reset)."""
+    task = getattr(env.unwrapped, "task", None)
+    if task is None or not hasattr(task, "u1_below"):
+        raise ValueError("residual_units needs an env whose task declares its action map "
+                         "(airship_gym/PVTOLTrack-v0)")
+    return np.array([0.5 * (task.u1_below + task.u1_above),
+                     0.5 * (task.u2_below + task.u2_above)])
+
+
+def residual_unit_gain(units: Any, env: Any) -> Any:
+    """The factor on a residual's normalized correction so that ``agent = +-1`` means
+    ``+-units`` of each input whatever the episode's bounds (1.0 without ``units``)."""
+    return 1.0 if units is None else np.asarray(units, dtype=float) / action_half_ranges(env)
+
+
 def residual_action(
-    base: np.ndarray, agent: np.ndarray, scale: float, gate: Any = 1.0
+    base: np.ndarray, agent: np.ndarray, scale: Any, gate: Any = 1.0
 ) -> np.ndarray:
     """Residual RL action: ``clip(base + gate * scale * clip(agent, -1, 1), -1, 1)``
-    (float32); ``gate`` a factor in [0, 1] (per row for a batch, shape (n, 1))."""
+    (float32); ``gate`` a factor in [0, 1] (per row for a batch, shape (n, 1)); ``scale`` a
+    number or one per input (with a residual's ``units``, :func:`residual_unit_gain`)."""
     a = np.clip(np.asarray(agent, dtype=np.float64), -1.0, 1.0)
     out = np.clip(np.asarray(base, dtype=np.float64) + gate * scale * a, -1.0, 1.0)
     return out.astype(np.float32)
@@ -265,7 +284,10 @@ class ModelPolicy:
         residual_scale: float = 1.0,
         metadata: dict[str, Any] | None = None,
         gate: ResidualGate | None = None,
+        units: Any = None,
     ) -> None:
+        self.units = None if units is None else np.asarray(units, dtype=float)
+        self._unit_gain: Any = 1.0 if units is None else None  # set by sync_actuators
         self.model = model
         self.obs_normalizer = obs_normalizer
         self.baseline = baseline
@@ -279,6 +301,8 @@ class ModelPolicy:
         sync = getattr(self.baseline, "sync_actuators", None)
         if sync is not None:
             sync(env)
+        if self.units is not None:
+            self._unit_gain = residual_unit_gain(self.units, env)
 
     def agent_action(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
         """The network's own action for raw observation(s) (normalized as in training)."""
@@ -298,9 +322,12 @@ class ModelPolicy:
         agent = self.agent_action(observation, deterministic)
         if self.baseline is None:
             return agent, None
+        if self._unit_gain is None:
+            raise RuntimeError("a residual with units needs sync_actuators(env) after each "
+                               "reset (the evaluator's run_episode calls it)")
         base, state = self.baseline.predict(observation, state, episode_start, deterministic)
         gate = 1.0 if self.gate is None else self.gate.factor(observation)
-        return residual_action(base, agent, self.residual_scale, gate), state
+        return residual_action(base, agent, self.residual_scale * self._unit_gain, gate), state
 
 
 def _load_sb3(path: Path, algo: str | None) -> tuple[Any, str]:
@@ -405,4 +432,8 @@ def load_model_policy(
         baseline = make_baseline(residual["baseline"], env, **options)
         scale = float(residual["scale"])
         gate = ResidualGate.from_settings(residual.get("gate"))
-    return ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name}, gate)
+        units = residual.get("units")
+    else:
+        units = None
+    return ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name}, gate,
+                       units)

@@ -184,6 +184,67 @@ def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
         np.testing.assert_allclose(obs_r, obs_w, rtol=1e-6, atol=1e-7)
 
 
+def test_residual_units_fix_the_physical_size_of_the_correction():
+    from train.residual import ResidualActionWrapper
+
+    agent = np.array([0.5, -0.5], dtype=np.float32)
+    full = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", 0.3)
+    fixed = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", 0.3,
+                                  units=[2.5, 10.0])
+    for env in (full, fixed):
+        env.reset(seed=2)
+    # at the default bounds (half-ranges 2.5 and 10) the units change nothing
+    for _ in range(20):
+        np.testing.assert_array_equal(full.step(agent)[0], fixed.step(agent)[0])
+    # at bounds 4x tighter the same agent action is the same physical correction (4x the
+    # share of the range), while without units it shrinks with the range
+    tight = {"u1_bounds": (0.5, 1.75), "u2_bounds": (-2.5, 2.5)}
+    plain = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL], **tight), "iid-lqr", 0.05)
+    units = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL], **tight), "iid-lqr", 0.05,
+                                  units=[2.5, 10.0])
+    for env in (plain, units):
+        env.reset(seed=2)
+        env.base_action = lambda: np.zeros(2, dtype=np.float32)  # the correction alone
+    u_plain = plain.step(agent)[4]["control"]
+    u_units = units.step(agent)[4]["control"]
+    np.testing.assert_allclose(np.array(u_units) - [1.0, 0.0],
+                               4.0 * (np.array(u_plain) - [1.0, 0.0]), rtol=1e-6)
+    # ... the one it is at the default bounds: u1 above hover by 0.05 * 0.5 of 3, u2 below 0
+    # by 0.05 * 0.5 of 10 (the bounds shrink uniformly toward hover, 4x: each side's scale)
+    np.testing.assert_allclose(np.array(u_units) - [1.0, 0.0], [0.05 * 0.5 * 3.0,
+                                                                -0.05 * 0.5 * 10.0], rtol=1e-6)
+    with pytest.raises(ValueError, match="residual_units"):
+        ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", units=[0.0, 1.0])
+    with pytest.raises(ValueError, match="residual_units"):
+        ResidualActionWrapper(gym.make(GLIDE, **SHORT[GLIDE]), "pd", units=[1.0, 1.0])
+
+
+def test_a_residual_model_with_units_scores_as_it_trained(tmp_path):
+    from train.residual import ResidualActionWrapper
+
+    kwargs = {**SHORT[PVTOL], "bounds_scale_range": (0.05, 1.0)}
+    cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL),
+                       {**FAST["ppo"], "residual_units": [2.5, 10.0]}, seed=0, timesteps=256,
+                       env_kwargs=SHORT[PVTOL], residual_on="iid-lqr")
+    train(cfg, tmp_path, progress_bar=False)
+    assert cfg.residual["units"] == [2.5, 10.0]
+    raw = gym.make(PVTOL, **kwargs)
+    policy = load_model_policy(tmp_path, raw)
+    wrapped = ResidualActionWrapper(gym.make(PVTOL, **kwargs), "iid-lqr", cfg.residual["scale"],
+                                    gate=cfg.residual.get("gate"), units=[2.5, 10.0],
+                                    **cfg.residual["options"])
+    obs_r, _ = raw.reset(seed=1)
+    policy.sync_actuators(raw)
+    obs_w, _ = wrapped.reset(seed=1)
+    state, start = None, np.array([True])
+    for _ in range(100):
+        action, state = policy.predict(obs_r, state, start)
+        start = np.array([False])
+        obs_r, *_ = raw.step(action)
+        obs_w, *_ = wrapped.step(policy.agent_action(obs_w))
+        np.testing.assert_allclose(obs_r, obs_w, rtol=1e-6, atol=1e-7)
+
+
 def test_missing_or_corrupted_model_is_a_clear_error(tmp_path):
     env = gym.make(PVTOL, **SHORT[PVTOL])
     with pytest.raises(ValueError, match="neither a baseline name nor a model file"):

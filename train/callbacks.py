@@ -264,7 +264,7 @@ class SharedMetricsEvalCallback(EvalCallback):
 
     def policy(self) -> ModelPolicy:
         """The model as the evaluator's policy, with the live observation statistics."""
-        baseline, scale, gate = None, 1.0, None
+        baseline, scale, gate, units = None, 1.0, None, None
         if self.residual:
             from baselines import make_baseline
 
@@ -272,8 +272,9 @@ class SharedMetricsEvalCallback(EvalCallback):
                                      **self.residual.get("options", {}))
             scale = self.residual["scale"]
             gate = ResidualGate.from_settings(self.residual.get("gate"))
+            units = self.residual.get("units")
         return ModelPolicy(self.model, self.model.get_vec_normalize_env(), baseline, scale,
-                           gate=gate)
+                           gate=gate, units=units)
 
     def evaluate_now(self) -> dict[str, float] | None:
         """Run the seed set now; record and return the row (None if a stop cut it short)."""

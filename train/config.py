@@ -44,6 +44,7 @@ RUN_KEYS = {
     "residual_zero_init": True,
     "residual_env_kwargs": {},
     "residual_gate": None,
+    "residual_units": None,
 }
 """Keys of a hyperparameter block that configure the run, not the SB3 constructor (defaults)."""
 
@@ -234,6 +235,8 @@ def build_config(
             residual["penalty"] = float(run["residual_penalty"])
         if run["residual_gate"] is not None:
             residual["gate"] = dict(run["residual_gate"])
+        if run["residual_units"] is not None:  # checked by the wrapper
+            residual["units"] = [float(u) for u in run["residual_units"]]
         if not run["residual_zero_init"]:  # default: the policy starts as its baseline
             residual["zero_init"] = False
     total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))

@@ -8,7 +8,10 @@ time are served). ``penalty`` (training only)
 subtracts ``penalty * dt * ||clip(agent, -1, 1)||^2`` from each step's reward, so a correction
 is paid for and stays near zero where the baseline already does well. ``gate`` (a
 :class:`~airship_gym.models.ResidualGate` setting) scales the correction by the observed
-tracking error, so it vanishes where the baseline tracks. The same formula,
+tracking error, so it vanishes where the baseline tracks. ``units`` (PVTOL) fixes what the
+agent's +-1 means physically, ``+-units`` of each input whatever the episode's bounds (an
+env with ``bounds_scale_range`` redraws them every reset; without ``units`` the correction
+is a share of the episode's own range). The same formula,
 :func:`airship_gym.models.residual_action`, rebuilds the policy at evaluation time, so a saved
 residual model scores on the raw env exactly as it trained.
 """
@@ -20,7 +23,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from airship_gym.models import ResidualGate, residual_action
+from airship_gym.models import ResidualGate, residual_action, residual_unit_gain
 
 
 class ResidualActionWrapper(gym.Wrapper):
@@ -32,7 +35,7 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def __init__(
         self, env: gym.Env, baseline: str, scale: float = 0.2, penalty: float = 0.0,
-        gate: dict[str, Any] | None = None, **options: Any,
+        gate: dict[str, Any] | None = None, units: Any = None, **options: Any,
     ) -> None:
         super().__init__(env)
         from baselines import make_baseline
@@ -47,8 +50,15 @@ class ResidualActionWrapper(gym.Wrapper):
         self.scale = float(scale)
         self.baseline = make_baseline(baseline, env, **options)
         self.gate = ResidualGate.from_settings(gate)
+        self.units = None if units is None else [float(u) for u in units]
+        if self.units is not None and not all(0.0 < u < 1e6 for u in self.units):
+            raise ValueError(f"residual_units must be positive input ranges, got {units!r}")
+        residual_unit_gain(self.units, env)  # a clear error for an env without an action map
+        self._scale: Any = self.scale
         self.residual_settings = {"baseline": baseline, "scale": self.scale,
                                   "options": dict(options), "gate": gate}
+        if self.units is not None:
+            self.residual_settings["units"] = self.units
         """What an evaluator needs to rebuild the policy (as :mod:`airship_gym.models` does)."""
         self._obs: np.ndarray | None = None
         self._state: Any = None
@@ -59,6 +69,7 @@ class ResidualActionWrapper(gym.Wrapper):
         sync = getattr(self.baseline, "sync_actuators", None)
         if sync is not None:  # the episode's input bounds (bounds_scale_range draws them)
             sync(self.env)
+        self._scale = self.scale * residual_unit_gain(self.units, self.env)
         # the baseline's clock starts where the episode does (a random start time: info)
         self._obs, self._state, self._start = obs, self.baseline.start_state(info), False
         return obs, info
@@ -75,7 +86,7 @@ class ResidualActionWrapper(gym.Wrapper):
 
     def step(self, action: np.ndarray):
         gate = 1.0 if self.gate is None else self.gate.factor(self._obs)
-        combined = residual_action(self.base_action(), action, self.scale, gate)
+        combined = residual_action(self.base_action(), action, self._scale, gate)
         obs, reward, terminated, truncated, info = self.env.step(combined)
         if self.penalty:
             a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)

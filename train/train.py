@@ -167,7 +167,7 @@ def _make_venv(cfg: TrainConfig, seed: int):
         wrapper = ResidualActionWrapper
         wrapper_kwargs = {"baseline": cfg.residual["baseline"], "scale": cfg.residual["scale"],
                           "penalty": cfg.residual.get("penalty", 0.0),
-                          "gate": cfg.residual.get("gate"),
+                          "gate": cfg.residual.get("gate"), "units": cfg.residual.get("units"),
                           **cfg.residual.get("options", {})}
     return make_vec_env(cfg.env_id, n_envs=cfg.n_envs, seed=seed, env_kwargs=cfg.env_kwargs,
                         wrapper_class=wrapper, wrapper_kwargs=wrapper_kwargs)
