@@ -30,7 +30,9 @@ trim in the mean wind), the tracked outputs linearized there too: a QP (``qrqp``
 Options: ``horizon`` [s], ``prediction_step`` [s], ``substeps``, ``weights`` (keys of
 :data:`DEFAULT_WEIGHTS`), ``margin``, ``preview`` (default True: the horizon sees the next
 segment's targets), ``warm_start``, ``solver`` (``mpc``: ``"sqpmethod"`` default or
-``"ipopt"``; ``linear-mpc``: ``"qrqp"`` or ``"osqp"``), ``max_iterations``.
+``"ipopt"``; ``linear-mpc``: ``"qrqp"`` or ``"osqp"``), ``max_iterations``, ``fallback``
+(``mpc`` with SQP: a failed solve is re-solved by IPOPT from the cold guess, counted in the
+episode's ``fallback_solves``; ``False``: the failure stands).
 
 Force mode is served (its bounds, ``r_y3`` travel and target) but not tuned: with the
 default 1 s prediction step the ballast force's fast vertical motion is mispredicted and a
@@ -106,6 +108,7 @@ class GlideMPCBase(RecedingHorizon, GlideController):
         warm_start: bool = True,
         solver: str = "sqpmethod",
         max_iterations: int = 100,
+        fallback: bool = True,
     ) -> None:
         super().__init__(env)
         d = self.declared
@@ -140,6 +143,8 @@ class GlideMPCBase(RecedingHorizon, GlideController):
         self.bounds = self.state_bounds(float(max_abs_theta_deg), float(margin))
         self.solver_options = {"solver": check_solver(solver, self.qp),
                                "max_iterations": int(max_iterations)}
+        if not self.qp:
+            self.solver_options["fallback"] = bool(fallback)
 
     def build_problem(self) -> ShootingProblem:
         return ShootingProblem(

@@ -225,7 +225,8 @@ class ShootingProblem:
     du, p)`` the cost of a node after its interval's input, ``du`` the change from the
     previous interval's input (the applied one for ``k = 0``); ``terminal_cost(x, p)``.
     Decision vector ``[X_0..X_N, U_0..U_{N-1}]``; ``X_0`` is bounded to the measured state.
-    ``qp=True`` (linear ``step``, quadratic costs) solves with ``qpsol``.
+    ``qp=True`` (linear ``step``, quadratic costs) solves with ``qpsol``; ``fallback``
+    (``sqpmethod`` only): a failed solve is re-solved by IPOPT (:meth:`fallback_solver`).
     """
 
     def __init__(
@@ -237,7 +238,7 @@ class ShootingProblem:
         input_bounds: tuple[np.ndarray, np.ndarray],
         state_bounds: tuple[np.ndarray, np.ndarray],
         solver: str = "ipopt", qp: bool = False, max_iterations: int = 100,
-        tolerance: float = 1e-8,
+        tolerance: float = 1e-8, fallback: bool = True,
     ) -> None:
         ca = casadi()
         self.n_x, self.n_u, self.n_p, self.N = n_x, n_u, n_p, intervals
@@ -269,7 +270,7 @@ class ShootingProblem:
             self.solver = ca.qpsol("mpc", solver, problem, opts)
         else:
             self.solver = nlp_solver(solver, problem, max_iterations, tolerance)
-        self._fallback_setup = (None if qp or solver == "ipopt"  # IPOPT's own budget
+        self._fallback_setup = (None if qp or solver == "ipopt" or not fallback
                                 else (problem, max(max_iterations, 100), tolerance))
         self._fallback: Any = None
         lo_u, hi_u = (np.asarray(b, dtype=float) for b in input_bounds)

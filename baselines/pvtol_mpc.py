@@ -35,7 +35,9 @@ Options (both): ``horizon`` [s], ``prediction_step`` [s], ``weights`` (dict of t
 ``mpc``: ``solver`` (``"sqpmethod"`` default: CasADi's SQP with the ``qrqp`` QP solver and
 the exact Hessian, warm-started it needs 1-2 iterations and measured ~5x faster than
 ``"ipopt"``, the other choice; docs/benchmarks.md; a failed SQP solve is re-solved by
-IPOPT from the cold guess, :mod:`baselines.mpc_common`), ``max_iterations`` (default 25
+IPOPT from the cold guess, :mod:`baselines.mpc_common`, unless ``fallback=False``: counted
+in the episode's ``fallback_solves``, the input is still the MPC's own), ``max_iterations``
+(default 25
 for SQP, whose cold start takes 4-6 and a failing one ~0.3 s per iteration; 100 for IPOPT);
 ``linear-mpc``:
 ``solver`` (``"qrqp"`` or ``"osqp"``).
@@ -127,6 +129,7 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         warm_start: bool = True,
         solver: str = "sqpmethod",
         max_iterations: int | None = None,
+        fallback: bool = True,
         **params: Any,
     ) -> None:
         super().__init__(**params)
@@ -161,6 +164,8 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         if max_iterations is None:  # a cold SQP start takes 4-6 (measured); IPOPT more
             max_iterations = 25 if solver == "sqpmethod" else 100
         self.solver_options = {"solver": solver, "max_iterations": int(max_iterations)}
+        if not self.qp:
+            self.solver_options["fallback"] = bool(fallback)
 
     def build_problem(self) -> ShootingProblem:
         x_low = np.full(N_X, -np.inf)

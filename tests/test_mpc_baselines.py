@@ -91,6 +91,11 @@ def test_a_failed_sqp_solve_is_resolved_by_the_ipopt_fallback():
     assert report["fallback_solves"] >= 1
     assert report["solver_failures"] == 0 and not report["policy_failed"]
     assert "Maximum_Iterations_Exceeded->ipopt_Solve_Succeeded" in report["solver_status"]
+    # without the fallback the failure stands
+    _, _, _, report = play(PVTOL, "mpc", {"episode_duration": 0.03},
+                           {"max_iterations": 1, "fallback": False})
+    assert report["fallback_solves"] == 0 and report["solver_failures"] >= 1
+    assert report["policy_failed"] and report["failed"]
 
 
 def test_evaluator_counts_a_reported_policy_failure():
