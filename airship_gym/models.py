@@ -435,5 +435,8 @@ def load_model_policy(
         units = residual.get("units")
     else:
         units = None
-    return ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name}, gate,
-                       units)
+    policy = ModelPolicy(model, vecnorm, baseline, scale, {**meta, "algo": algo_name}, gate,
+                         units)
+    if units is not None:  # env's bounds as built (run_episode re-syncs after each reset)
+        policy.sync_actuators(env)
+    return policy

@@ -273,8 +273,11 @@ class SharedMetricsEvalCallback(EvalCallback):
             scale = self.residual["scale"]
             gate = ResidualGate.from_settings(self.residual.get("gate"))
             units = self.residual.get("units")
-        return ModelPolicy(self.model, self.model.get_vec_normalize_env(), baseline, scale,
-                           gate=gate, units=units)
+        policy = ModelPolicy(self.model, self.model.get_vec_normalize_env(), baseline, scale,
+                             gate=gate, units=units)
+        if units is not None:
+            policy.sync_actuators(self.raw_eval_env)
+        return policy
 
     def evaluate_now(self) -> dict[str, float] | None:
         """Run the seed set now; record and return the row (None if a stop cut it short)."""
