@@ -143,13 +143,13 @@ def _zoo_yaml(path: Path) -> dict[str, Any]:
 
 def zoo_residual(env_wrapper: Any) -> dict[str, Any] | None:
     """The residual wrapper of a zoo ``env_wrapper:`` value: ``baseline``, ``scale``,
-    ``penalty`` and the baseline ``options`` (None without one)."""
+    ``penalty``, ``gate``, ``units`` and the baseline ``options`` (None without one)."""
     for item in env_wrapper if isinstance(env_wrapper, list) else [env_wrapper]:
         if isinstance(item, dict) and ZOO_RESIDUAL_WRAPPER in item:
             kw = dict(item[ZOO_RESIDUAL_WRAPPER] or {})
             return {"baseline": kw.pop("baseline"), "scale": float(kw.pop("scale", 0.2)),
                     "penalty": float(kw.pop("penalty", 0.0)), "gate": kw.pop("gate", None),
-                    "options": kw}
+                    "units": kw.pop("units", None), "options": kw}
     return None
 
 

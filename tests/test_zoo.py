@@ -82,6 +82,9 @@ def test_env_wrapper_entry_is_our_residual_and_others_are_refused():
     cfg = build_config("ppo", PVTOL, flat)
     assert cfg.residual == {"baseline": "iid-lqr", "scale": 0.1,
                             "options": {"model_epsilon": 0.5}}
+    flat = flatten({"env_wrapper": [{"train.residual.ResidualActionWrapper": {
+        "baseline": "iid-lqr", "scale": 0.3, "units": [2.5, 10.0]}}]})
+    assert build_config("ppo", PVTOL, flat).residual["units"] == [2.5, 10.0]
     with pytest.raises(ValueError, match=r"not supported by train\.train"):
         flatten({"env_wrapper": "rl_zoo3.wrappers.TimeFeatureWrapper"})
 
