@@ -17,7 +17,15 @@ ppo:
     residual_scale: 0.3
     residual_penalty: 0.1
     residual_options: {model_epsilon: 0.5}   # iid-lqr designed for the nominal plant
-    residual_env_kwargs: {action_scale: null, epsilon_range: [0.3, 0.9], gust_intensity: 0.1}
+    residual_env_kwargs: {action_scale: null, epsilon_range: [0.3, 0.9], gust_intensity: 0.1,
+                          bounds_scale_range: [0.03, 1.0]}
+    # randomized actuators: each input's bounds shrunk toward hover by s ~ logU(0.03, 1) each
+    # episode (the suite's actuator-limits is s = 0.04-0.1), and the correction in fixed
+    # physical units (+-0.3 x (2.5, 10) = u1 +-0.75, u2 +-3 whatever the bounds: at tight
+    # bounds it can override a saturated iid-lqr). Probes R4/R5 (session 8) randomized the
+    # bounds with the correction a share of each episode's range: R5 (scale 1.0) survived
+    # actuator-limits but converged slowly at the default bounds (nominal 0.0069).
+    residual_units: [2.5, 10.0]
     # the correction's authority is (e/0.05)^4 / (1 + (e/0.05)^4) of the observed position
     # error e = ||obs[0:2]||: 3e-14 where iid-lqr tracks (e ~ 2e-5), 0.06 at e = 0.025, 0.5
     # at 0.05. With e/(e + 0.01) (session 6) or (e/0.02)^2 the residual held the error near
