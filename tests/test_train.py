@@ -163,6 +163,21 @@ def test_residual_action_is_bounded_and_scaled():
                                                0.2), [0.7, -1.0], rtol=1e-6)
 
 
+def assert_scores_as_trained(policy, raw, wrapped, steps: int = 100) -> None:
+    """The saved residual ``policy`` on the ``raw`` env retraces its agent's actions through
+    the training ``wrapped`` env (same seed, same observations)."""
+    obs_r, _ = raw.reset(seed=1)
+    policy.sync_actuators(raw)  # as run_episode does
+    obs_w, _ = wrapped.reset(seed=1)
+    state, start = None, np.array([True])
+    for _ in range(steps):
+        action, state = policy.predict(obs_r, state, start)
+        start = np.array([False])
+        obs_r, *_ = raw.step(action)
+        obs_w, *_ = wrapped.step(policy.agent_action(obs_w))
+        np.testing.assert_allclose(obs_r, obs_w, rtol=1e-6, atol=1e-7)
+
+
 def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
     from train.residual import ResidualActionWrapper
 
@@ -173,15 +188,7 @@ def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
     raw = gym.make(PVTOL, **SHORT[PVTOL])
     wrapped = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr",
                                     cfg.residual["scale"], gate=cfg.residual.get("gate"))
-    obs_r, _ = raw.reset(seed=1)
-    obs_w, _ = wrapped.reset(seed=1)
-    state, start = None, np.array([True])
-    for _ in range(100):
-        action, state = policy.predict(obs_r, state, start)
-        start = np.array([False])
-        obs_r, *_ = raw.step(action)
-        obs_w, *_ = wrapped.step(policy.agent_action(obs_w))
-        np.testing.assert_allclose(obs_r, obs_w, rtol=1e-6, atol=1e-7)
+    assert_scores_as_trained(policy, raw, wrapped)
 
 
 def test_residual_units_fix_the_physical_size_of_the_correction():
@@ -233,16 +240,7 @@ def test_a_residual_model_with_units_scores_as_it_trained(tmp_path):
     wrapped = ResidualActionWrapper(gym.make(PVTOL, **kwargs), "iid-lqr", cfg.residual["scale"],
                                     gate=cfg.residual.get("gate"), units=[2.5, 10.0],
                                     **cfg.residual["options"])
-    obs_r, _ = raw.reset(seed=1)
-    policy.sync_actuators(raw)
-    obs_w, _ = wrapped.reset(seed=1)
-    state, start = None, np.array([True])
-    for _ in range(100):
-        action, state = policy.predict(obs_r, state, start)
-        start = np.array([False])
-        obs_r, *_ = raw.step(action)
-        obs_w, *_ = wrapped.step(policy.agent_action(obs_w))
-        np.testing.assert_allclose(obs_r, obs_w, rtol=1e-6, atol=1e-7)
+    assert_scores_as_trained(policy, raw, wrapped)
 
 
 def test_missing_or_corrupted_model_is_a_clear_error(tmp_path):

@@ -347,10 +347,10 @@ class PVTOLTrackEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         self.epsilon = check_range("epsilon", epsilon, 0.0, 10.0, open_low=True)
-        self.epsilon_range = None if epsilon_range is None else self._check_epsilon_range(
-            epsilon_range)
+        self.epsilon_range = None if epsilon_range is None else (
+            self._check_positive_interval("epsilon_range", epsilon_range, 10.0))
         self.bounds_scale_range = None if bounds_scale_range is None else (
-            self._check_bounds_scale_range(bounds_scale_range))
+            self._check_positive_interval("bounds_scale_range", bounds_scale_range, 1.0))
         check_choice("reference", reference, list(REFERENCES))
         if not isinstance(continuous_phase, (bool, np.bool_)):
             raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
@@ -471,22 +471,13 @@ class PVTOLTrackEnv(gym.Env):
 
     # ----------------------------------------------------------------- validation
     @staticmethod
-    def _check_epsilon_range(epsilon_range: Sequence[float]) -> tuple[float, float]:
-        """``(low, high)`` with ``0 < low <= high``."""
-        low, high = check_vector("epsilon_range", epsilon_range, 2)
-        if not 0.0 < low <= high <= 10.0:
-            raise ValueError(
-                f"epsilon_range must satisfy 0 < low <= high <= 10, got {(low, high)}")
-        return low, high
-
-    @staticmethod
-    def _check_bounds_scale_range(scale_range: Sequence[float]) -> tuple[float, float]:
-        """``(low, high)`` with ``0 < low <= high <= 1``."""
-        low, high = check_vector("bounds_scale_range", scale_range, 2)
-        if not 0.0 < low <= high <= 1.0:
-            raise ValueError(
-                f"bounds_scale_range must satisfy 0 < low <= high <= 1, got {(low, high)}")
-        return low, high
+    def _check_positive_interval(name: str, value: Sequence[float], upper: float
+                                 ) -> tuple[float, float]:
+        """``(low, high)`` with ``0 < low <= high <= upper``, or an error naming ``name``."""
+        lo, hi = check_vector(name, value, 2)
+        if not 0.0 < lo <= hi <= upper:
+            raise ValueError(f"{name} must satisfy 0 < low <= high <= {upper:g}, got {(lo, hi)}")
+        return lo, hi
 
     def _check_start(
         self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
@@ -519,7 +510,7 @@ class PVTOLTrackEnv(gym.Env):
         """The step's constants (:class:`~airship_gym.tasks.pvtol.PVTOLTask`) for plant
         ``epsilon``, each input's bounds shrunk toward the hover trim by ``bounds_scale``."""
         (low1, high1), (low2, high2) = (
-            tuple(trim + s * (b - trim) for b in bounds)
+            bounds if s == 1.0 else tuple(trim + s * (b - trim) for b in bounds)  # exact at 1
             for bounds, trim, s in zip((self.u1_bounds, self.u2_bounds), HOVER_CONTROL,
                                        bounds_scale, strict=True))
         if self.action_scale is None:

@@ -63,7 +63,9 @@ airship_gym/PVTOLTrack-v0:
   policy_kwargs: "dict(net_arch=[128, 128])"
 
 airship_gym/AirshipGlide-v0:
-  n_envs: 1
+  # 2 envs, one gradient step per 2 samples (PVTOL's layout): ~2x the samples per second of
+  # 1 env (session 8: 37 samples/s, 35-36 min for 80k, over the 30 min per run)
+  n_envs: 2
   n_timesteps: !!float 8.0e4     # 80k decisions of 1 s: ~530 one-segment episodes
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
