@@ -264,8 +264,9 @@ class PVTOLTrackEnv(gym.Env):
     (low, high) and shrinks that input's bounds toward the hover trim, ``bounds = trim +
     s (bounds - trim)`` (``action_scale=None``: the action map follows them); 0 < low <=
     high <= 1. The episode's bounds are in :attr:`task` (``u1_low`` .. ``u2_high``). A
-    baseline reads the bounds when it is built: the residual wrapper
-    (:mod:`train.residual`) refreshes its baseline at every reset.
+    baseline reads the bounds when it is built: the evaluator's ``run_episode`` and the
+    residual wrapper (:mod:`train.residual`) resync it after every reset
+    (``sync_actuators``).
 
     Default ``substeps = 1``: against DOP853 (rtol 1e-10) over the 120 s closed loop the RK4
     state stays within 2e-10 relative. Default input bounds: the paper's controller (eqs 13,
