@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -11,7 +12,8 @@ import numpy as np
 
 
 def to_jsonable(value: Any) -> Any:
-    """Convert numpy scalars/arrays (recursively) into plain JSON types; NaN/inf -> None."""
+    """Convert numpy scalars/arrays and paths (recursively) into plain JSON types; NaN/inf ->
+    None."""
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -22,6 +24,8 @@ def to_jsonable(value: Any) -> Any:
         return bool(value)
     if isinstance(value, np.integer):
         return int(value)
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
     if isinstance(value, (float, np.floating)):
         v = float(value)
         return v if math.isfinite(v) else None

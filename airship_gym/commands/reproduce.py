@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
 
     target = load_target(args.target)
     out = check_writable_dir("--out", args.out or target.DEFAULT_OUT)
-    result = target.run(target.default_config(), out, progress=not args.no_progress)
+    result = target.run(target.default_config(), str(out), progress=not args.no_progress)
     if args.json:
         print_json(result)
     else:
