@@ -30,7 +30,7 @@ import numpy as np
 
 from airship_gym.evaluation import EpisodeRecord, episode_metrics, run_episode
 from airship_gym.metrics import cvar
-from airship_gym.models import atomic_path, atomic_write_json, atomic_write_text
+from airship_gym.output import atomic_path, atomic_write_json, atomic_write_text
 from airship_gym.registry import ENVS, load
 from airship_gym.suites import Condition, Headline, headline
 
@@ -306,7 +306,7 @@ def markdown_tables(result: dict[str, Any], digits: int = 3) -> str:
 
     The best cell of each column (fewest failures, then best mean) is bold.
     """
-    from airship_gym.commands.output import markdown_table
+    from airship_gym.output import markdown_table
 
     metric = result["headline"]["metric"]
     conds = [c["name"] for c in result["conditions"]]

@@ -23,82 +23,18 @@ directory resolves to its ``ENV.zip``.
 
 from __future__ import annotations
 
-import contextlib
-import json
 import os
 import pickle
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from airship_gym.output import read_json
+
 ALGORITHMS = ("ppo", "sac")
 MODEL_FILE = "model.zip"
 """Name of the final model inside a run directory (``load_model_policy(DIR)`` loads it)."""
-
-
-# --------------------------------------------------------------------------- atomic files
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success ``os.replace`` it onto ``path``.
-
-    The temporary name keeps the suffix (SB3 appends ``.zip``/``.pkl`` otherwise) and starts
-    with a dot, so a killed writer never leaves a truncated file under the final name.
-    """
-    final = Path(path)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = final.with_name(f".{final.stem}.tmp{os.getpid()}{final.suffix}")
-    try:
-        yield tmp
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, final)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically."""
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def plain_json(value: Any) -> Any:
-    """``value`` with numpy types, tuples and paths made plain JSON; NaN/inf -> None."""
-    if isinstance(value, dict):
-        return {str(k): plain_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [plain_json(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    if isinstance(value, Path):
-        return str(value)
-    return value
-
-
-def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
-    """Write ``obj`` as strict, indented JSON to ``path`` atomically (NaN -> null)."""
-    atomic_write_text(path, json.dumps(plain_json(obj), indent=2, allow_nan=False) + "\n")
-
-
-def read_json(path: str | os.PathLike[str], what: str = "file") -> dict[str, Any]:
-    """Read a JSON object; ``ValueError`` naming ``what`` when it is unreadable."""
-    try:
-        value = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{what} {str(path)!r} is unreadable: {exc}") from None
-    if not isinstance(value, dict):
-        raise ValueError(f"{what} {str(path)!r} is not a JSON object")
-    return value
 
 
 # --------------------------------------------------------------------------- metadata

@@ -1,15 +1,8 @@
 """Wind in the longitudinal plane: a constant mean wind plus seeded gusts.
 
-Convention (stated once, used by the whole package): the wind is the velocity of the air in
-the inertial frame {o} (i forward-horizontal, k *down*, see
-:mod:`airship_gym.airship.parameters`), given by a speed and the direction the air moves
-*toward*, ``angle_deg`` measured from the forward horizontal i, **positive downward** (toward
-k)::
-
-    W1 = speed cos(angle),  W3 = speed sin(angle)      (inertial components, W3 down)
-
-so 0 deg is a tailwind, 180 deg a headwind, 90 deg a downdraft, -90 deg an updraft. The
-paper's Table-3 wind (blowing backward, 25 deg below the horizontal) is 155 deg.
+Direction convention (speed, and the angle the air moves toward, positive downward: 0 deg a
+tailwind, 90 deg a downdraft, 155 deg the paper's Table-3 wind): stated once, in
+:mod:`airship_gym.airship.wind_direction` (:func:`wind_vector`, :func:`wind_vector_3d`).
 
 Gusts are added to the inertial components and depend on time only (uniform in space, so
 the air does not rotate: q_w = 0):
@@ -32,17 +25,10 @@ it does not depend on how (or in which order) the caller steps its integrator.
 
 3-D extension (for the 6-DOF model, :mod:`airship_gym.airship.sixdof`): inertial frame i
 forward (north), j starboard (east), k down. :class:`WindModel3D` adds the horizontal
-direction ``heading_deg`` (azimuth of the vertical plane the air moves in, from i toward j,
-i.e. clockwise seen from above); ``angle_deg`` is the inclination *in that plane*, with the
-2-D meaning, so ``heading_deg = 0`` is exactly the longitudinal wind with W2 = 0::
-
-    W1 = speed cos(angle) cos(heading),  W2 = speed cos(angle) sin(heading),
-    W3 = speed sin(angle)
-
-(:func:`wind_vector_3d`). Gusts get a third, lateral component along j (Dryden: the
-second-order filter of the vertical gust, MIL-F-8785C's lateral form; 1-cosine: a third
-N(0, sigma^2) amplitude). :func:`body_wind_3d` turns the inertial sample into the 6-DOF rhs's
-body-frame sample.
+direction ``heading_deg`` (:func:`wind_vector_3d`). Gusts get a third, lateral component
+along j (Dryden: the second-order filter of the vertical gust, MIL-F-8785C's lateral form;
+1-cosine: a third N(0, sigma^2) amplitude). :func:`body_wind_3d` turns the inertial sample
+into the 6-DOF rhs's body-frame sample.
 """
 
 from __future__ import annotations
@@ -54,19 +40,13 @@ from typing import ClassVar
 import numpy as np
 import scipy.linalg
 
+from airship_gym.airship.wind_direction import wind_vector, wind_vector_3d
 from airship_gym.validation import check_choice, check_finite, check_nonnegative, check_positive
 
 GUST_KINDS = ("dryden", "one-minus-cosine")
 BODY_WIND_NAMES = ("u_w", "w_w", "q_w", "du_w", "dw_w", "dq_w")
 """Layout of :func:`body_wind` (= the wind sample of
 :func:`airship_gym.airship.longitudinal.longitudinal_rhs`)."""
-
-
-def wind_vector(speed: float, angle_deg: float) -> tuple[float, float]:
-    """Inertial components ``(W1, W3)`` [m/s] (W3 down) of a wind of ``speed`` toward
-    ``angle_deg`` below the forward horizontal (module convention)."""
-    a = math.radians(angle_deg)
-    return speed * math.cos(a), speed * math.sin(a)
 
 
 def body_wind(inertial_sample: np.ndarray, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -265,15 +245,6 @@ BODY_WIND_3D_NAMES = (
     "u_w", "v_w", "w_w", "p_w", "q_w", "r_w", "du_w", "dv_w", "dw_w", "dp_w", "dq_w", "dr_w",
 )
 """Layout of :func:`body_wind_3d` (= :data:`airship_gym.airship.sixdof.WIND_NAMES`)."""
-
-
-def wind_vector_3d(speed: float, angle_deg: float, heading_deg: float = 0.0) -> tuple[float, ...]:
-    """Inertial components ``(W1, W2, W3)`` [m/s] (W3 down) of a wind of ``speed`` moving
-    toward azimuth ``heading_deg`` (from i toward j) at ``angle_deg`` below the horizontal in
-    that vertical plane (module convention; ``heading_deg = 0`` is :func:`wind_vector`)."""
-    W_h, W3 = wind_vector(speed, angle_deg)  # in the vertical plane of the heading
-    h = math.radians(heading_deg)
-    return W_h * math.cos(h), W_h * math.sin(h), W3
 
 
 def body_wind_3d(inertial_sample: np.ndarray, R: np.ndarray, Omega: np.ndarray) -> np.ndarray:

@@ -140,7 +140,8 @@ def test_action_scale_sets_the_resolution_and_the_bounds_saturate():
 def test_a_model_is_scored_with_the_policy_interface_it_was_trained_with(tmp_path):
     """The comparison builds a learned policy's env from the condition plus the model's own
     control period, preview and action scale (the env record's policy_interface)."""
-    from airship_gym.models import atomic_write_json, policy_env_kwargs
+    from airship_gym.models import policy_env_kwargs
+    from airship_gym.output import atomic_write_json
 
     trained = {"control_period": 0.05, "preview_steps": 4, "action_scale": [0.5, 2.0],
                "epsilon": 0.8, "start_time_range": [0.0, 100.0]}

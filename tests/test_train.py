@@ -10,7 +10,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from airship_gym.models import atomic_path, load_model_policy, residual_action
+from airship_gym.models import load_model_policy, residual_action
+from airship_gym.output import atomic_path
 from train.config import build_config, load_hyperparams, parse_overrides
 from train.train import run_status, train
 
@@ -100,7 +101,7 @@ def test_ppo_sigterm_checkpoints_and_resume_continues_the_count(tmp_path):
 
 
 def _resume_args(out, total):
-    from airship_gym.models import read_json
+    from airship_gym.output import read_json
     from train.config import TrainConfig
 
     cfg = TrainConfig.from_dict(read_json(out / "run.json"))

@@ -8,8 +8,9 @@ import pytest
 from airship_gym.airship.equilibrium import glide_equilibrium
 from airship_gym.airship.longitudinal import longitudinal_rhs
 from airship_gym.airship.parameters import TABLE1
+from airship_gym.airship.wind_direction import wind_vector
 from airship_gym.integrators import rk4_step
-from airship_gym.wind import WindModel, body_wind, inertial_from_body, wind_vector
+from airship_gym.wind import WindModel, body_wind, inertial_from_body
 
 
 def test_convention_angle_toward_below_horizontal():

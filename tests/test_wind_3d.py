@@ -8,15 +8,8 @@ import pytest
 from airship_gym.airship import sixdof as sd
 from airship_gym.airship.parameters import TABLE1
 from airship_gym.airship.rotations import rotation_from_rpy
-from airship_gym.wind import (
-    WindModel,
-    WindModel3D,
-    body_wind,
-    body_wind_3d,
-    inertial_from_body_3d,
-    wind_vector,
-    wind_vector_3d,
-)
+from airship_gym.airship.wind_direction import wind_vector, wind_vector_3d
+from airship_gym.wind import WindModel, WindModel3D, body_wind, body_wind_3d, inertial_from_body_3d
 
 
 def test_zero_heading_is_the_longitudinal_wind():

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from airship_gym.models import atomic_write_text
+from airship_gym.output import write_generated_section
 from airship_gym.suites import GLIDE_ID, PVTOL_ID, SIXDOF_ID
 from train.config import build_config, deep_merge, load_hyperparams, parse_overrides
 from train.train import read_sessions, run_status
@@ -176,8 +176,11 @@ def run_benchmark(
             raise ValueError(f"--runs: {sorted(unknown)} not in the plan "
                              f"({sorted({r.name for r in runs})})")
         runs = [r for r in runs if r.name in only]
-    commands = {r: train_command(r, out / env_short(r.env_id) / r.name, budget_scale, params,
-                                 (env_kwargs or {}).get(r.env_id)) for r in runs}
+
+    def command(r: BenchmarkRun, run_dir: Path) -> list[str]:
+        return train_command(r, run_dir, budget_scale, params, (env_kwargs or {}).get(r.env_id))
+
+    commands = {r: command(r, out / env_short(r.env_id) / r.name) for r in runs}
     if dry_run:
         for r, cmd in commands.items():
             status = run_status(out / env_short(r.env_id) / r.name,
@@ -200,7 +203,7 @@ def run_benchmark(
         if complete(r):
             return 0
         run_dir.mkdir(parents=True, exist_ok=True)
-        cmd = train_command(r, run_dir, budget_scale, params, (env_kwargs or {}).get(r.env_id))
+        cmd = command(r, run_dir)
         with open(run_dir / "train.log", "a", encoding="utf-8") as log:
             log.write(f"$ {shlex.join(cmd)}\n")
             log.flush()
@@ -230,8 +233,8 @@ def run_benchmark(
                 todo = [r for r in runs if not complete(r)]
                 codes = {r: 0 for r in runs}
                 codes.update(train_on_ray(session, todo, {r: out / env_short(r.env_id) / r.name
-                                                          for r in todo}, budget_scale, params,
-                                          env_kwargs, lambda: children.signum is not None))
+                                                          for r in todo}, command,
+                                          lambda: children.signum is not None))
             if children.signum is not None:
                 print("benchmark: interrupted; rerun the same command to continue",
                       file=sys.stderr)
@@ -269,8 +272,8 @@ def run_benchmark(
 def _section(env_id: str, result: dict[str, Any], runs: list[BenchmarkRun], out: Path,
              results: Path, scale: float, params: list[str], env_kwargs: Any,
              suite_name: str, episodes: int | None) -> str:
-    from airship_gym.commands.output import markdown_table
     from airship_gym.comparison import markdown_tables
+    from airship_gym.output import markdown_table
 
     short = env_short(env_id)
     rows = []
@@ -313,18 +316,4 @@ def write_doc_section(doc: Path, body: str, scale: float) -> None:
     note = "" if scale == 1 else f"\n\n> budget scale {scale:g}: a smoke run, not the benchmark."
     write_generated_section(doc, BEGIN, END, body.strip() + note,
                             "## Training benchmark results")
-
-
-def write_generated_section(doc: Path, begin: str, end: str, body: str, heading: str) -> None:
-    """Replace the text between the markers ``begin`` and ``end`` of ``doc`` by ``body``;
-    without the markers, append ``heading`` and the marked block (``doc`` created if absent)."""
-    block = f"{begin}\n\n{body.strip()}\n\n{end}"
-    text = doc.read_text(encoding="utf-8") if doc.is_file() else "# Benchmarks\n\n"
-    if begin in text and end in text:
-        head, rest = text.split(begin, 1)
-        text = head + block + rest.split(end, 1)[1]
-    else:
-        text = text.rstrip() + f"\n\n{heading}\n\n" + block + "\n"
-    atomic_write_text(doc, text)
-
 

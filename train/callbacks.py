@@ -32,13 +32,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 
 from airship_gym.comparison import LEARNING_CURVE_FILE, read_learning_curve, score_episode
 from airship_gym.evaluation import run_episode
-from airship_gym.models import (
-    ModelPolicy,
-    ResidualGate,
-    atomic_path,
-    atomic_write_json,
-    metadata_path,
-)
+from airship_gym.models import ModelPolicy, ResidualGate, metadata_path
+from airship_gym.output import atomic_path, atomic_write_json
 
 CHECKPOINT_PREFIX = "ckpt"
 CURVE_FIELDS = (

@@ -23,12 +23,15 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from train.ray_tasks import pack, replace_folder, unpack
 
 POLL_S = 1.0
+RunCommand = Callable[[Any, Path], list[str]]
+"""A run's ``python -m train.train`` command for its run directory (shipped to the task)."""
 
 
 class StopFlag:
@@ -44,13 +47,13 @@ class StopFlag:
         return self.stop
 
 
-def train_task(run: Any, archive: bytes | None, scale: float, params: list[str],
-               env_kwargs: dict[str, Any] | None, flag: Any) -> tuple[int, bytes | None]:
-    """Train (or resume) ``run`` in a scratch directory; exit code and the directory."""
+def train_task(run: Any, archive: bytes | None, command: RunCommand,
+               flag: Any) -> tuple[int, bytes | None]:
+    """Train (or resume) ``run`` in a scratch directory with ``command(run, scratch_dir)``;
+    exit code and the directory."""
     import ray
 
     from airship_gym.comparison import LEARNING_CURVE_FILE
-    from train.benchmark import train_command
 
     if ray.get(flag.is_set.remote()):
         return -1, None
@@ -59,7 +62,7 @@ def train_task(run: Any, archive: bytes | None, scale: float, params: list[str],
         if archive:
             unpack(archive, run_dir)
         run_dir.mkdir(parents=True, exist_ok=True)
-        cmd = train_command(run, run_dir, scale, params, env_kwargs)
+        cmd = command(run, run_dir)
         env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
         with open(run_dir / "train.log", "a", encoding="utf-8") as log:
             log.write(f"$ {' '.join(cmd)}\n")
@@ -79,10 +82,11 @@ def train_task(run: Any, archive: bytes | None, scale: float, params: list[str],
         return proc.returncode, pack(run_dir)
 
 
-def train_on_ray(ray: Any, runs: list[Any], run_dirs: dict[Any, Path], scale: float,
-                 params: list[str], env_kwargs: dict[str, dict[str, Any]] | None,
-                 signalled: Any) -> dict[Any, int]:
-    """Every run as a Ray task; each returned directory replaces the driver's as it ends.
+def train_on_ray(ray: Any, runs: list[Any], run_dirs: dict[Any, Path], command: RunCommand,
+                 signalled: Callable[[], bool]) -> dict[Any, int]:
+    """Every run as a Ray task running ``command(run, dir)`` (the local runner's
+    :func:`train.benchmark.train_command`); each returned directory replaces the driver's as
+    it ends.
 
     ``signalled()`` is polled: once true the stop flag is set and in-flight runs checkpoint.
     """
@@ -92,7 +96,7 @@ def train_on_ray(ray: Any, runs: list[Any], run_dirs: dict[Any, Path], scale: fl
     for r in runs:
         d = run_dirs[r]
         archive = pack(d) if d.is_dir() and any(d.iterdir()) else None
-        ref = task.remote(r, archive, scale, params, (env_kwargs or {}).get(r.env_id), flag)
+        ref = task.remote(r, archive, command, flag)
         pending[ref] = r
     codes: dict[Any, int] = {}
     stopped = False
@@ -146,7 +150,7 @@ def fill_compare_cache(ray: Any, env_id: str, specs: list[Any], conditions: list
                        episodes: int | None, cache_dir: Path) -> int:
     """Evaluate every uncached (policy, condition) cell as a Ray task; cells computed."""
     from airship_gym.comparison import _cache_file  # the local runner's cache key
-    from airship_gym.models import atomic_write_json
+    from airship_gym.output import atomic_write_json
 
     task = ray.remote(num_cpus=1)(shard_task)
     files = {s.label: model_files(s.target) for s in specs if s.kind == "model"}

@@ -30,19 +30,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from airship_gym.commands.checks import (
+from airship_gym.checks import (
     check_env_kwargs,
     check_writable_dir,
     nonnegative_int,
     positive_float,
     positive_int,
 )
-from airship_gym.models import (
-    MODEL_FILE,
-    atomic_write_json,
-    metadata_path,
-    read_json,
-)
+from airship_gym.models import MODEL_FILE, metadata_path
+from airship_gym.output import atomic_write_json, read_json
 from train.config import TrainConfig, build_config, load_hyperparams, parse_overrides
 
 ALGOS = ("ppo", "sac")
@@ -86,7 +82,7 @@ def default_out(cfg: TrainConfig) -> Path:
 
 def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
     """A new run's config and directory from the flags (``--resume`` reads ``run.json``)."""
-    from airship_gym.commands.evaluate import parse_json_dict
+    from airship_gym.output import parse_json_dict
 
     if args.resume:
         run_dir = Path(args.resume)

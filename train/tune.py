@@ -13,7 +13,7 @@ Workers share one storage: a journal file (``*.log``, one machine; SQLite locks 
 parallel writers) or an RDB URL (``postgresql://...``, a cluster). ``workers`` processes, or
 Ray tasks with ``ray``, each run trials until ``trials`` are finished or running.
 Rerunning with the same storage continues the study. The driver then writes the results
-(:mod:`train.tune_report`).
+(:mod:`train.tune_report`, which builds on this module).
 """
 
 from __future__ import annotations
@@ -186,7 +186,8 @@ def _sigterm_interrupts() -> None:
 
 def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
     """Run the study's workers (processes, or Ray tasks with ``ray`` = ``"local"`` or a
-    cluster address), then write its results."""
+    cluster address); 130 when interrupted. The results are
+    :func:`train.tune_report.write_results`'s."""
     payload = asdict(cfg)
     try:
         if ray is not None:
@@ -206,7 +207,4 @@ def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
         print("tune: interrupted; rerun the same command to continue the study",
               file=sys.stderr)
         return 130
-    from train.tune_report import write_results
-
-    write_results(cfg)
     return 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from airship_gym.models import atomic_write_json, atomic_write_text, read_json
+from airship_gym.output import atomic_write_json, atomic_write_text
 from train.config import HYPERPARAMS_DIR, env_block
 from train.tune import TuneConfig, open_study, row_value, trial_budget, trial_config
 
@@ -57,8 +57,8 @@ def write_results(cfg: TuneConfig) -> dict[str, Any]:
     import optuna
     import yaml
 
-    from airship_gym.commands.output import markdown_table
     from airship_gym.comparison import _csv_text  # rows of dicts as CSV, as episodes.csv
+    from airship_gym.output import markdown_table
 
     study = open_study(cfg)
     out = Path(cfg.out)
@@ -112,8 +112,3 @@ def trials_table(study: Any) -> list[dict[str, Any]]:
         rows.append({"number": t.number, "state": t.state.name, "value": t.value,
                      "seconds": seconds, **t.params})
     return rows
-
-
-def load_summary(out: str | Path) -> dict[str, Any]:
-    """The ``summary.json`` a study wrote."""
-    return read_json(Path(out) / "summary.json", "tuning summary")

@@ -9,7 +9,8 @@ Three entry points:
 * :func:`glide_equilibrium` -- the paper's design in still air (reproduces Table 2).
 * :func:`glide_equilibrium_in_wind` -- the physical trim in a constant wind: the air-relative
   trim is the still-air design at the air-relative path angle and airspeed, and the body
-  (ground) velocity adds the wind, V = V_a + R^T W. Wind convention: :mod:`airship_gym.wind`.
+  (ground) velocity adds the wind, V = V_a + R^T W. Wind convention:
+  :mod:`airship_gym.airship.wind_direction`.
 * :func:`table3_paper_reading` -- how the paper's Table 3 was evidently computed (not
   physics, kept to reproduce the print): the air velocity and the wind are added in the
   inertial frame and eqs (42)-(49) are evaluated at the resulting *ground* velocity as if it
@@ -35,6 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.wind_direction import wind_vector
 from airship_gym.validation import check_finite, check_nonnegative, check_range
 
 STATE_SIZE = 11  # eq (31) state incl. the inertial position (b1, b3)
@@ -71,8 +73,8 @@ TABLE3_WIND_SPEED = 0.5
 """Wind speed of Table 3 [m/s] (section 4.1)."""
 TABLE3_WIND_ANGLE_DEG = 155.0
 """Wind direction that reproduces Table 3 (air moving backward, 25 deg below the horizontal;
-convention of :mod:`airship_gym.wind`). Section 4 states a 75 deg inclination, which does not
-reproduce any column."""
+convention of :mod:`airship_gym.airship.wind_direction`). Section 4 states a 75 deg
+inclination, which does not reproduce any column."""
 
 TABLE1_EXACT_RATIOS = replace(TABLE1, C_X1=-2.46108, C_X0=-0.246108, C_Z1=-9.84432)
 """Table 1 with C_X0 = 0.1 C_X1, C_Z1 = 4 C_X1 (same printed digits): reproduces all digits."""
@@ -281,8 +283,6 @@ def _inertial_velocity(speed: float, path_angle: float) -> np.ndarray:
 
 
 def _wind_vector(wind_speed: float, wind_angle_deg: float) -> np.ndarray:
-    from airship_gym.wind import wind_vector
-
     return np.asarray(wind_vector(wind_speed, wind_angle_deg), dtype=float)
 
 
@@ -298,8 +298,9 @@ def glide_equilibrium_in_wind(
 
     The air-relative velocity is V_ground - W (inertial frame); the trim is the still-air
     design (eqs 42-49) at its path angle and magnitude, and the body velocity is
-    V = V_a + R^T W (section 2.2). ``wind_angle_deg`` follows :mod:`airship_gym.wind` (the
-    direction the air moves toward, from the forward horizontal, positive downward).
+    V = V_a + R^T W (section 2.2). ``wind_angle_deg`` follows
+    :mod:`airship_gym.airship.wind_direction` (the direction the air moves toward, from the
+    forward horizontal, positive downward).
     """
     xi_g = math.radians(check_finite("ground_path_angle_deg", ground_path_angle_deg))
     if not -math.pi / 2 <= xi_g <= math.pi / 2:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.checks import check_env_ids, positive_int
+from airship_gym.checks import check_env_ids, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import airship_gym
     from airship_gym.benchmarking import VECTOR_SIZES, result_rows, run_benchmark
-    from airship_gym.commands.output import markdown_table, print_json
+    from airship_gym.output import markdown_table, print_json
 
     sizes = tuple(args.sizes) if args.sizes else ((1, 16) if args.quick else VECTOR_SIZES)
     env_ids = check_env_ids("--envs", args.envs) if args.envs else list(airship_gym.ENV_IDS)

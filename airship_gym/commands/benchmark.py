@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.checks import check_env_ids, positive_float, positive_int
+from airship_gym.checks import check_env_ids, positive_float, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.checks import check_writable_dir, positive_int
+from airship_gym.checks import check_writable_dir, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,8 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from airship_gym import suites
-    from airship_gym.commands.output import print_json
     from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
+    from airship_gym.output import print_json
     from baselines import baseline_names
 
     names = baseline_names(args.env) if args.baselines is None else args.baselines

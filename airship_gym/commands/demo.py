@@ -16,8 +16,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from airship_gym.commands.checks import positive_int
-from airship_gym.commands.output import markdown_table, print_json
+from airship_gym.checks import positive_int
+from airship_gym.output import markdown_table, print_json
 
 PVTOL_ID = "airship_gym/PVTOLTrack-v0"
 GLIDE_ID = "airship_gym/AirshipGlide-v0"

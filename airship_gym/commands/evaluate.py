@@ -3,24 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
-from airship_gym.commands.checks import check_env_kwargs, nonnegative_int, positive_int
-from airship_gym.commands.output import markdown_table, print_json
-
-
-def parse_json_dict(name: str, text: str | None) -> dict[str, Any]:
-    """Parse a ``--*-kwargs`` JSON object, naming the flag on error."""
-    if not text:
-        return {}
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{name} is not valid JSON: {exc}") from None
-    if not isinstance(value, dict):
-        raise ValueError(f"{name} must be a JSON object, got {type(value).__name__}")
-    return value
+from airship_gym.checks import check_env_kwargs, nonnegative_int, positive_int
+from airship_gym.output import markdown_table, parse_json_dict, print_json
 
 
 def resolve_policy(name: str, policy_kwargs: dict[str, Any], allow_unnormalized: bool = False):

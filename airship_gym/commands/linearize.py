@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.output import markdown_table, print_json
+from airship_gym.output import markdown_table, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.output import print_json
+from airship_gym.output import print_json
 from airship_gym.reproduction import TARGETS
 
 
@@ -19,7 +19,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from airship_gym.commands.checks import check_writable_dir
+    from airship_gym.checks import check_writable_dir
     from airship_gym.reproduction import load_target
 
     target = load_target(args.target)

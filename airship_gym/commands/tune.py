@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from airship_gym.commands.checks import nonnegative_int, positive_float, positive_int
+from airship_gym.checks import nonnegative_int, positive_float, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,12 +40,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from airship_gym.commands.evaluate import parse_json_dict
-    from airship_gym.commands.output import print_json
+    from airship_gym.output import parse_json_dict, print_json
     from train.benchmark import env_short
     from train.config import parse_overrides
     from train.tune import TuneConfig, run_tune
-    from train.tune_report import load_summary
+    from train.tune_report import write_results
 
     try:
         import optuna  # noqa: F401
@@ -66,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     rc = run_tune(cfg, workers=args.workers, ray=args.ray)
     if rc != 0:
         return rc
-    summary = load_summary(out)
+    summary = write_results(cfg)
     if args.json:
         print_json(summary)
     else:

@@ -247,7 +247,7 @@ def wind_trims(cfg: AirshipReproductionConfig) -> list[dict[str, float]]:
     """Physical trim of each segment in the constant wind (air-relative Table 2 design, body
     velocity V_a + R^T W): what the with-wind run should settle to."""
     from airship_gym.airship.glide_path import ground_velocity
-    from airship_gym.wind import wind_vector
+    from airship_gym.airship.wind_direction import wind_vector
 
     W = wind_vector(cfg.wind_speed, cfg.wind_angle_deg)
     out = []
@@ -421,7 +421,7 @@ def _eigs(eigenvalues: list[list[float]], zero_tol: float = 1e-6) -> str:
 
 def markdown(result: dict[str, Any]) -> str:
     """The reproduction as markdown tables."""
-    from airship_gym.commands.output import markdown_table
+    from airship_gym.output import markdown_table
 
     out = [f"# Airship glide reproduction ({result['paper']})", ""]
     for key, title in (("table2", "Table 2: steady glides, still air (eqs 42-49)"),

@@ -163,7 +163,7 @@ def _lost(m: dict[str, Any]) -> str:
 
 def markdown(result: dict[str, Any]) -> str:
     """The reproduction as markdown tables."""
-    from airship_gym.commands.output import markdown_table
+    from airship_gym.output import markdown_table
 
     cfg = result["config"]
     wins = [window_key(tuple(w)) for w in cfg["windows"]]

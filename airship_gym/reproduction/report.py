@@ -69,7 +69,7 @@ def save_figure(fig: Any, path: str, files: list[str]) -> None:
 
 def write_report(result: dict[str, Any], text: str, out_dir: str, target: str) -> None:
     """Write ``<target>.json`` (``result``, NaN -> null) and ``<target>.md`` (``text``)."""
-    from airship_gym.commands.output import to_jsonable
+    from airship_gym.output import to_jsonable
 
     with open(os.path.join(out_dir, f"{target}.json"), "w") as fh:
         json.dump(to_jsonable(result), fh, indent=2, allow_nan=False)
