@@ -1,4 +1,4 @@
-"""Every subcommand with each bad flag of issue 16: a non-zero exit, one message naming the
+"""Every subcommand with each bad flag: a non-zero exit, one message naming the
 problem, no traceback; checks run before any long work (writable ``--out`` first)."""
 
 from __future__ import annotations

@@ -96,3 +96,122 @@ def test_study_workers_as_ray_tasks_share_one_storage(tmp_path):
     assert [t.state.name for t in study.trials] == ["COMPLETE", "COMPLETE"]
     assert study.trials[0].params != study.trials[1].params  # the workers' samplers differ
     assert sorted(p.name for p in (tmp_path / "trials").iterdir()) == ["trial_0", "trial_1"]
+
+
+def _cfg(tmp_path, **kw):
+    from train.tune import TuneConfig
+
+    return TuneConfig("ppo", PVTOL, str(tmp_path / "out"), str(tmp_path / "out" / "s.log"),
+                      "ppo-pvtoltrack", **kw)
+
+
+def test_best_block_trains_exactly_the_trial(tmp_path):
+    """best.yml's block with its -p run settings rebuilds the trial's training config:
+    the study's --env-kwargs and -p overrides, the sampled keys, the trial budget."""
+    import yaml
+
+    from train.config import build_config, load_hyperparams, parse_overrides
+    from train.tune import trial_config
+    from train.tune_report import trial_block
+
+    cfg = _cfg(tmp_path, timesteps=3000, evaluations=3,
+               env_kwargs={"episode_duration": 4.0, "epsilon": 0.5},
+               overrides=parse_overrides(["eval_window=null", "n_epochs=3",
+                                          "eval_env_kwargs={episode_duration: 4.0}",
+                                          "policy_kwargs.log_std_init=-2.0",
+                                          "normalize_kwargs.clip_obs=5.0",
+                                          "residual_scale=0.1", "checkpoint_freq=999"]))
+    params = {"n_steps": 256, "learning_rate": 3e-4, "gamma": 0.97,
+              "policy_kwargs": {"activation_fn": "relu", "net_arch": [16]}}
+    block, run_settings = trial_block(cfg, params)
+    assert block["n_timesteps"] == 3000 and block["env_kwargs"]["episode_duration"] == 4.0
+    file = tmp_path / "best.yml"
+    file.write_text(yaml.safe_dump({PVTOL: block}))
+    rebuilt = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL, file),
+                           parse_overrides(run_settings), seed=cfg.seed).to_dict()
+    trial = trial_config(cfg, params).to_dict()
+    rebuilt.pop("checkpoint_freq"), trial.pop("checkpoint_freq")  # changes no result
+    assert rebuilt == trial
+    assert trial["eval_window"] is None and trial["algo_kwargs"]["n_epochs"] == 3
+    assert trial["normalize_kwargs"]["clip_obs"] == 5.0
+
+
+def _add_trials(study, values):
+    import optuna
+
+    dist = {"learning_rate": optuna.distributions.FloatDistribution(1e-5, 1e-2, log=True),
+            "n_epochs": optuna.distributions.CategoricalDistribution([1, 5, 10])}
+    for i, v in enumerate(values):
+        params = {"learning_rate": 1e-4 * (i + 1), "n_epochs": [1, 5, 10][i % 3]}
+        study.add_trial(optuna.trial.create_trial(
+            params=params, distributions=dist, value=v, user_attrs={"hyperparams": params}))
+
+
+@pytest.mark.parametrize(("values", "best"), [([float("inf")] * 3, None),
+                                              ([float("inf"), 2.0, 1.0, 3.0, float("inf")], 2)])
+def test_best_block_only_from_a_finite_trial(tmp_path, monkeypatch, values, best):
+    import train.tune_report as report
+    from train.tune import open_study
+
+    monkeypatch.setattr(report, "shipped_value", lambda cfg: None)
+    cfg = _cfg(tmp_path, timesteps=3000)
+    _add_trials(open_study(cfg), values)
+    summary = report.write_results(cfg)
+    out = tmp_path / "out"
+    md = (out / "summary.md").read_text()
+    assert summary["best_trial"] == best
+    assert summary["importance_evaluator"] == "PedAnovaImportanceEvaluator"
+    assert "PedAnovaImportanceEvaluator" in md
+    if best is None:
+        assert summary["best_value"] is None and not (out / "best.yml").exists()
+        assert "no trial finished with a finite value" in md and "best value" not in md
+    else:
+        assert summary["best_value"] == 1.0 and "best value 1 (trial 2)" in md
+        assert set(summary["importances"]) == {"learning_rate", "n_epochs"}
+        text = (out / "best.yml").read_text()
+        assert text.startswith("# best trial 2 ") and "n_timesteps 3000" in text
+        assert "reproduce the trial: airship-gym train --algo ppo" in text
+
+
+def test_resumed_study_samples_new_parameters(tmp_path):
+    """A study reopened with the same seed (a resumed ``tune``) does not restart its sampler:
+    no trial repeats an earlier trial's parameters."""
+    from train.tune import open_study, sample
+
+    cfg = _cfg(tmp_path, timesteps=3000)
+    seen = []
+    for session in range(2):  # --trials 2, then the same command with --trials 3
+        study = open_study(cfg)
+        for _ in range(2 if session == 0 else 1):
+            trial = study.ask()
+            sample(trial, cfg)
+            seen.append(trial.params)
+            study.tell(trial, 1.0)
+    assert len(seen) == 3 and seen[2] not in seen[:2]
+
+
+@pytest.mark.parametrize(("flags", "named"), [
+    (["--storage", "nope://x"], "--storage"),
+    (["--storage", "sqlite:////nonexistent/d/x.db"], "--storage"),
+    (["--env", "nope"], "--env"),
+    (["--env-kwargs", '{"bogus": 1}'], "bogus"),
+    (["-p", "bogus=1"], "bogus"),
+    (["--trials", "10001"], "10000"),
+    (["--workers", "257"], "256"),
+    (["--out", "{file}"], "--out"),
+])
+def test_bad_study_configuration_is_refused_before_any_trial(tmp_path, monkeypatch, capsys,
+                                                             flags, named):
+    import train.tune as tune
+    from airship_gym.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "plain-file").write_text("x")
+    monkeypatch.setattr(tune, "run_worker", lambda *a, **k: pytest.fail("a trial ran"))
+    argv = ["tune", "--env", PVTOL, "--algo", "ppo", "--out", str(tmp_path / "study")]
+    flags = [f.replace("{file}", str(tmp_path / "plain-file")) for f in flags]
+    assert main([*argv, *flags]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("airship-gym tune: error:"), err
+    assert named in err[0] and ("--" in err[0] or "-p" in err[0])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plain-file"]  # nothing left

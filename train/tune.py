@@ -27,6 +27,10 @@ from train.config import build_config, deep_merge, load_hyperparams
 
 STUDY_COUNTED = ("COMPLETE", "PRUNED", "RUNNING")
 """Trial states that count toward ``trials`` (a FAIL, e.g. an interrupted trial, is rerun)."""
+MAX_TRIALS = 10_000
+"""Largest study (TPE's cost per sampled trial grows with the trials before it)."""
+MAX_WORKERS = 256
+"""Most workers of one study (each a process or a Ray task of one CPU)."""
 
 
 @dataclass
@@ -51,9 +55,11 @@ class TuneConfig:
 def open_study(cfg: TuneConfig, worker: int = 0):
     """Create or load the study (TPE sampler, median pruner; direction of the headline).
 
-    Worker ``i``'s sampler is seeded ``seed + i``: equally seeded parallel workers would draw
-    the same start-up trials.
+    The sampler is seeded from ``(seed, worker, trials already in the study)``: equally
+    seeded parallel workers would draw the same start-up trials, and a resumed study whose
+    sampler restarted from ``seed`` would draw trial 0's parameters again.
     """
+    import numpy as np
     import optuna
 
     from airship_gym.suites import headline
@@ -64,14 +70,51 @@ def open_study(cfg: TuneConfig, worker: int = 0):
         storage = optuna.storages.JournalStorage(
             optuna.storages.journal.JournalFileBackend(storage))
     budget = trial_budget(cfg)
-    return optuna.create_study(
+    study = optuna.create_study(
         storage=storage, study_name=cfg.study_name, load_if_exists=True,
         direction="minimize" if headline(cfg.env_id).lower_is_better else "maximize",
-        sampler=optuna.samplers.TPESampler(n_startup_trials=cfg.startup_trials,
-                                           seed=cfg.seed + worker, multivariate=True),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=cfg.startup_trials,
                                            n_warmup_steps=budget // 3),
     )
+    existing = len(study.get_trials(deepcopy=False))
+    seed = int(np.random.SeedSequence([cfg.seed, worker, existing]).generate_state(1)[0])
+    study.sampler = optuna.samplers.TPESampler(n_startup_trials=cfg.startup_trials, seed=seed,
+                                               multivariate=True)
+    return study
+
+
+def check_study(cfg: TuneConfig, workers: int = 1) -> None:
+    """``ValueError`` naming the flag of a study that cannot run, checked before any trial:
+    trial and worker counts, the env id and kwargs, the ``-p`` overrides, ``--out``, the
+    storage (last; a refused study leaves no file or folder behind)."""
+    from airship_gym.checks import check_env_kwargs, check_writable_dir
+
+    if not 1 <= cfg.trials <= MAX_TRIALS:
+        raise ValueError(f"--trials must be in [1, {MAX_TRIALS}], got {cfg.trials}")
+    if not 1 <= workers <= MAX_WORKERS:
+        raise ValueError(f"--workers must be in [1, {MAX_WORKERS}], got {workers}")
+    check_env_kwargs("--env-kwargs", cfg.env_id, cfg.env_kwargs)
+    try:
+        trial_config(cfg)
+    except ValueError as exc:
+        raise ValueError(f"-p: {exc}") from None
+    out, journal = Path(cfg.out).absolute(), Path(cfg.storage).absolute()
+    made = sorted({p for p in (out, *out.parents, journal, *journal.parents) if not p.exists()},
+                  key=lambda p: len(p.parts), reverse=True)
+    try:
+        check_writable_dir("--out", out)
+        open_study(cfg)
+    except Exception as exc:  # sqlalchemy, optuna, OS: any unusable out or storage
+        for p in made:  # what this check created, innermost first
+            if p.is_file():
+                p.unlink()
+            elif p.is_dir() and not any(p.iterdir()):
+                p.rmdir()
+        if isinstance(exc, ValueError) and str(exc).startswith("--out"):
+            raise
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        raise ValueError(f"--storage {cfg.storage!r} cannot be opened: "
+                         f"{type(exc).__name__}: {first}") from None
 
 
 def trial_budget(cfg: TuneConfig) -> int:

@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     from airship_gym.output import parse_json_dict, print_json
     from train.benchmark import env_short
     from train.config import parse_overrides
-    from train.tune import TuneConfig, run_tune
+    from train.tune import TuneConfig, check_study, run_tune
     from train.tune_report import write_results
 
     try:
@@ -51,8 +51,6 @@ def run(args: argparse.Namespace) -> int:
         import rl_zoo3  # noqa: F401
     except ImportError:
         raise ValueError("tune needs the 'tune' extra: pip install -e '.[tune]'") from None
-    if args.trials < 1:
-        raise ValueError(f"--trials must be >= 1, got {args.trials}")
     name = args.study_name or f"{args.algo}-{env_short(args.env)}"
     out = Path(args.out or Path("runs") / "tune" / name).resolve()
     cfg = TuneConfig(
@@ -62,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
         evaluations=args.evaluations, seed=args.seed, overrides=parse_overrides(args.param),
         env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs), timeout=args.timeout,
     )
+    check_study(cfg, args.workers)
     rc = run_tune(cfg, workers=args.workers, ray=args.ray)
     if rc != 0:
         return rc
@@ -70,5 +69,6 @@ def run(args: argparse.Namespace) -> int:
         print_json(summary)
     else:
         print((out / "summary.md").read_text(encoding="utf-8"))
-        print(f"best block: {out / 'best.yml'}")
+        if summary.get("best_trial") is not None:
+            print(f"best block: {out / 'best.yml'}")
     return 0
