@@ -17,3 +17,31 @@ def test_bad_env_kwargs_json_names_the_flag(capsys):
                "--env-kwargs", "{not json"])
     assert rc == 2
     assert "--env-kwargs" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("flags", "results", "doc"), [
+    ([], "results/benchmark", None),  # never into the docs/ of whatever directory it runs in
+    (["--write-docs"], "docs/benchmarks", "docs/benchmarks.md"),
+    (["--results", "r", "--doc", "d.md"], "r", "d.md"),
+])
+def test_benchmark_writes_the_report_only_when_asked(tmp_path, monkeypatch, flags, results, doc):
+    import train.benchmark
+
+    seen = {}
+    monkeypatch.setattr(train.benchmark, "run_benchmark", lambda **kw: seen.update(kw) or 0)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "benchmarks.md").write_text("# Benchmarks\n")
+    assert main(["benchmark", *flags]) == 0
+    assert (seen["results"], seen["doc"]) == (results, doc)
+
+
+@pytest.mark.parametrize("flags", [["--write-docs"], ["--write-docs", "--results", "r"]])
+def test_benchmark_write_docs_is_refused_outside_the_repository_root(tmp_path, monkeypatch,
+                                                                     capsys, flags):
+    monkeypatch.chdir(tmp_path)
+    if "--results" in flags:
+        (tmp_path / "docs").mkdir()
+        (tmp_path / "docs" / "benchmarks.md").write_text("# Benchmarks\n")
+    assert main(["benchmark", *flags]) == 2
+    assert "--write-docs" in capsys.readouterr().err

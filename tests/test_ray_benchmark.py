@@ -54,7 +54,6 @@ def test_unknown_run_name_is_a_clear_error(tmp_path):
         run_benchmark(**smoke(tmp_path, "x", only=["ppo-s9"]))
 
 
-@pytest.mark.integration
 def _episodes(results: Path) -> list[dict[str, str]]:
     """The comparison's per-episode rows without the wall-clock solve times (an MPC's
     ``solve_ms_*`` diagnostics differ from run to run; every outcome must not)."""
@@ -65,7 +64,11 @@ def _episodes(results: Path) -> list[dict[str, str]]:
                 for row in csv.DictReader(fh)]
 
 
+@pytest.mark.integration
 def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
+    """What docs/ray.md states: the same metrics (summary.json's ``summary``, table.md, every
+    episodes.csv row but the MPC solve times) and the same training table but for its
+    wall-time and steps/s columns; summary.json's model paths differ."""
     assert run_benchmark(**smoke(tmp_path, "local")) == 0
     assert run_benchmark(**smoke(tmp_path, "ray", ray="local")) == 0
     res = {k: tmp_path / k / "results" / "pvtoltrack" for k in ("local", "ray")}
@@ -77,6 +80,7 @@ def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
     assert set(summaries["ray"]) == {"ppo-s0", "ppo-s1", *baseline_names(PVTOL)}
     assert summaries["ray"] == summaries["local"]
     assert _episodes(res["ray"]) == _episodes(res["local"])
+    assert (res["ray"] / "table.md").read_text() == (res["local"] / "table.md").read_text()
     rows = {k: training_rows(tmp_path / k / "benchmarks.md") for k in ("local", "ray")}
     assert len(rows["ray"]) == 2 and rows["ray"] == rows["local"]
     run = tmp_path / "ray" / "runs" / "pvtoltrack" / "ppo-s0"

@@ -89,6 +89,11 @@ def test_env_wrapper_entry_is_our_residual_and_others_are_refused():
         flatten({"env_wrapper": "rl_zoo3.wrappers.TimeFeatureWrapper"})
 
 
+RECORD_VIDEO = ("import runpy, airship_gym; "
+                "runpy.run_module('rl_zoo3.record_video', run_name='__main__')")
+"""``python -c RECORD_VIDEO ARGS...``: zoo's ``record_video`` with our ids registered."""
+
+
 def zoo_train(tmp_path, *extra: str) -> subprocess.CompletedProcess:
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", PVTOL,
            "--gym-packages", "airship_gym", "-conf", str(HYPERPARAMS_DIR / "ppo.yml"),
@@ -117,6 +122,21 @@ def test_zoo_trained_model_is_scored_by_evaluate_and_compare(tmp_path, capsys):
                  "--json"]) == 0
     table = json.loads(capsys.readouterr().out)
     assert set(table["summary"]) == {"iid-lqr", "zoo"}
+    # zoo's record_video takes no --gym-packages: docs/rl-zoo.md's command imports us first
+    video = subprocess.run([sys.executable, "-c", RECORD_VIDEO, "--algo", "ppo", "--env", PVTOL,
+                            "-f", str(tmp_path / "logs"), "-n", "20", "-o", str(tmp_path / "v")],
+                           capture_output=True, text=True, timeout=300)
+    assert video.returncode == 0, video.stderr[-2000:]
+    assert list((tmp_path / "v").glob("*.mp4"))
+
+
+@pytest.mark.integration
+def test_zoo_optimize_finishes(tmp_path):
+    """Zoo's own ``-optimize`` on our id runs its trials and writes its report (pandas)."""
+    proc = zoo_train(tmp_path, "-optimize", "--n-trials", "2", "--n-jobs", "1",
+                     "--n-evaluations", "1", "--eval-episodes", "1")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert list((tmp_path / "logs").rglob("report_*.csv"))
 
 
 @pytest.mark.integration

@@ -6,8 +6,9 @@ machine, one torch thread each) times ``budget_scale``; ``jobs`` runs at a time,
 ``python -m train.train`` subprocess logging to ``RUN/train.log``. Complete runs are skipped,
 cut ones resumed from their newest checkpoint. Then every complete model and every baseline
 is compared on the env's ``full`` suite (per-(policy, condition) results cached, so a cut
-comparison resumes too) and the results are written under ``docs/benchmarks/<env>/`` and into
-the generated section of ``docs/benchmarks.md``.
+comparison resumes too) and the results are written under ``results/<env>/`` (by default
+``results/benchmark/<env>/``) and, with ``doc``, into its generated section
+(``airship-gym benchmark --write-docs``: ``docs/benchmarks/<env>/`` and ``docs/benchmarks.md``).
 
 SIGINT/SIGTERM: the runs in flight checkpoint and stop; nothing new starts; rerun the same
 command to continue.
@@ -141,8 +142,8 @@ class _Children:
 
 def run_benchmark(
     out: str | Path = "runs/benchmark",
-    results: str | Path = "docs/benchmarks",
-    doc: str | Path | None = "docs/benchmarks.md",
+    results: str | Path = "results/benchmark",
+    doc: str | Path | None = None,
     budget_scale: float = 1.0,
     jobs: int = 2,
     env_ids: list[str] | None = None,

@@ -3,17 +3,26 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from airship_gym.checks import check_env_ids, positive_float, positive_int
 
+RESULTS = "results/benchmark"
+DOCS_RESULTS, DOCS_REPORT = "docs/benchmarks", "docs/benchmarks.md"
+"""Where ``--write-docs`` regenerates the committed report (in the repository root)."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("benchmark", help="train PPO/SAC/residual runs, compare, write docs "
+    p = sub.add_parser("benchmark", help="train PPO/SAC/residual runs and compare them "
                                          "(resumable: rerun to continue)")
     p.add_argument("--out", default="runs/benchmark", help="run directories (not committed)")
-    p.add_argument("--results", default="docs/benchmarks", help="tables/plots/JSON per env")
-    p.add_argument("--doc", default="docs/benchmarks.md",
-                   help="markdown file whose generated section is rewritten ('' for none)")
+    p.add_argument("--results", default=None,
+                   help=f"tables/plots/JSON per env (default {RESULTS})")
+    p.add_argument("--doc", default=None,
+                   help="markdown file whose generated section is rewritten (default: none)")
+    p.add_argument("--write-docs", action="store_true",
+                   help=f"regenerate the committed report: --results {DOCS_RESULTS} --doc "
+                        f"{DOCS_REPORT} (run in the repository root)")
     p.add_argument("--budget-scale", type=positive_float, default=1.0,
                    help="multiply every run's timesteps (0.01: a quick smoke version)")
     p.add_argument("--jobs", type=positive_int, default=2,
@@ -39,8 +48,17 @@ def run(args: argparse.Namespace) -> int:
     from train.benchmark import run_benchmark
 
     env_ids = check_env_ids("--envs", args.envs) if args.envs else None
+    results, doc = args.results or RESULTS, args.doc or None
+    if args.write_docs:
+        if args.results or args.doc:
+            raise ValueError(f"--write-docs writes {DOCS_RESULTS}/ and {DOCS_REPORT}: "
+                             "drop --results / --doc")
+        if not Path(DOCS_REPORT).is_file():
+            raise ValueError(f"--write-docs regenerates the committed {DOCS_REPORT}: run it in "
+                             f"the repository root (no {DOCS_REPORT} in {Path.cwd()})")
+        results, doc = DOCS_RESULTS, DOCS_REPORT
     return run_benchmark(
-        out=args.out, results=args.results, doc=args.doc or None,
+        out=args.out, results=results, doc=doc,
         budget_scale=args.budget_scale, jobs=args.jobs, env_ids=env_ids,
         suite_name=args.suite, episodes=args.episodes, params=args.param,
         dry_run=args.dry_run, progress=not args.no_progress, only=args.runs, ray=args.ray,
