@@ -143,8 +143,10 @@ def _add_trials(study, values):
             "n_epochs": optuna.distributions.CategoricalDistribution([1, 5, 10])}
     for i, v in enumerate(values):
         params = {"learning_rate": 1e-4 * (i + 1), "n_epochs": [1, 5, 10][i % 3]}
+        used = {**params, "n_steps": 128}  # zoo's sampled 512, capped to the trial budget
         study.add_trial(optuna.trial.create_trial(
-            params=params, distributions=dist, value=v, user_attrs={"hyperparams": params}))
+            params=params, distributions=dist, value=v,
+            user_attrs={"hyperparams": used, "n_steps": 512}))
 
 
 @pytest.mark.parametrize(("values", "best"), [([float("inf")] * 3, None),
@@ -170,6 +172,7 @@ def test_best_block_only_from_a_finite_trial(tmp_path, monkeypatch, values, best
         assert set(summary["importances"]) == {"learning_rate", "n_epochs"}
         text = (out / "best.yml").read_text()
         assert text.startswith("# best trial 2 ") and "n_timesteps 3000" in text
+        assert "n_steps 128 (sampled 512, capped to the budget)" in text
         assert "reproduce the trial: airship-gym train --algo ppo" in text
 
 
@@ -196,6 +199,7 @@ def test_resumed_study_samples_new_parameters(tmp_path):
     (["--env", "nope"], "--env"),
     (["--env-kwargs", '{"bogus": 1}'], "bogus"),
     (["-p", "bogus=1"], "bogus"),
+    (["-p", "eval_env_kwargs={episode_duration:2.0}"], "eval_env_kwargs"),  # YAML: no space
     (["--trials", "10001"], "10000"),
     (["--workers", "257"], "256"),
     (["--out", "{file}"], "--out"),

@@ -133,8 +133,8 @@ def test_zoo_trained_model_is_scored_by_evaluate_and_compare(tmp_path, capsys):
 @pytest.mark.integration
 def test_zoo_optimize_finishes(tmp_path):
     """Zoo's own ``-optimize`` on our id runs its trials and writes its report (pandas)."""
-    proc = zoo_train(tmp_path, "-optimize", "--n-trials", "2", "--n-jobs", "1",
-                     "--n-evaluations", "1", "--eval-episodes", "1")
+    proc = zoo_train(tmp_path, "n_envs:1", "-optimize", "--n-trials", "2", "--n-jobs", "1",
+                     "--n-evaluations", "1", "--eval-episodes", "1")  # n_envs: into -params
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert list((tmp_path / "logs").rglob("report_*.csv"))
 

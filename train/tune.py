@@ -85,8 +85,9 @@ def open_study(cfg: TuneConfig, worker: int = 0):
 
 def check_study(cfg: TuneConfig, workers: int = 1) -> None:
     """``ValueError`` naming the flag of a study that cannot run, checked before any trial:
-    trial and worker counts, the env id and kwargs, the ``-p`` overrides, ``--out``, the
-    storage (last; a refused study leaves no file or folder behind)."""
+    trial and worker counts, the env id and kwargs, the ``-p`` overrides (the training and
+    evaluation envs built once), ``--out``, the storage (last; a refused study leaves no file
+    or folder behind)."""
     from airship_gym.checks import check_env_kwargs, check_writable_dir
 
     if not 1 <= cfg.trials <= MAX_TRIALS:
@@ -95,9 +96,11 @@ def check_study(cfg: TuneConfig, workers: int = 1) -> None:
         raise ValueError(f"--workers must be in [1, {MAX_WORKERS}], got {workers}")
     check_env_kwargs("--env-kwargs", cfg.env_id, cfg.env_kwargs)
     try:
-        trial_config(cfg)
+        run = trial_config(cfg)
     except ValueError as exc:
         raise ValueError(f"-p: {exc}") from None
+    check_env_kwargs("-p env_kwargs", cfg.env_id, run.env_kwargs)  # the block's, merged
+    check_env_kwargs("-p eval_env_kwargs", cfg.env_id, {**run.env_kwargs, **run.eval_env_kwargs})
     out, journal = Path(cfg.out).absolute(), Path(cfg.storage).absolute()
     made = sorted({p for p in (out, *out.parents, journal, *journal.parents) if not p.exists()},
                   key=lambda p: len(p.parts), reverse=True)

@@ -122,7 +122,7 @@ def _best_header(cfg: TuneConfig, trial: Any, run_settings: list[str]) -> str:
                for k in ("n_steps", "batch_size")
                if k in used and trial.user_attrs.get(k, used[k]) != used[k]]
     command = ["airship-gym", "train", "--algo", cfg.algo, "--env", cfg.env_id, "--seed",
-               str(cfg.seed), "--hyperparams", "best.yml",
+               str(cfg.seed), "--hyperparams", str(Path(cfg.out) / "best.yml"),
                *(x for p in run_settings for x in ("-p", p))]
     return "".join(f"# {line}\n" for line in [
         f"best trial {trial.number} of study {cfg.study_name!r} ({cfg.storage}): value "
