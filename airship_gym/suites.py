@@ -9,7 +9,9 @@ they observe. Deterministic conditions have one seed (policies are deterministic
 seeds would repeat the same episode); randomized ones (gusts, random starts) have ten.
 
 Suites per env: ``full`` (the benchmark), ``demo`` (short episodes, the README's main job)
-and ``smoke`` (seconds, for tests).
+and ``smoke`` (seconds, for tests). Under ``AIRSHIP_GYM_BUDGET_SCALE`` < 1
+(:mod:`airship_gym.budget`) every suite keeps its conditions at the ``smoke`` episode length
+with at most two seeds each.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from airship_gym.budget import is_short_run
 from airship_gym.registry import ENVS, env_record, load
 
 PVTOL_ID = "airship_gym/PVTOLTrack-v0"
@@ -143,10 +146,12 @@ def suite(env_id: str, name: str = "full") -> list[Condition]:
     record = env_record(env_id)
     build = load(record.suite)
     demo_duration, smoke_duration = record.suite_durations
+    short = is_short_run()
     if name == "full":
-        return build(None, RANDOM_SEEDS, None)
+        return build(smoke_duration if short else None, RANDOM_SEEDS[:2] if short else RANDOM_SEEDS,
+                     None)
     if name == "demo":
-        return build(demo_duration, (0, 1, 2),
+        return build(smoke_duration if short else demo_duration, (0, 1) if short else (0, 1, 2),
                      {"nominal", "eps-0.8", "actuator-limits", "random-start"})
     if name == "smoke":
         return build(smoke_duration, (0, 1), {"nominal", "gusts"})

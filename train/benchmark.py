@@ -297,8 +297,9 @@ def _section(env_id: str, result: dict[str, Any], runs: list[BenchmarkRun], out:
                    + (f" --episodes {episodes}" if episodes else "") + f" --out {results / short}")
     return "\n\n".join([
         f"### {env_id}",
-        "Training runs (wall time summed over sessions; steps/s include evaluations):",
-        markdown_table(["run", "timesteps", "wall [min]", "steps/s", "sessions",
+        "Training runs (wall time summed over the run's launches, resumes included; steps/s "
+        "include evaluations):",
+        markdown_table(["run", "timesteps", "wall [min]", "steps/s", "launches",
                         "time to solve [min] (steps)", "command"], rows),
         f"Comparison on the `{suite_name}` suite (`{compare_cmd}`):",
         markdown_tables(result),

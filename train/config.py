@@ -20,6 +20,8 @@ from typing import Any
 
 import yaml
 
+from airship_gym.budget import scaled_count
+
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 RUN_SETTINGS_FILE = HYPERPARAMS_DIR / "run.yml"
 DEFAULT_BLOCK = "default"
@@ -242,6 +244,7 @@ def build_config(
     total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))
     if total < 1:
         raise ValueError(f"timesteps must be >= 1, got {total}")
+    total = scaled_count(total)  # AIRSHIP_GYM_BUDGET_SCALE (airship_gym.budget), else total
     n = int(n_envs if n_envs is not None else run["n_envs"])
     if n < 1:
         raise ValueError(f"n_envs must be >= 1, got {n}")
@@ -256,12 +259,12 @@ def build_config(
         algo_kwargs=hp,
         normalize=bool(run["normalize"]),
         normalize_kwargs=dict(run["normalize_kwargs"] or {}),
-        eval_freq=int(float(run["eval_freq"])),
+        eval_freq=scaled_count(int(float(run["eval_freq"]))),
         eval_episodes=int(run["eval_episodes"]),
         eval_seed=int(run["eval_seed"]),
         eval_env_kwargs=dict(run["eval_env_kwargs"] or {}),
         eval_window=tuple(float(t) for t in run["eval_window"]) if run["eval_window"] else None,
-        checkpoint_freq=int(float(run["checkpoint_freq"])),
+        checkpoint_freq=scaled_count(int(float(run["checkpoint_freq"]))),
         residual=residual,
     )
 
