@@ -22,7 +22,7 @@ import json
 import os
 import re
 import shlex
-import socket
+import shutil
 import subprocess
 import sys
 import time
@@ -40,12 +40,8 @@ VENV_BIN = Path(sys.executable).parent
 LINKED = ("Makefile", "pyproject.toml", "scripts", "train", "airship_gym", "baselines", ".venv")
 """Checkout entries linked into each scratch directory (``make demo`` and ``-conf
 train/hyperparams/ppo.yml`` resolve as in a checkout; outputs land in the scratch dir)."""
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+COPIED = ("README.md", "docs")
+"""Checkout entries copied into it: ``benchmark --write-docs`` rewrites the copies."""
 
 
 class Scratch:
@@ -56,6 +52,9 @@ class Scratch:
         for name in LINKED:
             if (ROOT / name).exists():
                 (path / name).symlink_to(ROOT / name)
+        for name in COPIED:
+            copy = shutil.copytree if (ROOT / name).is_dir() else shutil.copy2
+            copy(ROOT / name, path / name)
         self.previous: dict[str, str] = {}  # program + subcommand -> its last full arguments
         self.ray_started = False
 
@@ -70,9 +69,8 @@ STAND_INS: list[tuple[str, str, str]] = [
     (r"<repo>", "{root}", "the checkout stands in for the repository"),
     (r"postgresql://\S+", "sqlite:///{scratch}/optuna.db",
      "an SQLite file stands in for the database server"),
-    (r"ray://[\w.-]+:(\d+)", r"ray://127.0.0.1:\1",
-     "the Ray head this document's `ray start --head` started on this machine"),
-    (r"<head-host>", "127.0.0.1", "this machine stands in for the head node"),
+    (r"<head-host>", "127.0.0.1", "this machine stands in for the head node (a local "
+                                  "`ray start --head`, see ensure_ray_cluster)"),
     (r"<cores>", "1", "one CPU per node keeps the stand-in cluster small"),
 ]
 APPENDED: list[tuple[str, str, str]] = [
@@ -141,6 +139,18 @@ def scratch_dirs(tmp_path_factory: pytest.TempPathFactory):
                        capture_output=True, timeout=120)
 
 
+def ensure_ray_cluster(scratch: Scratch) -> None:
+    """A Ray head on this machine (port 6379, client port 10001) for a command that joins
+    one, started as docs/ray.md starts it unless one runs already."""
+    env = scratch.env()
+    if subprocess.run(["ray", "status"], env=env, capture_output=True, timeout=120).returncode:
+        started = subprocess.run(["ray", "start", "--head", "--port=6379", "--num-cpus=2",
+                                  "--disable-usage-stats"], env=env, capture_output=True,
+                                 text=True, timeout=300)
+        assert started.returncode == 0, started.stderr
+        scratch.ray_started = True
+
+
 def _record_time(command: DocCommand, seconds: float) -> None:
     if os.environ.get("DOC_COMMAND_TIMES"):
         with open(os.environ["DOC_COMMAND_TIMES"], "a") as fh:
@@ -163,6 +173,11 @@ def test_documented_command_runs(command: DocCommand, scratch_dirs) -> None:
     else:
         shown = runnable(command, scratch)
         argv = ["bash", "-c", shown]
+        if shown.startswith("ray start --head"):  # this machine becomes the head
+            subprocess.run(["ray", "stop", "--force"], env=scratch.env(), capture_output=True,
+                           timeout=120)
+        elif re.search(r"--ray (auto|ray://)|ray start --address", shown):
+            ensure_ray_cluster(scratch)
         scratch.ray_started |= shown.startswith("ray start")
     start = time.perf_counter()
     result = subprocess.run(argv, cwd=scratch.path, env=scratch.env(), capture_output=True,
@@ -230,3 +245,21 @@ def test_extraction_joins_continuations_and_drops_comments(tmp_path: Path) -> No
     commands = _shell_commands(block, "doc.md", 10)
     assert [c.text for c in commands] == ["a --x 1 --y '#not'", "b"]
     assert [c.line for c in commands] == [10, 14]
+
+
+def test_generated_training_commands_are_the_ones_the_benchmark_runs() -> None:
+    """The commands of the generated benchmark tables are what ``benchmark --dry-run``
+    plans (its own flags and output paths aside)."""
+    doc = (ROOT / "docs" / "benchmarks.md").read_text()
+    block = doc.split("<!-- training-benchmark:begin", 1)[1].split("<!-- training-benchmark:end")[0]
+    shown = [c.text for c in SYNOPSES if c.doc == "docs/benchmarks.md"
+             and c.text.startswith("python -m train.train") and c.text in block]
+    assert shown
+    env = {k: v for k, v in os.environ.items() if k != "AIRSHIP_GYM_BUDGET_SCALE"}
+    result = subprocess.run([sys.executable, "-m", "airship_gym.cli", "benchmark", "--dry-run"],
+                            capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    planned = [set(line.split()) for line in result.stdout.splitlines() if "train.train" in line]
+    for text in shown:
+        words = set(text.split()) - {"python"}
+        assert any(words <= plan for plan in planned), f"not in the benchmark's plan: {text}"

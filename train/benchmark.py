@@ -32,6 +32,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from airship_gym.budget import budget_scale as short_run_scale
+from airship_gym.budget import unscaled_environment
 from airship_gym.output import write_generated_section
 from airship_gym.suites import GLIDE_ID, PVTOL_ID, SIXDOF_ID
 from train.config import build_config, deep_merge, load_hyperparams, parse_overrides
@@ -167,6 +169,8 @@ def run_benchmark(
 
     if not budget_scale > 0:
         raise ValueError(f"--budget-scale must be > 0, got {budget_scale}")
+    # AIRSHIP_GYM_BUDGET_SCALE scales the plan here, once; the runs get the scaled budgets
+    budget_scale *= short_run_scale()
     env_ids = env_ids or [e for e in (PVTOL_ID, GLIDE_ID, SIXDOF_ID) if e in airship_gym.ENV_IDS]
     params = list(params or [])
     out, results = Path(out), Path(results)
@@ -191,7 +195,8 @@ def run_benchmark(
 
     children = _Children()
     previous = {s: signal.signal(s, children.handle) for s in (signal.SIGINT, signal.SIGTERM)}
-    child_env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    child_env = {**unscaled_environment(dict(os.environ)), "OMP_NUM_THREADS": "1",
+                 "MKL_NUM_THREADS": "1"}
 
     def complete(r: BenchmarkRun) -> bool:
         steps = budget(r, budget_scale, params)["timesteps"]

@@ -53,6 +53,7 @@ def train_task(run: Any, archive: bytes | None, command: RunCommand,
     exit code and the directory."""
     import ray
 
+    from airship_gym.budget import unscaled_environment
     from airship_gym.comparison import LEARNING_CURVE_FILE
 
     if ray.get(flag.is_set.remote()):
@@ -63,7 +64,8 @@ def train_task(run: Any, archive: bytes | None, command: RunCommand,
             unpack(archive, run_dir)
         run_dir.mkdir(parents=True, exist_ok=True)
         cmd = command(run, run_dir)
-        env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+        env = {**unscaled_environment(dict(os.environ)), "OMP_NUM_THREADS": "1",
+               "MKL_NUM_THREADS": "1"}  # the driver's plan is scaled already
         with open(run_dir / "train.log", "a", encoding="utf-8") as log:
             log.write(f"$ {' '.join(cmd)}\n")
             log.flush()

@@ -32,8 +32,10 @@ def ray_session(address: str | None = None, num_cpus: int | None = None) -> Iter
 
     opened = not ray.is_initialized()
     if opened:
-        kwargs: dict[str, Any] = ({"address": address} if address else  # local: no dashboard
-                                  {"num_cpus": num_cpus, "include_dashboard": False})
+        # local: always a new instance (never a cluster already running here), no dashboard
+        kwargs: dict[str, Any] = ({"address": address} if address else
+                                  {"address": "local", "num_cpus": num_cpus,
+                                   "include_dashboard": False})
         ray.init(runtime_env=RUNTIME_ENV, log_to_driver=False, **kwargs)
     try:
         yield ray

@@ -57,9 +57,15 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--write-docs regenerates the committed {DOCS_REPORT}: run it in "
                              f"the repository root (no {DOCS_REPORT} in {Path.cwd()})")
         results, doc = DOCS_RESULTS, DOCS_REPORT
-    return run_benchmark(
+    status = run_benchmark(
         out=args.out, results=results, doc=doc,
         budget_scale=args.budget_scale, jobs=args.jobs, env_ids=env_ids,
         suite_name=args.suite, episodes=args.episodes, params=args.param,
         dry_run=args.dry_run, progress=not args.no_progress, only=args.runs, ray=args.ray,
     )
+    if status == 0 and args.write_docs and not args.dry_run:
+        from train.benchmark_report import write_reports
+
+        # the answer tables and the README's expectations, from the summaries just written
+        write_reports(Path(DOCS_RESULTS), Path(DOCS_REPORT), Path("README.md"))
+    return status

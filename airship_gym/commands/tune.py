@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from airship_gym.budget import scaled_count
 from airship_gym.checks import nonnegative_int, positive_float, positive_int
 
 
@@ -55,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out or Path("runs") / "tune" / name).resolve()
     cfg = TuneConfig(
         algo=args.algo, env_id=args.env, out=str(out),
-        storage=args.storage or str(out / "study.log"), study_name=name, trials=args.trials,
+        storage=args.storage or str(out / "study.log"), study_name=name,
+        trials=scaled_count(args.trials, minimum=min(args.trials, 2)),  # AIRSHIP_GYM_BUDGET_SCALE
         timesteps=int(args.timesteps) if args.timesteps else None,
         evaluations=args.evaluations, seed=args.seed, overrides=parse_overrides(args.param),
         env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs), timeout=args.timeout,
