@@ -9,8 +9,11 @@ One set of rules for every env, vector env and command of the package:
 * an integer field takes an ``int`` or numpy integer only: ``substeps=2.0`` is refused;
 * a sequence is a list, tuple or 1-D array of real numbers, never a string
   (``u1_bounds="04"``);
-* an action has exactly the action space's shape ``(k,)``: ``(1, k)`` is refused;
-* ``reset(options=...)`` refuses keys it does not know, listing the known ones;
+* an action is an array (or sequence) of integers or floats of exactly the action space's
+  shape ``(k,)`` (``(1, k)`` is refused; a bool, complex, string or object dtype raises
+  ``TypeError``, a NaN/inf ``ValueError``);
+* a ``reset`` seed is None or an int in [0, 2**63 - 1] (:func:`check_seed`);
+  ``reset(options=...)`` refuses keys it does not know, listing the known ones;
 * the work an argument can ask for is bounded: :data:`MAX_SUBSTEPS` integrator steps per
   control period, :data:`MAX_EPISODE_STEPS` control periods per episode,
   :data:`MAX_NUM_ENVS` sub-envs, :data:`MAX_ALLOCATION` bytes of buffers.
@@ -109,6 +112,17 @@ def check_int(name: str, value: Any, low: int, high: int) -> int:
     if not low <= int(value) <= high:
         raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
     return int(value)
+
+
+MAX_SEED = 2**63 - 1
+"""The largest ``reset`` seed (a vector env's sub-env ``i`` takes ``seed + i``)."""
+
+
+def check_seed(name: str, seed: Any) -> int | None:
+    """A ``reset`` seed: None, or an int (numpy integers too, no bool) in [0, MAX_SEED];
+    else ``ArgumentTypeError`` / ``ValueError`` naming ``name`` (every env and vector env:
+    gymnasium's own check raises its ``gymnasium.error.Error``)."""
+    return None if seed is None else check_int(name, seed, 0, MAX_SEED)
 
 
 def check_bool(name: str, value: Any) -> bool:
@@ -211,22 +225,45 @@ def check_options(options: Mapping[str, Any] | None, known: Iterable[str]) -> di
     return dict(options)
 
 
+NUMBER_KINDS = "iuf"
+"""numpy dtype kinds of an action: signed and unsigned integers, floating point (never bool,
+complex, string or object)."""
+
+
+def check_actions(name: str, actions: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """``actions`` (an array or nested sequence) as a float64 array of exactly ``shape``:
+    ``ArgumentTypeError`` (a ``TypeError``) naming the dtype unless it holds integers or
+    floats (:data:`NUMBER_KINDS`), ``ValueError`` unless of ``shape`` and finite. The rule of
+    every env's and vector env's ``step``."""
+    arr = actions if isinstance(actions, np.ndarray) else _as_array(name, actions)
+    if arr.dtype.kind not in NUMBER_KINDS:
+        raise ArgumentTypeError(
+            f"{name} must hold integers or floats, got dtype {arr.dtype}"
+        )
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    arr = arr.astype(np.float64, copy=False)
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def _as_array(name: str, value: Any) -> np.ndarray:
+    try:
+        return np.asarray(value)
+    except (TypeError, ValueError):  # ragged
+        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
+
+
 def check_action(action: Any, k: int) -> tuple[float, ...]:
-    """The action as ``k`` finite floats (not clipped); ``ValueError`` unless its shape is
-    exactly ``(k,)`` (a list of k numbers, or an array; ``(1, k)`` is refused) and finite."""
+    """The action as ``k`` finite floats (not clipped): :func:`check_actions` of shape
+    ``(k,)`` (a list of k numbers, or an array; ``(1, k)`` is refused)."""
     if type(action) is np.ndarray and action.shape == (k,) and action.dtype.kind == "f":
         vals = action.tolist()
-    else:
-        try:
-            arr = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be {k} finite numbers, got {action!r}") from None
-        if arr.shape != (k,):
-            raise ValueError(f"action must have shape ({k},), got {arr.shape}")
-        vals = arr.tolist()
-    if not all(map(math.isfinite, vals)):
-        raise ValueError(f"action must be finite, got {vals}")
-    return tuple(vals)
+        if not all(map(math.isfinite, vals)):
+            raise ValueError(f"action must be finite, got {vals}")
+        return tuple(vals)
+    return tuple(check_actions("action", action, (k,)).tolist())
 
 
 def check_state(

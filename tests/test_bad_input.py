@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 from airship_gym.envs.airship_6dof import Airship6DOFEnv
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.airship_glide_vector import AirshipGlideVectorEnv
+from airship_gym.envs.pvtol_track import STATE_NAMES as PVTOL_STATE_NAMES
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
 from airship_gym.envs.pvtol_track_vector import PVTOLTrackVectorEnv
 
@@ -146,13 +147,19 @@ def assert_in_space(space: spaces.Box, obs: np.ndarray) -> None:
     assert space.contains(obs), (obs, space)
 
 
-def run_single(env: Any, seed: int, options: dict | None, actions: list[float]) -> None:
-    """Reset (refused options must name themselves), then a few steps, all in space."""
+def reset_with(env: Any, seed: int, options: dict | None) -> tuple[np.ndarray, bool]:
+    """``reset`` with ``options`` (refused options must name themselves, then a plain
+    reset): the observation and whether the options were taken."""
     try:
-        obs, _ = env.reset(seed=seed, options=options)
+        return env.reset(seed=seed, options=options)[0], True
     except ValueError as exc:
         assert options and any(k in str(exc) for k in options), (options, exc)
-        obs, _ = env.reset(seed=seed)
+        return env.reset(seed=seed)[0], False
+
+
+def run_single(env: Any, seed: int, options: dict | None, actions: list[float]) -> bool:
+    """Reset, then a few steps, all in space; whether the options were taken."""
+    obs, taken = reset_with(env, seed, options)
     assert_in_space(env.observation_space, obs)
     k = env.action_space.shape[0]
     for i in range(4):
@@ -162,14 +169,11 @@ def run_single(env: Any, seed: int, options: dict | None, actions: list[float]) 
         assert math.isfinite(reward)
         if terminated or truncated:
             env.reset(seed=seed + 1)
+    return taken
 
 
-def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float]) -> None:
-    try:
-        obs, _ = envs.reset(seed=seed, options=options)
-    except ValueError as exc:
-        assert options and any(k in str(exc) for k in options), (options, exc)
-        obs, _ = envs.reset(seed=seed)
+def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float]) -> bool:
+    obs, taken = reset_with(envs, seed, options)
     assert_in_space(envs.observation_space, obs)
     shape = envs.action_space.shape
     for i in range(4):
@@ -181,6 +185,7 @@ def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float])
         done |= terminated | truncated
         assert_in_space(envs.observation_space, obs)
         assert np.all(np.isfinite(reward))
+    return taken
 
 
 def state_options(key: str, dim: int) -> st.SearchStrategy[dict | None]:
@@ -196,44 +201,56 @@ def state_options(key: str, dim: int) -> st.SearchStrategy[dict | None]:
 
 
 CASES = {
-    "pvtol": (PVTOLTrackEnv, PVTOL_FIELDS, "initial_state", 6),
-    "glide": (AirshipGlideEnv, GLIDE_FIELDS, "state", 10),
-    "sixdof": (Airship6DOFEnv, SIXDOF_FIELDS, "state", 26),
+    "pvtol": (PVTOLTrackEnv, PVTOL_FIELDS, "initial_state"),
+    "glide": (AirshipGlideEnv, GLIDE_FIELDS, "state"),
+    "sixdof": (Airship6DOFEnv, SIXDOF_FIELDS, "state"),
 }
 VECTOR_CASES = {
-    "pvtol": (PVTOLTrackVectorEnv, PVTOL_FIELDS, "initial_state", 6),
-    "glide": (AirshipGlideVectorEnv, GLIDE_FIELDS, "state", 10),
+    "pvtol": (PVTOLTrackVectorEnv, PVTOL_FIELDS, "initial_state"),
+    "glide": (AirshipGlideVectorEnv, GLIDE_FIELDS, "state"),
 }
 
 
-def single_property(case: str, beyond: bool, settings_: settings) -> Callable[..., None]:
-    factory, fields, key, dim = CASES[case]
+def state_length(env: Any) -> int:
+    """The length of the env's start state (the glide's depends on its action mode)."""
+    return len(getattr(env, "state_names", PVTOL_STATE_NAMES))
+
+
+def property_of(factory: Callable[..., Any], fields: dict[str, Field], key: str,
+                run: Callable[..., bool], beyond: bool,
+                settings_: settings) -> Callable[[], None]:
+    """The property over ``fields``, with start states of the constructed env's length:
+    run, then checked to have taken a start state at least once (else its branch never
+    ran)."""
+    taken: list[bool] = []
 
     @settings_
-    @given(kwargs=kwargs_of(fields, beyond), seed=SEEDS, options=state_options(key, dim),
-           actions=ACTIONS)
-    def check(kwargs: dict, seed: int, options: dict | None, actions: list[float]) -> None:
+    @given(kwargs=kwargs_of(fields, beyond), seed=SEEDS, data=st.data(), actions=ACTIONS)
+    def check(kwargs: dict, seed: int, data: st.DataObject, actions: list[float]) -> None:
         env = construct(factory, kwargs)
         if env is not None:
-            run_single(env, seed, options, actions)
+            options = data.draw(state_options(key, state_length(env)))
+            taken.append(run(env, seed, options, actions) and bool(options)
+                         and key in options)
 
-    return check
+    def run_and_count() -> None:
+        check()
+        assert any(taken), "no start state was accepted: the valid-start branch never ran"
+
+    return run_and_count
 
 
-def vector_property(case: str, beyond: bool, settings_: settings) -> Callable[..., None]:
-    factory, fields, key, dim = VECTOR_CASES[case]
+def single_property(case: str, beyond: bool, settings_: settings) -> Callable[[], None]:
+    factory, fields, key = CASES[case]
+    return property_of(factory, fields, key, run_single, beyond, settings_)
+
+
+def vector_property(case: str, beyond: bool, settings_: settings) -> Callable[[], None]:
+    factory, fields, key = VECTOR_CASES[case]
     fields = {k: v for k, v in fields.items()  # single-env options
               if k not in ("epsilon_range", "bounds_scale_range")}
-
-    @settings_
-    @given(kwargs=kwargs_of({**fields, **VECTOR_FIELDS}, beyond), seed=SEEDS,
-           options=state_options(key, dim), actions=ACTIONS)
-    def check(kwargs: dict, seed: int, options: dict | None, actions: list[float]) -> None:
-        envs = construct(factory, kwargs)
-        if envs is not None:
-            run_vector(envs, seed, options, actions)
-
-    return check
+    return property_of(factory, {**fields, **VECTOR_FIELDS}, key, run_vector, beyond,
+                       settings_)
 
 
 @pytest.mark.parametrize("beyond", [False, True], ids=["documented", "beyond"])

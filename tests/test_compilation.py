@@ -93,10 +93,18 @@ def test_uncompiled_source_runs_the_same_steps(n_envs: int) -> None:
 
 def test_package_import_leaves_the_first_step_to_load_cached_code() -> None:
     """After ``import airship_gym`` numba's CPU target is set up (``jit.initialize``): a
-    cached step only has to be loaded."""
-    from numba.core.registry import cpu_target
+    cached step only has to be loaded. ``import numba`` alone leaves it for later (numba
+    builds it lazily, a cached property), so the check can fail."""
+    probe = ("import {0}; from numba.core.registry import cpu_target; "
+             "print('_toplevel_target_context' in vars(cpu_target))")
 
-    assert cpu_target.target_context is not None
+    def set_up_after_import(module: str) -> bool:
+        done = subprocess.run([sys.executable, "-c", probe.format(module)], check=True,
+                              capture_output=True, text=True, timeout=300)
+        return done.stdout.strip().splitlines()[-1] == "True"
+
+    assert not set_up_after_import("numba")
+    assert set_up_after_import("airship_gym")
     env = gym.make("airship_gym/PVTOLTrack-v0")
     env.reset(seed=0)
     env.step(np.zeros(2, dtype=np.float32))

@@ -195,3 +195,116 @@ def test_params_overrides_are_checked_by_kind(params, field):
     for env_cls in (AirshipGlideEnv, Airship6DOFEnv):
         with pytest.raises(ValueError, match=field):
             env_cls(params=params)
+
+
+NON_NUMBERS = [np.array([True, False]), np.array([1 + 1j, 0j]), np.array(["1", "0"]),
+               np.array([1.0, 0.0], dtype=object)]
+
+
+@pytest.mark.parametrize("env_cls", ENVS)
+@pytest.mark.parametrize("bad", NON_NUMBERS, ids=lambda a: a.dtype.name)
+def test_action_of_a_non_number_dtype_raises_type_error_naming_it(env_cls, bad):
+    env = env_cls(**SHORT[env_cls])
+    env.reset(seed=0)
+    k = env.action_space.shape[0]
+    with pytest.raises(TypeError, match=f"dtype {bad.dtype}"):
+        env.step(np.resize(bad, k))
+    if bad.dtype != object:  # a list of them too (an object array's list is of floats)
+        with pytest.raises(TypeError, match=f"dtype {np.asarray(bad.tolist()).dtype}"):
+            env.step(np.resize(bad, k).tolist())
+
+
+@pytest.mark.parametrize(("vec_cls", "single_cls"), VECTORS)
+@pytest.mark.parametrize("bad", NON_NUMBERS, ids=lambda a: a.dtype.name)
+def test_vector_action_of_a_non_number_dtype_raises_type_error_naming_it(vec_cls, single_cls,
+                                                                         bad):
+    envs = vec_cls(num_envs=2, **SHORT[single_cls])
+    envs.reset(seed=0)
+    with pytest.raises(TypeError, match=f"dtype {bad.dtype}"):
+        envs.step(np.resize(bad, envs.action_space.shape))
+
+
+@pytest.mark.parametrize("env_cls", ENVS)
+def test_integer_actions_are_the_same_numbers_as_floats(env_cls):
+    def first_step(action):
+        env = env_cls(**SHORT[env_cls])
+        env.reset(seed=0)
+        obs, reward, *_ = env.step(action)
+        return obs.tolist(), reward
+
+    k = env_cls(**SHORT[env_cls]).action_space.shape[0]
+    ones = [1] + [0] * (k - 1)
+    want = first_step(np.array(ones, dtype=np.float32))
+    for action in (np.array(ones, dtype=np.int64), np.array(ones, dtype=np.uint8), ones):
+        assert first_step(action) == want
+
+
+@pytest.mark.parametrize(("vec_cls", "single_cls"), VECTORS)
+def test_vector_integer_actions_are_the_same_numbers_as_floats(vec_cls, single_cls):
+    outs = []
+    for dtype in (np.float64, np.int32, np.uint16):
+        envs = vec_cls(num_envs=2, **SHORT[single_cls])
+        envs.reset(seed=0)
+        obs, reward, *_ = envs.step(np.ones(envs.action_space.shape, dtype=dtype))
+        outs.append((obs.tolist(), reward.tolist()))
+    assert outs[1] == outs[0] and outs[2] == outs[0]
+
+
+@pytest.mark.parametrize("env_cls", ENVS)
+def test_bad_seed_raises_value_error_naming_it(env_cls):
+    env = env_cls(**SHORT[env_cls])
+    for bad in (-1, 1.5, True, "1"):
+        with pytest.raises(ValueError, match="seed"):
+            env.reset(seed=bad)
+    a, b = env_cls(**SHORT[env_cls]), env_cls(**SHORT[env_cls])
+    assert a.reset(seed=np.int64(7))[0].tolist() == b.reset(seed=7)[0].tolist()
+
+
+@pytest.mark.parametrize(("vec_cls", "single_cls"), VECTORS)
+def test_vector_bad_seed_raises_the_single_envs_value_error(vec_cls, single_cls):
+    envs = vec_cls(num_envs=2, **SHORT[single_cls])
+    for bad in (-1, 1.5, True, [0, -1], [0, 1.5]):
+        with pytest.raises(ValueError, match="seed"):
+            envs.reset(seed=bad)
+    obs, _ = envs.reset(seed=np.int64(3))
+    assert obs.tolist() == vec_cls(num_envs=2, **SHORT[single_cls]).reset(seed=3)[0].tolist()
+
+
+# every bound an env enforces is in its manual (the class docstring's ranges)
+DOCUMENTED_BOUNDS = [
+    (PVTOLTrackEnv, {"control_period": 10.01}, "``control_period`` (0, 10]"),
+    (PVTOLTrackEnv, {"preview_period": 100.01}, "``preview_period`` (0, 100]"),
+    (PVTOLTrackEnv, {"reward_tolerance": 100.5}, "``reward_tolerance`` [0, 100]"),
+    (PVTOLTrackEnv, {"preview_steps": 101}, "``preview_steps`` 0..100"),
+    (PVTOLTrackEnv, {"action_scale": (1.0, 100.5)}, "``action_scale`` (0, 100] each"),
+    (PVTOLTrackEnv, {"start_time_range": (0.0, 1e6 + 1)},
+     "``start_time_range`` 0 <= low <= high <= 1e6"),
+    (AirshipGlideEnv, {"start_segment_range": (0, 4)},
+     "``start_segment_range`` two ints 0 <= low <= high <= len(path) - 1"),
+    (AirshipGlideEnv, {"episode_duration": 0.1}, "``episode_duration`` finite, >= ``dt``"),
+    (AirshipGlideEnv, {"wind_speed_range": (-1.0, 1.0)}, "``wind_speed_range`` 0 <= low <= high"),
+    (AirshipGlideEnv, {"reward_trim_weight": -1.0}, "``reward_trim_weight`` finite and >= 0"),
+]
+
+
+@pytest.mark.parametrize(("env_cls", "kwargs", "text"), DOCUMENTED_BOUNDS)
+def test_enforced_bounds_are_in_the_env_manual(env_cls, kwargs, text):
+    (field,) = kwargs
+    with pytest.raises(ValueError, match=field):
+        env_cls(**kwargs)
+    assert text in " ".join(env_cls.__doc__.split())
+
+
+def test_start_segment_range_takes_ints_only():
+    with pytest.raises(TypeError, match="start_segment_range"):
+        AirshipGlideEnv(start_segment_range=(1.0, 2.0))
+    env = AirshipGlideEnv(start_segment_range=(np.int64(1), 2))
+    assert env.start_segment_range == (1, 2) and type(env.start_segment_range[0]) is int
+
+
+def test_wind_speed_range_without_a_trim_names_wind_speed_range():
+    with pytest.raises(ValueError, match=r"wind_speed_range=\(4.0, 5.0\)") as info:
+        AirshipGlideEnv(wind_speed_range=(4.0, 5.0))
+    assert "wind_speed=" not in str(info.value)
+    with pytest.raises(ValueError, match=r"wind_speed=4\.0"):  # the field the user passed
+        AirshipGlideEnv(wind_speed=4.0)

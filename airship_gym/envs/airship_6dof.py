@@ -45,7 +45,13 @@ from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, f
     PATH_SCALE,
     RATE_SCALE,
 )
-from airship_gym.validation import check_bool, check_choice, check_range, check_vector
+from airship_gym.validation import (
+    check_bool,
+    check_choice,
+    check_range,
+    check_seed,
+    check_vector,
+)
 from airship_gym.wind import WindModel3D
 
 PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
@@ -154,8 +160,11 @@ class Airship6DOFEnv(AirshipPathEnv):
     * Termination: |theta| > ``max_abs_theta_deg``; |phi| > ``max_abs_roll_deg``;
       |r_y1| > ``ballast_travel``; |r_y2| > ``ballast_lateral_travel``;
       |r_y3 - params.r_y3| > ``ballast_vertical_travel``; m_q outside
-      ``balloonet_mass_range``; a non-finite state or one beyond 1e6
-      (``info["diverged"] = True``; the last finite observation is returned).
+      ``balloonet_mass_range``; a diverged step (:mod:`airship_gym.divergence`: a rate,
+      velocity, ballast offset, balloonet mass or rate, or distance to the desired path
+      non-finite or beyond its bound, e.g. an RK4 step too long for the dynamics;
+      ``info["diverged"] = True``, the last finite observation and ``info`` numbers are
+      returned).
     * Truncation: at the end of the last segment (``len(path) * segment_duration``).
 
     Stepping after either raises ``RuntimeError`` (call ``reset``); the segment in force at
@@ -365,7 +374,7 @@ class Airship6DOFEnv(AirshipPathEnv):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        super().reset(seed=seed)
+        super().reset(seed=check_seed("seed", seed))
         self.wind.reset(self.np_random)
         self._wind_memo.clear()
         z = self._state_option(options)
@@ -384,14 +393,15 @@ class Airship6DOFEnv(AirshipPathEnv):
         control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
         new = self._integrate(self._step_count * self.dt, self.model_inputs(control))
         self._step_count += 1
-        if task.diverged(new):
+        info = None if task.diverged(new, self.task) else self._info(new, control, False)
+        if info is None or task.off_path(info):
             return self._diverged_step(
                 self._info(self._state, control, diverged=True), len(a),
                 metrics.sixdof_loss_cost_rate, metrics.sixdof_termination_penalty,
             )
         self._state = new
         self._flown.append((new[9], new[10], new[11]))
-        obs, info = self._observe(control, diverged=False)
+        obs = self._observation(info)
         self._last_obs = obs
         reward = task.step_reward(info, a, self.dt)
         terminated = task.left_envelope(new, info, self.task)
@@ -432,10 +442,14 @@ class Airship6DOFEnv(AirshipPathEnv):
         self, control: tuple[float, ...], diverged: bool
     ) -> tuple[np.ndarray, dict[str, Any]]:
         info = self._info(self._state, control, diverged)
+        return self._observation(info), info
+
+    def _observation(self, info: dict[str, Any]) -> np.ndarray:
+        """The observation of the current state, whose step info is ``info``."""
         idx, last = info["segment"], len(self._segments) - 1
         values = task.observation(self._state, info, self._segments[idx],
                                   self._segments[min(idx + 1, last)], idx == last, self.task)
-        return np.array(values, dtype=np.float32), info
+        return np.array(values, dtype=np.float32)
 
     def _info(
         self, s: Sequence[float], control: tuple[float, ...], diverged: bool

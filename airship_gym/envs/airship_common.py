@@ -43,8 +43,7 @@ AIRSPEED_RANGE = (0.05, 20.0)
 """Target airspeed [m/s]: above ~4.5 m/s Table 1's airship cannot trim any feasible glide
 (it would need a negative balloonet mass)."""
 STATE_BOUND = 1e6
-"""Bound on every entry of a start state given to ``reset(options={"state": ...})`` (the
-6-DOF env's divergence limit)."""
+"""Bound on every entry of a start state given to ``reset(options={"state": ...})``."""
 
 
 # ---------------------------------------------------------------------- argument checks

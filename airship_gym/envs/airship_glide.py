@@ -52,9 +52,12 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
 )
 from airship_gym.validation import (
     check_choice,
+    check_int,
     check_interval_closed,
     check_nonnegative,
     check_positive,
+    check_seed,
+    check_sequence,
     check_vector,
 )
 from airship_gym.wind import WindModel, body_wind
@@ -214,8 +217,11 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     * Termination: |theta| > ``max_abs_theta_deg``; |r_y1| > ``ballast_travel``; m_q
       outside ``balloonet_mass_range``; (force mode) |r_y3 - params.r_y3| >
-      ``ballast_vertical_travel``; a non-finite state (``info["diverged"] = True``, the last
-      finite observation is returned).
+      ``ballast_vertical_travel``; a diverged step (:mod:`airship_gym.divergence`: a pitch,
+      rate, velocity, ballast offset, balloonet mass or rate, or distance to the desired path
+      non-finite or beyond its bound, e.g. an RK4 step too long for the dynamics;
+      ``info["diverged"] = True``, the last finite observation and ``info`` numbers are
+      returned).
     * Truncation: at the end of the last segment (``len(path) * segment_duration``), or
       ``episode_duration`` after the start.
 
@@ -292,8 +298,12 @@ class AirshipGlideEnv(AirshipPathEnv):
     [1, 1e4]; ``max_ballast_acceleration`` (0, 100]; ``max_balloonet_acceleration``
     (0, 1000]; ``max_ballast_force`` (0, 1e5]; ``max_balloonet_rate`` (0, 1000];
     ``ballast_travel`` (0, 10]; ``ballast_vertical_travel`` (0, 3]; ``balloonet_mass_range``
-    0 <= low < high <= 1e4; ``max_abs_theta_deg`` (0, 90]. Every segment's trim, and the
-    first one's in the mean wind, must lie inside the envelope (ballast travel, balloonet
+    0 <= low < high <= 1e4; ``max_abs_theta_deg`` (0, 90]; ``action_scale`` k finite floats
+    > 0; ``reward_angle_tolerance_deg``, ``reward_speed_tolerance``, ``reward_trim_weight``
+    finite and >= 0; ``start_segment_range`` two ints 0 <= low <= high <= len(path) - 1;
+    ``episode_duration`` finite, >= ``dt``; ``wind_speed_range`` 0 <= low <= high (the trims
+    at both ends must exist, as for ``wind_speed``). Every segment's trim, and the start
+    segments' in the mean wind, must lie inside the envelope (ballast travel, balloonet
     range, ``|theta| < max_abs_theta_deg``): an episode never starts outside it. ``reset``
     refuses option keys other than ``state`` and a state with an entry beyond 1e6; ``step``
     takes an action of shape ``(k,)`` only (``(1, k)`` raises).
@@ -468,7 +478,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         if self.wind_speed_range is not None:  # the trims at both ends of the range
             for v in self.wind_speed_range:
                 self._set_wind_speed(v)
-                self._check_start_trim()
+                self._check_start_trim(f"wind_speed_range={wind_speed_range!r} (at {v:g} m/s)")
             self._set_wind_speed(self.wind.speed)
 
     def _build_schedule(self) -> GlideSchedule:
@@ -490,11 +500,14 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._start_states = {}
         self._mean_wind_starts = {}
 
-    def _check_start_trim(self) -> None:
+    def _check_start_trim(self, wind_field: str | None = None) -> None:
         """Solve the start trims in the mean wind now (reset starts there: the first
         segment's, and with ``start_segment_range`` the previous segment's of each start
         segment), so a wind that makes one infeasible is a construction error naming the
-        fields."""
+        fields (``wind_field``: the argument the wind speed comes from, ``wind_speed=v`` by
+        default)."""
+        speed = wind_field or f"wind_speed={self.wind.speed}"
+        wind, lower = f"{speed}, wind_angle_deg={self.wind.angle_deg}", speed.split("=")[0]
         low, high = self.start_segment_range or (0, 0)
         self._mean_wind_starts: dict[int, State] = {}
         for k in range(low, high + 1):
@@ -503,36 +516,33 @@ class AirshipGlideEnv(AirshipPathEnv):
                 start = self.start_state((*self.wind.mean, 0.0, 0.0), k)
             except ValueError as exc:
                 raise ValueError(
-                    f"wind_speed={self.wind.speed}, wind_angle_deg={self.wind.angle_deg}: "
-                    f"segment {seg.index} (glide angle {seg.glide_angle_deg} deg, airspeed "
-                    f"{self.airspeed} m/s) has no trim in this wind ({exc}); lower "
-                    "wind_speed or change the path"
+                    f"{wind}: segment {seg.index} (glide angle {seg.glide_angle_deg} deg, "
+                    f"airspeed {self.airspeed} m/s) has no trim in this wind ({exc}); lower "
+                    f"{lower} or change the path"
                 ) from None
             if not self._inside_envelope(start):
                 raise ValueError(
-                    f"wind_speed={self.wind.speed}, wind_angle_deg={self.wind.angle_deg}: "
-                    f"segment {seg.index}'s trim in this wind is outside the envelope "
-                    "(ballast_travel, balloonet_mass_range, max_abs_theta_deg); lower "
-                    "wind_speed or widen them"
+                    f"{wind}: segment {seg.index}'s trim in this wind is outside the envelope "
+                    f"(ballast_travel, balloonet_mass_range, max_abs_theta_deg); lower {lower}"
+                    " or widen them"
                 )
             self._mean_wind_starts[k] = start
             if not self.wind.has_gusts:
                 self._start_states[k] = start
 
     def _check_start_segments(self, value: Sequence[int] | None) -> tuple[int, int] | None:
-        """``start_segment_range``: None, or segment indices ``0 <= low <= high < len(path)``."""
+        """``start_segment_range``: None, or two int segment indices ``0 <= low <= high <
+        len(path)`` (an int field: ``1.0`` is refused)."""
         if value is None:
             return None
-        n = len(self.path)
-        try:
-            low, high = value
-            ok = all(not isinstance(v, bool) and int(v) == v for v in (low, high))
-        except (TypeError, ValueError):
-            ok = False
-        if not ok or not 0 <= low <= high < n:
-            raise ValueError(f"start_segment_range must be two segment indices 0 <= low <= high"
-                             f" <= {n - 1} (len(path) - 1), got {value!r}")
-        return int(low), int(high)
+        name, last = "start_segment_range", len(self.path) - 1
+        items = check_sequence(name, value)
+        if len(items) != 2:
+            raise ValueError(f"{name} must be two segment indices (low, high), got {value!r}")
+        low, high = (check_int(f"{name}[{i}]", v, 0, last) for i, v in enumerate(items))
+        if low > high:
+            raise ValueError(f"{name} must satisfy low <= high, got {value!r}")
+        return low, high
 
     def _segment_start_steps(self) -> tuple[int, ...]:
         """The first control step at which each segment's targets are in force (0 for the
@@ -646,7 +656,7 @@ class AirshipGlideEnv(AirshipPathEnv):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        super().reset(seed=seed)
+        super().reset(seed=check_seed("seed", seed))
         if self.wind_speed_range is not None:  # this episode's mean wind
             self._set_wind_speed(self.np_random.uniform(*self.wind_speed_range))
         if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset

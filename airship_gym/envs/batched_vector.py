@@ -24,10 +24,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from airship_gym.validation import (
     MAX_NUM_ENVS,
+    check_actions,
     check_bool,
     check_int,
     check_mapping,
     check_options,
+    check_seed,
     check_sequence,
     check_vector,
 )
@@ -50,12 +52,11 @@ def sub_env_seeds(seed: int | Sequence[int | None] | None, n: int) -> list[int |
     """Per-sub-env seeds of ``reset(seed=...)``: ``seed + i`` for an int, or the list."""
     if seed is None:
         return [None] * n
-    if isinstance(seed, (int, np.integer)):
-        return [int(seed) + i for i in range(n)]
+    if not isinstance(seed, (list, tuple, np.ndarray)):
+        first = check_seed("seed", seed)
+        return [first + i for i in range(n)]
     seeds = check_sequence("seed", seed)
-    for i, s in enumerate(seeds):
-        if s is not None:
-            check_int(f"seed[{i}]", s, 0, 2**63 - 1)
+    seeds = [None if s is None else check_seed(f"seed[{i}]", s) for i, s in enumerate(seeds)]
     if len(seeds) != n:
         raise ValueError(f"seed holds {len(seeds)} values for {n} envs")
     return seeds
@@ -287,8 +288,8 @@ class BatchedVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset all sub-envs (or ``options["reset_mask"]``); sub-env ``i`` gets ``seed + i``."""
         n = self.num_envs
-        super().reset(seed=seed if isinstance(seed, int) else None)
         seeds = sub_env_seeds(seed, n)
+        super().reset(seed=seeds[0] if isinstance(seed, (int, np.integer)) else None)
         options = check_options(options, ("reset_mask", *self._reset_options))
         masked = reset_indices(options, n, self._started)
         idx = np.arange(n) if masked is None else masked
@@ -332,11 +333,7 @@ class BatchedVectorEnv(VectorEnv):
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
         shape = (n, *self.single_action_space.shape)  # type: ignore[misc]
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != shape:
-            raise ValueError(f"actions must have shape {shape}, got {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError("actions must be finite")
+        a = check_actions("actions", actions, shape)
         if self.autoreset_mode == AutoresetMode.DISABLED and self._autoreset.any():
             raise RuntimeError("autoreset_mode is disabled: reset the finished envs first")
         obs, reward, terminated, truncated, info = self._advance(a)

@@ -36,6 +36,7 @@ from airship_gym.validation import (
     check_options,
     check_positive,
     check_range,
+    check_seed,
     check_state,
     check_vector,
     multiple_of,
@@ -218,9 +219,10 @@ class PVTOLTrackEnv(gym.Env):
     * Terminated: ``||(e_y, e_z)|| > max_position_error`` (default 5, i.e. 5 reference radii
       and 7x the paper's initial error 0.71; the paper's controller stays below 0.77),
       or ``|phi| > max_abs_phi`` (default pi/2: beyond it the thrust points below the horizon
-      and altitude cannot be held; the paper's controller stays below 0.50 rad), or the state is
-      non-finite or exceeds 1e6 (``info["diverged"] = True``; the observation and
-      ``info["state"]`` are then the last finite ones).
+      and altitude cannot be held; the paper's controller stays below 0.50 rad), or a plant
+      step diverges (:mod:`airship_gym.divergence`: a position error to the reference,
+      velocity, roll or roll rate non-finite or beyond 1e6; ``info["diverged"] = True``, the
+      observation and ``info`` numbers are then the last finite ones).
     * Truncated: ``episode_duration`` after the episode start, after exactly
       ``round(episode_duration / control_period)`` steps. The env counts time itself (no
       ``TimeLimit`` wrapper is registered). A loss inside a control period ends the step at
@@ -282,8 +284,12 @@ class PVTOLTrackEnv(gym.Env):
     string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
     range. Ranges: ``epsilon`` (0, 10] (``epsilon_range`` 0 < low <= high <= 10);
     ``radius``, ``radius2`` (0, 100]; ``omega``, ``omega2`` (0, 10] rad/s; ``switch_time``
-    [0, 1e6]; ``dt`` (0, 1]; ``substeps`` 1..1000; ``episode_duration`` (0, 1e6] and at most
-    1e6 steps of ``dt`` (bounds the gust path drawn at reset: 16 bytes a step);
+    [0, 1e6]; ``dt`` (0, 1]; ``substeps`` 1..1000; ``control_period`` (0, 10] and
+    ``preview_period`` (0, 100], each a multiple of ``dt``; ``episode_duration`` (0, 1e6], a
+    multiple of ``control_period``, and at most 1e6 steps of ``dt`` (bounds the gust path
+    drawn at reset: 16 bytes a step); ``start_time_range`` 0 <= low <= high <= 1e6, holding a
+    multiple of ``control_period``; ``preview_steps`` 0..100; ``reward_tolerance`` [0, 100];
+    ``action_scale`` (0, 100] each;
     ``u1_bounds``, ``u2_bounds`` inside [-100, 100]; ``disturbance_constant`` [-10, 10] each;
     ``gust_intensity`` [0, 10]; ``gust_time_constant`` (0, 1e4]; ``max_position_error``
     (0, 1000]; ``max_abs_phi`` (0, pi]. The start (``initial_state`` with the worst
@@ -579,7 +585,7 @@ class PVTOLTrackEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode; ``options={"initial_state": x0}`` overrides the initial state."""
-        super().reset(seed=seed)
+        super().reset(seed=check_seed("seed", seed))
         x0 = self.initial_state
         options = check_options(options, ("initial_state",))
         if "initial_state" in options:

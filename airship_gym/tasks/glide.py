@@ -41,6 +41,16 @@ from airship_gym.airship.glide_path import leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
 from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.airship.parameters import TABLE1
+from airship_gym.divergence import (
+    ANGULAR_RATE_LIMIT,
+    ATTITUDE_LIMIT,
+    BALLAST_OFFSET_LIMIT,
+    MASS_LIMIT,
+    MASS_RATE_LIMIT,
+    PATH_DISTANCE_LIMIT,
+    SPEED_LIMIT,
+    within,
+)
 from airship_gym.elementwise import obs_entry
 from airship_gym.jit import jit
 from airship_gym.metrics import (
@@ -70,6 +80,14 @@ _INV_BALLAST_RATE, _INV_BALLOONET_RATE = 1.0 / BALLAST_RATE_SCALE, 1.0 / BALLOON
 _INV_PATH = 1.0 / PATH_SCALE
 _INV_ANGLE_ERROR = 1.0 / math.radians(ANGLE_ERROR_SCALE_DEG)  # from rad
 _INV_SPEED_ERROR = 1.0 / SPEED_ERROR_SCALE
+
+DIVERGENCE_LIMITS = (
+    ATTITUDE_LIMIT, ANGULAR_RATE_LIMIT, SPEED_LIMIT, SPEED_LIMIT, BALLAST_OFFSET_LIMIT,
+    BALLAST_OFFSET_LIMIT, SPEED_LIMIT, SPEED_LIMIT, MASS_LIMIT, MASS_RATE_LIMIT,
+    PATH_DISTANCE_LIMIT,
+)
+"""Bounds of :func:`within_limits`'s quantities ``(theta, q, u, w, r_y1, r_y3 - params.r_y3,
+r_y1', r_y3', m_q, m_q', path deviation)`` (:mod:`airship_gym.divergence`)."""
 
 TABLE1_CONSTANTS = longitudinal_constants(TABLE1)
 """The model constants of Table 1 (``consts=None``)."""
@@ -234,6 +252,16 @@ def left_envelope(theta: float, r1: float, mq: float, r3: float, limits: tuple) 
 
 
 @jit(inline=True)
+def within_limits(s: tuple, mdot_q: float, m_y: float, r_y3: float, dev: float) -> bool:
+    """The divergence rule (:func:`airship_gym.divergence.within`) on state ``s`` of either
+    layout (``mdot_q``: the last u_b, force mode only; ``r_y3`` the nominal vertical ballast
+    offset) at path deviation ``dev``: :data:`DIVERGENCE_LIMITS`."""
+    r1, dr1, mq, dmq, r3, dr3 = internal_motion(s, m_y, mdot_q)
+    return within((s[0], s[1], s[2], s[3], r1, r3 - r_y3, dr1, dr3, mq, dmq, dev),
+                  DIVERGENCE_LIMITS)
+
+
+@jit(inline=True)
 def path_deviation_row(b1: float, b3: float, legs: np.ndarray, i: int) -> float:
     """Signed distance [m] from (b1, b3) to condition ``i``'s path ``legs[i]`` (L, 4); positive
     above it (:func:`~airship_gym.airship.glide_path.leg_offset` per leg, the first nearest
@@ -316,9 +344,10 @@ def step_row(
     ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its path,
     ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty`` (else its mean wind ``(W1,
     W3)``), ``(W1, W3)`` the inertial wind after the step (the observation's). RK4, observation,
-    reward (the termination penalty included) and envelope test; returns ``(state kept, m_q'
-    kept, observation values (of the kept state when the step diverged: the caller keeps the
-    last observation), V_a, xi, path deviation, reward, terminated, finite)``."""
+    reward (the termination penalty included) and envelope test; the step diverged when the
+    state it reached breaks :func:`within_limits`. Returns ``(state kept, m_q' kept,
+    observation values (of the kept state when the step diverged: the caller keeps the last
+    observation), V_a, xi, path deviation, reward, terminated, within the limits)``."""
     h = dt / substeps
     new = s
     still = not gusty and W1 == 0.0 and W3 == 0.0
@@ -332,14 +361,13 @@ def step_row(
         else:
             w0 = wm = w1 = (W1, W3, 0.0, 0.0)
         new = rk4_substep(new, U, consts, w0, wm, w1, h)
-    ok = True
-    for v in new:
-        ok = ok and math.isfinite(v)
+    mdot_new = U[2] if len(act) == 3 else mdot_q  # force mode: m_q' is the input u_b
+    dev = path_deviation_row(new[-2], new[-1], legs, ci)
+    ok = within_limits(new, mdot_new, m_y, limits[4], dev)
     if ok:
-        s = new
-        if len(act) == 3:  # force mode: m_q' is the input u_b
-            mdot_q = U[2]
-    dev = path_deviation_row(s[-2], s[-1], legs, ci)
+        s, mdot_q = new, mdot_new
+    else:
+        dev = path_deviation_row(s[-2], s[-1], legs, ci)
     values, V_a, xi = observe_values(s, step * dt, mdot_q, tables, dev, W1, W3, has_wind, m_y,
                                      segment_duration)
     target_deg, target_speed = tables[3]
@@ -402,8 +430,9 @@ def single_step(
     tolerances: tuple, obs: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``):
-    writes the observation into ``obs`` (20; when the state is finite); returns ``(state
-    kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated, finite)``."""
+    writes the observation into ``obs`` (22; unless the step diverged); returns ``(state
+    kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated, within the
+    limits)``."""
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
     seg = segment_of(thresholds, step * dt, last[0])

@@ -22,6 +22,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from airship_gym.divergence import within
 from airship_gym.elementwise import clip
 from airship_gym.jit import jit
 from airship_gym.metrics import pvtol_step_reward, pvtol_termination_penalty
@@ -39,7 +40,10 @@ PATH_SIZE = 3
 """Floats per plant step of the path the compiled step writes: ``e_y, e_z, phi``."""
 
 DIVERGENCE_LIMIT = 1e6
-"""A state component beyond this magnitude (or non-finite) counts as diverged."""
+"""The divergence rule's bound (:mod:`airship_gym.divergence`) on every quantity of
+:func:`within_limits`, in the normalized units of eq (5): a valid episode stays far below
+it (inputs <= 100, ``epsilon`` <= 10 and the loss at ``||e|| > max_position_error`` <= 1000
+keep its speeds below ~1e4 and its roll rate below ~1e3)."""
 
 MAX_TABLE_STEPS = 200_000
 """Episodes up to this many plant steps look the reference up in a table (48 B per step)."""
@@ -201,13 +205,16 @@ def write_observation(
         obs[row, STATE_OBSERVATION_SIZE + 2 * m + 1] = clip(r[3] - z, -b, b)
 
 
+_LIMITS = (DIVERGENCE_LIMIT,) * 6
+
+
 @jit(inline=True)
-def within_limits(x: tuple[float, ...]) -> bool:
-    """True when every state component is finite and below :data:`DIVERGENCE_LIMIT`."""
-    lim = DIVERGENCE_LIMIT
+def within_limits(x: tuple[float, ...], y_d: float, z_d: float) -> bool:
+    """The divergence rule (:func:`airship_gym.divergence.within`) on state ``x`` with the
+    reference at ``(y_d, z_d)``: the position errors, velocities, roll and roll rate within
+    :data:`DIVERGENCE_LIMIT`."""
     y, vy, z, vz, phi, w = x
-    return (abs(y) < lim and abs(vy) < lim and abs(z) < lim and abs(vz) < lim
-            and abs(phi) < lim and abs(w) < lim)
+    return within((y - y_d, vy, z - z_d, vz, phi, w), _LIMITS)
 
 
 @jit(inline=True)
@@ -290,13 +297,13 @@ def step_row(
             d_y, d_z = dist[min(j, n_dist - 1), 0], dist[min(j, n_dist - 1), 1]
         xn, sn, cn = rk4_substeps(x, u1, u2, epsilon, d_y, d_z, p.dt, p.substeps, sin_phi,
                                   cos_phi)
-        if not within_limits(xn):
+        r = reference_at(table, refs, i, base + j + 1, p.dt)
+        if not within_limits(xn, r[0], r[3]):
             ok = False
             lost = True
             break
         x, sin_phi, cos_phi = xn, sn, cn
         taken = h + 1
-        r = reference_at(table, refs, i, base + j + 1, p.dt)
         e_y = x[0] - r[0]
         e_z = x[2] - r[3]
         path[h, 0], path[h, 1], path[h, 2] = e_y, e_z, x[4]

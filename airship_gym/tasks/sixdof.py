@@ -19,7 +19,18 @@ import numpy as np
 
 from airship_gym import metrics
 from airship_gym.airship.path_3d import path_deviation_3d, wrap_angle
+from airship_gym.divergence import (
+    ANGULAR_RATE_LIMIT,
+    ATTITUDE_LIMIT,
+    BALLAST_OFFSET_LIMIT,
+    MASS_LIMIT,
+    MASS_RATE_LIMIT,
+    PATH_DISTANCE_LIMIT,
+    SPEED_LIMIT,
+    within,
+)
 from airship_gym.elementwise import clip_observation
+from airship_gym.jit import python_function
 
 # Observation scales (the observation table of Airship6DOFEnv divides by these); the shared
 # ones have the glide env's values.
@@ -29,8 +40,14 @@ BALLAST_RATE_SCALE = 0.5  # m/s
 BALLOONET_RATE_SCALE = 10.0  # kg/s
 PATH_SCALE = metrics.GLIDE_PATH_SCALE  # m
 OBS_DIM = 30
-DIVERGENCE_LIMIT = 1e6
-"""A state component beyond this magnitude (or non-finite) counts as diverged."""
+_within = python_function(within)  # the rule as Python: the 6-DOF step runs in Python
+DIVERGENCE_LIMITS = (
+    (ATTITUDE_LIMIT,) * 12 + (SPEED_LIMIT,) * 3 + (ANGULAR_RATE_LIMIT,) * 3
+    + (BALLAST_OFFSET_LIMIT,) * 3 + (SPEED_LIMIT,) * 3 + (MASS_LIMIT, MASS_RATE_LIMIT)
+)
+"""Bounds of :func:`diverged`'s quantities: the state (26) with ``r_y3`` taken from its
+nominal value, the position b only finite (it is measured by the path distance,
+:data:`~airship_gym.divergence.PATH_DISTANCE_LIMIT`) (:mod:`airship_gym.divergence`)."""
 
 
 class SixdofTask(NamedTuple):
@@ -67,9 +84,18 @@ def model_inputs(control: Sequence[float], p: SixdofTask) -> tuple[float, ...]:
     return (2.0 * d_e, 0.0, 2.0 * d_r, 0.0, u_p1, 0.0, 0.0, *U_y, U_b)
 
 
-def diverged(state: Sequence[float]) -> bool:
-    """True when a component is non-finite or beyond :data:`DIVERGENCE_LIMIT`."""
-    return not all(-DIVERGENCE_LIMIT < v < DIVERGENCE_LIMIT for v in state)
+def diverged(state: Sequence[float], p: SixdofTask) -> bool:
+    """The divergence rule (:func:`airship_gym.divergence.within`) broken by ``state``'s
+    quantities (:data:`DIVERGENCE_LIMITS`); its path distance is :func:`off_path`'s."""
+    s = list(state)
+    s[20] -= p.r_y3
+    return not _within(tuple(s), DIVERGENCE_LIMITS)
+
+
+def off_path(info: dict[str, Any]) -> bool:
+    """The divergence rule on a step's path distance (``info["path_deviation"]``, of a state
+    that passed :func:`diverged`)."""
+    return not info["path_deviation"] < PATH_DISTANCE_LIMIT
 
 
 def step_info(
