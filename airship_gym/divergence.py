@@ -11,10 +11,13 @@ path. Each task checks its state with :func:`within` after every plant step
 (:func:`airship_gym.tasks.pvtol.within_limits`, :func:`airship_gym.tasks.glide.within_limits`,
 :func:`airship_gym.tasks.sixdof.diverged`).
 
-The airship bounds (SI, both airship envs): a valid glide flies at an airspeed <= 20 m/s in a
-wind <= 20 m/s with gusts of sigma <= 5 m/s, its ballast moves within <= 10 m of its
-nominal position and its balloonet holds <= 1e4 kg, and the incompressible aerodynamics of
-the model end far below the speed of sound (~340 m/s).
+The airship bounds (SI, both airship envs) lie 10-100x beyond the largest state a valid
+argument can command in one control period (Table 1's 100 kg ballast pushed by the largest
+``max_ballast_force``, 1e5 N, or ``max_ballast_acceleration``, 100 m/s^2, for the longest
+``dt``, 10 s: 1e4 m/s and 5e4 m; the largest ``max_balloonet_acceleration``, 1000 kg/s^2:
+1e4 kg/s and 5e4 kg); a valid glide flies at an airspeed <= 20 m/s in a wind <= 20 m/s with
+gusts of sigma <= 5 m/s and pitches at < 1 rad/s, and the model's incompressible
+aerodynamics end far below the speed of sound (~340 m/s).
 """
 
 from __future__ import annotations
@@ -23,19 +26,20 @@ import math
 
 from airship_gym.jit import jit
 
-SPEED_LIMIT = 1e3
-"""|velocity| [m/s]: the hull's body velocity and the ballast's velocity in the body frame
-(3x the speed of sound)."""
-ANGULAR_RATE_LIMIT = 1e2
-"""|angular rate| [rad/s] (16 turns a second; a valid glide pitches at < 1 rad/s)."""
-BALLAST_OFFSET_LIMIT = 1e3
-"""|ballast position - its nominal position| [m] in the body frame (100x the largest
-``ballast_travel``)."""
+SPEED_LIMIT = 1e5
+"""|velocity| [m/s]: the hull's body velocity and the ballast's velocity in the body
+frame."""
+ANGULAR_RATE_LIMIT = 1e3
+"""|angular rate| [rad/s]."""
+BALLAST_OFFSET_LIMIT = 1e6
+"""|ballast position - its nominal position| [m] in the body frame (``ballast_travel`` <=
+10 m ends the episode long before)."""
 MASS_LIMIT = 1e6
-"""|balloonet mass| [kg] (100x the largest ``balloonet_mass_range``)."""
+"""|balloonet mass| [kg] (``balloonet_mass_range`` <= 1e4 kg ends the episode long
+before)."""
 MASS_RATE_LIMIT = 1e6
-"""|balloonet mass rate| [kg/s] (1000x the largest ``max_balloonet_rate``)."""
-PATH_DISTANCE_LIMIT = 1e10
+"""|balloonet mass rate| [kg/s]."""
+PATH_DISTANCE_LIMIT = 1e12
 """Distance from the desired path [m]: what ``SPEED_LIMIT`` covers in the longest episode
 (1e6 control periods of at most 10 s)."""
 ATTITUDE_LIMIT = math.inf

@@ -193,7 +193,7 @@ PVTOL_EXTREMES = [
      "max_position_error": 1000.0, "max_abs_phi": math.pi},
     {"radius": 100.0, "omega": 10.0, "max_position_error": 1000.0, "dt": 0.001},
     {"dt": 1.0, "substeps": 100, "gust_intensity": 10.0, "disturbance_constant": (10.0, -10.0),
-     "max_position_error": 1000.0, "episode_duration": 1e4},
+     "max_position_error": 1000.0, "episode_duration": 1e4, "preview_period": 1.0},
 ]
 
 
