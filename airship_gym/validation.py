@@ -237,14 +237,12 @@ def check_actions(name: str, actions: Any, shape: tuple[int, ...]) -> np.ndarray
     every env's and vector env's ``step``."""
     arr = actions if isinstance(actions, np.ndarray) else _as_array(name, actions)
     if arr.dtype.kind not in NUMBER_KINDS:
-        raise ArgumentTypeError(
-            f"{name} must hold integers or floats, got dtype {arr.dtype}"
-        )
+        raise ArgumentTypeError(f"{name} must hold integers or floats, got dtype {arr.dtype}")
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     arr = arr.astype(np.float64, copy=False)
     if not np.isfinite(arr).all():
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+        raise ValueError(f"{name} must be finite, got {arr!r}")  # numpy abbreviates
     return arr
 
 

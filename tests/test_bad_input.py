@@ -24,7 +24,6 @@ from hypothesis import strategies as st
 from airship_gym.envs.airship_6dof import Airship6DOFEnv
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.airship_glide_vector import AirshipGlideVectorEnv
-from airship_gym.envs.pvtol_track import STATE_NAMES as PVTOL_STATE_NAMES
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
 from airship_gym.envs.pvtol_track_vector import PVTOLTrackVectorEnv
 
@@ -188,9 +187,14 @@ def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float])
     return taken
 
 
-def state_options(key: str, dim: int) -> st.SearchStrategy[dict | None]:
-    """None, a start state (in or beyond the bound), an unknown key, or nonsense."""
-    return st.one_of(
+def state_options(key: str, start: list[float]) -> st.SearchStrategy[dict | None]:
+    """None, a start state (near the env's own ``start``, or anywhere in or beyond the
+    bound), an unknown key, or nonsense."""
+    dim = len(start)
+    near = st.lists(st.floats(-0.01, 0.01), min_size=dim, max_size=dim).map(
+        lambda d: [s + e for s, e in zip(start, d, strict=True)])
+    return st.one_of(  # the env's own start first: hypothesis draws its first choice most
+        st.fixed_dictionaries({key: near}),
         st.none(),
         st.fixed_dictionaries({key: st.lists(st.floats(-2.0, 2.0), min_size=dim,
                                              max_size=dim)}),
@@ -211,9 +215,11 @@ VECTOR_CASES = {
 }
 
 
-def state_length(env: Any) -> int:
-    """The length of the env's start state (the glide's depends on its action mode)."""
-    return len(getattr(env, "state_names", PVTOL_STATE_NAMES))
+def start_state(env: Any, seed: int) -> list[float]:
+    """The env's own start state (of its length: the glide's depends on its action mode;
+    a vector env's first sub-env's)."""
+    state = np.asarray(env.reset(seed=seed)[1]["state"], dtype=float)
+    return state.reshape(-1, state.shape[-1])[0].tolist()
 
 
 def property_of(factory: Callable[..., Any], fields: dict[str, Field], key: str,
@@ -229,7 +235,7 @@ def property_of(factory: Callable[..., Any], fields: dict[str, Field], key: str,
     def check(kwargs: dict, seed: int, data: st.DataObject, actions: list[float]) -> None:
         env = construct(factory, kwargs)
         if env is not None:
-            options = data.draw(state_options(key, state_length(env)))
+            options = data.draw(state_options(key, start_state(env, seed)))
             taken.append(run(env, seed, options, actions) and bool(options)
                          and key in options)
 
