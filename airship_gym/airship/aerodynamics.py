@@ -59,7 +59,7 @@ def hypot_float(x: float, y: float) -> float:
     """The airspeed rule of every path: ``sqrt(x*x + y*y)``, not the C library's ``hypot``.
 
     Why: ``hypot`` guards against overflow and underflow (|x| > 1e154, < 1e-154), which the
-    body velocities never reach (a diverged state is caught as non-finite either way), and in
+    body velocities never reach (:mod:`airship_gym.divergence` ends a step beyond 1e5 m/s), and in
     the RK4's dependency chain it cost ~18 % of the compiled glide RK4 (perf); ``sqrt`` and
     the products are correctly rounded, so the float and compiled paths agree bitwise (CPython's
     own ``math.hypot`` differs from the C library's by an ulp), and the numpy path too where
