@@ -146,13 +146,19 @@ def assert_in_space(space: spaces.Box, obs: np.ndarray) -> None:
     assert space.contains(obs), (obs, space)
 
 
-def run_single(env: Any, seed: int, options: dict | None, actions: list[float]) -> None:
-    """Reset (refused options must name themselves), then a few steps, all in space."""
+def reset_with(env: Any, seed: int, options: dict | None) -> tuple[np.ndarray, bool]:
+    """``reset`` with ``options`` (refused options must name themselves, then a plain
+    reset): the observation and whether the options were taken."""
     try:
-        obs, _ = env.reset(seed=seed, options=options)
+        return env.reset(seed=seed, options=options)[0], True
     except ValueError as exc:
         assert options and any(k in str(exc) for k in options), (options, exc)
-        obs, _ = env.reset(seed=seed)
+        return env.reset(seed=seed)[0], False
+
+
+def run_single(env: Any, seed: int, options: dict | None, actions: list[float]) -> bool:
+    """Reset, then a few steps, all in space; whether the options were taken."""
+    obs, taken = reset_with(env, seed, options)
     assert_in_space(env.observation_space, obs)
     k = env.action_space.shape[0]
     for i in range(4):
@@ -162,14 +168,11 @@ def run_single(env: Any, seed: int, options: dict | None, actions: list[float]) 
         assert math.isfinite(reward)
         if terminated or truncated:
             env.reset(seed=seed + 1)
+    return taken
 
 
-def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float]) -> None:
-    try:
-        obs, _ = envs.reset(seed=seed, options=options)
-    except ValueError as exc:
-        assert options and any(k in str(exc) for k in options), (options, exc)
-        obs, _ = envs.reset(seed=seed)
+def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float]) -> bool:
+    obs, taken = reset_with(envs, seed, options)
     assert_in_space(envs.observation_space, obs)
     shape = envs.action_space.shape
     for i in range(4):
@@ -181,11 +184,17 @@ def run_vector(envs: Any, seed: int, options: dict | None, actions: list[float])
         done |= terminated | truncated
         assert_in_space(envs.observation_space, obs)
         assert np.all(np.isfinite(reward))
+    return taken
 
 
-def state_options(key: str, dim: int) -> st.SearchStrategy[dict | None]:
-    """None, a start state (in or beyond the bound), an unknown key, or nonsense."""
-    return st.one_of(
+def state_options(key: str, start: list[float]) -> st.SearchStrategy[dict | None]:
+    """None, a start state (near the env's own ``start``, or anywhere in or beyond the
+    bound), an unknown key, or nonsense."""
+    dim = len(start)
+    near = st.lists(st.floats(-0.01, 0.01), min_size=dim, max_size=dim).map(
+        lambda d: [s + e for s, e in zip(start, d, strict=True)])
+    return st.one_of(  # the env's own start first: hypothesis draws its first choice most
+        st.fixed_dictionaries({key: near}),
         st.none(),
         st.fixed_dictionaries({key: st.lists(st.floats(-2.0, 2.0), min_size=dim,
                                              max_size=dim)}),
@@ -196,44 +205,58 @@ def state_options(key: str, dim: int) -> st.SearchStrategy[dict | None]:
 
 
 CASES = {
-    "pvtol": (PVTOLTrackEnv, PVTOL_FIELDS, "initial_state", 6),
-    "glide": (AirshipGlideEnv, GLIDE_FIELDS, "state", 10),
-    "sixdof": (Airship6DOFEnv, SIXDOF_FIELDS, "state", 26),
+    "pvtol": (PVTOLTrackEnv, PVTOL_FIELDS, "initial_state"),
+    "glide": (AirshipGlideEnv, GLIDE_FIELDS, "state"),
+    "sixdof": (Airship6DOFEnv, SIXDOF_FIELDS, "state"),
 }
 VECTOR_CASES = {
-    "pvtol": (PVTOLTrackVectorEnv, PVTOL_FIELDS, "initial_state", 6),
-    "glide": (AirshipGlideVectorEnv, GLIDE_FIELDS, "state", 10),
+    "pvtol": (PVTOLTrackVectorEnv, PVTOL_FIELDS, "initial_state"),
+    "glide": (AirshipGlideVectorEnv, GLIDE_FIELDS, "state"),
 }
 
 
-def single_property(case: str, beyond: bool, settings_: settings) -> Callable[..., None]:
-    factory, fields, key, dim = CASES[case]
+def start_state(env: Any, seed: int) -> list[float]:
+    """The env's own start state (of its length: the glide's depends on its action mode;
+    a vector env's first sub-env's)."""
+    state = np.asarray(env.reset(seed=seed)[1]["state"], dtype=float)
+    return state.reshape(-1, state.shape[-1])[0].tolist()
+
+
+def property_of(factory: Callable[..., Any], fields: dict[str, Field], key: str,
+                run: Callable[..., bool], beyond: bool,
+                settings_: settings) -> Callable[[], None]:
+    """The property over ``fields``, with start states of the constructed env's length:
+    run, then checked to have taken a start state at least once (else its branch never
+    ran)."""
+    taken: list[bool] = []
 
     @settings_
-    @given(kwargs=kwargs_of(fields, beyond), seed=SEEDS, options=state_options(key, dim),
-           actions=ACTIONS)
-    def check(kwargs: dict, seed: int, options: dict | None, actions: list[float]) -> None:
+    @given(kwargs=kwargs_of(fields, beyond), seed=SEEDS, data=st.data(), actions=ACTIONS)
+    def check(kwargs: dict, seed: int, data: st.DataObject, actions: list[float]) -> None:
         env = construct(factory, kwargs)
         if env is not None:
-            run_single(env, seed, options, actions)
+            options = data.draw(state_options(key, start_state(env, seed)))
+            taken.append(run(env, seed, options, actions) and bool(options)
+                         and key in options)
 
-    return check
+    def run_and_count() -> None:
+        check()
+        assert any(taken), "no start state was accepted: the valid-start branch never ran"
+
+    return run_and_count
 
 
-def vector_property(case: str, beyond: bool, settings_: settings) -> Callable[..., None]:
-    factory, fields, key, dim = VECTOR_CASES[case]
+def single_property(case: str, beyond: bool, settings_: settings) -> Callable[[], None]:
+    factory, fields, key = CASES[case]
+    return property_of(factory, fields, key, run_single, beyond, settings_)
+
+
+def vector_property(case: str, beyond: bool, settings_: settings) -> Callable[[], None]:
+    factory, fields, key = VECTOR_CASES[case]
     fields = {k: v for k, v in fields.items()  # single-env options
               if k not in ("epsilon_range", "bounds_scale_range")}
-
-    @settings_
-    @given(kwargs=kwargs_of({**fields, **VECTOR_FIELDS}, beyond), seed=SEEDS,
-           options=state_options(key, dim), actions=ACTIONS)
-    def check(kwargs: dict, seed: int, options: dict | None, actions: list[float]) -> None:
-        envs = construct(factory, kwargs)
-        if envs is not None:
-            run_vector(envs, seed, options, actions)
-
-    return check
+    return property_of(factory, {**fields, **VECTOR_FIELDS}, key, run_vector, beyond,
+                       settings_)
 
 
 @pytest.mark.parametrize("beyond", [False, True], ids=["documented", "beyond"])
