@@ -1,4 +1,4 @@
-"""Every env and vector env over its documented argument space and beyond it (issue 16).
+"""Every env and vector env over its documented argument space and beyond it.
 
 Property: a configuration is either refused at construction with a ``ValueError`` /
 ``TypeError`` that names one of the given arguments, or, for any seeds, reset options and

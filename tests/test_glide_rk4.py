@@ -64,7 +64,7 @@ def test_compiled_substep_is_the_python_substep_bitwise(accel):
 
 def _numpy_trig_is_libm() -> bool:
     """Whether numpy's float64 sin/cos/arctan2 give the C library's bits on this CPU (numpy
-    dispatches its own SIMD versions on some, e.g. AVX-512: numpy issue 23523)."""
+    dispatches its own SIMD versions on some, e.g. AVX-512: numpy gh-23523)."""
     x = np.random.default_rng(0).uniform(-4.0, 4.0, 4096)
     y = np.random.default_rng(1).uniform(-4.0, 4.0, 4096)
     return (np.array_equal(np.sin(x), [math.sin(v) for v in x])

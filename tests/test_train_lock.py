@@ -1,5 +1,5 @@
 """Training runs cannot overwrite each other: the run directory's lock, no run.json from a
-refused configuration, ``--resume`` refusing flags that would change the run (issue 16)."""
+refused configuration, ``--resume`` refusing flags that would change the run."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""One set of argument rules for every env and vector env (airship_gym.validation, issue 16)."""
+"""One set of argument rules for every env and vector env (airship_gym.validation)."""
 
 from __future__ import annotations
 

@@ -63,7 +63,7 @@ def hypot_float(x: float, y: float) -> float:
     the RK4's dependency chain it cost ~18 % of the compiled glide RK4 (perf); ``sqrt`` and
     the products are correctly rounded, so the float and compiled paths agree bitwise (CPython's
     own ``math.hypot`` differs from the C library's by an ulp), and the numpy path too where
-    numpy's sin/cos/arctan2 are the C library's (not on AVX-512 builds: numpy issue 23523)."""
+    numpy's sin/cos/arctan2 are the C library's (not on AVX-512 builds: numpy gh-23523)."""
     return math.sqrt(x * x + y * y)
 
 

@@ -318,7 +318,7 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     ## Version History
 
-    * v0 (changed in place, unreleased): the task for learning (issue 13): ``action_scale``
+    * v0 (changed in place, unreleased): the task for learning: ``action_scale``
       (the command of a = +-1, saturated at the bounds), the reward kernels
       ``reward_angle_tolerance_deg`` / ``reward_speed_tolerance`` and the trim cost
       ``reward_trim_weight``, random episode starts at

@@ -96,7 +96,7 @@ class AirshipReproductionConfig:
     pd_gains: tuple[str, ...] = ("paper-1", "paper-0.1")
     env_kwargs: dict[str, Any] = field(default_factory=lambda: dict(REPRODUCTION_ENVELOPE))
     sixdof: str = "full"
-    """6-DOF section (issue 6): "full", "quick" (40 s segments) or "off"."""
+    """6-DOF section: "full", "quick" (40 s segments) or "off"."""
 
 
 def default_config() -> AirshipReproductionConfig:

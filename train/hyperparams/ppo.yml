@@ -7,8 +7,8 @@
 # eval env and window are the keyword arguments of the `callback` (zoo passes them on); the
 # checkpoint cadence and the residual options of `--residual-on` are in run.yml.
 # Budgets are for the 2-core benchmark machine: ~10 min wall per PPO run, 1 torch thread.
-# Status: tuned in short runs (docs/benchmarks.md, "Tuning notes"): PVTOL block measured,
-# AirshipGlide block measured (plain PPO meets the segment-end target on nominal and wind).
+# Tuned in short runs (docs/benchmarks.md, "How the recipes were found"); the results of
+# each block: docs/benchmarks.md, "The answer".
 
 default:
   n_envs: 8

@@ -22,20 +22,20 @@ ppo:
     # randomized actuators: each input's bounds shrunk toward hover by s ~ logU(0.03, 1) each
     # episode (the suite's actuator-limits is s = 0.04-0.1), and the correction in fixed
     # physical units (+-0.3 x (2.5, 10) = u1 +-0.75, u2 +-3 whatever the bounds: at tight
-    # bounds it can override a saturated iid-lqr). Probes R4/R5 (session 8) randomized the
+    # bounds it can override a saturated iid-lqr). Probes that randomized the
     # bounds with the correction a share of each episode's range: R5 (scale 1.0) survived
     # actuator-limits but converged slowly at the default bounds (nominal 0.0069).
     residual_units: [2.5, 10.0]
     # the correction's authority is (e/0.05)^4 / (1 + (e/0.05)^4) of the observed position
     # error e = ||obs[0:2]||: 3e-14 where iid-lqr tracks (e ~ 2e-5), 0.06 at e = 0.025, 0.5
-    # at 0.05. With e/(e + 0.01) (session 6) or (e/0.02)^2 the residual held the error near
+    # at 0.05. With e/(e + 0.01) or (e/0.02)^2 the residual held the error near
     # 0.01-0.1 on every plant (docs/benchmarks.md).
     residual_gate: {entries: [0, 1], error: 0.05, power: 4}
   airship_gym/AirshipGlide-v0:
     checkpoint_freq: 100000
-    # residual on pd, 300k steps (session 5, scale 0.2): return -432 -> -268 in wind, but
+    # residual on pd, 300k steps at scale 0.2: return -432 -> -268 in wind, but
     # segment-end errors grew from 0.04 deg to 1.8 deg: the reward's path-distance term
-    # trades glide angle for path in wind. Scale 0.05 bounds that trade (session 8: the
+    # trades glide angle for path in wind. Scale 0.05 bounds that trade (the
     # benchmark's ppo-res-pd runs measure it).
     residual_scale: 0.05
     # the baseline keeps the full input range (the plain recipe's action_scale would clip

@@ -3,8 +3,7 @@
 # Budget: ~20 min wall per SAC run on the 2-core machine: measured 69 steps/s (PVTOL, 1 env,
 # 1 torch thread, [256, 256], one gradient step per env step; network-bound, so the glide env
 # runs at about the same rate) -> 80k steps ~ 19-20 min plus evals.
-# Status: speed measured, one 6k-step sanity run (PVTOL); learning not tuned -- SAC gets only
-# 80k samples, see docs/benchmarks.md "Tuning notes".
+# Its results: docs/benchmarks.md, "The answer" and "How the recipes were found".
 
 default:
   n_envs: 1
@@ -64,15 +63,15 @@ airship_gym/PVTOLTrack-v0:
 
 airship_gym/AirshipGlide-v0:
   # 2 envs, one gradient step per 2 samples (PVTOL's layout): ~2x the samples per second of
-  # 1 env (session 8: 37 samples/s, 35-36 min for 80k, over the 30 min per run)
+  # 1 env (37 samples/s, 35-36 min for 80k, over the 30 min per run)
   n_envs: 2
   n_timesteps: !!float 8.0e4     # 80k decisions of 1 s: ~530 one-segment episodes
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   # The task of ppo.yml's glide block (see its comments): control period 1 s over the plant
   # step 0.25 s, action_scale, reward kernels and trim cost, one-segment episodes from random
-  # switches, random mean wind 0-0.5 m/s. Session 7's block trained on the whole 600 s
-  # schedule at dt 0.25 (4x the samples per transition).
+  # switches, random mean wind 0-0.5 m/s (training on the whole 600 s schedule at dt 0.25
+  # takes 4x the samples per transition).
   env_kwargs:
     wind_speed: 0.5
     dt: 1.0
