@@ -55,14 +55,18 @@ from airship_gym.airship.transformed import to_transformed_state
 from airship_gym.envs.airship_common import action_from_control
 from airship_gym.envs.airship_glide import Q_SCALE, THETA_SCALE, AirshipGlideEnv
 from airship_gym.jit import python_function
+from airship_gym.validation import check_bool, check_int, check_range
 from baselines.glide_pd import GlideController, GlideDeclaration
 from baselines.mpc_common import (
+    MAX_HORIZON_NODES,
     RecedingHorizon,
     ShootingProblem,
     casadi,
     casadi_math,
     check_horizon,
+    check_max_iterations,
     check_solver,
+    check_weights,
     positive_weights,
 )
 
@@ -115,20 +119,20 @@ class GlideMPCBase(RecedingHorizon, GlideController):
         self.intervals = check_horizon(horizon, prediction_step, self.dt)
         self.h = float(prediction_step)
         self.shift = self.dt / self.h
-        self.warm_start = bool(warm_start)
-        self.preview = bool(preview)
-        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        self.substeps = int(substeps)
-        unknown = sorted(set(weights or {}) - set(DEFAULT_WEIGHTS))
-        if unknown:
-            raise ValueError(f"unknown weights {unknown}; known: {sorted(DEFAULT_WEIGHTS)}")
-        w = {**DEFAULT_WEIGHTS, **(weights or {})}
+        self.warm_start = check_bool("warm_start", warm_start)
+        self.preview = check_bool("preview", preview)
+        self.substeps = check_int("substeps", substeps, 1, MAX_HORIZON_NODES)
+        if self.intervals * self.substeps > MAX_HORIZON_NODES:
+            raise ValueError(f"horizon / prediction_step * substeps must be at most "
+                             f"{MAX_HORIZON_NODES} RK4 steps of the prediction, got "
+                             f"{self.intervals} * {self.substeps}")
+        w = check_weights(weights, DEFAULT_WEIGHTS)
         self.weights = {k: float(positive_weights(f"weights[{k!r}]", v, 1,
                                                   k not in ("glide_angle", "input"))[0])
                         for k, v in w.items()}
-        if not 0.0 <= margin < 0.5:
-            raise ValueError(f"margin must be in [0, 0.5), got {margin!r}")
+        margin = check_range("margin", margin, 0.0, 0.5, open_high=True)
+        max_abs_theta_deg = check_range("max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0,
+                                        open_low=True, open_high=True)
         self.accel = d.action_mode == "acceleration"
         self.n_x = ACCEL_STATES if self.accel else FORCE_STATES
         self.n_u = 2 if self.accel else 3
@@ -142,9 +146,10 @@ class GlideMPCBase(RecedingHorizon, GlideController):
         self.trims = [self.segment_trim(i) for i in range(len(self.schedule.segments))]
         self.bounds = self.state_bounds(float(max_abs_theta_deg), float(margin))
         self.solver_options = {"solver": check_solver(solver, self.qp),
-                               "max_iterations": int(max_iterations)}
+                               "max_iterations": check_max_iterations(max_iterations)}
+        fallback = check_bool("fallback", fallback)
         if not self.qp:
-            self.solver_options["fallback"] = bool(fallback)
+            self.solver_options["fallback"] = fallback
 
     def build_problem(self) -> ShootingProblem:
         return ShootingProblem(

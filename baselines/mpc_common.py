@@ -24,13 +24,22 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from airship_gym.airship.aerodynamics import MathOps
+from airship_gym.validation import (
+    check_choice,
+    check_finite,
+    check_int,
+    check_mapping,
+    check_positive,
+    check_sequence,
+    is_real,
+)
 
 SOLVERS = ("ipopt", "sqpmethod")
 """Nonlinear MPC solvers: IPOPT (interior point, in CasADi's wheel) or CasADi's SQP with the
@@ -65,41 +74,72 @@ def casadi_math() -> MathOps:
 
 
 # ------------------------------------------------------------------------- validation
+MAX_HORIZON_NODES = 100
+"""Prediction intervals ``horizon / prediction_step`` of an MPC (the transcription's size;
+the defaults are 50 (PVTOL) and 30 (glide)). Measured on the shared 2-core machine, a PVTOL
+``mpc`` whose first solve fails (an infeasible start) with 100 iterations: 13 min at 250
+intervals (1.3-7.8 s per SQP iteration, by load), several s per iteration at 500-1000; a
+glide ``mpc`` at 500 intervals builds in 42 s and holds 1.6 GB."""
+MAX_SOLVER_ITERATIONS = 100
+"""``max_iterations`` of an MPC's solver (the glide and IPOPT default)."""
+
+
 def check_horizon(horizon: float, prediction_step: float, control_period: float) -> int:
     """Number of prediction intervals of ``horizon`` [s]; ``ValueError`` unless
     ``control_period <= prediction_step <= horizon`` (the first predicted input is the one
-    applied for a control period)."""
-    for name, value in (("horizon", horizon), ("prediction_step", prediction_step)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
+    applied for a control period) and the intervals are at most :data:`MAX_HORIZON_NODES`."""
+    horizon = check_positive("horizon", horizon)
+    prediction_step = check_positive("prediction_step", prediction_step)
     if horizon < control_period:
         raise ValueError(f"horizon={horizon} s is shorter than one control period "
                          f"({control_period} s): the MPC would predict no applied input")
     if not control_period - 1e-12 <= prediction_step <= horizon + 1e-12:
         raise ValueError(f"prediction_step must be in [control period {control_period}, "
                          f"horizon {horizon}] s, got {prediction_step}")
-    return max(1, round(horizon / prediction_step))
+    intervals = max(1, round(horizon / prediction_step))
+    if intervals > MAX_HORIZON_NODES:
+        raise ValueError(f"horizon / prediction_step must be at most {MAX_HORIZON_NODES} "
+                         f"prediction intervals, got {horizon} / {prediction_step} = "
+                         f"{intervals}: shorten the horizon or lengthen the step")
+    return intervals
+
+
+def check_max_iterations(value: Any) -> int:
+    """``max_iterations`` as an int in [1, :data:`MAX_SOLVER_ITERATIONS`]."""
+    return check_int("max_iterations", value, 1, MAX_SOLVER_ITERATIONS)
 
 
 def check_solver(solver: str, qp: bool) -> str:
     """``solver`` if it is one of :data:`QP_SOLVERS` (``qp``) or :data:`SOLVERS`."""
-    known = QP_SOLVERS if qp else SOLVERS
-    if solver not in known:
-        raise ValueError(f"solver must be one of {list(known)}, got {solver!r}")
-    return solver
+    return check_choice("solver", solver, QP_SOLVERS if qp else SOLVERS)
 
 
-def positive_weights(name: str, values: Sequence[float], size: int,
-                     allow_zero: bool = True) -> np.ndarray:
+def check_weights(values: Any, known: Mapping[str, Any]) -> dict[str, Any]:
+    """``known`` (the defaults) updated by the dict ``values`` (None: the defaults);
+    ``ValueError`` for a key not in ``known``."""
+    if values is None:
+        return dict(known)
+    check_mapping("weights", values)
+    unknown = sorted(str(k) for k in values if k not in known)
+    if unknown:
+        raise ValueError(f"unknown weights {unknown}; known: {sorted(known)}")
+    return {**known, **values}
+
+
+def positive_weights(name: str, values: Any, size: int, allow_zero: bool = True) -> np.ndarray:
     """A diagonal weight of ``size`` entries, each finite and >= 0 (> 0 unless
-    ``allow_zero``): ``ValueError`` otherwise (the cost would not be positive
-    (semi)definite and the MPC could not be served)."""
-    w = np.asarray(values, dtype=float).reshape(-1)
-    if w.size == 1:
-        w = np.full(size, float(w[0]))
-    if w.size != size:
-        raise ValueError(f"{name} must have {size} entries (a diagonal weight), got {w.size}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0) or (not allow_zero and np.any(w == 0)):
+    ``allow_zero``): one number (every entry) or exactly ``size`` numbers; ``ValueError``
+    otherwise (the cost would not be positive (semi)definite and the MPC could not be
+    served)."""
+    if is_real(values):
+        w = np.full(size, check_finite(name, values))
+    else:
+        items = check_sequence(name, values)
+        if len(items) != size:
+            raise ValueError(f"{name} must be one number or {size} numbers (a diagonal "
+                             f"weight), got {len(items)}: {values!r}")
+        w = np.array([check_finite(f"{name}[{i}]", v) for i, v in enumerate(items)])
+    if np.any(w < 0) or (not allow_zero and np.any(w == 0)):
         need = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be finite and {need} (a positive "
                          f"{'semi' if allow_zero else ''}definite diagonal weight), got "

@@ -53,13 +53,16 @@ import numpy as np
 from airship_gym.integrators import rk4_step
 from airship_gym.jit import python_function
 from airship_gym.pvtol.dynamics import accelerations
+from airship_gym.validation import check_bool, check_range
 from baselines.mpc_common import (
     MPCState,
     RecedingHorizon,
     ShootingProblem,
     casadi,
     check_horizon,
+    check_max_iterations,
     check_solver,
+    check_weights,
     positive_weights,
 )
 from baselines.pvtol_coordinates import PVTOLBaseline
@@ -135,10 +138,7 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         super().__init__(**params)
         self.intervals = check_horizon(horizon, prediction_step, self.dt)
         self.h = float(prediction_step)
-        unknown = sorted(set(weights or {}) - set(DEFAULT_WEIGHTS))
-        if unknown:
-            raise ValueError(f"unknown weights {unknown}; known: {sorted(DEFAULT_WEIGHTS)}")
-        w = {**DEFAULT_WEIGHTS, **(weights or {})}
+        w = check_weights(weights, DEFAULT_WEIGHTS)
         self.weights = {
             "position": positive_weights("weights['position']", w["position"], 2, False),
             "velocity": positive_weights("weights['velocity']", w["velocity"], 2),
@@ -153,19 +153,18 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
                              "(else the cost is not positive definite in the inputs)")
         self.u_low = np.array([u_bounds[0][0], u_bounds[1][0]], dtype=float)
         self.u_high = np.array([u_bounds[0][1], u_bounds[1][1]], dtype=float)
-        limit = float(max_abs_phi) - float(roll_margin)
-        if not limit > 0.0:
-            raise ValueError(f"roll_margin={roll_margin} leaves no roll range under "
-                             f"max_abs_phi={max_abs_phi}")
-        self.roll_limit = limit
-        self.warm_start = bool(warm_start)
+        self.roll_limit = float(max_abs_phi) - check_range(
+            "roll_margin", roll_margin, 0.0, float(max_abs_phi), open_high=True)
+        self.warm_start = check_bool("warm_start", warm_start)
         self.shift = self.dt / self.h
         solver = check_solver(solver, self.qp)
         if max_iterations is None:  # a cold SQP start takes 4-6 (measured); IPOPT more
             max_iterations = 25 if solver == "sqpmethod" else 100
-        self.solver_options = {"solver": solver, "max_iterations": int(max_iterations)}
+        self.solver_options = {"solver": solver,
+                               "max_iterations": check_max_iterations(max_iterations)}
+        fallback = check_bool("fallback", fallback)
         if not self.qp:
-            self.solver_options["fallback"] = bool(fallback)
+            self.solver_options["fallback"] = fallback
 
     def build_problem(self) -> ShootingProblem:
         x_low = np.full(N_X, -np.inf)

@@ -20,6 +20,9 @@ from typing import Any
 
 import yaml
 
+from airship_gym.commands.checks import MAX_EPISODES
+from airship_gym.validation import check_interval
+
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 RUN_SETTINGS_FILE = HYPERPARAMS_DIR / "run.yml"
 DEFAULT_BLOCK = "default"
@@ -50,10 +53,36 @@ RUN_KEYS = {
 
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "gelu")
 
-INT_KEYS = {"n_steps": 1, "batch_size": 1, "n_epochs": 1, "buffer_size": 1,
-            "learning_starts": 0, "gradient_steps": -1, "n_envs": 1, "eval_freq": 1,
-            "eval_episodes": 1, "eval_seed": 0, "checkpoint_freq": 1, "n_timesteps": 1}
-"""Integer hyperparameters and run keys: their smallest allowed value."""
+MAX_N_ENVS = 1000
+"""Envs of a training run (each a Python env in SB3's ``DummyVecEnv``): 1000 6-DOF envs
+take 0.5 GB and ~2 min to build, reset and step ten times (measured)."""
+MAX_ROLLOUT = 1_000_000
+"""Samples per rollout, ``n_steps * n_envs`` (a PPO rollout buffer: ~0.2 GB at the 6-DOF
+env's 30 observations)."""
+MAX_BUFFER_SIZE = 5_000_000
+"""Transitions of SAC's replay buffer (up to 272 bytes each: 1.4 GB, written whole to each
+checkpoint)."""
+MAX_TIMESTEPS = 10**10
+"""A run's training budget (memory does not grow with it: SAC's buffer has ``buffer_size``
+rows; 1e10 steps is weeks at the measured 70-5000 steps/s)."""
+UNBOUNDED = 10**12
+"""The upper end of a count whose size costs no memory (e.g. ``eval_freq``)."""
+
+INT_KEYS = {"n_steps": (1, MAX_ROLLOUT), "batch_size": (1, 100_000), "n_epochs": (1, 1000),
+            "buffer_size": (1, MAX_BUFFER_SIZE), "learning_starts": (0, UNBOUNDED),
+            "gradient_steps": (-1, 1000), "n_envs": (1, MAX_N_ENVS),
+            "eval_freq": (1, UNBOUNDED), "eval_episodes": (1, MAX_EPISODES),
+            "eval_seed": (0, 2**32 - 1), "checkpoint_freq": (1, UNBOUNDED),
+            "n_timesteps": (1, MAX_TIMESTEPS), "target_update_interval": (1, UNBOUNDED),
+            "sde_sample_freq": (-1, UNBOUNDED), "stats_window_size": (1, 1_000_000)}
+"""Integer hyperparameters and run keys: their allowed [low, high] (``batch_size`` bounds
+the memory of a gradient step, ``n_epochs`` and ``gradient_steps`` its time)."""
+BOOL_KEYS = ("normalize_advantage", "use_sde", "use_sde_at_warmup", "optimize_memory_usage",
+             "residual_zero_init")
+"""Hyperparameters that are True or False."""
+OBJECT_KEYS = ("action_noise", "replay_buffer_class", "rollout_buffer_class")
+"""SB3 arguments that take Python objects: a hyperparameter file or ``-p`` leaves them null."""
+TRAIN_FREQ_UNITS = ("step", "episode")
 REAL_KEYS = {"learning_rate": (0.0, 1.0), "gamma": (0.0, 1.0), "gae_lambda": (0.0, 1.0),
              "clip_range": (0.0, 10.0), "ent_coef": (0.0, 10.0), "vf_coef": (0.0, 1e3),
              "max_grad_norm": (0.0, 1e6), "tau": (0.0, 1.0), "residual_scale": (0.0, 1.0),
@@ -72,9 +101,30 @@ def check_hyperparameters(algo: str, hp: dict[str, Any]) -> None:
                          f"{sorted(known)}")
     for key, value in hp.items():
         if key in INT_KEYS:
-            _check_int_key(key, value, INT_KEYS[key])
+            _check_int_key(key, value, *INT_KEYS[key])
         elif key in REAL_KEYS:
             _check_real_key(key, value, *REAL_KEYS[key])
+        elif key in BOOL_KEYS and not isinstance(value, bool):
+            raise ValueError(f"{key} must be true or false, got {value!r}")
+        elif key in OBJECT_KEYS and value is not None:
+            raise ValueError(f"{key} takes a Python object: it cannot be set here (only "
+                             f"null), got {value!r}")
+    if "train_freq" in hp:
+        check_train_freq(hp["train_freq"])
+    if hp.get("eval_window") is not None:
+        check_interval("eval_window", hp["eval_window"])
+
+
+def check_train_freq(value: Any) -> None:
+    """``ValueError`` unless ``value`` is SB3's ``train_freq``: an integer >= 1 (steps) or
+    ``[n, "step" | "episode"]`` with ``n >= 1``."""
+    freq = value
+    if isinstance(value, (list, tuple)):
+        if len(value) != 2 or value[1] not in TRAIN_FREQ_UNITS:
+            raise ValueError(f"train_freq must be an integer >= 1 or [n, 'step' | "
+                             f"'episode'], got {value!r}")
+        freq = value[0]
+    _check_int_key("train_freq", freq, 1, UNBOUNDED)
 
 
 def sb3_parameters(algo: str) -> set[str]:
@@ -87,10 +137,18 @@ def sb3_parameters(algo: str) -> set[str]:
     return {p for p in params if not p.startswith("_")} - {"policy", "env"}
 
 
-def _check_int_key(key: str, value: Any, low: int) -> None:
+def _check_int_key(key: str, value: Any, low: int, high: int) -> None:
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if not (number and math.isfinite(value) and float(value).is_integer() and value >= low):
-        raise ValueError(f"{key} must be an integer >= {low}, got {value!r}")
+    if not (number and math.isfinite(value) and float(value).is_integer()
+            and low <= value <= high):
+        raise ValueError(f"{key} must be an integer in [{low}, {_int_text(high)}], got "
+                         f"{value!r}")
+
+
+def _int_text(n: int) -> str:
+    """``n`` as ``1e6`` when it is a power-of-ten multiple written exactly so, else digits."""
+    short = f"{n:.0e}".replace("e+0", "e").replace("e+", "e")
+    return short if n >= 10**6 and float(short) == n else str(n)
 
 
 def _check_real_key(key: str, value: Any, low: float, high: float) -> None:
@@ -239,12 +297,14 @@ def build_config(
             residual["units"] = [float(u) for u in run["residual_units"]]
         if not run["residual_zero_init"]:  # default: the policy starts as its baseline
             residual["zero_init"] = False
-    total = int(float(timesteps if timesteps is not None else run["n_timesteps"]))
-    if total < 1:
-        raise ValueError(f"timesteps must be >= 1, got {total}")
+    total = check_timesteps(timesteps if timesteps is not None else run["n_timesteps"])
     n = int(n_envs if n_envs is not None else run["n_envs"])
-    if n < 1:
-        raise ValueError(f"n_envs must be >= 1, got {n}")
+    if not 1 <= n <= MAX_N_ENVS:
+        raise ValueError(f"--n-envs / n_envs must be an integer in [1, {MAX_N_ENVS}], got {n}")
+    rollout = int(hp.get("n_steps", 1)) * n
+    if rollout > MAX_ROLLOUT:
+        raise ValueError(f"n_steps * n_envs must be at most {_int_text(MAX_ROLLOUT)} samples "
+                         f"per rollout, got {hp.get('n_steps', 1)} * {n} = {rollout}")
     return TrainConfig(
         algo=algo,
         env_id=env_id,
@@ -264,6 +324,15 @@ def build_config(
         checkpoint_freq=int(float(run["checkpoint_freq"])),
         residual=residual,
     )
+
+
+def check_timesteps(value: float) -> int:
+    """A training budget as an int in [1, :data:`MAX_TIMESTEPS`], else ``ValueError``."""
+    total = float(value)
+    if not 1 <= total <= MAX_TIMESTEPS:
+        raise ValueError(f"--timesteps / n_timesteps must be in [1, {_int_text(MAX_TIMESTEPS)}]"
+                         f", got {total:g}")
+    return int(total)
 
 
 def linear_schedule(initial: float):

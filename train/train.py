@@ -33,6 +33,7 @@ from typing import Any
 from airship_gym.commands.checks import (
     check_env_kwargs,
     check_writable_dir,
+    int_in,
     nonnegative_int,
     positive_float,
     positive_int,
@@ -43,7 +44,14 @@ from airship_gym.models import (
     metadata_path,
     read_json,
 )
-from train.config import TrainConfig, build_config, load_hyperparams, parse_overrides
+from train.config import (
+    MAX_N_ENVS,
+    TrainConfig,
+    build_config,
+    check_timesteps,
+    load_hyperparams,
+    parse_overrides,
+)
 
 ALGOS = ("ppo", "sac")
 RUN_FILE = "run.json"
@@ -61,8 +69,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--timesteps", type=positive_float, default=None,
                    help="total budget (default: YAML)")
     p.add_argument("--seed", type=nonnegative_int, default=None, help="default 0")
-    p.add_argument("--n-envs", type=positive_int, default=None,
-                   help="parallel envs (default: YAML)")
+    p.add_argument("--n-envs", type=int_in(1, MAX_N_ENVS), default=None,
+                   help=f"parallel envs, at most {MAX_N_ENVS} (default: YAML)")
     p.add_argument("--out", default=None, help="run directory (default runs/<algo>-<env>-s<seed>)")
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run in DIR from its newest checkpoint")
@@ -95,7 +103,7 @@ def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
         cfg = TrainConfig.from_dict(read_json(run_dir / RUN_FILE, "run config"))
         check_resume_flags(args, cfg)
         if args.timesteps is not None:  # extend (or set) the budget
-            cfg.total_timesteps = int(args.timesteps)
+            cfg.total_timesteps = check_timesteps(args.timesteps)
         cfg.torch_threads = args.torch_threads
         return cfg, run_dir
     if not args.algo or not args.env:
@@ -110,6 +118,8 @@ def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
     )
     # the YAML block's env kwargs merged with the flag's, as the run will build its envs
     check_env_kwargs("--env-kwargs", args.env, cfg.env_kwargs)
+    if cfg.eval_env_kwargs:
+        check_env_kwargs("-p eval_env_kwargs", args.env, {**cfg.env_kwargs, **cfg.eval_env_kwargs})
     cfg.torch_threads = args.torch_threads
     out = Path(args.out) if args.out else default_out(cfg)
     check_writable_dir("--out", out)
@@ -291,24 +301,31 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, resume: bool, progress_bar: b
         return {"status": "complete", "exit_code": 0, "run_dir": str(run_dir),
                 "num_timesteps": meta["num_timesteps"], "steps_per_second": None}
     checkpoint = latest_checkpoint(run_dir / CHECKPOINT_DIR) if resume else None
-    try:
+    metadata = _model_metadata(cfg)
+    stop = SignalStop()
+    model = evaluator = None
+    try:  # the model, its envs and the evaluation env, before any file of the run is written
         model, resumed = _build_model(cfg, run_dir, checkpoint)
-    except (TypeError, ValueError, AssertionError) as exc:  # SB3's checks of the values
+        evaluator = SharedMetricsEvalCallback(
+            cfg.env_id, {**cfg.env_kwargs, **cfg.eval_env_kwargs},
+            list(range(cfg.eval_seed, cfg.eval_seed + cfg.eval_episodes)),
+            max(cfg.eval_freq // cfg.n_envs, 1), run_dir, metadata, cfg.residual, stop,
+            window=cfg.eval_window, verbose=verbose, trial=trial,
+        )
+    except (TypeError, ValueError, AssertionError, RuntimeError, MemoryError) as exc:
+        # SB3's and torch's checks of the values (a layer too large to allocate)
+        stop.close()
+        for built in (model.get_env() if model else None,
+                      evaluator.raw_eval_env if evaluator else None):
+            if built is not None:
+                built.close()
         raise ValueError(f"the configuration is refused: {type(exc).__name__}: {exc}") from None
     if not resume:  # only a configuration that built is saved (nothing blocks a retry)
         atomic_write_json(run_dir / RUN_FILE, cfg.to_dict())
     start_steps = int(model.num_timesteps)
-    metadata = _model_metadata(cfg)
-    stop = SignalStop()
     ckpt = AtomicCheckpointCallback(
         max(cfg.checkpoint_freq // cfg.n_envs, 1), run_dir / CHECKPOINT_DIR, metadata,
         save_replay_buffer=hasattr(model, "replay_buffer"),
-    )
-    evaluator = SharedMetricsEvalCallback(
-        cfg.env_id, {**cfg.env_kwargs, **cfg.eval_env_kwargs},
-        list(range(cfg.eval_seed, cfg.eval_seed + cfg.eval_episodes)),
-        max(cfg.eval_freq // cfg.n_envs, 1), run_dir, metadata, cfg.residual, stop,
-        window=cfg.eval_window, verbose=verbose, trial=trial,
     )
     t0 = time.monotonic()
     try:

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.checks import check_env_ids, positive_float, positive_int
+from airship_gym.commands.checks import (
+    MAX_EPISODES,
+    check_env_ids,
+    check_not_a_file,
+    check_writable_dir,
+    int_in,
+    positive_float,
+    positive_int,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,8 +29,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--envs", nargs="*", default=None, help="env ids (default: all registered)")
     p.add_argument("--suite", default="full", choices=("full", "demo", "smoke"),
                    help="evaluation suite of the comparison")
-    p.add_argument("--episodes", type=positive_int, default=None,
-                   help="at most N seeds per condition")
+    p.add_argument("--episodes", type=int_in(1, MAX_EPISODES), default=None,
+                   help=f"at most N seeds per condition (N <= {MAX_EPISODES})")
     p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                    help="hyperparameter override passed to every run")
     p.add_argument("--runs", nargs="*", default=None, metavar="NAME",
@@ -39,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
     from train.benchmark import run_benchmark
 
     env_ids = check_env_ids("--envs", args.envs) if args.envs else None
+    # a dry run creates nothing; a run checks that its directory takes files
+    (check_not_a_file if args.dry_run else check_writable_dir)("--out", args.out)
     return run_benchmark(
         out=args.out, results=args.results, doc=args.doc or None,
         budget_scale=args.budget_scale, jobs=args.jobs, env_ids=env_ids,

@@ -1,9 +1,9 @@
 """Checks of command-line values, done before any long work starts.
 
 argparse ``type=`` converters (:func:`positive_int`, :func:`nonnegative_int`,
-:func:`positive_float`) turn a bad flag into argparse's usage-and-error lines; the others
-raise ``ValueError`` naming the flag, which :func:`airship_gym.cli.main` prints as one line
-(exit code 2), never a traceback.
+:func:`int_in`, :func:`positive_float`, :func:`finite_float`) turn a bad flag into argparse's
+usage-and-error lines; the others raise ``ValueError`` naming the flag, which
+:func:`airship_gym.cli.main` prints as one line (exit code 2), never a traceback.
 """
 
 from __future__ import annotations
@@ -13,28 +13,41 @@ import inspect
 import math
 import os
 import tempfile
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
+
+MAX_EPISODES = 100
+"""Episodes of one evaluation (``evaluate --episodes``, ``compare`` / ``benchmark
+--episodes`` per condition, a training's ``eval_episodes``): 100 PVTOL or 6-DOF episodes of a
+baseline take 2-3 min (1.2-1.4 s each, measured)."""
+MAX_JOBS = 8
+"""Worker processes of ``compare`` (each holds its envs and compiled steps, ~0.3 GB)."""
 
 
 def positive_int(text: str) -> int:
     """An integer >= 1 (argparse type)."""
-    return _int_at_least(text, 1)
+    return _int_in(text, 1)
 
 
 def nonnegative_int(text: str) -> int:
     """An integer >= 0 (argparse type)."""
-    return _int_at_least(text, 0)
+    return _int_in(text, 0)
 
 
-def _int_at_least(text: str, low: int) -> int:
+def int_in(low: int, high: int) -> Callable[[str], int]:
+    """The argparse type of an integer in ``[low, high]``."""
+    return lambda text: _int_in(text, low, high)
+
+
+def _int_in(text: str, low: int, high: int | None = None) -> int:
+    allowed = f">= {low}" if high is None else f"in [{low}, {high}]"
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
-    if value < low:
-        raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be an integer {allowed}, got {text!r}") from None
+    if value < low or (high is not None and value > high):
+        raise argparse.ArgumentTypeError(f"must be an integer {allowed}, got {text!r}")
     return value
 
 
@@ -46,6 +59,17 @@ def positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def finite_float(text: str) -> float:
+    """A finite number (argparse type): ``nan`` and ``inf`` are refused."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
     return value
 
 
@@ -85,12 +109,19 @@ def check_env_kwargs(flag: str, env_id: str, kwargs: Mapping[str, Any]) -> dict[
     return dict(kwargs)
 
 
-def check_writable_dir(flag: str, path: str | os.PathLike[str]) -> Path:
-    """``path`` as a directory that exists (created if needed) and takes new files, else
-    ``ValueError`` naming ``flag`` (checked before a long evaluation or training)."""
+def check_not_a_file(flag: str, path: str | os.PathLike[str]) -> Path:
+    """``path`` as a Path unless it exists and is not a directory (``ValueError`` naming
+    ``flag``); nothing is created."""
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{flag} {str(out)!r} is a file, not a directory")
+    return out
+
+
+def check_writable_dir(flag: str, path: str | os.PathLike[str]) -> Path:
+    """``path`` as a directory that exists (created if needed) and takes new files, else
+    ``ValueError`` naming ``flag`` (checked before a long evaluation or training)."""
+    out = check_not_a_file(flag, path)
     try:
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=out, prefix=".write-test-"):

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from airship_gym.commands.checks import check_writable_dir, positive_int
+from airship_gym.commands.checks import (
+    MAX_EPISODES,
+    MAX_JOBS,
+    check_env_ids,
+    check_writable_dir,
+    int_in,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,10 +22,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="baseline names (default: every baseline of the env; none: --baselines)")
     p.add_argument("--suite", default="full", help="full | demo | smoke (airship_gym.suites)")
     p.add_argument("--conditions", nargs="*", default=None, help="subset of the suite")
-    p.add_argument("--episodes", type=positive_int, default=None,
-                   help="at most N seeds per condition")
+    p.add_argument("--episodes", type=int_in(1, MAX_EPISODES), default=None,
+                   help=f"at most N seeds per condition (N <= {MAX_EPISODES})")
     p.add_argument("--out", default=None, help="write CSV/JSON/markdown/plots here")
-    p.add_argument("--jobs", type=positive_int, default=1, help="worker processes")
+    p.add_argument("--jobs", type=int_in(1, MAX_JOBS), default=1,
+                   help=f"worker processes (at most {MAX_JOBS})")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="keep every finished episode and condition here; a rerun of the same "
                         "command resumes (within a condition too)")
@@ -35,7 +42,12 @@ def run(args: argparse.Namespace) -> int:
     from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
     from baselines import baseline_names
 
-    names = baseline_names(args.env) if args.baselines is None else args.baselines
+    check_env_ids("--env", [args.env])
+    known = baseline_names(args.env)
+    names = known if args.baselines is None else args.baselines
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"--baselines: {unknown} serve no policy for {args.env}; known: {known}")
     specs = [PolicySpec.baseline(n) for n in names] + [PolicySpec.model(m) for m in args.models]
     for spec, text in zip(specs[len(names):], args.models, strict=True):
         if not spec.label or not spec.target:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from airship_gym.commands.checks import finite_float
 from airship_gym.commands.output import markdown_table, print_json
 
 KEYS = ("alpha_deg", "theta_deg", "u", "w", "r_y1", "m_q", "m_bar")
@@ -11,13 +12,13 @@ KEYS = ("alpha_deg", "theta_deg", "u", "w", "r_y1", "m_q", "m_bar")
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("equilibrium", help="design a steady glide (Table 2; optional wind)")
-    p.add_argument("--glide-angle", type=float, required=True, metavar="DEG",
+    p.add_argument("--glide-angle", type=finite_float, required=True, metavar="DEG",
                    help="path angle [deg], positive climbing (ground path angle with wind)")
-    p.add_argument("--airspeed", type=float, required=True, metavar="V",
+    p.add_argument("--airspeed", type=finite_float, required=True, metavar="V",
                    help="speed [m/s] (ground speed with wind)")
-    p.add_argument("--wind-speed", type=float, default=0.0, metavar="S",
+    p.add_argument("--wind-speed", type=finite_float, default=0.0, metavar="S",
                    help="constant wind speed [m/s]")
-    p.add_argument("--wind-angle", type=float, default=0.0, metavar="DEG",
+    p.add_argument("--wind-angle", type=finite_float, default=0.0, metavar="DEG",
                    help="direction the air moves toward [deg below the forward horizontal]")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -25,7 +26,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from airship_gym.airship.equilibrium import glide_equilibrium, glide_equilibrium_in_wind
+    from airship_gym.validation import check_range
 
+    check_range("--wind-speed", args.wind_speed, 0.0, 20.0)  # the glide envs' ranges
+    check_range("--wind-angle", args.wind_angle, -360.0, 360.0)
     if args.wind_speed:
         eq = glide_equilibrium_in_wind(args.glide_angle, args.airspeed, args.wind_speed,
                                        args.wind_angle)

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from airship_gym.commands.checks import check_env_kwargs, nonnegative_int, positive_int
+from airship_gym.commands.checks import MAX_EPISODES, check_env_kwargs, int_in, nonnegative_int
 from airship_gym.commands.output import markdown_table, print_json
 
 
@@ -48,7 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", required=True, help="baseline name or path to a saved model")
     p.add_argument("--env-kwargs", default=None, help="JSON object of env kwargs")
     p.add_argument("--policy-kwargs", default=None, help="JSON object of policy options")
-    p.add_argument("--episodes", type=positive_int, default=1)
+    p.add_argument("--episodes", type=int_in(1, MAX_EPISODES), default=1,
+                   help=f"at most {MAX_EPISODES}")
     p.add_argument("--seed", type=nonnegative_int, default=0)
     p.add_argument("--allow-unnormalized", action="store_true",
                    help="run a VecNormalize-trained model without its missing statistics")

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import argparse
 
+from airship_gym.commands.checks import finite_float
 from airship_gym.commands.output import markdown_table, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("linearize", help="stability and controllability at a steady glide")
-    p.add_argument("--glide-angle", type=float, required=True, metavar="DEG",
+    p.add_argument("--glide-angle", type=finite_float, required=True, metavar="DEG",
                    help="path angle [deg], positive climbing")
-    p.add_argument("--airspeed", type=float, required=True, metavar="V", help="airspeed [m/s]")
+    p.add_argument("--airspeed", type=finite_float, required=True, metavar="V",
+                   help="airspeed [m/s]")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
