@@ -34,6 +34,14 @@ segment's targets), ``warm_start``, ``solver`` (``mpc``: ``"sqpmethod"`` default
 (``mpc`` with SQP: a failed solve is re-solved by IPOPT from the cold guess, counted in the
 episode's ``fallback_solves``; ``False``: the failure stands).
 
+Ranges, checked at construction by the package's validation rules (a number is an int, float
+or numpy scalar, never a bool or a string; a bad value raises ``ValueError`` naming the
+option): ``horizon`` and ``prediction_step`` > 0 with ``dt <= prediction_step <= horizon``
+and at most :data:`~baselines.mpc_common.MAX_HORIZON_NODES` (100) RK4 steps
+``horizon / prediction_step * substeps``; ``substeps`` an integer >= 1; ``max_iterations`` an
+integer in [1, 100]; ``margin`` in [0, 0.5); ``preview``, ``warm_start`` and ``fallback`` True
+or False; each weight one number >= 0 (``glide_angle`` and ``input`` > 0).
+
 Force mode is served (its bounds, ``r_y3`` travel and target) but not tuned: with the
 default 1 s prediction step the ballast force's fast vertical motion is mispredicted and a
 30 s-segment test leaves the vertical travel at t = 34 s (docs/benchmarks.md); the suites use

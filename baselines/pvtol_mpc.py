@@ -41,6 +41,15 @@ in the episode's ``fallback_solves``, the input is still the MPC's own), ``max_i
 for SQP, whose cold start takes 4-6 and a failing one ~0.3 s per iteration; 100 for IPOPT);
 ``linear-mpc``:
 ``solver`` (``"qrqp"`` or ``"osqp"``).
+
+Ranges, checked at construction by the package's validation rules (a number is an int, float
+or numpy scalar, never a bool or a string; a bad value raises ``ValueError`` naming the
+option): ``horizon`` and ``prediction_step`` > 0 with ``control period <= prediction_step <=
+horizon`` and at most :data:`~baselines.mpc_common.MAX_HORIZON_NODES` (100) intervals
+``horizon / prediction_step``; ``max_iterations`` an integer in [1, 100]; ``roll_margin`` in
+[0, max_abs_phi); ``warm_start`` and ``fallback`` True or False; each weight one number
+>= 0 or exactly as many as its quantity has entries (2 for ``position``, ``velocity``,
+``input``, ``input_rate``; ``position`` and ``terminal`` > 0); ``model_epsilon`` > 0.
 """
 
 from __future__ import annotations

@@ -187,3 +187,70 @@ def test_comparison_resumes_within_a_condition(tmp_path, monkeypatch):
     result = comparison.compare(PVTOL, [spec], [condition], progress=False, cache_dir=tmp_path)
     assert played == [0, 1, 2, 2]  # the rerun plays only the unfinished seed
     assert [r["seed"] for r in result["episodes"]] == [0, 1, 2]
+
+
+# every option checked at construction by the validation rules: (options, text of the error)
+BAD_OPTIONS = [
+    ({"max_iterations": -5}, "max_iterations must be an integer in [1, 100]"),
+    ({"max_iterations": 0}, "max_iterations"),
+    ({"max_iterations": 2.5}, "max_iterations"),
+    ({"max_iterations": 101}, "max_iterations"),
+    ({"max_iterations": True}, "max_iterations"),
+    ({"horizon": True}, "horizon"),
+    ({"horizon": "8"}, "horizon"),
+    ({"horizon": math.inf}, "horizon"),
+    ({"prediction_step": math.nan}, "prediction_step"),
+    ({"warm_start": "no"}, "warm_start must be True or False"),
+    ({"fallback": 1}, "fallback"),
+    ({"solver": 3}, "solver must be one of"),
+    ({"weights": [1.0]}, "weights must be a dict"),
+    ({"weights": {"input": "1"}}, "weights['input']"),
+    ({"weights": {"input": True}}, "weights['input']"),
+    ({"weights": {"terminal": (1.0, 2.0)}}, "weights['terminal'] must be one number or 1"),
+]
+PVTOL_BAD = [
+    ({"roll_margin": -1.0}, "roll_margin must be in [0,"),
+    ({"roll_margin": 5.0}, "roll_margin"),
+    ({"weights": {"input": (1.0,)}}, "weights['input'] must be one number or 2 numbers"),
+    ({"weights": {"input_rate": (1.0, 1.0, 1.0)}}, "weights['input_rate']"),
+    ({"horizon": 2000.0, "prediction_step": 0.01}, "at most 100 prediction intervals"),
+    ({"horizon": 1e7, "prediction_step": 0.01}, "at most 100 prediction intervals"),
+]
+GLIDE_BAD = [
+    ({"margin": -0.1}, "margin must be in [0, 0.5)"),
+    ({"preview": "yes"}, "preview"),
+    ({"substeps": 0}, "substeps"),
+    ({"substeps": 2.0}, "substeps"),
+    ({"substeps": 20}, "horizon / prediction_step * substeps must be at most 100"),
+    ({"weights": {"airspeed": (1.0, 2.0)}}, "weights['airspeed']"),
+    ({"horizon": 1e7}, "at most 100 prediction intervals"),
+]
+ENV_KWARGS = {PVTOL: {"episode_duration": 1.0}, GLIDE: SHORT_GLIDE}
+
+
+@pytest.mark.parametrize("name", ["mpc", "linear-mpc"])
+@pytest.mark.parametrize(("env_id", "bad", "message"),
+                         [(e, b, m) for e in (PVTOL, GLIDE) for b, m in BAD_OPTIONS]
+                         + [(PVTOL, b, m) for b, m in PVTOL_BAD]
+                         + [(GLIDE, b, m) for b, m in GLIDE_BAD])
+def test_every_mpc_option_is_checked_at_construction(name, env_id, bad, message):
+    env = gym.make(env_id, **ENV_KWARGS[env_id])
+    with pytest.raises(ValueError) as info:
+        make_baseline(name, env, **bad)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize("name", ["mpc", "linear-mpc"])
+@pytest.mark.parametrize(("env_id", "options"), [
+    (PVTOL, {"horizon": np.float32(2.0), "prediction_step": np.float64(0.05),
+             "max_iterations": np.int64(10), "roll_margin": np.float32(0.1),
+             "warm_start": np.bool_(True), "weights": {"input": np.array([1.0, 2.0])}}),
+    (PVTOL, {"horizon": 5.0, "prediction_step": 0.05}),  # the largest: 100 intervals
+    (GLIDE, {"horizon": np.float32(8.0), "max_iterations": np.int32(100),
+             "margin": np.float64(0.1), "substeps": np.int64(2),
+             "weights": {"airspeed": np.float32(2.0)}}),
+])
+def test_numpy_scalars_are_numbers_for_the_mpc_options(name, env_id, options):
+    policy = make_baseline(name, gym.make(env_id, **ENV_KWARGS[env_id]), **options)
+    assert policy.intervals == round(float(options["horizon"]) / float(
+        options.get("prediction_step", 0.05 if env_id == PVTOL else 1.0)))

@@ -371,3 +371,54 @@ def test_residual_gate_scales_the_correction_by_the_observed_error():
     cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), residual_on="iid-lqr")
     assert cfg.residual["gate"] == {"entries": [0, 1], "error": 0.05, "power": 4}
     assert cfg.env_kwargs["epsilon_range"] == [0.3, 0.9]  # the residual's training env
+
+
+@pytest.mark.parametrize(("algo", "override", "message"), [
+    ("sac", {"train_freq": 0}, "train_freq must be an integer in [1,"),
+    ("sac", {"train_freq": [0, "episode"]}, "train_freq"),
+    ("sac", {"train_freq": [1, "hour"]}, "train_freq"),
+    ("sac", {"train_freq": True}, "train_freq"),
+    ("sac", {"target_update_interval": 0}, "target_update_interval"),
+    ("sac", {"buffer_size": 10**10}, "buffer_size must be an integer in [1, 5e6]"),
+    ("sac", {"replay_buffer_class": "ReplayBuffer"}, "replay_buffer_class"),
+    ("ppo", {"n_steps": 4096, "n_envs": 500}, "n_steps * n_envs must be at most 1e6"),
+    ("ppo", {"n_epochs": 10**6}, "n_epochs must be an integer in [1, 1000]"),
+    ("ppo", {"normalize_advantage": "yes please"}, "normalize_advantage"),
+    ("ppo", {"eval_window": [5.0, 1.0]}, "eval_window"),
+])
+def test_settings_refused_before_anything_is_built(algo, override, message):
+    with pytest.raises(ValueError) as info:
+        build_config(algo, PVTOL, load_hyperparams(algo, PVTOL), override)
+    assert message in str(info.value)
+
+
+def test_sb3_train_freq_forms_are_accepted():
+    for value in (4, [4, "step"], [2, "episode"]):
+        cfg = build_config("sac", PVTOL, load_hyperparams("sac", PVTOL), {"train_freq": value})
+        assert cfg.algo_kwargs["train_freq"] == value
+
+
+def test_a_configuration_refused_at_construction_writes_no_file(tmp_path, monkeypatch, capsys):
+    import train.train as train_module
+
+    def refuse(*args, **kwargs):  # as torch refuses a layer too large to allocate
+        raise RuntimeError("DefaultCPUAllocator: can't allocate memory")
+
+    monkeypatch.setattr(train_module, "_build_model", refuse)
+    out = tmp_path / "run"
+    assert train_module.main(["--algo", "ppo", "--env", PVTOL, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "refused: RuntimeError" in err and "Traceback" not in err
+    assert {p.name for p in out.iterdir()} <= {".lock"}  # the lock only: nothing blocks a retry
+    assert run_status(out) == "new"
+
+
+def test_resume_bounds_the_timesteps_too(tmp_path, capsys):
+    from train.train import main
+
+    out = tmp_path / "run"
+    out.mkdir()
+    cfg = smoke_config("ppo", PVTOL, 64)
+    (out / "run.json").write_text(json.dumps(cfg.to_dict()))
+    assert main(["--resume", str(out), "--timesteps", "1e11"]) == 2
+    assert "--timesteps" in capsys.readouterr().err
