@@ -29,11 +29,19 @@ def test_benchmark_writes_the_report_only_when_asked(tmp_path, monkeypatch, flag
 
     seen = {}
     monkeypatch.setattr(train.benchmark, "run_benchmark", lambda **kw: seen.update(kw) or 0)
+    from train.benchmark_report import ANSWER_MARKERS, README_MARKERS
+
     monkeypatch.chdir(tmp_path)
     (tmp_path / "docs").mkdir()
-    (tmp_path / "docs" / "benchmarks.md").write_text("# Benchmarks\n")
+    report, readme = tmp_path / "docs" / "benchmarks.md", tmp_path / "README.md"
+    report.write_text("# Benchmarks\n" + "\nold\n".join(ANSWER_MARKERS))
+    readme.write_text("# Readme\n" + "\nold\n".join(README_MARKERS))
     assert main(["benchmark", *flags]) == 0
     assert (seen["results"], seen["doc"]) == (results, doc)
+    # --write-docs also regenerates the answer and the README's expectations (here: no
+    # summaries, so empty blocks); without it neither file changes
+    rewritten = "old" not in report.read_text() and "old" not in readme.read_text()
+    assert rewritten == ("--write-docs" in flags)
 
 
 @pytest.mark.parametrize("flags", [["--write-docs"], ["--write-docs", "--results", "r"]])
