@@ -9,7 +9,11 @@ ratio to CartPole taken per repeat:
   themselves, so theirs is made with ``max_episode_steps`` equal to their own episode length.
   Uniform random actions (pre-drawn), reset when an episode ends.
 * vector env: ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``
-  env-steps per second beside ``CartPoleVectorEnv`` at the same ``N``.
+  env-steps per second beside ``CartPoleVectorEnv`` at the same ``N``; then the same with
+  ``num_threads=T`` (default: the cores) for the envs whose vector env takes it, by the wall
+  clock (the CPU time of T threads is no faster), beside ``CartPoleVectorEnv`` (one thread)
+  by the wall clock too: the parallel rows (``vector_env N parallel``). They need the T
+  cores to themselves.
 * PPO: SB3 ``PPO("MlpPolicy")`` on ``make_vec_env(id, n_envs=8)`` (DummyVecEnv), torch on 1
   thread; frames per second of ``learn``. CartPole's discrete action gives a categorical
   policy head instead of the Gaussian one, and its observation has 4 entries, not 14: the
@@ -21,11 +25,14 @@ ratio to CartPole taken per repeat:
   whose deepcopy is cheap, but building and copying them is not free).
 
 Time is the process CPU time (``time.process_time``), so other jobs on the machine do not
-count; each repeat's loop is sized to take a fixed time budget.
+count (the parallel rows: the wall clock, ``time.perf_counter``); each repeat's loop is sized
+to take a fixed time budget. Every row also gives the nanoseconds per env step (per frame
+for PPO) of its median rate.
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -34,11 +41,17 @@ from typing import Any
 import gymnasium as gym
 
 from airship_gym.registry import ENVS
+from airship_gym.validation import MAX_NUM_ENVS
 
 CARTPOLE_ID = "CartPole-v1"
 PENDULUM_ID = "Pendulum-v1"
 """PPO reference with a continuous (Gaussian) action head like the airship_gym envs'."""
 VECTOR_SIZES = (1, 16, 256, 4096)
+MAX_VECTOR_SIZE = MAX_NUM_ENVS
+"""The largest vector env size measured (the native vector envs' own limit): a run at it
+takes ~0.5 GB and a few minutes."""
+PARALLEL = "parallel"
+"""Suffix of the vector rows with ``num_threads`` (``vector_env 4096 parallel``)."""
 
 
 def _summary(values: list[float]) -> dict[str, float]:
@@ -85,16 +98,20 @@ def _warm_up(env: gym.Env, actions: list[Any]) -> None:
     env.reset(seed=0)
 
 
-def vector_env_rate(envs: gym.vector.VectorEnv, actions: list[Any], budget: float) -> float:
-    """Env-steps (``num_envs`` per call) per CPU second over about ``budget`` seconds."""
+def vector_env_rate(
+    envs: gym.vector.VectorEnv, actions: list[Any], budget: float,
+    clock: Callable[[], float] = time.process_time,
+) -> float:
+    """Env-steps (``num_envs`` per call) per second of ``clock`` (CPU time) over about
+    ``budget`` seconds."""
     calls = 0
-    start = time.process_time()
+    start = clock()
     elapsed = 0.0
     while elapsed < budget:
         for a in actions:
             envs.step(a)
         calls += len(actions)
-        elapsed = time.process_time() - start
+        elapsed = clock() - start
     return calls * envs.num_envs / elapsed
 
 
@@ -160,16 +177,52 @@ def _with_ratios(runs: dict[str, list[float]], baseline: str) -> dict[str, dict[
     return result
 
 
+def _vector_rates(
+    names: list[str], size: int, repeats: int, budget: float, errors: dict[str, str],
+    threads: int = 1,
+) -> dict[str, dict[str, Any]]:
+    """:func:`vector_env_rate` of each env at ``size`` sub-envs (interleaved repeats, ratios
+    to CartPole's): on one thread by CPU time, or with ``num_threads=threads`` (CartPole on
+    its one) by the wall clock."""
+    vecs: dict[str, tuple[gym.vector.VectorEnv, list[Any]]] = {}
+    for env_id in names:
+        kwargs = {"num_threads": threads} if threads > 1 and env_id != CARTPOLE_ID else {}
+        try:
+            v = gym.make_vec(env_id, num_envs=size, vectorization_mode="vector_entry_point",
+                             **kwargs)
+        except Exception as exc:
+            errors[f"{env_id} vector{' ' + PARALLEL if kwargs else ''}"] = (
+                f"{type(exc).__name__}: {exc}")
+            continue
+        v.reset(seed=0)
+        actions = _random_actions(v.action_space, 16, 0)
+        for a in actions:  # compiled kernels and lazy caches: not timed
+            v.step(a)
+        vecs[env_id] = (v, actions)
+    clock = time.perf_counter if threads > 1 else time.process_time
+    runs = _interleaved(
+        list(vecs), lambda n: vector_env_rate(*vecs[n], budget, clock), repeats
+    )
+    for v, _ in vecs.values():
+        v.close()
+    return _with_ratios(runs, CARTPOLE_ID) if len(runs) > 1 else {}
+
+
 def run_benchmark(
     env_ids: list[str], quick: bool = False, repeats: int | None = None,
     sizes: tuple[int, ...] = VECTOR_SIZES, ppo: bool = True, ppo_diagnostics: bool = True,
+    threads: int | None = None,
 ) -> dict[str, Any]:
-    """All three measurements for ``env_ids`` beside CartPole; plain-data result."""
+    """All three measurements for ``env_ids`` beside CartPole; plain-data result.
+
+    ``threads``: of the parallel vector rows (default the cores; 1: none)."""
     import airship_gym  # noqa: F401  (registers the envs)
 
     repeats = repeats or (2 if quick else 7)
     budget = 0.05 if quick else 0.4
+    threads = threads or os.cpu_count() or 1
     result: dict[str, Any] = {"repeats": repeats, "quick": quick, "clock": "process_time",
+                              "threads": threads, "parallel_clock": "perf_counter",
                               "errors": {}}
     names = [CARTPOLE_ID]
     singles: dict[str, tuple[gym.Env, list[Any]]] = {}
@@ -190,25 +243,14 @@ def run_benchmark(
     result["wrappers"] = {n: _wrapper_names(singles[n][0]) for n in names}
 
     result["vector_env"] = {}
+    result["vector_env_parallel"] = {}
     for size in sizes:
-        vecs: dict[str, tuple[gym.vector.VectorEnv, list[Any]]] = {}
-        for env_id in names:
-            try:
-                v = gym.make_vec(env_id, num_envs=size, vectorization_mode="vector_entry_point")
-            except Exception as exc:
-                result["errors"][f"{env_id} vector"] = f"{type(exc).__name__}: {exc}"
-                continue
-            v.reset(seed=0)
-            actions = _random_actions(v.action_space, 16, 0)
-            for a in actions:  # compiled kernels and lazy caches: not timed
-                v.step(a)
-            vecs[env_id] = (v, actions)
-        runs = _interleaved(
-            list(vecs), lambda n, vecs=vecs: vector_env_rate(*vecs[n], budget), repeats
-        )
-        result["vector_env"][str(size)] = _with_ratios(runs, CARTPOLE_ID)
-        for v, _ in vecs.values():
-            v.close()
+        result["vector_env"][str(size)] = _vector_rates(names, size, repeats, budget,
+                                                        result["errors"])
+        if threads > 1:  # the envs measured on one thread
+            result["vector_env_parallel"][str(size)] = _vector_rates(
+                list(result["vector_env"][str(size)]), size, repeats, budget,
+                result["errors"], threads)
 
     if ppo:
         steps = 2048 if quick else 8192
@@ -230,21 +272,35 @@ def _wrapper_names(env: gym.Env) -> list[str]:
 
 
 
+RESULT_COLUMNS = ["measurement", "env", "steps/s median [min-max]", "ns per step",
+                  "ratio to CartPole [min-max]", "target"]
+"""The header of :func:`result_rows`."""
+
+
 def result_rows(result: dict[str, Any]) -> list[list[Any]]:
-    """Table rows: measurement, env, rate median [min-max], ratio median [min-max], target."""
-    sections: list[tuple[str, dict[str, Any]]] = [("single_env", result["single_env"])]
-    sections += [(f"vector_env {n}", r) for n, r in result["vector_env"].items()]
+    """Table rows (:data:`RESULT_COLUMNS`): measurement, env, rate median [min-max],
+    nanoseconds per step of the median, ratio median [min-max], target. A parallel row's
+    measurement names its thread count and clock."""
+    sections: list[tuple[str, str, dict[str, Any]]] = [
+        ("single_env", "single_env", result["single_env"])]
+    sections += [(f"vector_env {n}",) * 2 + (r,) for n, r in result["vector_env"].items()]
+    threads = result.get("threads")
+    sections += [(f"vector_env {n} {PARALLEL}",
+                  f"vector_env {n} {PARALLEL} ({threads} threads, wall clock)", r)
+                 for n, r in result.get("vector_env_parallel", {}).items()]
     if "ppo" in result:
-        sections.append(("ppo", {k: v for k, v in result["ppo"].items() if k != "total_timesteps"}))
+        sections.append(("ppo", "ppo", {k: v for k, v in result["ppo"].items()
+                                        if k != "total_timesteps"}))
     rows = []
-    for section, entries in sections:
+    for key, label, entries in sections:
         for env_id, e in entries.items():
             r = e["rate"]
             ratio = e.get("ratio")
             record = ENVS.get(env_id)
-            target = record.speed_targets.get(section) if record else None
+            target = record.speed_targets.get(key) if record else None
             rows.append([
-                section, env_id, f"{r['median']:.4g} [{r['min']:.3g}-{r['max']:.3g}]",
+                label, env_id, f"{r['median']:.4g} [{r['min']:.3g}-{r['max']:.3g}]",
+                f"{1e9 / r['median']:.4g}",
                 "" if ratio is None else
                 f"{ratio['median']:.3f} [{ratio['min']:.3f}-{ratio['max']:.3f}]",
                 "" if target is None else

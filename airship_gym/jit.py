@@ -33,7 +33,9 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numba
-from numba.core import caching
+from numba.core import caching, cgutils
+from numba.core import types as nb_types
+from numba.extending import intrinsic, overload
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
 
@@ -107,16 +109,19 @@ class PackageFunctionCache(caching.FunctionCache):
     _impl_class = _PackageCacheImpl
 
 
-def jit(func: F | None = None, *, inline: bool = False) -> Any:
+def jit(func: F | None = None, *, inline: bool = False, nogil: bool = False) -> Any:
     """``numba.njit(cache=True, error_model="numpy")`` with the package-keyed cache.
 
     ``inline=True``: inlined into compiled callers at numba's IR level (``inline="always"``):
-    the per-row functions of a compiled loop, where a call per row costs up to 2x. Usable as
+    the per-row functions of a compiled loop, where a call per row costs up to 2x.
+    ``nogil=True``: the compiled call releases the GIL (threads may run it at once). Usable as
     ``@jit`` or ``@jit(inline=True)``. Under ``NUMBA_DISABLE_JIT=1`` it returns ``func``.
     """
     if func is None:
-        return functools.partial(jit, inline=inline)
+        return functools.partial(jit, inline=inline, nogil=nogil)
     options = {"error_model": "numpy", "inline": "always" if inline else "never"}
+    if nogil:
+        options["nogil"] = True
     try:
         dispatcher = numba.njit(cache=True, **options)(func)
         if isinstance(dispatcher, numba.core.dispatcher.Dispatcher):
@@ -128,6 +133,37 @@ def jit(func: F | None = None, *, inline: bool = False) -> Any:
                       f"{func.__qualname__}; set NUMBA_CACHE_DIR", stacklevel=2)
         dispatcher = numba.njit(**options)(func)
     return dispatcher
+
+
+def borrowed(array: Any) -> Any:
+    """``array`` itself, compiled a view of it without an owner (the same data, shape and
+    strides; no reference count): what a compiled loop hands its inlined per-row functions.
+
+    numba counts the references of an array on every binding of it, an atomic increment and
+    decrement, and inside a loop of inlined functions with branches it cannot prune them: a
+    few of them per row cost as much as the row's arithmetic. Only for an array that outlives
+    the view (an argument of the compiled caller: its Python caller holds it).
+    """
+    return array
+
+
+@intrinsic
+def _borrowed_view(typingctx: Any, array: nb_types.Type) -> Any:
+    if not isinstance(array, nb_types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        view = context.make_array(signature.args[0])(context, builder, value=args[0])
+        view.meminfo = cgutils.get_null_value(view.meminfo.type)
+        view.parent = cgutils.get_null_value(view.parent.type)
+        return view._getvalue()
+
+    return array(array), codegen
+
+
+@overload(borrowed, inline="always")
+def _borrowed_compiled(array):
+    return lambda array: _borrowed_view(array)
 
 
 _PYTHON_VERSIONS: dict[int, Callable] = {}

@@ -8,7 +8,13 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
+from vector_checks import (
+    check_render_first_or_all,
+    check_reset_mask,
+    check_threads_match,
+    single_envs,
+    step_both,
+)
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.airship.glide_path import signed_path_deviation
@@ -168,3 +174,10 @@ def test_bad_vector_options_raise_naming_the_option(kwargs: dict) -> None:
 def test_math_and_numpy_degrees_agree() -> None:
     x = np.random.default_rng(0).normal(0.0, 2.0, 1000)
     assert np.array_equal(np.degrees(x), [math.degrees(v) for v in x])
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_two_threads_step_the_same_bits_as_one_and_as_the_single_envs(mode):
+    kwargs = {**SHORT, **CONDITIONS[6]}  # force mode, gusts, random starts, early ends
+    ends = check_threads_match(ENV_ID, N, kwargs, _actions(STEPS, 3), mode, _check_info)
+    assert ends >= N

@@ -6,9 +6,16 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
-from vector_checks import check_render_first_or_all, check_reset_mask, single_envs, step_both
+from vector_checks import (
+    check_render_first_or_all,
+    check_reset_mask,
+    check_threads_match,
+    single_envs,
+    step_both,
+)
 
 import airship_gym  # noqa: F401  (registers the env)
+from airship_gym.envs.batched_vector import OutputBuffers
 from airship_gym.envs.pvtol_track import PAPER_INITIAL_STATE, PVTOLTrackEnv
 from airship_gym.envs.pvtol_track_vector import PVTOLTrackVectorEnv
 from airship_gym.tasks import pvtol as task
@@ -216,3 +223,52 @@ def test_returned_arrays_are_not_the_env_state(mode: AutoresetMode) -> None:
     for c, p in zip(clean, poked, strict=True):
         for u, v in zip(c, p, strict=True):
             np.testing.assert_array_equal(u, v)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_two_threads_step_the_same_bits_as_one_and_as_the_single_envs(mode):
+    kwargs = {**SHORT, **CONDITIONS[3]}  # per-env conditions, gusts, early ends, restarts
+    ends = check_threads_match(ENV_ID, N, kwargs, _actions(120), mode, _check_info)
+    assert ends > N
+
+
+@pytest.mark.parametrize(("value", "error"), [(0, ValueError), (257, ValueError),
+                                              (True, TypeError), (2.0, TypeError)])
+def test_num_threads_is_checked(value, error):
+    with pytest.raises(error, match="num_threads"):
+        PVTOLTrackVectorEnv(2, num_threads=value)
+
+
+def test_num_threads_none_takes_the_cores():
+    import os
+
+    assert PVTOLTrackVectorEnv(2, num_threads=None).num_threads == os.cpu_count()
+
+
+def test_output_buffers_come_back_once_nothing_refers_to_them():
+    buffers = OutputBuffers([((3, 2), float), (3, bool)])
+    first = buffers.take()
+    held = buffers.take()
+    assert held[0] is not first[0]  # the first set is still referred to
+    address = first[0].__array_interface__["data"][0]
+    del first
+    again = buffers.take()
+    assert again[0].__array_interface__["data"][0] == address  # dropped: the same memory
+    view = again[1][1:]  # a view keeps its base, so the whole set, in use
+    del again
+    assert buffers.take()[1].base is not view.base
+
+
+def test_steps_reuse_dropped_outputs_but_never_one_still_held():
+    vec = PVTOLTrackVectorEnv(3, **SHORT)
+    vec.reset(seed=0)
+    a = np.zeros((3, 2), np.float32)
+    address = vec.step(a)[0].__array_interface__["data"][0]
+    vec.step(a)  # the env's state is the last step's: the step after it writes the first's
+    assert vec.step(a)[0].__array_interface__["data"][0] == address
+    state = vec.step(a)[4]["state"]  # a view of the state array: its set stays untouched
+    kept = np.array(state)
+    for _ in range(4):
+        out = vec.step(a)
+        assert not np.shares_memory(out[4]["state"], state)
+    np.testing.assert_array_equal(state, kept)

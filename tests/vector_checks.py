@@ -72,3 +72,34 @@ def check_render_first_or_all(make: Callable[..., Any]) -> None:
     assert len(vec_all.render()) == 2
     vec.close()
     vec_all.close()
+
+
+def check_threads_match(
+    env_id: str, num_envs: int, kwargs: dict[str, Any], actions: Iterable[np.ndarray],
+    mode: AutoresetMode, check_info: Callable[[dict, dict], None],
+) -> int:
+    """A vector env on 1 and on 2 threads and the ``SyncVectorEnv`` of its single envs,
+    stepped with the same seeds and actions: the three equal bit for bit (``check_info``
+    compares the vector env's info with the single envs'). Returns the episode ends."""
+    serial, parallel = (gym.make_vec(env_id, num_envs=num_envs, num_threads=t,
+                                     vectorization_mode="vector_entry_point",
+                                     autoreset_mode=mode, **kwargs) for t in (1, 2))
+    assert (serial.num_threads, parallel.num_threads) == (1, 2)
+    ref = single_envs(env_id, serial, mode)
+    starts = [serial.reset(seed=3), parallel.reset(seed=3), ref.reset(seed=3)]
+    for obs, _ in starts[1:]:
+        np.testing.assert_array_equal(obs, starts[0][0])
+    ends = 0
+    for a in actions:
+        s, p, r = serial.step(a), parallel.step(a), ref.step(a)
+        for k in range(4):
+            np.testing.assert_array_equal(p[k], s[k])
+            np.testing.assert_array_equal(p[k], r[k])
+        assert p[4].keys() == s[4].keys()
+        for key, value in s[4].items():
+            if key not in ("final_obs", "final_info"):
+                np.testing.assert_array_equal(p[4][key], value, err_msg=key)
+        check_info(p[4], r[4])
+        ends += int(np.sum(r[2] | r[3]))
+    parallel.close()
+    return ends

@@ -14,7 +14,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--repeats", type=positive_int, default=None,
                    help="repeats (default 7, quick 2)")
     p.add_argument("--sizes", type=positive_int, nargs="*", default=None,
-                   help="vector env sizes (default 1 16 256 4096)")
+                   help="vector env sizes (default 1 16 256 4096; at most 100000)")
+    p.add_argument("--threads", type=positive_int, default=None,
+                   help="threads of the parallel vector rows (default: the cores; 1: none)")
     p.add_argument("--no-ppo", action="store_true", help="skip the PPO fps measurement")
     p.add_argument("--no-ppo-diagnostics", action="store_true",
                    help="skip the PPO rows of the envs with info={}")
@@ -24,22 +26,26 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import airship_gym
-    from airship_gym.benchmarking import VECTOR_SIZES, result_rows, run_benchmark
+    from airship_gym.benchmarking import (
+        MAX_VECTOR_SIZE,
+        RESULT_COLUMNS,
+        VECTOR_SIZES,
+        result_rows,
+        run_benchmark,
+    )
     from airship_gym.commands.output import markdown_table, print_json
 
     sizes = tuple(args.sizes) if args.sizes else ((1, 16) if args.quick else VECTOR_SIZES)
+    if max(sizes) > MAX_VECTOR_SIZE:
+        raise ValueError(f"--sizes: at most {MAX_VECTOR_SIZE} envs, got {max(sizes)}")
     env_ids = check_env_ids("--envs", args.envs) if args.envs else list(airship_gym.ENV_IDS)
     result = run_benchmark(env_ids, quick=args.quick,
                            repeats=args.repeats, sizes=sizes, ppo=not args.no_ppo,
-                           ppo_diagnostics=not args.no_ppo_diagnostics)
+                           ppo_diagnostics=not args.no_ppo_diagnostics, threads=args.threads)
     if args.json:
         print_json(result)
         return 0
-    print(markdown_table(
-        ["measurement", "env", "steps/s median [min-max]", "ratio to CartPole [min-max]",
-         "target"],
-        result_rows(result),
-    ))
+    print(markdown_table(RESULT_COLUMNS, result_rows(result)))
     for name, err in result["errors"].items():
         print(f"\n{name}: not measured ({err})")
     return 0

@@ -29,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import AirshipGlideEnv
-from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
+from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.glide import OBS_DIM
 from airship_gym.validation import check_allocation, check_state_rows
@@ -63,7 +63,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     Arguments beyond the single env's, as :class:`~airship_gym.envs.pvtol_track_vector.
     PVTOLTrackVectorEnv`: ``autoreset_mode`` (default next-step), ``domain_randomization``
     (``{option: (low, high)}`` drawn once per sub-env from ``domain_randomization_seed``;
-    for ``path`` the bounds are per segment), ``render_all``. The options in
+    for ``path`` the bounds are per segment), ``render_all``, ``num_threads``. The options in
     :data:`PER_ENV_OPTIONS` also accept one value per env (``path``: one path per env,
     lengths may differ); the others are shared. Sub-env ``i`` is reset with seed ``seed + i``
     (or ``seed[i]``); ``reset(options={"state": x})`` takes one state or (num_envs, dim),
@@ -150,6 +150,12 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._k = np.zeros(n, dtype=np.int64)
         self._mdot_q = np.zeros(n)
         self._obs = np.zeros((n, OBS_DIM), dtype=np.float32)
+        self._outputs = OutputBuffers([  # of _advance
+            (self._x.shape, float), (n, float), (n, float), ((n, OBS_DIM), np.float32),
+            (n, bool), (n, bool), ((n, len(self.control_bounds)), float), (n, bool),
+            (n, np.int64), (n, float), (n, float), (n, float),
+            ((n, task.SEGMENT_INFO_SIZE), float), (n, np.int64),
+        ])
 
     # ------------------------------------------------------------------ conditions
     def env_kwargs(self, i: int) -> dict[str, Any]:
@@ -276,8 +282,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """Every sub-env's step by :func:`~airship_gym.tasks.glide.advance_rows` (fresh
-        arrays); next-step autoresets in the same pass."""
+        """Every sub-env's step by :func:`~airship_gym.tasks.glide.advance_rows` into output
+        arrays nothing else refers to (:class:`~airship_gym.envs.batched_vector.
+        OutputBuffers`); next-step autoresets in the same pass."""
         n = self.num_envs
         restart = self._autoreset if self._restarts_in_advance() else self._no_restart
         starts = self._starts
@@ -298,17 +305,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
         wind = (self._inertial_wind(t_next, np.arange(n)) if gusty.size
                 else self._mean_wind)
-        x = np.empty(self._x.shape)
-        mdot_q, reward = np.empty(n), np.empty(n)
-        obs = np.empty((n, OBS_DIM), dtype=np.float32)
-        terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
-        control = np.empty((n, len(self.control_bounds)))
-        diverged = np.empty(n, dtype=bool)
-        seg = np.empty(n, dtype=np.int64)
-        V_a, xi, dev = np.empty(n), np.empty(n), np.empty(n)
-        seg_info = np.empty((n, 7))
-        k = np.empty(n, dtype=np.int64)
-        task.advance_rows(
+        (x, mdot_q, reward, obs, terminated, truncated, control, diverged, seg, V_a, xi, dev,
+         seg_info, k) = self._outputs.take()
+        self._run_rows(task.advance_rows, (
             np.ascontiguousarray(self._x), self._state_like, self._action_like, self._k, a,
             self._scales, self.control_bounds, self._step_consts, self.dt, self.substeps,
             self._mdot_q, self._obs, self._tables, self._gusty, self._stage_winds, wind,
@@ -316,7 +315,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             self._n_steps, self._duration, self._tolerances, restart, starts, start_step, x,
             k, mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi,
             dev, seg_info,
-        )
+        ))
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(k * self.dt, x, seg, V_a, xi, dev, control, diverged, seg_info,
                           keep=True)

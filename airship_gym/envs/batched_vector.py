@@ -14,7 +14,10 @@ _advance` (the batched physics step, reward, termination and truncation),
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import os
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -31,6 +34,9 @@ from airship_gym.validation import (
     check_sequence,
     check_vector,
 )
+
+MAX_THREADS = 256
+"""Threads of a vector env's step (``num_threads``; more than the cores only slows it)."""
 
 
 def parse_autoreset_mode(autoreset_mode: AutoresetMode | str) -> AutoresetMode:
@@ -67,6 +73,43 @@ def read_only_view(array: np.ndarray) -> np.ndarray:
     view = array.view()
     view.flags.writeable = False
     return view
+
+
+def _references(arrays: tuple[np.ndarray, ...]) -> list[int]:
+    """``sys.getrefcount`` of each array, as seen from here."""
+    return [sys.getrefcount(a) for a in arrays]
+
+
+class OutputBuffers:
+    """The output arrays of a vector env's step, reused once nothing else refers to them.
+
+    :meth:`take` returns a set of arrays (``specs``: one ``(shape, dtype)`` each) that only
+    this object refers to (no array the env returned, no view of one, not the env's state)
+    or a new set: a later step never overwrites an array already returned, and a caller that
+    drops the outputs (a rollout that copies them, a benchmark) gets the same memory back
+    instead of new blocks, which numpy's allocator hands back to the operating system and
+    faults in again page by page. The step must write every element of the set.
+    """
+
+    def __init__(self, specs: Sequence[tuple[tuple[int, ...], Any]], keep: int = 3) -> None:
+        self._specs = list(specs)
+        self._keep = keep
+        self._sets: list[tuple[np.ndarray, ...]] = []
+        self._free_count: int | None = None  # the references of an array of a free set
+
+    def take(self) -> list[np.ndarray]:
+        """A free set of output arrays (contents undefined; a new list: holding it holds
+        them)."""
+        for arrays in self._sets:
+            if all(r <= self._free_count for r in _references(arrays)):  # type: ignore[operator]
+                return list(arrays)
+        arrays = tuple(np.empty(shape, dtype=dtype) for shape, dtype in self._specs)
+        if self._free_count is None:
+            self._free_count = max(_references(arrays))
+        if len(self._sets) >= self._keep:
+            self._sets.pop(0)  # all held outside: the oldest is left to its holders
+        self._sets.append(arrays)
+        return list(arrays)
 
 
 def reset_indices(options: dict[str, Any], n: int, started: bool) -> np.ndarray | None:
@@ -176,11 +219,15 @@ class BatchedVectorEnv(VectorEnv):
         domain_randomization_seed: int | None = 0,
         render_mode: str | None = None,
         render_all: bool = False,
+        num_threads: int | None = 1,
         **env_kwargs: Any,
     ) -> None:
         """Validate the vector arguments, split ``env_kwargs`` into shared and per-env, then
         :meth:`_build` the task."""
         self.num_envs = n = check_int("num_envs", num_envs, 1, MAX_NUM_ENVS)
+        self.num_threads = (os.cpu_count() or 1) if num_threads is None else check_int(
+            "num_threads", num_threads, 1, MAX_THREADS)
+        self._pool: ThreadPoolExecutor | None = None
         self.autoreset_mode = parse_autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -274,6 +321,25 @@ class BatchedVectorEnv(VectorEnv):
         for i in idx.tolist():
             if i in self._renderers:
                 setattr(self._renderers[i], self._trace_attr, [self._trace_point(i)])
+
+    def _run_rows(self, kernel: Callable[..., None], args: tuple[Any, ...]) -> None:
+        """``kernel(lo, hi, *args)`` (a compiled pass over rows ``lo <= i < hi`` that
+        releases the GIL) over all rows: on the calling thread, or split into
+        :attr:`num_threads` consecutive ranges run at once, the first on the calling thread."""
+        n, threads = self.num_envs, self.num_threads
+        if threads == 1:
+            kernel(0, n, *args)
+            return
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(threads - 1, thread_name_prefix="airship_gym-rows")
+        bounds = [c * n // threads for c in range(threads + 1)]
+        futures = [self._pool.submit(kernel, bounds[c], bounds[c + 1], *args)
+                   for c in range(1, threads)]
+        try:
+            kernel(0, bounds[1], *args)
+        finally:  # the other ranges write into the same arrays: wait for them in any case
+            for f in futures:
+                f.result()
 
     def _restarts_in_advance(self) -> bool:
         """True when :meth:`_advance` itself restarts the sub-envs flagged for a next-step
@@ -393,3 +459,6 @@ class BatchedVectorEnv(VectorEnv):
         for r in self._renderers.values():
             r.close()
         self._renderers = {}
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None

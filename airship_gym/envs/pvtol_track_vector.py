@@ -25,7 +25,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from airship_gym.envs.batched_vector import BatchedVectorEnv, read_only_view
+from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.envs.pvtol_track import (
     STATE_BOUND,
     STATE_NAMES,
@@ -57,8 +57,11 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     Arguments beyond the single env's: ``autoreset_mode`` (``AutoresetMode`` or its value;
     default next-step: the step after an episode ends returns the reset observation, reward
     0 and ignores the action), ``domain_randomization`` (``{option: (low, high)}``, each
-    sub-env's value drawn uniformly once at construction from ``domain_randomization_seed``)
-    and ``render_all`` (``render()`` draws every sub-env instead of the first). The options in
+    sub-env's value drawn uniformly once at construction from ``domain_randomization_seed``),
+    ``render_all`` (``render()`` draws every sub-env instead of the first) and
+    ``num_threads`` (default 1, up to 256; ``None``: the cores, ``os.cpu_count()``): the
+    compiled step runs on that many threads at once, each on a range of the sub-envs, the
+    same results bit for bit. The options in
     :data:`PER_ENV_OPTIONS` also accept one value per env (a length-``num_envs`` sequence,
     ``(num_envs, 6)`` for ``initial_state``). The other options are shared. Sub-env ``i`` is
     reset with seed ``seed + i`` (``reset(seed=seed)``, like ``SyncVectorEnv``) or
@@ -166,6 +169,11 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self._k = np.zeros(n, dtype=np.int64)
         self._obs = np.zeros((n, template.observation_size), dtype=np.float32)
         self._sin_cos_phi = np.empty((2, n))  # of self._x's rolls (set at reset)
+        self._outputs = OutputBuffers([  # of _advance
+            ((n, 6), float), ((2, n), float), (n, np.int64), (n, np.int64),
+            (self._obs.shape, np.float32), (n, float), (n, bool), (n, bool),
+            ((n, task.INFO_SIZE), float), (n, bool), (n, float), (n, float),
+        ])
 
     # ------------------------------------------------------------------ conditions
     def env_kwargs(self, i: int) -> dict[str, Any]:
@@ -255,8 +263,9 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """Every sub-env's step by :func:`~airship_gym.tasks.pvtol.advance_rows` into fresh
-        output arrays (the arrays returned by earlier steps are the caller's)."""
+        """Every sub-env's step by :func:`~airship_gym.tasks.pvtol.advance_rows` into output
+        arrays nothing else refers to (:class:`~airship_gym.envs.batched_vector.
+        OutputBuffers`: the arrays returned by earlier steps are the caller's)."""
         n = self.num_envs
         restart, starts = self._no_restart, self._initial_states
         start_base = self._base
@@ -266,28 +275,21 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
             if idx.size and self._any_random_start:
                 starts, start_base = starts.copy(), self._base.copy()
                 starts[idx], start_base[idx] = self._drawn_starts(idx, starts[idx])
-        x = np.empty((n, 6))
-        k = np.empty(n, dtype=np.int64)
-        base = np.empty(n, dtype=np.int64)
-        sc = np.empty((2, n))
-        obs = np.empty(self._obs.shape, dtype=np.float32)
-        reward = np.empty(n)
-        terminated = np.empty(n, dtype=bool)
-        truncated = np.empty(n, dtype=bool)
-        rows = np.empty((n, task.INFO_SIZE))
-        diverged = np.empty(n, dtype=bool)
-        task.advance_rows(
-            self._x, self._sin_cos_phi, self._k, self._base, a, self._task,
-            self._epsilon_column, self._dist, self._table, self._refs, self._obs, restart,
-            starts, start_base, x, sc, k, base, obs, reward, terminated, truncated, rows,
-            diverged,
-        )
+        x, sc, k, base, obs, reward, terminated, truncated, rows, diverged, t, phi = (
+            self._outputs.take())
+        args = (self._x, self._sin_cos_phi, self._k, self._base, a, self._task,
+                self._epsilon_column, self._dist, self._table, self._refs, self._obs, restart,
+                starts, start_base, x, sc, k, base, obs, reward, terminated, truncated, rows,
+                diverged)
+        self._run_rows(task.advance_rows, args)
         self._x, self._k, self._base, self._obs, self._sin_cos_phi = x, k, base, obs, sc
         mask = np.ones(n, dtype=bool)
+        np.multiply(k * self.hold + base, self.dt, out=t)
+        np.copyto(phi, x[:, 4])
         info = {  # "state": the env's state array (no copy), read-only to the caller
-            "time": (base + k * self.hold) * self.dt, "state": read_only_view(x),
+            "time": t, "state": read_only_view(x),
             "reference": rows[:, 6:8], "tracking_error": rows[:, 8:10],
-            "control": rows[:, 10:12], "phi": x[:, 4].copy(), "diverged": diverged,
+            "control": rows[:, 10:12], "phi": phi, "diverged": diverged,
         }
         for key in _INFO_KEYS:
             info["_" + key] = mask

@@ -42,7 +42,7 @@ from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
 from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.airship.parameters import TABLE1
 from airship_gym.elementwise import obs_entry
-from airship_gym.jit import jit
+from airship_gym.jit import borrowed, jit
 from airship_gym.metrics import (
     glide_loss_cost_rate,
     glide_step_reward,
@@ -417,9 +417,9 @@ def single_step(
     return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
 
 
-@jit
+@jit(nogil=True)
 def advance_rows(
-    x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
+    lo: int, hi: int, x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
     scales: np.ndarray, bounds: np.ndarray, consts: Any, dt: float, substeps: int,
     mdot_q: np.ndarray,
     obs_prev: np.ndarray, tables: Tables, gusty: np.ndarray, winds: np.ndarray,
@@ -432,8 +432,8 @@ def advance_rows(
     diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
     dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
-    """:func:`step_row` of every row ``i`` of ``x`` (N, dim) with action ``a[i]``, into the output
-    rows (``segment_info``: the info's 7 target entries of the row's segment). ``k`` are the
+    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into the
+    output rows (``segment_info``: the info's 7 target entries of the row's segment). ``k`` are the
     rows' absolute step counts (time ``k * dt`` on the schedule's clock), ``n_steps`` /
     ``duration`` the step and time their episodes end at; the command is ``a * scales``
     saturated at ``+-bounds``. ``like`` / ``act_like`` are a state / action tuple of the
@@ -441,11 +441,16 @@ def advance_rows(
     (N, 2) the inertial wind after the step (the observation's; the mean wind of the others),
     ``obs_prev`` the observations diverged rows keep. Rows with ``restart[i]`` start an
     episode from ``starts[i]`` at step ``start_step[i]`` instead (a next-step autoreset:
-    reward 0, not done, zero control; ``wind[i]`` then the wind at the start)."""
+    reward 0, not done, zero control; ``wind[i]`` then the wind at the start). Without the GIL:
+    threads may run disjoint row ranges at once."""
     k_model = TABLE1_CONSTANTS if consts is None else consts
+    tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
+              borrowed(tables[3]), borrowed(tables[4]), borrowed(tables[5]),
+              borrowed(tables[6]))
+    winds, obs, obs_prev = borrowed(winds), borrowed(obs), borrowed(obs_prev)
     _, last, thresholds, legs, _, info, config_of = tables
     n_act = a.shape[1]
-    for i in range(x.shape[0]):
+    for i in range(lo, hi):
         ci = config_of[i]
         if restart[i]:
             s = state_row(starts, i, like)

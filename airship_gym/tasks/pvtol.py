@@ -23,7 +23,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from airship_gym.elementwise import clip
-from airship_gym.jit import jit
+from airship_gym.jit import borrowed, jit
 from airship_gym.metrics import pvtol_step_reward, pvtol_termination_penalty
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_substeps
 
@@ -381,8 +381,9 @@ def single_step(
     return x, s, c, reward, lost, ok, taken, obs[0], info, path
 
 
-@jit
+@jit(nogil=True)
 def advance_rows(
+    lo: int, hi: int,
     x: np.ndarray, sin_cos: np.ndarray, k: np.ndarray, base: np.ndarray, a: np.ndarray,
     p: PVTOLTask, epsilon: np.ndarray, dist: np.ndarray, table: np.ndarray, refs: np.ndarray,
     obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray, start_base: np.ndarray,
@@ -390,19 +391,23 @@ def advance_rows(
     obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
     info: np.ndarray, diverged: np.ndarray,
 ) -> None:
-    """:func:`step_row` of every row ``i`` of ``x`` (N, 6) with action ``a[i]`` and plant
-    ``epsilon[i]``, into the ``*_out`` rows; rows with ``restart[i]`` start an episode from
-    ``starts[i]`` at plant step ``start_base[i]`` instead (a next-step autoreset: step 0,
-    reward 0, not done, hover control).
+    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, 6) with action ``a[i]`` and
+    plant ``epsilon[i]``, into the ``*_out`` rows; rows with ``restart[i]`` start an episode
+    from ``starts[i]`` at plant step ``start_base[i]`` instead (a next-step autoreset: step
+    0, reward 0, not done, hover control).
 
     ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the control step counts before the
     step and ``base`` the rows' episode-start plant steps; ``dist`` (N, L, 2) the rows'
     disturbance paths (L = 0: none); ``table`` / ``refs`` as :func:`reference_at`;
     ``obs_prev`` the observations a diverged row keeps; ``info`` (N, 12) as
-    :func:`single_step`'s.
+    :func:`single_step`'s. Without the GIL: threads may run disjoint row ranges at once.
     """
+    # owner-less views (jit.borrowed): no reference counting in the loop
+    dist, table, refs, obs, obs_prev = (borrowed(dist), borrowed(table), borrowed(refs),
+                                        borrowed(obs), borrowed(obs_prev))
+    info, sin_cos_out = borrowed(info), borrowed(sin_cos_out)
     path = np.empty((p.hold, PATH_SIZE))
-    for i in range(x.shape[0]):
+    for i in range(lo, hi):
         if restart[i]:
             xs = state_row(starts, i)
             start_row(xs, start_base[i], p, table, refs, i, obs, sin_cos_out, info)
