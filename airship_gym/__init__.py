@@ -42,7 +42,8 @@ for _record in (
         headline=("rms_tracking_error", True), baselines=_PVTOL_BASELINES,
         trajectory="airship_gym.envs.pvtol_track:plane_trajectory",
         policy_interface=("control_period", "preview_steps", "preview_period", "action_scale"),
-        speed_targets={"single_env": 1.0, "vector_env 4096": 0.5, "ppo": 0.9},
+        speed_targets={"single_env": 1.0, "vector_env 4096": 0.5,
+                       "vector_env 4096 parallel": 1.0, "ppo": 0.9},
     ),
     EnvRecord(
         id="airship_gym/AirshipGlide-v0",
@@ -52,7 +53,8 @@ for _record in (
         headline=("rms_glide_angle_error_deg", True), baselines=_GLIDE_BASELINES,
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
         policy_interface=("action_scale", "dt", "substeps"),
-        speed_targets={"single_env": 0.6, "vector_env 4096": 0.15, "ppo": 0.9},
+        speed_targets={"single_env": 0.6, "vector_env 4096": 0.2,
+                       "vector_env 4096 parallel": 0.4, "ppo": 0.9},
     ),
     EnvRecord(
         id="airship_gym/Airship6DOF-v0",

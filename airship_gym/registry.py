@@ -51,8 +51,9 @@ class EnvRecord:
     control period): a learned policy is scored with the values it was trained with, on
     every condition (:func:`airship_gym.models.policy_env_kwargs`)."""
     speed_targets: Mapping[str, float] = field(default_factory=dict)
-    """``airship-gym bench`` targets: row name (``single_env``, ``vector_env 4096``, ``ppo``)
-    to the minimum ratio against CartPole."""
+    """``airship-gym bench`` targets: row name (``single_env``, ``vector_env 4096``,
+    ``vector_env 4096 parallel`` (on all cores, by the wall clock), ``ppo``) to the minimum
+    ratio against CartPole."""
 
     @property
     def hyperparameter_key(self) -> str:

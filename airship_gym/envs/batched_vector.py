@@ -75,9 +75,9 @@ def read_only_view(array: np.ndarray) -> np.ndarray:
     return view
 
 
-def _references(arrays: tuple[np.ndarray, ...]) -> list[int]:
-    """``sys.getrefcount`` of each array, as seen from here."""
-    return [sys.getrefcount(a) for a in arrays]
+def _references(arrays: tuple[np.ndarray, ...]) -> int:
+    """The largest ``sys.getrefcount`` of the arrays, as seen from here."""
+    return max(map(sys.getrefcount, arrays))
 
 
 class OutputBuffers:
@@ -101,11 +101,11 @@ class OutputBuffers:
         """A free set of output arrays (contents undefined; a new list: holding it holds
         them)."""
         for arrays in self._sets:
-            if all(r <= self._free_count for r in _references(arrays)):  # type: ignore[operator]
+            if _references(arrays) <= self._free_count:  # type: ignore[operator]
                 return list(arrays)
         arrays = tuple(np.empty(shape, dtype=dtype) for shape, dtype in self._specs)
         if self._free_count is None:
-            self._free_count = max(_references(arrays))
+            self._free_count = _references(arrays)
         if len(self._sets) >= self._keep:
             self._sets.pop(0)  # all held outside: the oldest is left to its holders
         self._sets.append(arrays)
@@ -410,10 +410,10 @@ class BatchedVectorEnv(VectorEnv):
             getattr(r, self._trace_attr).append(self._trace_point(i))
 
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            idx = np.flatnonzero(self._autoreset)
-            if idx.size and self._restarts_in_advance():
-                self._restart_traces(idx)
-            elif idx.size:
+            if self._restarts_in_advance():  # restarted there: their traces begin anew
+                if self._renderers:
+                    self._restart_traces(np.flatnonzero(self._autoreset))
+            elif (idx := np.flatnonzero(self._autoreset)).size:
                 self._autoreset[idx] = False
                 self._restart_in_step(idx, info)
                 obs = self._obs

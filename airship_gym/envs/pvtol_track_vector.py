@@ -271,8 +271,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         start_base = self._base
         if self._restarts_in_advance():  # the next-step autoresets, in the same pass
             restart = self._autoreset
-            idx = np.flatnonzero(restart)
-            if idx.size and self._any_random_start:
+            idx = np.flatnonzero(restart) if self._any_random_start else restart[:0]
+            if idx.size:
                 starts, start_base = starts.copy(), self._base.copy()
                 starts[idx], start_base[idx] = self._drawn_starts(idx, starts[idx])
         x, sc, k, base, obs, reward, terminated, truncated, rows, diverged, t, phi = (
