@@ -48,8 +48,9 @@ PENDULUM_ID = "Pendulum-v1"
 """PPO reference with a continuous (Gaussian) action head like the airship_gym envs'."""
 VECTOR_SIZES = (1, 16, 256, 4096)
 MAX_VECTOR_SIZE = MAX_NUM_ENVS
-"""The largest vector env size measured (the native vector envs' own limit): a run at it
-takes ~0.5 GB and a few minutes."""
+"""The largest vector env size measured (the native vector envs' own limit): ``bench --quick
+--no-ppo --sizes 100000`` (every env) took 3 min and 0.7 GB on the 2-core machine, under load;
+larger sizes are refused before anything is built."""
 PARALLEL = "parallel"
 """Suffix of the vector rows with ``num_threads`` (``vector_env 4096 parallel``)."""
 
