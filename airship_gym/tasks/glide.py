@@ -472,6 +472,19 @@ def advance_rows(
     episode from ``starts[i]`` at step ``start_step[i]`` instead (a next-step autoreset:
     reward 0, not done, zero control; ``wind[i]`` then the wind at the start). Without the GIL:
     threads may run disjoint row ranges at once."""
+    # every other array argument too: no reference count (atomic, shared by the threads)
+    x, k, a, scales = borrowed(x), borrowed(k), borrowed(a), borrowed(scales)
+    bounds, mdot_q = borrowed(bounds), borrowed(mdot_q)
+    gusty, wind = borrowed(gusty), borrowed(wind)
+    has_wind, n_steps = borrowed(has_wind), borrowed(n_steps)
+    duration, restart = borrowed(duration), borrowed(restart)
+    starts, start_step = borrowed(starts), borrowed(start_step)
+    x_out, k_out = borrowed(x_out), borrowed(k_out)
+    mdot_q_out, reward = borrowed(mdot_q_out), borrowed(reward)
+    terminated, truncated = borrowed(terminated), borrowed(truncated)
+    control, diverged = borrowed(control), borrowed(diverged)
+    seg, V_a = borrowed(seg), borrowed(V_a)
+    xi, dev, segment_info = borrowed(xi), borrowed(dev), borrowed(segment_info)
     k_model = TABLE1_CONSTANTS if consts is None else consts
     tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
               borrowed(tables[3]), borrowed(tables[4]), borrowed(tables[5]),

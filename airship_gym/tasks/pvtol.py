@@ -413,6 +413,14 @@ def advance_rows(
     dist, table, refs, obs, obs_prev = (borrowed(dist), borrowed(table), borrowed(refs),
                                         borrowed(obs), borrowed(obs_prev))
     info, sin_cos_out = borrowed(info), borrowed(sin_cos_out)
+    # every other array argument too: no reference count (atomic, shared by the threads)
+    x, sin_cos, k, base = borrowed(x), borrowed(sin_cos), borrowed(k), borrowed(base)
+    a, epsilon = borrowed(a), borrowed(epsilon)
+    restart, starts = borrowed(restart), borrowed(starts)
+    start_base, x_out = borrowed(start_base), borrowed(x_out)
+    k_out, base_out = borrowed(k_out), borrowed(base_out)
+    reward, terminated = borrowed(reward), borrowed(terminated)
+    truncated, diverged = borrowed(truncated), borrowed(diverged)
     path = np.empty((p.hold, PATH_SIZE))
     for i in range(lo, hi):
         if restart[i]:
