@@ -23,6 +23,9 @@ MAX_EPISODES = 100
 baseline take 2-3 min (1.2-1.4 s each, measured)."""
 MAX_JOBS = 8
 """Worker processes of ``compare`` (each holds its envs and compiled steps, ~0.3 GB)."""
+MAX_TRAINING_PROCESSES = 6
+"""Trainings at once on this machine (``benchmark --jobs``, ``tune --workers`` without
+``--ray``): each is a process of 0.5-0.7 GB, so 6 stay within 4 GiB."""
 
 
 def positive_int(text: str) -> int:

@@ -87,6 +87,7 @@ CASES = [
     (["compare", "--env", PVTOL, "--baselines", "pd"], "--baselines: ['pd']"),
     (["benchmark", "--dry-run", "--out", "{file}"], "--out"),
     (["benchmark", "--episodes", "101"], "--episodes"),
+    (["benchmark", "--jobs", "7"], "--jobs: must be an integer in [1, 6]"),
     (["equilibrium", "--glide-angle", "20", "--airspeed", "2", "--wind-angle", "inf"],
      "--wind-angle: must be a finite number"),
     (["equilibrium", "--glide-angle", "20", "--airspeed", "2", "--wind-angle", "nan"],

@@ -201,7 +201,8 @@ def test_resumed_study_samples_new_parameters(tmp_path):
     (["-p", "bogus=1"], "bogus"),
     (["-p", "eval_env_kwargs={episode_duration:2.0}"], "eval_env_kwargs"),  # YAML: no space
     (["--trials", "10001"], "10000"),
-    (["--workers", "257"], "256"),
+    (["--workers", "257", "--ray"], "256"),
+    (["--workers", "7"], "[1, 6] without --ray"),  # local workers are training processes
     (["--out", "{file}"], "--out"),
 ])
 def test_bad_study_configuration_is_refused_before_any_trial(tmp_path, monkeypatch, capsys,

@@ -83,17 +83,23 @@ def open_study(cfg: TuneConfig, worker: int = 0):
     return study
 
 
-def check_study(cfg: TuneConfig, workers: int = 1) -> None:
+def check_study(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> None:
     """``ValueError`` naming the flag of a study that cannot run, checked before any trial:
     trial and worker counts, the env id and kwargs, the ``-p`` overrides (the training and
     evaluation envs built once), ``--out``, the storage (last; a refused study leaves no file
     or folder behind)."""
-    from airship_gym.checks import check_env_kwargs, check_writable_dir
+    from airship_gym.checks import (
+        MAX_TRAINING_PROCESSES,
+        check_env_kwargs,
+        check_writable_dir,
+    )
 
     if not 1 <= cfg.trials <= MAX_TRIALS:
         raise ValueError(f"--trials must be in [1, {MAX_TRIALS}], got {cfg.trials}")
-    if not 1 <= workers <= MAX_WORKERS:
-        raise ValueError(f"--workers must be in [1, {MAX_WORKERS}], got {workers}")
+    most = MAX_WORKERS if ray else MAX_TRAINING_PROCESSES  # local workers are processes here
+    if not 1 <= workers <= most:
+        raise ValueError(f"--workers must be in [1, {most}]"
+                         f"{'' if ray else ' without --ray'}, got {workers}")
     check_env_kwargs("--env-kwargs", cfg.env_id, cfg.env_kwargs)
     try:
         run = trial_config(cfg)

@@ -7,12 +7,12 @@ from pathlib import Path
 
 from airship_gym.checks import (
     MAX_EPISODES,
+    MAX_TRAINING_PROCESSES,
     check_env_ids,
     check_not_a_file,
     check_writable_dir,
     int_in,
     positive_float,
-    positive_int,
 )
 
 RESULTS = "results/benchmark"
@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"{DOCS_REPORT} (run in the repository root)")
     p.add_argument("--budget-scale", type=positive_float, default=1.0,
                    help="multiply every run's timesteps (0.01: a quick smoke version)")
-    p.add_argument("--jobs", type=positive_int, default=2,
+    p.add_argument("--jobs", type=int_in(1, MAX_TRAINING_PROCESSES), default=2,
                    help="runs at a time (one core each)")
     p.add_argument("--envs", nargs="*", default=None, help="env ids (default: all registered)")
     p.add_argument("--suite", default="full", choices=("full", "demo", "smoke"),

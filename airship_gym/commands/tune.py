@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         evaluations=args.evaluations, seed=args.seed, overrides=parse_overrides(args.param),
         env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs), timeout=args.timeout,
     )
-    check_study(cfg, args.workers)
+    check_study(cfg, args.workers, args.ray)
     rc = run_tune(cfg, workers=args.workers, ray=args.ray)
     if rc != 0:
         return rc
