@@ -54,26 +54,24 @@ def _int_in(text: str, low: int, high: int | None = None) -> int:
     return value
 
 
-def positive_float(text: str) -> float:
-    """A finite number > 0 (argparse type); ``1e6`` and ``2.5e5`` are fine, ``inf`` is not."""
+def _float_where(text: str, ok: Callable[[float], bool], allowed: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}") from None
+    if not (math.isfinite(value) and ok(value)):
+        raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}")
     return value
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0 (argparse type); ``1e6`` and ``2.5e5`` are fine, ``inf`` is not."""
+    return _float_where(text, lambda v: v > 0, "a finite number > 0")
 
 
 def finite_float(text: str) -> float:
     """A finite number (argparse type): ``nan`` and ``inf`` are refused."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
-    return value
+    return _float_where(text, lambda v: True, "a finite number")
 
 
 def check_env_ids(flag: str, env_ids: Iterable[str]) -> list[str]:
