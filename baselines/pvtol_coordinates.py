@@ -38,6 +38,7 @@ import scipy.linalg
 from airship_gym.jit import jit, python_function
 from airship_gym.policy import AnalyticPolicy
 from airship_gym.tasks.pvtol import action_from_control
+from airship_gym.validation import check_range
 
 PAPER_EPSILON = 0.5
 """Coupling used throughout the paper's simulations (sec 3)."""
@@ -311,9 +312,9 @@ class PVTOLBaseline(AnalyticPolicy):
         action_scales: tuple[float, float, float, float] | None = None,
     ) -> None:
         self.plant_epsilon = float(epsilon)
-        self.epsilon = float(epsilon if model_epsilon is None else model_epsilon)
-        if not self.epsilon > 0.0:
-            raise ValueError(f"model_epsilon must be > 0, got {model_epsilon!r}")
+        # the env's epsilon range (0, 10], by the envs' own rule (a number, not a string)
+        self.epsilon = (float(epsilon) if model_epsilon is None else
+                        check_range("model_epsilon", model_epsilon, 0.0, 10.0, open_low=True))
         self.dt = float(dt)
         self.episode_duration = float(episode_duration)
         self.reference = reference

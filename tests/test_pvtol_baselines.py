@@ -183,3 +183,11 @@ def test_model_epsilon_mismatch_option():
     obs, _ = env.reset(seed=0)
     assert not np.allclose(nominal.predict(obs)[0], fixed.predict(obs)[0])
     env.close()
+
+
+@pytest.mark.parametrize(("value", "error"), [("0.5", TypeError), (0.0, ValueError),
+                                              (11.0, ValueError), (float("nan"), ValueError)])
+def test_model_epsilon_is_checked_by_the_envs_rule(value, error):
+    env = gym.make("airship_gym/PVTOLTrack-v0")
+    with pytest.raises(error, match=r"model_epsilon must be"):
+        make_baseline("iid-lqr", env, model_epsilon=value)
