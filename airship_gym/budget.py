@@ -1,10 +1,11 @@
 """The short-run setting: ``AIRSHIP_GYM_BUDGET_SCALE`` in (0, 1] shrinks every budget.
 
-Set, it multiplies training timesteps (with the evaluation and checkpoint cadence), tuning
-trials and benchmark plans, and builds every evaluation suite at its ``smoke`` episode length
-with at most two seeds per condition (every condition kept). No stage is skipped: a scaled
-command trains, evaluates, compares and writes what it writes at full budget, only sooner.
-The documented-commands test runs every command of the README and the docs with it set.
+Set, it multiplies training timesteps (the evaluation and checkpoint cadence with them, at
+most ~4 of each per run), tuning trials and the benchmark plan (which keeps the first seed of
+each variant), and builds every evaluation suite at its ``smoke`` episode length with at most
+two seeds per condition (every condition kept). No stage is skipped: a scaled command trains,
+evaluates, compares and writes what it writes at full budget, only sooner. The
+documented-commands test runs every command of the README and the docs with it set.
 Unset (the default) or ``1`` changes nothing.
 """
 
@@ -42,6 +43,14 @@ def scaled_count(count: int, minimum: int = 1) -> int:
     if scale == 1.0:
         return int(count)
     return min(int(count), max(int(minimum), math.ceil(count * scale)))
+
+
+def scaled_cadence(every: int, scaled_total: int) -> int:
+    """An evaluation or checkpoint cadence of a scaled run: ``every`` times the scale, but at
+    most four per run (a short run keeps the stage, not its count)."""
+    if budget_scale() == 1.0:
+        return int(every)
+    return max(scaled_count(every), math.ceil(scaled_total / 4))
 
 
 def unscaled_environment(env: dict[str, str]) -> dict[str, str]:

@@ -47,5 +47,9 @@ def test_training_budget_and_cadence_scale_together(monkeypatch) -> None:
     monkeypatch.setenv(BUDGET_SCALE_VARIABLE, "0.01")
     short = build_config("ppo", suites.PVTOL_ID, hp, timesteps=1_500_000)
     assert short.total_timesteps == 15_000
-    assert short.eval_freq == scaled_count(full.eval_freq)
-    assert short.checkpoint_freq == scaled_count(full.checkpoint_freq)
+    # the cadence shrinks with the budget, to at most ~4 evaluations / checkpoints per run
+    assert short.eval_freq == max(scaled_count(full.eval_freq), 15_000 // 4)
+    assert short.checkpoint_freq == max(scaled_count(full.checkpoint_freq), 15_000 // 4)
+    assert short.eval_freq < full.eval_freq
+    unscaled = build_config("ppo", suites.PVTOL_ID, hp, timesteps=1_500_000, short_run=False)
+    assert unscaled == full  # the benchmark's plan scales itself

@@ -132,8 +132,12 @@ SCRATCH: dict[str, Scratch] = {}
 
 @pytest.fixture(scope="module")
 def scratch_dirs(tmp_path_factory: pytest.TempPathFactory):
-    yield lambda doc: SCRATCH.setdefault(
-        doc, Scratch(tmp_path_factory.mktemp(re.sub(r"\W", "_", doc))))
+    def scratch(doc: str) -> Scratch:
+        if doc not in SCRATCH:
+            SCRATCH[doc] = Scratch(tmp_path_factory.mktemp(re.sub(r"\W", "_", doc)))
+        return SCRATCH[doc]
+
+    yield scratch
     if any(s.ray_started for s in SCRATCH.values()):
         subprocess.run(["ray", "stop", "--force"], env=next(iter(SCRATCH.values())).env(),
                        capture_output=True, timeout=120)

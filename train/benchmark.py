@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from airship_gym.budget import budget_scale as short_run_scale
-from airship_gym.budget import unscaled_environment
+from airship_gym.budget import is_short_run, unscaled_environment
 from airship_gym.output import write_generated_section
 from airship_gym.suites import GLIDE_ID, PVTOL_ID, SIXDOF_ID
 from train.config import build_config, deep_merge, load_hyperparams, parse_overrides
@@ -82,24 +82,27 @@ def env_short(env_id: str) -> str:
     return env_id.split("/")[-1].split("-")[0].lower()
 
 
-def plan(env_ids: list[str]) -> list[BenchmarkRun]:
-    """The runs of the benchmark for ``env_ids``, longest first within each env."""
+def plan(env_ids: list[str], every_seed: bool = True) -> list[BenchmarkRun]:
+    """The runs of the benchmark for ``env_ids``, longest first within each env (without
+    ``every_seed``: the first seed of each variant)."""
+    seeds = {k: v if every_seed else v[:1] for k, v in SEEDS.items()}
     runs = []
     for env_id in env_ids:
-        runs += [BenchmarkRun(env_id, "sac", s) for s in SEEDS["sac"]]
-        runs += [BenchmarkRun(env_id, "ppo", s) for s in SEEDS["ppo"]]
+        runs += [BenchmarkRun(env_id, "sac", s) for s in seeds["sac"]]
+        runs += [BenchmarkRun(env_id, "ppo", s) for s in seeds["ppo"]]
         runs += [BenchmarkRun(env_id, "ppo", s, RESIDUAL_BASE[env_id])
-                 for s in SEEDS["ppo-residual"]]
+                 for s in seeds["ppo-residual"]]
     return runs
 
 
 def budget(run: BenchmarkRun, scale: float, params: list[str]) -> dict[str, Any]:
     """Timesteps and scaled eval/checkpoint cadence of ``run`` (``-p`` strings)."""
     hp = deep_merge(load_hyperparams(run.algo, run.env_id), parse_overrides(params))
-    cfg = build_config(run.algo, run.env_id, hp)
+    cfg = build_config(run.algo, run.env_id, hp, short_run=False)  # ``scale`` includes it
     steps = max(int(cfg.total_timesteps * scale), 2 * cfg.n_envs)
-    cadence = [f"eval_freq={max(int(cfg.eval_freq * scale), cfg.n_envs)}",
-               f"checkpoint_freq={max(int(cfg.checkpoint_freq * scale), cfg.n_envs)}"]
+    least = max(steps // 4, cfg.n_envs)  # a scaled run keeps its evaluations, at most ~4
+    cadence = [f"eval_freq={max(int(cfg.eval_freq * scale), least)}",
+               f"checkpoint_freq={max(int(cfg.checkpoint_freq * scale), least)}"]
     if run.algo == "sac" and scale < 1:
         cadence.append(f"learning_starts={min(int(hp.get('learning_starts', 100)), steps // 2)}")
     return {"timesteps": steps, "params": [*cadence, *params] if scale != 1 else list(params)}
@@ -174,7 +177,7 @@ def run_benchmark(
     env_ids = env_ids or [e for e in (PVTOL_ID, GLIDE_ID, SIXDOF_ID) if e in airship_gym.ENV_IDS]
     params = list(params or [])
     out, results = Path(out), Path(results)
-    runs = plan(env_ids)
+    runs = plan(env_ids, every_seed=bool(only) or not is_short_run())  # --runs: as named
     if only:
         unknown = set(only) - {r.name for r in runs}
         if unknown:

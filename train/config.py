@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from airship_gym.budget import scaled_count
+from airship_gym.budget import scaled_cadence, scaled_count
 from airship_gym.checks import MAX_EPISODES
 from airship_gym.validation import check_interval
 
@@ -273,8 +273,11 @@ def build_config(
     n_envs: int | None = None,
     env_kwargs: dict[str, Any] | None = None,
     residual_on: str | None = None,
+    short_run: bool = True,
 ) -> TrainConfig:
-    """Merge YAML block, ``-p`` overrides and explicit flags (flags win) into a config."""
+    """Merge YAML block, ``-p`` overrides and explicit flags (flags win) into a config;
+    ``short_run``: apply ``AIRSHIP_GYM_BUDGET_SCALE`` (a caller that scales the budget
+    itself, as the benchmark's plan does, passes False)."""
     hp = deep_merge(hyperparams, overrides or {})
     check_hyperparameters(algo, hp)
     run = {k: hp.pop(k, default) for k, default in RUN_KEYS.items()}
@@ -299,7 +302,8 @@ def build_config(
         if not run["residual_zero_init"]:  # default: the policy starts as its baseline
             residual["zero_init"] = False
     total = check_timesteps(timesteps if timesteps is not None else run["n_timesteps"])
-    total = scaled_count(total)  # AIRSHIP_GYM_BUDGET_SCALE (airship_gym.budget), else total
+    if short_run:  # AIRSHIP_GYM_BUDGET_SCALE (airship_gym.budget); unset: total as it is
+        total = scaled_count(total)
     n = int(n_envs if n_envs is not None else run["n_envs"])
     if not 1 <= n <= MAX_N_ENVS:
         raise ValueError(f"--n-envs / n_envs must be an integer in [1, {MAX_N_ENVS}], got {n}")
@@ -318,12 +322,14 @@ def build_config(
         algo_kwargs=hp,
         normalize=bool(run["normalize"]),
         normalize_kwargs=dict(run["normalize_kwargs"] or {}),
-        eval_freq=scaled_count(int(float(run["eval_freq"]))),
+        eval_freq=scaled_cadence(int(float(run["eval_freq"])), total) if short_run
+        else int(float(run["eval_freq"])),
         eval_episodes=int(run["eval_episodes"]),
         eval_seed=int(run["eval_seed"]),
         eval_env_kwargs=dict(run["eval_env_kwargs"] or {}),
         eval_window=tuple(float(t) for t in run["eval_window"]) if run["eval_window"] else None,
-        checkpoint_freq=scaled_count(int(float(run["checkpoint_freq"]))),
+        checkpoint_freq=scaled_cadence(int(float(run["checkpoint_freq"])), total) if short_run
+        else int(float(run["checkpoint_freq"])),
         residual=residual,
     )
 
