@@ -110,7 +110,7 @@ def test_benchmark_ctrl_c_stops_its_comparison(tmp_path, monkeypatch):
         seen.append(signal.getsignal(signal.SIGINT))
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(train.benchmark, "plan", lambda env_ids: [])
+    monkeypatch.setattr(train.benchmark, "plan", lambda env_ids, every_seed=True: [])
     monkeypatch.setattr(airship_gym.comparison, "compare", fake_compare)
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):
