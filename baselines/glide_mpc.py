@@ -1,7 +1,7 @@
 """Model-predictive glide-path following: nonlinear MPC (``mpc``) on the longitudinal model and
 linear MPC (``linear-mpc``) on its eq-(51) linearization, Liu, Wu & Hu (2010).
 
-Beyond the paper (issue 14). The prediction model is the env's own: the RK4 substep of the
+Beyond the paper. The prediction model is the env's own: the RK4 substep of the
 transformed model (eqs 35-38, :func:`airship_gym.airship.glide_rk4.rk4_substep_accel`) in
 ``"acceleration"`` mode, of eq (31) (:func:`~airship_gym.airship.glide_rk4.rk4_substep_force`)
 in ``"force"`` mode, evaluated on CasADi symbols through

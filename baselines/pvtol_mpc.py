@@ -1,7 +1,7 @@
 """Model-predictive PVTOL tracking: nonlinear MPC (``mpc``) and linear time-varying MPC
 (``linear-mpc``) on eq (5) of Zhu & Chen (2019), with the env's input bounds and roll limit.
 
-Beyond the paper (issue 14). Both predict with the package's own model: eq (5)
+Beyond the paper. Both predict with the package's own model: eq (5)
 (:func:`airship_gym.pvtol.dynamics.accelerations`, through
 :func:`~airship_gym.jit.python_function`) in the state form of eq (11), integrated by the
 package's RK4 (:func:`airship_gym.integrators.rk4_step`), evaluated on CasADi symbols -- not a
