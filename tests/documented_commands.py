@@ -114,11 +114,3 @@ def not_run_reason(text: str) -> str | None:
         return NOT_RUN[text]
     return next((why for prefix, why in NOT_RUN_PREFIXES.items() if text.startswith(prefix)),
                 None)
-
-
-SYNOPSIS = re.compile(r"\[--|\w\|\w|\b(ID|NAME|MODEL|DIR|URL|DEG|PATH|N|S|T0|T1|V)\b")
-
-
-def is_synopsis(text: str) -> bool:
-    """A usage line (``--env ID``, ``[--json]``, ``ppo|sac``) rather than a runnable command."""
-    return bool(SYNOPSIS.search(text))
