@@ -24,6 +24,13 @@ ratio to CartPole taken per repeat:
   between the two rows (the envs' infos are :class:`~airship_gym.envs.pvtol_track.StepInfo`,
   whose deepcopy is cheap, but building and copying them is not free).
 
+* render: milliseconds per ``env.render()`` frame of ``gym.make(id, render_mode="rgb_array")``
+  at the default frame size, along the episodes of the env's first baseline (what a video
+  shows; the steps between frames are not timed), and along random actions (whose episodes
+  end within seconds: every end redraws the picture), by the wall clock
+  (``time.perf_counter``) over many frames; a row is the best repeat's mean (and the
+  median, max over repeats), against :data:`RENDER_BUDGET_MS`.
+
 Time is the process CPU time (``time.process_time``), so other jobs on the machine do not
 count (the parallel rows: the wall clock, ``time.perf_counter``); each repeat's loop is sized
 to take a fixed time budget. Every row also gives the nanoseconds per env step (per frame
@@ -39,6 +46,7 @@ from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
 from airship_gym.registry import ENVS
 from airship_gym.validation import MAX_NUM_ENVS
@@ -212,7 +220,7 @@ def _vector_rates(
 def run_benchmark(
     env_ids: list[str], quick: bool = False, repeats: int | None = None,
     sizes: tuple[int, ...] = VECTOR_SIZES, ppo: bool = True, ppo_diagnostics: bool = True,
-    threads: int | None = None,
+    threads: int | None = None, render: bool = True,
 ) -> dict[str, Any]:
     """All three measurements for ``env_ids`` beside CartPole; plain-data result.
 
@@ -253,6 +261,16 @@ def run_benchmark(
                 list(result["vector_env"][str(size)]), size, repeats, budget,
                 result["errors"], threads)
 
+    if render:
+        result["render"] = {}
+        for env_id in env_ids:
+            for policy in ("first", None):
+                try:
+                    row = render_ms(env_id, 100 if quick else 300, repeats, policy=policy)
+                except Exception as exc:
+                    result["errors"][f"{env_id} render"] = f"{type(exc).__name__}: {exc}"
+                    continue
+                result["render"][f"{env_id} ({row['actions']})"] = row
     if ppo:
         steps = 2048 if quick else 8192
         ppo_names = [*names, PENDULUM_ID]
@@ -261,6 +279,68 @@ def run_benchmark(
         runs = _interleaved(ppo_names, lambda n: ppo_fps(n, steps), max(1, repeats // 2))
         result["ppo"] = {"total_timesteps": steps, **_with_ratios(runs, CARTPOLE_ID)}
     return result
+
+
+RENDER_BUDGET_MS = 2.0
+"""Most milliseconds a frame of the default size may take (``render_mode="rgb_array"``)."""
+
+
+def render_ms(env_id: str, frames: int = 300, repeats: int = 5, seed: int = 0,
+              policy: str | None = "first") -> dict[str, Any]:
+    """Milliseconds per ``render()`` of ``env_id`` (``rgb_array``, default size): the mean
+    over ``frames`` frames, each after one step, per repeat. The steps are the env's first
+    baseline's (``policy="first"``; a video of a policy), another baseline's by name, or
+    uniform random actions (``None``; most episodes end within seconds, each end redraws
+    the picture). The first frame, which builds the scene and loads the font, and the steps
+    are not timed."""
+    env = gym.make(env_id, render_mode="rgb_array")
+    obs, _ = env.reset(seed=seed)
+    names = list(ENVS[env_id].baselines) if env_id in ENVS else []
+    name = (names[0] if names else None) if policy == "first" else policy
+    agent = None
+    if name is not None:
+        from baselines import make_baseline
+
+        agent = make_baseline(name, env)
+    actions = _random_actions(env.action_space, frames, seed)
+    shape = env.render().shape
+    per_repeat = []
+    state, start = None, True
+    for _ in range(repeats):
+        total = 0.0
+        for a in actions:
+            if agent is not None:
+                a, state = agent.predict(obs, state=state, episode_start=np.array([start]),
+                                         deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(a)
+            start = terminated or truncated
+            if start:
+                obs, _ = env.reset()
+            begin = time.perf_counter()
+            env.render()
+            total += time.perf_counter() - begin
+        per_repeat.append(1e3 * total / frames)
+    env.close()
+    return {"ms_per_frame": {"best": min(per_repeat), **_summary(per_repeat)},
+            "frames": frames, "repeats": repeats, "size": [shape[1], shape[0]],
+            "actions": name or "random", "budget_ms": RENDER_BUDGET_MS}
+
+
+RENDER_COLUMNS = ["env (actions)", "frame [px]", "ms per frame (best repeat) [median, max]",
+                  "budget"]
+"""The header of :func:`render_rows`."""
+
+
+def render_rows(result: dict[str, Any]) -> list[list[Any]]:
+    """Table rows (:data:`RENDER_COLUMNS`) of the render measurement."""
+    rows = []
+    for env_id, e in result.get("render", {}).items():
+        ms = e["ms_per_frame"]
+        met = "met" if ms["best"] <= e["budget_ms"] else "NOT met"
+        rows.append([env_id, f"{e['size'][0]} x {e['size'][1]}",
+                     f"{ms['best']:.3f} [{ms['median']:.3f}, {ms['max']:.3f}]",
+                     f"<= {e['budget_ms']:g} ms ({met})"])
+    return rows
 
 
 def _wrapper_names(env: gym.Env) -> list[str]:

@@ -122,7 +122,7 @@ def test_env_pickles_mid_episode():
         ({"max_abs_theta_deg": 0.0}, "max_abs_theta_deg"),
         ({"params": {"m_y": -1.0}}, "m_y"),
         ({"params": {"no_such_field": 1.0}}, "params"),
-        ({"render_mode": "human"}, "render_mode"),
+        ({"render_mode": "ansi"}, "render_mode"),
     ],
 )
 def test_bad_kwargs_name_the_field(kwargs, field):

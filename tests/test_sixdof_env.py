@@ -159,7 +159,7 @@ def test_env_pickles_mid_episode():
         ({"balloonet_mass_range": (60.0, 150.0)}, r"path\[0\].*balloonet_mass_range"),
         ({"max_abs_roll_deg": 0.0}, "max_abs_roll_deg"),
         ({"params": {"m_y": -1.0}}, "m_y"),
-        ({"render_mode": "human"}, "render_mode"),
+        ({"render_mode": "ansi"}, "render_mode"),
     ],
 )
 def test_bad_kwargs_name_the_field(kwargs, field):

@@ -36,6 +36,7 @@ from airship_gym.envs.airship_common import (
     observation_box,
     resolve_params,
 )
+from airship_gym.render.airship import SixdofScene
 from airship_gym.tasks import sixdof as task
 from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, for baselines)
     ANGLE_SCALE,
@@ -209,11 +210,21 @@ class Airship6DOFEnv(AirshipPathEnv):
     | ``max_abs_theta_deg``         | float       | 60.0            | pitch limit [deg]       |
     | ``max_abs_roll_deg``          | float       | 45.0            | roll limit [deg]        |
     | ``params``                    | params/dict | Table 1         | or overrides of Table 1 |
-    | ``render_mode``               | str or None | None            | "rgb_array"             |
+    | ``render_mode``               | str or None | None            | "rgb_array", "human" (3)|
+    | ``render_every``              | int >= 1    | None            | video frame every k (3) |
 
     (1) each feasible (eq 44) with its trim inside the ballast travel and balloonet range, as
     in the glide env; (2) :mod:`airship_gym.wind` (155 deg with azimuth 0 = Table 3's wind,
-    blowing backward and down along the first segment).
+    blowing backward and down along the first segment); (3) ``render_mode="rgb_array"``:
+    ``render()`` returns a 720 x 360 frame drawn in ~1 ms (:mod:`airship_gym.render.airship`:
+    top view, profile, the hull at its pitch with the ballast and the balloonet);
+    ``"human"``: a pygame window (the ``render`` extra), refused at construction where no
+    display exists. A video keeps every ``render_every``-th step and plays 10x faster than
+    flown (``metadata["render_speedup"]``): ``metadata["render_fps"]`` is ``10 /
+    (render_every * dt)``, at most 50 (``None``: the smallest ``render_every`` within it
+    that gives whole-centisecond frame delays, :mod:`airship_gym.render.timing`: 2 at ``dt =
+    0.25``, 20 frames/s). ``airship_gym.render.figure_frame(env)`` draws the same state as a
+    matplotlib figure.
 
     Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
     in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
@@ -277,6 +288,7 @@ class Airship6DOFEnv(AirshipPathEnv):
         max_abs_roll_deg: float = 45.0,
         params: Any = None,
         render_mode: str | None = None,
+        render_every: int | None = None,
     ) -> None:
         super().__init__()
         self.params = resolve_params(params)
@@ -320,7 +332,7 @@ class Airship6DOFEnv(AirshipPathEnv):
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
                            self.max_abs_theta_deg)
         check_episode_length(self.schedule.duration, self.dt)
-        self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
+        self._setup_rendering(render_mode, render_every, SixdofScene, "airship_gym Airship6DOF")
 
         self.state_names = sd.TRANSFORMED_STATE_NAMES
         self.action_space = spaces.Box(-1.0, 1.0, shape=(len(bounds),), dtype=np.float32)
@@ -347,7 +359,6 @@ class Airship6DOFEnv(AirshipPathEnv):
         self._step_count = 0
         self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
         self._flown: list[tuple[float, float, float]] = []
-        self._figure = None
 
     # ------------------------------------------------------------------ public helpers
     @property
@@ -485,39 +496,3 @@ class Airship6DOFEnv(AirshipPathEnv):
             segment_headings_deg=self.headings_deg,
             window=window,
         )
-
-    # ------------------------------------------------------------------ rendering
-    def render(self) -> np.ndarray | None:
-        """Top view (b2 east, b1 north) and profile (altitude vs horizontal distance flown)."""
-        fig = self._render_figure()
-        if fig is None:
-            return None
-        from airship_gym.rendering import figure_to_rgb_array
-
-        ax_top, ax_side = fig.subplots(1, 2)
-        v = np.array(self.schedule.vertices)
-        flown = np.asarray(self._flown)
-        ax_top.plot(v[:, 1], v[:, 0], "k--", lw=1, label="desired")
-        ax_top.plot(flown[:, 1], flown[:, 0], "b-", lw=1.5, label="flown")
-        psi = math.atan2(self._state[3], self._state[0])
-        b = flown[-1]
-        ax_top.arrow(b[1], b[0], 8 * math.sin(psi), 8 * math.cos(psi), color="g", width=0.8)
-        ax_top.set_xlabel("b2 east [m]")
-        ax_top.set_ylabel("b1 north [m]")
-        ax_top.set_aspect("equal", adjustable="datalim")
-        ax_top.set_title(f"top view, t = {self.time:.1f} s", fontsize=9)
-        ax_top.legend(loc="best", fontsize=7)
-        along_v = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(v[:, :2], axis=0).T))])
-        along_f = np.concatenate(
-            [[0.0], np.cumsum(np.hypot(*np.diff(flown[:, :2], axis=0).T))])
-        ax_side.plot(along_v, -v[:, 2], "k--", lw=1)
-        ax_side.plot(along_f, -flown[:, 2], "b-", lw=1.5)
-        ax_side.set_xlabel("horizontal distance [m]")
-        ax_side.set_ylabel("altitude -b3 [m]")
-        info = self._info(self._state, (0.0,), False)
-        ax_side.set_title(
-            f"profile, seg {info['segment']}: phi {info['roll_deg']:.1f}, theta "
-            f"{info['pitch_deg']:.1f}, psi {info['heading_deg']:.1f} deg", fontsize=9)
-        fig.tight_layout()
-        return figure_to_rgb_array(fig)
-

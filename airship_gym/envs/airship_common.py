@@ -21,6 +21,7 @@ from gymnasium import spaces
 
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
+from airship_gym.render import RENDER_MODES, Renderer, render_env, render_metadata
 from airship_gym.validation import (
     EPISODE_OVER,
     MAX_PATH_SEGMENTS,
@@ -184,11 +185,13 @@ class AirshipPathEnv(gym.Env):
 
     Subclasses set ``dt``, ``control_bounds``, ``state_names``, ``schedule`` (with
     ``duration``) and keep ``_state`` (empty before the first reset), ``_step_count``,
-    ``_last_obs``, ``_figure``; they call :meth:`_start_episode` in ``reset`` and
-    :meth:`_check_can_step` / :meth:`_end_if_done` in ``step``.
+    ``_last_obs``, ``_flown`` (the flown path the frames draw); they call
+    :meth:`_start_episode` in ``reset`` and :meth:`_check_can_step` / :meth:`_end_if_done`
+    in ``step``.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 20,
+                                          "render_every": 2, "render_speedup": 10}
 
     dt: float
     control_bounds: tuple[float, ...]
@@ -196,6 +199,8 @@ class AirshipPathEnv(gym.Env):
     _state: Sequence[float]
     _step_count: int
     _episode_over: bool = False
+    _renderer: Renderer | None = None
+    _flown: list
 
     @property
     def time(self) -> float:
@@ -237,6 +242,8 @@ class AirshipPathEnv(gym.Env):
     def _end_if_done(self, terminated: bool, truncated: bool) -> None:
         if terminated or truncated:
             self._episode_over = True
+        if self.render_mode == "human":
+            self.render()
 
     def _diverged_step(
         self, info: dict[str, Any], n_actions: int, loss_cost_rate: Callable[[int], float],
@@ -247,6 +254,8 @@ class AirshipPathEnv(gym.Env):
         reward = -self.dt * loss_cost_rate(n_actions)
         reward += termination_penalty(self.schedule.duration - self.time, n_actions)
         self._episode_over = True
+        if self.render_mode == "human":
+            self.render()
         return self._last_obs.copy(), reward, True, False, info
 
     def _wind_arguments(
@@ -267,18 +276,6 @@ class AirshipPathEnv(gym.Env):
             "kind": check_choice("gust_kind", gust_kind, GUST_KINDS),
         }
 
-    def _render_figure(self) -> Any:
-        """The cleared Agg figure (720 x 360) of ``rgb_array`` rendering, or None when there
-        is nothing to render (no ``rgb_array`` mode, before the first reset)."""
-        if self.render_mode != "rgb_array" or not self._state:
-            return None
-        from airship_gym.rendering import agg_figure
-
-        if self._figure is None:
-            self._figure = agg_figure(720, 360)
-        self._figure.clear()
-        return self._figure
-
     def _segment_targets(self) -> dict[str, list[float]]:
         """The schedule's segment end times, glide angles and airspeeds (the episode
         summaries' per-segment arguments)."""
@@ -287,10 +284,22 @@ class AirshipPathEnv(gym.Env):
                 "segment_glide_angles_deg": [s.glide_angle_deg for s in segs],
                 "segment_airspeeds": [s.airspeed for s in segs]}
 
-    def close(self) -> None:
-        self._figure = None
+    # ------------------------------------------------------------------ rendering
+    def _setup_rendering(self, render_mode: str | None, render_every: int | None,
+                         scene_class: type, title: str) -> None:
+        """``render_mode``, the frame timing in ``metadata`` (control period ``dt``, the
+        class's ``render_speedup``) and the renderer (:mod:`airship_gym.render`)."""
+        self.render_mode = check_choice("render_mode", render_mode, (None, *RENDER_MODES))
+        self.metadata = render_metadata(type(self).metadata, self.dt,
+                                        type(self).metadata["render_speedup"], render_every)
+        self._renderer = None if render_mode is None else Renderer(
+            scene_class, render_mode, self.metadata, title)
 
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_figure"] = None  # matplotlib figures are rebuilt on demand
-        return state
+    def render(self) -> np.ndarray | None:
+        """``rgb_array``: an (H, W, 3) uint8 frame; ``human``: update the window (every
+        ``render_every``-th step)."""
+        return render_env(self, self._renderer, self._step_count, bool(self._flown))
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()

@@ -42,6 +42,7 @@ from airship_gym.envs.airship_common import (
     resolve_params,
 )
 from airship_gym.envs.step_info import StepInfo
+from airship_gym.render.airship import GlideScene
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, for baselines)
     BALLAST_RATE_SCALE,
@@ -269,7 +270,8 @@ class AirshipGlideEnv(AirshipPathEnv):
     | ``episode_duration``         | float       | None           | [s], None: to the end    |
     | ``wind_speed_range``         | (low, high) | None           | random wind_speed [m/s]  |
     | ``params``                   | params/dict | Table 1        | or overrides of Table 1  |
-    | ``render_mode``              | str or None | None           | "rgb_array"              |
+    | ``render_mode``              | str or None | None           | "rgb_array", "human" (7) |
+    | ``render_every``             | int >= 1    | None           | video frame every k (7)  |
 
     (1) each feasible (eq 44: |xi| >= 8.98 deg for Table 1) with its trim inside the ballast
     travel and balloonet range; (2) the slowest closed-loop mode (airspeed) decays with a
@@ -286,6 +288,15 @@ class AirshipGlideEnv(AirshipPathEnv):
     interface: ``dt = 1.0, substeps = 4`` holds the action for 1 s over the suites' RK4 step
     of 0.25 s (the segment ends are multiples of 1 s; the rms metrics are then sampled
     every 1 s instead of every 0.25 s).
+    (7) ``render_mode="rgb_array"``: ``render()`` returns a 720 x 360 frame drawn in ~1 ms
+    (:mod:`airship_gym.render.airship`: the path, the hull at its pitch with the ballast and
+    the balloonet); ``"human"``: a pygame window (the ``render`` extra), refused at
+    construction where no display exists. A video keeps every ``render_every``-th step and
+    plays 10x faster than flown (``metadata["render_speedup"]``): ``metadata["render_fps"]``
+    is ``10 / (render_every * dt)``, at most 50 (``None``: the smallest ``render_every``
+    within it that gives whole-centisecond frame delays, :mod:`airship_gym.render.timing`:
+    2 at ``dt = 0.25``, 20 frames/s). ``airship_gym.render.figure_frame(env)`` draws the
+    same state as a matplotlib figure.
 
     Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
     in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
@@ -359,6 +370,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         wind_speed_range: Sequence[float] | None = None,
         params: AirshipParameters | dict | None = None,
         render_mode: str | None = None,
+        render_every: int | None = None,
     ) -> None:
         super().__init__()
         self.params = resolve_params(params)
@@ -420,7 +432,7 @@ class AirshipGlideEnv(AirshipPathEnv):
             if self.episode_duration < self.dt:
                 raise ValueError(f"episode_duration must be >= dt ({self.dt}), got "
                                  f"{episode_duration!r}")
-        self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
+        self._setup_rendering(render_mode, render_every, GlideScene, "airship_gym AirshipGlide")
 
         self.state_names = (
             TRANSFORMED_STATE_NAMES if self.action_mode == "acceleration" else STATE_NAMES
@@ -473,7 +485,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._mdot_q = 0.0  # force mode: the last u_b
         self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
         self._flown: list[tuple[float, float]] = []
-        self._figure = None
         self._check_start_trim()
         if self.wind_speed_range is not None:  # the trims at both ends of the range
             for v in self.wind_speed_range:
@@ -813,45 +824,6 @@ class AirshipGlideEnv(AirshipPathEnv):
             **self._segment_targets(),
             window=window,
         )
-
-    # ------------------------------------------------------------------ rendering
-    def render(self) -> np.ndarray | None:
-        fig = self._render_figure()
-        if fig is None:
-            return None
-        from matplotlib.patches import Ellipse
-
-        from airship_gym.rendering import figure_to_rgb_array
-
-        ax_path, ax_hull = fig.subplots(1, 2, gridspec_kw={"width_ratios": [2, 1]})
-        v = self.schedule.path_vertices
-        flown = np.asarray(self._flown)
-        ax_path.plot(v[:, 0], -v[:, 1], "k--", lw=1, label="desired")
-        ax_path.plot(flown[:, 0], -flown[:, 1], "b-", lw=1.5, label="flown")
-        ax_path.plot(flown[-1, 0], -flown[-1, 1], "bo", ms=4)
-        ax_path.set_xlabel("b1 [m]")
-        ax_path.set_ylabel("altitude -b3 [m]")
-        ax_path.set_title(f"t = {self.time:.1f} s, segment {self._info_segment()}")
-        ax_path.legend(loc="best", fontsize=7)
-        ax_path.set_aspect("equal", adjustable="datalim")
-        # hull (ellipsoid of the hull volume, fineness 4) at attitude theta, ballast dot
-        theta = self._state[0]
-        r1, _, _, _, r3, _ = self._internal(self._state)
-        semi_b = (3.0 * self.params.volume / (16.0 * math.pi)) ** (1.0 / 3.0)
-        ax_hull.add_patch(Ellipse((0.0, 0.0), 8.0 * semi_b, 2.0 * semi_b,
-                                  angle=math.degrees(theta), fc="0.85", ec="k"))
-        c, s = math.cos(theta), math.sin(theta)
-        # ballast in the inertial frame: R r_y (eq 6), shown with altitude up
-        ax_hull.plot([r1 * c + r3 * s], [-(-r1 * s + r3 * c)], "rs", ms=6, label="ballast")
-        xi = math.radians(self.schedule.segments[self._info_segment()].glide_angle_deg)
-        ax_hull.arrow(0, 0, 6 * math.cos(xi), 6 * math.sin(xi), color="g", width=0.15)
-        ax_hull.set_xlim(-10, 10)
-        ax_hull.set_ylim(-10, 10)
-        ax_hull.set_aspect("equal")
-        ax_hull.set_title(f"theta = {math.degrees(theta):.1f} deg", fontsize=9)
-        ax_hull.legend(loc="lower right", fontsize=7)
-        fig.tight_layout()
-        return figure_to_rgb_array(fig)
 
     def _info_segment(self) -> int:
         return self.schedule.segment_index(self.time)

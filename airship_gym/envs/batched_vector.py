@@ -263,6 +263,10 @@ class BatchedVectorEnv(VectorEnv):
         self.render_all = check_bool("render_all", render_all)
         self._renderers: dict[int, Any] = {}
         self._build()
+        if render_mode is not None:  # the frame timing of the sub-envs' (the first's)
+            timing = ("render_fps", "render_every", "render_speedup")
+            first = self._renderer(0)
+            self.metadata.update({k: first.metadata[k] for k in timing if k in first.metadata})
 
     # ------------------------------------------------------------------ conditions
     def env_kwargs(self, i: int) -> dict[str, Any]:
@@ -441,16 +445,25 @@ class BatchedVectorEnv(VectorEnv):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode=...")
             return None
+        if not self._started:
+            return None
         frames = []
         for i in range(self.num_envs if self.render_all else 1):
-            r = self._renderers.get(i)
-            if r is None:
-                r = self.single_env_class(**self.env_kwargs(i), render_mode="rgb_array")
+            r = self._renderer(i)
+            if not getattr(r, self._trace_attr):
                 setattr(r, self._trace_attr, [self._trace_point(i)])
-                self._renderers[i] = r
             self._sync_renderer(r, i)
             frames.append(r.render())
         return tuple(frames)
+
+    def _renderer(self, i: int) -> Any:
+        """The single env that draws sub-env ``i``'s frames (built on first use; its trace
+        begins at the next reset of ``i``)."""
+        r = self._renderers.get(i)
+        if r is None:
+            r = self._renderers[i] = self.single_env_class(**self.env_kwargs(i),
+                                                           render_mode="rgb_array")
+        return r
 
     def close_extras(self, **kwargs: Any) -> None:
         for r in self._renderers.values():

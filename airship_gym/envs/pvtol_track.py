@@ -22,6 +22,8 @@ from airship_gym.jit import python_function
 from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.pvtol.references import REFERENCES, make_reference
+from airship_gym.render import RENDER_MODES, Renderer, render_env, render_metadata
+from airship_gym.render.pvtol import PVTOLScene
 from airship_gym.tasks import pvtol as task
 from airship_gym.validation import (
     EPISODE_OVER,
@@ -260,7 +262,17 @@ class PVTOLTrackEnv(gym.Env):
     | ``gust_time_constant``   | float > 0    | 1.0         | gust correlation time [s]           |
     | ``max_position_error``   | float > 0    | 5.0         | loss limit on ``||e||``             |
     | ``max_abs_phi``          | (0, pi]      | pi/2        | loss limit on ``|phi|`` [rad]       |
-    | ``render_mode``          | str or None  | None        | "rgb_array" or "human"              |
+    | ``render_mode``          | str or None  | None        | "rgb_array" or "human" (2)          |
+    | ``render_every``         | int >= 1     | None        | a video frame every k steps (2)     |
+
+    (2) ``render_mode="rgb_array"``: ``render()`` returns a 480 x 480 frame drawn in ~1 ms
+    (:mod:`airship_gym.render.pvtol`); ``"human"``: a pygame window (the ``render`` extra),
+    refused at construction where no display exists. A video keeps every ``render_every``-th
+    step and plays in real time: ``metadata["render_fps"]`` is ``1 / (render_every *
+    control_period)``, at most 50 (``render_every=None``: the smallest within it with
+    whole-centisecond frame delays, :mod:`airship_gym.render.timing`: 2 at the 100 Hz
+    default; ``metadata["render_every"]``, ``metadata["render_speedup"]`` = 1).
+    ``airship_gym.render.figure_frame(env)`` draws the same state as a matplotlib figure.
 
     (1) Actuator randomization for training: each reset draws, per input, s ~ log-uniform
     (low, high) and shrinks that input's bounds toward the hover trim, ``bounds = trim +
@@ -319,7 +331,8 @@ class PVTOLTrackEnv(gym.Env):
       (randomized plants and actuators for training) added. Initial version before that.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 50,
+                                          "render_every": 2, "render_speedup": 1}
 
     def __init__(
         self,
@@ -352,6 +365,7 @@ class PVTOLTrackEnv(gym.Env):
         max_position_error: float = 5.0,
         max_abs_phi: float = math.pi / 2,
         render_mode: str | None = None,
+        render_every: int | None = None,
     ) -> None:
         self.epsilon = check_range("epsilon", epsilon, 0.0, 10.0, open_low=True)
         self.epsilon_range = None if epsilon_range is None else (
@@ -443,9 +457,11 @@ class PVTOLTrackEnv(gym.Env):
             self.initial_state_noise = noise
         self._check_start("initial_state", self.initial_state, self.initial_state_noise)
 
-        if render_mode is not None:
-            check_choice("render_mode", render_mode, self.metadata["render_modes"])
-        self.render_mode = render_mode
+        self.render_mode = check_choice("render_mode", render_mode, (None, *RENDER_MODES))
+        self.metadata = render_metadata(type(self).metadata, self.control_period,
+                                        type(self).metadata["render_speedup"], render_every)
+        self._renderer = None if render_mode is None else Renderer(
+            PVTOLScene, render_mode, self.metadata, "airship_gym PVTOLTrack")
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         segments = [(self.reference.radius, self.reference.omega)]
@@ -473,8 +489,6 @@ class PVTOLTrackEnv(gym.Env):
         self._last_obs: np.ndarray | None = None
         self._episode_over = False
         self._trace: list[tuple[float, float]] = []
-        self._figure: Any = None
-        self._artists: dict[str, Any] = {}
 
     # ----------------------------------------------------------------- validation
     @staticmethod
@@ -677,80 +691,11 @@ class PVTOLTrackEnv(gym.Env):
         )
 
     # ---------------------------------------------------------------- rendering
-    def _draw(self, fig: Any) -> None:
-        """Create (first call) or update the artists on ``fig``."""
-        y, _, z, _, phi, _ = self.state
-        if not self._artists:
-            ax = fig.add_subplot(1, 1, 1)
-            ref = self.reference
-            th = np.linspace(0.0, 2.0 * np.pi, 200)
-            radii = [ref.radius] + ([ref.radius2] if self.reference_name == "maneuver" else [])
-            for i, rad in enumerate(radii):
-                ax.plot(rad * np.cos(th), rad * np.sin(th), "--", color="0.6" if i else "0.4",
-                        lw=1, label="reference" if i == 0 else None)
-            lim = max(max(radii), abs(self.initial_state[0]), abs(self.initial_state[2])) + 0.8
-            ax.set_xlim(-lim, lim)
-            ax.set_ylim(-lim, lim)
-            ax.set_aspect("equal")
-            ax.set_xlabel("y")
-            ax.set_ylabel("z")
-            (trace,) = ax.plot([], [], "-", color="tab:blue", lw=1.2, label="trace")
-            (target,) = ax.plot([], [], "o", color="tab:red", ms=4, label="y_d, z_d")
-            (wing,) = ax.plot([], [], "-", color="k", lw=3, solid_capstyle="round")
-            thrust = ax.annotate("", xy=(0, 0), xytext=(0, 0),
-                                 arrowprops={"arrowstyle": "->", "color": "tab:orange", "lw": 2})
-            title = ax.set_title("")
-            ax.legend(loc="upper right", fontsize=7)
-            self._artists = {"trace": trace, "target": target, "wing": wing,
-                             "thrust": thrust, "title": title, "scale": 0.12 * lim}
-        art = self._artists
-        s = art["scale"]
-        # body axes: wing along (cos phi, sin phi), thrust along (-sin phi, cos phi) (eq 5)
-        cy, sy = math.cos(phi), math.sin(phi)
-        art["wing"].set_data([y - 1.5 * s * cy, y + 1.5 * s * cy],
-                             [z - 1.5 * s * sy, z + 1.5 * s * sy])
-        art["thrust"].xy = (y - 2.0 * s * sy, z + 2.0 * s * cy)
-        art["thrust"].set_position((y, z))
-        if self._trace:
-            ty, tz = zip(*self._trace, strict=True)
-            art["trace"].set_data(ty, tz)
-        r = self.reference.sample(self.time)
-        art["target"].set_data([r.y[0]], [r.z[0]])
-        art["title"].set_text(f"t = {self.time:6.2f} s   phi = {phi:+.3f} rad")
-
     def render(self) -> np.ndarray | None:
-        """``rgb_array``: an (H, W, 3) uint8 frame; ``human``: update a pyplot window."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
-            return None
-        if self.render_mode == "rgb_array":
-            from airship_gym.rendering import agg_figure, figure_to_rgb_array
-
-            if self._figure is None:
-                self._figure = agg_figure()
-            self._draw(self._figure)
-            return figure_to_rgb_array(self._figure)
-        import matplotlib.pyplot as plt
-
-        if self._figure is None:
-            plt.ion()
-            self._figure = plt.figure(figsize=(5, 5))
-        self._draw(self._figure)
-        self._figure.canvas.draw_idle()
-        plt.pause(1.0 / self.metadata["render_fps"])
-        return None
+        """``rgb_array``: an (H, W, 3) uint8 frame; ``human``: update the window (every
+        ``render_every``-th step)."""
+        return render_env(self, self._renderer, self._step_count, bool(self._trace))
 
     def close(self) -> None:
-        if self._figure is not None:
-            if self.render_mode == "human":
-                import matplotlib.pyplot as plt
-
-                plt.close(self._figure)
-            self._figure = None
-            self._artists = {}
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_figure"] = None  # figures are rebuilt on the next render()
-        state["_artists"] = {}
-        return state
+        if self._renderer is not None:
+            self._renderer.close()
