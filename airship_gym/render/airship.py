@@ -80,12 +80,12 @@ class _AirshipScene:
     """Shared parts: the canvases, the flown-path layer, the attitude view."""
 
     size = SIZE
-    attitude_width = 200
     arrows = False
 
     def __init__(self, env: Any, width: int = SIZE[0], height: int = SIZE[1],
                  title: str | None = None) -> None:
         self.width, self.height, self.title = width, height, title
+        self.attitude_width = max(60, round(0.28 * width))  # 200 of the default 720
         self.base = Canvas(width, height)
         self.layer = Canvas(width, height)
         self.canvas = Canvas(width, height)

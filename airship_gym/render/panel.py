@@ -34,7 +34,8 @@ class Panel:
                  y_range: Sequence[float], margin: int = 12) -> None:
         self.rect = tuple(int(v) for v in rect)  # (left, top, right, bottom) [px]
         left, top, right, bottom = self.rect
-        w, h = right - left - 2 * margin, bottom - top - 2 * margin
+        w = max(right - left - 2 * margin, 1)
+        h = max(bottom - top - 2 * margin, 1)
         (x0, x1), (y0, y1) = x_range, y_range
         span_x, span_y = max(x1 - x0, 1e-9), max(y1 - y0, 1e-9)
         self.scale = min(w / span_x, h / span_y)  # pixels per world unit
