@@ -62,8 +62,11 @@ def test_rendering_leaves_the_rollout_bitwise_alone(env_id: str) -> None:
             if render:
                 frame = env.render()
                 assert frame.dtype == np.uint8 and frame.ndim == 3
-            out.append(obs.tobytes() + np.float64(reward).tobytes()
-                       + np.asarray(info["state"], dtype=np.float64).tobytes())
+            out.append(
+                obs.tobytes()
+                + np.float64(reward).tobytes()
+                + np.asarray(info["state"], dtype=np.float64).tobytes()
+            )
             if terminated or truncated:
                 obs, _ = env.reset()
                 out.append(obs.tobytes())
@@ -74,9 +77,13 @@ def test_rendering_leaves_the_rollout_bitwise_alone(env_id: str) -> None:
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_record_video_plays_the_episode_at_render_fps_and_the_declared_speedup(
-        env_id: str, tmp_path) -> None:
-    env = RecordVideo(gym.make(env_id, render_mode="rgb_array", **SHORT[env_id]),
-                      str(tmp_path / "videos"), episode_trigger=lambda e: True)
+    env_id: str, tmp_path
+) -> None:
+    env = RecordVideo(
+        gym.make(env_id, render_mode="rgb_array", **SHORT[env_id]),
+        str(tmp_path / "videos"),
+        episode_trigger=lambda e: True,
+    )
     meta = env.metadata
     env.reset(seed=0)
     steps = 0
@@ -94,14 +101,21 @@ def test_record_video_plays_the_episode_at_render_fps_and_the_declared_speedup(
     assert meta["render_fps"] <= 50
     assert info["frames"] == steps // meta["render_every"] + 1  # the reset state and every k-th
     # the episode's simulated time at the declared speed-up (plus the reset frame)
-    assert info["duration"] == pytest.approx(simulated / meta["render_speedup"]
-                                             + 1 / meta["render_fps"], abs=1e-6)
+    assert info["duration"] == pytest.approx(
+        simulated / meta["render_speedup"] + 1 / meta["render_fps"], abs=1e-6
+    )
 
 
 def test_gymnasiums_record_video_keeps_every_step(tmp_path) -> None:
     env = gym.wrappers.RecordVideo(
-        gym.make("airship_gym/AirshipGlide-v0", render_mode="rgb_array", render_every=1,
-                 **SHORT["airship_gym/AirshipGlide-v0"]), str(tmp_path / "videos"))
+        gym.make(
+            "airship_gym/AirshipGlide-v0",
+            render_mode="rgb_array",
+            render_every=1,
+            **SHORT["airship_gym/AirshipGlide-v0"],
+        ),
+        str(tmp_path / "videos"),
+    )
     assert env.metadata["render_fps"] == 40 and env.metadata["render_speedup"] == 10
     env.reset(seed=0)
     for _ in range(40):
@@ -137,14 +151,20 @@ def test_human_mode_shows_the_frames_in_a_window(env_id: str) -> None:
 
 
 def test_human_mode_without_a_display_is_refused_naming_it() -> None:
-    environ = {k: v for k, v in os.environ.items()
-               if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")}
-    code = ("import gymnasium as gym, airship_gym\n"
-            "from airship_gym.render.window import NoDisplayError\n"
-            "try:\n    gym.make('airship_gym/AirshipGlide-v0', render_mode='human')\n"
-            "except NoDisplayError as e:\n    print(e)\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          env=environ, timeout=300)
+    environ = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")
+    }
+    code = (
+        "import gymnasium as gym, airship_gym\n"
+        "from airship_gym.render.window import NoDisplayError\n"
+        "try:\n    gym.make('airship_gym/AirshipGlide-v0', render_mode='human')\n"
+        "except NoDisplayError as e:\n    print(e)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=environ, timeout=300
+    )
     assert done.returncode == 0, done.stderr
     assert "needs a display" in done.stdout and "DISPLAY" in done.stdout
     assert "SDL_VIDEODRIVER=dummy" in done.stdout
@@ -171,9 +191,13 @@ def test_frames_pickle_mid_episode_and_resize(env_id: str) -> None:
 
 
 def test_vector_env_frames_have_the_single_envs_timing() -> None:
-    vec = gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=2,
-                       vectorization_mode="vector_entry_point", render_mode="rgb_array",
-                       episode_duration=1.0)
+    vec = gym.make_vec(
+        "airship_gym/PVTOLTrack-v0",
+        num_envs=2,
+        vectorization_mode="vector_entry_point",
+        render_mode="rgb_array",
+        episode_duration=1.0,
+    )
     single = gym.make("airship_gym/PVTOLTrack-v0", render_mode="rgb_array")
     for key in ("render_fps", "render_every", "render_speedup"):
         assert vec.metadata[key] == single.metadata[key]
@@ -192,7 +216,7 @@ def test_video_writer_grid_mp4_and_gif(tmp_path) -> None:
         with VideoWriter(tmp_path / f"v.{suffix}", fps=25) as writer:
             for i in range(10):
                 moving = frame.copy()
-                moving[:8, 8 * i:8 * i + 8] = (200, 30, 30)
+                moving[:8, 8 * i : 8 * i + 8] = (200, 30, 30)
                 writer.append(moving)
         info = video_info(tmp_path / f"v.{suffix}")
         assert info["frames"] == 10 and info["fps"] == pytest.approx(25)

@@ -27,8 +27,15 @@ from airship_gym.render.timing import (
     render_metadata,
 )
 
-__all__ = ["MAX_RENDER_FPS", "RENDER_MODES", "Renderer", "figure_frame", "frame_timing",
-           "render_metadata", "set_frame_size"]
+__all__ = [
+    "MAX_RENDER_FPS",
+    "RENDER_MODES",
+    "Renderer",
+    "figure_frame",
+    "frame_timing",
+    "render_metadata",
+    "set_frame_size",
+]
 
 
 class Renderer:
@@ -36,8 +43,9 @@ class Renderer:
     (again after :func:`set_frame_size`), shown in a window for ``render_mode="human"``
     (checked at construction: a missing pygame or display raises here)."""
 
-    def __init__(self, scene_class: type, render_mode: str, metadata: dict[str, Any],
-                 title: str) -> None:
+    def __init__(
+        self, scene_class: type, render_mode: str, metadata: dict[str, Any], title: str
+    ) -> None:
         self.scene_class, self.render_mode = scene_class, render_mode
         self.every = int(metadata.get("render_every", 1))
         self.size: tuple[int, int] = tuple(scene_class.size)  # type: ignore[assignment]
@@ -77,8 +85,7 @@ class Renderer:
         return state
 
 
-def render_env(env: Any, renderer: Renderer | None, step: int, started: bool
-               ) -> np.ndarray | None:
+def render_env(env: Any, renderer: Renderer | None, step: int, started: bool) -> np.ndarray | None:
     """The body of an env's ``render()``: warn without a render mode (Gymnasium's rule)."""
     if renderer is None:
         gym.logger.warn("render() called without a render_mode; pass render_mode=...")

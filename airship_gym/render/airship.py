@@ -37,9 +37,16 @@ def hull_length(volume: float) -> float:
     return 2.0 * FINENESS * semi_b
 
 
-def draw_hull(canvas: Canvas, center: tuple[float, float], length_px: float, angle: float,
-              color: tuple[int, int, int] = ui.HULL, ballast: tuple[float, float] | None = None,
-              px_per_m: float = 0.0, fill: float | None = None) -> None:
+def draw_hull(
+    canvas: Canvas,
+    center: tuple[float, float],
+    length_px: float,
+    angle: float,
+    color: tuple[int, int, int] = ui.HULL,
+    ballast: tuple[float, float] | None = None,
+    px_per_m: float = 0.0,
+    fill: float | None = None,
+) -> None:
     """The hull ``length_px`` long at screen angle ``angle`` (counter-clockwise, radians)
     centered at ``center``; optionally the ballast at body ``(x forward, z down)`` [m] and
     the balloonet filled to ``fill`` in [0, 1]."""
@@ -67,8 +74,7 @@ def draw_hull(canvas: Canvas, center: tuple[float, float], length_px: float, ang
 def _bounds(xs: np.ndarray, ys: np.ndarray, pad: float) -> tuple[tuple[float, float], ...]:
     span = max(float(np.ptp(xs)), float(np.ptp(ys)), 1.0)
     m = pad * span
-    return ((float(xs.min()) - m, float(xs.max()) + m), (float(ys.min()) - m,
-                                                         float(ys.max()) + m))
+    return ((float(xs.min()) - m, float(xs.max()) + m), (float(ys.min()) - m, float(ys.max()) + m))
 
 
 def _fill(mass: float, mass_range: tuple[float, float]) -> float:
@@ -82,8 +88,9 @@ class _AirshipScene:
     size = SIZE
     arrows = False
 
-    def __init__(self, env: Any, width: int = SIZE[0], height: int = SIZE[1],
-                 title: str | None = None) -> None:
+    def __init__(
+        self, env: Any, width: int = SIZE[0], height: int = SIZE[1], title: str | None = None
+    ) -> None:
         self.width, self.height, self.title = width, height, title
         self.attitude_width = max(60, round(0.28 * width))  # 200 of the default 720
         self.base = Canvas(width, height)
@@ -122,20 +129,40 @@ class _AirshipScene:
             self.trace.draw_pixels(px, clip)
             self._last[key] = px[-1:].copy()
 
-    def _attitude_view(self, c: Canvas, theta: float, ballast: tuple[float, float],
-                       fill: float, mass: float, target: float | None = None) -> None:
+    def _attitude_view(
+        self,
+        c: Canvas,
+        theta: float,
+        ballast: tuple[float, float],
+        fill: float,
+        mass: float,
+        target: float | None = None,
+    ) -> None:
         left, top, right, bottom = self.attitude
         cx, cy = (left + right) / 2, top + 0.42 * (bottom - top)
         if math.isfinite(theta):
-            draw_hull(c, (cx, cy), self.attitude_px, theta, ballast=ballast,
-                      px_per_m=self.px_per_m, fill=fill)
+            draw_hull(
+                c,
+                (cx, cy),
+                self.attitude_px,
+                theta,
+                ballast=ballast,
+                px_per_m=self.px_per_m,
+                fill=fill,
+            )
             if target is not None:
                 arrow = 0.45 * self.attitude_px
-                c.arrow((cx, cy), (cx + arrow * math.cos(target), cy - arrow * math.sin(target)),
-                        ui.GREEN, 2.0, 8.0)
+                c.arrow(
+                    (cx, cy),
+                    (cx + arrow * math.cos(target), cy - arrow * math.sin(target)),
+                    ui.GREEN,
+                    2.0,
+                    8.0,
+                )
         y = bottom - 50
-        c.text(left + 10, y, f"theta  {math.degrees(theta):+6.1f} deg", ui.BLACK,
-               background=ui.WHITE)
+        c.text(
+            left + 10, y, f"theta  {math.degrees(theta):+6.1f} deg", ui.BLACK, background=ui.WHITE
+        )
         c.text(left + 10, y + 15, f"ballast {ballast[0]:+5.2f} m", ui.RED, background=ui.WHITE)
         c.text(left + 10, y + 30, f"balloonet {mass:5.1f} kg", ui.BLUE, background=ui.WHITE)
         if self.arrows:
@@ -171,8 +198,12 @@ class GlideScene(_AirshipScene):
         base = self.base
         base.dashed(self.view.px(v[:, 0], -v[:, 1]), ui.BLACK, 1.2)
         ui.scale_bar(base, self.view, "m")
-        ui.legend(base, 10, ui.HEADER + 6, [("dashed", "desired path", ui.BLACK),
-                                           ("line", "flown", ui.BLUE)])
+        ui.legend(
+            base,
+            10,
+            ui.HEADER + 6,
+            [("dashed", "desired path", ui.BLACK), ("line", "flown", ui.BLUE)],
+        )
         self._static_attitude()
         ui.header(base, self.title or f"Airship glide ({self.n_segments} segments)")
         self.trace.clear()
@@ -192,8 +223,7 @@ class GlideScene(_AirshipScene):
         target = math.radians(env.schedule.segments[seg].glide_angle_deg)
         if math.isfinite(b1 + b3 + theta) and self.view.contains(self.view.point(b1, -b3)):
             draw_hull(c, self.view.point(b1, -b3), 30.0, theta)
-        self._attitude_view(c, theta, (r1, r3), _fill(m_q, env.balloonet_mass_range), m_q,
-                            target)
+        self._attitude_view(c, theta, (r1, r3), _fill(m_q, env.balloonet_mass_range), m_q, target)
         left, top, right, bottom = self.attitude
         cx, cy = (left + right) / 2, top + 0.42 * (bottom - top)
         arrow = 0.45 * self.attitude_px
@@ -202,11 +232,19 @@ class GlideScene(_AirshipScene):
             (x0, z0), (x1, z1) = flown[-2], flown[-1]
             if math.hypot(x1 - x0, z1 - z0) > 1e-9:
                 xi = math.atan2(-(z1 - z0), x1 - x0)
-                c.arrow((cx, cy), (cx + arrow * math.cos(xi), cy - arrow * math.sin(xi)),
-                        ui.BLUE, 1.5, 7.0)
+                c.arrow(
+                    (cx, cy),
+                    (cx + arrow * math.cos(xi), cy - arrow * math.sin(xi)),
+                    ui.BLUE,
+                    1.5,
+                    7.0,
+                )
         dev = env.schedule.path_deviation(b1, b3) if math.isfinite(b1 + b3) else math.nan
-        ui.status(c, f"t {t:6.1f} s   segment {seg + 1}/{self.n_segments} (xi "
-                     f"{math.degrees(target):+.0f} deg)   path error {dev:+7.2f} m")
+        ui.status(
+            c,
+            f"t {t:6.1f} s   segment {seg + 1}/{self.n_segments} (xi "
+            f"{math.degrees(target):+.0f} deg)   path error {dev:+7.2f} m",
+        )
         return frame
 
 
@@ -219,11 +257,15 @@ class SixdofScene(_AirshipScene):
         self._legs_start, self._legs_end = v[:-1].tolist(), v[1:].tolist()
         self.n_segments = len(env.schedule.segments)
         split = (self.width - self.attitude_width) // 2
-        self.top = ui.Panel((0, ui.HEADER, split, self.height),
-                            *_bounds(v[:, 1], v[:, 0], 0.08), margin=10)
+        self.top = ui.Panel(
+            (0, ui.HEADER, split, self.height), *_bounds(v[:, 1], v[:, 0], 0.08), margin=10
+        )
         along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(v[:, :2], axis=0).T))])
-        self.side = ui.Panel((split, ui.HEADER, self.width - self.attitude_width, self.height),
-                             *_bounds(along, -v[:, 2], 0.08), margin=10)
+        self.side = ui.Panel(
+            (split, ui.HEADER, self.width - self.attitude_width, self.height),
+            *_bounds(along, -v[:, 2], 0.08),
+            margin=10,
+        )
         base = self.base
         base.dashed(self.top.px(v[:, 1], v[:, 0]), ui.BLACK, 1.2)
         base.dashed(self.side.px(along, -v[:, 2]), ui.BLACK, 1.2)
@@ -232,8 +274,12 @@ class SixdofScene(_AirshipScene):
         base.text(split + 10, ui.HEADER + 4, "profile", ui.GREY)
         ui.scale_bar(base, self.top, "m")
         ui.scale_bar(base, self.side, "m")
-        ui.legend(base, 10, self.height - 36, [("dashed", "desired", ui.BLACK),
-                                              ("line", "flown", ui.BLUE)])
+        ui.legend(
+            base,
+            10,
+            self.height - 36,
+            [("dashed", "desired", ui.BLACK), ("line", "flown", ui.BLUE)],
+        )
         self._static_attitude()
         ui.header(base, self.title or f"Airship 6-DOF ({self.n_segments} segments)")
         self.trace.clear()
@@ -270,16 +316,21 @@ class SixdofScene(_AirshipScene):
         b = (float(s[9]), float(s[10]), float(s[11]))
         r1, r3, m_q = float(s[18]), float(s[20]), float(s[24])
         if all(math.isfinite(x) for x in (*b, psi, theta)):
-            for view, point, angle in ((self.top, (b[1], b[0]), math.pi / 2 - psi),
-                                       (self.side, (self._along, -b[2]), theta)):
+            for view, point, angle in (
+                (self.top, (b[1], b[0]), math.pi / 2 - psi),
+                (self.side, (self._along, -b[2]), theta),
+            ):
                 if view.contains(view.point(*point)):
                     draw_hull(c, view.point(*point), 24.0, angle)
         self._attitude_view(c, theta, (r1, r3), _fill(m_q, env.balloonet_mass_range), m_q)
         t = float(env.time)
         seg = env.schedule.segment_index(t)
-        ui.status(c, f"t {t:6.1f} s   segment {seg + 1}/{self.n_segments}   path error "
-                     f"{self._distance(b):6.2f} m   heading {math.degrees(psi):+6.1f}   roll "
-                     f"{math.degrees(phi):+5.1f} deg")
+        ui.status(
+            c,
+            f"t {t:6.1f} s   segment {seg + 1}/{self.n_segments}   path error "
+            f"{self._distance(b):6.2f} m   heading {math.degrees(psi):+6.1f}   roll "
+            f"{math.degrees(phi):+5.1f} deg",
+        )
         return frame
 
     def _distance(self, b: tuple[float, float, float]) -> float:

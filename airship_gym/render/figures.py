@@ -33,8 +33,11 @@ def figure_to_rgb_array(fig: Any) -> np.ndarray:
 
 def figure_frame(env: Any) -> np.ndarray:
     """The figure frame of ``env`` (an unwrapped airship_gym env, after ``reset``)."""
-    drawers = {"PVTOLTrackEnv": (_pvtol, (480, 480)), "AirshipGlideEnv": (_glide, (720, 360)),
-               "Airship6DOFEnv": (_sixdof, (720, 360))}
+    drawers = {
+        "PVTOLTrackEnv": (_pvtol, (480, 480)),
+        "AirshipGlideEnv": (_glide, (720, 360)),
+        "Airship6DOFEnv": (_sixdof, (720, 360)),
+    }
     name = type(env).__name__
     if name not in drawers:
         raise ValueError(f"figure_frame: no figure for {name}; known: {sorted(drawers)}")
@@ -56,8 +59,14 @@ def _pvtol(env: Any, entry: dict[str, Any]) -> None:
         th = np.linspace(0.0, 2.0 * np.pi, 200)
         radii = [ref.radius] + ([ref.radius2] if env.reference_name == "maneuver" else [])
         for i, rad in enumerate(radii):
-            ax.plot(rad * np.cos(th), rad * np.sin(th), "--", color="0.6" if i else "0.4",
-                    lw=1, label="reference" if i == 0 else None)
+            ax.plot(
+                rad * np.cos(th),
+                rad * np.sin(th),
+                "--",
+                color="0.6" if i else "0.4",
+                lw=1,
+                label="reference" if i == 0 else None,
+            )
         lim = max(max(radii), abs(env.initial_state[0]), abs(env.initial_state[2])) + 0.8
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
@@ -67,12 +76,24 @@ def _pvtol(env: Any, entry: dict[str, Any]) -> None:
         (trace,) = ax.plot([], [], "-", color="tab:blue", lw=1.2, label="trace")
         (target,) = ax.plot([], [], "o", color="tab:red", ms=4, label="y_d, z_d")
         (wing,) = ax.plot([], [], "-", color="k", lw=3, solid_capstyle="round")
-        thrust = ax.annotate("", xy=(0, 0), xytext=(0, 0),
-                             arrowprops={"arrowstyle": "->", "color": "tab:orange", "lw": 2})
+        thrust = ax.annotate(
+            "",
+            xy=(0, 0),
+            xytext=(0, 0),
+            arrowprops={"arrowstyle": "->", "color": "tab:orange", "lw": 2},
+        )
         title = ax.set_title("")
         ax.legend(loc="upper right", fontsize=7)
-        art.update({"trace": trace, "target": target, "wing": wing, "thrust": thrust,
-                    "title": title, "scale": 0.12 * lim})
+        art.update(
+            {
+                "trace": trace,
+                "target": target,
+                "wing": wing,
+                "thrust": thrust,
+                "title": title,
+                "scale": 0.12 * lim,
+            }
+        )
     s = art["scale"]
     # body axes: wing along (cos phi, sin phi), thrust along (-sin phi, cos phi) (eq 5)
     cy, sy = math.cos(phi), math.sin(phi)
@@ -110,8 +131,11 @@ def _glide(env: Any, entry: dict[str, Any]) -> None:
     state = env.state
     theta, r1, r3 = float(state[0]), float(state[4]), float(state[5])
     semi_b = (3.0 * env.params.volume / (16.0 * math.pi)) ** (1.0 / 3.0)
-    ax_hull.add_patch(Ellipse((0.0, 0.0), 8.0 * semi_b, 2.0 * semi_b,
-                              angle=math.degrees(theta), fc="0.85", ec="k"))
+    ax_hull.add_patch(
+        Ellipse(
+            (0.0, 0.0), 8.0 * semi_b, 2.0 * semi_b, angle=math.degrees(theta), fc="0.85", ec="k"
+        )
+    )
     c, s = math.cos(theta), math.sin(theta)
     # ballast in the inertial frame: R r_y (eq 6), shown with altitude up
     ax_hull.plot([r1 * c + r3 * s], [-(-r1 * s + r3 * c)], "rs", ms=6, label="ballast")
@@ -154,5 +178,7 @@ def _sixdof(env: Any, entry: dict[str, Any]) -> None:
     phi = math.atan2(float(state[7]), float(state[8]))
     ax_side.set_title(
         f"profile, seg {env.schedule.segment_index(env.time)}: phi {math.degrees(phi):.1f}, "
-        f"theta {math.degrees(theta):.1f}, psi {math.degrees(psi):.1f} deg", fontsize=9)
+        f"theta {math.degrees(theta):.1f}, psi {math.degrees(psi):.1f} deg",
+        fontsize=9,
+    )
     fig.tight_layout()

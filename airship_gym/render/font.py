@@ -57,7 +57,7 @@ def glyph(char: str, size: int = DEFAULT_SIZE) -> np.ndarray:
     ya, yb = max(top, 0), min(top + h, height)
     xa, xb = max(left, 0), min(left + w, width)
     if ya < yb and xa < xb:
-        cell[ya:yb, xa:xb] = image[ya - top:yb - top, xa - left:xb - left]
+        cell[ya:yb, xa:xb] = image[ya - top : yb - top, xa - left : xb - left]
     return cell
 
 

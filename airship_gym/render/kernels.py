@@ -124,8 +124,27 @@ def trace(layer, base, cov, pts, radius, scale, r, g, b, left, top, right, botto
 
 
 @jit
-def ellipse(pix, cx, cy, semi_x, semi_y, angle, fill, fr, fg, fb, ring, ow, orr, og, ob,
-            left, top, right, bottom):
+def ellipse(
+    pix,
+    cx,
+    cy,
+    semi_x,
+    semi_y,
+    angle,
+    fill,
+    fr,
+    fg,
+    fb,
+    ring,
+    ow,
+    orr,
+    og,
+    ob,
+    left,
+    top,
+    right,
+    bottom,
+):
     """A filled (``fill``) and/or outlined (``ring``, width ``ow``) ellipse with semi-axes
     ``semi_x`` along the screen direction ``angle`` (counter-clockwise) and ``semi_y``."""
     h, w = pix.shape[0], pix.shape[1]
@@ -231,6 +250,9 @@ def text(pix, x0, y0, atlas, codes, table, blend, r, g, b):
                 level = atlas[cell, j, i]
                 if not blend:
                     pix[y, x, 0], pix[y, x, 1], pix[y, x, 2] = (
-                        table[level, 0], table[level, 1], table[level, 2])
+                        table[level, 0],
+                        table[level, 1],
+                        table[level, 2],
+                    )
                 elif level > 0:
                     _put(pix, y, x, level / 255.0, r, g, b)

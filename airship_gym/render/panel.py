@@ -30,8 +30,13 @@ class Panel:
     """A rectangle of the canvas showing the world box ``(x0, x1) x (y0, y1)`` at one scale
     on both axes (centered; world y up), with ``margin`` pixels kept free inside it."""
 
-    def __init__(self, rect: Sequence[int], x_range: Sequence[float],
-                 y_range: Sequence[float], margin: int = 12) -> None:
+    def __init__(
+        self,
+        rect: Sequence[int],
+        x_range: Sequence[float],
+        y_range: Sequence[float],
+        margin: int = 12,
+    ) -> None:
         self.rect = tuple(int(v) for v in rect)  # (left, top, right, bottom) [px]
         left, top, right, bottom = self.rect
         w = max(right - left - 2 * margin, 1)
@@ -124,7 +129,7 @@ class Follower:
         restart = points is not self._source or len(points) < self._seen
         if restart:
             self._source, self._seen = points, 0
-        new = points[self._seen:]
+        new = points[self._seen :]
         self._seen = len(points)
         return restart, new
 
@@ -150,6 +155,16 @@ class Trace:
         rectangle ``clip`` ``(left, top, right, bottom)`` (it ends at a non-finite point)."""
         pts = np.ascontiguousarray(px, dtype=np.float64).reshape(-1, 2)
         left, top, right, bottom = (int(v) for v in clip)
-        kernels.trace(self.layer.pixels, self.base.pixels, self.coverage,
-                      pts, max(self.width, 1.0) / 2.0,
-                      min(self.width, 1.0), *self.color, left, top, right, bottom)
+        kernels.trace(
+            self.layer.pixels,
+            self.base.pixels,
+            self.coverage,
+            pts,
+            max(self.width, 1.0) / 2.0,
+            min(self.width, 1.0),
+            *self.color,
+            left,
+            top,
+            right,
+            bottom,
+        )

@@ -28,8 +28,9 @@ class PVTOLScene:
 
     size = SIZE
 
-    def __init__(self, env: Any, width: int = SIZE[0], height: int = SIZE[1],
-                 title: str | None = None) -> None:
+    def __init__(
+        self, env: Any, width: int = SIZE[0], height: int = SIZE[1], title: str | None = None
+    ) -> None:
         self.width, self.height = width, height
         self.title = title
         self._reference = None
@@ -47,8 +48,9 @@ class PVTOLScene:
         radii = [ref.radius] + ([ref.radius2] if env.reference_name == "maneuver" else [])
         y0, z0 = env.initial_state[0], env.initial_state[2]
         lim = max(max(radii), abs(y0), abs(z0)) + 0.8
-        self.view = ui.Panel((0, ui.HEADER, self.width, self.height), (-lim, lim), (-lim, lim),
-                             margin=4)
+        self.view = ui.Panel(
+            (0, ui.HEADER, self.width, self.height), (-lim, lim), (-lim, lim), margin=4
+        )
         self.clip = self.view.rect
         self.size_unit = 0.12 * lim  # the aircraft's drawing scale [world units]
         base = self.base
@@ -58,12 +60,20 @@ class PVTOLScene:
         base.polyline(self.view.px(np.array([0.0, 0.0]), np.array([-lim, lim])), ui.LIGHT, 1.0)
         th = np.linspace(0.0, 2.0 * np.pi, 361)
         for i, r in enumerate(radii):
-            base.dashed(self.view.px(r * np.cos(th), r * np.sin(th)),
-                        (170, 170, 170) if i else ui.GREY, 1.2)
+            base.dashed(
+                self.view.px(r * np.cos(th), r * np.sin(th)), (170, 170, 170) if i else ui.GREY, 1.2
+            )
         ui.scale_bar(base, self.view, "")
-        ui.legend(base, 10, self.height - 52, [("dashed", "reference", ui.GREY),
-                                              ("line", "flown", ui.BLUE),
-                                              ("dot", "reference now", ui.RED)])
+        ui.legend(
+            base,
+            10,
+            self.height - 52,
+            [
+                ("dashed", "reference", ui.GREY),
+                ("line", "flown", ui.BLUE),
+                ("dot", "reference now", ui.RED),
+            ],
+        )
         title = self.title or f"PVTOL tracking ({env.reference_name})"
         ui.header(base, title)
         self.trace.clear()
@@ -95,13 +105,21 @@ class PVTOLScene:
         if math.isfinite(y + z + phi) and self.view.contains(self.view.point(y, z)):
             s = self.size_unit
             cp, sp = math.cos(phi), math.sin(phi)
-            wing = self.view.px(np.array([y - 1.5 * s * cp, y + 1.5 * s * cp]),
-                                np.array([z - 1.5 * s * sp, z + 1.5 * s * sp]))
-            c.arrow(self.view.point(y, z), self.view.point(y - 2.0 * s * sp, z + 2.0 * s * cp),
-                    ui.ORANGE, 2.0, 8.0)
+            wing = self.view.px(
+                np.array([y - 1.5 * s * cp, y + 1.5 * s * cp]),
+                np.array([z - 1.5 * s * sp, z + 1.5 * s * sp]),
+            )
+            c.arrow(
+                self.view.point(y, z),
+                self.view.point(y - 2.0 * s * sp, z + 2.0 * s * cp),
+                ui.ORANGE,
+                2.0,
+                8.0,
+            )
             c.polyline(wing, ui.BLACK, 4.0)
             c.disc(self.view.point(y, z), 2.5, ui.BLACK)
         err = math.hypot(y - yd, z - zd)
-        ui.status(c, f"t {t:7.2f} s   |e| {err:8.2e}   phi {phi:+6.3f} rad   "
-                     f"eps {float(env.epsilon):.2f}")
+        ui.status(
+            c, f"t {t:7.2f} s   |e| {err:8.2e}   phi {phi:+6.3f} rad   eps {float(env.epsilon):.2f}"
+        )
         return frame

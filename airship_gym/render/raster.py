@@ -47,23 +47,44 @@ class Canvas:
         return self
 
     # ------------------------------------------------------------------ strokes
-    def polyline(self, points: np.ndarray, color: Color, width: float = 1.0,
-                 clip: Sequence[int] | None = None) -> None:
+    def polyline(
+        self,
+        points: np.ndarray,
+        color: Color,
+        width: float = 1.0,
+        clip: Sequence[int] | None = None,
+    ) -> None:
         """A stroke of ``width`` pixels through ``points`` ``(N, 2)`` (round joints and caps;
         the polyline ends at its first non-finite point)."""
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         left, top, right, bottom = self.clip if clip is None else clip
-        kernels.stroke(self.pixels, self._coverage, pts,
-                       max(width, 1.0) / 2.0, min(width, 1.0), *_rgb(color),
-                       int(left), int(top), int(right), int(bottom))
+        kernels.stroke(
+            self.pixels,
+            self._coverage,
+            pts,
+            max(width, 1.0) / 2.0,
+            min(width, 1.0),
+            *_rgb(color),
+            int(left),
+            int(top),
+            int(right),
+            int(bottom),
+        )
 
-    def segment(self, p0: Sequence[float], p1: Sequence[float], color: Color,
-                width: float = 1.0) -> None:
+    def segment(
+        self, p0: Sequence[float], p1: Sequence[float], color: Color, width: float = 1.0
+    ) -> None:
         """A straight stroke (round caps) from ``p0`` to ``p1``, ``width`` pixels wide."""
         self.polyline(np.array([p0, p1], dtype=np.float64), color, width)
 
-    def dashed(self, points: np.ndarray, color: Color, width: float = 1.0,
-               dash: float = 6.0, gap: float = 4.0) -> None:
+    def dashed(
+        self,
+        points: np.ndarray,
+        color: Color,
+        width: float = 1.0,
+        dash: float = 6.0,
+        gap: float = 4.0,
+    ) -> None:
         """A dashed stroke through ``points``: ``dash`` pixels drawn, ``gap`` left out."""
         pts = finite_prefix(np.asarray(points, dtype=np.float64).reshape(-1, 2))
         if len(pts) < 2:
@@ -73,12 +94,17 @@ class Canvas:
         for start in np.arange(0.0, along[-1], period):
             stop = min(start + dash, along[-1])
             inner = (along > start) & (along < stop)
-            piece = np.concatenate([[_at(pts, along, start)], pts[inner],
-                                    [_at(pts, along, stop)]])
+            piece = np.concatenate([[_at(pts, along, start)], pts[inner], [_at(pts, along, stop)]])
             self.polyline(piece, color, width)
 
-    def arrow(self, start: Sequence[float], end: Sequence[float], color: Color,
-              width: float = 2.0, head: float = 7.0) -> None:
+    def arrow(
+        self,
+        start: Sequence[float],
+        end: Sequence[float],
+        color: Color,
+        width: float = 2.0,
+        head: float = 7.0,
+    ) -> None:
         """A stroke from ``start`` to ``end`` with a filled head of length ``head``."""
         (x0, y0), (x1, y1) = start, end
         length = math.hypot(x1 - x0, y1 - y0)
@@ -89,13 +115,21 @@ class Canvas:
         bx, by = x1 - h * ux, y1 - h * uy
         self.segment((x0, y0), (bx, by), color, width)
         half = 0.45 * h + 0.5 * width
-        self.polygon([(x1, y1), (bx - half * uy, by + half * ux), (bx + half * uy, by - half * ux)],
-                     color)
+        self.polygon(
+            [(x1, y1), (bx - half * uy, by + half * ux), (bx + half * uy, by - half * ux)], color
+        )
 
     # ------------------------------------------------------------------ filled shapes
-    def ellipse(self, center: Sequence[float], semi_x: float, semi_y: float,
-                color: Color | None, angle: float = 0.0, outline: Color | None = None,
-                outline_width: float = 1.0) -> None:
+    def ellipse(
+        self,
+        center: Sequence[float],
+        semi_x: float,
+        semi_y: float,
+        color: Color | None,
+        angle: float = 0.0,
+        outline: Color | None = None,
+        outline_width: float = 1.0,
+    ) -> None:
         """An ellipse with semi-axes ``semi_x`` (along the direction ``angle``, radians
         counter-clockwise on the screen) and ``semi_y``, filled with ``color`` (None: not
         filled), optionally outlined."""
@@ -104,12 +138,28 @@ class Canvas:
             return
         fill = (0, 0, 0) if color is None else color
         ring = (0, 0, 0) if outline is None else outline
-        kernels.ellipse(self.pixels, cx, cy, max(float(semi_x), 0.5), max(float(semi_y), 0.5),
-                        float(angle), color is not None, *_rgb(fill), outline is not None,
-                        float(outline_width), *_rgb(ring), *self.clip)
+        kernels.ellipse(
+            self.pixels,
+            cx,
+            cy,
+            max(float(semi_x), 0.5),
+            max(float(semi_y), 0.5),
+            float(angle),
+            color is not None,
+            *_rgb(fill),
+            outline is not None,
+            float(outline_width),
+            *_rgb(ring),
+            *self.clip,
+        )
 
-    def disc(self, center: Sequence[float], radius: float, color: Color | None,
-             outline: Color | None = None) -> None:
+    def disc(
+        self,
+        center: Sequence[float],
+        radius: float,
+        color: Color | None,
+        outline: Color | None = None,
+    ) -> None:
         """A filled (``color``) and/or outlined circle."""
         self.ellipse(center, radius, radius, color, outline=outline)
 
@@ -118,8 +168,13 @@ class Canvas:
         v = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
         if len(v) < 3 or not np.isfinite(v).all():
             return
-        kernels.polygon(self.pixels, np.ascontiguousarray(v[:, 0]),
-                        np.ascontiguousarray(v[:, 1]), *_rgb(color), *self.clip)
+        kernels.polygon(
+            self.pixels,
+            np.ascontiguousarray(v[:, 0]),
+            np.ascontiguousarray(v[:, 1]),
+            *_rgb(color),
+            *self.clip,
+        )
 
     def rect(self, x0: float, y0: float, x1: float, y1: float, color: Color) -> None:
         """A filled axis-aligned rectangle (pixel-aligned, no anti-aliasing)."""
@@ -129,9 +184,16 @@ class Canvas:
             self.pixels[ya:yb, xa:xb] = color
 
     # ------------------------------------------------------------------ text
-    def text(self, x: float, y: float, text: str, color: Color = (0, 0, 0),
-             size: int = font.DEFAULT_SIZE, anchor: str = "left",
-             background: Color | None = None) -> int:
+    def text(
+        self,
+        x: float,
+        y: float,
+        text: str,
+        color: Color = (0, 0, 0),
+        size: int = font.DEFAULT_SIZE,
+        anchor: str = "left",
+        background: Color | None = None,
+    ) -> int:
         """Draw ``text`` with its top-left (``anchor="left"``; ``"right"``: top-right,
         ``"center"``: top-center) at ``(x, y)``; the width drawn [px]. With ``background``
         (the uniform color under the text, e.g. a header's) the text box is written in one
@@ -140,8 +202,9 @@ class Canvas:
         left = round({"left": x, "right": x - w, "center": x - w / 2}[anchor])
         cells, codes = font.atlas_codes(text, size)
         table = _blend_table(color, (255, 255, 255) if background is None else background)
-        kernels.text(self.pixels, left, round(y), cells, codes, table, background is None,
-                     *_rgb(color))
+        kernels.text(
+            self.pixels, left, round(y), cells, codes, table, background is None, *_rgb(color)
+        )
         return w
 
 

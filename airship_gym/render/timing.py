@@ -26,15 +26,22 @@ RENDER_MODES = ("rgb_array", "human")
 MAX_RENDER_EVERY = 1_000_000
 
 
-def frame_timing(control_period: float, speedup: float,
-                 render_every: int | None = None) -> tuple[int, float]:
+def frame_timing(
+    control_period: float, speedup: float, render_every: int | None = None
+) -> tuple[int, float]:
     """``(render_every, render_fps)`` of an env stepping every ``control_period`` seconds
     whose video plays ``speedup`` times faster than flown (``render_every=None``: the
     smallest within :data:`MAX_RENDER_FPS`)."""
     least = max(1, math.ceil(speedup / (MAX_RENDER_FPS * control_period) - 1e-9))
     if render_every is None:
-        every = next((k for k in range(least, 100 * least + 1)
-                      if _whole_centiseconds(k * control_period / speedup)), least)
+        every = next(
+            (
+                k
+                for k in range(least, 100 * least + 1)
+                if _whole_centiseconds(k * control_period / speedup)
+            ),
+            least,
+        )
     else:
         every = check_int("render_every", render_every, 1, MAX_RENDER_EVERY)
         if every < least:
@@ -42,7 +49,8 @@ def frame_timing(control_period: float, speedup: float,
                 f"render_every={every} plays {speedup / (every * control_period):g} frames per "
                 f"second (a frame every {every} control period(s) of {control_period:g} s, "
                 f"{speedup:g}x real time); at most {MAX_RENDER_FPS:g}: render_every must be "
-                f">= {least}")
+                f">= {least}"
+            )
     fps = speedup / (every * control_period)
     return every, (round(fps) if abs(fps - round(fps)) < 1e-9 else fps)
 
@@ -52,8 +60,9 @@ def _whole_centiseconds(seconds: float) -> bool:
     return abs(cs - round(cs)) < 1e-6 * max(cs, 1.0)
 
 
-def render_metadata(metadata: dict[str, Any], control_period: float, speedup: float,
-                    render_every: int | None = None) -> dict[str, Any]:
+def render_metadata(
+    metadata: dict[str, Any], control_period: float, speedup: float, render_every: int | None = None
+) -> dict[str, Any]:
     """``metadata`` with the frame timing: ``render_fps``, ``render_every``,
     ``render_speedup`` (:func:`frame_timing`)."""
     every, fps = frame_timing(control_period, speedup, render_every)

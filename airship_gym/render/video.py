@@ -52,7 +52,7 @@ def grid(frames: Sequence[np.ndarray], columns: int) -> np.ndarray:
     out = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
     for i, f in enumerate(frames):
         r, c = divmod(i, columns)
-        out[r * h:(r + 1) * h, c * w:(c + 1) * w] = f
+        out[r * h : (r + 1) * h, c * w : (c + 1) * w] = f
     return out
 
 
@@ -106,8 +106,14 @@ class VideoWriter:
             self._writer = None
         if self._gif:
             delay = round(1000.0 / self.fps)
-            self._gif[0].save(self.path, save_all=True, append_images=self._gif[1:],
-                              duration=delay, loop=0, optimize=False)
+            self._gif[0].save(
+                self.path,
+                save_all=True,
+                append_images=self._gif[1:],
+                duration=delay,
+                loop=0,
+                optimize=False,
+            )
             self._gif = []
 
     def __exit__(self, *exc: Any) -> None:
@@ -119,12 +125,18 @@ def _ffmpeg_writer(path: Path, shape: tuple[int, ...], fps: float) -> Any:
         import imageio_ffmpeg
     except ImportError as exc:
         raise DependencyNotInstalled(
-            "MP4 videos need imageio-ffmpeg: pip install 'airship-gym[render]' (or write a "
-            ".gif)") from exc
+            "MP4 videos need imageio-ffmpeg: pip install 'airship-gym[render]' (or write a .gif)"
+        ) from exc
     h, w = shape[:2]
     writer = imageio_ffmpeg.write_frames(
-        str(path), (w, h), fps=fps, codec="libx264", macro_block_size=2,
-        ffmpeg_log_level="error", output_params=["-preset", "veryfast", "-crf", "26"])
+        str(path),
+        (w, h),
+        fps=fps,
+        codec="libx264",
+        macro_block_size=2,
+        ffmpeg_log_level="error",
+        output_params=["-preset", "veryfast", "-crf", "26"],
+    )
     writer.send(None)  # start ffmpeg
     return writer
 

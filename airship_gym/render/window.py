@@ -29,7 +29,8 @@ def _pygame() -> Any:
     except ImportError as exc:
         raise DependencyNotInstalled(
             f'render_mode="human" needs pygame: {INSTALL_HINT} (pygame-ce); '
-            'render_mode="rgb_array" needs nothing more') from exc
+            'render_mode="rgb_array" needs nothing more'
+        ) from exc
     return pygame
 
 
@@ -59,7 +60,8 @@ def check_display() -> None:
         f'render_mode="human" needs a display to open its window: {problem} ('
         + ", ".join(f"{k}={v!r}" for k, v in shown.items())
         + '). Run it where DISPLAY or WAYLAND_DISPLAY is set, use render_mode="rgb_array" '
-        "for frames, or set SDL_VIDEODRIVER=dummy for a window without a screen")
+        "for frames, or set SDL_VIDEODRIVER=dummy for a window without a screen"
+    )
 
 
 class Window:
