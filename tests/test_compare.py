@@ -87,6 +87,39 @@ def test_demo_quick_trains_compares_and_plots(tmp_path, capsys):
     assert "| ppo |" in out and "failures" in out
     assert (tmp_path / "comparison" / "metric_by_condition.png").is_file()
     assert (tmp_path / "ppo-pvtol" / "model.json").is_file()
+    assert (tmp_path / "comparison" / "video_nominal.mp4").is_file()
+
+
+def test_compare_video_puts_every_policy_side_by_side(model_dir, tmp_path, capsys):
+    from airship_gym.render.video import video_info
+
+    rc = main(["compare", "--env", PVTOL, "--suite", "smoke", "--conditions", "nominal",
+               "--baselines", "iid-lqr", "--models", f"ppo={model_dir}", "--no-progress",
+               "--no-plots", "--out", str(tmp_path), "--video", "--video-format", "gif",
+               "--json"])
+    assert rc == 0
+    (video,) = json.loads(capsys.readouterr().out)["videos"]
+    assert video["policies"] == ["iid-lqr", "ppo"] and video["size"] == [640, 320]
+    # 2 s flown in real time; the model acts every 0.05 s, so a frame every 0.05 s
+    info = video_info(tmp_path / "video_nominal.gif")
+    assert video["fps"] == 20 and info["fps"] == pytest.approx(20)
+    assert info["duration"] == pytest.approx(2.0 + 1 / 20)
+    assert main(["compare", "--env", PVTOL, "--suite", "smoke", "--video"]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_the_demo_video_adds_at_most_20_s(model_dir, tmp_path):
+    """The demo's video step on its real comparison: the demo suite's first condition (40 s)
+    with every demo baseline and a PPO model (this one trained briefly; the same network
+    and control period as the demo's)."""
+    from airship_gym.commands.demo import NOT_IN_DEMO, demo_video
+    from baselines import baseline_names
+
+    specs = [PolicySpec.baseline(n) for n in baseline_names(PVTOL) if n not in NOT_IN_DEMO]
+    specs.append(PolicySpec.model(f"ppo={model_dir}"))
+    video = demo_video(specs, suites.suite(PVTOL, "demo")[0], tmp_path, quick=False)
+    assert video["simulated_s"] == pytest.approx(40.0) and video["frames"] == 401
+    assert video["wall_s"] <= 20.0, video
 
 
 def test_benchmark_dry_run_lists_the_plan(tmp_path, capsys):

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 from airship_gym.checks import (
     MAX_EPISODES,
@@ -10,7 +12,11 @@ from airship_gym.checks import (
     check_env_ids,
     check_writable_dir,
     int_in,
+    positive_float,
 )
+from airship_gym.render.video import VIDEO_FORMATS
+
+MAX_VIDEO_SPEEDUP = 1000.0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -30,6 +36,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="keep every finished episode and condition here; a rerun of the same "
                         "command resumes (within a condition too)")
+    p.add_argument("--video", nargs="*", default=None, metavar="CONDITION",
+                   help="also write a video of every policy flying the condition's first seed "
+                        "side by side (default: the first condition) into --out")
+    p.add_argument("--video-format", choices=VIDEO_FORMATS, default="mp4",
+                   help="mp4 (H.264) or gif (default mp4)")
+    p.add_argument("--video-speedup", type=positive_float, default=1.0,
+                   metavar="X", help="X times the env's own speed-up (PVTOL real time, "
+                                     "airship 10x; default 1)")
     p.add_argument("--no-plots", action="store_true")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -53,6 +67,14 @@ def run(args: argparse.Namespace) -> int:
         if not spec.label or not spec.target:
             raise ValueError(f"--models {text!r}: expected PATH or LABEL=PATH with both parts")
     conditions = suites.select(suites.suite(args.env, args.suite), args.conditions)
+    filmed = None
+    if args.video is not None:
+        if not args.out:
+            raise ValueError("--video: the video is written into --out; give --out DIR")
+        if args.video_speedup > MAX_VIDEO_SPEEDUP:
+            raise ValueError(f"--video-speedup: at most {MAX_VIDEO_SPEEDUP:g}, got "
+                             f"{args.video_speedup:g}")
+        filmed = suites.select(conditions, args.video) if args.video else conditions[:1]
     if args.out:  # before the evaluation, not after it
         check_writable_dir("--out", args.out)
     result = compare(args.env, specs, conditions, episodes=args.episodes, jobs=args.jobs,
@@ -60,6 +82,17 @@ def run(args: argparse.Namespace) -> int:
                      cache_dir=args.cache)
     if args.out:
         write_outputs(result, args.out, plots=not args.no_plots)
+    if filmed:
+        from airship_gym.comparison_video import policy_video
+
+        result["videos"] = [
+            policy_video(args.env, specs, c, Path(args.out) / f"video_{c.name}.{args.video_format}",
+                         speedup=args.video_speedup)
+            for c in filmed]
+        if not args.json:
+            for v in result["videos"]:
+                print(f"video: {v['path']} ({v['frames']} frames at {v['fps']:g} fps, "
+                      f"{v['speedup']:g}x real time)", file=sys.stderr)
     if args.json:
         print_json({k: v for k, v in result.items() if k != "trajectories"})
     else:

@@ -6,7 +6,11 @@
 3. the comparison of that model against the PVTOL baselines on the ``demo`` suite: the
    table printed, CSV/JSON and plots written under ``OUT`` (default ``results/demo``).
 
-``--quick`` shrinks all three to seconds (2 s episodes, 2k PPO steps, ``smoke`` suite).
+4. a video of that comparison's first condition (first seed): the PPO model and the
+   baselines side by side, ``OUT/comparison/video_nominal.mp4`` (:data:`DEMO_VIDEO_SPEEDUP`
+   times real time; ``--no-video`` skips it).
+
+``--quick`` shrinks all four to seconds (2 s episodes, 2k PPO steps, ``smoke`` suite).
 """
 
 from __future__ import annotations
@@ -48,6 +52,9 @@ DEMO_ENV_KWARGS = {"epsilon_range": None}
 DEMO_EVAL_KWARGS = {"episode_duration": 40.0}
 """The demo's learning curve: the recipe's nominal evaluation, 40 s as the demo suite."""
 QUICK_TIMESTEPS = 2048
+DEMO_VIDEO_SPEEDUP = 2.0
+"""The demo video plays the 40 s episode in 20 s (400 frames at 20 frames/s: ~10-15 s to
+make on the 2-core machine, under the 20 s the main job allows it)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -57,6 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--timesteps", type=positive_int, default=None,
                    help=f"PPO budget (default {DEMO_TIMESTEPS}, {QUICK_TIMESTEPS} with --quick)")
     p.add_argument("--no-train", action="store_true", help="baselines table only")
+    p.add_argument("--no-video", action="store_true", help="skip the comparison's video")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -107,6 +115,19 @@ def train_demo_model(out: Path, quick: bool, timesteps: int | None) -> dict[str,
     return train(cfg, run_dir, resume=status != "new", progress_bar=not quick)
 
 
+def demo_video(specs: list[Any], condition: Any, out: Path, quick: bool) -> dict[str, Any]:
+    """The video of the demo's comparison on ``condition`` (``out/video_<name>.mp4``) with
+    the wall time it took."""
+    import time
+
+    from airship_gym.comparison_video import policy_video
+
+    start = time.perf_counter()
+    video = policy_video(PVTOL_ID, specs, condition, out / f"video_{condition.name}.mp4",
+                         speedup=1.0 if quick else DEMO_VIDEO_SPEEDUP)
+    return {**video, "wall_s": time.perf_counter() - start}
+
+
 def run(args: argparse.Namespace) -> int:
     report: dict[str, Any] = {"baselines": baseline_report(args.quick, show=not args.json)}
     if not args.no_train:
@@ -129,6 +150,9 @@ def run(args: argparse.Namespace) -> int:
         report["training"] = summary
         report["comparison"] = {"suite": suite_name, "summary": result["summary"],
                                 "files": [str(p) for p in written]}
+        if not args.no_video:
+            conditions = suites.suite(PVTOL_ID, suite_name)
+            report["video"] = demo_video(specs, conditions[0], out / "comparison", args.quick)
         if not args.json:
             rate = summary.get("steps_per_second")
             print(f"\n## PPO ({summary['num_timesteps']} steps"
@@ -136,6 +160,11 @@ def run(args: argparse.Namespace) -> int:
                   + f") vs the baselines on the `{suite_name}` suite\n")
             print(markdown_tables(result))
             print(f"\nplots and per-episode CSV/JSON: {out / 'comparison'}")
+            if "video" in report:
+                v = report["video"]
+                print(f"video of the `{v['condition']}` episode (seed {v['seed']}), every "
+                      f"policy side by side, {v['speedup']:g}x real time: {v['path']} "
+                      f"({v['wall_s']:.1f} s to make)")
     if args.json:
         print_json(report)
     return 0

@@ -51,6 +51,7 @@ class Renderer:
         self.size: tuple[int, int] = tuple(scene_class.size)  # type: ignore[assignment]
         self.scene: Any = None
         self.window: Any = None
+        self.title: str | None = None  # the header's first line (None: the scene's)
         if render_mode == "human":
             from airship_gym.render.window import Window, check_display
 
@@ -60,7 +61,7 @@ class Renderer:
     def frame(self, env: Any) -> np.ndarray:
         """A new ``(H, W, 3)`` uint8 frame of ``env``'s current state."""
         if self.scene is None:
-            self.scene = self.scene_class(env, *self.size)
+            self.scene = self.scene_class(env, *self.size, title=self.title)
         return self.scene.frame(env)
 
     def render(self, env: Any, step: int, started: bool) -> np.ndarray | None:
@@ -93,12 +94,16 @@ def render_env(env: Any, renderer: Renderer | None, step: int, started: bool) ->
     return renderer.render(env, step, started)
 
 
-def set_frame_size(env: gym.Env, width: int, height: int) -> None:
-    """Draw ``env``'s next frames at ``width`` x ``height`` pixels (a video's tiles)."""
+def set_frame_size(
+    env: gym.Env, width: int, height: int, title: str | None = None
+) -> None:
+    """Draw ``env``'s next frames at ``width`` x ``height`` pixels, with ``title`` as the
+    header's first line if given (a video's tiles)."""
     renderer = getattr(env.unwrapped, "_renderer", None)
     if renderer is None:
         raise ValueError("set_frame_size: the env has no render_mode")
     renderer.size, renderer.scene = (int(width), int(height)), None
+    renderer.title = title
 
 
 def figure_frame(env: gym.Env) -> np.ndarray:

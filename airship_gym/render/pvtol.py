@@ -119,7 +119,8 @@ class PVTOLScene:
             c.polyline(wing, ui.BLACK, 4.0)
             c.disc(self.view.point(y, z), 2.5, ui.BLACK)
         err = math.hypot(y - yd, z - zd)
-        ui.status(
-            c, f"t {t:7.2f} s   |e| {err:8.2e}   phi {phi:+6.3f} rad   eps {float(env.epsilon):.2f}"
-        )
+        text = f"t {t:7.2f} s   |e| {err:8.2e}   phi {phi:+6.3f} rad"
+        if self.width >= 400:  # (the tiles of a video are narrower)
+            text += f"   eps {float(env.epsilon):.2f}"
+        ui.status(c, text)
         return frame

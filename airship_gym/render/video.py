@@ -45,11 +45,16 @@ class RecordVideo(gym.wrappers.RecordVideo):
             super()._capture_frame()
 
 
-def grid(frames: Sequence[np.ndarray], columns: int) -> np.ndarray:
-    """Tiles of equal size side by side, ``columns`` per row (the last row padded white)."""
+def grid(
+    frames: Sequence[np.ndarray], columns: int, out: np.ndarray | None = None
+) -> np.ndarray:
+    """Tiles of equal size side by side, ``columns`` per row (the last row padded white),
+    into ``out`` when it has the grid's shape (a video's frames: one buffer)."""
     h, w, _ = frames[0].shape
     rows = math.ceil(len(frames) / columns)
-    out = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
+    shape = (rows * h, columns * w, 3)
+    if out is None or out.shape != shape:
+        out = np.full(shape, 255, dtype=np.uint8)
     for i, f in enumerate(frames):
         r, c = divmod(i, columns)
         out[r * h : (r + 1) * h, c * w : (c + 1) * w] = f
@@ -135,7 +140,7 @@ def _ffmpeg_writer(path: Path, shape: tuple[int, ...], fps: float) -> Any:
         codec="libx264",
         macro_block_size=2,
         ffmpeg_log_level="error",
-        output_params=["-preset", "veryfast", "-crf", "26"],
+        output_params=["-preset", "ultrafast", "-crf", "28"],
     )
     writer.send(None)  # start ffmpeg
     return writer
