@@ -25,6 +25,38 @@ def test_committed_report_and_readme_agree_with_the_summaries() -> None:
     assert _block(readme, report.README_MARKERS) == report.expectations(summaries)
 
 
+def test_readme_opens_with_the_gif_and_the_one_line_answer() -> None:
+    from airship_gym.render.video import video_info
+
+    summaries = report.load_summaries()
+    readme = (ROOT / "README.md").read_text()
+    assert readme.split("\n", 2)[2].startswith(report.FIRST_SCREEN_MARKERS[0])
+    record = report.read_gif_record()
+    assert _block(readme, report.FIRST_SCREEN_MARKERS) == report.first_screen(summaries, record)
+    gif = ROOT / record["file"]
+    assert gif.stat().st_size == record["bytes"] <= report.MAX_GIF_BYTES
+    info = video_info(gif)
+    assert info["fps"] == pytest.approx(record["fps"]) and info["frames"] <= record["frames"]
+    assert info["duration"] == pytest.approx(record["frames"] / record["fps"])
+    labels = [p["label"] for p in record["policies"]]
+    assert "iid-lqr" in labels and record["condition"] == "maneuver"
+    assert record["simulated_s"] == 120.0 and not record["lost"]
+
+
+def test_the_gif_without_a_model_says_so(tmp_path, monkeypatch) -> None:
+    import airship_gym.comparison_video as video
+
+    monkeypatch.setattr(video, "policy_video", lambda env_id, specs, condition, path, **kw: (
+        path.write_bytes(b"GIF89a"), {"seed": 0, "simulated_s": 120.0, "speedup": 8.0,
+                                      "fps": 20.0, "frames": 301, "size": [640, 320],
+                                      "lost": [], "labels": [s.label for s in specs]})[1])
+    record = report.make_gif(None, tmp_path / "g.gif")
+    assert [p["label"] for p in record["policies"]] == list(report.GIF_BASELINES)
+    screen = report.first_screen([], record)
+    assert "No trained PVTOL model was found" in screen and "no learned policy" in screen
+    assert report.read_gif_record(tmp_path / "g.gif") == record
+
+
 def _summary(results: dict[str, dict[str, tuple[float, int, int]]]) -> dict:
     """A comparison summary: label -> condition -> (mean, lost, episodes)."""
     conditions = sorted({c for per in results.values() for c in per})
