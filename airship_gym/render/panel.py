@@ -143,7 +143,7 @@ class Trace:
         self.base, self.layer = base, layer
         self.color = tuple(float(c) for c in color)
         self.width = width
-        self.coverage = np.zeros((base.height, base.width), dtype=np.float64)
+        self.coverage = np.zeros((base.height, base.width), dtype=np.float32)
 
     def clear(self) -> None:
         """Back to ``base``, nothing drawn."""

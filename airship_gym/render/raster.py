@@ -33,7 +33,7 @@ class Canvas:
         self.width, self.height = int(width), int(height)
         self.pixels = np.empty((self.height, self.width, 3), dtype=np.uint8)
         self.pixels[...] = background
-        self._coverage = np.zeros((self.height, self.width), dtype=np.float64)
+        self._coverage = np.zeros((self.height, self.width), dtype=np.float32)
         self.clip = (0, 0, self.width, self.height)
 
     def copy_from(self, other: Canvas) -> None:
