@@ -94,9 +94,7 @@ def render_env(env: Any, renderer: Renderer | None, step: int, started: bool) ->
     return renderer.render(env, step, started)
 
 
-def set_frame_size(
-    env: gym.Env, width: int, height: int, title: str | None = None
-) -> None:
+def set_frame_size(env: gym.Env, width: int, height: int, title: str | None = None) -> None:
     """Draw ``env``'s next frames at ``width`` x ``height`` pixels, with ``title`` as the
     header's first line if given (a video's tiles)."""
     renderer = getattr(env.unwrapped, "_renderer", None)

@@ -59,19 +59,18 @@ def _segment_distance(px, py, ax, ay, dx, dy, inv_ll):
     return math.sqrt(ex * ex + ey * ey)
 
 
-@jit
-def stroke(pix, cov, pts, radius, scale, r, g, b, left, top, right, bottom):
-    """The polyline ``pts`` ``(n, 2)`` (pixel coordinates; it ends at a non-finite point) as
-    a stroke of half-width ``radius`` (coverage times ``scale``), blended into ``pix`` inside
-    the rectangle."""
-    h, w = pix.shape[0], pix.shape[1]
+@jit(inline=True)
+def _cover(layer, base, cov, pts, radius, scale, r, g, b, left, top, right, bottom, kept):
+    """Raise ``cov`` to the coverage of the polyline ``pts`` (half-width ``radius``, times
+    ``scale``; it ends at a non-finite point) inside the rectangle; with ``kept``, every
+    pixel whose coverage rose becomes ``base`` blended with the color in ``layer``. The
+    box of the pixels touched ``(x0, y0, x1, y1)``."""
+    h, w = layer.shape[0], layer.shape[1]
     left, top = max(left, 0), max(top, 0)
     right, bottom = min(right, w), min(bottom, h)
     ux0, uy0, ux1, uy1 = right, bottom, left, top
     n = _finite_count(pts)
-    if n == 0:
-        return
-    for i in range(max(n - 1, 1)):
+    for i in range(max(n - 1, 1) if n > 0 else 0):
         ax, ay = _bounded(pts[i, 0]), _bounded(pts[i, 1])
         j = min(i + 1, n - 1)
         bx, by = _bounded(pts[j, 0]), _bounded(pts[j, 1])
@@ -86,8 +85,23 @@ def stroke(pix, cov, pts, radius, scale, r, g, b, left, top, right, bottom):
                 a = min(max(radius + 0.5 - d, 0.0), 1.0) * scale
                 if a > cov[y, x]:
                     cov[y, x] = a
-    for y in range(uy0, uy1):
-        for x in range(ux0, ux1):
+                    if kept:
+                        for k, c in ((0, r), (1, g), (2, b)):
+                            v = float(base[y, x, k])
+                            layer[y, x, k] = np.uint8(int(v + (c - v) * a + 0.5))
+    return ux0, uy0, ux1, uy1
+
+
+@jit
+def stroke(pix, cov, pts, radius, scale, r, g, b, left, top, right, bottom):
+    """The polyline ``pts`` ``(n, 2)`` (pixel coordinates; it ends at a non-finite point) as
+    a stroke of half-width ``radius`` (coverage times ``scale``), blended into ``pix`` inside
+    the rectangle (``cov``: zeros, left zero)."""
+    x0, y0, x1, y1 = _cover(
+        pix, pix, cov, pts, radius, scale, r, g, b, left, top, right, bottom, False
+    )
+    for y in range(y0, y1):
+        for x in range(x0, x1):
             a = cov[y, x]
             if a > 0.0:
                 _put(pix, y, x, a, r, g, b)
@@ -98,29 +112,7 @@ def stroke(pix, cov, pts, radius, scale, r, g, b, left, top, right, bottom):
 def trace(layer, base, cov, pts, radius, scale, r, g, b, left, top, right, bottom):
     """Add the polyline ``pts`` to a kept stroke: where its coverage beats ``cov`` (kept
     between calls), ``layer`` becomes ``base`` blended with the color at that coverage."""
-    h, w = layer.shape[0], layer.shape[1]
-    left, top = max(left, 0), max(top, 0)
-    right, bottom = min(right, w), min(bottom, h)
-    n = _finite_count(pts)
-    if n == 0:
-        return
-    for i in range(max(n - 1, 1)):
-        ax, ay = _bounded(pts[i, 0]), _bounded(pts[i, 1])
-        j = min(i + 1, n - 1)
-        bx, by = _bounded(pts[j, 0]), _bounded(pts[j, 1])
-        dx, dy = bx - ax, by - ay
-        ll = dx * dx + dy * dy
-        inv_ll = 1.0 / ll if ll > 1e-12 else 0.0
-        x0, y0, x1, y1 = _segment_box(ax, ay, bx, by, radius + 1.5, left, top, right, bottom)
-        for y in range(y0, y1):
-            for x in range(x0, x1):
-                d = _segment_distance(x + 0.5, y + 0.5, ax, ay, dx, dy, inv_ll)
-                a = min(max(radius + 0.5 - d, 0.0), 1.0) * scale
-                if a > cov[y, x]:
-                    cov[y, x] = a
-                    for k, c in ((0, r), (1, g), (2, b)):
-                        v = float(base[y, x, k])
-                        layer[y, x, k] = np.uint8(int(v + (c - v) * a + 0.5))
+    _cover(layer, base, cov, pts, radius, scale, r, g, b, left, top, right, bottom, True)
 
 
 @jit

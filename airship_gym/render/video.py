@@ -45,9 +45,7 @@ class RecordVideo(gym.wrappers.RecordVideo):
             super()._capture_frame()
 
 
-def grid(
-    frames: Sequence[np.ndarray], columns: int, out: np.ndarray | None = None
-) -> np.ndarray:
+def grid(frames: Sequence[np.ndarray], columns: int, out: np.ndarray | None = None) -> np.ndarray:
     """Tiles of equal size side by side, ``columns`` per row (the last row padded white),
     into ``out`` when it has the grid's shape (a video's frames: one buffer)."""
     h, w, _ = frames[0].shape
