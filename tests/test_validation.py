@@ -272,13 +272,6 @@ def test_vector_bad_seed_raises_the_single_envs_value_error(vec_cls, single_cls)
 
 # every bound an env enforces is in its manual (the class docstring's ranges)
 DOCUMENTED_BOUNDS = [
-    (PVTOLTrackEnv, {"control_period": 10.01}, "``control_period`` (0, 10]"),
-    (PVTOLTrackEnv, {"preview_period": 100.01}, "``preview_period`` (0, 100]"),
-    (PVTOLTrackEnv, {"reward_tolerance": 100.5}, "``reward_tolerance`` [0, 100]"),
-    (PVTOLTrackEnv, {"preview_steps": 101}, "``preview_steps`` 0..100"),
-    (PVTOLTrackEnv, {"action_scale": (1.0, 100.5)}, "``action_scale`` (0, 100] each"),
-    (PVTOLTrackEnv, {"start_time_range": (0.0, 1e6 + 1)},
-     "``start_time_range`` 0 <= low <= high <= 1e6"),
     (AirshipGlideEnv, {"start_segment_range": (0, 4)},
      "``start_segment_range`` two ints 0 <= low <= high <= len(path) - 1"),
     (AirshipGlideEnv, {"episode_duration": 0.1}, "``episode_duration`` finite, >= ``dt``"),

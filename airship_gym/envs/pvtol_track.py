@@ -8,6 +8,7 @@ the episode bookkeeping, the info dict and the rendering.
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 from collections.abc import Sequence
 from typing import Any, ClassVar
@@ -17,34 +18,25 @@ import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
+from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.jit import python_function
 from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
-from airship_gym.pvtol.references import REFERENCES, make_reference
+from airship_gym.pvtol.references import make_reference
 from airship_gym.tasks import pvtol as task
+from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_NAMES
 from airship_gym.validation import (
     EPISODE_OVER,
-    MAX_SUBSTEPS,
     check_action,
     check_choice,
     check_episode_steps,
-    check_int,
-    check_interval,
-    check_interval_closed,
-    check_nonnegative,
     check_options,
-    check_positive,
-    check_range,
     check_seed,
     check_state,
-    check_vector,
     multiple_of,
 )
 
-PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
-"""x(0) of the paper's simulations (sec 3)."""
-STATE_NAMES = ("y", "y'", "z", "z'", "phi", "phi'")
 STATE_BOUND = task.DIVERGENCE_LIMIT
 """Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
 or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
@@ -57,17 +49,6 @@ _NO_TABLE = np.zeros((0, task.REFERENCE_TERMS))
 
 NO_DISTURBANCE = np.zeros((0, 2))
 """The disturbance path of an episode without one."""
-
-DEFAULT_PREVIEW_STEPS = 10
-DEFAULT_PREVIEW_PERIOD = 0.2
-DEFAULT_REWARD_TOLERANCE = 0.05
-MAX_PREVIEW_STEPS = 100
-
-POLICY_INTERFACE = ("control_period", "preview_steps", "preview_period", "action_scale")
-"""Arguments that define what a policy sees and how often it acts: a learned policy is
-scored with the values it was trained with (:func:`airship_gym.comparison.policy_env_kwargs`),
-whatever the suite's condition."""
-
 
 @functools.lru_cache(maxsize=8)
 def shared_reference_table(
@@ -230,37 +211,7 @@ class PVTOLTrackEnv(gym.Env):
 
     ## Arguments
 
-    | parameter                | type         | default     | description                         |
-    |--------------------------|--------------|-------------|-------------------------------------|
-    | ``epsilon``              | float > 0    | 0.5         | coupling eps of eq (5)              |
-    | ``epsilon_range``        | (low, high)  | None        | draw eps ~ U(low, high) each reset  |
-    | ``reference``            | str          | "circle"    | "circle" Sim 1, "maneuver" Sim 2   |
-    | ``radius``               | float > 0    | 1.0         | circle radius R                     |
-    | ``omega``                | float > 0    | 0.1         | circle rate [rad/s]                 |
-    | ``switch_time``          | float >= 0   | 60.0        | maneuver switch instant [s]         |
-    | ``radius2``              | float > 0    | 1.2         | radius after the switch             |
-    | ``omega2``               | float > 0    | 0.2         | rate after the switch [rad/s]       |
-    | ``continuous_phase``     | bool         | False       | 2nd circle starts at 1st's phase    |
-    | ``initial_state``        | 6 floats     | paper x(0)  | (y, y', z, z', phi, phi')           |
-    | ``initial_state_noise``  | 6 floats >=0 | None        | uniform half-widths per component   |
-    | ``dt``                   | float > 0    | 0.01        | plant (integration) step [s]        |
-    | ``substeps``             | int >= 1     | 1           | RK4 steps per plant step            |
-    | ``control_period``       | float > 0    | ``dt``      | action hold, a multiple of ``dt``   |
-    | ``episode_duration``     | float > 0    | 120.0       | multiple of ``control_period`` [s]  |
-    | ``start_time_range``     | (low, high)  | None        | random episode start time [s]       |
-    | ``preview_steps``        | int >= 0     | 10          | future reference points observed    |
-    | ``preview_period``       | float > 0    | 0.2         | their spacing, a multiple of ``dt`` |
-    | ``reward_tolerance``     | float >= 0   | 0.05        | reward kernel width (0: none)       |
-    | ``u1_bounds``            | (low, high)  | (-1.0, 4.0) | thrust/weight range, contains 1     |
-    | ``u2_bounds``            | (low, high)  | (-10, 10)   | roll accel. [rad/s^2], contains 0   |
-    | ``action_scale``         | 2 floats > 0 | None        | ``u - trim`` at ``a = +-1``         |
-    | ``bounds_scale_range``   | (low, high)  | None        | random input bounds each reset (1)  |
-    | ``disturbance_constant`` | 2 floats     | (0, 0)      | constant (d_y, d_z) [g]             |
-    | ``gust_intensity``       | float >= 0   | 0.0         | stationary std of OU gusts [g]      |
-    | ``gust_time_constant``   | float > 0    | 1.0         | gust correlation time [s]           |
-    | ``max_position_error``   | float > 0    | 5.0         | loss limit on ``||e||``             |
-    | ``max_abs_phi``          | (0, pi]      | pi/2        | loss limit on ``|phi|`` [rad]       |
-    | ``render_mode``          | str or None  | None        | "rgb_array" or "human"              |
+    {arguments}
 
     (1) Actuator randomization for training: each reset draws, per input, s ~ log-uniform
     (low, high) and shrinks that input's bounds toward the hover trim, ``bounds = trim +
@@ -278,26 +229,23 @@ class PVTOLTrackEnv(gym.Env):
     leave margin and the nominal controller never saturates. Pass ``u1_bounds=(0, 4)`` for a
     physical non-negative thrust.
 
-    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
-    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
-    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
-    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
-    range. Ranges: ``epsilon`` (0, 10] (``epsilon_range`` 0 < low <= high <= 10);
-    ``radius``, ``radius2`` (0, 100]; ``omega``, ``omega2`` (0, 10] rad/s; ``switch_time``
-    [0, 1e6]; ``dt`` (0, 1]; ``substeps`` 1..1000; ``control_period`` (0, 10] and
-    ``preview_period`` (0, 100], each a multiple of ``dt``; ``episode_duration`` (0, 1e6], a
-    multiple of ``control_period``, and at most 1e6 steps of ``dt`` (bounds the gust path
-    drawn at reset: 16 bytes a step); ``start_time_range`` 0 <= low <= high <= 1e6, holding a
-    multiple of ``control_period``; ``preview_steps`` 0..100; ``reward_tolerance`` [0, 100];
-    ``action_scale`` (0, 100] each;
-    ``u1_bounds``, ``u2_bounds`` inside [-100, 100]; ``disturbance_constant`` [-10, 10] each;
-    ``gust_intensity`` [0, 10]; ``gust_time_constant`` (0, 1e4]; ``max_position_error``
-    (0, 1000]; ``max_abs_phi`` (0, pi]. The start (``initial_state`` with the worst
-    ``initial_state_noise``, or ``options["initial_state"]``) must lie within
-    ``max_position_error`` of the reference, with ``|phi| < max_abs_phi`` and every
-    ``|x_i| <= 1e6`` (not diverged): so every observation is finite and inside the
-    observation space. ``reset`` refuses option keys other than ``initial_state``; ``step``
-    takes an action of shape ``(2,)`` only (``(1, 2)`` raises).
+    Every argument is checked at construction against the table above (its declaration,
+    :data:`airship_gym.tasks.pvtol_arguments.ARGUMENTS`; the rules of
+    :mod:`airship_gym.validation`): a wrong type raises ``TypeError``, a non-finite or
+    out-of-range value ``ValueError``, each naming the field and its range; an unknown name
+    raises ``TypeError``. Besides: ``control_period`` and ``preview_period`` are multiples of
+    ``dt``; ``episode_duration`` is a multiple of ``control_period`` and at most 1e6 steps of
+    ``dt`` (bounds the gust path drawn at reset: 16 bytes a step); ``start_time_range`` holds
+    a multiple of ``control_period``; ``u1_bounds`` / ``u2_bounds`` contain the hover trim.
+    The start (``initial_state`` with the worst ``initial_state_noise``, or
+    ``options["initial_state"]``) must lie within ``max_position_error`` of the reference,
+    with ``|phi| < max_abs_phi`` and every ``|x_i| <= 1e6`` (not diverged): so every
+    observation is finite and inside the observation space. ``reset`` refuses option keys
+    other than ``initial_state``; ``step`` takes an action of shape ``(2,)`` only (``(1, 2)``
+    raises).
+
+    (2) ``start_time_range`` (training: many short episodes from different parts of the
+    reference) is described under Starting State.
 
     ## Vectorized environment
 
@@ -320,100 +268,46 @@ class PVTOLTrackEnv(gym.Env):
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
+    ARGUMENTS: ClassVar[ArgumentTable] = ARGUMENTS
 
-    def __init__(
-        self,
-        epsilon: float = 0.5,
-        epsilon_range: Sequence[float] | None = None,
-        reference: str = "circle",
-        radius: float = 1.0,
-        omega: float = 0.1,
-        switch_time: float = 60.0,
-        radius2: float = 1.2,
-        omega2: float = 0.2,
-        continuous_phase: bool = False,
-        initial_state: Sequence[float] = PAPER_INITIAL_STATE,
-        initial_state_noise: Sequence[float] | None = None,
-        dt: float = 0.01,
-        substeps: int = 1,
-        control_period: float | None = None,
-        episode_duration: float = 120.0,
-        start_time_range: Sequence[float] | None = None,
-        preview_steps: int = DEFAULT_PREVIEW_STEPS,
-        preview_period: float = DEFAULT_PREVIEW_PERIOD,
-        reward_tolerance: float = DEFAULT_REWARD_TOLERANCE,
-        u1_bounds: Sequence[float] = (-1.0, 4.0),
-        u2_bounds: Sequence[float] = (-10.0, 10.0),
-        action_scale: Sequence[float] | None = None,
-        bounds_scale_range: Sequence[float] | None = None,
-        disturbance_constant: Sequence[float] = (0.0, 0.0),
-        gust_intensity: float = 0.0,
-        gust_time_constant: float = 1.0,
-        max_position_error: float = 5.0,
-        max_abs_phi: float = math.pi / 2,
-        render_mode: str | None = None,
-    ) -> None:
-        self.epsilon = check_range("epsilon", epsilon, 0.0, 10.0, open_low=True)
-        self.epsilon_range = None if epsilon_range is None else (
-            self._check_positive_interval("epsilon_range", epsilon_range, 10.0))
-        self.bounds_scale_range = None if bounds_scale_range is None else (
-            self._check_positive_interval("bounds_scale_range", bounds_scale_range, 1.0))
-        check_choice("reference", reference, list(REFERENCES))
-        if not isinstance(continuous_phase, (bool, np.bool_)):
-            raise ValueError(f"continuous_phase must be a bool, got {continuous_phase!r}")
-        ref_fields: dict[str, Any] = {
-            "radius": check_range("radius", radius, 0.0, 100.0, open_low=True),
-            "omega": check_range("omega", omega, 0.0, 10.0, open_low=True),
-        }
-        maneuver_fields = {
-            "switch_time": check_range("switch_time", switch_time, 0.0, 1e6),
-            "radius2": check_range("radius2", radius2, 0.0, 100.0, open_low=True),
-            "omega2": check_range("omega2", omega2, 0.0, 10.0, open_low=True),
-            "continuous_phase": bool(continuous_phase),
-        }
+    def __init__(self, *, render_mode: str | None = None, **arguments: Any) -> None:
+        """See the Arguments table (:data:`~airship_gym.tasks.pvtol_arguments.ARGUMENTS`)."""
+        a = ARGUMENTS.parse(arguments, type(self).__name__)
+        self.epsilon = a["epsilon"]
+        self.epsilon_range = a["epsilon_range"]
+        self.bounds_scale_range = a["bounds_scale_range"]
+        reference = a["reference"]
+        ref_fields = {k: a[k] for k in ("radius", "omega")}
         if reference == "maneuver":
-            ref_fields.update(maneuver_fields)
+            ref_fields |= {k: a[k] for k in ("switch_time", "radius2", "omega2",
+                                               "continuous_phase")}
         self.reference_name = reference
         self.reference = make_reference(reference, **ref_fields)
 
-        self.dt = check_range("dt", dt, 0.0, 1.0, open_low=True)
-        self.substeps = check_int("substeps", substeps, 1, MAX_SUBSTEPS)
-        self.hold = 1 if control_period is None else multiple_of(
-            "control_period", check_range("control_period", control_period, 0.0, 10.0,
-                                          open_low=True), self.dt, "dt")
+        self.dt, self.substeps = a["dt"], a["substeps"]
+        self.hold = 1 if a["control_period"] is None else multiple_of(
+            "control_period", a["control_period"], self.dt, "dt")
         self.control_period = self.hold * self.dt
-        self.episode_duration = check_range("episode_duration", episode_duration, 0.0, 1e6,
-                                            open_low=True)
+        self.episode_duration = a["episode_duration"]
         check_episode_steps("episode_duration / dt", self.episode_duration / self.dt)
-        self.n_steps = multiple_of("episode_duration", episode_duration, self.control_period,
-                                   "control_period")
+        self.n_steps = multiple_of("episode_duration", self.episode_duration,
+                                   self.control_period, "control_period")
         self.n_plant_steps = self.n_steps * self.hold
         self.start_steps: tuple[int, int] | None = None
-        if start_time_range is not None:
-            low, high = check_interval_closed("start_time_range", start_time_range)
-            if not 0.0 <= low <= high <= 1e6:
-                raise ValueError(f"start_time_range must satisfy 0 <= low <= high <= 1e6, "
-                                 f"got {(low, high)}")
+        if a["start_time_range"] is not None:
+            low, high = a["start_time_range"]
             self.start_steps = (math.ceil(low / self.control_period - 1e-9) * self.hold,
                                 math.floor(high / self.control_period + 1e-9) * self.hold)
             if self.start_steps[0] > self.start_steps[1]:
                 raise ValueError(f"start_time_range {(low, high)} holds no control instant "
                                  f"(multiples of control_period={self.control_period})")
-        self.preview_steps = check_int("preview_steps", preview_steps, 0, MAX_PREVIEW_STEPS)
-        self.preview_stride = multiple_of(
-            "preview_period", check_range("preview_period", preview_period, 0.0, 100.0,
-                                          open_low=True), self.dt, "dt")
+        self.preview_steps = a["preview_steps"]
+        self.preview_stride = multiple_of("preview_period", a["preview_period"], self.dt, "dt")
         self.preview_period = self.preview_stride * self.dt
-        self.reward_tolerance = check_range("reward_tolerance", reward_tolerance, 0.0, 100.0)
+        self.reward_tolerance = a["reward_tolerance"]
 
-        self.u1_bounds = check_interval("u1_bounds", u1_bounds, 100.0)
-        self.u2_bounds = check_interval("u2_bounds", u2_bounds, 100.0)
-        self.action_scale: tuple[float, float] | None = None
-        if action_scale is not None:
-            scale = check_vector("action_scale", action_scale, 2, 100.0)
-            for i, v in enumerate(scale):
-                check_positive(f"action_scale[{i}]", v)
-            self.action_scale = scale
+        self.u1_bounds, self.u2_bounds = a["u1_bounds"], a["u2_bounds"]
+        self.action_scale: tuple[float, float] | None = a["action_scale"]
         for name, (low, high), trim in (
             ("u1_bounds", self.u1_bounds, HOVER_CONTROL[0]),
             ("u2_bounds", self.u2_bounds, HOVER_CONTROL[1]),
@@ -424,23 +318,11 @@ class PVTOLTrackEnv(gym.Env):
                     f"got {(low, high)}"
                 )
         self.disturbance = ForceDisturbance(
-            constant=disturbance_constant,  # type: ignore[arg-type]
-            gust_intensity=gust_intensity,
-            gust_time_constant=gust_time_constant,
-        )
-        self.max_position_error = check_range("max_position_error", max_position_error, 0.0,
-                                              1000.0, open_low=True)
-        check_positive("max_abs_phi", max_abs_phi)
-        self.max_abs_phi = check_range("max_abs_phi", max_abs_phi, 0.0, math.pi)
-
-        self.initial_state = check_vector("initial_state", initial_state, 6, STATE_BOUND)
-        if initial_state_noise is None:
-            self.initial_state_noise: tuple[float, ...] | None = None
-        else:
-            noise = check_vector("initial_state_noise", initial_state_noise, 6, STATE_BOUND)
-            for i, w in enumerate(noise):
-                check_nonnegative(f"initial_state_noise[{i}]", w)
-            self.initial_state_noise = noise
+            constant=a["disturbance_constant"], gust_intensity=a["gust_intensity"],
+            gust_time_constant=a["gust_time_constant"])
+        self.max_position_error, self.max_abs_phi = a["max_position_error"], a["max_abs_phi"]
+        self.initial_state = a["initial_state"]
+        self.initial_state_noise: tuple[float, ...] | None = a["initial_state_noise"]
         self._check_start("initial_state", self.initial_state, self.initial_state_noise)
 
         if render_mode is not None:
@@ -477,15 +359,6 @@ class PVTOLTrackEnv(gym.Env):
         self._artists: dict[str, Any] = {}
 
     # ----------------------------------------------------------------- validation
-    @staticmethod
-    def _check_positive_interval(name: str, value: Sequence[float], upper: float
-                                 ) -> tuple[float, float]:
-        """``(low, high)`` with ``0 < low <= high <= upper``, or an error naming ``name``."""
-        lo, hi = check_vector(name, value, 2)
-        if not 0.0 < lo <= hi <= upper:
-            raise ValueError(f"{name} must satisfy 0 < low <= high <= {upper:g}, got {(lo, hi)}")
-        return lo, hi
-
     def _check_start(
         self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
     ) -> None:
@@ -754,3 +627,10 @@ class PVTOLTrackEnv(gym.Env):
         state["_figure"] = None  # figures are rebuilt on the next render()
         state["_artists"] = {}
         return state
+
+
+PVTOLTrackEnv.__doc__ = with_arguments_table(
+    PVTOLTrackEnv.__doc__ or "", ARGUMENTS,
+    ("``render_mode``", "str or None", "None", "-", '"rgb_array", "human"', "gymnasium"))
+PVTOLTrackEnv.__init__.__signature__ = ARGUMENTS.signature(  # type: ignore[attr-defined]
+    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None))

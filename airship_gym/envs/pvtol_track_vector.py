@@ -26,21 +26,12 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
-from airship_gym.envs.pvtol_track import (
-    STATE_BOUND,
-    STATE_NAMES,
-    PVTOLTrackEnv,
-    shared_reference_table,
-)
+from airship_gym.envs.pvtol_track import STATE_BOUND, PVTOLTrackEnv, shared_reference_table
 from airship_gym.tasks import pvtol as task
+from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_NAMES
 from airship_gym.validation import check_allocation, check_state_rows
 
-PER_ENV_OPTIONS: dict[str, int] = {
-    # option name: length of one value (0: a scalar)
-    "epsilon": 0, "radius": 0, "omega": 0, "switch_time": 0, "radius2": 0, "omega2": 0,
-    "initial_state": 6, "initial_state_noise": 6, "disturbance_constant": 2,
-    "gust_intensity": 0, "gust_time_constant": 0,
-}
+PER_ENV_OPTIONS: dict[str, int] = ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
 
