@@ -199,13 +199,19 @@ class Interval:
     open_low: bool = False
     open_high: bool = False
     strict: bool = False
+    integer: bool = False
+    """Both ends are ints (``check_int``: ``1.0`` is refused)."""
     type_name: str = "(low, high)"
 
     def check(self, name: str, value: Any) -> tuple[float, float]:
         items = check_sequence(name, value)
         if len(items) != 2:
             raise ValueError(f"{name} must have 2 entries (low, high), got {len(items)}")
-        lo, hi = (check_finite(f"{name}[{i}]", v) for i, v in enumerate(items))
+        if self.integer:
+            lo, hi = (check_int(f"{name}[{i}]", v, int(self.low), int(self.high))
+                      for i, v in enumerate(items))
+        else:
+            lo, hi = (check_finite(f"{name}[{i}]", v) for i, v in enumerate(items))
         order = "<" if self.strict else "<="
         inside = Real(self.low, self.high, self.open_low, self.open_high)
         try:
@@ -219,12 +225,14 @@ class Interval:
         return lo, hi
 
     def range_text(self) -> str:
-        return (f"low {'<' if self.strict else '<='} high in "
+        return (f"{'ints ' if self.integer else ''}low {'<' if self.strict else '<='} high in "
                 f"{interval_text(self.low, self.high, self.open_low, self.open_high)}")
 
     def bad_values(self) -> list[Any]:
-        a, b = self._inside()
+        a, b = self.good_value()
         bad: list[Any] = ["01", a, (a, b, b), (b, a), (math.nan, b)]
+        if self.integer:
+            bad.append((float(a), b))
         if self.strict:
             bad.append((a, a))
         if math.isfinite(self.low):
@@ -240,6 +248,8 @@ class Interval:
         return mid - 0.25 * (mid - lo), mid + 0.25 * (hi - mid)
 
     def good_value(self) -> tuple[float, float]:
+        if self.integer:
+            return int(self.low), int(self.low) + 1
         return self._inside()
 
 
@@ -332,9 +342,15 @@ class ArgumentTable:
         return tuple(a.name for a in self.arguments)
 
     def per_env_options(self) -> dict[str, int]:
-        """The ``per_env`` arguments: name to the length of one value (0: a scalar)."""
-        return {a.name: a.rule.lengths[0] if isinstance(a.rule, Vector) else 0
-                for a in self.arguments if a.per_env}
+        """The ``per_env`` arguments: name to the length of one value (0: a scalar, -1: a
+        sequence of any length)."""
+        def length(rule: Rule) -> int:
+            if not isinstance(rule, Vector):
+                return 0
+            lo, hi = rule.lengths
+            return lo if lo == hi else -1
+
+        return {a.name: length(a.rule) for a in self.arguments if a.per_env}
 
     def defaults(self) -> dict[str, Any]:
         return {a.name: a.default for a in self.arguments}

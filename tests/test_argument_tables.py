@@ -40,7 +40,7 @@ def test_bad_value_is_refused_naming_the_field(env_id: str, name: str, value: ob
 
 @pytest.mark.parametrize("env_id", list(TABLES))
 def test_unknown_argument_is_a_type_error_listing_the_known(env_id: str) -> None:
-    with pytest.raises(TypeError, match="no_such_argument.*known"):
+    with pytest.raises(TypeError, match=r"no_such_argument.*known"):
         env_class(env_id)(no_such_argument=1)
 
 

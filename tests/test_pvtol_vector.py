@@ -17,9 +17,9 @@ from vector_checks import (
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.envs.batched_vector import OutputBuffers
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
-from airship_gym.tasks.pvtol_arguments import PAPER_INITIAL_STATE
 from airship_gym.envs.pvtol_track_vector import PVTOLTrackVectorEnv
 from airship_gym.tasks import pvtol as task
+from airship_gym.tasks.pvtol_arguments import PAPER_INITIAL_STATE
 
 ENV_ID = "airship_gym/PVTOLTrack-v0"
 N = 6

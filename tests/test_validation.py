@@ -270,24 +270,6 @@ def test_vector_bad_seed_raises_the_single_envs_value_error(vec_cls, single_cls)
     assert obs.tolist() == vec_cls(num_envs=2, **SHORT[single_cls]).reset(seed=3)[0].tolist()
 
 
-# every bound an env enforces is in its manual (the class docstring's ranges)
-DOCUMENTED_BOUNDS = [
-    (AirshipGlideEnv, {"start_segment_range": (0, 4)},
-     "``start_segment_range`` two ints 0 <= low <= high <= len(path) - 1"),
-    (AirshipGlideEnv, {"episode_duration": 0.1}, "``episode_duration`` finite, >= ``dt``"),
-    (AirshipGlideEnv, {"wind_speed_range": (-1.0, 1.0)}, "``wind_speed_range`` 0 <= low <= high"),
-    (AirshipGlideEnv, {"reward_trim_weight": -1.0}, "``reward_trim_weight`` finite and >= 0"),
-]
-
-
-@pytest.mark.parametrize(("env_cls", "kwargs", "text"), DOCUMENTED_BOUNDS)
-def test_enforced_bounds_are_in_the_env_manual(env_cls, kwargs, text):
-    (field,) = kwargs
-    with pytest.raises(ValueError, match=field):
-        env_cls(**kwargs)
-    assert text in " ".join(env_cls.__doc__.split())
-
-
 def test_start_segment_range_takes_ints_only():
     with pytest.raises(TypeError, match="start_segment_range"):
         AirshipGlideEnv(start_segment_range=(1.0, 2.0))

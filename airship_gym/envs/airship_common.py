@@ -11,7 +11,7 @@ once; the env modules keep their physics, observation and info.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import Any, ClassVar
 
@@ -107,6 +107,25 @@ def check_timing(
     if h > tz:
         raise ValueError(f"dt must be <= transition_time ({tz}), got {dt}")
     return V, D, tz, h, check_substeps(substeps)
+
+
+def check_timing_arguments(a: Mapping[str, Any]) -> tuple[float, float, float, float, int]:
+    """``(airspeed, segment_duration, transition_time, dt, substeps)`` of parsed arguments
+    (an argument table's), with ``dt <= transition_time <= segment_duration``."""
+    V, D, tz, h = (a[k] for k in ("airspeed", "segment_duration", "transition_time", "dt"))
+    if tz > D:
+        raise ValueError(f"transition_time must be in (0, {D}] (segment_duration), got {tz}")
+    if h > tz:
+        raise ValueError(f"dt must be <= transition_time ({tz}), got {h}")
+    return V, D, tz, h, a["substeps"]
+
+
+def wind_arguments(a: Mapping[str, Any]) -> dict[str, Any]:
+    """The wind model's keyword arguments (``WindModel`` / ``WindModel3D``) from parsed
+    arguments."""
+    return {"speed": a["wind_speed"], "angle_deg": a["wind_angle_deg"],
+            "gust_intensity": a["gust_intensity"], "gust_length_scale": a["gust_length_scale"],
+            "airspeed_for_gusts": a["airspeed"], "kind": a["gust_kind"]}
 
 
 def check_mass_range(balloonet_mass_range: Sequence[float]) -> tuple[float, float]:

@@ -10,17 +10,17 @@ the rendering.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
-from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG, glide_equilibrium_in_wind
+from airship_gym.airship.equilibrium import glide_equilibrium_in_wind
 from airship_gym.airship.glide_path import (
-    PAPER_PATH_DEG,
     GlideSchedule,
     build_glide_schedule,
     ground_velocity,
@@ -28,21 +28,20 @@ from airship_gym.airship.glide_path import (
 from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES, to_transformed_state
+from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     action_from_control,
     check_episode_length,
-    check_mass_range,
-    check_open_range,
-    check_path,
     check_segments_fit,
-    check_timing,
+    check_timing_arguments,
     checked_action,
     observation_box,
-    resolve_params,
+    wind_arguments,
 )
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.tasks import glide as task
+from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
 from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, for baselines)
     BALLAST_RATE_SCALE,
     BALLOONET_RATE_SCALE,
@@ -52,36 +51,11 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
 )
 from airship_gym.validation import (
     check_choice,
-    check_int,
-    check_interval_closed,
-    check_nonnegative,
-    check_positive,
     check_seed,
-    check_sequence,
-    check_vector,
 )
 from airship_gym.wind import WindModel, body_wind
 
-ACTION_MODES = ("acceleration", "force")
 State = Sequence[float]
-
-POLICY_INTERFACE = ("action_scale", "dt", "substeps")
-"""Arguments that define what a policy's action means and how often it acts: a learned
-policy is scored with the values it was trained with
-(:func:`airship_gym.comparison.policy_env_kwargs`), whatever the suite's condition (whose
-actuator bounds still saturate the command). ``dt = n * 0.25`` with ``substeps = n`` is a
-control period of ``dt`` over the suites' plant step 0.25 s (the same RK4 steps, the input
-held); the segment-end metrics are then sampled at the same instants (multiples of dt)."""
-
-
-def glide_angle_trajectory(
-    infos: Sequence[dict[str, Any]],
-) -> tuple[np.ndarray, np.ndarray, tuple[str, str], bool]:
-    """The comparison plot of an episode: the flown glide angle over its target, vs time."""
-    t = np.array([i["time"] for i in infos], dtype=float)
-    actual = np.stack([t, [i["glide_angle_deg"] for i in infos]], axis=1)
-    ref = np.stack([t, [i["target_glide_angle_deg"] for i in infos]], axis=1)
-    return actual, ref, ("t [s]", "glide angle [deg]"), False
 
 
 class AirshipGlideEnv(AirshipPathEnv):
@@ -239,74 +213,37 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     ## Arguments
 
-    | parameter                    | type        | default        | description              |
-    |------------------------------|-------------|----------------|--------------------------|
-    | ``path``                     | floats      | (20,-20,30,-30)| glide angles [deg] (1)   |
-    | ``airspeed``                 | float       | 2.0            | target V_a [m/s]         |
-    | ``segment_duration``         | float       | 150.0          | per segment [s] (2)      |
-    | ``transition_time``          | float       | 10.0           | t_z [s], <= segment      |
-    | ``wind_speed``               | float       | 0.0            | mean wind [m/s]          |
-    | ``wind_angle_deg``           | float       | 155.0          | wind direction (3)       |
-    | ``gust_intensity``           | float       | 0.0            | gust sigma [m/s], 0: off |
-    | ``gust_length_scale``        | float       | 50.0           | gust length L [m]        |
-    | ``gust_kind``                | str         | "dryden"       | or "one-minus-cosine"    |
-    | ``dt``                       | float       | 0.25           | control period [s] (6)   |
-    | ``substeps``                 | int         | 1              | RK4 steps per period     |
-    | ``action_mode``              | str         | "acceleration" | or "force"               |
-    | ``max_ballast_acceleration`` | float       | 5.0            | U_y1 bound [m/s^2] (4)   |
-    | ``max_balloonet_acceleration``| float      | 50.0           | U_b bound [kg/s^2] (4)   |
-    | ``max_ballast_force``        | float       | 1000.0         | u_y1, u_y3 bound [N] (4) |
-    | ``max_balloonet_rate``       | float       | 30.0           | u_b bound [kg/s] (4)     |
-    | ``ballast_travel``           | float       | 3.0            | r_y1 limit [m]           |
-    | ``ballast_vertical_travel``  | float       | 0.5            | r_y3 - r_y3e limit [m]   |
-    | ``balloonet_mass_range``     | (low, high) | (0, 150)       | allowed m_q [kg]         |
-    | ``max_abs_theta_deg``        | float       | 60.0           | pitch limit [deg]        |
-    | ``action_scale``             | k floats > 0| None           | command at a = +-1 (5)   |
-    | ``reward_angle_tolerance_deg``| float >= 0 | 0.0            | xi kernel [deg], 0: off  |
-    | ``reward_speed_tolerance``   | float >= 0  | 0.0            | V kernel [m/s], 0: off   |
-    | ``reward_trim_weight``       | float >= 0  | 0.0            | trim cost weight, 0: off |
-    | ``start_segment_range``      | (low, high) | None           | random start segment     |
-    | ``episode_duration``         | float       | None           | [s], None: to the end    |
-    | ``wind_speed_range``         | (low, high) | None           | random wind_speed [m/s]  |
-    | ``params``                   | params/dict | Table 1        | or overrides of Table 1  |
-    | ``render_mode``              | str or None | None           | "rgb_array"              |
+    {arguments}
 
-    (1) each feasible (eq 44: |xi| >= 8.98 deg for Table 1) with its trim inside the ballast
-    travel and balloonet range; (2) the slowest closed-loop mode (airspeed) decays with a
-    time constant of ~37 s: 150 s after each switch of the paper's path both baselines are
-    within 0.05 deg and 0.015 m/s of the segment's targets; (3) direction the air moves
-    toward, degrees below the forward horizontal (:mod:`airship_gym.wind`; 155 = Table 3's
-    wind); (4) acceleration bounds in "acceleration" mode, force/rate bounds in "force" mode.
-    The bounds leave >= 1.7x margin over the largest command of the baselines on the paper's
-    path (pd with |w| = 1: U_y1 2.9 m/s^2, U_b 25 kg/s^2; force mode 260 N, 14 kg/s). With
-    |w| = 0.1 the pd baseline overshoots to theta ~ 67 deg and |r_y1| ~ 3.3 m and leaves the
-    default envelope in the third segment (``ballast_travel=4, max_abs_theta_deg=89``
-    completes it). (5) None: the bounds (4); a learned policy is scored with the value it
-    was trained with (:data:`POLICY_INTERFACE`). (6) with ``substeps`` in the policy
-    interface: ``dt = 1.0, substeps = 4`` holds the action for 1 s over the suites' RK4 step
-    of 0.25 s (the segment ends are multiples of 1 s; the rms metrics are then sampled
-    every 1 s instead of every 0.25 s).
+    Notes. ``path``: each glide angle feasible (eq 44: |xi| >= 8.98 deg for Table 1) with
+    its trim inside the ballast travel and balloonet range. ``segment_duration``: the
+    slowest closed-loop mode (airspeed) decays with a time constant of ~37 s: 150 s after
+    each switch of the paper's path both baselines are within 0.05 deg and 0.015 m/s of the
+    segment's targets. ``wind_angle_deg``: :mod:`airship_gym.wind`; 155 is Table 3's wind.
+    The input bounds: the acceleration bounds in "acceleration" mode, the force/rate bounds
+    in "force" mode; they leave >= 1.7x margin over the largest command of the baselines on
+    the paper's path (pd with |w| = 1: U_y1 2.9 m/s^2, U_b 25 kg/s^2; force mode 260 N,
+    14 kg/s). With |w| = 0.1 the pd baseline overshoots to theta ~ 67 deg and |r_y1| ~ 3.3 m
+    and leaves the default envelope in the third segment (``ballast_travel=4,
+    max_abs_theta_deg=89`` completes it). ``action_scale``: one value per input (2 or 3); a
+    learned policy is scored with the value it was trained with (the registry record's
+    ``policy_interface``), as with ``dt`` and ``substeps``: ``dt = 1.0, substeps = 4`` holds
+    the action for 1 s over the suites' RK4 step of 0.25 s (the segment ends are multiples
+    of 1 s; the rms metrics are then sampled every 1 s instead of every 0.25 s).
 
-    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
-    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
-    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
-    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
-    range. Ranges: ``path`` 1..100 angles in [-90, 90]; ``airspeed`` [0.05, 20] m/s;
-    ``segment_duration`` (0, 1e5]; ``dt`` (0, min(10, transition_time)]; ``substeps``
-    1..1000; at most 1e6 steps of ``dt`` per episode; ``wind_speed`` [0, 20];
-    ``wind_angle_deg`` [-360, 360]; ``gust_intensity`` [0, 5]; ``gust_length_scale``
-    [1, 1e4]; ``max_ballast_acceleration`` (0, 100]; ``max_balloonet_acceleration``
-    (0, 1000]; ``max_ballast_force`` (0, 1e5]; ``max_balloonet_rate`` (0, 1000];
-    ``ballast_travel`` (0, 10]; ``ballast_vertical_travel`` (0, 3]; ``balloonet_mass_range``
-    0 <= low < high <= 1e4; ``max_abs_theta_deg`` (0, 90]; ``action_scale`` k finite floats
-    > 0; ``reward_angle_tolerance_deg``, ``reward_speed_tolerance``, ``reward_trim_weight``
-    finite and >= 0; ``start_segment_range`` two ints 0 <= low <= high <= len(path) - 1;
-    ``episode_duration`` finite, >= ``dt``; ``wind_speed_range`` 0 <= low <= high (the trims
-    at both ends must exist, as for ``wind_speed``). Every segment's trim, and the start
-    segments' in the mean wind, must lie inside the envelope (ballast travel, balloonet
-    range, ``|theta| < max_abs_theta_deg``): an episode never starts outside it. ``reset``
-    refuses option keys other than ``state`` and a state with an entry beyond 1e6; ``step``
-    takes an action of shape ``(k,)`` only (``(1, k)`` raises).
+    Every argument is checked at construction against the table above (its declaration,
+    :data:`airship_gym.tasks.airship_arguments.GLIDE_ARGUMENTS`; the rules of
+    :mod:`airship_gym.validation`): a wrong type raises ``TypeError``, a non-finite or
+    out-of-range value ``ValueError``, each naming the field and its range; an unknown name
+    raises ``TypeError``. Besides: ``transition_time <= segment_duration``,
+    ``dt <= transition_time``, at most 1e6 steps of ``dt`` per episode, ``action_scale``
+    with one entry per input, ``start_segment_range`` inside the path, ``episode_duration
+    >= dt``, and the trims at both ends of ``wind_speed_range`` must exist, as for
+    ``wind_speed``. Every segment's trim, and the start segments' in the mean wind, must lie
+    inside the envelope (ballast travel, balloonet range, ``|theta| < max_abs_theta_deg``):
+    an episode never starts outside it. ``reset`` refuses option keys other than ``state``
+    and a state with an entry beyond 1e6; ``step`` takes an action of shape ``(k,)`` only
+    (``(1, k)`` raises).
 
     ## Vectorized environment
 
@@ -328,98 +265,50 @@ class AirshipGlideEnv(AirshipPathEnv):
       before that.
     """
 
-    def __init__(
-        self,
-        path: Sequence[float] = PAPER_PATH_DEG,
-        airspeed: float = 2.0,
-        segment_duration: float = 150.0,
-        transition_time: float = 10.0,
-        wind_speed: float = 0.0,
-        wind_angle_deg: float = TABLE3_WIND_ANGLE_DEG,
-        gust_intensity: float = 0.0,
-        gust_length_scale: float = 50.0,
-        gust_kind: str = "dryden",
-        dt: float = 0.25,
-        substeps: int = 1,
-        action_mode: str = "acceleration",
-        max_ballast_acceleration: float = 5.0,
-        max_balloonet_acceleration: float = 50.0,
-        max_ballast_force: float = 1000.0,
-        max_balloonet_rate: float = 30.0,
-        ballast_travel: float = 3.0,
-        ballast_vertical_travel: float = 0.5,
-        balloonet_mass_range: Sequence[float] = (0.0, 150.0),
-        max_abs_theta_deg: float = 60.0,
-        action_scale: Sequence[float] | None = None,
-        reward_angle_tolerance_deg: float = 0.0,
-        reward_speed_tolerance: float = 0.0,
-        reward_trim_weight: float = 0.0,
-        start_segment_range: Sequence[int] | None = None,
-        episode_duration: float | None = None,
-        wind_speed_range: Sequence[float] | None = None,
-        params: AirshipParameters | dict | None = None,
-        render_mode: str | None = None,
-    ) -> None:
+    ARGUMENTS: ClassVar[ArgumentTable] = GLIDE_ARGUMENTS
+
+    def __init__(self, *, render_mode: str | None = None, **arguments: Any) -> None:
+        """See the Arguments table (:data:`~airship_gym.tasks.airship_arguments.
+        GLIDE_ARGUMENTS`)."""
         super().__init__()
-        self.params = resolve_params(params)
+        a = GLIDE_ARGUMENTS.parse(arguments, type(self).__name__)
+        self.params: AirshipParameters = a["params"]
         (self.airspeed, self.segment_duration, self.transition_time, self.dt,
-         self.substeps) = check_timing(airspeed, segment_duration, transition_time, dt, substeps)
-        self.action_mode = check_choice("action_mode", action_mode, ACTION_MODES)
-        self.ballast_travel = check_open_range("ballast_travel", ballast_travel, 0.0, 10.0)
-        self.ballast_vertical_travel = check_open_range(
-            "ballast_vertical_travel", ballast_vertical_travel, 0.0, 3.0
-        )
-        self.balloonet_mass_range = check_mass_range(balloonet_mass_range)
-        self.max_abs_theta_deg = check_open_range(
-            "max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0
-        )
-        # every bound is validated whatever the mode (a bad one is a bad argument either way)
-        accel_bounds = (
-            check_open_range("max_ballast_acceleration", max_ballast_acceleration, 0.0, 100.0),
-            check_open_range("max_balloonet_acceleration", max_balloonet_acceleration, 0.0,
-                             1000.0),
-        )
-        force = check_open_range("max_ballast_force", max_ballast_force, 0.0, 1e5)
-        force_bounds = (force, force, check_open_range("max_balloonet_rate", max_balloonet_rate,
-                                                       0.0, 1000.0))
-        bounds = accel_bounds if self.action_mode == "acceleration" else force_bounds
+         self.substeps) = check_timing_arguments(a)
+        self.action_mode = a["action_mode"]
+        self.ballast_travel = a["ballast_travel"]
+        self.ballast_vertical_travel = a["ballast_vertical_travel"]
+        self.balloonet_mass_range = a["balloonet_mass_range"]
+        self.max_abs_theta_deg = a["max_abs_theta_deg"]
+        if self.action_mode == "acceleration":
+            bounds = (a["max_ballast_acceleration"], a["max_balloonet_acceleration"])
+        else:
+            bounds = (a["max_ballast_force"], a["max_ballast_force"], a["max_balloonet_rate"])
         self.control_bounds = bounds
-        self.action_scale: tuple[float, ...] | None = None
-        if action_scale is not None:
-            scale = check_vector("action_scale", action_scale, len(bounds))
-            for i, v in enumerate(scale):
-                check_positive(f"action_scale[{i}]", v)
-            self.action_scale = scale
+        self.action_scale: tuple[float, ...] | None = a["action_scale"]
+        if self.action_scale is not None and len(self.action_scale) != len(bounds):
+            raise ValueError(f"action_scale must have {len(bounds)} entries (one per input of "
+                             f"action_mode={self.action_mode!r}), got {len(self.action_scale)}")
         self.action_scales: tuple[float, ...] = self.action_scale or bounds
         """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
-        self.reward_tolerances = (
-            check_nonnegative("reward_angle_tolerance_deg", reward_angle_tolerance_deg),
-            check_nonnegative("reward_speed_tolerance", reward_speed_tolerance),
-            check_nonnegative("reward_trim_weight", reward_trim_weight),
-        )
+        self.reward_tolerances = (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"],
+                                  a["reward_trim_weight"])
         """The reward's ``(angle kernel, speed kernel, trim weight)`` (the task's step)."""
-        self.wind = WindModel(**self._wind_arguments(wind_speed, wind_angle_deg,
-                                                     gust_intensity, gust_length_scale,
-                                                     gust_kind))
-        self.path = check_path(path)
+        self.wind = WindModel(**wind_arguments(a))
+        self.path = a["path"]
         self.schedule: GlideSchedule = self._build_schedule()
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
                            self.max_abs_theta_deg)
         check_episode_length(self.schedule.duration, self.dt)
-        self.wind_speed_range: tuple[float, float] | None = None
-        if wind_speed_range is not None:
-            low, high = check_interval_closed("wind_speed_range", wind_speed_range)
-            if low < 0.0:
-                raise ValueError(f"wind_speed_range must satisfy 0 <= low <= high, got "
-                                 f"{wind_speed_range!r}")
-            self.wind_speed_range = (low, high)
-        self.start_segment_range = self._check_start_segments(start_segment_range)
-        self.episode_duration: float | None = None
-        if episode_duration is not None:
-            self.episode_duration = check_positive("episode_duration", episode_duration)
-            if self.episode_duration < self.dt:
-                raise ValueError(f"episode_duration must be >= dt ({self.dt}), got "
-                                 f"{episode_duration!r}")
+        self.wind_speed_range: tuple[float, float] | None = a["wind_speed_range"]
+        self.start_segment_range = a["start_segment_range"]
+        if self.start_segment_range is not None and self.start_segment_range[1] >= len(self.path):
+            raise ValueError(f"start_segment_range must hold segment indices <= len(path) - 1 "
+                             f"= {len(self.path) - 1}, got {self.start_segment_range}")
+        self.episode_duration: float | None = a["episode_duration"]
+        if self.episode_duration is not None and self.episode_duration < self.dt:
+            raise ValueError(f"episode_duration must be >= dt ({self.dt}), got "
+                             f"{self.episode_duration!r}")
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
 
         self.state_names = (
@@ -478,7 +367,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         if self.wind_speed_range is not None:  # the trims at both ends of the range
             for v in self.wind_speed_range:
                 self._set_wind_speed(v)
-                self._check_start_trim(f"wind_speed_range={wind_speed_range!r} (at {v:g} m/s)")
+                self._check_start_trim(f"wind_speed_range={self.wind_speed_range!r} (at {v:g} m/s)")
             self._set_wind_speed(self.wind.speed)
 
     def _build_schedule(self) -> GlideSchedule:
@@ -529,20 +418,6 @@ class AirshipGlideEnv(AirshipPathEnv):
             self._mean_wind_starts[k] = start
             if not self.wind.has_gusts:
                 self._start_states[k] = start
-
-    def _check_start_segments(self, value: Sequence[int] | None) -> tuple[int, int] | None:
-        """``start_segment_range``: None, or two int segment indices ``0 <= low <= high <
-        len(path)`` (an int field: ``1.0`` is refused)."""
-        if value is None:
-            return None
-        name, last = "start_segment_range", len(self.path) - 1
-        items = check_sequence(name, value)
-        if len(items) != 2:
-            raise ValueError(f"{name} must be two segment indices (low, high), got {value!r}")
-        low, high = (check_int(f"{name}[{i}]", v, 0, last) for i, v in enumerate(items))
-        if low > high:
-            raise ValueError(f"{name} must satisfy low <= high, got {value!r}")
-        return low, high
 
     def _segment_start_steps(self) -> tuple[int, ...]:
         """The first control step at which each segment's targets are in force (0 for the
@@ -855,3 +730,10 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     def _info_segment(self) -> int:
         return self.schedule.segment_index(self.time)
+
+
+AirshipGlideEnv.__doc__ = with_arguments_table(
+    AirshipGlideEnv.__doc__ or "", GLIDE_ARGUMENTS,
+    ("``render_mode``", "str or None", "None", "-", '"rgb_array"', "gymnasium"))
+AirshipGlideEnv.__init__.__signature__ = GLIDE_ARGUMENTS.signature(  # type: ignore[attr-defined]
+    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None))

@@ -31,15 +31,13 @@ from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.tasks import glide as task
+from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
 from airship_gym.tasks.glide import OBS_DIM
 from airship_gym.validation import check_allocation, check_state_rows
 
-PER_ENV_OPTIONS: dict[str, int] = {
-    # option name: length of one value (0: a scalar, -1: a sequence of any length)
-    "path": -1, "airspeed": 0, "wind_speed": 0, "wind_angle_deg": 0, "gust_intensity": 0,
-    "gust_length_scale": 0,
-}
-"""Single-env options that may differ between sub-envs (a value per env, or randomized)."""
+PER_ENV_OPTIONS: dict[str, int] = GLIDE_ARGUMENTS.per_env_options()
+"""Single-env options that may differ between sub-envs (a value per env, or randomized):
+the table's ``per_env`` entries."""
 
 INFO_KEYS = (
     "time", "state", "segment", "target_glide_angle_deg", "target_airspeed", "target_r_y1",

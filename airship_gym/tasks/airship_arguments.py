@@ -1,0 +1,167 @@
+"""The airship envs' arguments (Liu, Wu & Hu 2010), declared once.
+
+:data:`GLIDE_ARGUMENTS` (the longitudinal glide env) and :data:`SIXDOF_ARGUMENTS` (the
+6-DOF env) share the rows of the path, the timing, the wind and the envelope, written once
+here (:func:`shared`). Each table is the single source of its env's constructor checks,
+its manual's Arguments table and the values its task record is built from.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
+from airship_gym.airship.glide_path import PAPER_PATH_DEG
+from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.arguments import (
+    Argument,
+    ArgumentTable,
+    Choice,
+    Custom,
+    Flag,
+    Integer,
+    Interval,
+    Real,
+    Vector,
+)
+from airship_gym.validation import (
+    MAX_PATH_SEGMENTS,
+    MAX_SUBSTEPS,
+    ArgumentTypeError,
+    check_finite,
+    check_vector,
+)
+from airship_gym.wind import GUST_KINDS
+
+AIRSPEED_RANGE = (0.05, 20.0)
+"""Target airspeed [m/s]: above ~4.5 m/s Table 1's airship cannot trim any feasible glide
+(it would need a negative balloonet mass)."""
+ACTION_MODES = ("acceleration", "force")
+PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
+"""Default headings of the 6-DOF env's four segments: a +30 deg turn at every switch."""
+
+
+def resolve_params(name: str, params: AirshipParameters | dict | None) -> AirshipParameters:
+    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides."""
+    if params is None:
+        return TABLE1
+    if isinstance(params, AirshipParameters):
+        return params
+    if isinstance(params, dict):
+        return replace(TABLE1, **{k: _param_override(k, v) for k, v in params.items()})
+    raise ValueError(f"{name} must be AirshipParameters, a dict or None, got {params!r}")
+
+
+def _param_override(name: str, value: Any) -> Any:
+    """A Table-1 override checked by the kind of its default (a 3-vector, a model choice
+    string or a number), else an error naming ``params[name]``."""
+    if name not in TABLE1.__dataclass_fields__:
+        raise ValueError(f"params: unknown parameter {name!r}; known: {sorted(TABLE1.as_dict())}")
+    default, field = getattr(TABLE1, name), f"params[{name!r}]"
+    if isinstance(default, tuple):
+        return check_vector(field, value, len(default))
+    if isinstance(default, str):  # a model choice: the dataclass checks the value
+        if not isinstance(value, str):
+            raise ArgumentTypeError(f"{field} must be a string, got {value!r}")
+        return value
+    return check_finite(field, value)
+
+
+OPEN = {"open_low": True}
+PATH = Argument("path", Vector((1, MAX_PATH_SEGMENTS), Real(-90.0, 90.0)), PAPER_PATH_DEG,
+                "glide angle xi of each segment", "deg", per_env=True)
+TIMING = (
+    Argument("airspeed", Real(*AIRSPEED_RANGE), 2.0, "target airspeed V of every segment",
+             "m/s", per_env=True),
+    Argument("segment_duration", Real(0.0, 1e5, **OPEN), 150.0, "time per segment", "s"),
+    Argument("transition_time", Real(0.0, 1e5, **OPEN), 10.0,
+         "planned transition after a switch, <= ``segment_duration``", "s"),
+)
+WIND = (
+    Argument("wind_speed", Real(0.0, 20.0), 0.0, "mean horizontal wind", "m/s", per_env=True),
+    Argument("wind_angle_deg", Real(-360.0, 360.0), TABLE3_WIND_ANGLE_DEG,
+         "direction the air moves toward, below the forward horizontal", "deg", per_env=True),
+)
+GUSTS = (
+    Argument("gust_intensity", Real(0.0, 5.0), 0.0, "gust std (0: steady wind)", "m/s",
+             per_env=True),
+    Argument("gust_length_scale", Real(1.0, 1e4), 50.0, "Dryden length scale", "m",
+             per_env=True),
+    Argument("gust_kind", Choice(GUST_KINDS), "dryden", "turbulence model"),
+)
+STEPPING = (
+    Argument("dt", Real(0.0, 10.0, **OPEN), 0.25, "control period, <= ``transition_time``", "s"),
+    Argument("substeps", Integer(1, MAX_SUBSTEPS), 1, "RK4 steps per control period"),
+)
+BALLOONET = Argument("balloonet_mass_range", Interval(0.0, 1e4, strict=True), (0.0, 150.0),
+                 "allowed balloonet mass m_q", "kg")
+PITCH_LIMIT = Argument("max_abs_theta_deg", Real(0.0, 90.0, **OPEN), 60.0,
+                   "loss limit on the pitch |theta|", "deg")
+ACCELERATIONS = (
+    Argument("max_ballast_acceleration", Real(0.0, 100.0, **OPEN), 5.0,
+         "ballast acceleration U_y at ``a = +-1``", "m/s^2"),
+    Argument("max_balloonet_acceleration", Real(0.0, 1000.0, **OPEN), 50.0,
+         "balloonet acceleration U_b at ``a = +-1``", "kg/s^2"),
+)
+PARAMS = Argument("params", Custom(resolve_params, "None (Table 1), AirshipParameters or a dict "
+                               "of Table-1 overrides", "AirshipParameters, dict"),
+              None, "the airship's parameters")
+
+
+def travel(name: str, high: float, default: float, meaning: str) -> Argument:
+    """A ballast travel limit [m] in (0, high]."""
+    return Argument(name, Real(0.0, high, **OPEN), default, meaning, "m")
+
+
+GLIDE_ARGUMENTS = ArgumentTable((
+    PATH, *TIMING, *WIND, *GUSTS, *STEPPING,
+    Argument("action_mode", Choice(ACTION_MODES), "acceleration",
+         "inputs: accelerations (eqs 50-52) or force and rate (eq 31)"),
+    *ACCELERATIONS,
+    Argument("max_ballast_force", Real(0.0, 1e5, **OPEN), 1000.0,
+         "ballast force at ``a = +-1`` (force mode)", "N"),
+    Argument("max_balloonet_rate", Real(0.0, 1000.0, **OPEN), 30.0,
+         "balloonet mass rate at ``a = +-1`` (force mode)", "kg/s"),
+    travel("ballast_travel", 10.0, 3.0, "ballast travel |r_y1|"),
+    travel("ballast_vertical_travel", 3.0, 0.5, "ballast vertical travel (force mode)"),
+    BALLOONET, PITCH_LIMIT,
+    Argument("action_scale", Vector((2, 3), Real(0.0, math.inf, **OPEN)), None,
+         "command at ``a = +-1`` per input (None: the bounds)", optional=True),
+    Argument("reward_angle_tolerance_deg", Real(0.0, math.inf), 0.0,
+         "glide-angle reward kernel width (0: none)", "deg"),
+    Argument("reward_speed_tolerance", Real(0.0, math.inf), 0.0,
+         "airspeed reward kernel width (0: none)", "m/s"),
+    Argument("reward_trim_weight", Real(0.0, math.inf), 0.0, "weight of the trim cost"),
+    Argument("start_segment_range", Interval(0, MAX_PATH_SEGMENTS - 1, integer=True), None,
+         "random start segment, indices <= ``len(path) - 1``", optional=True),
+    Argument("episode_duration", Real(0.0, math.inf, **OPEN), None,
+         "episode length, >= ``dt`` (None: the whole path)", "s", optional=True),
+    Argument("wind_speed_range", Interval(0.0, 20.0), None, "wind speed drawn each reset", "m/s",
+         optional=True),
+    PARAMS,
+), default_texts={"path": "(20, -20, 30, -30)", "params": "None"})
+
+SIXDOF_ARGUMENTS = ArgumentTable((
+    PATH,
+    Argument("headings_deg", Vector((1, MAX_PATH_SEGMENTS), Real(-360.0, 360.0)),
+         PAPER_HEADINGS_DEG, "heading psi of each segment, one per ``path`` entry", "deg"),
+    *TIMING, *WIND,
+    Argument("wind_heading_deg", Real(-360.0, 360.0), 0.0, "wind heading", "deg"),
+    *GUSTS, *STEPPING,
+    Argument("ballast_axes", Choice((2, 3), type_name="int"), 2,
+         "ballast on a 2-D (x, y) or 3-D track"),
+    Argument("thrust", Flag(), False, "a thrust input (last action)"),
+    *ACCELERATIONS,
+    Argument("max_elevator_deg", Real(0.0, 45.0, **OPEN), 20.0, "elevator at ``a = +-1``", "deg"),
+    Argument("max_rudder_deg", Real(0.0, 45.0, **OPEN), 20.0, "rudder at ``a = +-1``", "deg"),
+    Argument("max_thrust", Real(0.0, 1e4, **OPEN), 50.0, "thrust at ``a = +1``", "N"),
+    travel("ballast_travel", 10.0, 3.0, "ballast travel |r_y1|"),
+    travel("ballast_lateral_travel", 3.0, 1.0, "ballast lateral travel |r_y2|"),
+    travel("ballast_vertical_travel", 3.0, 0.5, "ballast vertical travel |r_y3|"),
+    BALLOONET, PITCH_LIMIT,
+    Argument("max_abs_roll_deg", Real(0.0, 90.0, **OPEN), 45.0, "loss limit on the roll", "deg"),
+    PARAMS,
+), default_texts={"path": "(20, -20, 30, -30)", "headings_deg": "(0, 30, 60, 90)",
+                  "params": "None"})
