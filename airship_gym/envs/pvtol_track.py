@@ -448,11 +448,9 @@ class PVTOLTrackEnv(gym.Env):
         """The step's info from the 12 floats the task step wrote (fresh views each step) and
         the ``(e_y, e_z, phi)`` rows of its plant steps (``path`` (hold, 3), the metrics'
         samples; NaN rows for the plant steps after a loss)."""
-        return StepInfo({
-            "time": self.time, "state": buf[0:6], "reference": buf[6:8],
-            "tracking_error": buf[8:10], "control": buf[10:12], "phi": self.state[4],
-            "diverged": diverged, "plant_path": path,
-        })
+        info = {key: buf[lo:hi] for key, lo, hi in task.INFO_LAYOUT}
+        return StepInfo({"time": self.time, **info, "phi": self.state[4],
+                         "diverged": diverged, "plant_path": path})
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -511,7 +509,7 @@ class PVTOLTrackEnv(gym.Env):
         if type(x) is not tuple or phi_kept != x[4]:  # a state set from outside
             x = tuple(map(float, x))  # (the step is compiled for a tuple of floats)
             s, c = math.sin(x[4]), math.cos(x[4])
-        x, s, c, reward, terminated, finite, taken, obs, buf, path = task.single_step(
+        x, s, c, reward, terminated, truncated, finite, taken, obs, buf, path = task.single_step(
             x, s, c, a1, a2, k, self._base, self._task_fields, self._disturbance_path, self._table,
             self._refs)
         self.time = (self._base + k * self.hold + taken) * self.dt
@@ -523,7 +521,6 @@ class PVTOLTrackEnv(gym.Env):
             self._last_obs = obs
         else:  # the last finite state and observation
             obs = self._last_obs
-        truncated = not terminated and k >= self.n_steps
         self._episode_over = terminated or truncated
         if self.render_mode is not None:
             self._trace.append((x[0], x[2]))

@@ -35,7 +35,13 @@ PER_ENV_OPTIONS: dict[str, int] = ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
 
-_INFO_KEYS = ("time", "state", "reference", "tracking_error", "control", "phi", "diverged")
+_INFO_KEYS = ("time", *(key for key, _, _ in task.INFO_LAYOUT), "phi", "diverged")
+
+
+def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
+    """The (m, 12) info rows of the task's steps as views per key (:data:`~airship_gym.tasks.
+    pvtol.INFO_LAYOUT`)."""
+    return {key: rows[:, lo:hi] for key, lo, hi in task.INFO_LAYOUT}
 
 
 class PVTOLTrackVectorEnv(BatchedVectorEnv):
@@ -178,13 +184,9 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     # ------------------------------------------------------------------ core
     @staticmethod
     def _info(t: np.ndarray, rows: np.ndarray, diverged: np.ndarray) -> dict[str, Any]:
-        """Batched info from the (m, 12) rows the task wrote (state, y_d, z_d, e_y, e_z,
-        u1, u2)."""
-        info: dict[str, Any] = {
-            "time": t, "state": rows[:, 0:6], "reference": rows[:, 6:8],
-            "tracking_error": rows[:, 8:10], "control": rows[:, 10:12],
-            "phi": rows[:, 4].copy(), "diverged": diverged,
-        }
+        """Batched info from the (m, 12) rows the task wrote."""
+        info: dict[str, Any] = {"time": t, **info_columns(rows), "phi": rows[:, 4].copy(),
+                                "diverged": diverged}
         mask = np.ones(len(t), dtype=bool)
         for key in _INFO_KEYS:
             info["_" + key] = mask
@@ -277,11 +279,9 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         mask = np.ones(n, dtype=bool)
         np.multiply(k * self.hold + base, self.dt, out=t)
         np.copyto(phi, x[:, 4])
-        info = {  # "state": the env's state array (no copy), read-only to the caller
-            "time": t, "state": read_only_view(x),
-            "reference": rows[:, 6:8], "tracking_error": rows[:, 8:10],
-            "control": rows[:, 10:12], "phi": phi, "diverged": diverged,
-        }
+        # "state": the env's state array (no copy), read-only to the caller
+        info = {"time": t, **info_columns(rows), "state": read_only_view(x), "phi": phi,
+                "diverged": diverged}
         for key in _INFO_KEYS:
             info["_" + key] = mask
         return obs, reward, terminated, truncated, info

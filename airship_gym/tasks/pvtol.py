@@ -32,9 +32,12 @@ STATE_OBSERVATION_SIZE = 9
 """Observation entries before the preview: errors (4), sin/cos of the roll, roll rate and the
 reference's feedforward accelerations ``y_d'', z_d''``."""
 
-INFO_SIZE = 12
-"""Floats per step the compiled step writes for ``info``: state (6), ``y_d, z_d``,
-``e_y, e_z``, ``u1, u2``."""
+INFO_LAYOUT = (("state", 0, 6), ("reference", 6, 8), ("tracking_error", 8, 10),
+               ("control", 10, 12))
+"""The info row a step writes (:func:`write_info`) and the envs read: key, first and end
+column."""
+INFO_SIZE = INFO_LAYOUT[-1][2]
+"""Floats per step of the info row."""
 
 PATH_SIZE = 3
 """Floats per plant step of the path the compiled step writes: ``e_y, e_z, phi``."""
@@ -327,6 +330,25 @@ def state_row(x: np.ndarray, i: int) -> tuple[float, float, float, float, float,
 
 
 @jit(inline=True)
+def write_info(
+    info: np.ndarray, i: int, x: tuple[float, ...], r: tuple[float, ...], e_y: float,
+    e_z: float, u1: float, u2: float,
+) -> None:
+    """Row ``i`` of ``info`` in the layout :data:`INFO_LAYOUT`: the state, the reference
+    position ``(y_d, z_d)`` of ``r`` (:func:`reference_at`), the errors and the control."""
+    for m in range(6):
+        info[i, m] = x[m]
+    info[i, 6], info[i, 7], info[i, 8], info[i, 9] = r[0], r[3], e_y, e_z
+    info[i, 10], info[i, 11] = u1, u2
+
+
+@jit(inline=True)
+def is_truncated(lost: bool, steps: int, p: PVTOLTask) -> bool:
+    """The episode's time limit: ``p.n_steps`` control steps taken and not lost."""
+    return not lost and steps >= p.n_steps
+
+
+@jit(inline=True)
 def start_row(
     x: tuple[float, ...], base: int, p: PVTOLTask, table: np.ndarray, refs: np.ndarray,
     i: int, obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray,
@@ -339,11 +361,7 @@ def start_row(
     sin_cos[0, i] = s
     sin_cos[1, i] = c
     r = reference_at(table, refs, i, base, p.dt)
-    for m in range(6):
-        info[i, m] = x[m]
-    info[i, 6], info[i, 7] = r[0], r[3]
-    info[i, 8], info[i, 9] = x[0] - r[0], x[2] - r[3]
-    info[i, 10], info[i, 11] = HOVER_CONTROL
+    write_info(info, i, x, r, x[0] - r[0], x[2] - r[3], HOVER_CONTROL[0], HOVER_CONTROL[1])
 
 
 @jit
@@ -369,23 +387,22 @@ def single_step(
     ``task_fields`` is ``tuple(PVTOLTask)``: numba types a NamedTuple argument in Python on
     every call (~3.5 us, a fifth of a step), a plain tuple in C (~0.8 us); the record is
     rebuilt inside the compiled code. Returns ``(state kept, sin, cos, reward, terminated,
-    finite, plant steps taken, obs, info, path)``: ``obs`` the observation (n,) float32 (unset
-    when the state is not finite), ``info`` (12) ``(state, y_d, z_d, e_y, e_z, u1, u2)``,
-    ``path`` (hold, 3) the plant steps' ``(e_y, e_z, phi)``, NaN after a loss."""
+    truncated, finite, plant steps taken, obs, info, path)``: ``obs`` the observation (n,)
+    float32 (unset when the state is not finite), ``info`` (12) the row of
+    :data:`INFO_LAYOUT`, ``path`` (hold, 3) the plant steps' ``(e_y, e_z, phi)``, NaN after a
+    loss."""
     p = PVTOLTask(*task_fields)
     obs = np.empty((1, STATE_OBSERVATION_SIZE + 2 * p.preview_steps), dtype=np.float32)
-    info = np.empty(INFO_SIZE)
+    info = np.empty((1, INFO_SIZE))
     path = np.full((p.hold, PATH_SIZE), np.nan)
     x, s, c, u1, u2, e_y, e_z, reward, lost, ok, taken = step_row(
         x, sin_phi, cos_phi, a1, a2, k, base, p, p.epsilon, dist, table, refs, 0, path)
     j = base + k * p.hold + taken
     if ok:
         write_observation(obs, 0, x, s, c, j, p, table, refs, 0)
-    r = reference_at(table, refs, 0, j, p.dt)
-    for m in range(6):
-        info[m] = x[m]
-    info[6], info[7], info[8], info[9], info[10], info[11] = r[0], r[3], e_y, e_z, u1, u2
-    return x, s, c, reward, lost, ok, taken, obs[0], info, path
+    write_info(info, 0, x, reference_at(table, refs, 0, j, p.dt), e_y, e_z, u1, u2)
+    return (x, s, c, reward, lost, is_truncated(lost, k + 1, p), ok, taken, obs[0], info[0],
+            path)
 
 
 @jit(nogil=True)
@@ -446,13 +463,10 @@ def advance_rows(
             obs[i] = obs_prev[i]
         for m in range(6):
             x_out[i, m] = xi[m]
-            info[i, m] = xi[m]
-        r = reference_at(table, refs, i, j, p.dt)
-        info[i, 6], info[i, 7], info[i, 8], info[i, 9] = r[0], r[3], e_y, e_z
-        info[i, 10], info[i, 11] = u1, u2
+        write_info(info, i, xi, reference_at(table, refs, i, j, p.dt), e_y, e_z, u1, u2)
         sin_cos_out[0, i] = s
         sin_cos_out[1, i] = c
         reward[i] = rew
         terminated[i] = lost
-        truncated[i] = not lost and step >= p.n_steps
+        truncated[i] = is_truncated(lost, step, p)
         diverged[i] = not ok
