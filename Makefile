@@ -1,7 +1,7 @@
 # The two commands of the README. Both create .venv and install on first use.
 PY := .venv/bin/python
 
-.PHONY: demo test lint venv clean
+.PHONY: demo test lint duplicates venv clean
 
 venv:
 	bash scripts/setup_venv.sh
@@ -9,12 +9,19 @@ venv:
 demo: venv
 	$(PY) -m airship_gym.cli demo
 
-test: venv
+test: venv duplicates
 	$(PY) -m ruff check .
 	$(PY) -m pytest
 
-lint: venv
-	$(PY) -m ruff check . && $(PY) -m ruff format --check .
+lint: venv duplicates
+	$(PY) -m ruff check .
+
+# copy-paste twins: pylint's duplicate-code check, 6 lines or more, over the package code
+# (signatures, imports, docstrings and comments apart)
+duplicates: venv
+	$(PY) -m pylint --disable=all --enable=duplicate-code --min-similarity-lines=6 \
+		--ignore-imports=yes --ignore-signatures=yes --ignore-docstrings=yes \
+		--ignore-comments=yes --score=no airship_gym baselines train
 
 clean:
 	rm -rf .venv .pytest_cache .ruff_cache

@@ -12,31 +12,28 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import replace
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
+from airship_gym.tasks.airship_arguments import resolve_params as resolve_airship_params
 from airship_gym.validation import (
     EPISODE_OVER,
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
-    ArgumentTypeError,
     check_action,
     check_choice,
     check_episode_steps,
-    check_finite,
     check_int,
     check_interval,
     check_options,
     check_range,
     check_sequence,
     check_state,
-    check_vector,
 )
 
 AIRSPEED_RANGE = (0.05, 20.0)
@@ -48,29 +45,9 @@ STATE_BOUND = 1e6
 
 # ---------------------------------------------------------------------- argument checks
 def resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters:
-    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides."""
-    if params is None:
-        return TABLE1
-    if isinstance(params, AirshipParameters):
-        return params
-    if isinstance(params, dict):
-        return replace(TABLE1, **{k: _param_override(k, v) for k, v in params.items()})
-    raise ValueError(f"params must be AirshipParameters, a dict or None, got {params!r}")
-
-
-def _param_override(name: str, value: Any) -> Any:
-    """A Table-1 override checked by the kind of its default (a 3-vector, a model choice
-    string or a number), else an error naming ``params[name]``."""
-    if name not in TABLE1.__dataclass_fields__:
-        raise ValueError(f"params: unknown parameter {name!r}; known: {sorted(TABLE1.as_dict())}")
-    default, field = getattr(TABLE1, name), f"params[{name!r}]"
-    if isinstance(default, tuple):
-        return check_vector(field, value, len(default))
-    if isinstance(default, str):  # a model choice: the dataclass checks the value
-        if not isinstance(value, str):
-            raise ArgumentTypeError(f"{field} must be a string, got {value!r}")
-        return value
-    return check_finite(field, value)
+    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides
+    (:func:`airship_gym.tasks.airship_arguments.resolve_params`)."""
+    return resolve_airship_params("params", params)
 
 
 def check_path(path: Sequence[float]) -> tuple[float, ...]:
