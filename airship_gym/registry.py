@@ -83,3 +83,10 @@ def load(target: str) -> Any:
     """The object a ``"module:attribute"`` string names."""
     module_name, _, attribute = target.partition(":")
     return getattr(importlib.import_module(module_name), attribute)
+
+
+def analytic_baselines(env_id: str) -> tuple[str, ...]:
+    """The names of ``env_id``'s baselines that solve no optimization online (every one but
+    the model-predictive controllers of ``baselines/*_mpc.py``)."""
+    return tuple(name for name, target in env_record(env_id).baselines.items()
+                 if not target.split(":")[0].endswith("_mpc"))

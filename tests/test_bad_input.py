@@ -1,4 +1,6 @@
-"""Every env and vector env over its documented argument space and beyond it.
+"""Every env and vector env over its documented argument space and beyond it: every
+argument of its table (:mod:`airship_gym.arguments`), a new one fuzzed the day it is
+declared.
 
 Property: a configuration is either refused at construction with a ``ValueError`` /
 ``TypeError`` that names one of the given arguments, or, for any seeds, reset options and
@@ -21,6 +23,16 @@ from gymnasium import spaces
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from airship_gym.arguments import (
+    Argument,
+    ArgumentTable,
+    Choice,
+    Flag,
+    Integer,
+    Interval,
+    Real,
+    Vector,
+)
 from airship_gym.envs.airship_6dof import Airship6DOFEnv
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.airship_glide_vector import AirshipGlideVectorEnv
@@ -68,6 +80,43 @@ def choice(*values: Any) -> Field:
     return Field(st.sampled_from(values), NONSENSE)
 
 
+def field_of(argument: Argument) -> Field:
+    """The fuzzed values of a table's argument: inside its rule (moderate magnitudes), and
+    beyond it (any float, nonsense)."""
+    rule = argument.rule
+    if isinstance(rule, Real):
+        low, high = max(rule.low, -1e3), min(rule.high, 1e3)
+        valid = st.floats(low, high, exclude_min=rule.open_low and low == rule.low,
+                          exclude_max=rule.open_high and high == rule.high)
+        field = Field(valid, st.one_of(st.floats(), NONSENSE))
+    elif isinstance(rule, Integer):
+        field = integer(rule.low, min(rule.high, rule.low + 4))
+    elif isinstance(rule, Flag):
+        field = choice(True, False)
+    elif isinstance(rule, Choice):
+        field = choice(*rule.choices)
+    elif isinstance(rule, Vector):
+        lo, hi = rule.lengths
+        element = field_of(Argument("element", rule.element, 0.0, ""))
+        field = Field(st.lists(element.valid, min_size=lo, max_size=min(hi, lo + 3)),
+                      vector(lo, -1e300, 1e300).beyond)
+    elif isinstance(rule, Interval):
+        low, high = max(rule.low, -1e3), min(rule.high, 1e3)
+        field = interval(low, high)
+    else:
+        field = Field(st.just(argument.default), NONSENSE)
+    if argument.optional:
+        return Field(st.one_of(st.none(), field.valid), field.beyond)
+    return field
+
+
+def table_fields(table: ArgumentTable, focus: dict[str, Field]) -> dict[str, Field]:
+    """Every argument of ``table``: its :func:`field_of`, or its ``focus`` values where the
+    rule's whole range would mostly build refused configurations (a ``dt`` that does not
+    divide the episode, a path without trims)."""
+    return {a.name: focus.get(a.name) or field_of(a) for a in table}
+
+
 def kwargs_of(fields: dict[str, Field], beyond: bool) -> st.SearchStrategy[dict]:
     """A few of ``fields`` at a time (the rest default): documented values, or (``beyond``)
     each given one beyond its documented space half of the time."""
@@ -76,7 +125,7 @@ def kwargs_of(fields: dict[str, Field], beyond: bool) -> st.SearchStrategy[dict]
     })
 
 
-PVTOL_FIELDS = {
+PVTOL_FIELDS = table_fields(PVTOLTrackEnv.ARGUMENTS, {
     "epsilon": real(0.05, 2.0), "reference": choice("circle", "maneuver"),
     "radius": real(0.1, 5.0), "omega": real(0.01, 5.0), "switch_time": real(0.0, 1.0),
     "radius2": real(0.1, 5.0), "omega2": real(0.01, 5.0),
@@ -90,7 +139,7 @@ PVTOL_FIELDS = {
     "gust_time_constant": real(0.01, 10.0), "max_position_error": real(0.5, 20.0),
     "max_abs_phi": real(0.1, 3.2), "epsilon_range": interval(0.05, 2.0),
     "bounds_scale_range": interval(0.05, 1.0),
-}
+})
 AIRSHIP_FIELDS = {
     "path": Field(st.lists(st.sampled_from([-40.0, -20.0, 15.0, 30.0]), min_size=1,
                            max_size=3), vector(2, -90.0, 90.0).beyond),
@@ -104,10 +153,12 @@ AIRSHIP_FIELDS = {
     "balloonet_mass_range": Field(st.tuples(st.floats(0.0, 20.0), st.floats(160.0, 300.0)),
                                   interval(0, 1).beyond), "max_abs_theta_deg": real(5.0, 90.0),
 }
-GLIDE_FIELDS = {
+GLIDE_FIELDS = table_fields(AirshipGlideEnv.ARGUMENTS, {
     **AIRSHIP_FIELDS, "action_mode": choice("acceleration", "force"),
     "max_ballast_force": real(10.0, 5000.0), "max_balloonet_rate": real(1.0, 200.0),
-}
+    "episode_duration": Field(st.one_of(st.none(), st.floats(0.25, 100.0)),
+                              real(0, 1).beyond),
+})
 SIXDOF_FIELDS = {
     **AIRSHIP_FIELDS,
     "headings_deg": Field(st.just([0.0, 30.0, 60.0, 90.0]), vector(2, -180.0, 180.0).beyond),

@@ -6,6 +6,7 @@ import pytest
 
 import airship_gym  # noqa: F401
 from airship_gym.evaluation import episode_metrics, run_episode
+from airship_gym.registry import analytic_baselines
 from baselines import make_baseline
 from baselines.glide_pd import PDGains, PDPolicy
 
@@ -18,7 +19,7 @@ def _metrics(policy, policy_kwargs=None, **env_kwargs):
     return rec, episode_metrics(env, rec)
 
 
-@pytest.mark.parametrize("policy", ["planned-transition", "pd"])
+@pytest.mark.parametrize("policy", analytic_baselines(ENV_ID))
 @pytest.mark.parametrize("env_kwargs", [{}, {"action_mode": "force"}])
 def test_baseline_reaches_each_segment_in_still_air(policy, env_kwargs):
     rec, m = _metrics(policy, **env_kwargs)

@@ -2,11 +2,11 @@
 
 import math
 import pickle
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_options import option_sets
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from uncompiled import as_json, uncompiled
@@ -22,26 +22,7 @@ from airship_gym.jit import python_function
 from airship_gym.wind import body_wind
 
 ENV_ID = "airship_gym/AirshipGlide-v0"
-OPTION_SETS = [
-    {},
-    {"action_mode": "force"},
-    {"wind_speed": 0.5},
-    {"wind_speed": 0.5, "gust_intensity": 0.1},
-    {"gust_intensity": 0.1, "gust_kind": "one-minus-cosine", "action_mode": "force"},
-]
-
-
-@pytest.mark.parametrize("kwargs", OPTION_SETS)
-def test_check_env_passes_without_warnings(kwargs):
-    from gymnasium.utils.env_checker import check_env as gym_check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        gym_check_env(gym.make(ENV_ID, **kwargs).unwrapped, skip_render_check=True)
-        sb3_check_env(gym.make(ENV_ID, **kwargs), warn=True)
-
-
+OPTION_SETS = option_sets(ENV_ID)
 @pytest.mark.parametrize("kwargs", [{}, {"action_mode": "force"}, {"wind_speed": 0.5}])
 def test_equilibrium_is_a_fixed_point(kwargs):
     env = gym.make(ENV_ID, **kwargs)

@@ -10,6 +10,7 @@ import airship_gym  # noqa: F401
 from airship_gym.evaluation import evaluate
 from airship_gym.pvtol.dynamics import pvtol_rhs
 from airship_gym.pvtol.references import CircleReference
+from airship_gym.registry import analytic_baselines
 from baselines import make_baseline
 from baselines.pvtol_coordinates import (
     PAPER_LQR_GAIN,
@@ -26,7 +27,8 @@ from baselines.pvtol_ideal_internal_dynamics import (
 )
 
 ENV_ID = "airship_gym/PVTOLTrack-v0"
-PVTOL_BASELINES = ("zero-iid-lqr", "iid-lqr", "exact-iid-lqr", "min-norm", "flatness")
+PVTOL_BASELINES = analytic_baselines(ENV_ID)
+"""The registry's analytic PVTOL baselines (the MPCs have tests of their own)."""
 
 
 def test_lqr_gain_matches_paper():

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import math
 import pickle
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_options import option_sets
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from uncompiled import as_json, uncompiled
@@ -17,26 +17,7 @@ import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
 
 ENV_ID = "airship_gym/PVTOLTrack-v0"
-
-OPTION_SETS = [
-    {},
-    {"reference": "maneuver"},
-    {"reference": "maneuver", "continuous_phase": True, "substeps": 2},
-    {"initial_state_noise": (0.1, 0.05, 0.1, 0.05, 0.05, 0.05),
-     "gust_intensity": 0.05, "disturbance_constant": (0.01, -0.02)},
-]
-
-
-@pytest.mark.parametrize("kwargs", OPTION_SETS)
-def test_gymnasium_and_sb3_env_checkers_pass_without_warnings(kwargs: dict) -> None:
-    from gymnasium.utils.env_checker import check_env as gym_check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        gym_check_env(gym.make(ENV_ID, **kwargs).unwrapped, skip_render_check=True)
-        sb3_check_env(PVTOLTrackEnv(**kwargs), warn=True)
-
+OPTION_SETS = option_sets(ENV_ID)
 
 def _rollout(env: gym.Env, seed: int, n: int) -> tuple[list[np.ndarray], list[float]]:
     obs, _ = env.reset(seed=seed)

@@ -11,6 +11,7 @@ import double_integrator
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_options import option_sets
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from uncompiled import as_json, uncompiled
 
@@ -25,6 +26,10 @@ SHORT = {  # short episodes, so that the checks see episode ends
     "airship_gym/Airship6DOF-v0": {"segment_duration": 5.0, "transition_time": 2.0},
     double_integrator.ENV_ID: {"episode_steps": 20},
 }
+
+
+CHECKED = [(env_id, kwargs) for env_id in IDS for kwargs in option_sets(env_id)]
+BASELINES = [(env_id, name) for env_id in IDS for name in ENVS[env_id].baselines]
 
 
 def _actions(env: gym.Env, n: int, seed: int = 0) -> np.ndarray:
@@ -44,15 +49,34 @@ def _rollout(env: gym.Env, actions: np.ndarray, seed: int) -> list:
     return out
 
 
-@pytest.mark.parametrize("env_id", IDS)
-def test_check_env_is_clean(env_id: str) -> None:
+@pytest.mark.parametrize(("env_id", "kwargs"), CHECKED,
+                         ids=[f"{e.split('/')[-1]}-{k}" for e, k in CHECKED])
+def test_check_env_is_clean(env_id: str, kwargs: dict) -> None:
     from gymnasium.utils.env_checker import check_env as gym_check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        gym_check_env(gym.make(env_id).unwrapped, skip_render_check=True)
-        sb3_check_env(gym.make(env_id), warn=True)
+        gym_check_env(gym.make(env_id, **kwargs).unwrapped, skip_render_check=True)
+        sb3_check_env(gym.make(env_id, **kwargs), warn=True)
+
+
+@pytest.mark.parametrize(("env_id", "name"), BASELINES, ids=[f"{e.split('/')[-1]}-{n}"
+                                                            for e, n in BASELINES])
+def test_every_registered_baseline_flies_a_short_episode(env_id: str, name: str) -> None:
+    """Each baseline of each record, built by name and stepped through the shared
+    evaluator's episode: finite actions inside the action space, the episode's metrics."""
+    from airship_gym.evaluation import run_episode
+    from baselines import make_baseline
+
+    env = gym.make(env_id, **SHORT[env_id])
+    policy = make_baseline(name, env.unwrapped)
+    record = run_episode(env, policy, seed=0)
+    actions = np.asarray(record.actions, dtype=np.float32)
+    assert len(actions) > 0 and np.isfinite(actions).all()
+    assert all(env.action_space.contains(a) for a in actions)
+    assert record.terminated or record.truncated
+    env.close()
 
 
 @pytest.mark.parametrize("env_id", IDS)

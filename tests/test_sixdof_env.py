@@ -2,12 +2,12 @@
 
 import math
 import pickle
-import warnings
 from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_options import option_sets
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship import sixdof as sd
@@ -23,25 +23,11 @@ from airship_gym.integrators import rk4_step
 from airship_gym.wind import body_wind_3d
 
 ENV_ID = "airship_gym/Airship6DOF-v0"
-OPTION_SETS = [
-    {},
-    {"ballast_axes": 3, "thrust": True},
-    {"wind_speed": 0.5, "wind_heading_deg": 70.0},
-    {"wind_speed": 0.3, "gust_intensity": 0.1},
-    {"gust_intensity": 0.1, "gust_kind": "one-minus-cosine", "headings_deg": (0, -45, 0, 45)},
-]
+OPTION_SETS = option_sets(ENV_ID)
 SHORT = {"segment_duration": 30.0, "transition_time": 5.0}
 
 
-@pytest.mark.parametrize("kwargs", OPTION_SETS)
-def test_check_env_passes_without_warnings(kwargs):
-    from gymnasium.utils.env_checker import check_env as gym_check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        gym_check_env(gym.make(ENV_ID, **kwargs).unwrapped, skip_render_check=True)
-        sb3_check_env(gym.make(ENV_ID, **kwargs), warn=True)
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"wind_speed": 0.5, "wind_heading_deg": 120.0},
