@@ -272,7 +272,8 @@ class PVTOLTrackEnv(gym.Env):
 
     def __init__(self, *, render_mode: str | None = None, **arguments: Any) -> None:
         """See the Arguments table (:data:`~airship_gym.tasks.pvtol_arguments.ARGUMENTS`)."""
-        a = ARGUMENTS.parse(arguments, type(self).__name__)
+        self.arguments = a = ARGUMENTS.parse(arguments, type(self).__name__)
+        """The checked arguments (:data:`~airship_gym.tasks.pvtol_arguments.ARGUMENTS`)."""
         self.epsilon = a["epsilon"]
         self.epsilon_range = a["epsilon_range"]
         self.bounds_scale_range = a["bounds_scale_range"]
@@ -389,22 +390,11 @@ class PVTOLTrackEnv(gym.Env):
                    ) -> task.PVTOLTask:
         """The step's constants (:class:`~airship_gym.tasks.pvtol.PVTOLTask`) for plant
         ``epsilon``, each input's bounds shrunk toward the hover trim by ``bounds_scale``."""
-        (low1, high1), (low2, high2) = (
-            bounds if s == 1.0 else tuple(trim + s * (b - trim) for b in bounds)  # exact at 1
-            for bounds, trim, s in zip((self.u1_bounds, self.u2_bounds), HOVER_CONTROL,
-                                       bounds_scale, strict=True))
-        if self.action_scale is None:
-            scales = (HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0],
-                      HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1])
-        else:
-            s1, s2 = self.action_scale
-            scales = (s1, s1, s2, s2)
-        return task.PVTOLTask(
-            *scales, low1, high1, low2, high2, float(epsilon), self.dt, self.substeps,
-            self.hold, self.n_steps,
-            self.max_position_error, self.max_abs_phi, self.episode_duration,
-            self.reward_tolerance, self.preview_steps, self.preview_stride, self.preview_bound,
-        )
+        return task.task_record(
+            self.arguments, epsilon=float(epsilon), hold=self.hold, n_steps=self.n_steps,
+            preview_stride=self.preview_stride, preview_bound=self.preview_bound,
+            **task.actuator_fields(self.u1_bounds, self.u2_bounds, self.action_scale,
+                                   bounds_scale))
 
     @property
     def task(self) -> task.PVTOLTask:

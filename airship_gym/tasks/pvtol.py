@@ -18,6 +18,7 @@ A reward change is an edit of :func:`step_row` (or of the metrics it calls) and 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -87,6 +88,33 @@ class PVTOLTask(NamedTuple):
     """Plant steps between two preview points."""
     preview_bound: float
     """Clip of the preview entries (reference point minus aircraft position)."""
+
+
+def task_record(arguments: Mapping[str, Any], **derived: Any) -> PVTOLTask:
+    """The record of an env's checked ``arguments`` (a field named like an argument of
+    :data:`~airship_gym.tasks.pvtol_arguments.ARGUMENTS` takes its value) and the values
+    ``derived`` from them (which win)."""
+    return PVTOLTask(*(derived[f] if f in derived else arguments[f] for f in PVTOLTask._fields))
+
+
+def actuator_fields(
+    u1_bounds: tuple[float, float], u2_bounds: tuple[float, float],
+    action_scale: tuple[float, float] | None, bounds_scale: tuple[float, float] = (1.0, 1.0),
+) -> dict[str, float]:
+    """The action map's fields of :class:`PVTOLTask`: each input's bounds shrunk toward the
+    hover trim by ``bounds_scale`` (exactly the bounds at 1), and the command changes of
+    ``a = -1`` / ``a = +1`` (the distances to the bounds, or ``action_scale``)."""
+    (low1, high1), (low2, high2) = (
+        bounds if s == 1.0 else tuple(trim + s * (b - trim) for b in bounds)
+        for bounds, trim, s in zip((u1_bounds, u2_bounds), HOVER_CONTROL, bounds_scale,
+                                   strict=True))
+    if action_scale is None:
+        below1, above1 = HOVER_CONTROL[0] - low1, high1 - HOVER_CONTROL[0]
+        below2, above2 = HOVER_CONTROL[1] - low2, high2 - HOVER_CONTROL[1]
+    else:
+        (below1, above1), (below2, above2) = ((s, s) for s in action_scale)
+    return {"u1_below": below1, "u1_above": above1, "u2_below": below2, "u2_above": above2,
+            "u1_low": low1, "u1_high": high1, "u2_low": low2, "u2_high": high2}
 
 
 class ReferenceParameters(NamedTuple):
