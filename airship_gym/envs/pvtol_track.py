@@ -7,7 +7,6 @@ the episode bookkeeping, the info dict and the rendering.
 
 from __future__ import annotations
 
-import functools
 import inspect
 import math
 from collections.abc import Sequence
@@ -25,7 +24,15 @@ from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.pvtol.references import make_reference
 from airship_gym.tasks import pvtol as task
-from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_NAMES
+from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_BOUND, STATE_NAMES
+from airship_gym.tasks.pvtol_episode import (
+    NO_DISTURBANCE,
+    NO_TABLE,
+    check_start,
+    plant_samples,
+    reference_rows,
+    shared_reference_table,
+)
 from airship_gym.validation import (
     EPISODE_OVER,
     check_action,
@@ -37,72 +44,8 @@ from airship_gym.validation import (
     multiple_of,
 )
 
-STATE_BOUND = task.DIVERGENCE_LIMIT
-"""Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
-or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
-
 _action_from_control = python_function(task.action_from_control)
 """The action map's inverse as Python (the baselines' one control a step: no dispatch)."""
-
-_NO_TABLE = np.zeros((0, task.REFERENCE_TERMS))
-"""The reference "table" of an episode too long for one: the steps evaluate the terms."""
-
-NO_DISTURBANCE = np.zeros((0, 2))
-"""The disturbance path of an episode without one."""
-
-@functools.lru_cache(maxsize=8)
-def shared_reference_table(
-    n_rows: int, dt: float, reference: task.ReferenceParameters
-) -> np.ndarray:
-    """:func:`~airship_gym.tasks.pvtol.reference_table`, read-only and shared by the envs
-    with the same reference; an empty table beyond ``MAX_TABLE_STEPS``."""
-    if n_rows > task.MAX_TABLE_STEPS:
-        return _NO_TABLE
-    table = task.reference_table(n_rows, dt, reference)
-    table.flags.writeable = False
-    return table
-
-
-def reference_rows(reference: task.ReferenceParameters, n: int = 1) -> np.ndarray:
-    """``n`` rows (n, 6) of a reference's parameters (the steps' per-env references)."""
-    return np.tile(np.array(reference, dtype=float), (n, 1))
-
-
-def plant_samples(
-    infos: Sequence[dict[str, Any]], dt: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Times (m,), ``(e_y, e_z, phi)`` rows (m, 3) of every plant step of an episode's step
-    infos (the finite rows of ``info["plant_path"]``), and the number of plant steps of each
-    step (a step without any counts as one sample, at ``info["time"]``)."""
-    times, rows, held = [], [], []
-    for info in infos:
-        path = info.get("plant_path")
-        if path is not None:
-            path = np.asarray(path, dtype=float)
-            path = path[np.isfinite(path[:, 0])]
-        if path is None or len(path) == 0:
-            e = info["tracking_error"]
-            times.append(float(info["time"]))
-            rows.append((float(e[0]), float(e[1]), float(info["phi"])))
-            held.append(1)
-            continue
-        n = len(path)
-        end = float(info["time"])
-        times.extend(end - (n - 1 - m) * dt for m in range(n))
-        rows.extend(map(tuple, np.asarray(path, dtype=float).tolist()))
-        held.append(n)
-    return (np.array(times, dtype=float), np.array(rows, dtype=float).reshape(-1, 3),
-            np.array(held, dtype=int))
-
-
-def plane_trajectory(
-    infos: Sequence[dict[str, Any]],
-) -> tuple[np.ndarray, np.ndarray, tuple[str, str], bool]:
-    """The comparison plot of an episode: flown ``(y, z)`` over the reference ``(y_d, z_d)``
-    (equal axes)."""
-    actual = np.array([(i["state"][0], i["state"][2]) for i in infos], dtype=float)
-    return actual, np.array([i["reference"] for i in infos], dtype=float), ("y", "z"), True
-
 
 class PVTOLTrackEnv(gym.Env):
     """Planar V/STOL aircraft tracking a circle or a maneuvering circle.
@@ -324,7 +267,8 @@ class PVTOLTrackEnv(gym.Env):
         self.max_position_error, self.max_abs_phi = a["max_position_error"], a["max_abs_phi"]
         self.initial_state = a["initial_state"]
         self.initial_state_noise: tuple[float, ...] | None = a["initial_state_noise"]
-        self._check_start("initial_state", self.initial_state, self.initial_state_noise)
+        check_start("initial_state", self.initial_state, self.initial_state_noise, self.reference,
+                    self.max_position_error, self.max_abs_phi)
 
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
@@ -349,7 +293,7 @@ class PVTOLTrackEnv(gym.Env):
         self._phi_trig: tuple[float, float, float] = (math.nan, 0.0, 1.0)  # phi, sin, cos
         self.time = 0.0
         self._step_count = 0
-        self._table: np.ndarray = _NO_TABLE  # the reference table, set at reset
+        self._table: np.ndarray = NO_TABLE  # the reference table, set at reset
         self._refs = reference_rows(self.reference_parameters)
         self._base = 0  # the episode's start plant step
         self._disturbance_path: np.ndarray = NO_DISTURBANCE
@@ -360,32 +304,6 @@ class PVTOLTrackEnv(gym.Env):
         self._artists: dict[str, Any] = {}
 
     # ----------------------------------------------------------------- validation
-    def _check_start(
-        self, name: str, x0: tuple[float, ...], noise: tuple[float, ...] | None
-    ) -> None:
-        """Reject initial states (with the worst noise) that are already lost or beyond
-        :data:`STATE_BOUND`."""
-        w = noise or (0.0,) * 6
-        worst = max(abs(x) + wi for x, wi in zip(x0, w, strict=True))
-        if worst > STATE_BOUND:
-            raise ValueError(
-                f"{name} (with initial_state_noise) must satisfy |x_i| <= {STATE_BOUND:g}, "
-                f"worst case {worst:.3g}"
-            )
-        r = self.reference.sample(0.0)
-        ey = abs(x0[0] - r.y[0]) + w[0]
-        ez = abs(x0[2] - r.z[0]) + w[2]
-        if math.hypot(ey, ez) >= self.max_position_error:
-            raise ValueError(
-                f"{name} (with initial_state_noise) must start within max_position_error="
-                f"{self.max_position_error} of the reference, worst case {math.hypot(ey, ez):.3g}"
-            )
-        if abs(x0[4]) + w[4] >= self.max_abs_phi:
-            raise ValueError(
-                f"{name}[4] (phi, with initial_state_noise) must satisfy |phi| < max_abs_phi="
-                f"{self.max_abs_phi}, worst case {abs(x0[4]) + w[4]:.3g}"
-            )
-
     def _make_task(self, epsilon: float, bounds_scale: tuple[float, float] = (1.0, 1.0)
                    ) -> task.PVTOLTask:
         """The step's constants (:class:`~airship_gym.tasks.pvtol.PVTOLTask`) for plant
@@ -452,7 +370,8 @@ class PVTOLTrackEnv(gym.Env):
         if "initial_state" in options:
             x0 = check_state("options['initial_state']", options["initial_state"],
                              STATE_NAMES, STATE_BOUND)
-            self._check_start("options['initial_state']", x0, self.initial_state_noise)
+            check_start("options['initial_state']", x0, self.initial_state_noise, self.reference,
+                        self.max_position_error, self.max_abs_phi)
         x0, path, self._base = task.draw_episode_start(
             self.np_random, x0, self.initial_state_noise, self.disturbance,
             self.n_plant_steps, self.dt, self.start_steps, self.hold,

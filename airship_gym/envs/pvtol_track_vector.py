@@ -26,9 +26,10 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
-from airship_gym.envs.pvtol_track import STATE_BOUND, PVTOLTrackEnv, shared_reference_table
+from airship_gym.envs.pvtol_track import PVTOLTrackEnv
 from airship_gym.tasks import pvtol as task
-from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_NAMES
+from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_BOUND, STATE_NAMES
+from airship_gym.tasks.pvtol_episode import check_start, shared_reference_table
 from airship_gym.validation import check_allocation, check_state_rows
 
 PER_ENV_OPTIONS: dict[str, int] = ARGUMENTS.per_env_options()
@@ -250,7 +251,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
                               STATE_NAMES, self.num_envs, STATE_BOUND)
         for i in idx.tolist():
             c = self._configs[i]
-            c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)
+            check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise,
+                        c.reference, c.max_position_error, c.max_abs_phi)
         return x0
 
     def _advance(

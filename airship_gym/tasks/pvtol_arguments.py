@@ -21,13 +21,15 @@ from airship_gym.arguments import (
     Vector,
 )
 from airship_gym.pvtol.references import REFERENCES
+from airship_gym.tasks.pvtol import DIVERGENCE_LIMIT
 from airship_gym.validation import MAX_SUBSTEPS
 
 PAPER_INITIAL_STATE = (1.5, 0.0, -0.5, 0.2, 0.28, 0.0)
 """x(0) of the paper's simulations (sec 3)."""
 STATE_NAMES = ("y", "y'", "z", "z'", "phi", "phi'")
-STATE_BOUND = 1e6
-"""Bound on |x_i| of a start state (the divergence limit, normalized units)."""
+STATE_BOUND = DIVERGENCE_LIMIT
+"""Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
+or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
 MAX_PREVIEW_STEPS = 100
 
 ARGUMENTS = ArgumentTable((
