@@ -37,7 +37,7 @@ from airship_gym.suites import Condition, Headline, headline
 CVAR_ALPHA = 0.1
 MAX_TRAJECTORY_POINTS = 2000
 LEARNING_CURVE_FILE = "learning_curve.csv"
-"""Written by ``train.train`` in a run directory: eval timesteps -> headline metric."""
+"""Written by ``airship-gym train`` in a run directory: eval timesteps -> headline metric."""
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ observation statistics (``training=False``, ``norm_reward=False``) and, for a re
 adds the agent's correction to its baseline's action exactly as the training wrapper did
 (:func:`residual_action`, the one definition both use).
 
-Files of a model ``DIR/NAME.zip`` (written by ``train.train``, each atomically):
+Files of a model ``DIR/NAME.zip`` (written by ``airship-gym train``, each atomically):
 
 * ``NAME.zip`` -- the SB3 model;
 * ``NAME.json`` -- metadata written last (its presence marks the set complete): ``algo``,
@@ -56,7 +56,10 @@ def resolve_model_path(path: str | os.PathLike[str]) -> Path:
 
 
 ZOO_CONFIG = "config.yml"
-ZOO_RESIDUAL_WRAPPER = "train.residual.ResidualActionWrapper"
+ZOO_RESIDUAL_WRAPPER = "train.run.residual.ResidualActionWrapper"
+ZOO_EARLIER_RESIDUAL_WRAPPER = "train.residual.ResidualActionWrapper"
+"""The wrapper's path in zoo configs of earlier versions, read as :data:`ZOO_RESIDUAL_WRAPPER`
+(those models score with their baseline)."""
 
 
 def _zoo_yaml(path: Path) -> dict[str, Any]:
@@ -81,8 +84,10 @@ def zoo_residual(env_wrapper: Any) -> dict[str, Any] | None:
     """The residual wrapper of a zoo ``env_wrapper:`` value: ``baseline``, ``scale``,
     ``penalty``, ``gate``, ``units`` and the baseline ``options`` (None without one)."""
     for item in env_wrapper if isinstance(env_wrapper, list) else [env_wrapper]:
-        if isinstance(item, dict) and ZOO_RESIDUAL_WRAPPER in item:
-            kw = dict(item[ZOO_RESIDUAL_WRAPPER] or {})
+        names = (ZOO_RESIDUAL_WRAPPER, ZOO_EARLIER_RESIDUAL_WRAPPER)
+        name = next((n for n in names if isinstance(item, dict) and n in item), None)
+        if name is not None:
+            kw = dict(item[name] or {})
             return {"baseline": kw.pop("baseline"), "scale": float(kw.pop("scale", 0.2)),
                     "penalty": float(kw.pop("penalty", 0.0)), "gate": kw.pop("gate", None),
                     "units": kw.pop("units", None), "options": kw}

@@ -16,7 +16,7 @@ One source of truth for the equations every PVTOL policy uses:
 Every controller quantity uses the *model* coupling ``epsilon`` (``model_epsilon`` option),
 which defaults to the env's declared one, so model/plant mismatch can be studied.
 
-Why compiled. A residual policy runs a baseline inside every env step (``train/residual.py``),
+Why compiled. A residual policy runs a baseline inside every env step (``train/run/residual.py``),
 so a baseline step costs as much as the env step or more. The equations a step evaluates are
 :func:`~airship_gym.jit.jit` functions on floats and tuples (no array per step; inlined
 into the baselines' compiled steps, ``NUMBA_DISABLE_JIT=1`` runs the same source as Python);

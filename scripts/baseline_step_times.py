@@ -4,7 +4,7 @@ For each baseline and control period, one env and one baseline (as ``make_baseli
 them) run ``--steps`` steps after a warm-up (compiled code loaded, caches hot); the best of
 ``--repeats`` such runs is reported (the least disturbed by other load), with the env step
 alone (zero action) as the floor. It is the cost a residual policy pays per env step
-(``train/residual.py`` calls the baseline inside every step). Prints a markdown table (and
+(``train/run/residual.py`` calls the baseline inside every step). Prints a markdown table (and
 ``--json``).
 
     OMP_NUM_THREADS=1 python scripts/baseline_step_times.py [--steps 500] [--repeats 10]

@@ -9,7 +9,7 @@ import pytest
 
 from airship_gym.suites import PVTOL_ID
 from train import ablation
-from train.config import build_config, load_hyperparams, parse_overrides
+from train.run.config import build_config, load_hyperparams, parse_overrides
 
 
 def _config(row: ablation.Row):

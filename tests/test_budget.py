@@ -6,7 +6,7 @@ import pytest
 
 from airship_gym import suites
 from airship_gym.budget import BUDGET_SCALE_VARIABLE, budget_scale, scaled_count
-from train.config import build_config, load_hyperparams
+from train.run.config import build_config, load_hyperparams
 
 
 def test_unset_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -8,8 +8,8 @@ import pytest
 from airship_gym import suites
 from airship_gym.cli import main
 from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
-from train.config import build_config, load_hyperparams
-from train.train import train
+from train.run.config import build_config, load_hyperparams
+from train.run.training import train
 
 PVTOL = "airship_gym/PVTOLTrack-v0"
 

@@ -115,7 +115,7 @@ def promised_outputs(text: str, cwd: Path) -> list[Path]:
     if args[:2] == ["airship-gym", "compare"] and out:
         return [cwd / out / name for name in ("episodes.csv", "episodes.json", "summary.json",
                                               "table.md")]
-    if args[:3] == ["python", "-m", "train.train"]:
+    if args[:2] == ["airship-gym", "train"]:
         run = _flag(args, "--resume") or out
         return [cwd / run / "model.zip", cwd / run / "model.json"] if run else []
     if args[:2] == ["make", "demo"]:
@@ -257,13 +257,14 @@ def test_generated_training_commands_are_the_ones_the_benchmark_runs() -> None:
     doc = (ROOT / "docs" / "benchmarks.md").read_text()
     block = doc.split("<!-- training-benchmark:begin", 1)[1].split("<!-- training-benchmark:end")[0]
     shown = [c.text for c in SYNOPSES if c.doc == "docs/benchmarks.md"
-             and c.text.startswith("python -m train.train") and c.text in block]
+             and c.text.startswith("airship-gym train") and c.text in block]
     assert shown
     env = {k: v for k, v in os.environ.items() if k != "AIRSHIP_GYM_BUDGET_SCALE"}
     result = subprocess.run([sys.executable, "-m", "airship_gym.cli", "benchmark", "--dry-run"],
                             capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
     assert result.returncode == 0, result.stderr
-    planned = [set(line.split()) for line in result.stdout.splitlines() if "train.train" in line]
+    planned = [set(line.split()) for line in result.stdout.splitlines()
+               if " airship_gym.cli train " in line]
     for text in shown:
-        words = set(text.split()) - {"python"}
+        words = set(text.split()) - {"airship-gym"}
         assert any(words <= plan for plan in planned), f"not in the benchmark's plan: {text}"

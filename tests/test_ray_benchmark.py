@@ -21,7 +21,7 @@ def smoke(tmp_path, name, **kw):
 
 def training_rows(doc):
     """The doc's training table without its wall-time and steps/s columns."""
-    lines = [line for line in doc.read_text().splitlines() if "`python -m train.train" in line]
+    lines = [line for line in doc.read_text().splitlines() if "`airship-gym train" in line]
     return [[c for i, c in enumerate(line.split("|")) if i not in (3, 4)] for line in lines]
 
 
@@ -95,7 +95,7 @@ def test_ray_run_cut_by_the_stop_flag_resumes_from_its_checkpoint(tmp_path, loca
     """A run stopped mid-way comes back to the driver with its checkpoints; the rerun resumes."""
     from train.benchmark import BenchmarkRun, train_command
     from train.ray_benchmark import train_on_ray
-    from train.train import read_sessions
+    from train.run.training import read_sessions
 
     run = BenchmarkRun(PVTOL, "ppo", 0)
     run_dir = tmp_path / "runs" / run.name

@@ -12,8 +12,8 @@ import pytest
 
 from airship_gym.models import load_model_policy, residual_action
 from airship_gym.output import atomic_path
-from train.config import build_config, load_hyperparams, parse_overrides
-from train.train import run_status, train
+from train.run.config import build_config, load_hyperparams, parse_overrides
+from train.run.training import run_status, train
 
 PVTOL = "airship_gym/PVTOLTrack-v0"
 GLIDE = "airship_gym/AirshipGlide-v0"
@@ -75,7 +75,7 @@ def test_smoke_training_saves_and_reloads(tmp_path, algo, env_id):
 
 def test_ppo_sigterm_checkpoints_and_resume_continues_the_count(tmp_path):
     out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "train.train", "--algo", "ppo", "--env", PVTOL,
+    cmd = [sys.executable, "-m", "airship_gym.cli", "train", "--algo", "ppo", "--env", PVTOL,
            "--env-kwargs", json.dumps(SHORT[PVTOL]), "--timesteps", "1000000",
            "--no-progress-bar", "--out", str(out)]
     for k, v in FAST["ppo"].items():
@@ -102,7 +102,7 @@ def test_ppo_sigterm_checkpoints_and_resume_continues_the_count(tmp_path):
 
 def _resume_args(out, total):
     from airship_gym.output import read_json
-    from train.config import TrainConfig
+    from train.run.config import TrainConfig
 
     cfg = TrainConfig.from_dict(read_json(out / "run.json"))
     cfg.total_timesteps = total
@@ -120,7 +120,7 @@ def test_starting_over_an_existing_run_needs_resume(tmp_path):
 
 def test_residual_wrapper_with_zero_agent_action_is_the_baseline():
     from baselines import make_baseline
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     wrapped = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", scale=0.3)
     plain = gym.make(PVTOL, **SHORT[PVTOL])
@@ -138,7 +138,7 @@ def test_residual_wrapper_with_zero_agent_action_is_the_baseline():
 
 
 def test_residual_penalty_charges_the_agent_correction_only():
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     free = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", scale=0.2)
     paid = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", scale=0.2,
@@ -180,7 +180,7 @@ def assert_scores_as_trained(policy, raw, wrapped, steps: int = 100) -> None:
 
 
 def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     cfg = smoke_config("ppo", PVTOL, 256, residual_on="iid-lqr")
     train(cfg, tmp_path, progress_bar=False)
@@ -193,7 +193,7 @@ def test_residual_model_on_the_raw_env_matches_training_wrapper(tmp_path):
 
 
 def test_residual_units_fix_the_physical_size_of_the_correction():
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     agent = np.array([0.5, -0.5], dtype=np.float32)
     full = ResidualActionWrapper(gym.make(PVTOL, **SHORT[PVTOL]), "iid-lqr", 0.3)
@@ -228,7 +228,7 @@ def test_residual_units_fix_the_physical_size_of_the_correction():
 
 
 def test_a_residual_model_with_units_scores_as_it_trained(tmp_path):
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     kwargs = {**SHORT[PVTOL], "bounds_scale_range": (0.05, 1.0)}
     cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL),
@@ -273,11 +273,11 @@ def test_torch_uses_one_thread_in_training(tmp_path):
 
 
 def test_train_cli_parses_and_reports_bad_input(capsys):
-    from train.train import main
+    from airship_gym.cli import main
 
-    assert main(["--algo", "ppo", "--env", PVTOL, "--env-kwargs", "{bad"]) == 2
+    assert main(["train", "--algo", "ppo", "--env", PVTOL, "--env-kwargs", "{bad"]) == 2
     assert "--env-kwargs" in capsys.readouterr().err
-    assert main(["--resume", "/nonexistent/run"]) == 2
+    assert main(["train", "--resume", "/nonexistent/run"]) == 2
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
@@ -288,7 +288,7 @@ def test_a_residual_model_starts_as_exactly_its_baseline(algo):
 
     from airship_gym.models import ModelPolicy
     from baselines import make_baseline
-    from train.train import zero_action_layer
+    from train.run.training import zero_action_layer
 
     env = gym.make(PVTOL, **SHORT[PVTOL])
     model = getattr(sb3, algo.upper())("MlpPolicy", env, seed=0, device="cpu")
@@ -307,7 +307,7 @@ def test_a_residual_model_starts_as_exactly_its_baseline(algo):
 
 
 def test_residual_wrapper_starts_its_baseline_at_the_episode_start_time():
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     env = ResidualActionWrapper(gym.make(PVTOL, start_time_range=(10.0, 20.0),
                                          episode_duration=1.0), "iid-lqr")
@@ -319,7 +319,7 @@ def test_residual_wrapper_baseline_follows_the_episode_input_bounds():
     # bounds_scale_range: new bounds every reset; the baseline's action map follows them, so
     # with a zero correction the wrapper is exactly the baseline built on those bounds
     from baselines import make_baseline
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     kwargs = {**SHORT[PVTOL], "bounds_scale_range": (0.05, 1.0)}
     wrapped = ResidualActionWrapper(gym.make(PVTOL, **kwargs), "iid-lqr")
@@ -400,14 +400,15 @@ def test_sb3_train_freq_forms_are_accepted():
 
 
 def test_a_configuration_refused_at_construction_writes_no_file(tmp_path, monkeypatch, capsys):
-    import train.train as train_module
+    import train.run.training as train_module
+    from airship_gym.cli import main
 
     def refuse(*args, **kwargs):  # as torch refuses a layer too large to allocate
         raise RuntimeError("DefaultCPUAllocator: can't allocate memory")
 
     monkeypatch.setattr(train_module, "_build_model", refuse)
     out = tmp_path / "run"
-    assert train_module.main(["--algo", "ppo", "--env", PVTOL, "--out", str(out)]) == 2
+    assert main(["train", "--algo", "ppo", "--env", PVTOL, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "refused: RuntimeError" in err and "Traceback" not in err
     assert {p.name for p in out.iterdir()} <= {".lock"}  # the lock only: nothing blocks a retry
@@ -415,11 +416,11 @@ def test_a_configuration_refused_at_construction_writes_no_file(tmp_path, monkey
 
 
 def test_resume_bounds_the_timesteps_too(tmp_path, capsys):
-    from train.train import main
+    from airship_gym.cli import main
 
     out = tmp_path / "run"
     out.mkdir()
     cfg = smoke_config("ppo", PVTOL, 64)
     (out / "run.json").write_text(json.dumps(cfg.to_dict()))
-    assert main(["--resume", str(out), "--timesteps", "1e11"]) == 2
+    assert main(["train", "--resume", str(out), "--timesteps", "1e11"]) == 2
     assert "--timesteps" in capsys.readouterr().err

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from train.train import main, run_lock
+from airship_gym.cli import main as cli_main
+from train.run.training import run_lock
 
 PVTOL = "airship_gym/PVTOLTrack-v0"
 TINY = ["--algo", "ppo", "--env", PVTOL, "--timesteps", "64", "--no-progress-bar",
@@ -19,18 +20,25 @@ TINY = ["--algo", "ppo", "--env", PVTOL, "--timesteps", "64", "--no-progress-bar
         "-p", "eval_freq=64", "-p", "checkpoint_freq=64", "-p", "eval_episodes=1",
         "-p", "eval_window=null"]
 
+
+
+def main(argv: list[str]) -> int:
+    """``airship-gym train`` with ``argv``."""
+    return cli_main(["train", *argv])
+
+
 BARRIER_RUN = """
 import os, sys, time
 from pathlib import Path
 import stable_baselines3, torch  # imported before the barrier: both start training together
 import airship_gym
-from train.train import main
+from airship_gym.cli import main
 barrier, me, other = Path(sys.argv[1]), sys.argv[2], sys.argv[3]
 (barrier / me).touch()
 deadline = time.monotonic() + 120
 while not (barrier / other).exists() and time.monotonic() < deadline:
     time.sleep(0.001)
-sys.exit(main(sys.argv[4:]))
+sys.exit(main(["train", *sys.argv[4:]]))
 """
 
 
@@ -93,7 +101,6 @@ def test_resume_refuses_flags_it_would_ignore(tmp_path: Path, capsys, extra) -> 
 def test_vecnormalize_model_without_its_statistics_is_refused(tmp_path: Path, capsys) -> None:
     import gymnasium as gym
 
-    from airship_gym.cli import main as cli_main
     from airship_gym.models import load_model_policy
 
     out = tmp_path / "run"

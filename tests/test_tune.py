@@ -17,9 +17,9 @@ SMOKE = ["--env", PVTOL, "--algo", "ppo", "--trials", "2", "--timesteps", "2000"
 
 
 def test_best_trial_becomes_a_zoo_block_with_our_spelling(tmp_path):
+    from train.run.zoo_format import flatten
     from train.tune import TuneConfig
     from train.tune_report import zoo_block
-    from train.zoo_format import flatten
 
     cfg = TuneConfig("ppo", PVTOL, str(tmp_path), str(tmp_path / "s.log"), "s")
     block = zoo_block(cfg, {"n_steps": 256, "policy_kwargs": {"activation_fn": "relu",
@@ -68,7 +68,7 @@ def test_study_interrupted_and_resumed_from_its_storage(tmp_path):
     assert "| trial | state | value |" in (out / "summary.md").read_text()
     import yaml
 
-    from train.zoo_format import flatten
+    from train.run.zoo_format import flatten
 
     (env_id, block), = yaml.safe_load((out / "best.yml").read_text()).items()
     best = study.best_trial.user_attrs["hyperparams"]
@@ -110,7 +110,7 @@ def test_best_block_trains_exactly_the_trial(tmp_path):
     the study's --env-kwargs and -p overrides, the sampled keys, the trial budget."""
     import yaml
 
-    from train.config import build_config, load_hyperparams, parse_overrides
+    from train.run.config import build_config, load_hyperparams, parse_overrides
     from train.tune import trial_config
     from train.tune_report import trial_block
 

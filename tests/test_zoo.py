@@ -8,8 +8,8 @@ import pytest
 from zoo_checks import accepted_by, zoo_hyperparams
 
 import airship_gym
-from train.config import HYPERPARAMS_DIR, build_config, load_hyperparams, sb3_kwargs
-from train.zoo_format import flatten, python_value
+from train.run.config import HYPERPARAMS_DIR, build_config, load_hyperparams, sb3_kwargs
+from train.run.zoo_format import flatten, python_value
 
 rl_zoo3 = pytest.importorskip("rl_zoo3")
 PVTOL = "airship_gym/PVTOLTrack-v0"
@@ -19,7 +19,7 @@ ALGOS = ("ppo", "sac")
 @pytest.mark.parametrize("env_id", airship_gym.ENV_IDS)
 @pytest.mark.parametrize("algo", ALGOS)
 def test_zoo_loader_reads_every_block_into_valid_constructor_arguments(algo, env_id):
-    from train.callbacks import SharedMetricsZooCallback
+    from train.run.callbacks import SharedMetricsZooCallback
 
     manager, kwargs, wrapper, callbacks = zoo_hyperparams(algo, env_id,
                                                           HYPERPARAMS_DIR / f"{algo}.yml")
@@ -67,7 +67,7 @@ def test_zoo_python_strings_read_without_eval():
         python_value("__import__('os').system('true')")
     import torch.nn as nn
 
-    from train.config import parse_overrides
+    from train.run.config import parse_overrides
 
     cfg = build_config("ppo", PVTOL, load_hyperparams("ppo", PVTOL), parse_overrides(
         ["policy_kwargs=dict(net_arch=[8], activation_fn=nn.ReLU)"]))  # -p in zoo's spelling
@@ -75,18 +75,32 @@ def test_zoo_python_strings_read_without_eval():
 
 
 def test_env_wrapper_entry_is_our_residual_and_others_are_refused():
-    flat = flatten({"env_wrapper": [{"train.residual.ResidualActionWrapper": {
+    flat = flatten({"env_wrapper": [{"train.run.residual.ResidualActionWrapper": {
         "baseline": "iid-lqr", "scale": 0.1, "model_epsilon": 0.5}}], "normalize": True})
     assert flat["residual_baseline"] == "iid-lqr" and flat["residual_scale"] == 0.1
     assert flat["residual_options"] == {"model_epsilon": 0.5} and flat["normalize"] is True
     cfg = build_config("ppo", PVTOL, flat)
     assert cfg.residual == {"baseline": "iid-lqr", "scale": 0.1,
                             "options": {"model_epsilon": 0.5}}
-    flat = flatten({"env_wrapper": [{"train.residual.ResidualActionWrapper": {
+    flat = flatten({"env_wrapper": [{"train.run.residual.ResidualActionWrapper": {
         "baseline": "iid-lqr", "scale": 0.3, "units": [2.5, 10.0]}}]})
     assert build_config("ppo", PVTOL, flat).residual["units"] == [2.5, 10.0]
-    with pytest.raises(ValueError, match=r"not supported by train\.train"):
+    with pytest.raises(ValueError, match="not supported by airship-gym train"):
         flatten({"env_wrapper": "rl_zoo3.wrappers.TimeFeatureWrapper"})
+
+
+def test_earlier_module_paths_of_the_callback_and_the_wrapper_read_as_the_current_ones():
+    """Files written before both moved to ``train.run`` (a study's best.yml, a zoo model's
+    config.yml) train and score as they did."""
+    from airship_gym.models import zoo_residual
+
+    kwargs = {"baseline": "iid-lqr", "scale": 0.1}
+    block = {"callback": [{"train.run.callbacks.SharedMetricsZooCallback": {"eval_freq": 64}}],
+             "env_wrapper": [{"train.run.residual.ResidualActionWrapper": kwargs}]}
+    earlier = {"callback": [{"train.callbacks.SharedMetricsZooCallback": {"eval_freq": 64}}],
+               "env_wrapper": [{"train.residual.ResidualActionWrapper": kwargs}]}
+    assert flatten(earlier) == flatten(block)
+    assert zoo_residual(earlier["env_wrapper"]) == zoo_residual(block["env_wrapper"])
 
 
 RECORD_VIDEO = ("import runpy, airship_gym; "
@@ -145,7 +159,7 @@ def test_zoo_residual_model_is_scored_with_its_baseline(tmp_path):
 
     from airship_gym.models import load_model_policy
 
-    wrapper = ("env_wrapper:[{'train.residual.ResidualActionWrapper': "
+    wrapper = ("env_wrapper:[{'train.run.residual.ResidualActionWrapper': "
                "{'baseline': 'iid-lqr', 'scale': 0.1, 'model_epsilon': 0.5}}]")
     proc = zoo_train(tmp_path, wrapper)
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -157,12 +171,12 @@ def test_zoo_residual_model_is_scored_with_its_baseline(tmp_path):
 
 @pytest.mark.integration
 def test_train_cli_on_an_env_without_a_block_uses_the_default(tmp_path):
-    from train.train import main
+    from airship_gym.cli import main
 
-    rc = main(["--algo", "ppo", "--env", "airship_gym/Airship6DOF-v0", "--timesteps", "64",
-               "--n-envs", "1", "--no-progress-bar", "--out", str(tmp_path / "run"),
-               "-p", "n_steps=64", "-p", "batch_size=32", "-p", "n_epochs=1",
-               "-p", "eval_freq=1000000",
+    rc = main(["train", "--algo", "ppo", "--env", "airship_gym/Airship6DOF-v0",
+               "--timesteps", "64", "--n-envs", "1", "--no-progress-bar",
+               "--out", str(tmp_path / "run"), "-p", "n_steps=64", "-p", "batch_size=32",
+               "-p", "n_epochs=1", "-p", "eval_freq=1000000",
                "-p", "env_kwargs={segment_duration: 5.0, transition_time: 2.0}"])
     assert rc == 0
     assert json.loads((tmp_path / "run" / "model.json").read_text())["complete"] is True
@@ -175,8 +189,8 @@ def test_zoo_callback_scores_a_residual_training_env_with_its_baseline(tmp_path)
     from stable_baselines3.common.env_util import make_vec_env
 
     from airship_gym.models import load_model_policy
-    from train.callbacks import SharedMetricsZooCallback
-    from train.residual import ResidualActionWrapper
+    from train.run.callbacks import SharedMetricsZooCallback
+    from train.run.residual import ResidualActionWrapper
 
     venv = make_vec_env(PVTOL, n_envs=2, seed=0, env_kwargs={"episode_duration": 2.0},
                         wrapper_class=ResidualActionWrapper,

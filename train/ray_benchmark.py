@@ -3,7 +3,7 @@
 The same plan, commands and caches as the local runner (:mod:`train.benchmark`), scheduled
 as Ray tasks of one CPU each: a training task gets the run directory as it is on the driver
 (an archive: nothing for a new run, the checkpoints of a cut one), runs the same
-``python -m train.train`` command in a scratch copy and returns the directory, which the
+``airship-gym train`` command in a scratch copy and returns the directory, which the
 driver swaps into ``runs/`` as each task ends. A comparison shard is one (policy, condition)
 cell: the task gets the model's files, plays the condition's seeds with the shared evaluator
 and returns the rows, which the driver stores in the comparison cache, so
@@ -31,7 +31,7 @@ from train.ray_tasks import pack, replace_folder, unpack
 
 POLL_S = 1.0
 RunCommand = Callable[[Any, Path], list[str]]
-"""A run's ``python -m train.train`` command for its run directory (shipped to the task)."""
+"""A run's ``airship-gym train`` command for its run directory (shipped to the task)."""
 
 
 class StopFlag:

@@ -3,8 +3,8 @@
 An Optuna study: RL Zoo's search space of the algorithm (``rl_zoo3.hyperparams_opt``: the
 same sampler functions and zoo-spelled results as ``rl_zoo3.train -optimize``), the TPE
 sampler and the median pruner that zoo uses. The objective is *ours*: each trial is a
-:func:`train.train.train` run of the env's shipped block with the sampled keys on top, whose
-:class:`~train.callbacks.SharedMetricsEvalCallback` reports the headline metric (the suite's
+:func:`train.run.training.train` run of the env's shipped block with the sampled keys on top, whose
+:class:`~train.run.callbacks.SharedMetricsEvalCallback` reports the headline metric (the suite's
 unit, failed evaluations infinitely bad) to the pruner; the trial's value is its last
 evaluation. Zoo's own ``-optimize`` cannot take this metric: its objective returns the mean
 episode return of its ``TrialEvalCallback`` (docs/rl-zoo.md).
@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from train.config import build_config, deep_merge, load_hyperparams
+from train.run.config import build_config, deep_merge, load_hyperparams
 
 STUDY_COUNTED = ("COMPLETE", "PRUNED", "RUNNING")
 """Trial states that count toward ``trials`` (a FAIL, e.g. an interrupted trial, is rerun)."""
@@ -145,7 +145,7 @@ def sample(trial: Any, cfg: TuneConfig) -> dict[str, Any]:
     """
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
 
-    from train.zoo_format import ACTIVATION_NAMES
+    from train.run.zoo_format import ACTIVATION_NAMES
 
     base = build_config(cfg.algo, cfg.env_id, _base_hyperparams(cfg))
     extra = {"using_her_replay_buffer": False, "her_kwargs": {}}
@@ -175,7 +175,7 @@ def objective(trial: Any, cfg: TuneConfig) -> float:
     """Train one trial; its last evaluation's value (pruned trials raise ``TrialPruned``)."""
     import optuna
 
-    from train.train import train
+    from train.run.training import train
 
     params = sample(trial, cfg)
     trial.set_user_attr("hyperparams", params)
@@ -189,9 +189,9 @@ def objective(trial: Any, cfg: TuneConfig) -> float:
 
 
 def row_value(cfg: TuneConfig, row: dict[str, float]) -> float:
-    """An evaluation row as the study's value (:func:`train.callbacks.trial_value`)."""
+    """An evaluation row as the study's value (:func:`train.run.callbacks.trial_value`)."""
     from airship_gym.suites import headline
-    from train.callbacks import trial_value
+    from train.run.callbacks import trial_value
 
     return trial_value(row, headline(cfg.env_id).lower_is_better)
 
@@ -225,7 +225,7 @@ def run_worker(cfg_dict: dict[str, Any], worker: int = 0) -> int:
 
 def _sigterm_interrupts() -> None:
     """SIGTERM between trials ends the worker as Ctrl-C does (a running trial -> FAIL, so a
-    rerun repeats it); during training :class:`~train.callbacks.SignalStop` handles it."""
+    rerun repeats it); during training :class:`~train.run.callbacks.SignalStop` handles it."""
     import signal
     import threading
 

@@ -11,14 +11,14 @@ from pathlib import Path
 from typing import Any
 
 from airship_gym.output import atomic_write_json, atomic_write_text
-from train.config import HYPERPARAMS_DIR, deep_merge, env_block, load_hyperparams
+from train.run.config import HYPERPARAMS_DIR, deep_merge, env_block, load_hyperparams
 from train.tune import TuneConfig, open_study, row_value, trial_budget, trial_config
 
 
 def shipped_value(cfg: TuneConfig) -> dict[str, Any] | None:
     """The shipped block's last evaluation at the study's budget (trained once, then cached)."""
     from airship_gym.comparison import LEARNING_CURVE_FILE, read_learning_curve
-    from train.train import run_status, train
+    from train.run.training import run_status, train
 
     run_dir = Path(cfg.out) / "shipped"
     status = run_status(run_dir, trial_budget(cfg))
@@ -38,7 +38,7 @@ CALLBACK_SETTINGS = ("eval_freq", "eval_episodes", "eval_seed", "eval_env_kwargs
 
 def _policy_kwargs_text(kwargs: dict[str, Any]) -> str:
     """``policy_kwargs`` in zoo's spelling: ``dict(net_arch=[64, 64], activation_fn=nn.Tanh)``."""
-    from train.zoo_format import ACTIVATION_NAMES
+    from train.run.zoo_format import ACTIVATION_NAMES
 
     names = {v: k for k, v in ACTIVATION_NAMES.items()}
     return "dict(" + ", ".join(f"{k}=nn.{names[v]}" if k == "activation_fn" else f"{k}={v!r}"
@@ -53,7 +53,7 @@ def with_flat_keys(block: dict[str, Any], flat: dict[str, Any]) -> tuple[dict[st
     rest at the top; the keys a block cannot hold (:data:`RUN_SETTINGS`) as ``-p`` strings."""
     import json
 
-    from train.zoo_format import EVAL_CALLBACK, entries, python_value
+    from train.run.zoo_format import EVAL_CALLBACK, entries, python_value
 
     block, run_settings = dict(block), []
     callbacks = entries(block.get("callback"))

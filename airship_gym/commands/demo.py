@@ -85,8 +85,8 @@ def baseline_report(quick: bool, show: bool) -> dict[str, dict[str, Any]]:
 
 def train_demo_model(out: Path, quick: bool, timesteps: int | None) -> dict[str, Any]:
     """Train (or reuse / resume) the demo's PPO run in ``out/ppo-pvtol``."""
-    from train.config import build_config, load_hyperparams
-    from train.train import run_status, train
+    from train.run.config import build_config, load_hyperparams
+    from train.run.training import run_status, train
 
     run_dir = out / "ppo-pvtol"
     env_kwargs = QUICK_ENV_KWARGS[PVTOL_ID] if quick else DEMO_ENV_KWARGS  # the recipe's task

@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from airship_gym.output import parse_json_dict, print_json
     from train.benchmark import env_short
-    from train.config import parse_overrides
+    from train.run.config import parse_overrides
     from train.tune import TuneConfig, check_study, run_tune
     from train.tune_report import write_results
 

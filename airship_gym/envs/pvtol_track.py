@@ -267,7 +267,7 @@ class PVTOLTrackEnv(gym.Env):
     s (bounds - trim)`` (``action_scale=None``: the action map follows them); 0 < low <=
     high <= 1. The episode's bounds are in :attr:`task` (``u1_low`` .. ``u2_high``). A
     baseline reads the bounds when it is built: the evaluator's ``run_episode`` and the
-    residual wrapper (:mod:`train.residual`) resync it after every reset
+    residual wrapper (:mod:`train.run.residual`) resync it after every reset
     (``sync_actuators``).
 
     Default ``substeps = 1``: against DOP853 (rtol 1e-10) over the 120 s closed loop the RK4

@@ -16,7 +16,7 @@ default:
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         eval_freq: 100000
         eval_episodes: 1
   n_steps: 1024
@@ -55,7 +55,7 @@ airship_gym/PVTOLTrack-v0:
     initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]
     epsilon_range: [0.3, 0.9]     # a new plant each episode; the suite's eps-0.8 inside the range
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         # learning curve = the suite's `nominal` condition (the policy's own control period)
         eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
                           initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0,
@@ -111,7 +111,7 @@ airship_gym/AirshipGlide-v0:
     episode_duration: 150.0
     wind_speed_range: [0.0, 0.5]
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         # learning curve = the suite's `wind` condition: the whole schedule from t = 0
         eval_env_kwargs: {start_segment_range: null, episode_duration: null,
                           wind_speed_range: null}
@@ -142,7 +142,7 @@ airship_gym/Airship6DOF-v0:
   # start segments) are the glide env's only: the 6-DOF env does not take them (yet).
   env_kwargs: {wind_speed: 0.5}
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         eval_freq: 50000
         eval_episodes: 1
   n_steps: 1024

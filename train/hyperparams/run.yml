@@ -1,7 +1,7 @@
 # Run settings of `airship-gym train` that RL Zoo has no key for (zoo never reads this file):
 # checkpoint cadence and the residual options of `--residual-on BASELINE` (zoo users pass the
 # residual as `env_wrapper`, see docs/rl-zoo.md). Keyed by algorithm, then env id, with a
-# `default:` block as in ppo.yml / sac.yml; keys and defaults: train/config.py RUN_KEYS.
+# `default:` block as in ppo.yml / sac.yml; keys and defaults: train/run/config.py RUN_KEYS.
 
 ppo:
   default:

@@ -11,7 +11,7 @@ default:
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': False, 'clip_obs': 10.0}"
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         eval_freq: 10000
         eval_episodes: 1
   buffer_size: 200000
@@ -43,7 +43,7 @@ airship_gym/PVTOLTrack-v0:
     initial_state_noise: [0.5, 0.2, 0.5, 0.2, 0.2, 0.1]
     epsilon_range: [0.3, 0.9]     # as ppo.yml: a new plant each episode
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         eval_env_kwargs: {reference: circle, start_time_range: null, episode_duration: 120.0,
                           initial_state_noise: null, epsilon_range: null, gust_intensity: 0.0,
                           bounds_scale_range: null}
@@ -84,7 +84,7 @@ airship_gym/AirshipGlide-v0:
     episode_duration: 150.0
     wind_speed_range: [0.0, 0.5]
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         eval_env_kwargs: {start_segment_range: null, episode_duration: null,
                           wind_speed_range: null}
         eval_freq: 10000
@@ -107,7 +107,7 @@ airship_gym/Airship6DOF-v0:
   normalize: "{'norm_obs': True, 'norm_reward': False, 'clip_obs': 10.0}"
   env_kwargs: {wind_speed: 0.5}
   callback:
-    - train.callbacks.SharedMetricsZooCallback:
+    - train.run.callbacks.SharedMetricsZooCallback:
         eval_freq: 20000
         eval_episodes: 1
   buffer_size: 200000

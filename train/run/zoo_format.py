@@ -1,4 +1,4 @@
-"""RL Baselines3 Zoo's hyperparameter format, read into the flat keys of :mod:`train.config`.
+"""RL Baselines3 Zoo's hyperparameter format, read into the flat keys of :mod:`train.run.config`.
 
 Zoo writes a few values as Python source that it ``eval``-s: ``normalize`` (``"{'norm_obs':
 True}"`` or ``"dict(norm_obs=True)"``, or a plain bool / mapping) and ``policy_kwargs``
@@ -14,12 +14,16 @@ from __future__ import annotations
 import ast
 from typing import Any
 
-from airship_gym.models import ZOO_RESIDUAL_WRAPPER, zoo_residual
+from airship_gym.models import ZOO_EARLIER_RESIDUAL_WRAPPER, ZOO_RESIDUAL_WRAPPER, zoo_residual
 
-EVAL_CALLBACK = "train.callbacks.SharedMetricsZooCallback"
+EVAL_CALLBACK = "train.run.callbacks.SharedMetricsZooCallback"
+EARLIER_NAMES = {"train.callbacks.SharedMetricsZooCallback": EVAL_CALLBACK,
+                 ZOO_EARLIER_RESIDUAL_WRAPPER: ZOO_RESIDUAL_WRAPPER}
+"""Module paths of our callback and wrapper in files of earlier versions (a tune study's
+``best.yml``), read as the current ones."""
 ACTIVATION_NAMES = {"Tanh": "tanh", "ReLU": "relu", "ELU": "elu", "LeakyReLU": "leaky_relu",
                     "GELU": "gelu"}
-"""``torch.nn`` class -> the name :func:`train.config.sb3_kwargs` resolves."""
+"""``torch.nn`` class -> the name :func:`train.run.config.sb3_kwargs` resolves."""
 
 
 def _node_value(node: ast.AST) -> Any:
@@ -57,9 +61,9 @@ def entries(value: Any) -> list[tuple[str, dict[str, Any]]]:
             if len(item) != 1:
                 raise ValueError(f"a callback/env_wrapper entry names one class, got {item}")
             (name, kwargs), = item.items()
-            out.append((name, dict(kwargs or {})))
+            out.append((EARLIER_NAMES.get(name, name), dict(kwargs or {})))
         else:
-            out.append((str(item), {}))
+            out.append((EARLIER_NAMES.get(str(item), str(item)), {}))
     return out
 
 
@@ -68,14 +72,15 @@ def _only(key: str, value: Any, known: str) -> dict[str, Any]:
     found: dict[str, Any] = {}
     for name, kwargs in entries(value):
         if name != known:
-            raise ValueError(f"{key}: {name!r} is not supported by train.train (only {known}); "
-                             "train with rl_zoo3 for other classes")
+            raise ValueError(f"{key}: {name!r} is not supported by airship-gym train (only "
+                             f"{known}); train with rl_zoo3 for other classes")
         found = kwargs
     return found
 
 
 def flatten(block: dict[str, Any]) -> dict[str, Any]:
-    """A zoo block as the flat run keys and SB3 arguments of :func:`train.config.build_config`."""
+    """A zoo block as the flat run keys and SB3 arguments of
+    :func:`train.run.config.build_config`."""
     hp = dict(block)
     out: dict[str, Any] = {}
     if "normalize" in hp:

@@ -344,7 +344,7 @@ class SharedMetricsZooCallback(BaseCallback):
     Zoo builds callbacks from keyword arguments only, before it knows the env, so the
     evaluation is built at training start from the training env: its id and kwargs, plus
     ``eval_env_kwargs``; a residual training env (``env_wrapper:``
-    :class:`~train.residual.ResidualActionWrapper`) is scored with its baseline. Seeds are
+    :class:`~train.run.residual.ResidualActionWrapper`) is scored with its baseline. Seeds are
     ``eval_seed .. eval_seed + eval_episodes - 1``; ``eval_freq`` counts env steps (divided by
     ``n_envs`` as zoo does); ``out_dir`` (default none) receives the learning curve.
     """
@@ -369,7 +369,7 @@ class SharedMetricsZooCallback(BaseCallback):
         self.evaluation: SharedMetricsEvalCallback | None = None
 
     def _init_callback(self) -> None:
-        from train.residual import ResidualActionWrapper
+        from train.run.residual import ResidualActionWrapper
 
         env = self.training_env
         spec = env.get_attr("spec", [0])[0]

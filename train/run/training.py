@@ -1,8 +1,8 @@
-"""Train PPO or SAC on an airship-gym env (``python -m train.train`` / ``airship-gym train``).
+"""One training run of PPO or SAC on an airship-gym env (``airship-gym train``).
 
-Thin RL-Zoo-style script: parse, load the YAML block of the env id, build the vec env
-(``make_vec_env`` + ``Monitor``, optional ``VecNormalize`` and residual wrapper), learn with
-checkpoint / shared-metric eval / signal callbacks, save. Output directory::
+Thin RL-Zoo-style run: the config (:mod:`train.run.config`), the vec env (``make_vec_env`` +
+``Monitor``, optional ``VecNormalize`` and residual wrapper), learning with checkpoint /
+shared-metric eval / signal callbacks, the saved model. Output directory::
 
     OUT/run.json                  the full config (--resume rebuilds the run from it)
     OUT/model.zip, model.json     final model; model.json (written last) marks completion
@@ -12,42 +12,23 @@ checkpoint / shared-metric eval / signal callbacks, save. Output directory::
     OUT/checkpoints/ckpt_*        model, VecNormalize, replay buffer (SAC), metadata
     OUT/tb/                       TensorBoard logs
 
-SIGINT/SIGTERM save a checkpoint and exit with ``128 + signum``; ``--resume OUT`` continues
-from the newest checkpoint with ``reset_num_timesteps=False`` (flags that would change the
-run, e.g. another ``--algo``, are refused). Every file is written atomically (temp +
-``os.replace``). A training holds an exclusive lock on ``OUT/.lock`` while it runs (released
-by the OS if the process dies): a second training on the same ``OUT`` fails at once. A
-configuration the checks or SB3 refuse leaves no ``run.json``, so the corrected command
-starts afresh.
+SIGINT/SIGTERM save a checkpoint and exit with ``128 + signum``; ``resume`` continues from
+the newest checkpoint with ``reset_num_timesteps=False``. Every file is written atomically
+(temp + ``os.replace``). A training holds an exclusive lock on ``OUT/.lock`` while it runs
+(released by the OS if the process dies): a second training on the same ``OUT`` fails at
+once. A configuration the checks or SB3 refuse leaves no ``run.json``, so the corrected
+command starts afresh.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from airship_gym.checks import (
-    check_env_kwargs,
-    check_writable_dir,
-    int_in,
-    nonnegative_int,
-    positive_float,
-    positive_int,
-)
 from airship_gym.models import MODEL_FILE, metadata_path
 from airship_gym.output import atomic_write_json, read_json
-from train.config import (
-    MAX_N_ENVS,
-    TrainConfig,
-    build_config,
-    check_timesteps,
-    load_hyperparams,
-    parse_overrides,
-)
+from train.run.config import TrainConfig
 
 ALGOS = ("ppo", "sac")
 RUN_FILE = "run.json"
@@ -57,85 +38,22 @@ CHECKPOINT_DIR = "checkpoints"
 LOCK_FILE = ".lock"
 
 
-def add_train_arguments(p: argparse.ArgumentParser) -> None:
-    """The flags shared by ``python -m train.train`` and ``airship-gym train``."""
-    p.add_argument("--algo", choices=ALGOS, help="ppo or sac (required unless --resume)")
-    p.add_argument("--env", help="env id, e.g. airship_gym/PVTOLTrack-v0")
-    p.add_argument("--env-kwargs", default=None, help="JSON object of env kwargs")
-    p.add_argument("--timesteps", type=positive_float, default=None,
-                   help="total budget (default: YAML)")
-    p.add_argument("--seed", type=nonnegative_int, default=None, help="default 0")
-    p.add_argument("--n-envs", type=int_in(1, MAX_N_ENVS), default=None,
-                   help=f"parallel envs, at most {MAX_N_ENVS} (default: YAML)")
-    p.add_argument("--out", default=None, help="run directory (default runs/<algo>-<env>-s<seed>)")
-    p.add_argument("--resume", default=None, metavar="DIR",
-                   help="continue the run in DIR from its newest checkpoint")
-    p.add_argument("--residual-on", default=None, metavar="BASELINE",
-                   help="learn a residual on top of this baseline (e.g. iid-lqr)")
-    p.add_argument("--hyperparams", default=None, metavar="FILE",
-                   help="YAML file (default train/hyperparams/<algo>.yml)")
-    p.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a hyperparameter (YAML value; dotted keys nest)")
-    p.add_argument("--torch-threads", type=positive_int, default=1,
-                   help="torch threads (1: fastest per process on 2 shared cores)")
-    p.add_argument("--no-progress-bar", action="store_true")
-    p.add_argument("--json", action="store_true", help="print one JSON summary at the end")
+def env_short(env_id: str) -> str:
+    """``airship_gym/PVTOLTrack-v0`` -> ``pvtoltrack``."""
+    return env_id.split("/")[-1].split("-")[0].lower()
 
 
 def default_out(cfg: TrainConfig) -> Path:
-    short = cfg.env_id.split("/")[-1].split("-")[0].lower()
+    """A new run's directory when none is given: ``runs/<algo>[-res-<baseline>]-<env>-s<seed>``."""
     tag = f"-res-{cfg.residual['baseline']}" if cfg.residual else ""
-    return Path("runs") / f"{cfg.algo}{tag}-{short}-s{cfg.seed}"
+    return Path("runs") / f"{cfg.algo}{tag}-{env_short(cfg.env_id)}-s{cfg.seed}"
 
 
-def config_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
-    """A new run's config and directory from the flags (``--resume`` reads ``run.json``)."""
-    from airship_gym.output import parse_json_dict
-
-    if args.resume:
-        run_dir = Path(args.resume)
-        if not (run_dir / RUN_FILE).is_file():
-            raise ValueError(f"--resume {args.resume!r}: no {RUN_FILE} there")
-        cfg = TrainConfig.from_dict(read_json(run_dir / RUN_FILE, "run config"))
-        check_resume_flags(args, cfg)
-        if args.timesteps is not None:  # extend (or set) the budget
-            cfg.total_timesteps = check_timesteps(args.timesteps)
-        cfg.torch_threads = args.torch_threads
-        return cfg, run_dir
-    if not args.algo or not args.env:
-        raise ValueError("--algo and --env are required (or --resume DIR)")
-    check_env_kwargs("--env-kwargs", args.env, {})  # the id first
-    hp = load_hyperparams(args.algo, args.env, args.hyperparams)
-    cfg = build_config(
-        args.algo, args.env, hp, parse_overrides(args.param),
-        seed=0 if args.seed is None else args.seed, timesteps=args.timesteps,
-        n_envs=args.n_envs, env_kwargs=parse_json_dict("--env-kwargs", args.env_kwargs),
-        residual_on=args.residual_on,
-    )
-    # the YAML block's env kwargs merged with the flag's, as the run will build its envs
-    check_env_kwargs("--env-kwargs", args.env, cfg.env_kwargs)
-    if cfg.eval_env_kwargs:
-        check_env_kwargs("-p eval_env_kwargs", args.env, {**cfg.env_kwargs, **cfg.eval_env_kwargs})
-    cfg.torch_threads = args.torch_threads
-    out = Path(args.out) if args.out else default_out(cfg)
-    check_writable_dir("--out", out)
-    return cfg, out
-
-
-def check_resume_flags(args: argparse.Namespace, cfg: TrainConfig) -> None:
-    """``ValueError`` for a flag given with ``--resume`` that would change the saved run
-    (only ``--timesteps``, ``--torch-threads`` and output flags may be given)."""
-    kept = {"--algo": (args.algo, cfg.algo), "--env": (args.env, cfg.env_id),
-            "--seed": (args.seed, cfg.seed), "--n-envs": (args.n_envs, cfg.n_envs)}
-    problems = [f"{flag} {new!r} (the run has {old!r})" for flag, (new, old) in kept.items()
-                if new is not None and new != old]
-    problems += [flag for flag, value in (("--env-kwargs", args.env_kwargs), ("-p", args.param),
-                                          ("--hyperparams", args.hyperparams),
-                                          ("--residual-on", args.residual_on),
-                                          ("--out", args.out)) if value]
-    if problems:
-        raise ValueError(f"--resume {args.resume}: cannot change the saved run "
-                         f"({', '.join(problems)}); start a new run with another --out")
+def saved_config(run_dir: str | Path) -> TrainConfig:
+    """The config of the run in ``run_dir`` (its ``run.json``), to resume it."""
+    if not (Path(run_dir) / RUN_FILE).is_file():
+        raise ValueError(f"--resume {str(run_dir)!r}: no {RUN_FILE} there")
+    return TrainConfig.from_dict(read_json(Path(run_dir) / RUN_FILE, "run config"))
 
 
 def run_status(run_dir: str | Path, total_timesteps: int | None = None) -> str:
@@ -166,7 +84,7 @@ def _make_venv(cfg: TrainConfig, seed: int):
     from stable_baselines3.common.env_util import make_vec_env
 
     import airship_gym  # noqa: F401  (registers the envs)
-    from train.residual import ResidualActionWrapper
+    from train.run.residual import ResidualActionWrapper
 
     wrapper, wrapper_kwargs = None, None
     if cfg.residual:
@@ -197,7 +115,7 @@ def _build_model(cfg: TrainConfig, run_dir: Path, checkpoint: Path | None):
     import stable_baselines3 as sb3
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from train.config import sb3_kwargs
+    from train.run.config import sb3_kwargs
 
     cls = getattr(sb3, cfg.algo.upper())
     tb = str(run_dir / "tb")
@@ -278,7 +196,7 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, resume: bool, progress_bar: b
     import torch
     from stable_baselines3.common.callbacks import CallbackList
 
-    from train.callbacks import (
+    from train.run.callbacks import (
         AtomicCheckpointCallback,
         SharedMetricsEvalCallback,
         SignalStop,
@@ -355,32 +273,3 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, resume: bool, progress_bar: b
         stop.close()
         model.get_env().close()
         evaluator.raw_eval_env.close()
-
-
-def run(args: argparse.Namespace) -> int:
-    """Entry point shared by both command lines."""
-    cfg, run_dir = config_from_args(args)
-    summary = train(cfg, run_dir, resume=bool(args.resume),
-                    progress_bar=not args.no_progress_bar)
-    if args.json:
-        print(json.dumps(summary, indent=2, default=str))
-    else:
-        print(f"{summary['status']}: {summary['num_timesteps']} timesteps in {run_dir}",
-              file=sys.stderr)
-    return int(summary["exit_code"])
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m train.train", description=__doc__.split(
-        "\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_train_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except (ValueError, OSError) as exc:
-        print(f"train: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

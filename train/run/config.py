@@ -3,7 +3,7 @@
 ``train/hyperparams/{ppo,sac}.yml`` are RL Baselines3 Zoo files (zoo trains with them as
 they are): one block per env id, and a ``default:`` block for any id without one (zoo's
 convention, followed here). :func:`load_hyperparams` reads a block into flat keys
-(:func:`train.zoo_format.flatten`: the SB3 constructor arguments plus the run keys of
+(:func:`train.run.zoo_format.flatten`: the SB3 constructor arguments plus the run keys of
 :data:`RUN_KEYS`; evaluation settings come from the ``callback`` entry's arguments, a
 residual from ``env_wrapper``) and adds ``train/hyperparams/run.yml``, the run keys zoo has
 no name for (checkpoint cadence, residual options). ``-p key=value`` overrides any flat key
@@ -21,10 +21,11 @@ from typing import Any
 import yaml
 
 from airship_gym.budget import scaled_cadence, scaled_count
-from airship_gym.checks import MAX_EPISODES
+from airship_gym.checks import MAX_EPISODES, check_env_kwargs
+from airship_gym.output import parse_json_dict
 from airship_gym.validation import check_interval
 
-HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+HYPERPARAMS_DIR = Path(__file__).resolve().parents[1] / "hyperparams"
 RUN_SETTINGS_FILE = HYPERPARAMS_DIR / "run.yml"
 DEFAULT_BLOCK = "default"
 
@@ -187,7 +188,7 @@ def env_block(table: dict[str, Any], env_id: str, where: str) -> dict[str, Any]:
 def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
     """Flat keys of ``env_id``'s block in the zoo file ``path`` (default
     ``train/hyperparams/<algo>.yml``) with its run settings from ``run.yml``."""
-    from train.zoo_format import flatten
+    from train.run.zoo_format import flatten
 
     file = Path(path) if path else HYPERPARAMS_DIR / f"{algo}.yml"
     block = flatten(env_block(_read_yaml(file), env_id, file.name))
@@ -334,6 +335,36 @@ def build_config(
     )
 
 
+def new_run_config(
+    algo: str,
+    env_id: str,
+    *,
+    seed: int = 0,
+    timesteps: float | None = None,
+    n_envs: int | None = None,
+    env_kwargs: str | None = None,
+    residual_on: str | None = None,
+    hyperparams: str | Path | None = None,
+    params: list[str] | None = None,
+) -> TrainConfig:
+    """A new run's config from ``airship-gym train``'s values: the env id checked first, then
+    the block of the zoo file ``hyperparams`` (default the shipped one), the ``-p`` strings
+    ``params``, the JSON object ``env_kwargs`` and the flags (:func:`build_config`); the env
+    kwargs the run will build its envs with are checked before anything is built."""
+    check_env_kwargs("--env-kwargs", env_id, {})  # the id first
+    hp = load_hyperparams(algo, env_id, hyperparams)
+    cfg = build_config(
+        algo, env_id, hp, parse_overrides(params), seed=seed, timesteps=timesteps,
+        n_envs=n_envs, env_kwargs=parse_json_dict("--env-kwargs", env_kwargs),
+        residual_on=residual_on,
+    )
+    # the YAML block's env kwargs merged with the flag's, as the run will build its envs
+    check_env_kwargs("--env-kwargs", env_id, cfg.env_kwargs)
+    if cfg.eval_env_kwargs:
+        check_env_kwargs("-p eval_env_kwargs", env_id, {**cfg.env_kwargs, **cfg.eval_env_kwargs})
+    return cfg
+
+
 def check_timesteps(value: float) -> int:
     """A training budget as an int in [1, :data:`MAX_TIMESTEPS`], else ``ValueError``."""
     total = float(value)
@@ -366,7 +397,7 @@ def sb3_kwargs(cfg: TrainConfig) -> dict[str, Any]:
     for k in ("buffer_size", "learning_starts", "n_steps", "batch_size", "train_freq"):
         if isinstance(kwargs.get(k), float):
             kwargs[k] = int(kwargs[k])
-    from train.zoo_format import python_value
+    from train.run.zoo_format import python_value
 
     # zoo's spelling also from -p policy_kwargs="dict(...)"
     policy_kwargs = dict(python_value(kwargs.pop("policy_kwargs", None)) or {})
