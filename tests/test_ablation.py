@@ -1,4 +1,5 @@
-"""The ablation's rows (train/ablation.py): valid overrides, cumulative, ending at the recipe."""
+"""The ablation's rows (train/studies/ablation.py): valid overrides, cumulative, ending at the
+recipe."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ import gymnasium as gym
 import pytest
 
 from airship_gym.suites import PVTOL_ID
-from train import ablation
 from train.run.config import build_config, load_hyperparams, parse_overrides
+from train.studies import ablation
 
 
 def _config(row: ablation.Row):

@@ -1,5 +1,5 @@
 """The benchmark report's answer and the README's expectations come from the committed
-summaries (train.benchmark_report)."""
+summaries (train.studies.benchmark_report)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from train import benchmark_report as report
+from train.studies import benchmark_report as report
 
 ROOT = Path(__file__).resolve().parents[1]
 

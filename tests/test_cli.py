@@ -25,11 +25,11 @@ def test_bad_env_kwargs_json_names_the_flag(capsys):
     (["--results", "r", "--doc", "d.md"], "r", "d.md"),
 ])
 def test_benchmark_writes_the_report_only_when_asked(tmp_path, monkeypatch, flags, results, doc):
-    import train.benchmark
+    import train.studies.benchmark
 
     seen = {}
-    monkeypatch.setattr(train.benchmark, "run_benchmark", lambda **kw: seen.update(kw) or 0)
-    from train.benchmark_report import ANSWER_MARKERS, README_MARKERS
+    monkeypatch.setattr(train.studies.benchmark, "run_benchmark", lambda **kw: seen.update(kw) or 0)
+    from train.studies.benchmark_report import ANSWER_MARKERS, README_MARKERS
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "docs").mkdir()
@@ -53,3 +53,25 @@ def test_benchmark_write_docs_is_refused_outside_the_repository_root(tmp_path, m
         (tmp_path / "docs" / "benchmarks.md").write_text("# Benchmarks\n")
     assert main(["benchmark", *flags]) == 2
     assert "--write-docs" in capsys.readouterr().err
+
+
+def test_report_rewrites_the_answer_and_the_expectations(tmp_path, capsys):
+    from train.studies.benchmark_report import ANSWER_MARKERS, README_MARKERS
+
+    doc, readme = tmp_path / "benchmarks.md", tmp_path / "README.md"
+    doc.write_text("# Benchmarks\n" + "\nold\n".join(ANSWER_MARKERS))
+    readme.write_text("# Readme\n" + "\nold\n".join(README_MARKERS))
+    assert main(["report", "--results", str(tmp_path / "none"), "--doc", str(doc),
+                 "--readme", str(readme)]) == 0
+    assert "old" not in doc.read_text() and "old" not in readme.read_text()
+    assert main(["report", "--doc", str(tmp_path / "absent.md")]) == 2
+    assert "airship-gym report: error:" in capsys.readouterr().err
+
+
+def test_ablation_dry_run_prints_each_rows_command(tmp_path, capsys):
+    from train.studies.ablation import rows
+
+    assert main(["ablation", "--dry-run", "--out", str(tmp_path / "runs")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == len(rows()) and all(line.startswith("[new] ") for line in lines)
+    assert not (tmp_path / "runs").exists()

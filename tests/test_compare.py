@@ -102,7 +102,7 @@ def test_benchmark_ctrl_c_stops_its_comparison(tmp_path, monkeypatch):
     import signal
 
     import airship_gym.comparison
-    import train.benchmark
+    import train.studies.benchmark
 
     seen = []
 
@@ -110,18 +110,18 @@ def test_benchmark_ctrl_c_stops_its_comparison(tmp_path, monkeypatch):
         seen.append(signal.getsignal(signal.SIGINT))
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(train.benchmark, "plan", lambda env_ids, every_seed=True: [])
+    monkeypatch.setattr(train.studies.benchmark, "plan", lambda env_ids, every_seed=True: [])
     monkeypatch.setattr(airship_gym.comparison, "compare", fake_compare)
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):
-        train.benchmark.run_benchmark(out=tmp_path / "runs", results=tmp_path / "res",
+        train.studies.benchmark.run_benchmark(out=tmp_path / "runs", results=tmp_path / "res",
                                       doc=None, env_ids=[PVTOL], progress=False)
     assert seen == [before] and signal.getsignal(signal.SIGINT) == before
 
 
 @pytest.mark.slow
 def test_benchmark_smoke_runs_resumes_and_writes_docs(tmp_path):
-    from train.benchmark import run_benchmark
+    from train.studies.benchmark import run_benchmark
 
     kw = {"out": tmp_path / "runs", "results": tmp_path / "results",
           "doc": tmp_path / "benchmarks.md", "budget_scale": 0.002, "jobs": 2,

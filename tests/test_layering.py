@@ -122,12 +122,12 @@ def test_imports_at_any_depth_are_read(tmp_path: Path) -> None:
     src = ROOT / "airship_gym" / "_probe_for_test.py"
     assert not src.exists()
     src.write_text("import os\n\ndef f():\n    from airship_gym.wind import WindModel\n"
-                   "    from . import jit\n    import train.tune\n", encoding="utf-8")
+                   "    from . import jit\n    import train.studies.tune\n", encoding="utf-8")
     try:
         names = [n for n, _ in _imports(src)]
     finally:
         src.unlink()
-    assert names == ["os", "airship_gym.wind.WindModel", "airship_gym.jit", "train.tune"]
+    assert names == ["os", "airship_gym.wind.WindModel", "airship_gym.jit", "train.studies.tune"]
 
 
 def test_every_import_respects_the_readme_layers() -> None:

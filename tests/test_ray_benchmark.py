@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from train.benchmark import run_benchmark
+from train.studies.benchmark import run_benchmark
 
 ray = pytest.importorskip("ray")
 PVTOL = "airship_gym/PVTOLTrack-v0"
@@ -33,7 +33,7 @@ def local_ray():
 
 
 def test_pack_and_replace_folder_round_trip(tmp_path):
-    from train.ray_tasks import pack, replace_folder
+    from train.studies.ray_tasks import pack, replace_folder
 
     src = tmp_path / "src"
     (src / "sub").mkdir(parents=True)
@@ -93,9 +93,9 @@ def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
 @pytest.mark.integration
 def test_ray_run_cut_by_the_stop_flag_resumes_from_its_checkpoint(tmp_path, local_ray):
     """A run stopped mid-way comes back to the driver with its checkpoints; the rerun resumes."""
-    from train.benchmark import BenchmarkRun, train_command
-    from train.ray_benchmark import train_on_ray
     from train.run.training import read_sessions
+    from train.studies.benchmark import BenchmarkRun, train_command
+    from train.studies.ray_benchmark import train_on_ray
 
     run = BenchmarkRun(PVTOL, "ppo", 0)
     run_dir = tmp_path / "runs" / run.name

@@ -18,8 +18,8 @@ SMOKE = ["--env", PVTOL, "--algo", "ppo", "--trials", "2", "--timesteps", "2000"
 
 def test_best_trial_becomes_a_zoo_block_with_our_spelling(tmp_path):
     from train.run.zoo_format import flatten
-    from train.tune import TuneConfig
-    from train.tune_report import zoo_block
+    from train.studies.tune import TuneConfig
+    from train.studies.tune_report import zoo_block
 
     cfg = TuneConfig("ppo", PVTOL, str(tmp_path), str(tmp_path / "s.log"), "s")
     block = zoo_block(cfg, {"n_steps": 256, "policy_kwargs": {"activation_fn": "relu",
@@ -99,7 +99,7 @@ def test_study_workers_as_ray_tasks_share_one_storage(tmp_path):
 
 
 def _cfg(tmp_path, **kw):
-    from train.tune import TuneConfig
+    from train.studies.tune import TuneConfig
 
     return TuneConfig("ppo", PVTOL, str(tmp_path / "out"), str(tmp_path / "out" / "s.log"),
                       "ppo-pvtoltrack", **kw)
@@ -111,8 +111,8 @@ def test_best_block_trains_exactly_the_trial(tmp_path):
     import yaml
 
     from train.run.config import build_config, load_hyperparams, parse_overrides
-    from train.tune import trial_config
-    from train.tune_report import trial_block
+    from train.studies.tune import trial_config
+    from train.studies.tune_report import trial_block
 
     cfg = _cfg(tmp_path, timesteps=3000, evaluations=3,
                env_kwargs={"episode_duration": 4.0, "epsilon": 0.5},
@@ -152,8 +152,8 @@ def _add_trials(study, values):
 @pytest.mark.parametrize(("values", "best"), [([float("inf")] * 3, None),
                                               ([float("inf"), 2.0, 1.0, 3.0, float("inf")], 2)])
 def test_best_block_only_from_a_finite_trial(tmp_path, monkeypatch, values, best):
-    import train.tune_report as report
-    from train.tune import open_study
+    import train.studies.tune_report as report
+    from train.studies.tune import open_study
 
     monkeypatch.setattr(report, "shipped_value", lambda cfg: None)
     cfg = _cfg(tmp_path, timesteps=3000)
@@ -179,7 +179,7 @@ def test_best_block_only_from_a_finite_trial(tmp_path, monkeypatch, values, best
 def test_resumed_study_samples_new_parameters(tmp_path):
     """A study reopened with the same seed (a resumed ``tune``) does not restart its sampler:
     no trial repeats an earlier trial's parameters."""
-    from train.tune import open_study, sample
+    from train.studies.tune import open_study, sample
 
     cfg = _cfg(tmp_path, timesteps=3000)
     seen = []
@@ -207,7 +207,7 @@ def test_resumed_study_samples_new_parameters(tmp_path):
 ])
 def test_bad_study_configuration_is_refused_before_any_trial(tmp_path, monkeypatch, capsys,
                                                              flags, named):
-    import train.tune as tune
+    import train.studies.tune as tune
     from airship_gym.cli import main
 
     monkeypatch.chdir(tmp_path)

@@ -1,4 +1,4 @@
-"""``airship-gym benchmark``: train the benchmark plan and compare (see :mod:`train.benchmark`)."""
+"""``airship-gym benchmark``: train the benchmark plan, compare (:mod:`train.studies.benchmark`)."""
 
 from __future__ import annotations
 
@@ -53,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from train.benchmark import run_benchmark
+    from train.studies.benchmark import run_benchmark
 
     env_ids = check_env_ids("--envs", args.envs) if args.envs else None
     results, doc = args.results or RESULTS, args.doc or None
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         dry_run=args.dry_run, progress=not args.no_progress, only=args.runs, ray=args.ray,
     )
     if status == 0 and args.write_docs and not args.dry_run:
-        from train.benchmark_report import write_reports
+        from train.studies.benchmark_report import write_reports
 
         # the answer tables and the README's expectations, from the summaries just written
         write_reports(Path(DOCS_RESULTS), Path(DOCS_REPORT), Path("README.md"))

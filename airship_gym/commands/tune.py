@@ -1,4 +1,4 @@
-"""``airship-gym tune``: Optuna search of a block's hyperparameters (see :mod:`train.tune`)."""
+"""``airship-gym tune``: Optuna search of a block's hyperparameters (:mod:`train.studies.tune`)."""
 
 from __future__ import annotations
 
@@ -42,10 +42,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from airship_gym.output import parse_json_dict, print_json
-    from train.benchmark import env_short
     from train.run.config import parse_overrides
-    from train.tune import TuneConfig, check_study, run_tune
-    from train.tune_report import write_results
+    from train.run.training import env_short
+    from train.studies.tune import TuneConfig, check_study, run_tune
+    from train.studies.tune_report import write_results
 
     try:
         import optuna  # noqa: F401

@@ -1,6 +1,6 @@
 """The training benchmark on Ray (``airship-gym benchmark --ray [ADDRESS]``).
 
-The same plan, commands and caches as the local runner (:mod:`train.benchmark`), scheduled
+The same plan, commands and caches as the local runner (:mod:`train.studies.benchmark`), scheduled
 as Ray tasks of one CPU each: a training task gets the run directory as it is on the driver
 (an archive: nothing for a new run, the checkpoints of a cut one), runs the same
 ``airship-gym train`` command in a scratch copy and returns the directory, which the
@@ -27,7 +27,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from train.ray_tasks import pack, replace_folder, unpack
+from train.studies.ray_tasks import pack, replace_folder, unpack
 
 POLL_S = 1.0
 RunCommand = Callable[[Any, Path], list[str]]
@@ -87,7 +87,7 @@ def train_task(run: Any, archive: bytes | None, command: RunCommand,
 def train_on_ray(ray: Any, runs: list[Any], run_dirs: dict[Any, Path], command: RunCommand,
                  signalled: Callable[[], bool]) -> dict[Any, int]:
     """Every run as a Ray task running ``command(run, dir)`` (the local runner's
-    :func:`train.benchmark.train_command`); each returned directory replaces the driver's as
+    :func:`train.studies.benchmark.train_command`); each returned directory replaces the driver's as
     it ends.
 
     ``signalled()`` is polled: once true the stop flag is set and in-flight runs checkpoint.

@@ -1,4 +1,4 @@
-"""Results of a study (:mod:`train.tune`), written by the driver under its ``out`` folder.
+"""Results of a study (:mod:`train.studies.tune`), written by the driver under its ``out`` folder.
 
 ``best.yml`` (the best trial as a ready RL Zoo block), ``summary.json`` / ``summary.md``
 (best value and trial, the shipped block's value at the same budget, parameter importances,
@@ -12,7 +12,7 @@ from typing import Any
 
 from airship_gym.output import atomic_write_json, atomic_write_text
 from train.run.config import HYPERPARAMS_DIR, deep_merge, env_block, load_hyperparams
-from train.tune import TuneConfig, open_study, row_value, trial_budget, trial_config
+from train.studies.tune import TuneConfig, open_study, row_value, trial_budget, trial_config
 
 
 def shipped_value(cfg: TuneConfig) -> dict[str, Any] | None:
@@ -89,7 +89,7 @@ def trial_block(cfg: TuneConfig, params: dict[str, Any]) -> tuple[dict[str, Any]
     """The zoo block (and the ``-p`` run settings it cannot hold) that trains exactly the
     trial with sampled ``params``: the env's shipped block, the study's ``-p`` overrides and
     ``--env-kwargs``, ``params``, the trial budget (``n_timesteps``) and its evaluation
-    cadence (:func:`train.tune.trial_config`; the checkpoint cadence changes no result)."""
+    cadence (:func:`train.studies.tune.trial_config`; the checkpoint cadence changes no result)."""
     import yaml
 
     file = HYPERPARAMS_DIR / f"{cfg.algo}.yml"

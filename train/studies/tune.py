@@ -13,7 +13,7 @@ Workers share one storage: a journal file (``*.log``, one machine; SQLite locks 
 parallel writers) or an RDB URL (``postgresql://...``, a cluster). ``workers`` processes, or
 Ray tasks with ``ray``, each run trials until ``trials`` are finished or running.
 Rerunning with the same storage continues the study. The driver then writes the results
-(:mod:`train.tune_report`, which builds on this module).
+(:mod:`train.studies.tune_report`, which builds on this module).
 """
 
 from __future__ import annotations
@@ -239,11 +239,11 @@ def _sigterm_interrupts() -> None:
 def run_tune(cfg: TuneConfig, workers: int = 1, ray: str | None = None) -> int:
     """Run the study's workers (processes, or Ray tasks with ``ray`` = ``"local"`` or a
     cluster address); 130 when interrupted. The results are
-    :func:`train.tune_report.write_results`'s."""
+    :func:`train.studies.tune_report.write_results`'s."""
     payload = asdict(cfg)
     try:
         if ray is not None:
-            from train.ray_tasks import ray_map
+            from train.studies.ray_tasks import ray_map
 
             ray_map(run_worker, [(payload, i) for i in range(max(workers, 1))],
                     None if ray == "local" else ray)
