@@ -264,7 +264,7 @@ def test_generated_training_commands_are_the_ones_the_benchmark_runs() -> None:
                             capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     planned = [set(line.split()) for line in result.stdout.splitlines()
-               if " airship_gym.cli train " in line]
+               if " airship-gym train " in line]
     for text in shown:
         words = set(text.split()) - {"airship-gym"}
         assert any(words <= plan for plan in planned), f"not in the benchmark's plan: {text}"

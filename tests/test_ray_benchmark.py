@@ -94,7 +94,7 @@ def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
 def test_ray_run_cut_by_the_stop_flag_resumes_from_its_checkpoint(tmp_path, local_ray):
     """A run stopped mid-way comes back to the driver with its checkpoints; the rerun resumes."""
     from train.run.training import read_sessions
-    from train.studies.benchmark import BenchmarkRun, train_command
+    from train.studies.benchmark import BenchmarkRun, training
     from train.studies.ray_benchmark import train_on_ray
 
     run = BenchmarkRun(PVTOL, "ppo", 0)
@@ -103,16 +103,16 @@ def test_ray_run_cut_by_the_stop_flag_resumes_from_its_checkpoint(tmp_path, loca
     env_kwargs = {PVTOL: {"episode_duration": 2.0}}
     polls = iter(range(10**6))
 
-    def command(scale):
-        return lambda r, d: train_command(r, d, scale, params, env_kwargs[PVTOL])
+    def trainings(scale):
+        return {run: training(run, scale, params, env_kwargs[PVTOL])}
 
-    cut = train_on_ray(ray, [run], {run: run_dir}, command(0.2),
+    cut = train_on_ray(ray, trainings(0.2), {run: run_dir},
                        lambda: next(polls) >= 8)  # stop after ~8 s of training
     assert cut[run] == 143  # 128 + SIGTERM: the run checkpointed and stopped
     ckpts = sorted((run_dir / "checkpoints").glob("ckpt_*_steps.json"))
     assert ckpts and not (run_dir / "model.json").exists()
     # the rerun (a smaller budget, so the test is short) continues from the checkpoint
-    done = train_on_ray(ray, [run], {run: run_dir}, command(0.01), lambda: False)
+    done = train_on_ray(ray, trainings(0.01), {run: run_dir}, lambda: False)
     assert done[run] == 0 and (run_dir / "model.json").is_file()
     sessions = read_sessions(run_dir)
     assert [s["status"] for s in sessions] == ["interrupted", "complete"]

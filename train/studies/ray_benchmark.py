@@ -1,14 +1,14 @@
 """The training benchmark on Ray (``airship-gym benchmark --ray [ADDRESS]``).
 
-The same plan, commands and caches as the local runner (:mod:`train.studies.benchmark`), scheduled
-as Ray tasks of one CPU each: a training task gets the run directory as it is on the driver
-(an archive: nothing for a new run, the checkpoints of a cut one), runs the same
-``airship-gym train`` command in a scratch copy and returns the directory, which the
-driver swaps into ``runs/`` as each task ends. A comparison shard is one (policy, condition)
-cell: the task gets the model's files, plays the condition's seeds with the shared evaluator
-and returns the rows, which the driver stores in the comparison cache, so
-:func:`airship_gym.comparison.compare` then builds the table from the cache exactly as the
-local runner's.
+The same plan, commands and caches as the local runner (:mod:`train.studies.benchmark`),
+scheduled as Ray tasks of one CPU each: a training task gets the run directory as it is on the
+driver (an archive: nothing for a new run, the checkpoints of a cut one), launches the same
+``airship-gym train`` command (:mod:`train.studies.launcher`) in a scratch copy and returns
+the directory, which the driver swaps into ``runs/`` as each task ends. A comparison shard
+is one (policy, condition) cell: the task gets the model's files, plays the condition's seeds
+with the shared evaluator and returns the rows, which the driver stores in the comparison
+cache, so :func:`airship_gym.comparison.compare` then builds the table from the cache exactly
+as the local runner's.
 
 A signal on the driver sets a stop flag the training tasks poll: each sends SIGTERM to its
 run once the run is training (which then checkpoints, as under the local runner) and
@@ -17,9 +17,7 @@ returns the directory, so a cut run resumes from its newest checkpoint.
 
 from __future__ import annotations
 
-import os
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -27,11 +25,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from train.studies.launcher import Training, environment, start
 from train.studies.ray_tasks import pack, replace_folder, unpack
 
 POLL_S = 1.0
-RunCommand = Callable[[Any, Path], list[str]]
-"""A run's ``airship-gym train`` command for its run directory (shipped to the task)."""
 
 
 class StopFlag:
@@ -47,58 +44,48 @@ class StopFlag:
         return self.stop
 
 
-def train_task(run: Any, archive: bytes | None, command: RunCommand,
+def train_task(name: str, training: Training, archive: bytes | None,
                flag: Any) -> tuple[int, bytes | None]:
-    """Train (or resume) ``run`` in a scratch directory with ``command(run, scratch_dir)``;
+    """Train (or resume) ``training`` in a scratch directory ``name`` holding ``archive``;
     exit code and the directory."""
     import ray
 
-    from airship_gym.budget import unscaled_environment
     from airship_gym.comparison import LEARNING_CURVE_FILE
 
     if ray.get(flag.is_set.remote()):
         return -1, None
     with tempfile.TemporaryDirectory() as tmp:
-        run_dir = Path(tmp) / run.name
+        run_dir = Path(tmp) / name
         if archive:
             unpack(archive, run_dir)
-        run_dir.mkdir(parents=True, exist_ok=True)
-        cmd = command(run, run_dir)
-        env = {**unscaled_environment(dict(os.environ)), "OMP_NUM_THREADS": "1",
-               "MKL_NUM_THREADS": "1"}  # the driver's plan is scaled already
-        with open(run_dir / "train.log", "a", encoding="utf-8") as log:
-            log.write(f"$ {' '.join(cmd)}\n")
-            log.flush()
-            proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
-                                    start_new_session=True)
-            requested = signalled = False
-            while proc.poll() is None:
-                requested = requested or ray.get(flag.is_set.remote())
-                # signal a new run once it trains (its first evaluation is written): in start-up
-                # SIGTERM finds no handler and kills it; a resumed run, signalled at once,
-                # loses nothing that way (its checkpoints are the archive's)
-                if requested and not signalled and (run_dir / LEARNING_CURVE_FILE).is_file():
-                    proc.send_signal(signal.SIGTERM)
-                    signalled = True
-                time.sleep(POLL_S)
+        proc = start(training.command(run_dir), run_dir, environment())  # the plan is scaled
+        requested = signalled = False
+        while proc.poll() is None:
+            requested = requested or ray.get(flag.is_set.remote())
+            # signal a new run once it trains (its first evaluation is written): in start-up
+            # SIGTERM finds no handler and kills it; a resumed run, signalled at once,
+            # loses nothing that way (its checkpoints are the archive's)
+            if requested and not signalled and (run_dir / LEARNING_CURVE_FILE).is_file():
+                proc.send_signal(signal.SIGTERM)
+                signalled = True
+            time.sleep(POLL_S)
         return proc.returncode, pack(run_dir)
 
 
-def train_on_ray(ray: Any, runs: list[Any], run_dirs: dict[Any, Path], command: RunCommand,
+def train_on_ray(ray: Any, trainings: dict[Any, Training], run_dirs: dict[Any, Path],
                  signalled: Callable[[], bool]) -> dict[Any, int]:
-    """Every run as a Ray task running ``command(run, dir)`` (the local runner's
-    :func:`train.studies.benchmark.train_command`); each returned directory replaces the driver's as
-    it ends.
+    """Every run (a key of ``trainings``, with ``env_id`` and ``name``) as a Ray task
+    training in ``run_dirs[run]``; each returned directory replaces the driver's as it ends.
 
     ``signalled()`` is polled: once true the stop flag is set and in-flight runs checkpoint.
     """
     flag = ray.remote(num_cpus=0)(StopFlag).remote()
     task = ray.remote(num_cpus=1)(train_task)
     pending = {}
-    for r in runs:
+    for r, t in trainings.items():
         d = run_dirs[r]
         archive = pack(d) if d.is_dir() and any(d.iterdir()) else None
-        ref = task.remote(r, archive, command, flag)
+        ref = task.remote(r.name, t, archive, flag)
         pending[ref] = r
     codes: dict[Any, int] = {}
     stopped = False
