@@ -1,5 +1,5 @@
-"""Shared output helpers: plain JSON, markdown tables, atomic files, generated doc sections
-and JSON command-line arguments.
+"""Shared output helpers: plain JSON, markdown tables, atomic files and JSON command-line
+arguments.
 
 The lowest layer of the package (numpy only): the commands, the comparison, the
 reproductions and ``train/`` all write through it.
@@ -124,16 +124,3 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
 def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
     """Write ``obj`` as strict, indented JSON to ``path`` atomically (NaN -> null)."""
     atomic_write_text(path, json.dumps(to_jsonable(obj), indent=2, allow_nan=False) + "\n")
-
-
-def write_generated_section(doc: Path, begin: str, end: str, body: str, heading: str) -> None:
-    """Replace the text between the markers ``begin`` and ``end`` of ``doc`` by ``body``;
-    without the markers, append ``heading`` and the marked block (``doc`` created if absent)."""
-    block = f"{begin}\n\n{body.strip()}\n\n{end}"
-    text = doc.read_text(encoding="utf-8") if doc.is_file() else "# Benchmarks\n\n"
-    if begin in text and end in text:
-        head, rest = text.split(begin, 1)
-        text = head + block + rest.split(end, 1)[1]
-    else:
-        text = text.rstrip() + f"\n\n{heading}\n\n" + block + "\n"
-    atomic_write_text(doc, text)

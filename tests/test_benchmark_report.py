@@ -8,12 +8,13 @@ from pathlib import Path
 import pytest
 
 from train.studies import benchmark_report as report
+from train.studies.report import ANSWER, EXPECTATIONS, Section
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _block(text: str, markers: tuple[str, str]) -> str:
-    return text.split(markers[0], 1)[1].split(markers[1], 1)[0].strip()
+def _block(text: str, section: Section) -> str:
+    return text.split(section.begin, 1)[1].split(section.end, 1)[0].strip()
 
 
 def test_committed_report_and_readme_agree_with_the_summaries() -> None:
@@ -21,8 +22,8 @@ def test_committed_report_and_readme_agree_with_the_summaries() -> None:
     assert len(summaries) == 3
     doc = (ROOT / "docs" / "benchmarks.md").read_text()
     readme = (ROOT / "README.md").read_text()
-    assert _block(doc, report.ANSWER_MARKERS) == report.answer_section(summaries)
-    assert _block(readme, report.README_MARKERS) == report.expectations(summaries)
+    assert _block(doc, ANSWER) == report.answer_section(summaries)
+    assert _block(readme, EXPECTATIONS) == report.expectations(summaries)
 
 
 def _summary(results: dict[str, dict[str, tuple[float, int, int]]]) -> dict:
@@ -68,9 +69,17 @@ def test_verdicts_compare_with_the_best_baseline_and_the_mpc_per_condition() -> 
     assert "`mpc` **9e-06**" in table and "**lost 1/2**" in table
 
 
-def test_replace_block_needs_both_markers() -> None:
-    text = f"head\n{report.ANSWER_MARKERS[0]}\nold\n{report.ANSWER_MARKERS[1]}\ntail"
-    assert report.replace_block(text, report.ANSWER_MARKERS, "new") == (
-        f"head\n{report.ANSWER_MARKERS[0]}\n\nnew\n\n{report.ANSWER_MARKERS[1]}\ntail")
+def test_a_section_without_a_heading_needs_both_markers() -> None:
+    text = f"head\n{ANSWER.begin}\nold\n{ANSWER.end}\ntail"
+    assert ANSWER.replace(text, "new") == f"head\n{ANSWER.begin}\n\nnew\n\n{ANSWER.end}\ntail"
     with pytest.raises(ValueError, match="not found"):
-        report.replace_block("no markers", report.ANSWER_MARKERS, "new")
+        ANSWER.replace("no markers", "new")
+
+
+def test_a_section_with_a_heading_is_appended_once_then_replaced(tmp_path) -> None:
+    section = Section("<!-- s:begin -->", "<!-- s:end -->", "## S")
+    doc = tmp_path / "doc.md"
+    section.write(doc, "one")
+    assert doc.read_text() == "# Benchmarks\n\n## S\n\n<!-- s:begin -->\n\none\n\n<!-- s:end -->\n"
+    section.write(doc, "two")
+    assert doc.read_text() == "# Benchmarks\n\n## S\n\n<!-- s:begin -->\n\ntwo\n\n<!-- s:end -->\n"

@@ -29,13 +29,13 @@ def test_benchmark_writes_the_report_only_when_asked(tmp_path, monkeypatch, flag
 
     seen = {}
     monkeypatch.setattr(train.studies.benchmark, "run_benchmark", lambda **kw: seen.update(kw) or 0)
-    from train.studies.benchmark_report import ANSWER_MARKERS, README_MARKERS
+    from train.studies.report import ANSWER, EXPECTATIONS
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "docs").mkdir()
     report, readme = tmp_path / "docs" / "benchmarks.md", tmp_path / "README.md"
-    report.write_text("# Benchmarks\n" + "\nold\n".join(ANSWER_MARKERS))
-    readme.write_text("# Readme\n" + "\nold\n".join(README_MARKERS))
+    report.write_text(f"# Benchmarks\n{ANSWER.begin}\nold\n{ANSWER.end}")
+    readme.write_text(f"# Readme\n{EXPECTATIONS.begin}\nold\n{EXPECTATIONS.end}")
     assert main(["benchmark", *flags]) == 0
     assert (seen["results"], seen["doc"]) == (results, doc)
     # --write-docs also regenerates the answer and the README's expectations (here: no
@@ -56,11 +56,11 @@ def test_benchmark_write_docs_is_refused_outside_the_repository_root(tmp_path, m
 
 
 def test_report_rewrites_the_answer_and_the_expectations(tmp_path, capsys):
-    from train.studies.benchmark_report import ANSWER_MARKERS, README_MARKERS
+    from train.studies.report import ANSWER, EXPECTATIONS
 
     doc, readme = tmp_path / "benchmarks.md", tmp_path / "README.md"
-    doc.write_text("# Benchmarks\n" + "\nold\n".join(ANSWER_MARKERS))
-    readme.write_text("# Readme\n" + "\nold\n".join(README_MARKERS))
+    doc.write_text(f"# Benchmarks\n{ANSWER.begin}\nold\n{ANSWER.end}")
+    readme.write_text(f"# Readme\n{EXPECTATIONS.begin}\nold\n{EXPECTATIONS.end}")
     assert main(["report", "--results", str(tmp_path / "none"), "--doc", str(doc),
                  "--readme", str(readme)]) == 0
     assert "old" not in doc.read_text() and "old" not in readme.read_text()
