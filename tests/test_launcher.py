@@ -19,17 +19,20 @@ def test_a_training_is_launched_new_and_then_resumed(tmp_path):
     run = tmp_path / "run"
     cmd = t.command(run)
     assert cmd[:4] == [sys.executable, "-m", "airship_gym.cli", "train"]
-    assert cmd[4:] == ["--no-progress-bar", "--json", "--timesteps", "64", "--algo", "ppo",
-                       "--env", PVTOL, "--seed", "0", "--out", str(run), "--residual-on",
-                       "iid-lqr", "-p", "n_steps=32"]
-    assert t.shown() == (f"airship-gym train --algo ppo --env {PVTOL} --seed 0 --timesteps 64 "
-                         "--residual-on iid-lqr -p n_steps=32")
+    assert " ".join(cmd[4:]) == (
+        f"--no-progress-bar --json --timesteps 64 --algo ppo --env {PVTOL} --seed 0 "
+        f"--out {run} --residual-on iid-lqr -p n_steps=32"
+    )
+    assert t.shown() == (
+        f"airship-gym train --algo ppo --env {PVTOL} --seed 0 --timesteps 64 "
+        "--residual-on iid-lqr -p n_steps=32"
+    )
     assert t.planned(run) == f"[new] {shown_command(cmd)}"
     assert shown_command(cmd).startswith("airship-gym train --no-progress-bar --json")
     run.mkdir()
     (run / "run.json").write_text("{}")
-    assert t.command(run)[4:] == ["--no-progress-bar", "--json", "--timesteps", "64",
-                                  "--resume", str(run)]
+    resume = t.command(run)[4:]
+    assert resume == ["--no-progress-bar", "--json", "--timesteps", "64", "--resume", str(run)]
     no_budget = Training("ppo", PVTOL, 1)  # the block's own budget
     assert no_budget.shown() == f"airship-gym train --algo ppo --env {PVTOL} --seed 1"
 
@@ -53,8 +56,11 @@ def test_a_signal_stops_the_live_trainings_and_every_later_launch(tmp_path, monk
     monkeypatch.setattr(Training, "command", lambda self, run_dir: sleep)
     launches = Launches(environment())
     codes = []
-    worker = threading.Thread(target=lambda: codes.append(
-        launches.run(Training("ppo", PVTOL, 0), tmp_path / "run", "test")))
+
+    def launch() -> None:
+        codes.append(launches.run(Training("ppo", PVTOL, 0), tmp_path / "run", "test"))
+
+    worker = threading.Thread(target=launch)
     worker.start()
     deadline = time.monotonic() + 60
     while not launches.procs:

@@ -1,0 +1,1 @@
+"""Training: one run (:mod:`train.run`) and the studies of many runs (:mod:`train.studies`)."""

@@ -8,10 +8,17 @@ from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("report", help="rewrite the answer tables of docs/benchmarks.md and the "
-                                      "README's expectations from the committed summaries")
-    p.add_argument("--results", type=Path, default=None,
-                   help="directory of <env>/summary.json (default docs/benchmarks)")
+    p = sub.add_parser(
+        "report",
+        help="rewrite the answer tables of docs/benchmarks.md and the "
+        "README's expectations from the committed summaries",
+    )
+    p.add_argument(
+        "--results",
+        type=Path,
+        default=None,
+        help="directory of <env>/summary.json (default docs/benchmarks)",
+    )
     p.add_argument("--doc", type=Path, default=None, help="default docs/benchmarks.md")
     p.add_argument("--readme", type=Path, default=None, help="default README.md")
     p.set_defaults(func=run)

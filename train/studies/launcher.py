@@ -38,22 +38,22 @@ class Training:
     timesteps: int | None = None
     flags: tuple[str, ...] = ()
 
+    def _run(self) -> list[str]:
+        return ["--algo", self.algo, "--env", self.env_id, "--seed", str(self.seed)]
+
     def _budget(self) -> list[str]:
         return ["--timesteps", str(self.timesteps)] if self.timesteps else []
 
     def shown(self) -> str:
         """The command as the docs show it (without its output flags)."""
-        args = ["--algo", self.algo, "--env", self.env_id, "--seed", str(self.seed),
-                *self._budget(), *self.flags]
-        return f"airship-gym train {shlex.join(args)}"
+        return f"airship-gym train {shlex.join([*self._run(), *self._budget(), *self.flags])}"
 
     def command(self, run_dir: Path) -> list[str]:
         """The command that trains the run in ``run_dir``: new, or ``--resume`` once started."""
-        cmd = [sys.executable, "-m", "airship_gym.cli", "train", "--no-progress-bar", "--json",
-               *self._budget()]
+        cmd = [sys.executable, "-m", "airship_gym.cli", "train", "--no-progress-bar", "--json"]
+        cmd += self._budget()
         if run_status(run_dir) == "new":
-            return [*cmd, "--algo", self.algo, "--env", self.env_id, "--seed", str(self.seed),
-                    "--out", str(run_dir), *self.flags]
+            return [*cmd, *self._run(), "--out", str(run_dir), *self.flags]
         return [*cmd, "--resume", str(run_dir)]
 
     def status(self, run_dir: Path) -> str:
@@ -83,8 +83,9 @@ def start(cmd: list[str], run_dir: Path, env: dict[str, str]) -> subprocess.Pope
     with open(run_dir / LOG_FILE, "a", encoding="utf-8") as log:
         log.write(f"$ {shlex.join(cmd)}\n")
         log.flush()
-        return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
-                                start_new_session=True)
+        return subprocess.Popen(
+            cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
+        )
 
 
 class Launches:
