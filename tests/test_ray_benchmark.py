@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from train.benchmark import run_benchmark
+from train.studies.benchmark import run_benchmark
 
 ray = pytest.importorskip("ray")
 PVTOL = "airship_gym/PVTOLTrack-v0"
@@ -21,7 +21,7 @@ def smoke(tmp_path, name, **kw):
 
 def training_rows(doc):
     """The doc's training table without its wall-time and steps/s columns."""
-    lines = [line for line in doc.read_text().splitlines() if "`python -m train.train" in line]
+    lines = [line for line in doc.read_text().splitlines() if "`airship-gym train" in line]
     return [[c for i, c in enumerate(line.split("|")) if i not in (3, 4)] for line in lines]
 
 
@@ -33,7 +33,7 @@ def local_ray():
 
 
 def test_pack_and_replace_folder_round_trip(tmp_path):
-    from train.ray_tasks import pack, replace_folder
+    from train.studies.ray_tasks import pack, replace_folder
 
     src = tmp_path / "src"
     (src / "sub").mkdir(parents=True)
@@ -93,9 +93,9 @@ def test_ray_benchmark_gives_the_local_runners_table(tmp_path, local_ray):
 @pytest.mark.integration
 def test_ray_run_cut_by_the_stop_flag_resumes_from_its_checkpoint(tmp_path, local_ray):
     """A run stopped mid-way comes back to the driver with its checkpoints; the rerun resumes."""
-    from train.benchmark import BenchmarkRun, train_command
-    from train.ray_benchmark import train_on_ray
-    from train.train import read_sessions
+    from train.run.training import read_sessions
+    from train.studies.benchmark import BenchmarkRun, training
+    from train.studies.ray_benchmark import train_on_ray
 
     run = BenchmarkRun(PVTOL, "ppo", 0)
     run_dir = tmp_path / "runs" / run.name
@@ -103,16 +103,16 @@ def test_ray_run_cut_by_the_stop_flag_resumes_from_its_checkpoint(tmp_path, loca
     env_kwargs = {PVTOL: {"episode_duration": 2.0}}
     polls = iter(range(10**6))
 
-    def command(scale):
-        return lambda r, d: train_command(r, d, scale, params, env_kwargs[PVTOL])
+    def trainings(scale):
+        return {run: training(run, scale, params, env_kwargs[PVTOL])}
 
-    cut = train_on_ray(ray, [run], {run: run_dir}, command(0.2),
+    cut = train_on_ray(ray, trainings(0.2), {run: run_dir},
                        lambda: next(polls) >= 8)  # stop after ~8 s of training
     assert cut[run] == 143  # 128 + SIGTERM: the run checkpointed and stopped
     ckpts = sorted((run_dir / "checkpoints").glob("ckpt_*_steps.json"))
     assert ckpts and not (run_dir / "model.json").exists()
     # the rerun (a smaller budget, so the test is short) continues from the checkpoint
-    done = train_on_ray(ray, [run], {run: run_dir}, command(0.01), lambda: False)
+    done = train_on_ray(ray, trainings(0.01), {run: run_dir}, lambda: False)
     assert done[run] == 0 and (run_dir / "model.json").is_file()
     sessions = read_sessions(run_dir)
     assert [s["status"] for s in sessions] == ["interrupted", "complete"]
