@@ -1,0 +1,1 @@
+"""State estimation in front of the baselines (filled in below)."""
