@@ -188,7 +188,7 @@ def design_for(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
                         **options)  # fmt: skip
 
 
-class GlideObservation:
+class Observation:
     """The env's observation of a state estimate (:func:`airship_gym.tasks.glide.
     observe_rows`, the env's own function, in the declared mean wind): ``obs(x, step,
     control)`` at step ``step`` of the schedule's clock (force mode: the balloonet rate is

@@ -129,7 +129,7 @@ def design_for(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
     return pvtol_design(policy.epsilon, u.dt, u.substeps, **options)
 
 
-class PVTOLObservation:
+class Observation:
     """The env's observation of a state estimate (:func:`airship_gym.tasks.pvtol.
     observe_rows`, the env's own function): ``obs(x, step)`` at control step ``step`` on
     the baselines' clock (the reference at plant step ``step * hold``)."""

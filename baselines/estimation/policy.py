@@ -1,0 +1,152 @@
+"""A baseline behind an estimator: :class:`EstimatedPolicy` acts on measurements.
+
+Per call it takes the measurement vector (the measured channels of its design, in the order
+of ``design.sensors.channels``; all NaN: no measurement arrived this control step), moves
+its filter over the control period with the control it applied last (none at an episode's
+first call: the measurement of the start), builds the baseline's observation of the state
+estimate (the env's own observation functions, :mod:`baselines.estimation.pvtol` etc.) and
+returns the baseline's action. The nominal model is the baseline's own (its ``epsilon`` or
+``params``), never an episode's draw.
+
+Until the envs produce measurements themselves, ``design.measure(env.unwrapped.state, rng)``
+(:meth:`~baselines.estimation.design.Sensors.measure`) simulates them from the true state;
+the envs' measurement path will hand the same vector to :meth:`EstimatedPolicy.predict`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from baselines.estimation.design import EstimatorDesign
+from baselines.estimation.kalman import ExtendedKalmanFilter
+
+
+class EstimatedState(NamedTuple):
+    """What :class:`EstimatedPolicy` carries between steps for one env."""
+
+    filter: ExtendedKalmanFilter
+    """The episode's filter (updated in place)."""
+    policy_state: Any
+    """The baseline's own state (its :class:`~airship_gym.policy.EpisodeState`)."""
+    control: np.ndarray | None
+    """The physical control applied last (None before the first action)."""
+
+
+class EstimatedPolicy:
+    """``policy`` acting on the estimate of ``design``'s filter (module docstring).
+
+    ``observe(x, step, control)`` builds the baseline's observation of state ``x`` at the
+    baseline's control step ``step`` (``control`` the last physical control);
+    ``action_to_control`` is the env's action map (the plant's physical control);
+    ``plant_steps`` the plant steps per control period (the filter's steps between two
+    calls).
+    """
+
+    def __init__(
+        self,
+        policy: Any,
+        design: EstimatorDesign,
+        observe: Callable[[np.ndarray, int, Any], np.ndarray],
+        action_to_control: Callable[[np.ndarray], np.ndarray],
+        plant_steps: int = 1,
+    ) -> None:
+        self.policy = policy
+        self.design = design
+        self.observe = observe
+        self.action_to_control = action_to_control
+        self.plant_steps = int(plant_steps)
+        self.measurement_size = len(design.sensors.channels)
+
+    @classmethod
+    def from_env(
+        cls, name: str, env: Any, estimator: dict[str, Any] | None = None, **options: Any
+    ) -> EstimatedPolicy:
+        """Baseline ``name`` of ``env`` (``make_baseline(name, env, **options)``) behind the
+        env's estimator (``design_for`` of its module, options ``estimator``)."""
+        from baselines import make_baseline
+
+        policy = make_baseline(name, env, **options)
+        family = estimator_module(env)
+        u = env.unwrapped
+        return cls(policy, family.design_for(policy, env, **(estimator or {})),
+                   family.Observation(env), u.action_to_control,
+                   getattr(u, "hold", 1))  # fmt: skip
+
+    def start_state(self, info: dict[str, Any] | None = None) -> EstimatedState:
+        """An episode start (``info`` the reset's: the baseline's clock starts there)."""
+        return EstimatedState(self.design.make_filter(), self.policy.start_state(info), None)
+
+    def sync_actuators(self, env: Any) -> None:
+        """Forwarded to the baseline (the PVTOL baselines follow a redrawn action map)."""
+        sync = getattr(self.policy, "sync_actuators", None)
+        if sync is not None:
+            sync(env)
+
+    def estimate(self, measurement: np.ndarray, state: EstimatedState) -> np.ndarray:
+        """The filter's current estimate after ``measurement`` (module docstring)."""
+        z = np.asarray(measurement, dtype=float)
+        if z.shape != (self.measurement_size,):
+            channels = self.design.sensors.channels
+            raise ValueError(
+                f"measurement must have shape ({self.measurement_size},) (channels {channels}), "
+                f"got {z.shape}"
+            )
+        arrived = None if np.all(np.isnan(z)) else z
+        f = state.filter
+        if state.control is None:
+            return f.advance(self.design.initial_input, arrived, steps=0)
+        return f.advance(self.design.model_input(state.control), arrived, self.plant_steps)
+
+    def _advance(self, measurement: np.ndarray, state: Any) -> tuple[np.ndarray, EstimatedState]:
+        if state is None:
+            state = self.start_state()
+        elif not isinstance(state, EstimatedState):
+            raise TypeError(f"state must be None or the EstimatedState this policy returned, "
+                            f"got {type(state).__name__}")  # fmt: skip
+        x = self.estimate(measurement, state)
+        obs = self.observe(x, state.policy_state.step, state.control)
+        action, policy_state = self.policy.predict(obs, state.policy_state)
+        control = np.asarray(self.action_to_control(action), dtype=float)
+        return np.asarray(action), EstimatedState(state.filter, policy_state, control)
+
+    def predict(
+        self,
+        measurement: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """The baseline's action for ``measurement`` (one vector, or a batch ``(n, m)`` with
+        ``state`` a list of per-env states); ``episode_start`` as SB3 passes it."""
+        z = np.asarray(measurement, dtype=float)
+        starts = np.zeros(1 if z.ndim == 1 else len(z), bool) if episode_start is None else (
+            np.ravel(episode_start).astype(bool))  # fmt: skip
+        if z.ndim == 1:
+            a, st = self._advance(z, None if starts[0] else state)
+            return np.asarray(a, dtype=np.float32), st
+        states = list(state) if state is not None else [None] * len(z)
+        if len(states) != len(z):
+            raise ValueError(f"state holds {len(states)} entries for a batch of {len(z)}")
+        actions = []
+        for i in range(len(z)):
+            a, states[i] = self._advance(z[i], None if starts[i] else states[i])
+            actions.append(a)
+        return np.asarray(actions, dtype=np.float32), states
+
+
+def estimator_module(env: Any) -> Any:
+    """The estimation module of ``env``'s family (PVTOL, glide or 6-DOF)."""
+    from airship_gym.envs.airship_6dof import Airship6DOFEnv
+    from airship_gym.envs.airship_glide import AirshipGlideEnv
+    from airship_gym.envs.pvtol_track import PVTOLTrackEnv
+    from baselines.estimation import glide, pvtol, sixdof
+
+    u = getattr(env, "unwrapped", env)
+    for cls, module in ((PVTOLTrackEnv, pvtol), (AirshipGlideEnv, glide),
+                        (Airship6DOFEnv, sixdof)):  # fmt: skip
+        if isinstance(u, cls):
+            return module
+    raise ValueError(f"no estimator for {type(u).__name__}: PVTOL, glide and 6-DOF envs only")
