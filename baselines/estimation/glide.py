@@ -24,7 +24,10 @@ little; an anemometer is the ``airspeed`` channel).
 Process noise (:func:`glide_design`): white accelerations (std per sqrt(s)) on the body
 velocity ``u, w`` (0.01 m/s^2, the gusts' forces), the pitch (0.002 rad/s^2), the ballast
 (0.01 m/s^2) and the balloonet (0.5 kg/s^2, their actuators' lag), and a random walk of the
-position (0.01 m/sqrt(s)).
+position (0.01 m/sqrt(s)); in acceleration mode the vertical ballast offset is fixed
+(U_y3 = 0: no noise, a prior std of 1 mm). In force mode the ballast momentum takes m_y
+times the ballast noise and the balloonet mass (whose rate is the input u_b) a random walk
+of the balloonet noise times 1 s.
 """
 
 from __future__ import annotations
@@ -157,15 +160,16 @@ def glide_design(
     singles = [(at(v), q["velocity"] ** 2) for v in ("u", "w")]
     singles += [(at(b), q["position"] ** 2) for b in ("b1", "b3")]
     if action_mode == "acceleration":
+        # r_y3 is fixed in this mode (U_y3 = 0): no noise there, a tight prior
         pairs += [(at("r_y1"), at("rdot_y1"), q["ballast"] ** 2),
-                  (at("r_y3"), at("rdot_y3"), q["ballast"] ** 2),
                   (at("m_q"), at("mdot_q"), q["balloonet"] ** 2)]  # fmt: skip
     else:  # force mode: the ballast momentum and the balloonet mass take the inputs' errors
         m_y = float(params.m_y)
         singles += [(at(G), (m_y * q["ballast"]) ** 2) for G in ("Gamma_y1", "Gamma_y3")]
         singles += [(at("m_q"), q["balloonet"] ** 2)]  # over 1 s
     Q = white_noise_covariance(n, dt, pairs, singles)
-    p_std = {**PRIOR_STD, **(prior_std or {})}
+    fixed = {"r_y3": 1e-3, "rdot_y3": 1e-3} if action_mode == "acceleration" else {}
+    p_std = {**PRIOR_STD, **fixed, **(prior_std or {})}
     return EstimatorDesign(
         model,
         sensors,
