@@ -21,7 +21,9 @@ rates are estimated.
 
 Process noise (:func:`sixdof_design`): white angular accelerations (0.002 rad/s^2 per
 sqrt(s)), body accelerations (0.01 m/s^2), ballast (0.01 m/s^2) and balloonet (0.5 kg/s^2)
-accelerations, a position random walk (0.01 m/sqrt(s)), as the glide estimator.
+accelerations, a position random walk (0.01 m/sqrt(s)), as the glide estimator; with
+``ballast_axes=2`` (the default env) the vertical ballast offset is fixed (U_y3 = 0): no noise
+on it and a prior std of 1 mm.
 """
 
 from __future__ import annotations
@@ -165,12 +167,14 @@ def sixdof_design(
     prior_std: Sequence[float] = PRIOR_STD,
     delay: int = 0,
     input_delay: int = 0,
+    ballast_axes: int = 3,
 ) -> EstimatorDesign:
     """The 6-DOF estimator of the nominal ``params`` on the control period ``dt`` in the
     declared ``mean_wind`` (W1, W2, W3); ``model_inputs`` maps the env's physical control to
     the 11 model inputs (the env's action table); ``prior`` the nominal start (required);
     ``noise`` overrides the glide estimator's :data:`~baselines.estimation.glide.
-    DEFAULT_NOISE` by name."""
+    DEFAULT_NOISE` by name; ``ballast_axes=2``: the vertical ballast offset is fixed (U_y3 =
+    0: no noise on it, a prior std of 1 mm)."""
     if prior is None:
         raise ValueError("prior: the nominal start state is required")
     sensors = Sensors.of(CHANNELS, channels, {} if std is None else std, DEFAULT_STD, ANGLES)
@@ -181,17 +185,20 @@ def sixdof_design(
     model = SixdofModel(sixdof_constants(params), float(dt), int(substeps), winds, steps)
     q = {**DEFAULT_NOISE, **(noise or {})}
     pairs = [(i, 9 + i, q["pitch"] ** 2) for i in range(3)]
-    pairs += [(12 + i, 15 + i, q["ballast"] ** 2) for i in range(3)]
+    pairs += [(12 + i, 15 + i, q["ballast"] ** 2) for i in range(ballast_axes)]
     pairs += [(18, 19, q["balloonet"] ** 2)]
     singles = [(6 + i, q["velocity"] ** 2) for i in range(3)]
     singles += [(3 + i, q["position"] ** 2) for i in range(3)]
     Q = white_noise_covariance(ERROR_DIM, dt, pairs, singles)
+    p_std = np.array(prior_std, dtype=float)
+    if ballast_axes == 2:
+        p_std[[14, 17]] = 1e-3
     return EstimatorDesign(
         model,
         sensors,
         Q,
         np.array(prior, dtype=float),
-        np.array(prior_std, dtype=float),
+        p_std,
         int(delay),
         int(input_delay),
         np.zeros(11),
@@ -206,6 +213,7 @@ def design_for(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
     u = env.unwrapped
     mean = tuple(u.wind.mean)
     options.setdefault("prior", u.trim_state((*mean, 0.0, 0.0, 0.0)))
+    options.setdefault("ballast_axes", u.ballast_axes)
     return sixdof_design(policy.declared.params, u.dt, u.model_inputs, u.substeps, mean,
                          **options)  # fmt: skip
 
