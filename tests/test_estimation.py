@@ -280,3 +280,17 @@ def test_sensors_and_measurements_are_checked() -> None:
     policy = EstimatedPolicy.from_env("iid-lqr", gym.make(PVTOL))
     with pytest.raises(ValueError, match="measurement must have shape"):
         policy.predict(np.zeros(3))
+
+
+def test_a_batch_of_measurements_is_each_env_on_its_own() -> None:
+    envs = [gym.make(PVTOL) for _ in range(2)]
+    policy = EstimatedPolicy.from_env("iid-lqr", envs[0])
+    rng = np.random.default_rng(3)
+    for i, env in enumerate(envs):
+        env.reset(seed=i)
+    z = np.array([policy.design.measure(e.unwrapped.state, rng) for e in envs])
+    actions, states = policy.predict(z, None, np.array([True, True]))
+    for i in range(2):
+        alone, _ = policy.predict(z[i], None)
+        np.testing.assert_array_equal(actions[i], alone)
+    assert len(states) == 2 and states[0].filter is not states[1].filter

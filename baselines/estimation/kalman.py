@@ -389,25 +389,16 @@ def linear_kalman_filter(
     R_std: np.ndarray,
     x0: np.ndarray,
     P0: np.ndarray,
-    delay: int = 0,
-    input_delay: int = 0,
+    **delays: int,
 ) -> ExtendedKalmanFilter:
     """The discrete-time Kalman filter of ``x' = F x + B u + w`` (``w ~ N(0, Q)``),
     ``z = H x + v`` (independent noises of std ``R_std``): the same filter on a
-    :class:`LinearModel`, delays included."""
+    :class:`LinearModel`; ``delays``: ``delay`` and ``input_delay`` as
+    :class:`ExtendedKalmanFilter`'s."""
     F, B, H = (np.ascontiguousarray(a, dtype=float) for a in (F, B, H))
     n, m = F.shape[0], B.shape[1]
     model = LinearModel(F, B, H, np.ones(n))
     std = np.asarray(R_std, dtype=float)
-    return ExtendedKalmanFilter(
-        model,
-        np.arange(H.shape[0]),
-        std * std,
-        np.zeros(H.shape[0], dtype=bool),
-        Q,
-        x0,
-        P0,
-        delay,
-        input_delay,
-        np.zeros(m),
-    )
+    return ExtendedKalmanFilter(model, np.arange(H.shape[0]), std * std,
+                                np.zeros(H.shape[0], dtype=bool), Q, x0, P0,
+                                initial_input=np.zeros(m), **delays)  # fmt: skip

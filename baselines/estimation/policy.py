@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from airship_gym.policy import AnalyticPolicy
 from baselines.estimation.design import EstimatorDesign
 from baselines.estimation.kalman import ExtendedKalmanFilter
 
@@ -35,8 +36,12 @@ class EstimatedState(NamedTuple):
     """The physical control applied last (None before the first action)."""
 
 
-class EstimatedPolicy:
+class EstimatedPolicy(AnalyticPolicy):
     """``policy`` acting on the estimate of ``design``'s filter (module docstring).
+
+    ``predict(measurement, state, episode_start)`` as every baseline's (one vector, or a
+    batch ``(n, m)`` with ``state`` a list of per-env states), the measurement in the place
+    of the observation.
 
     ``observe(x, step, control)`` builds the baseline's observation of state ``x`` at the
     baseline's control step ``step`` (``control`` the last physical control);
@@ -59,6 +64,7 @@ class EstimatedPolicy:
         self.action_to_control = action_to_control
         self.plant_steps = int(plant_steps)
         self.measurement_size = len(design.sensors.channels)
+        self.obs_shape = (self.measurement_size,)
 
     @classmethod
     def from_env(
@@ -101,6 +107,8 @@ class EstimatedPolicy:
         return f.advance(self.design.model_input(state.control), arrived, self.plant_steps)
 
     def _advance(self, measurement: np.ndarray, state: Any) -> tuple[np.ndarray, EstimatedState]:
+        """One control step (the hook :meth:`~airship_gym.policy.AnalyticPolicy.predict`
+        calls per env)."""
         if state is None:
             state = self.start_state()
         elif not isinstance(state, EstimatedState):
@@ -111,30 +119,6 @@ class EstimatedPolicy:
         action, policy_state = self.policy.predict(obs, state.policy_state)
         control = np.asarray(self.action_to_control(action), dtype=float)
         return np.asarray(action), EstimatedState(state.filter, policy_state, control)
-
-    def predict(
-        self,
-        measurement: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        """The baseline's action for ``measurement`` (one vector, or a batch ``(n, m)`` with
-        ``state`` a list of per-env states); ``episode_start`` as SB3 passes it."""
-        z = np.asarray(measurement, dtype=float)
-        starts = np.zeros(1 if z.ndim == 1 else len(z), bool) if episode_start is None else (
-            np.ravel(episode_start).astype(bool))  # fmt: skip
-        if z.ndim == 1:
-            a, st = self._advance(z, None if starts[0] else state)
-            return np.asarray(a, dtype=np.float32), st
-        states = list(state) if state is not None else [None] * len(z)
-        if len(states) != len(z):
-            raise ValueError(f"state holds {len(states)} entries for a batch of {len(z)}")
-        actions = []
-        for i in range(len(z)):
-            a, states[i] = self._advance(z[i], None if starts[i] else states[i])
-            actions.append(a)
-        return np.asarray(actions, dtype=np.float32), states
 
 
 def estimator_module(env: Any) -> Any:
