@@ -325,6 +325,12 @@ class ExtendedKalmanFilter:
         filter's), then ``measurement`` (the measured channels' values, None: no
         measurement arrived); the current estimate. ``steps=0`` with a measurement: the
         measurement at the current instant (an episode's first)."""
+        command = np.asarray(command, dtype=float)
+        if self.history.shape[1] != command.size:  # no initial_input given: zeros
+            if self.history.shape[1]:
+                raise ValueError(f"command must have {self.history.shape[1]} inputs, "
+                                 f"got {command.shape}")  # fmt: skip
+            self.history = np.zeros((self.history.shape[0], command.size))
         z = NO_MEASUREMENT if measurement is None else np.asarray(measurement, dtype=float)
         if measurement is not None and z.shape != self.idx.shape:
             raise ValueError(f"measurement must have {len(self.idx)} channels, got {z.shape}")
@@ -333,7 +339,7 @@ class ExtendedKalmanFilter:
             self.P_lag,
             self.history,
             self.count,
-            np.asarray(command, dtype=float),
+            command,
             int(steps),
             z,
             self.idx,
