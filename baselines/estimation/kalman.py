@@ -270,7 +270,7 @@ class ExtendedKalmanFilter:
     (:class:`~baselines.estimation.design.Sensors` gives them), ``process_noise`` Q per plant
     step (error-state coordinates), ``x0``, ``P0`` the prior of the start state, ``delay`` /
     ``input_delay`` in plant steps, ``initial_input`` the input the plant holds before the
-    first command reaches it (the model's trim).
+    first command reaches it (the model's trim; None: zeros).
     """
 
     def __init__(
