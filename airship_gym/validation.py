@@ -178,24 +178,6 @@ def _bounded(name: str, value: Any, bound: float) -> float:
     return check_range(name, value, -bound, bound)
 
 
-def check_interval(name: str, value: Sequence[float], bound: float = math.inf) -> tuple[
-    float, float
-]:
-    """A (low, high) pair of finite floats with low < high (each ``|v| <= bound``)."""
-    low, high = check_vector(name, value, 2, bound)
-    if not low < high:
-        raise ValueError(f"{name} must satisfy low < high, got {value!r}")
-    return low, high
-
-
-def check_interval_closed(name: str, value: Sequence[float]) -> tuple[float, float]:
-    """A (low, high) pair of finite floats with low <= high, or ``ValueError``."""
-    low, high = check_vector(name, value, 2)
-    if not low <= high:
-        raise ValueError(f"{name} must satisfy low <= high, got {value!r}")
-    return low, high
-
-
 def multiple_of(name: str, value: float, unit: float, unit_name: str) -> int:
     """``round(value / unit)`` when ``value`` is a positive multiple of ``unit`` (to 1e-6 of
     ``unit``), else ``ValueError`` naming both."""

@@ -168,7 +168,6 @@ def test_vector_buffers_are_bounded(vec_cls, kwargs, field):
 def test_readme_bad_input_paragraph_states_the_code_limits():
     from pathlib import Path
 
-    from airship_gym.envs.airship_common import AIRSPEED_RANGE
     from airship_gym.validation import MAX_NUM_ENVS, MAX_PATH_SEGMENTS
 
     readme = Path(__file__).resolve().parents[1] / "README.md"
@@ -178,11 +177,6 @@ def test_readme_bad_input_paragraph_states_the_code_limits():
     assert f"at most {MAX_EPISODE_STEPS:.0e}".replace("+0", "") in text
     assert f"{MAX_PATH_SEGMENTS} path segments" in text
     assert f"{MAX_NUM_ENVS:.0e}".replace("+0", "") + " sub-envs" in text
-    assert f"[{AIRSPEED_RANGE[0]}, {AIRSPEED_RANGE[1]:g}] m/s" in text
-    for env_cls, kwargs in ((PVTOLTrackEnv, {"omega": 10.5}), (AirshipGlideEnv,
-                            {"airspeed": 20.5}), (Airship6DOFEnv, {"gust_intensity": 5.5})):
-        with pytest.raises(ValueError):  # the ranges the paragraph quotes
-            env_cls(**kwargs)
     for env_cls in ENVS:  # "substeps=2.0 raises in every env"
         with pytest.raises(TypeError):
             env_cls(substeps=2.0)

@@ -20,6 +20,7 @@ from gymnasium import spaces
 
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
+from airship_gym.tasks.airship_arguments import BALLOONET
 from airship_gym.tasks.airship_arguments import resolve_params as resolve_airship_params
 from airship_gym.validation import (
     EPISODE_OVER,
@@ -29,7 +30,6 @@ from airship_gym.validation import (
     check_choice,
     check_episode_steps,
     check_int,
-    check_interval,
     check_options,
     check_range,
     check_sequence,
@@ -107,10 +107,7 @@ def wind_arguments(a: Mapping[str, Any]) -> dict[str, Any]:
 
 def check_mass_range(balloonet_mass_range: Sequence[float]) -> tuple[float, float]:
     """The allowed balloonet mass [kg]: an interval with low >= 0."""
-    lo, hi = check_interval("balloonet_mass_range", balloonet_mass_range, 1e4)
-    if lo < 0.0:
-        raise ValueError(f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}")
-    return lo, hi
+    return BALLOONET.check(balloonet_mass_range)
 
 
 def check_segments_fit(

@@ -20,10 +20,10 @@ from typing import Any
 
 import yaml
 
+from airship_gym.arguments import Interval
 from airship_gym.budget import scaled_cadence, scaled_count
 from airship_gym.checks import MAX_EPISODES, check_env_kwargs
 from airship_gym.output import parse_json_dict
-from airship_gym.validation import check_interval
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parents[1] / "hyperparams"
 RUN_SETTINGS_FILE = HYPERPARAMS_DIR / "run.yml"
@@ -114,7 +114,7 @@ def check_hyperparameters(algo: str, hp: dict[str, Any]) -> None:
     if "train_freq" in hp:
         check_train_freq(hp["train_freq"])
     if hp.get("eval_window") is not None:
-        check_interval("eval_window", hp["eval_window"])
+        Interval(strict=True).check("eval_window", hp["eval_window"])
 
 
 def check_train_freq(value: Any) -> None:
