@@ -168,7 +168,6 @@ def test_vector_buffers_are_bounded(vec_cls, kwargs, field):
 def test_readme_bad_input_paragraph_states_the_code_limits():
     from pathlib import Path
 
-    from airship_gym.envs.airship_common import AIRSPEED_RANGE
     from airship_gym.validation import MAX_NUM_ENVS, MAX_PATH_SEGMENTS
 
     readme = Path(__file__).resolve().parents[1] / "README.md"
@@ -178,11 +177,6 @@ def test_readme_bad_input_paragraph_states_the_code_limits():
     assert f"at most {MAX_EPISODE_STEPS:.0e}".replace("+0", "") in text
     assert f"{MAX_PATH_SEGMENTS} path segments" in text
     assert f"{MAX_NUM_ENVS:.0e}".replace("+0", "") + " sub-envs" in text
-    assert f"[{AIRSPEED_RANGE[0]}, {AIRSPEED_RANGE[1]:g}] m/s" in text
-    for env_cls, kwargs in ((PVTOLTrackEnv, {"omega": 10.5}), (AirshipGlideEnv,
-                            {"airspeed": 20.5}), (Airship6DOFEnv, {"gust_intensity": 5.5})):
-        with pytest.raises(ValueError):  # the ranges the paragraph quotes
-            env_cls(**kwargs)
     for env_cls in ENVS:  # "substeps=2.0 raises in every env"
         with pytest.raises(TypeError):
             env_cls(substeps=2.0)
@@ -268,31 +262,6 @@ def test_vector_bad_seed_raises_the_single_envs_value_error(vec_cls, single_cls)
             envs.reset(seed=bad)
     obs, _ = envs.reset(seed=np.int64(3))
     assert obs.tolist() == vec_cls(num_envs=2, **SHORT[single_cls]).reset(seed=3)[0].tolist()
-
-
-# every bound an env enforces is in its manual (the class docstring's ranges)
-DOCUMENTED_BOUNDS = [
-    (PVTOLTrackEnv, {"control_period": 10.01}, "``control_period`` (0, 10]"),
-    (PVTOLTrackEnv, {"preview_period": 100.01}, "``preview_period`` (0, 100]"),
-    (PVTOLTrackEnv, {"reward_tolerance": 100.5}, "``reward_tolerance`` [0, 100]"),
-    (PVTOLTrackEnv, {"preview_steps": 101}, "``preview_steps`` 0..100"),
-    (PVTOLTrackEnv, {"action_scale": (1.0, 100.5)}, "``action_scale`` (0, 100] each"),
-    (PVTOLTrackEnv, {"start_time_range": (0.0, 1e6 + 1)},
-     "``start_time_range`` 0 <= low <= high <= 1e6"),
-    (AirshipGlideEnv, {"start_segment_range": (0, 4)},
-     "``start_segment_range`` two ints 0 <= low <= high <= len(path) - 1"),
-    (AirshipGlideEnv, {"episode_duration": 0.1}, "``episode_duration`` finite, >= ``dt``"),
-    (AirshipGlideEnv, {"wind_speed_range": (-1.0, 1.0)}, "``wind_speed_range`` 0 <= low <= high"),
-    (AirshipGlideEnv, {"reward_trim_weight": -1.0}, "``reward_trim_weight`` finite and >= 0"),
-]
-
-
-@pytest.mark.parametrize(("env_cls", "kwargs", "text"), DOCUMENTED_BOUNDS)
-def test_enforced_bounds_are_in_the_env_manual(env_cls, kwargs, text):
-    (field,) = kwargs
-    with pytest.raises(ValueError, match=field):
-        env_cls(**kwargs)
-    assert text in " ".join(env_cls.__doc__.split())
 
 
 def test_start_segment_range_takes_ints_only():

@@ -11,33 +11,30 @@ once; the env modules keep their physics, observation and info.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import replace
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
 from airship_gym.render import RENDER_MODES, Renderer, render_env, render_metadata
+from airship_gym.tasks.airship_arguments import BALLOONET
+from airship_gym.tasks.airship_arguments import resolve_params as resolve_airship_params
 from airship_gym.validation import (
     EPISODE_OVER,
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
-    ArgumentTypeError,
     check_action,
     check_choice,
     check_episode_steps,
-    check_finite,
     check_int,
-    check_interval,
     check_options,
     check_range,
     check_sequence,
     check_state,
-    check_vector,
 )
 
 AIRSPEED_RANGE = (0.05, 20.0)
@@ -49,29 +46,9 @@ STATE_BOUND = 1e6
 
 # ---------------------------------------------------------------------- argument checks
 def resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters:
-    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides."""
-    if params is None:
-        return TABLE1
-    if isinstance(params, AirshipParameters):
-        return params
-    if isinstance(params, dict):
-        return replace(TABLE1, **{k: _param_override(k, v) for k, v in params.items()})
-    raise ValueError(f"params must be AirshipParameters, a dict or None, got {params!r}")
-
-
-def _param_override(name: str, value: Any) -> Any:
-    """A Table-1 override checked by the kind of its default (a 3-vector, a model choice
-    string or a number), else an error naming ``params[name]``."""
-    if name not in TABLE1.__dataclass_fields__:
-        raise ValueError(f"params: unknown parameter {name!r}; known: {sorted(TABLE1.as_dict())}")
-    default, field = getattr(TABLE1, name), f"params[{name!r}]"
-    if isinstance(default, tuple):
-        return check_vector(field, value, len(default))
-    if isinstance(default, str):  # a model choice: the dataclass checks the value
-        if not isinstance(value, str):
-            raise ArgumentTypeError(f"{field} must be a string, got {value!r}")
-        return value
-    return check_finite(field, value)
+    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides
+    (:func:`airship_gym.tasks.airship_arguments.resolve_params`)."""
+    return resolve_airship_params("params", params)
 
 
 def check_path(path: Sequence[float]) -> tuple[float, ...]:
@@ -110,12 +87,28 @@ def check_timing(
     return V, D, tz, h, check_substeps(substeps)
 
 
+def check_timing_arguments(a: Mapping[str, Any]) -> tuple[float, float, float, float, int]:
+    """``(airspeed, segment_duration, transition_time, dt, substeps)`` of parsed arguments
+    (an argument table's), with ``dt <= transition_time <= segment_duration``."""
+    V, D, tz, h = (a[k] for k in ("airspeed", "segment_duration", "transition_time", "dt"))
+    if tz > D:
+        raise ValueError(f"transition_time must be in (0, {D}] (segment_duration), got {tz}")
+    if h > tz:
+        raise ValueError(f"dt must be <= transition_time ({tz}), got {h}")
+    return V, D, tz, h, a["substeps"]
+
+
+def wind_arguments(a: Mapping[str, Any]) -> dict[str, Any]:
+    """The wind model's keyword arguments (``WindModel`` / ``WindModel3D``) from parsed
+    arguments."""
+    return {"speed": a["wind_speed"], "angle_deg": a["wind_angle_deg"],
+            "gust_intensity": a["gust_intensity"], "gust_length_scale": a["gust_length_scale"],
+            "airspeed_for_gusts": a["airspeed"], "kind": a["gust_kind"]}
+
+
 def check_mass_range(balloonet_mass_range: Sequence[float]) -> tuple[float, float]:
     """The allowed balloonet mass [kg]: an interval with low >= 0."""
-    lo, hi = check_interval("balloonet_mass_range", balloonet_mass_range, 1e4)
-    if lo < 0.0:
-        raise ValueError(f"balloonet_mass_range must have low >= 0, got {balloonet_mass_range!r}")
-    return lo, hi
+    return BALLOONET.check(balloonet_mass_range)
 
 
 def check_segments_fit(

@@ -26,25 +26,23 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
-from airship_gym.envs.pvtol_track import (
-    STATE_BOUND,
-    STATE_NAMES,
-    PVTOLTrackEnv,
-    shared_reference_table,
-)
+from airship_gym.envs.pvtol_track import PVTOLTrackEnv
 from airship_gym.tasks import pvtol as task
+from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_BOUND, STATE_NAMES
+from airship_gym.tasks.pvtol_episode import check_start, shared_reference_table
 from airship_gym.validation import check_allocation, check_state_rows
 
-PER_ENV_OPTIONS: dict[str, int] = {
-    # option name: length of one value (0: a scalar)
-    "epsilon": 0, "radius": 0, "omega": 0, "switch_time": 0, "radius2": 0, "omega2": 0,
-    "initial_state": 6, "initial_state_noise": 6, "disturbance_constant": 2,
-    "gust_intensity": 0, "gust_time_constant": 0,
-}
+PER_ENV_OPTIONS: dict[str, int] = ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
 
-_INFO_KEYS = ("time", "state", "reference", "tracking_error", "control", "phi", "diverged")
+_INFO_KEYS = ("time", *(key for key, _, _ in task.INFO_LAYOUT), "phi", "diverged")
+
+
+def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
+    """The (m, 12) info rows of the task's steps as views per key (:data:`~airship_gym.tasks.
+    pvtol.INFO_LAYOUT`)."""
+    return {key: rows[:, lo:hi] for key, lo, hi in task.INFO_LAYOUT}
 
 
 class PVTOLTrackVectorEnv(BatchedVectorEnv):
@@ -187,13 +185,9 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     # ------------------------------------------------------------------ core
     @staticmethod
     def _info(t: np.ndarray, rows: np.ndarray, diverged: np.ndarray) -> dict[str, Any]:
-        """Batched info from the (m, 12) rows the task wrote (state, y_d, z_d, e_y, e_z,
-        u1, u2)."""
-        info: dict[str, Any] = {
-            "time": t, "state": rows[:, 0:6], "reference": rows[:, 6:8],
-            "tracking_error": rows[:, 8:10], "control": rows[:, 10:12],
-            "phi": rows[:, 4].copy(), "diverged": diverged,
-        }
+        """Batched info from the (m, 12) rows the task wrote."""
+        info: dict[str, Any] = {"time": t, **info_columns(rows), "phi": rows[:, 4].copy(),
+                                "diverged": diverged}
         mask = np.ones(len(t), dtype=bool)
         for key in _INFO_KEYS:
             info["_" + key] = mask
@@ -257,7 +251,8 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
                               STATE_NAMES, self.num_envs, STATE_BOUND)
         for i in idx.tolist():
             c = self._configs[i]
-            c._check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise)
+            check_start("options['initial_state']", tuple(x0[i]), c.initial_state_noise,
+                        c.reference, c.max_position_error, c.max_abs_phi)
         return x0
 
     def _advance(
@@ -286,11 +281,9 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         mask = np.ones(n, dtype=bool)
         np.multiply(k * self.hold + base, self.dt, out=t)
         np.copyto(phi, x[:, 4])
-        info = {  # "state": the env's state array (no copy), read-only to the caller
-            "time": t, "state": read_only_view(x),
-            "reference": rows[:, 6:8], "tracking_error": rows[:, 8:10],
-            "control": rows[:, 10:12], "phi": phi, "diverged": diverged,
-        }
+        # "state": the env's state array (no copy), read-only to the caller
+        info = {"time": t, **info_columns(rows), "state": read_only_view(x), "phi": phi,
+                "diverged": diverged}
         for key in _INFO_KEYS:
             info["_" + key] = mask
         return obs, reward, terminated, truncated, info
