@@ -565,25 +565,25 @@ class AirshipGlideEnv(AirshipPathEnv):
         W1, W3 = self._wind_at(step * self.dt)
         obs = np.empty(OBS_DIM, dtype=np.float32)
         now = self._base + step  # the schedule's clock
-        s, mdot_q, idx, V_a, xi, dev, reward, terminated, finite = task.single_step(
+        (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated,
+         finite) = task.single_step(
             self._state, a, inputs, self._mdot_q, now, self.dt, self.substeps,
             self._step_consts, self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
-            self._has_wind, self.params.m_y,
-            self.segment_duration, self._limits, self._end_time, self.reward_tolerances, obs,
+            self._has_wind, self.params.m_y, self.segment_duration, self._limits,
+            self._end_time, self._end_step, self.reward_tolerances, obs,
         )
         self._step_count = step
-        reward, terminated = float(reward), bool(terminated)  # (numpy scalars uncompiled)
+        # (numpy scalars uncompiled)
+        reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)
+        self._end_if_done(terminated, truncated)
         if not finite:
-            self._episode_over = True
             info = self._info_dict(now * self.dt, self._state, idx, V_a, xi, dev, control,
                                    True)
-            return self._last_obs.copy(), reward, True, False, info
+            return self._last_obs.copy(), reward, terminated, truncated, info
         self._state, self._mdot_q = s, mdot_q
         self._flown.append((s[-2], s[-1]))
         self._last_obs = obs
         info = self._info_dict(now * self.dt, s, idx, V_a, xi, dev, control, False)
-        truncated = (not terminated) and now >= self._end_step
-        self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals

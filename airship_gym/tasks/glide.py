@@ -386,6 +386,13 @@ def step_row(
 
 
 @jit(inline=True)
+def is_truncated(lost: bool, step: int, end_step: int) -> bool:
+    """The episode's time limit: the absolute step ``end_step`` (the episode's end on the
+    schedule's clock) reached and not lost."""
+    return not lost and step >= end_step
+
+
+@jit(inline=True)
 def inputs_of(control: np.ndarray, i: int, k: int) -> tuple[float, float, float]:
     """The model inputs of row ``i``'s control: ``(U_y1, 0, U_b)`` in acceleration mode
     (``k = 2``: U_y3 = 0, r_y3 fixed), ``(u_y1, u_y3, u_b)`` in force mode."""
@@ -427,12 +434,12 @@ def single_step(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
     has_wind: bool, m_y: float, segment_duration: float, limits: tuple, duration: float,
-    tolerances: tuple, obs: np.ndarray,
+    end_step: int, tolerances: tuple, obs: np.ndarray,
 ) -> tuple[Any, ...]:
-    """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``):
-    writes the observation into ``obs`` (22; unless the step diverged); returns ``(state
-    kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated, within the
-    limits)``."""
+    """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``; the
+    episode ends at step ``end_step``, time ``duration``): writes the observation into
+    ``obs`` (22; unless the step diverged); returns ``(state kept, m_q' kept, segment, V_a,
+    xi, path deviation, reward, terminated, truncated, within the limits)``."""
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
     seg = segment_of(thresholds, step * dt, last[0])
@@ -443,7 +450,8 @@ def single_step(
     if ok:
         for c in range(len(values)):
             obs[c] = obs_entry(values[c])
-    return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
+    return (s, mdot_q, seg, V_a, xi, dev, reward, lost, is_truncated(lost, step, end_step),
+            ok)
 
 
 @jit(nogil=True)
@@ -533,7 +541,7 @@ def advance_rows(
         for c in range(len(s)):
             x_out[i, c] = s[c]
         terminated[i] = lost
-        truncated[i] = not lost and step >= n_steps[i]
+        truncated[i] = is_truncated(lost, step, n_steps[i])
         diverged[i] = not ok
         for c in range(SEGMENT_INFO_SIZE):
             segment_info[i, c] = info[ci, seg[i], c]
