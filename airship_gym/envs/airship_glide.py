@@ -40,6 +40,7 @@ from airship_gym.envs.airship_common import (
     wind_arguments,
 )
 from airship_gym.envs.step_info import StepInfo
+from airship_gym.jit import python_function
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
 from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, for baselines)
@@ -56,6 +57,7 @@ from airship_gym.validation import (
 from airship_gym.wind import WindModel, body_wind
 
 State = Sequence[float]
+_control_from_action = python_function(task.control_from_action)
 
 
 class AirshipGlideEnv(AirshipPathEnv):
@@ -487,10 +489,16 @@ class AirshipGlideEnv(AirshipPathEnv):
     # ------------------------------------------------------------------ public helpers
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
         """Normalized action(s) -> physical command, last axis k: ``clip(a, -1, 1) *
-        action_scales`` saturated at the bounds."""
-        u = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * np.asarray(self.action_scales)
-        b = np.asarray(self.control_bounds)
-        return np.clip(u, -b, b)
+        action_scales`` saturated at the bounds (:func:`~airship_gym.tasks.glide.
+        control_from_action` per input)."""
+        a = np.asarray(action, dtype=float)
+        rows = [self._control(row) for row in a.reshape(-1, a.shape[-1]).tolist()]
+        return np.array(rows, dtype=float).reshape(a.shape)
+
+    def _control(self, action: Sequence[float]) -> tuple[float, ...]:
+        """The command of one action (k floats)."""
+        return tuple([_control_from_action(a, c, b) for a, c, b in
+                      zip(action, self.action_scales, self.control_bounds, strict=True)])
 
     def control_to_action(self, control: np.ndarray) -> np.ndarray:
         """Physical command(s) -> normalized action ``control / action_scales``, clipped to
@@ -556,8 +564,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         """One control period (:func:`airship_gym.tasks.glide.single_step`)."""
         self._check_can_step()
         a = checked_action(action, len(self.control_bounds))
-        control = tuple([min(max(ai * c, -b), b) for ai, c, b in
-                         zip(a, self.action_scales, self.control_bounds, strict=True)])
+        control = self._control(a)
         inputs = (control[0], 0.0, control[1]) if self._accel else control  # accel: U_y3 = 0
         step = self._step_count + 1
         if self.wind.has_gusts:

@@ -180,6 +180,14 @@ def _action_row_of_layout(a, i, like):
 
 # ------------------------------------------------------------------------------ task rules
 @jit(inline=True)
+def control_from_action(a: float, scale: float, bound: float) -> float:
+    """The action map of one input: the normalized action ``a`` clipped to [-1, 1], times the
+    input's ``scale`` (the env's ``action_scales``), saturated at ``+-bound`` (its
+    ``control_bounds``)."""
+    return min(max(min(max(a, -1.0), 1.0) * scale, -bound), bound)
+
+
+@jit(inline=True)
 def internal_motion(s: tuple, m_y: float, mdot_q: float) -> tuple[float, ...]:
     """``(r_y1, r_y1', m_q, m_q', r_y3, r_y3')`` from either state layout (``mdot_q``: the
     last u_b, force mode only)."""
@@ -472,10 +480,11 @@ def advance_rows(
     """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into the
     output rows (``segment_info``: the info's 7 target entries of the row's segment). ``k`` are the
     rows' absolute step counts (time ``k * dt`` on the schedule's clock), ``n_steps`` /
-    ``duration`` the step and time their episodes end at; the command is ``a * scales``
-    saturated at ``+-bounds``. ``like`` / ``act_like`` are a state / action tuple of the
-    layout, ``winds`` (N, substeps, 3, 4) the stage winds of the ``gusty`` rows, ``wind``
-    (N, 2) the inertial wind after the step (the observation's; the mean wind of the others),
+    ``duration`` the step and time their episodes end at; the command is
+    :func:`control_from_action` of ``a``, ``scales`` and ``bounds``. ``like`` / ``act_like``
+    are a state / action tuple of the layout, ``winds`` (N, substeps, 3, 4) the stage winds
+    of the ``gusty`` rows, ``wind`` (N, 2) the inertial wind after the step (the
+    observation's; the mean wind of the others),
     ``obs_prev`` the observations diverged rows keep. Rows with ``restart[i]`` start an
     episode from ``starts[i]`` at step ``start_step[i]`` instead (a next-step autoreset:
     reward 0, not done, zero control; ``wind[i]`` then the wind at the start). Without the GIL:
@@ -524,7 +533,7 @@ def advance_rows(
             continue
         act = action_row(a, i, act_like)
         for c in range(len(act)):
-            control[i, c] = min(max(act[c] * scales[c], -bounds[c]), bounds[c])
+            control[i, c] = control_from_action(act[c], scales[c], bounds[c])
         step = k[i] + 1
         k_out[i] = step
         seg[i] = segment_of(thresholds, step * dt, last[ci])
