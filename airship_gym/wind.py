@@ -34,12 +34,14 @@ into the 6-DOF rhs's body-frame sample.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 import scipy.linalg
 
+from airship_gym.airship.glide_rk4 import stage_winds
 from airship_gym.airship.wind_direction import wind_vector, wind_vector_3d
 from airship_gym.validation import check_choice, check_finite, check_nonnegative, check_positive
 
@@ -238,6 +240,18 @@ class WindModel:
     def body(self, t: float, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The eq-(31) body-frame sample at time ``t`` for pitch ``theta`` and rate ``q``."""
         return body_wind(self.inertial(t), theta, q)
+
+
+def draw_stage_winds(
+    sample: Callable[[float], Any], t0: float, dt: float, substeps: int, out: np.ndarray
+) -> None:
+    """The wind samples ``sample(t)`` (e.g. :meth:`WindModel.inertial`) at the start, middle
+    and end of each of the ``substeps`` RK4 substeps of the control period ``dt`` from
+    ``t0`` (:func:`~airship_gym.airship.glide_rk4.stage_winds`) into ``out`` (substeps, 3,
+    ...): what a gusty wind's compiled step integrates in."""
+    h = dt / substeps
+    for j in range(substeps):
+        out[j] = stage_winds(sample, t0, h, j)
 
 
 # --------------------------------------------------------------------------- 3-D extension

@@ -136,10 +136,12 @@ def rk4_substep_force(
     )
 
 
-def _stage_winds(
+def stage_winds(
     inertial: WindSample | Callable[[Any], WindSample], t: Any, h: float, i: int
 ) -> tuple[WindSample, WindSample, WindSample]:
-    """The wind samples at the start, middle and end of substep ``i`` (from ``t``)."""
+    """The wind samples at the start, middle and end of RK4 substep ``i`` (of length ``h``,
+    from ``t``): the rule of every stepper's stage winds
+    (:func:`airship_gym.wind.draw_stage_winds`)."""
     if not callable(inertial):
         return inertial, inertial, inertial
     ti = t + i * h
@@ -162,5 +164,5 @@ def rk4_steps(
     substep = python_function(rk4_substep_accel if accel else rk4_substep_force)
     x = tuple(x)
     for i in range(substeps):
-        x = substep(x, U, k, *_stage_winds(inertial, t, h, i), h, ops)
+        x = substep(x, U, k, *stage_winds(inertial, t, h, i), h, ops)
     return x

@@ -54,7 +54,7 @@ from airship_gym.validation import (
     check_choice,
     check_seed,
 )
-from airship_gym.wind import WindModel, body_wind
+from airship_gym.wind import WindModel, body_wind, draw_stage_winds
 
 State = Sequence[float]
 _control_from_action = python_function(task.control_from_action)
@@ -568,7 +568,8 @@ class AirshipGlideEnv(AirshipPathEnv):
         inputs = (control[0], 0.0, control[1]) if self._accel else control  # accel: U_y3 = 0
         step = self._step_count + 1
         if self.wind.has_gusts:
-            self._draw_stage_winds(self._step_count * self.dt)
+            draw_stage_winds(self.wind.inertial, self._step_count * self.dt, self.dt,
+                             self.substeps, self._stage_winds[0])
         W1, W3 = self._wind_at(step * self.dt)
         obs = np.empty(OBS_DIM, dtype=np.float32)
         now = self._base + step  # the schedule's clock
@@ -594,15 +595,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
-    def _draw_stage_winds(self, t0: float) -> None:
-        """The gusty wind's inertial samples at the start, middle and end of each RK4
-        substep of the control period from ``t0`` (time since the episode start)."""
-        h = self.dt / self.substeps
-        for j in range(self.substeps):
-            tj = t0 + j * h
-            for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
-                self._stage_winds[0, j, stage] = self.wind.inertial(t)
-
     def _wind_at(self, t: float) -> tuple[float, float]:
         """The inertial wind ``(W1, W3)`` the observation at time ``t`` (since the episode
         start) sees."""

@@ -34,6 +34,7 @@ from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
 from airship_gym.tasks.glide import OBS_DIM
 from airship_gym.validation import check_allocation, check_state_rows
+from airship_gym.wind import draw_stage_winds
 
 PER_ENV_OPTIONS: dict[str, int] = GLIDE_ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized):
@@ -266,17 +267,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         return check_state_rows("options['state']", options["state"], self.state_names,
                                 self.num_envs, STATE_BOUND)
 
-    def _draw_stage_winds(self, rows: np.ndarray) -> None:
-        """The gusty sub-envs' (``rows``) inertial samples at the start, middle and end of
-        each RK4 substep of this step (from their own times)."""
-        h = self.dt / self.substeps
-        for i in rows.tolist():
-            wind, t0 = self._winds[i], float((self._k[i] - self._base[i]) * self.dt)
-            for j in range(self.substeps):
-                tj = t0 + j * h
-                for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
-                    self._stage_winds[i, j, stage] = wind.inertial(t)  # type: ignore[union-attr]
-
     def _advance(
         self, a: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -298,8 +288,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             self._base[drawn] = start_step[drawn]
             self._n_steps[drawn], self._duration[drawn] = self._episode_ends(
                 drawn, start_step[drawn])
-        if gusty.size:
-            self._draw_stage_winds(gusty[~restart[gusty]])
+        for i in gusty[~restart[gusty]].tolist():  # their own times since their starts
+            draw_stage_winds(self._winds[i].inertial,  # type: ignore[union-attr]
+                             float((self._k[i] - self._base[i]) * self.dt), self.dt,
+                             self.substeps, self._stage_winds[i])
         t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
         wind = (self._inertial_wind(t_next, np.arange(n)) if gusty.size
                 else self._mean_wind)
