@@ -338,12 +338,10 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._m_mid = 0.5 * sum(self.balloonet_mass_range)
         self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
         self._segment_info = tuple(
-            {"target_glide_angle_deg": g.glide_angle_deg, "target_airspeed": g.airspeed,
-             "target_r_y1": g.r_y1, "target_m_q": g.m_q,
-             "target_theta": float(g.equilibrium.theta), "target_u": float(g.equilibrium.u),
-             "target_w": float(g.equilibrium.w)}
+            (g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q, float(g.equilibrium.theta),
+             float(g.equilibrium.u), float(g.equilibrium.w))
             for g in self.schedule.segments
-        )  # the info's per-segment entries, merged into each step's info
+        )  # the info's per-segment entries (tasks.glide.TARGET_INFO_KEYS)
         self._last_segment = len(self._targets) - 1
         self._accel = self.action_mode == "acceleration"
         self._obs_gains = task.observation_gains(self.airspeed, self.ballast_travel, self._m_mid,
@@ -648,23 +646,8 @@ class AirshipGlideEnv(AirshipPathEnv):
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
         control: tuple[float, ...], diverged: bool,
     ) -> dict[str, Any]:
-        targets = self._segment_info[idx]
-        xi_deg = math.degrees(xi)
-        return StepInfo({
-            "time": t,
-            "state": np.array(s),
-            "segment": idx,
-            **targets,
-            "glide_angle_deg": xi_deg,
-            "glide_angle_rad": xi,
-            "airspeed": V_a,
-            "glide_angle_error_deg": xi_deg - targets["target_glide_angle_deg"],
-            "airspeed_error": V_a - targets["target_airspeed"],
-            "position": (s[-2], s[-1]),
-            "path_deviation": dev,
-            "control": control,
-            "diverged": diverged,
-        })
+        return StepInfo(task.step_info(t, np.array(s), idx, self._segment_info[idx], V_a, xi,
+                                       dev, (s[-2], s[-1]), control, diverged))
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

@@ -40,12 +40,7 @@ PER_ENV_OPTIONS: dict[str, int] = GLIDE_ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized):
 the table's ``per_env`` entries."""
 
-INFO_KEYS = (
-    "time", "state", "segment", "target_glide_angle_deg", "target_airspeed", "target_r_y1",
-    "target_m_q", "target_theta", "target_u", "target_w", "glide_angle_deg", "glide_angle_rad",
-    "airspeed", "glide_angle_error_deg", "airspeed_error", "position", "path_deviation",
-    "control", "diverged",
-)
+INFO_KEYS = task.INFO_KEYS
 """The single env's info keys; batched along the first axis (``position``: (N, 2),
 ``control``: (N, k))."""
 
@@ -178,22 +173,13 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         dev: np.ndarray, control: np.ndarray, diverged: np.ndarray, seg_info: np.ndarray,
         keep: bool = False,
     ) -> dict[str, Any]:
-        """The batched info (the single env's ``_info_dict``); ``keep``: ``x`` is the env's
-        state array, returned (and its position columns) as read-only views instead of
-        copies; ``seg_info``: the 7 target entries of each row's segment."""
-        xi_deg = np.degrees(xi)
-        info: dict[str, Any] = {
-            "time": t, "state": read_only_view(x) if keep else x.copy(), "segment": seg,
-            "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
-            "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
-            "target_theta": seg_info[:, 4], "target_u": seg_info[:, 5],
-            "target_w": seg_info[:, 6],
-            "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
-            "glide_angle_error_deg": xi_deg - seg_info[:, 0],
-            "airspeed_error": V_a - seg_info[:, 1],
-            "position": read_only_view(x[:, -2:]) if keep else x[:, -2:].copy(),
-            "path_deviation": dev, "control": control, "diverged": diverged,
-        }
+        """The batched info (:func:`~airship_gym.tasks.glide.step_info`); ``keep``: ``x`` is
+        the env's state array, returned (and its position columns) as read-only views
+        instead of copies; ``seg_info``: the 7 target entries of each row's segment."""
+        state, position = ((read_only_view(x), read_only_view(x[:, -2:])) if keep
+                           else (x.copy(), x[:, -2:].copy()))
+        info = task.step_info(t, state, seg, seg_info.T, V_a, xi, dev, position, control,
+                              diverged)
         mask = np.ones(len(t), dtype=bool)
         for key in INFO_KEYS:
             info["_" + key] = mask

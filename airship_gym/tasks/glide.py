@@ -61,9 +61,15 @@ from airship_gym.metrics import (
 )
 
 OBS_DIM = 22
-SEGMENT_INFO_SIZE = 7
-"""Target entries of a segment in ``info``: glide angle [deg], airspeed, r_y1e, m_qe, theta_e,
-u_e, w_e."""
+TARGET_INFO_KEYS = ("target_glide_angle_deg", "target_airspeed", "target_r_y1", "target_m_q",
+                    "target_theta", "target_u", "target_w")
+"""The info's entries of the segment's target equilibrium: glide angle [deg], airspeed,
+r_y1e, m_qe, theta_e, u_e, w_e (a row of the tables' ``segment_info``)."""
+SEGMENT_INFO_SIZE = len(TARGET_INFO_KEYS)
+INFO_KEYS = ("time", "state", "segment", *TARGET_INFO_KEYS, "glide_angle_deg",
+             "glide_angle_rad", "airspeed", "glide_angle_error_deg", "airspeed_error",
+             "position", "path_deviation", "control", "diverged")
+"""The keys of a step's info (:func:`step_info`), in order."""
 
 # Observation scales (the observation table of AirshipGlideEnv divides by these; the step
 # multiplies by their reciprocals).
@@ -118,10 +124,27 @@ def task_tables(envs: Sequence[Any]) -> Tables:
         np.array(longest.switch_thresholds, dtype=float),
         np.array([padded(e._legs) for e in distinct], dtype=float),
         np.array([e._obs_gains for e in distinct], dtype=float),
-        np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in distinct],
-                 dtype=float),
+        np.array([padded(e._segment_info) for e in distinct], dtype=float),
         np.array([index[id(e)] for e in envs], dtype=np.int64),
     )
+
+
+def step_info(
+    time: Any, state: Any, segment: Any, targets: Sequence[Any], V_a: Any, xi: Any, dev: Any,
+    position: Any, control: Any, diverged: Any,
+) -> dict[str, Any]:
+    """A step's info (:data:`INFO_KEYS`; the env manual's Info) of one env, or of many
+    batched along the first axis (then every argument an array, ``targets`` its columns):
+    ``targets`` the :data:`TARGET_INFO_KEYS` entries of the segment in force, ``V_a`` the
+    airspeed, ``xi`` the glide angle [rad], ``dev`` the path deviation."""
+    xi_deg = np.degrees(xi) if isinstance(xi, np.ndarray) else math.degrees(xi)
+    return {
+        "time": time, "state": state, "segment": segment,
+        **dict(zip(TARGET_INFO_KEYS, targets, strict=True)),
+        "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
+        "glide_angle_error_deg": xi_deg - targets[0], "airspeed_error": V_a - targets[1],
+        "position": position, "path_deviation": dev, "control": control, "diverged": diverged,
+    }
 
 
 # ------------------------------------------------------------------------ state layouts
