@@ -1,10 +1,9 @@
 """Airship glide-path following by ballast and balloonet only (Liu, Wu & Hu 2010, secs 3-4).
 
-A thin Gymnasium layer over the task of :mod:`airship_gym.tasks.glide` (every rule of the
-episode, compiled once): this module holds the arguments and their validation, the
-equilibrium design of the schedule (:mod:`airship_gym.airship.glide_path`, eqs 39-49), the
-wind model (:mod:`airship_gym.wind`), the spaces, the episode bookkeeping, the info dict and
-the rendering.
+A thin Gymnasium layer over the task of :mod:`airship_gym.tasks.glide` (every rule of a
+step, compiled once; the condition record and the info) and its episode starts
+(:mod:`airship_gym.tasks.glide_start`): this module holds the checks of the arguments
+beyond their table, the spaces, the episode bookkeeping and the rendering.
 """
 
 from __future__ import annotations
@@ -19,15 +18,8 @@ import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
-from airship_gym.airship.equilibrium import glide_equilibrium_in_wind
-from airship_gym.airship.glide_path import (
-    GlideSchedule,
-    build_glide_schedule,
-    ground_velocity,
-)
 from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants
-from airship_gym.airship.parameters import AirshipParameters
-from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES, to_transformed_state
+from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES
 from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
@@ -50,10 +42,8 @@ from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, fo
     Q_SCALE,
     THETA_SCALE,
 )
-from airship_gym.validation import (
-    check_choice,
-    check_seed,
-)
+from airship_gym.tasks.glide_start import GlideStarts
+from airship_gym.validation import check_choice, check_seed
 from airship_gym.wind import WindModel, body_wind, draw_stage_winds
 
 State = Sequence[float]
@@ -271,218 +261,68 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     def __init__(self, *, render_mode: str | None = None, **arguments: Any) -> None:
         """See the Arguments table (:data:`~airship_gym.tasks.airship_arguments.
-        GLIDE_ARGUMENTS`)."""
+        GLIDE_ARGUMENTS`); every argument is an attribute of its name."""
         super().__init__()
-        a = GLIDE_ARGUMENTS.parse(arguments, type(self).__name__)
-        self.params: AirshipParameters = a["params"]
-        (self.airspeed, self.segment_duration, self.transition_time, self.dt,
-         self.substeps) = check_timing_arguments(a)
-        self.action_mode = a["action_mode"]
-        self.ballast_travel = a["ballast_travel"]
-        self.ballast_vertical_travel = a["ballast_vertical_travel"]
-        self.balloonet_mass_range = a["balloonet_mass_range"]
-        self.max_abs_theta_deg = a["max_abs_theta_deg"]
-        if self.action_mode == "acceleration":
-            bounds = (a["max_ballast_acceleration"], a["max_balloonet_acceleration"])
-        else:
-            bounds = (a["max_ballast_force"], a["max_ballast_force"], a["max_balloonet_rate"])
-        self.control_bounds = bounds
-        self.action_scale: tuple[float, ...] | None = a["action_scale"]
-        if self.action_scale is not None and len(self.action_scale) != len(bounds):
-            raise ValueError(f"action_scale must have {len(bounds)} entries (one per input of "
+        a = self._arguments = GLIDE_ARGUMENTS.parse(arguments, type(self).__name__)
+        check_timing_arguments(a)
+        vars(self).update(a)
+        accel = self.action_mode == "acceleration"
+        self.control_bounds: tuple[float, ...] = (
+            (a["max_ballast_acceleration"], a["max_balloonet_acceleration"]) if accel
+            else (a["max_ballast_force"], a["max_ballast_force"], a["max_balloonet_rate"]))
+        k = len(self.control_bounds)
+        if self.action_scale is not None and len(self.action_scale) != k:
+            raise ValueError(f"action_scale must have {k} entries (one per input of "
                              f"action_mode={self.action_mode!r}), got {len(self.action_scale)}")
-        self.action_scales: tuple[float, ...] = self.action_scale or bounds
+        self.action_scales: tuple[float, ...] = self.action_scale or self.control_bounds
         """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
         self.reward_tolerances = (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"],
                                   a["reward_trim_weight"])
         """The reward's ``(angle kernel, speed kernel, trim weight)`` (the task's step)."""
-        self.wind = WindModel(**wind_arguments(a))
-        self.path = a["path"]
-        self.schedule: GlideSchedule = self._build_schedule()
+        self._fly_in(WindModel(**wind_arguments(a)))
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
                            self.max_abs_theta_deg)
         check_episode_length(self.schedule.duration, self.dt)
-        self.wind_speed_range: tuple[float, float] | None = a["wind_speed_range"]
-        self.start_segment_range = a["start_segment_range"]
-        if self.start_segment_range is not None and self.start_segment_range[1] >= len(self.path):
-            raise ValueError(f"start_segment_range must hold segment indices <= len(path) - 1 "
-                             f"= {len(self.path) - 1}, got {self.start_segment_range}")
-        self.episode_duration: float | None = a["episode_duration"]
-        if self.episode_duration is not None and self.episode_duration < self.dt:
-            raise ValueError(f"episode_duration must be >= dt ({self.dt}), got "
-                             f"{self.episode_duration!r}")
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
-
-        self.state_names = (
-            TRANSFORMED_STATE_NAMES if self.action_mode == "acceleration" else STATE_NAMES
-        )
-        k = len(bounds)
+        self.state_names = TRANSFORMED_STATE_NAMES if accel else STATE_NAMES
         self.action_space = spaces.Box(-1.0, 1.0, shape=(k,), dtype=np.float32)
         self.observation_space = observation_box(OBS_DIM, (13, 15, 16), 16)
-
-        self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
-        self._episode_steps = self._n_steps if self.episode_duration is None else max(
-            1, math.ceil(self.episode_duration / self.dt - 1e-9))
-        self._segment_steps = self._segment_start_steps()
-        self._consts = longitudinal_constants(self.params)
+        consts = longitudinal_constants(self.params)
         # None: Table 1's, folded into the compiled step (tasks.glide.TABLE1_CONSTANTS)
-        self._step_consts = None if self._consts == task.TABLE1_CONSTANTS else self._consts
-        self._targets = tuple(
-            (math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
-            for g in self.schedule.segments
-        )
-        self._legs = self.schedule.legs
-        self._mean_wind_sample = (*self.wind.mean, 0.0, 0.0)
-        self._has_wind = self.wind.has_gusts or self.wind.speed > 0.0 or (
-            self.wind_speed_range is not None and self.wind_speed_range[1] > 0.0)
-        self._m_mid = 0.5 * sum(self.balloonet_mass_range)
-        self._m_half = 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
-        self._segment_info = tuple(
-            (g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q, float(g.equilibrium.theta),
-             float(g.equilibrium.u), float(g.equilibrium.w))
-            for g in self.schedule.segments
-        )  # the info's per-segment entries (tasks.glide.TARGET_INFO_KEYS)
-        self._last_segment = len(self._targets) - 1
-        self._accel = self.action_mode == "acceleration"
-        self._obs_gains = task.observation_gains(self.airspeed, self.ballast_travel, self._m_mid,
-                                            self._m_half, self.params.r_y3,
-                                            self.ballast_vertical_travel)
+        self._step_consts = None if consts == task.TABLE1_CONSTANTS else consts
         self._limits = (self.max_abs_theta_deg, self.ballast_travel, *self.balloonet_mass_range,
                         self.params.r_y3, self.ballast_vertical_travel)
-        self._tables = task.task_tables([self])
-        self._has_wind_row = np.array([self._has_wind])
-        # a gusty wind's RK4 stage samples, drawn before each step
-        self._stage_winds = np.zeros((1, self.substeps, 3, 4))
-        self._state_like = (0.0,) * len(self.state_names)
-        self._start_states: dict[int, State] = {}  # trim starts per segment, without gusts
+        self._stage_winds = np.zeros((1, self.substeps, 3, 4))  # a gusty wind's, each step
         self._state: State = ()
         self._step_count = 0  # control steps since the episode start
         self._base = 0  # the episode's start step on the schedule's clock
-        self._end_step, self._end_time = self._episode_end(0)
+        self._end_step, self._end_time = self.starts.end(0)
         self._mdot_q = 0.0  # force mode: the last u_b
         self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
         self._flown: list[tuple[float, float]] = []
         self._figure = None
-        self._check_start_trim()
-        if self.wind_speed_range is not None:  # the trims at both ends of the range
-            for v in self.wind_speed_range:
-                self._set_wind_speed(v)
-                self._check_start_trim(f"wind_speed_range={self.wind_speed_range!r} (at {v:g} m/s)")
-            self._set_wind_speed(self.wind.speed)
+        self.starts.check()
+        for v in self.wind_speed_range or ():  # the trims at both ends of the range
+            self._fly_in(dataclasses.replace(self.wind, speed=v))
+            self.starts.check(f"wind_speed_range={self.wind_speed_range!r} (at {v:g} m/s)")
 
-    def _build_schedule(self) -> GlideSchedule:
-        """The glide schedule of the path in the mean wind (its inertial path)."""
-        return build_glide_schedule(
-            self.path, self.airspeed, self.segment_duration, self.transition_time,
-            self.params, wind_velocity=self.wind.mean,
-        )
+    def _fly_in(self, wind: WindModel) -> None:
+        """Fly the next episodes in ``wind`` (``wind_speed_range``: each episode's own): the
+        condition (the schedule's inertial path), its episode starts and the task tables."""
+        self.condition = task.glide_condition(self._arguments, wind)
+        self.wind, self.schedule = wind, self.condition.schedule
+        self.starts = GlideStarts(self.condition, self._arguments)
+        """The episode starts (:class:`~airship_gym.tasks.glide_start.GlideStarts`)."""
+        self._tables = task.task_tables([self.condition])
 
-    def _set_wind_speed(self, speed: float) -> None:
-        """Fly the next episode in a mean wind of ``speed`` (``wind_speed_range``): the wind
-        model, the schedule's inertial path and the task tables (the targets are the
-        air-relative equilibria, the same in every wind)."""
-        self.wind = dataclasses.replace(self.wind, speed=float(speed))
-        self.schedule = self._build_schedule()
-        self._legs = self.schedule.legs
-        self._mean_wind_sample = (*self.wind.mean, 0.0, 0.0)
-        self._tables = task.task_tables([self])
-        self._start_states = {}
-        self._mean_wind_starts = {}
-
-    def _check_start_trim(self, wind_field: str | None = None) -> None:
-        """Solve the start trims in the mean wind now (reset starts there: the first
-        segment's, and with ``start_segment_range`` the previous segment's of each start
-        segment), so a wind that makes one infeasible is a construction error naming the
-        fields (``wind_field``: the argument the wind speed comes from, ``wind_speed=v`` by
-        default)."""
-        speed = wind_field or f"wind_speed={self.wind.speed}"
-        wind, lower = f"{speed}, wind_angle_deg={self.wind.angle_deg}", speed.split("=")[0]
-        low, high = self.start_segment_range or (0, 0)
-        self._mean_wind_starts: dict[int, State] = {}
-        for k in range(low, high + 1):
-            seg = self.schedule.segments[max(k - 1, 0)]
-            try:
-                start = self.start_state((*self.wind.mean, 0.0, 0.0), k)
-            except ValueError as exc:
-                raise ValueError(
-                    f"{wind}: segment {seg.index} (glide angle {seg.glide_angle_deg} deg, "
-                    f"airspeed {self.airspeed} m/s) has no trim in this wind ({exc}); lower "
-                    f"{lower} or change the path"
-                ) from None
-            if not self._inside_envelope(start):
-                raise ValueError(
-                    f"{wind}: segment {seg.index}'s trim in this wind is outside the envelope "
-                    f"(ballast_travel, balloonet_mass_range, max_abs_theta_deg); lower {lower}"
-                    " or widen them"
-                )
-            self._mean_wind_starts[k] = start
-            if not self.wind.has_gusts:
-                self._start_states[k] = start
-
-    def _segment_start_steps(self) -> tuple[int, ...]:
-        """The first control step at which each segment's targets are in force (0 for the
-        first): the segment rule of :meth:`~airship_gym.airship.glide_path.GlideSchedule.
-        segment_index` at ``step * dt``."""
-        steps = [0]
-        index = self.schedule.segment_index
-        for k in range(1, len(self.schedule.segments)):
-            j = max(math.ceil(self.schedule.segments[k].start_time / self.dt) - 1, steps[-1])
-            while index(j * self.dt) < k:
-                j += 1
-            steps.append(j)
-        return tuple(steps)
-
-    def draw_start(self, rng: np.random.Generator) -> tuple[int, int]:
-        """An episode's start segment and start step (``(0, 0)`` without
-        ``start_segment_range``: nothing drawn)."""
-        if self.start_segment_range is None:
-            return 0, 0
-        low, high = self.start_segment_range
-        k = int(rng.integers(low, high + 1))
-        return k, self._segment_steps[k]
-
-    def _episode_end(self, base: int) -> tuple[int, float]:
-        """The step and time an episode starting at step ``base`` ends at (truncation): at
-        ``episode_duration`` after the start, at the schedule's end at the latest."""
-        end = base + self._episode_steps
-        if end >= self._n_steps:
-            return self._n_steps, self.schedule.duration
-        return end, end * self.dt
-
-    def segment_start_state(self, segment: int, inertial_wind: np.ndarray | None = None
-                            ) -> State:
-        """:meth:`start_state` of an episode starting at ``segment`` (cached in the mean
-        wind: ``inertial_wind`` None, without gusts)."""
-        if inertial_wind is not None:
-            return self.gust_start_state(inertial_wind, segment)
-        if segment not in self._start_states:
-            self._start_states[segment] = self.start_state(None, segment)
-        return self._start_states[segment]
-
-    def _inside_envelope(self, x: State) -> bool:
-        """Whether state ``x`` is inside the termination limits (an episode may start there)."""
-        r_y1, _, m_q, _, _, _ = self._internal(x)
-        lo, hi = self.balloonet_mass_range
-        return (abs(math.degrees(x[0])) < self.max_abs_theta_deg
-                and abs(r_y1) <= self.ballast_travel and lo <= m_q <= hi)
-
-    def gust_start_state(self, inertial_wind: np.ndarray, segment: int = 0) -> State:
-        """The start of an episode at ``segment`` in a gusty wind: the trim in the gust sample
-        at the start, or the trim in the mean wind when that gust makes it infeasible or puts
-        it outside the envelope (Starting State)."""
-        try:
-            x = self.start_state(inertial_wind, segment)
-        except (ValueError, ArithmeticError):
-            return self.mean_wind_start(segment)
-        return x if self._inside_envelope(x) else self.mean_wind_start(segment)
+    def start_state(self, inertial_wind: np.ndarray | None = None, segment: int = 0) -> State:
+        """:meth:`~airship_gym.tasks.glide_start.GlideStarts.trim` (layout
+        :attr:`state_names`)."""
+        return self.starts.trim(inertial_wind, segment)
 
     def mean_wind_start(self, segment: int) -> State:
-        """:meth:`start_state` of ``segment`` in the mean wind (cached; checked feasible and
-        inside the envelope at construction)."""
-        if segment not in self._mean_wind_starts:
-            self._mean_wind_starts[segment] = self.start_state((*self.wind.mean, 0.0, 0.0),
-                                                               segment)
-        return self._mean_wind_starts[segment]
+        """:meth:`~airship_gym.tasks.glide_start.GlideStarts.mean_wind`."""
+        return self.starts.mean_wind(segment)
 
     # ------------------------------------------------------------------ public helpers
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
@@ -519,38 +359,20 @@ class AirshipGlideEnv(AirshipPathEnv):
         since reset)."""
         return (self._base + self._step_count) * self.dt
 
-    def start_state(
-        self, inertial_wind: np.ndarray | None = None, segment: int = 0
-    ) -> tuple[float, ...]:
-        """The start (layout :attr:`state_names`) of an episode starting at ``segment``: the
-        previous segment's trim (the first's for segment 0) at ``segment``'s path vertex, in
-        the wind sample at the start (default: the mean wind)."""
-        if inertial_wind is None:
-            inertial_wind = self.wind.inertial(0.0) if not self.wind.has_gusts else None
-            if inertial_wind is None:
-                raise ValueError("a gusty wind needs its sample at t = 0")
-        x = self._trim_state(inertial_wind, segment)
-        if self.action_mode == "acceleration":
-            x = to_transformed_state(x, self.params)
-        return tuple(float(v) for v in x)
-
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=check_seed("seed", seed))
         if self.wind_speed_range is not None:  # this episode's mean wind
-            self._set_wind_speed(self.np_random.uniform(*self.wind_speed_range))
+            speed = self.np_random.uniform(*self.wind_speed_range)
+            self._fly_in(dataclasses.replace(self.wind, speed=float(speed)))
         if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
             self.wind.reset(self.np_random)
-        segment, self._base = self.draw_start(self.np_random)
-        self._end_step, self._end_time = self._episode_end(self._base)
+        segment, self._base = self.starts.draw(self.np_random)
+        self._end_step, self._end_time = self.starts.end(self._base)
         given = self._state_option(options)
-        if given is not None:
-            self._state = given
-        elif self.wind.has_gusts:  # the trim depends on the gust at the start
-            self._state = self.gust_start_state(self.wind.inertial(0.0), segment)
-        else:
-            self._state = self.segment_start_state(segment)
+        gust = self.wind.inertial(0.0) if self.wind.has_gusts else None  # the trim's wind
+        self._state = self.starts.state(segment, gust) if given is None else given
         self._start_episode()
         self._mdot_q = 0.0
         self._flown = [(self._state[-2], self._state[-1])]
@@ -563,7 +385,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._check_can_step()
         a = checked_action(action, len(self.control_bounds))
         control = self._control(a)
-        inputs = (control[0], 0.0, control[1]) if self._accel else control  # accel: U_y3 = 0
+        inputs = (control[0], 0.0, control[1]) if len(a) == 2 else control  # accel: U_y3 = 0
         step = self._step_count + 1
         if self.wind.has_gusts:
             draw_stage_winds(self.wind.inertial, self._step_count * self.dt, self.dt,
@@ -575,22 +397,18 @@ class AirshipGlideEnv(AirshipPathEnv):
          finite) = task.single_step(
             self._state, a, inputs, self._mdot_q, now, self.dt, self.substeps,
             self._step_consts, self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
-            self._has_wind, self.params.m_y, self.segment_duration, self._limits,
+            self.condition.has_wind, self.params.m_y, self.segment_duration, self._limits,
             self._end_time, self._end_step, self.reward_tolerances, obs,
         )
         self._step_count = step
         # (numpy scalars uncompiled)
         reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)
         self._end_if_done(terminated, truncated)
-        if not finite:
-            info = self._info_dict(now * self.dt, self._state, idx, V_a, xi, dev, control,
-                                   True)
-            return self._last_obs.copy(), reward, terminated, truncated, info
-        self._state, self._mdot_q = s, mdot_q
-        self._flown.append((s[-2], s[-1]))
-        self._last_obs = obs
-        info = self._info_dict(now * self.dt, s, idx, V_a, xi, dev, control, False)
-        return obs, reward, terminated, truncated, info
+        if finite:
+            self._state, self._mdot_q, self._last_obs = s, mdot_q, obs
+            self._flown.append((s[-2], s[-1]))
+        info = self._info_dict(now * self.dt, s, idx, V_a, xi, dev, control, not finite)
+        return (obs if finite else self._last_obs.copy()), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
     def _wind_at(self, t: float) -> tuple[float, float]:
@@ -601,23 +419,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         sample = self.wind.inertial(t)
         return float(sample[0]), float(sample[1])
 
-    def _trim_state(self, wind_sample: np.ndarray, segment: int = 0) -> np.ndarray:
-        """Eq-(31) state of the previous segment's air-relative trim (the first's for
-        ``segment`` 0) in the wind ``(W1, W3, ..)``, at ``segment``'s path vertex."""
-        seg = self.schedule.segments[max(segment - 1, 0)]
-        W1, W3 = float(wind_sample[0]), float(wind_sample[1])
-        if W1 == 0.0 and W3 == 0.0:
-            eq = seg.equilibrium
-        else:  # same air-relative trim; ground velocity V_a + W (section 4.1's design)
-            v1, v3 = ground_velocity(seg.glide_angle_deg, seg.airspeed, (W1, W3))
-            eq = glide_equilibrium_in_wind(
-                math.degrees(math.atan2(-v3, v1)), math.hypot(v1, v3), math.hypot(W1, W3),
-                math.degrees(math.atan2(W3, W1)), self.params,
-            )
-        x = eq.to_state(self.params)
-        x[9:11] = self.schedule.segments[segment].start_position
-        return x
-
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
         """(r_y1, r_y1', m_q, m_q', r_y3, r_y3') from either state layout."""
         return task.internal_motion(tuple(s), self.params.m_y, self._mdot_q)
@@ -627,27 +428,27 @@ class AirshipGlideEnv(AirshipPathEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Observation and info of the current state (:func:`~airship_gym.tasks.glide.
         observe_rows`)."""
-        t = self.time
         obs = np.empty((1, OBS_DIM), dtype=np.float32)
         seg = np.empty(1, dtype=np.int64)
         V_a, xi, dev, seg_info = np.empty(1), np.empty(1), np.empty(1), np.empty((1, 7))
         task.observe_rows(
-            np.array([self._state]), self._state_like, np.zeros(1, np.int64),
+            np.array([self._state]), (0.0,) * len(self.state_names), np.zeros(1, np.int64),
             np.array([self._base + self._step_count]), self.dt, np.array([self._mdot_q]),
             self._tables, np.array([self._wind_at(self._step_count * self.dt)]),
-            self._has_wind_row, self.params.m_y,
+            np.array([self.condition.has_wind]), self.params.m_y,
             self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
         )
-        info = self._info_dict(t, self._state, int(seg[0]), float(V_a[0]), float(xi[0]),
-                               float(dev[0]), control, diverged)
+        info = self._info_dict(self.time, self._state, int(seg[0]), float(V_a[0]),
+                               float(xi[0]), float(dev[0]), control, diverged)
         return obs[0], info
 
     def _info_dict(
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
         control: tuple[float, ...], diverged: bool,
     ) -> dict[str, Any]:
-        return StepInfo(task.step_info(t, np.array(s), idx, self._segment_info[idx], V_a, xi,
-                                       dev, (s[-2], s[-1]), control, diverged))
+        """The step's info (:func:`~airship_gym.tasks.glide.step_info`)."""
+        return StepInfo(task.step_info(t, np.array(s), idx, self.condition.segment_info[idx],
+                                       V_a, xi, dev, (s[-2], s[-1]), control, diverged))
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

@@ -26,7 +26,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
@@ -89,52 +88,46 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         if shared.get("wind_speed_range") is not None:
             raise ValueError("wind_speed_range is the single env's only: randomize wind_speed "
                              "per sub-env with domain_randomization={'wind_speed': (low, high)}")
-        # one validated single env per distinct condition: the single source of parameters
+        # one validated single env per distinct condition: its condition record and starts
         template = AirshipGlideEnv(**shared)
         # the RK4 stage winds of the gusty rows (below), bounded before anything is built
         check_allocation("RK4 stage winds (num_envs x substeps)", 96.0 * n * template.substeps)
         distinct: dict[str, AirshipGlideEnv] = {}
-        configs = []
+        envs = [template] * n
         for i in range(n if per_env else 0):
             kw = self.env_kwargs(i)
             key = repr(sorted(kw.items()))
             if key not in distinct:
                 distinct[key] = AirshipGlideEnv(**kw)
-            configs.append(distinct[key])
-        self._configs = configs or [template] * n
-        configs = self._configs
-        self.dt, self.substeps, self.params = template.dt, template.substeps, template.params
-        self.action_mode, self._accel = template.action_mode, template._accel
-        self.segment_duration = template.segment_duration
+            envs[i] = distinct[key]
+        conditions = [e.condition for e in envs]
+        self._glide_starts = [e.starts for e in envs]  # each sub-env's episode starts
+        for name in ("dt", "substeps", "params", "action_mode", "segment_duration",
+                     "state_names", "_limits", "_step_consts"):
+            setattr(self, name, getattr(template, name))
         self.control_bounds = np.asarray(template.control_bounds)
         self._scales = np.asarray(template.action_scales)
         self._tolerances = template.reward_tolerances
-        self._limits = template._limits
         # each row's episode: its start step and the step / time it ends at (the schedule's
         # clock); drawn at every (re)start when the starts are random
         self._random_starts = template.start_segment_range is not None
         self._base = np.zeros(n, dtype=np.int64)
-        self._n_steps = np.array([c._episode_end(0)[0] for c in configs])
-        self._duration = np.array([c._episode_end(0)[1] for c in configs])
-        self._mean_wind = np.array([c.wind.mean for c in configs])  # (N, 2) inertial
-        self._has_wind = any(c._has_wind for c in configs)
-        self._gusty = np.array([c.wind.has_gusts for c in configs])
-        self._winds = [dataclasses.replace(c.wind) if c.wind.has_gusts else None for c in configs]
-        self._starts = np.array([
-            c.start_state() if not c.wind.has_gusts else (math.nan,) * len(c.state_names)
-            for c in configs
-        ])
-        self._consts = longitudinal_constants(self.params)
-        self._step_consts = None if self._consts == task.TABLE1_CONSTANTS else self._consts
+        self._n_steps, self._duration = self._episode_ends(np.arange(n), self._base)
+        self._mean_wind = np.array([c.wind.mean for c in conditions])  # (N, 2) inertial
+        self._gusty = np.array([c.wind.has_gusts for c in conditions])
+        self._winds = [dataclasses.replace(c.wind) if c.wind.has_gusts else None
+                       for c in conditions]
+        self._starts = np.array([  # the trims in the mean wind (gusty rows: drawn)
+            (math.nan,) * len(self.state_names) if g else s.mean_wind(0)
+            for s, g in zip(self._glide_starts, self._gusty.tolist(), strict=True)])
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = template.observation_space
         self.observation_space = batch_space(self.single_observation_space, n)
-        self.state_names = template.state_names
 
-        self._tables = task.task_tables(configs)
+        self._tables = task.task_tables(conditions)
         self._no_restart = np.zeros(n, dtype=bool)
-        self._has_wind_rows = np.array([c._has_wind for c in configs])
+        self._has_wind_rows = np.array([c.has_wind for c in conditions])
         self._state_like = (0.0,) * len(self.state_names)
         self._action_like = (0.0,) * len(self.control_bounds)
         # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
@@ -217,8 +210,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
 
     def _episode_ends(self, idx: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The end steps and times of episodes of sub-envs ``idx`` starting at steps ``base``."""
-        ends = [self._configs[i]._episode_end(int(b)) for i, b in zip(idx.tolist(), base.tolist(),
-                                                                    strict=True)]
+        ends = [self._glide_starts[i].end(b) for i, b in zip(idx.tolist(), base.tolist(),
+                                                             strict=True)]
         return np.array([e[0] for e in ends], dtype=np.int64), np.array([e[1] for e in ends])
 
     def _episode_starts(
@@ -227,8 +220,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         """Draw the episode starts of sub-envs ``idx``, each from its generator in the single
         env's order: the gust history (gusty sub-envs), then the start segment
         (``start_segment_range``); unless the states are ``given``, their starts are the
-        trims of :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state` (in the
-        gust at the start). Returns the states and the start steps."""
+        trims of :meth:`~airship_gym.tasks.glide_start.GlideStarts.state` (in the gust at the
+        start). Returns the states and the start steps."""
         base = np.zeros(len(idx), dtype=np.int64)
         for j, i in enumerate(idx.tolist()):
             wind = self._winds[i]
@@ -239,11 +232,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             rng = self._rngs[i]
             if wind is not None:
                 wind.reset(rng)  # type: ignore[arg-type]
-            config = self._configs[i]
-            segment, base[j] = config.draw_start(rng)  # type: ignore[arg-type]
+            starts = self._glide_starts[i]
+            segment, base[j] = starts.draw(rng)  # type: ignore[arg-type]
             if not given:
-                x0[j] = config.segment_start_state(
-                    segment, None if wind is None else wind.inertial(0.0))
+                x0[j] = starts.state(segment, None if wind is None else wind.inertial(0.0))
         return x0, base
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:

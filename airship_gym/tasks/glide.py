@@ -30,14 +30,14 @@ constants passed in).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba.extending import overload
 
 from airship_gym.airship.aerodynamics import COMPILED_MATH
-from airship_gym.airship.glide_path import leg_offset
+from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
 from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.airship.parameters import TABLE1
@@ -59,6 +59,7 @@ from airship_gym.metrics import (
     glide_termination_penalty,
     glide_trim_cost,
 )
+from airship_gym.wind import WindModel
 
 OBS_DIM = 22
 TARGET_INFO_KEYS = ("target_glide_angle_deg", "target_airspeed", "target_r_y1", "target_m_q",
@@ -106,26 +107,66 @@ per-env copies were ~2 MB at N = 4096). ``targets`` rows are ``(xi_e [rad], V_e,
 m_qe, end time)``."""
 
 
-def task_tables(envs: Sequence[Any]) -> Tables:
-    """:data:`Tables` of single glide envs, one per sub-env (equal objects share a condition;
-    schedules padded with repeats of their last segment: the first nearest leg and the
-    clamped segment index are unchanged)."""
-    distinct = list({id(e): e for e in envs}.values())
-    index = {id(e): j for j, e in enumerate(distinct)}
-    width = max(len(e._targets) for e in distinct)
+class GlideCondition(NamedTuple):
+    """One condition's task parameters (frozen; :func:`glide_condition`): what its rows of
+    the :data:`Tables` and its episode starts (:mod:`airship_gym.tasks.glide_start`) are
+    built from."""
+
+    schedule: GlideSchedule
+    """The path's schedule in the mean wind (the desired inertial path)."""
+    wind: WindModel
+    has_wind: bool
+    """Whether the airspeed is measured against a wind (any mean wind, gusts or wind speed
+    range; else the still-air form)."""
+    targets: tuple[tuple[float, ...], ...]
+    """Per segment ``(xi_e [rad], V_e, r_y1e, m_qe, end time)``."""
+    segment_info: tuple[tuple[float, ...], ...]
+    """Per segment, the info's :data:`TARGET_INFO_KEYS` entries."""
+    obs_gains: tuple[float, ...]
+    """:func:`observation_gains`."""
+
+
+def glide_condition(a: Mapping[str, Any], wind: WindModel) -> GlideCondition:
+    """The condition of parsed arguments ``a`` (:data:`~airship_gym.tasks.airship_arguments.
+    GLIDE_ARGUMENTS`) flown in ``wind``: the schedule of its path (``ValueError`` naming
+    ``path[i]`` for an infeasible glide angle) and its targets, which are the air-relative
+    equilibria, the same in every wind (section 4.1)."""
+    schedule = build_glide_schedule(a["path"], a["airspeed"], a["segment_duration"],
+                                    a["transition_time"], a["params"], wind_velocity=wind.mean)
+    segs, (lo, hi), speeds = schedule.segments, a["balloonet_mass_range"], a["wind_speed_range"]
+    return GlideCondition(
+        schedule, wind,
+        a["gust_intensity"] > 0.0 or a["wind_speed"] > 0.0 or (
+            speeds is not None and speeds[1] > 0.0),
+        tuple((math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
+              for g in segs),
+        tuple((g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q, float(g.equilibrium.theta),
+               float(g.equilibrium.u), float(g.equilibrium.w)) for g in segs),
+        observation_gains(a["airspeed"], a["ballast_travel"], 0.5 * (lo + hi),
+                          0.5 * (hi - lo), a["params"].r_y3, a["ballast_vertical_travel"]),
+    )
+
+
+def task_tables(conditions: Sequence[GlideCondition]) -> Tables:
+    """:data:`Tables` of the conditions of the sub-envs, one each (the same object: one
+    condition; schedules padded with repeats of their last segment: the first nearest leg
+    and the clamped segment index are unchanged)."""
+    distinct = list({id(c): c for c in conditions}.values())
+    index = {id(c): j for j, c in enumerate(distinct)}
+    width = max(len(c.targets) for c in distinct)
 
     def padded(rows: Sequence[Any]) -> list[Any]:
         return [*rows, *[rows[-1]] * (width - len(rows))]
 
-    longest = max(distinct, key=lambda e: len(e._targets)).schedule
+    longest = max(distinct, key=lambda c: len(c.targets)).schedule
     return (
-        np.array([padded(e._targets) for e in distinct], dtype=float),
-        np.array([len(e._targets) - 1 for e in distinct], dtype=np.int64),
+        np.array([padded(c.targets) for c in distinct], dtype=float),
+        np.array([len(c.targets) - 1 for c in distinct], dtype=np.int64),
         np.array(longest.switch_thresholds, dtype=float),
-        np.array([padded(e._legs) for e in distinct], dtype=float),
-        np.array([e._obs_gains for e in distinct], dtype=float),
-        np.array([padded(e._segment_info) for e in distinct], dtype=float),
-        np.array([index[id(e)] for e in envs], dtype=np.int64),
+        np.array([padded(c.schedule.legs) for c in distinct], dtype=float),
+        np.array([c.obs_gains for c in distinct], dtype=float),
+        np.array([padded(c.segment_info) for c in distinct], dtype=float),
+        np.array([index[id(c)] for c in conditions], dtype=np.int64),
     )
 
 
