@@ -266,32 +266,25 @@ class AirshipGlideEnv(AirshipPathEnv):
         a = self._arguments = GLIDE_ARGUMENTS.parse(arguments, type(self).__name__)
         check_timing_arguments(a)
         vars(self).update(a)
-        accel = self.action_mode == "acceleration"
-        self.control_bounds: tuple[float, ...] = (
-            (a["max_ballast_acceleration"], a["max_balloonet_acceleration"]) if accel
-            else (a["max_ballast_force"], a["max_ballast_force"], a["max_balloonet_rate"]))
-        k = len(self.control_bounds)
-        if self.action_scale is not None and len(self.action_scale) != k:
-            raise ValueError(f"action_scale must have {k} entries (one per input of "
-                             f"action_mode={self.action_mode!r}), got {len(self.action_scale)}")
-        self.action_scales: tuple[float, ...] = self.action_scale or self.control_bounds
-        """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
-        self.reward_tolerances = (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"],
-                                  a["reward_trim_weight"])
-        """The reward's ``(angle kernel, speed kernel, trim weight)`` (the task's step)."""
+        self.task = task.glide_task(a)
+        """The step's constants (:class:`~airship_gym.tasks.glide.GlideTask`): the
+        ``control_bounds``, the ``action_scales`` (the command of ``a = +-1`` per input) and
+        the ``reward_tolerances`` below are its."""
+        self.control_bounds, self.action_scales = self.task.bounds, self.task.scales
+        self.reward_tolerances = self.task.tolerances
         self._fly_in(WindModel(**wind_arguments(a)))
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
                            self.max_abs_theta_deg)
         check_episode_length(self.schedule.duration, self.dt)
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
-        self.state_names = TRANSFORMED_STATE_NAMES if accel else STATE_NAMES
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(k,), dtype=np.float32)
+        self.state_names = STATE_NAMES if self.action_mode == "force" else TRANSFORMED_STATE_NAMES
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(self.control_bounds),),
+                                       dtype=np.float32)
         self.observation_space = observation_box(OBS_DIM, (13, 15, 16), 16)
         consts = longitudinal_constants(self.params)
         # None: Table 1's, folded into the compiled step (tasks.glide.TABLE1_CONSTANTS)
         self._step_consts = None if consts == task.TABLE1_CONSTANTS else consts
-        self._limits = (self.max_abs_theta_deg, self.ballast_travel, *self.balloonet_mass_range,
-                        self.params.r_y3, self.ballast_vertical_travel)
+        self._task_fields = tuple(self.task)  # (single_step takes a plain tuple)
         self._stage_winds = np.zeros((1, self.substeps, 3, 4))  # a gusty wind's, each step
         self._state: State = ()
         self._step_count = 0  # control steps since the episode start
@@ -391,15 +384,14 @@ class AirshipGlideEnv(AirshipPathEnv):
             draw_stage_winds(self.wind.inertial, self._step_count * self.dt, self.dt,
                              self.substeps, self._stage_winds[0])
         W1, W3 = self._wind_at(step * self.dt)
-        obs = np.empty(OBS_DIM, dtype=np.float32)
+        rows = np.empty((1, OBS_DIM), dtype=np.float32)
         now = self._base + step  # the schedule's clock
         (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated,
          finite) = task.single_step(
-            self._state, a, inputs, self._mdot_q, now, self.dt, self.substeps,
-            self._step_consts, self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
-            self.condition.has_wind, self.params.m_y, self.segment_duration, self._limits,
-            self._end_time, self._end_step, self.reward_tolerances, obs,
-        )
+            self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
+            self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
+            self.condition.has_wind, self._end_time, self._end_step, rows)
+        obs = rows[0]
         self._step_count = step
         # (numpy scalars uncompiled)
         reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)
@@ -433,11 +425,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         V_a, xi, dev, seg_info = np.empty(1), np.empty(1), np.empty(1), np.empty((1, 7))
         task.observe_rows(
             np.array([self._state]), (0.0,) * len(self.state_names), np.zeros(1, np.int64),
-            np.array([self._base + self._step_count]), self.dt, np.array([self._mdot_q]),
-            self._tables, np.array([self._wind_at(self._step_count * self.dt)]),
-            np.array([self.condition.has_wind]), self.params.m_y,
-            self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
-        )
+            np.array([self._base + self._step_count]), np.array([self._mdot_q]), self._tables,
+            np.array([self._wind_at(self._step_count * self.dt)]),
+            np.array([self.condition.has_wind]), self.task, obs, seg, V_a, xi, dev, seg_info)
         info = self._info_dict(self.time, self._state, int(seg[0]), float(V_a[0]),
                                float(xi[0]), float(dev[0]), control, diverged)
         return obs[0], info

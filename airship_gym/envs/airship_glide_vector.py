@@ -102,12 +102,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             envs[i] = distinct[key]
         conditions = [e.condition for e in envs]
         self._glide_starts = [e.starts for e in envs]  # each sub-env's episode starts
-        for name in ("dt", "substeps", "params", "action_mode", "segment_duration",
-                     "state_names", "_limits", "_step_consts"):
+        for name in ("task", "dt", "substeps", "params", "action_mode", "segment_duration",
+                     "state_names", "_step_consts"):
             setattr(self, name, getattr(template, name))
         self.control_bounds = np.asarray(template.control_bounds)
-        self._scales = np.asarray(template.action_scales)
-        self._tolerances = template.reward_tolerances
         # each row's episode: its start step and the step / time it ends at (the schedule's
         # clock); drawn at every (re)start when the starts are random
         self._random_starts = template.start_segment_range is not None
@@ -199,10 +197,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         seg = np.empty(m, dtype=np.int64)
         V_a, xi, dev, seg_info = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 7))
         task.observe_rows(
-            np.ascontiguousarray(x0), self._state_like, idx, base, self.dt, np.zeros(m),
-            self._tables, self._inertial_wind(np.zeros(m), idx), self._has_wind_rows,
-            self.params.m_y, self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
-        )
+            np.ascontiguousarray(x0), self._state_like, idx, base, np.zeros(m), self._tables,
+            self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task, obs, seg,
+            V_a, xi, dev, seg_info)
         self._obs[idx] = obs
         control = np.zeros((m, len(self.control_bounds)))
         return obs, self._info(base * self.dt, x0, seg, V_a, xi, dev, control,
@@ -277,12 +274,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
          seg_info, k) = self._outputs.take()
         self._run_rows(task.advance_rows, (
             np.ascontiguousarray(self._x), self._state_like, self._action_like, self._k, a,
-            self._scales, self.control_bounds, self._step_consts, self.dt, self.substeps,
-            self._mdot_q, self._obs, self._tables, self._gusty, self._stage_winds, wind,
-            self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
-            self._n_steps, self._duration, self._tolerances, restart, starts, start_step, x,
-            k, mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi,
-            dev, seg_info,
+            self.task, self._step_consts, self._mdot_q, self._obs, self._tables, self._gusty,
+            self._stage_winds, wind, self._has_wind_rows, self._n_steps, self._duration,
+            restart, starts, start_step, x, k, mdot_q, obs, reward, terminated, truncated,
+            control, diverged, seg, V_a, xi, dev, seg_info,
         ))
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(k * self.dt, x, seg, V_a, xi, dev, control, diverged, seg_info,

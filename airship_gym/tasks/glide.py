@@ -107,6 +107,46 @@ per-env copies were ~2 MB at N = 4096). ``targets`` rows are ``(xi_e [rad], V_e,
 m_qe, end time)``."""
 
 
+class GlideTask(NamedTuple):
+    """The step's constants, shared by the sub-envs of a vector env (frozen;
+    :func:`glide_task`)."""
+
+    dt: float
+    substeps: int
+    segment_duration: float
+    m_y: float
+    """The ballast mass (:func:`internal_motion`)."""
+    limits: tuple[float, ...]
+    """:func:`left_envelope`'s ``(max_abs_theta_deg, ballast_travel, m_q low, m_q high,
+    params.r_y3, ballast_vertical_travel)``."""
+    tolerances: tuple[float, float, float]
+    """The reward's ``(angle kernel [deg], speed kernel [m/s], trim weight)``."""
+    scales: tuple[float, ...]
+    """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
+    bounds: tuple[float, ...]
+    """The action mode's input bounds (:func:`control_from_action`)."""
+
+
+def glide_task(a: Mapping[str, Any]) -> GlideTask:
+    """The :class:`GlideTask` of parsed arguments ``a`` (:data:`~airship_gym.tasks.
+    airship_arguments.GLIDE_ARGUMENTS`); ``ValueError`` unless ``action_scale`` holds one
+    entry per input of the action mode."""
+    if a["action_mode"] == "acceleration":
+        bounds = (a["max_ballast_acceleration"], a["max_balloonet_acceleration"])
+    else:
+        bounds = (a["max_ballast_force"], a["max_ballast_force"], a["max_balloonet_rate"])
+    scale, params = a["action_scale"], a["params"]
+    if scale is not None and len(scale) != len(bounds):
+        raise ValueError(f"action_scale must have {len(bounds)} entries (one per input of "
+                         f"action_mode={a['action_mode']!r}), got {len(scale)}")
+    return GlideTask(
+        a["dt"], a["substeps"], a["segment_duration"], params.m_y,
+        (a["max_abs_theta_deg"], a["ballast_travel"], *a["balloonet_mass_range"], params.r_y3,
+         a["ballast_vertical_travel"]),
+        (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"], a["reward_trim_weight"]),
+        scale or bounds, bounds)
+
+
 class GlideCondition(NamedTuple):
     """One condition's task parameters (frozen; :func:`glide_condition`): what its rows of
     the :data:`Tables` and its episode starts (:mod:`airship_gym.tasks.glide_start`) are
@@ -404,26 +444,25 @@ def stage_wind(winds: np.ndarray, i: int, j: int, stage: int) -> tuple[float, ..
 # ------------------------------------------------------------------------------ the step
 @jit(inline=True)
 def step_row(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
-    consts: Any, tables: tuple, legs: np.ndarray, ci: int, gusty: bool, winds: np.ndarray,
-    i: int, W1: float, W3: float, has_wind: bool, m_y: float, segment_duration: float,
-    limits: tuple, duration: float, tolerances: tuple,
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, p: GlideTask, consts: Any,
+    tables: tuple, legs: np.ndarray, ci: int, gusty: bool, winds: np.ndarray, i: int,
+    W1: float, W3: float, has_wind: bool, duration: float,
 ) -> tuple[Any, ...]:
     """One env's step from its clipped action ``act`` and inputs ``U`` to the absolute step
-    count ``step`` (time ``step * dt`` on the schedule's clock; ``duration`` is the time the
-    episode ends at, ``tolerances`` the reward's ``(angle kernel [deg], speed kernel [m/s],
-    trim weight)``);
-    ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its path,
-    ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty`` (else its mean wind ``(W1,
-    W3)``), ``(W1, W3)`` the inertial wind after the step (the observation's). RK4, observation,
-    reward (the termination penalty included) and envelope test; the step diverged when the
-    state it reached breaks :func:`within_limits`. Returns ``(state kept, m_q' kept,
-    observation values (of the kept state when the step diverged: the caller keeps the last
-    observation), V_a, xi, path deviation, reward, terminated, within the limits)``."""
-    h = dt / substeps
+    count ``step`` (time ``step * p.dt`` on the schedule's clock; ``duration`` is the time
+    the episode ends at); ``tables`` are :func:`row_tables` at that step's segment,
+    ``legs[ci]`` its path, ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty``
+    (else its mean wind ``(W1, W3)``), ``(W1, W3)`` the inertial wind after the step (the
+    observation's). RK4, observation, reward (the termination penalty included) and
+    envelope test; the step diverged when the state it reached breaks :func:`within_limits`.
+    Returns ``(state kept, m_q' kept, observation values (of the kept state when the step
+    diverged: the caller keeps the last observation), V_a, xi, path deviation, reward,
+    terminated, within the limits)``."""
+    dt, m_y, limits, tolerances = p.dt, p.m_y, p.limits, p.tolerances
+    h = dt / p.substeps
     new = s
     still = not gusty and W1 == 0.0 and W3 == 0.0
-    for j in range(substeps):
+    for j in range(p.substeps):
         if still:  # the rates' still-air form (~10 % faster compiled than a zero sample)
             new = rk4_substep(new, U, consts, None, None, None, h)
             continue
@@ -441,7 +480,7 @@ def step_row(
     else:
         dev = path_deviation_row(s[-2], s[-1], legs, ci)
     values, V_a, xi = observe_values(s, step * dt, mdot_q, tables, dev, W1, W3, has_wind, m_y,
-                                     segment_duration)
+                                     p.segment_duration)
     target_deg, target_speed = tables[3]
     reward = glide_step_reward(math.degrees(xi) - target_deg, V_a - target_speed, dev, act,
                                dt, tolerances[0], tolerances[1])
@@ -473,55 +512,69 @@ def inputs_of(control: np.ndarray, i: int, k: int) -> tuple[float, float, float]
     return control[i, 0], control[i, 1], control[i, 2]
 
 
+@jit(inline=True)
+def write_observation(obs: np.ndarray, j: int, values: tuple) -> None:
+    """Row ``j`` of ``obs``: the observation of ``values`` (each clipped,
+    :func:`~airship_gym.elementwise.obs_entry`)."""
+    for c in range(len(values)):
+        obs[j, c] = obs_entry(values[c])
+
+
+@jit(inline=True)
+def observe_row(
+    s: tuple, t: float, mdot_q: float, j: int, ci: int, tables: Tables, wind: np.ndarray,
+    has_wind: bool, p: GlideTask, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
+) -> None:
+    """The observation and the info columns of state ``s`` at time ``t`` (condition ``ci``,
+    in the inertial wind ``wind[j]``) into output row ``j``."""
+    _, last, thresholds, legs, _, info, _ = tables
+    seg[j] = segment_of(thresholds, t, last[ci])
+    dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
+    values, V_a[j], xi[j] = observe_values(
+        s, t, mdot_q, row_tables(tables, ci, seg[j]), dev[j], wind[j, 0], wind[j, 1],
+        has_wind, p.m_y, p.segment_duration)
+    write_observation(obs, j, values)
+    segment_info[j] = info[ci, seg[j]]
+
+
 @jit
 def observe_rows(
-    x: np.ndarray, like: tuple, idx: np.ndarray, steps: np.ndarray, dt: float,
-    mdot_q: np.ndarray,
-    tables: Tables, wind: np.ndarray, has_wind: np.ndarray, m_y: float,
-    segment_duration: float, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
-    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
+    x: np.ndarray, like: tuple, idx: np.ndarray, steps: np.ndarray, mdot_q: np.ndarray,
+    tables: Tables, wind: np.ndarray, has_wind: np.ndarray, p: GlideTask, obs: np.ndarray,
+    seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray, dev: np.ndarray,
+    segment_info: np.ndarray,
 ) -> None:
     """Observations (and info columns) of sub-envs ``idx`` at absolute steps ``steps``:
     output row ``j`` and ``x[j]``, ``steps[j]``, ``mdot_q[j]``, ``wind[j]`` (the inertial wind
     then) are sub-env ``idx[j]``'s; ``like`` a state tuple of the layout."""
-    _, last, thresholds, legs, _, info, config_of = tables
     for j in range(idx.shape[0]):
-        t = steps[j] * dt
         i = idx[j]
-        ci = config_of[i]
-        s = state_row(x, j, like)
-        seg[j] = segment_of(thresholds, t, last[ci])
-        dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
-        values, V_a[j], xi[j] = observe_values(
-            s, t, mdot_q[j], row_tables(tables, ci, seg[j]), dev[j], wind[j, 0], wind[j, 1],
-            has_wind[i], m_y, segment_duration)
-        for c in range(len(values)):
-            obs[j, c] = obs_entry(values[c])
-        for c in range(SEGMENT_INFO_SIZE):
-            segment_info[j, c] = info[ci, seg[j], c]
+        observe_row(state_row(x, j, like), steps[j] * p.dt, mdot_q[j], j, tables[6][i], tables,
+                    wind, has_wind[i], p, obs, seg, V_a, xi, dev, segment_info)
 
 
 @jit
 def single_step(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, m_y: float, segment_duration: float, limits: tuple, duration: float,
-    end_step: int, tolerances: tuple, obs: np.ndarray,
+    has_wind: bool, duration: float, end_step: int, obs: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``; the
     episode ends at step ``end_step``, time ``duration``): writes the observation into
-    ``obs`` (22; unless the step diverged); returns ``(state kept, m_q' kept, segment, V_a,
-    xi, path deviation, reward, terminated, truncated, within the limits)``."""
+    ``obs`` (1, 22; unless the step diverged); returns ``(state kept, m_q' kept, segment,
+    V_a, xi, path deviation, reward, terminated, truncated, within the limits)``.
+    ``task_fields`` is ``tuple(GlideTask)`` (numba types a plain tuple faster than a
+    NamedTuple; the record is rebuilt here)."""
+    p = GlideTask(*task_fields)
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
-    seg = segment_of(thresholds, step * dt, last[0])
+    seg = segment_of(thresholds, step * p.dt, last[0])
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
-        s, act, U, mdot_q, step, dt, substeps, k, row_tables(tables, 0, seg), legs, 0,
-        gusty, winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration,
-        tolerances)
+        s, act, U, mdot_q, step, p, k, row_tables(tables, 0, seg), legs, 0, gusty, winds, 0,
+        W1, W3, has_wind, duration)
     if ok:
-        for c in range(len(values)):
-            obs[c] = obs_entry(values[c])
+        write_observation(obs, 0, values)
     return (s, mdot_q, seg, V_a, xi, dev, reward, lost, is_truncated(lost, step, end_step),
             ok)
 
@@ -529,33 +582,28 @@ def single_step(
 @jit(nogil=True)
 def advance_rows(
     lo: int, hi: int, x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
-    scales: np.ndarray, bounds: np.ndarray, consts: Any, dt: float, substeps: int,
-    mdot_q: np.ndarray,
-    obs_prev: np.ndarray, tables: Tables, gusty: np.ndarray, winds: np.ndarray,
-    wind: np.ndarray,
-    has_wind: np.ndarray, m_y: float, segment_duration: float, limits: tuple,
-    n_steps: np.ndarray, duration: np.ndarray, tolerances: tuple, restart: np.ndarray,
-    starts: np.ndarray, start_step: np.ndarray, x_out: np.ndarray, k_out: np.ndarray,
-    mdot_q_out: np.ndarray, obs: np.ndarray,
-    reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
-    diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
-    dev: np.ndarray, segment_info: np.ndarray,
+    p: GlideTask, consts: Any, mdot_q: np.ndarray, obs_prev: np.ndarray, tables: Tables,
+    gusty: np.ndarray, winds: np.ndarray, wind: np.ndarray, has_wind: np.ndarray,
+    n_steps: np.ndarray, duration: np.ndarray, restart: np.ndarray, starts: np.ndarray,
+    start_step: np.ndarray, x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray,
+    obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
+    control: np.ndarray, diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
-    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into the
-    output rows (``segment_info``: the info's 7 target entries of the row's segment). ``k`` are the
-    rows' absolute step counts (time ``k * dt`` on the schedule's clock), ``n_steps`` /
-    ``duration`` the step and time their episodes end at; the command is
-    :func:`control_from_action` of ``a``, ``scales`` and ``bounds``. ``like`` / ``act_like``
-    are a state / action tuple of the layout, ``winds`` (N, substeps, 3, 4) the stage winds
-    of the ``gusty`` rows, ``wind`` (N, 2) the inertial wind after the step (the
-    observation's; the mean wind of the others),
-    ``obs_prev`` the observations diverged rows keep. Rows with ``restart[i]`` start an
-    episode from ``starts[i]`` at step ``start_step[i]`` instead (a next-step autoreset:
-    reward 0, not done, zero control; ``wind[i]`` then the wind at the start). Without the GIL:
-    threads may run disjoint row ranges at once."""
+    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into
+    the output rows (``segment_info``: the info's 7 target entries of the row's segment).
+    ``k`` are the rows' absolute step counts (time ``k * p.dt`` on the schedule's clock),
+    ``n_steps`` / ``duration`` the step and time their episodes end at; the command is
+    :func:`control_from_action` of ``a`` and ``p``'s scales and bounds. ``like`` /
+    ``act_like`` are a state / action tuple of the layout, ``winds`` (N, substeps, 3, 4) the
+    stage winds of the ``gusty`` rows, ``wind`` (N, 2) the inertial wind after the step (the
+    observation's; the mean wind of the others), ``obs_prev`` the observations diverged rows
+    keep. Rows with ``restart[i]`` start an episode from ``starts[i]`` at step
+    ``start_step[i]`` instead (a next-step autoreset: reward 0, not done, zero control;
+    ``wind[i]`` then the wind at the start). Without the GIL: threads may run disjoint row
+    ranges at once."""
     # every other array argument too: no reference count (atomic, shared by the threads)
-    x, k, a, scales = borrowed(x), borrowed(k), borrowed(a), borrowed(scales)
-    bounds, mdot_q = borrowed(bounds), borrowed(mdot_q)
+    x, k, a, mdot_q = borrowed(x), borrowed(k), borrowed(a), borrowed(mdot_q)
     gusty, wind = borrowed(gusty), borrowed(wind)
     has_wind, n_steps = borrowed(has_wind), borrowed(n_steps)
     duration, restart = borrowed(duration), borrowed(restart)
@@ -577,14 +625,8 @@ def advance_rows(
         ci = config_of[i]
         if restart[i]:
             s = state_row(starts, i, like)
-            t0 = start_step[i] * dt
-            seg[i] = segment_of(thresholds, t0, last[ci])
-            dev[i] = path_deviation_row(s[-2], s[-1], legs, ci)
-            values, V_a[i], xi[i] = observe_values(
-                s, t0, 0.0, row_tables(tables, ci, seg[i]), dev[i], wind[i, 0], wind[i, 1],
-                has_wind[i], m_y, segment_duration)
-            for c in range(len(values)):
-                obs[i, c] = obs_entry(values[c])
+            observe_row(s, start_step[i] * p.dt, 0.0, i, ci, tables, wind, has_wind[i], p, obs,
+                        seg, V_a, xi, dev, segment_info)
             for c in range(len(s)):
                 x_out[i, c] = s[c]
             for c in range(n_act):
@@ -592,23 +634,19 @@ def advance_rows(
             k_out[i] = start_step[i]
             mdot_q_out[i] = reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
-            for c in range(SEGMENT_INFO_SIZE):
-                segment_info[i, c] = info[ci, seg[i], c]
             continue
         act = action_row(a, i, act_like)
         for c in range(len(act)):
-            control[i, c] = control_from_action(act[c], scales[c], bounds[c])
+            control[i, c] = control_from_action(act[c], p.scales[c], p.bounds[c])
         step = k[i] + 1
         k_out[i] = step
-        seg[i] = segment_of(thresholds, step * dt, last[ci])
+        seg[i] = segment_of(thresholds, step * p.dt, last[ci])
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
-            state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, dt,
-            substeps, k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i,
-            wind[i, 0], wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i],
-            tolerances)
+            state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, p,
+            k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i, wind[i, 0],
+            wind[i, 1], has_wind[i], duration[i])
         if ok:
-            for c in range(len(values)):
-                obs[i, c] = obs_entry(values[c])
+            write_observation(obs, i, values)
         else:
             obs[i] = obs_prev[i]
         for c in range(len(s)):
@@ -616,5 +654,4 @@ def advance_rows(
         terminated[i] = lost
         truncated[i] = is_truncated(lost, step, n_steps[i])
         diverged[i] = not ok
-        for c in range(SEGMENT_INFO_SIZE):
-            segment_info[i, c] = info[ci, seg[i], c]
+        segment_info[i] = info[ci, seg[i]]
