@@ -61,8 +61,9 @@ from airship_gym.airship.glide_rk4 import body_wind, rk4_substep_accel, rk4_subs
 from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.airship.transformed import to_transformed_state
 from airship_gym.envs.airship_common import action_from_control
-from airship_gym.envs.airship_glide import Q_SCALE, THETA_SCALE, AirshipGlideEnv
+from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.jit import python_function
+from airship_gym.tasks.glide import Q_SCALE, THETA_SCALE
 from airship_gym.validation import check_bool, check_int, check_range
 from baselines.glide_pd import GlideController, GlideDeclaration
 from baselines.mpc_common import (

@@ -31,15 +31,15 @@ from airship_gym.airship.glide_path import GlideSchedule
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.transformed import force_from_acceleration
 from airship_gym.envs.airship_common import action_from_control
-from airship_gym.envs.airship_glide import (
+from airship_gym.envs.airship_glide import AirshipGlideEnv
+from airship_gym.policy import AnalyticPolicy
+from airship_gym.tasks.glide import (
     BALLAST_RATE_SCALE,
     BALLOONET_RATE_SCALE,
     OBS_DIM,
     Q_SCALE,
     THETA_SCALE,
-    AirshipGlideEnv,
 )
-from airship_gym.policy import AnalyticPolicy
 from airship_gym.wind import body_wind
 
 GAIN_PRESETS = {"paper-1": 1.0, "paper-0.1": 0.1}

@@ -152,7 +152,7 @@ def test_sixdof_gusts_never_make_reset_raise():
 def test_glide_gust_fallback_start_is_the_mean_wind_trim():
     env = AirshipGlideEnv(gust_intensity=1.0)
     env.reset(seed=26)
-    assert env.state.tolist() == list(env.mean_wind_start(0))
+    assert env.state.tolist() == list(env.starts.mean_wind(0))
 
 
 @pytest.mark.parametrize(("vec_cls", "kwargs", "field"), [

@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
-from airship_gym.airship.longitudinal import STATE_NAMES, longitudinal_constants
+from airship_gym.airship.longitudinal import STATE_NAMES
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES
 from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.airship_common import (
@@ -35,13 +35,6 @@ from airship_gym.envs.step_info import StepInfo
 from airship_gym.jit import python_function
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
-from airship_gym.tasks.glide import (  # noqa: F401  (the observation scales, for baselines)
-    BALLAST_RATE_SCALE,
-    BALLOONET_RATE_SCALE,
-    OBS_DIM,
-    Q_SCALE,
-    THETA_SCALE,
-)
 from airship_gym.tasks.glide_start import GlideStarts
 from airship_gym.validation import check_choice, check_seed
 from airship_gym.wind import WindModel, body_wind, draw_stage_winds
@@ -266,10 +259,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         a = self._arguments = GLIDE_ARGUMENTS.parse(arguments, type(self).__name__)
         check_timing_arguments(a)
         vars(self).update(a)
-        self.task = task.glide_task(a)
-        """The step's constants (:class:`~airship_gym.tasks.glide.GlideTask`): the
-        ``control_bounds``, the ``action_scales`` (the command of ``a = +-1`` per input) and
-        the ``reward_tolerances`` below are its."""
+        self.task = task.glide_task(a)  # the step's constants (tasks.glide.GlideTask)
         self.control_bounds, self.action_scales = self.task.bounds, self.task.scales
         self.reward_tolerances = self.task.tolerances
         self._fly_in(WindModel(**wind_arguments(a)))
@@ -278,20 +268,15 @@ class AirshipGlideEnv(AirshipPathEnv):
         check_episode_length(self.schedule.duration, self.dt)
         self.render_mode = check_choice("render_mode", render_mode, (None, "rgb_array"))
         self.state_names = STATE_NAMES if self.action_mode == "force" else TRANSFORMED_STATE_NAMES
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(self.control_bounds),),
-                                       dtype=np.float32)
-        self.observation_space = observation_box(OBS_DIM, (13, 15, 16), 16)
-        consts = longitudinal_constants(self.params)
-        # None: Table 1's, folded into the compiled step (tasks.glide.TABLE1_CONSTANTS)
-        self._step_consts = None if consts == task.TABLE1_CONSTANTS else consts
+        self.action_space = spaces.Box(-1.0, 1.0, (len(self.control_bounds),), np.float32)
+        self.observation_space = observation_box(task.OBS_DIM, (13, 15, 16), 16)
+        self._step_consts = task.step_constants(self.params)
         self._task_fields = tuple(self.task)  # (single_step takes a plain tuple)
         self._stage_winds = np.zeros((1, self.substeps, 3, 4))  # a gusty wind's, each step
-        self._state: State = ()
-        self._step_count = 0  # control steps since the episode start
-        self._base = 0  # the episode's start step on the schedule's clock
-        self._end_step, self._end_time = self.starts.end(0)
-        self._mdot_q = 0.0  # force mode: the last u_b
-        self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
+        # the state, control steps since the episode start, its start step on the schedule's
+        # clock, the last u_b (force mode), the last observation, the flown path
+        self._state, self._step_count, self._base, self._mdot_q = (), 0, 0, 0.0
+        self._last_obs = np.zeros(task.OBS_DIM, dtype=np.float32)
         self._flown: list[tuple[float, float]] = []
         self._figure = None
         self.starts.check()
@@ -301,23 +286,20 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     def _fly_in(self, wind: WindModel) -> None:
         """Fly the next episodes in ``wind`` (``wind_speed_range``: each episode's own): the
-        condition (the schedule's inertial path), its episode starts and the task tables."""
+        condition (:class:`~airship_gym.tasks.glide.GlideCondition`: the schedule's inertial
+        path), its episode starts (:class:`~airship_gym.tasks.glide_start.GlideStarts`) and
+        the task tables."""
         self.condition = task.glide_condition(self._arguments, wind)
         self.wind, self.schedule = wind, self.condition.schedule
         self.starts = GlideStarts(self.condition, self._arguments)
-        """The episode starts (:class:`~airship_gym.tasks.glide_start.GlideStarts`)."""
         self._tables = task.task_tables([self.condition])
 
+    # ------------------------------------------------------------------ public helpers
     def start_state(self, inertial_wind: np.ndarray | None = None, segment: int = 0) -> State:
         """:meth:`~airship_gym.tasks.glide_start.GlideStarts.trim` (layout
         :attr:`state_names`)."""
         return self.starts.trim(inertial_wind, segment)
 
-    def mean_wind_start(self, segment: int) -> State:
-        """:meth:`~airship_gym.tasks.glide_start.GlideStarts.mean_wind`."""
-        return self.starts.mean_wind(segment)
-
-    # ------------------------------------------------------------------ public helpers
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
         """Normalized action(s) -> physical command, last axis k: ``clip(a, -1, 1) *
         action_scales`` saturated at the bounds (:func:`~airship_gym.tasks.glide.
@@ -327,7 +309,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         return np.array(rows, dtype=float).reshape(a.shape)
 
     def _control(self, action: Sequence[float]) -> tuple[float, ...]:
-        """The command of one action (k floats)."""
         return tuple([_control_from_action(a, c, b) for a, c, b in
                       zip(action, self.action_scales, self.control_bounds, strict=True)])
 
@@ -335,11 +316,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         """Physical command(s) -> normalized action ``control / action_scales``, clipped to
         [-1, 1] (float32)."""
         return action_from_control(control, self.action_scales)
-
-    @property
-    def state(self) -> np.ndarray:
-        """Physical state (layout :attr:`state_names`: eq 31 in force mode, else eqs 35-38)."""
-        return np.array(self._state)
 
     def wind_sample(self, t: float, theta: float, q: float) -> np.ndarray:
         """The rhs's body-frame wind ``(u_w, w_w, q_w, du_w, dw_w, dq_w)`` at time ``t``."""
@@ -355,6 +331,8 @@ class AirshipGlideEnv(AirshipPathEnv):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode (:class:`~airship_gym.tasks.glide_start.GlideStarts`; the
+        observation by :func:`~airship_gym.tasks.glide.observe_rows`)."""
         super().reset(seed=check_seed("seed", seed))
         if self.wind_speed_range is not None:  # this episode's mean wind
             speed = self.np_random.uniform(*self.wind_speed_range)
@@ -363,15 +341,20 @@ class AirshipGlideEnv(AirshipPathEnv):
             self.wind.reset(self.np_random)
         segment, self._base = self.starts.draw(self.np_random)
         self._end_step, self._end_time = self.starts.end(self._base)
-        given = self._state_option(options)
-        gust = self.wind.inertial(0.0) if self.wind.has_gusts else None  # the trim's wind
-        self._state = self.starts.state(segment, gust) if given is None else given
+        state = self._state_option(options)
+        if state is None:  # the trim in the wind at the start
+            gust = self.wind.inertial(0.0) if self.wind.has_gusts else None
+            state = self.starts.state(segment, gust)
+        self._state, self._mdot_q, self._flown = state, 0.0, [(state[-2], state[-1])]
         self._start_episode()
-        self._mdot_q = 0.0
-        self._flown = [(self._state[-2], self._state[-1])]
-        obs, info = self._observe(control=(0.0,) * len(self.control_bounds), diverged=False)
-        self._last_obs = obs
-        return obs, info
+        obs, seg, V_a, xi, dev, _ = out = task.observation_buffers(1)
+        task.observe_rows(
+            np.array([state]), (0.0,) * len(state), np.zeros(1, np.int64),
+            np.array([self._base]), np.zeros(1), self._tables, np.array([self._wind_at(0.0)]),
+            np.array([self.condition.has_wind]), self.task, *out)
+        self._last_obs = obs[0]
+        return obs[0], self._info(self.time, state, int(seg[0]), float(V_a[0]), float(xi[0]),
+                                  float(dev[0]), (0.0,) * len(self.control_bounds), False)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control period (:func:`airship_gym.tasks.glide.single_step`)."""
@@ -379,60 +362,37 @@ class AirshipGlideEnv(AirshipPathEnv):
         a = checked_action(action, len(self.control_bounds))
         control = self._control(a)
         inputs = (control[0], 0.0, control[1]) if len(a) == 2 else control  # accel: U_y3 = 0
-        step = self._step_count + 1
         if self.wind.has_gusts:
             draw_stage_winds(self.wind.inertial, self._step_count * self.dt, self.dt,
                              self.substeps, self._stage_winds[0])
-        W1, W3 = self._wind_at(step * self.dt)
-        rows = np.empty((1, OBS_DIM), dtype=np.float32)
-        now = self._base + step  # the schedule's clock
-        (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated,
-         finite) = task.single_step(
+        self._step_count += 1
+        now = self._base + self._step_count  # the schedule's clock
+        (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
+         obs) = task.single_step(
             self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
-            self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
-            self.condition.has_wind, self._end_time, self._end_step, rows)
-        obs = rows[0]
-        self._step_count = step
+            self._tables, self.wind.has_gusts, self._stage_winds,
+            *self._wind_at(self._step_count * self.dt), self.condition.has_wind,
+            self._end_time, self._end_step)
         # (numpy scalars uncompiled)
         reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)
         self._end_if_done(terminated, truncated)
         if finite:
             self._state, self._mdot_q, self._last_obs = s, mdot_q, obs
             self._flown.append((s[-2], s[-1]))
-        info = self._info_dict(now * self.dt, s, idx, V_a, xi, dev, control, not finite)
+        info = self._info(now * self.dt, s, idx, V_a, xi, dev, control, not finite)
         return (obs if finite else self._last_obs.copy()), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
     def _wind_at(self, t: float) -> tuple[float, float]:
         """The inertial wind ``(W1, W3)`` the observation at time ``t`` (since the episode
-        start) sees."""
-        if not self.wind.has_gusts:
-            return self.wind.mean
-        sample = self.wind.inertial(t)
-        return float(sample[0]), float(sample[1])
+        start) sees (:func:`~airship_gym.tasks.glide.observed_wind`)."""
+        return task.observed_wind(self.wind, t)
 
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
         """(r_y1, r_y1', m_q, m_q', r_y3, r_y3') from either state layout."""
         return task.internal_motion(tuple(s), self.params.m_y, self._mdot_q)
 
-    def _observe(
-        self, control: tuple[float, ...], diverged: bool
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Observation and info of the current state (:func:`~airship_gym.tasks.glide.
-        observe_rows`)."""
-        obs = np.empty((1, OBS_DIM), dtype=np.float32)
-        seg = np.empty(1, dtype=np.int64)
-        V_a, xi, dev, seg_info = np.empty(1), np.empty(1), np.empty(1), np.empty((1, 7))
-        task.observe_rows(
-            np.array([self._state]), (0.0,) * len(self.state_names), np.zeros(1, np.int64),
-            np.array([self._base + self._step_count]), np.array([self._mdot_q]), self._tables,
-            np.array([self._wind_at(self._step_count * self.dt)]),
-            np.array([self.condition.has_wind]), self.task, obs, seg, V_a, xi, dev, seg_info)
-        info = self._info_dict(self.time, self._state, int(seg[0]), float(V_a[0]),
-                               float(xi[0]), float(dev[0]), control, diverged)
-        return obs[0], info
-
-    def _info_dict(
+    def _info(
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
         control: tuple[float, ...], diverged: bool,
     ) -> dict[str, Any]:
@@ -442,25 +402,16 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(
-        self,
-        infos: Sequence[dict[str, Any]],
-        actions: np.ndarray,
-        rewards: np.ndarray,
+        self, infos: Sequence[dict[str, Any]], actions: np.ndarray, rewards: np.ndarray,
         window: tuple[float, float] | None = None,
     ) -> dict[str, Any]:
         """Shared glide metrics of one episode (:func:`metrics.summarize_glide_episode`)."""
+        series = {key: np.array([i[key] for i in infos]) for key in (
+            "time", "glide_angle_error_deg", "glide_angle_deg", "airspeed", "path_deviation")}
         return metrics.summarize_glide_episode(
-            times=np.array([i["time"] for i in infos]),
-            glide_angle_error_deg=np.array([i["glide_angle_error_deg"] for i in infos]),
-            glide_angle_deg=np.array([i["glide_angle_deg"] for i in infos]),
-            airspeed=np.array([i["airspeed"] for i in infos]),
-            path_deviation=np.array([i["path_deviation"] for i in infos]),
-            actions=np.asarray(actions),
-            rewards=np.asarray(rewards),
-            diverged=any(i["diverged"] for i in infos),
-            **self._segment_targets(),
-            window=window,
-        )
+            times=series.pop("time"), **series, actions=np.asarray(actions),
+            rewards=np.asarray(rewards), diverged=any(i["diverged"] for i in infos),
+            **self._segment_targets(), window=window)
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

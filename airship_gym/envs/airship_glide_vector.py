@@ -156,7 +156,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         """``(W1, W3)`` of sub-envs ``idx`` at their times ``t`` (the observations' wind)."""
         out = np.array(self._mean_wind[idx], dtype=float)
         for j in np.flatnonzero(self._gusty[idx]).tolist():
-            out[j] = self._winds[idx[j]].inertial(float(t[j]))[:2]  # type: ignore[union-attr]
+            out[j] = task.observed_wind(self._winds[idx[j]], float(t[j]))  # type: ignore[arg-type]
         return out
 
     def _info(
@@ -193,13 +193,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._n_steps, self._duration = self._n_steps.copy(), self._duration.copy()
         self._k[idx] = self._base[idx] = base
         self._n_steps[idx], self._duration[idx] = self._episode_ends(idx, base)
-        obs = np.empty((m, OBS_DIM), dtype=np.float32)
-        seg = np.empty(m, dtype=np.int64)
-        V_a, xi, dev, seg_info = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 7))
+        obs, seg, V_a, xi, dev, seg_info = out = task.observation_buffers(m)
         task.observe_rows(
             np.ascontiguousarray(x0), self._state_like, idx, base, np.zeros(m), self._tables,
-            self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task, obs, seg,
-            V_a, xi, dev, seg_info)
+            self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task, *out)
         self._obs[idx] = obs
         control = np.zeros((m, len(self.control_bounds)))
         return obs, self._info(base * self.dt, x0, seg, V_a, xi, dev, control,

@@ -39,8 +39,8 @@ from numba.extending import overload
 from airship_gym.airship.aerodynamics import COMPILED_MATH
 from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
-from airship_gym.airship.longitudinal import longitudinal_constants
-from airship_gym.airship.parameters import TABLE1
+from airship_gym.airship.longitudinal import LongitudinalConstants, longitudinal_constants
+from airship_gym.airship.parameters import TABLE1, AirshipParameters
 from airship_gym.divergence import (
     ANGULAR_RATE_LIMIT,
     ATTITUDE_LIMIT,
@@ -98,6 +98,13 @@ r_y1', r_y3', m_q, m_q', path deviation)`` (:mod:`airship_gym.divergence`)."""
 
 TABLE1_CONSTANTS = longitudinal_constants(TABLE1)
 """The model constants of Table 1 (``consts=None``)."""
+
+def step_constants(params: AirshipParameters) -> LongitudinalConstants | None:
+    """The compiled step's model constants of ``params``: ``None`` for Table 1's
+    (:data:`TABLE1_CONSTANTS`, folded into the compiled code)."""
+    consts = longitudinal_constants(params)
+    return None if consts == TABLE1_CONSTANTS else consts
+
 
 Tables = tuple[np.ndarray, ...]
 """``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), gains (C, 6),
@@ -208,6 +215,23 @@ def task_tables(conditions: Sequence[GlideCondition]) -> Tables:
         np.array([padded(c.segment_info) for c in distinct], dtype=float),
         np.array([index[id(c)] for c in conditions], dtype=np.int64),
     )
+
+
+def observed_wind(wind: WindModel, t: float) -> tuple[float, float]:
+    """The inertial wind ``(W1, W3)`` an observation at time ``t`` (since the episode start)
+    sees: the mean wind, or the gusty wind's sample."""
+    if not wind.has_gusts:
+        return wind.mean
+    sample = wind.inertial(t)
+    return float(sample[0]), float(sample[1])
+
+
+def observation_buffers(m: int) -> tuple[np.ndarray, ...]:
+    """The outputs of :func:`observe_rows` for ``m`` rows: the observations (m, 22) float32,
+    the segments (int64), V_a, xi, the path deviations and the :data:`TARGET_INFO_KEYS`
+    entries (m, 7)."""
+    return (np.empty((m, OBS_DIM), dtype=np.float32), np.empty(m, dtype=np.int64),
+            np.empty(m), np.empty(m), np.empty(m), np.empty((m, SEGMENT_INFO_SIZE)))
 
 
 def step_info(
@@ -558,15 +582,16 @@ def observe_rows(
 def single_step(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, duration: float, end_step: int, obs: np.ndarray,
+    has_wind: bool, duration: float, end_step: int,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``; the
-    episode ends at step ``end_step``, time ``duration``): writes the observation into
-    ``obs`` (1, 22; unless the step diverged); returns ``(state kept, m_q' kept, segment,
-    V_a, xi, path deviation, reward, terminated, truncated, within the limits)``.
+    episode ends at step ``end_step``, time ``duration``); returns ``(state kept, m_q' kept,
+    segment, V_a, xi, path deviation, reward, terminated, truncated, within the limits,
+    observation)`` (the observation (22,) float32 is unset when the step diverged).
     ``task_fields`` is ``tuple(GlideTask)`` (numba types a plain tuple faster than a
     NamedTuple; the record is rebuilt here)."""
     p = GlideTask(*task_fields)
+    obs = np.empty((1, OBS_DIM), dtype=np.float32)
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
     seg = segment_of(thresholds, step * p.dt, last[0])
@@ -576,7 +601,7 @@ def single_step(
     if ok:
         write_observation(obs, 0, values)
     return (s, mdot_q, seg, V_a, xi, dev, reward, lost, is_truncated(lost, step, end_step),
-            ok)
+            ok, obs[0])
 
 
 @jit(nogil=True)
