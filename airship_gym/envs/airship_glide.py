@@ -276,9 +276,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         # the state, control steps since the episode start, its start step on the schedule's
         # clock, the last u_b (force mode), the last observation, the flown path
         self._state, self._step_count, self._base, self._mdot_q = (), 0, 0, 0.0
-        self._last_obs = np.zeros(task.OBS_DIM, dtype=np.float32)
-        self._flown: list[tuple[float, float]] = []
-        self._figure = None
+        self._last_obs, self._flown, self._figure = np.zeros(task.OBS_DIM, np.float32), [], None
         self.starts.check()
         for v in self.wind_speed_range or ():  # the trims at both ends of the range
             self._fly_in(dataclasses.replace(self.wind, speed=v))
@@ -324,15 +322,12 @@ class AirshipGlideEnv(AirshipPathEnv):
     # ------------------------------------------------------------------ gym API
     @property
     def time(self) -> float:
-        """Simulated time [s] on the schedule's clock (the episode's start time plus the time
-        since reset)."""
+        """Simulated time [s] on the schedule's clock (the episode's start plus since reset)."""
         return (self._base + self._step_count) * self.dt
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode (:class:`~airship_gym.tasks.glide_start.GlideStarts`; the
-        observation by :func:`~airship_gym.tasks.glide.observe_rows`)."""
         super().reset(seed=check_seed("seed", seed))
         if self.wind_speed_range is not None:  # this episode's mean wind
             speed = self.np_random.uniform(*self.wind_speed_range)
@@ -350,8 +345,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         obs, seg, V_a, xi, dev, _ = out = task.observation_buffers(1)
         task.observe_rows(
             np.array([state]), (0.0,) * len(state), np.zeros(1, np.int64),
-            np.array([self._base]), np.zeros(1), self._tables, np.array([self._wind_at(0.0)]),
-            np.array([self.condition.has_wind]), self.task, *out)
+            np.array([self._base]), np.zeros(1), self._tables,
+            np.array([task.observed_wind(self.wind, 0.0)]), np.array([self.condition.has_wind]),
+            self.task, *out)
         self._last_obs = obs[0]
         return obs[0], self._info(self.time, state, int(seg[0]), float(V_a[0]), float(xi[0]),
                                   float(dev[0]), (0.0,) * len(self.control_bounds), False)
@@ -371,10 +367,9 @@ class AirshipGlideEnv(AirshipPathEnv):
          obs) = task.single_step(
             self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
             self._tables, self.wind.has_gusts, self._stage_winds,
-            *self._wind_at(self._step_count * self.dt), self.condition.has_wind,
+            *task.observed_wind(self.wind, self._step_count * self.dt), self.condition.has_wind,
             self._end_time, self._end_step)
-        # (numpy scalars uncompiled)
-        reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)
+        reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)  # numpy
         self._end_if_done(terminated, truncated)
         if finite:
             self._state, self._mdot_q, self._last_obs = s, mdot_q, obs
@@ -383,11 +378,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         return (obs if finite else self._last_obs.copy()), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
-    def _wind_at(self, t: float) -> tuple[float, float]:
-        """The inertial wind ``(W1, W3)`` the observation at time ``t`` (since the episode
-        start) sees (:func:`~airship_gym.tasks.glide.observed_wind`)."""
-        return task.observed_wind(self.wind, t)
-
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
         """(r_y1, r_y1', m_q, m_q', r_y3, r_y3') from either state layout."""
         return task.internal_motion(tuple(s), self.params.m_y, self._mdot_q)
