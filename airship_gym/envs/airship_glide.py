@@ -332,14 +332,10 @@ class AirshipGlideEnv(AirshipPathEnv):
         if self.wind_speed_range is not None:  # this episode's mean wind
             speed = self.np_random.uniform(*self.wind_speed_range)
             self._fly_in(dataclasses.replace(self.wind, speed=float(speed)))
-        if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
-            self.wind.reset(self.np_random)
-        segment, self._base = self.starts.draw(self.np_random)
+        segment, self._base = self.starts.begin(self.np_random, self.wind)
         self._end_step, self._end_time = self.starts.end(self._base)
         state = self._state_option(options)
-        if state is None:  # the trim in the wind at the start
-            gust = self.wind.inertial(0.0) if self.wind.has_gusts else None
-            state = self.starts.state(segment, gust)
+        state = self.starts.state(segment, self.wind) if state is None else state
         self._state, self._mdot_q, self._flown = state, 0.0, [(state[-2], state[-1])]
         self._start_episode()
         obs, seg, V_a, xi, dev, _ = out = task.observation_buffers(1)

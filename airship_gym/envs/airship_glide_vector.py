@@ -5,9 +5,9 @@ vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlid
 the single env's task (:mod:`airship_gym.tasks.glide`), its step
 :func:`~airship_gym.tasks.glide.step_row` looped over the sub-envs by
 :func:`~airship_gym.tasks.glide.advance_rows` (next-step autoresets in the same pass), the
-episode start the single env's :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.
-start_state`. The tests pin it to a ``SyncVectorEnv`` of single envs with the same seeds and
-actions.
+episode starts its :class:`~airship_gym.tasks.glide_start.GlideStarts` (one per distinct
+condition, with its :class:`~airship_gym.tasks.glide.GlideCondition`, from a validated single
+env). The tests pin it to a ``SyncVectorEnv`` of single envs with the same seeds and actions.
 
 Gusty sub-envs sample their own :class:`~airship_gym.wind.WindModel` (one generator each, as
 the single env) in Python before each step, three samples per RK4 substep, so gusts cost far
@@ -211,11 +211,11 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _episode_starts(
         self, idx: np.ndarray, x0: np.ndarray, given: bool
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Draw the episode starts of sub-envs ``idx``, each from its generator in the single
-        env's order: the gust history (gusty sub-envs), then the start segment
-        (``start_segment_range``); unless the states are ``given``, their starts are the
-        trims of :meth:`~airship_gym.tasks.glide_start.GlideStarts.state` (in the gust at the
-        start). Returns the states and the start steps."""
+        """Draw the episode starts of sub-envs ``idx``, each from its generator
+        (:meth:`~airship_gym.tasks.glide_start.GlideStarts.begin`, as the single env); unless
+        the states are ``given``, their starts are the trims of :meth:`~airship_gym.tasks.
+        glide_start.GlideStarts.state` (in the gust at the start). Returns the states and the
+        start steps."""
         base = np.zeros(len(idx), dtype=np.int64)
         for j, i in enumerate(idx.tolist()):
             wind = self._winds[i]
@@ -223,13 +223,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 continue
             if self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(None)[0]
-            rng = self._rngs[i]
-            if wind is not None:
-                wind.reset(rng)  # type: ignore[arg-type]
             starts = self._glide_starts[i]
-            segment, base[j] = starts.draw(rng)  # type: ignore[arg-type]
+            segment, base[j] = starts.begin(self._rngs[i], wind)  # type: ignore[arg-type]
             if not given:
-                x0[j] = starts.state(segment, None if wind is None else wind.inertial(0.0))
+                x0[j] = starts.state(segment, wind)
         return x0, base
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:

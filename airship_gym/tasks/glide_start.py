@@ -23,6 +23,7 @@ from airship_gym.airship.glide_path import GlideSchedule, ground_velocity
 from airship_gym.airship.transformed import to_transformed_state
 from airship_gym.jit import python_function
 from airship_gym.tasks.glide import GlideCondition, internal_motion
+from airship_gym.wind import WindModel
 
 State = tuple[float, ...]
 _internal_motion = python_function(internal_motion)
@@ -65,6 +66,14 @@ class GlideStarts:
             1, math.ceil(duration / self.dt - 1e-9))
         self.segment_steps = segment_start_steps(schedule, self.dt)
         self._mean_wind_trims: dict[int, State] = {}
+
+    def begin(self, rng: np.random.Generator, wind: WindModel | None) -> tuple[int, int]:
+        """Draw an episode's start from ``rng`` in the one order of the envs' streams: the
+        gust history of a gusty ``wind`` (the env's own model), then the start segment and
+        step (:meth:`draw`)."""
+        if wind is not None and wind.has_gusts:
+            wind.reset(rng)
+        return self.draw(rng)
 
     def draw(self, rng: np.random.Generator) -> tuple[int, int]:
         """An episode's start segment and start step (``(0, 0)`` without
@@ -118,14 +127,14 @@ class GlideStarts:
                                                        segment)
         return self._mean_wind_trims[segment]
 
-    def state(self, segment: int, gust: Sequence[float] | None = None) -> State:
-        """The start state of an episode at ``segment``: the trim in the mean wind, or with
-        ``gust`` (the gusty wind's sample at the start) the trim in it, unless that gust makes
-        it infeasible or puts it outside the envelope (then the mean wind's)."""
-        if gust is None:
+    def state(self, segment: int, wind: WindModel | None = None) -> State:
+        """The start state of an episode at ``segment``: the trim in the mean wind, or in a
+        gusty ``wind`` (reset: :meth:`begin`) the trim in its sample at the start, unless that
+        gust makes it infeasible or puts it outside the envelope (then the mean wind's)."""
+        if wind is None or not wind.has_gusts:
             return self.mean_wind(segment)
         try:
-            x = self.trim(gust, segment)
+            x = self.trim(wind.inertial(0.0), segment)
         except (ValueError, ArithmeticError):
             return self.mean_wind(segment)
         return x if self.inside_envelope(x) else self.mean_wind(segment)
