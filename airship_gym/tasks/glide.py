@@ -1,13 +1,20 @@
 """The airship glide task (Liu, Wu & Hu 2010, secs 3-4), every rule written once.
 
-The per-segment tables (:data:`Tables`, built by :func:`task_tables` from validated single
-envs: the equilibrium targets of eqs 42-49, the path legs, the observation gains) and plain
-scalar functions: airspeed and glide angle (:func:`air_relative_glide`), the observation
-(:func:`glide_observation`), the time to the switch, the envelope test, the segment index,
-the path deviation and the step (:func:`step_row`: RK4 of :mod:`airship_gym.airship.glide_rk4`
-on the shared rates of eqs 31 / 35-38, observation, reward of :mod:`airship_gym.metrics`,
-termination). Every runtime is a call or a loop around :func:`step_row`: :func:`single_step`
-for :class:`~airship_gym.envs.airship_glide.AirshipGlideEnv`, :func:`advance_rows` (with
+Two frozen parameter records, built from the parsed arguments
+(:data:`~airship_gym.tasks.airship_arguments.GLIDE_ARGUMENTS`): :class:`GlideTask` (the
+step's constants: the action map's scales and bounds, the envelope, the reward's
+tolerances) and :class:`GlideCondition` (one condition's schedule and wind, the rows of the
+per-segment :data:`Tables` that :func:`task_tables` stacks: the equilibrium targets of eqs
+42-49, the path legs, the observation gains, the info's targets); the episode starts are
+:mod:`airship_gym.tasks.glide_start`'s. Plain scalar functions: the action map
+(:func:`control_from_action`), airspeed and glide angle (:func:`air_relative_glide`), the
+observation (:func:`glide_observation`), the time to the switch, the envelope test, the
+segment index, the path deviation, the truncation (:func:`is_truncated`) and the step
+(:func:`step_row`: RK4 of :mod:`airship_gym.airship.glide_rk4` on the shared rates of eqs
+31 / 35-38, observation, reward of :mod:`airship_gym.metrics`, termination); the info of a
+step, one env's or batched (:func:`step_info`, keys :data:`INFO_KEYS`). Every runtime is a
+call or a loop around :func:`step_row`: :func:`single_step` for
+:class:`~airship_gym.envs.airship_glide.AirshipGlideEnv`, :func:`advance_rows` (with
 next-step autoresets) for :class:`~airship_gym.envs.airship_glide_vector.
 AirshipGlideVectorEnv`; :func:`observe_rows` observes episode starts.
 
@@ -18,7 +25,7 @@ The physics runs with :data:`~airship_gym.airship.aerodynamics.COMPILED_MATH`.
 
 Wind: a gusty env's inertial samples ``(W1, W3, dW1, dW3)`` at the start, middle and end of
 every RK4 substep, (substeps, 3, 4) per env, are drawn in Python
-(:meth:`~airship_gym.wind.WindModel.inertial`) before the step; the other envs fly in their
+(:func:`~airship_gym.wind.draw_stage_winds`) before the step; the other envs fly in their
 mean wind ``(W1, W3, 0, 0)``, or in still air the rates' ``None`` wind.
 
 Model constants: ``consts`` is a :class:`~airship_gym.airship.longitudinal.
