@@ -106,6 +106,7 @@ r_y1', r_y3', m_q, m_q', path deviation)`` (:mod:`airship_gym.divergence`)."""
 TABLE1_CONSTANTS = longitudinal_constants(TABLE1)
 """The model constants of Table 1 (``consts=None``)."""
 
+
 def step_constants(params: AirshipParameters) -> LongitudinalConstants | None:
     """The compiled step's model constants of ``params``: ``None`` for Table 1's
     (:data:`TABLE1_CONSTANTS`, folded into the compiled code)."""
