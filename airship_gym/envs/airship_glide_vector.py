@@ -5,9 +5,9 @@ vectorization_mode="vector_entry_point", **kwargs)`` returns :class:`AirshipGlid
 the single env's task (:mod:`airship_gym.tasks.glide`), its step
 :func:`~airship_gym.tasks.glide.step_row` looped over the sub-envs by
 :func:`~airship_gym.tasks.glide.advance_rows` (next-step autoresets in the same pass), the
-episode start the single env's :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.
-start_state`. The tests pin it to a ``SyncVectorEnv`` of single envs with the same seeds and
-actions.
+episode starts its :class:`~airship_gym.tasks.glide_start.GlideStarts` (one per distinct
+condition, with its :class:`~airship_gym.tasks.glide.GlideCondition`, from a validated single
+env). The tests pin it to a ``SyncVectorEnv`` of single envs with the same seeds and actions.
 
 Gusty sub-envs sample their own :class:`~airship_gym.wind.WindModel` (one generator each, as
 the single env) in Python before each step, three samples per RK4 substep, so gusts cost far
@@ -26,7 +26,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from airship_gym.airship.longitudinal import longitudinal_constants
 from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
@@ -34,17 +33,13 @@ from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
 from airship_gym.tasks.glide import OBS_DIM
 from airship_gym.validation import check_allocation, check_state_rows
+from airship_gym.wind import draw_stage_winds
 
 PER_ENV_OPTIONS: dict[str, int] = GLIDE_ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized):
 the table's ``per_env`` entries."""
 
-INFO_KEYS = (
-    "time", "state", "segment", "target_glide_angle_deg", "target_airspeed", "target_r_y1",
-    "target_m_q", "target_theta", "target_u", "target_w", "glide_angle_deg", "glide_angle_rad",
-    "airspeed", "glide_angle_error_deg", "airspeed_error", "position", "path_deviation",
-    "control", "diverged",
-)
+INFO_KEYS = task.INFO_KEYS
 """The single env's info keys; batched along the first axis (``position``: (N, 2),
 ``control``: (N, k))."""
 
@@ -93,52 +88,44 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         if shared.get("wind_speed_range") is not None:
             raise ValueError("wind_speed_range is the single env's only: randomize wind_speed "
                              "per sub-env with domain_randomization={'wind_speed': (low, high)}")
-        # one validated single env per distinct condition: the single source of parameters
+        # one validated single env per distinct condition: its condition record and starts
         template = AirshipGlideEnv(**shared)
         # the RK4 stage winds of the gusty rows (below), bounded before anything is built
         check_allocation("RK4 stage winds (num_envs x substeps)", 96.0 * n * template.substeps)
         distinct: dict[str, AirshipGlideEnv] = {}
-        configs = []
+        envs = [template] * n
         for i in range(n if per_env else 0):
             kw = self.env_kwargs(i)
             key = repr(sorted(kw.items()))
             if key not in distinct:
                 distinct[key] = AirshipGlideEnv(**kw)
-            configs.append(distinct[key])
-        self._configs = configs or [template] * n
-        configs = self._configs
-        self.dt, self.substeps, self.params = template.dt, template.substeps, template.params
-        self.action_mode, self._accel = template.action_mode, template._accel
-        self.segment_duration = template.segment_duration
+            envs[i] = distinct[key]
+        conditions = [e.condition for e in envs]
+        self._glide_starts = [e.starts for e in envs]  # each sub-env's episode starts
+        for name in ("task", "dt", "substeps", "params", "action_mode", "segment_duration",
+                     "state_names", "_step_consts"):
+            setattr(self, name, getattr(template, name))
         self.control_bounds = np.asarray(template.control_bounds)
-        self._scales = np.asarray(template.action_scales)
-        self._tolerances = template.reward_tolerances
-        self._limits = template._limits
         # each row's episode: its start step and the step / time it ends at (the schedule's
         # clock); drawn at every (re)start when the starts are random
         self._random_starts = template.start_segment_range is not None
         self._base = np.zeros(n, dtype=np.int64)
-        self._n_steps = np.array([c._episode_end(0)[0] for c in configs])
-        self._duration = np.array([c._episode_end(0)[1] for c in configs])
-        self._mean_wind = np.array([c.wind.mean for c in configs])  # (N, 2) inertial
-        self._has_wind = any(c._has_wind for c in configs)
-        self._gusty = np.array([c.wind.has_gusts for c in configs])
-        self._winds = [dataclasses.replace(c.wind) if c.wind.has_gusts else None for c in configs]
-        self._starts = np.array([
-            c.start_state() if not c.wind.has_gusts else (math.nan,) * len(c.state_names)
-            for c in configs
-        ])
-        self._consts = longitudinal_constants(self.params)
-        self._step_consts = None if self._consts == task.TABLE1_CONSTANTS else self._consts
+        self._n_steps, self._duration = self._episode_ends(np.arange(n), self._base)
+        self._mean_wind = np.array([c.wind.mean for c in conditions])  # (N, 2) inertial
+        self._gusty = np.array([c.wind.has_gusts for c in conditions])
+        self._winds = [dataclasses.replace(c.wind) if c.wind.has_gusts else None
+                       for c in conditions]
+        self._starts = np.array([  # the trims in the mean wind (gusty rows: drawn)
+            (math.nan,) * len(self.state_names) if g else s.mean_wind(0)
+            for s, g in zip(self._glide_starts, self._gusty.tolist(), strict=True)])
         self.single_action_space = template.action_space
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = template.observation_space
         self.observation_space = batch_space(self.single_observation_space, n)
-        self.state_names = template.state_names
 
-        self._tables = task.task_tables(configs)
+        self._tables = task.task_tables(conditions)
         self._no_restart = np.zeros(n, dtype=bool)
-        self._has_wind_rows = np.array([c._has_wind for c in configs])
+        self._has_wind_rows = np.array([c.has_wind for c in conditions])
         self._state_like = (0.0,) * len(self.state_names)
         self._action_like = (0.0,) * len(self.control_bounds)
         # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
@@ -169,7 +156,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         """``(W1, W3)`` of sub-envs ``idx`` at their times ``t`` (the observations' wind)."""
         out = np.array(self._mean_wind[idx], dtype=float)
         for j in np.flatnonzero(self._gusty[idx]).tolist():
-            out[j] = self._winds[idx[j]].inertial(float(t[j]))[:2]  # type: ignore[union-attr]
+            out[j] = task.observed_wind(self._winds[idx[j]], float(t[j]))  # type: ignore[arg-type]
         return out
 
     def _info(
@@ -177,22 +164,13 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         dev: np.ndarray, control: np.ndarray, diverged: np.ndarray, seg_info: np.ndarray,
         keep: bool = False,
     ) -> dict[str, Any]:
-        """The batched info (the single env's ``_info_dict``); ``keep``: ``x`` is the env's
-        state array, returned (and its position columns) as read-only views instead of
-        copies; ``seg_info``: the 7 target entries of each row's segment."""
-        xi_deg = np.degrees(xi)
-        info: dict[str, Any] = {
-            "time": t, "state": read_only_view(x) if keep else x.copy(), "segment": seg,
-            "target_glide_angle_deg": seg_info[:, 0], "target_airspeed": seg_info[:, 1],
-            "target_r_y1": seg_info[:, 2], "target_m_q": seg_info[:, 3],
-            "target_theta": seg_info[:, 4], "target_u": seg_info[:, 5],
-            "target_w": seg_info[:, 6],
-            "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
-            "glide_angle_error_deg": xi_deg - seg_info[:, 0],
-            "airspeed_error": V_a - seg_info[:, 1],
-            "position": read_only_view(x[:, -2:]) if keep else x[:, -2:].copy(),
-            "path_deviation": dev, "control": control, "diverged": diverged,
-        }
+        """The batched info (:func:`~airship_gym.tasks.glide.step_info`); ``keep``: ``x`` is
+        the env's state array, returned (and its position columns) as read-only views
+        instead of copies; ``seg_info``: the 7 target entries of each row's segment."""
+        state, position = ((read_only_view(x), read_only_view(x[:, -2:])) if keep
+                           else (x.copy(), x[:, -2:].copy()))
+        info = task.step_info(t, state, seg, seg_info.T, V_a, xi, dev, position, control,
+                              diverged)
         mask = np.ones(len(t), dtype=bool)
         for key in INFO_KEYS:
             info["_" + key] = mask
@@ -215,14 +193,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._n_steps, self._duration = self._n_steps.copy(), self._duration.copy()
         self._k[idx] = self._base[idx] = base
         self._n_steps[idx], self._duration[idx] = self._episode_ends(idx, base)
-        obs = np.empty((m, OBS_DIM), dtype=np.float32)
-        seg = np.empty(m, dtype=np.int64)
-        V_a, xi, dev, seg_info = np.empty(m), np.empty(m), np.empty(m), np.empty((m, 7))
+        obs, seg, V_a, xi, dev, seg_info = out = task.observation_buffers(m)
         task.observe_rows(
-            np.ascontiguousarray(x0), self._state_like, idx, base, self.dt, np.zeros(m),
-            self._tables, self._inertial_wind(np.zeros(m), idx), self._has_wind_rows,
-            self.params.m_y, self.segment_duration, obs, seg, V_a, xi, dev, seg_info,
-        )
+            np.ascontiguousarray(x0), self._state_like, idx, base, np.zeros(m), self._tables,
+            self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task, *out)
         self._obs[idx] = obs
         control = np.zeros((m, len(self.control_bounds)))
         return obs, self._info(base * self.dt, x0, seg, V_a, xi, dev, control,
@@ -230,18 +204,18 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
 
     def _episode_ends(self, idx: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The end steps and times of episodes of sub-envs ``idx`` starting at steps ``base``."""
-        ends = [self._configs[i]._episode_end(int(b)) for i, b in zip(idx.tolist(), base.tolist(),
-                                                                    strict=True)]
+        ends = [self._glide_starts[i].end(b) for i, b in zip(idx.tolist(), base.tolist(),
+                                                             strict=True)]
         return np.array([e[0] for e in ends], dtype=np.int64), np.array([e[1] for e in ends])
 
     def _episode_starts(
         self, idx: np.ndarray, x0: np.ndarray, given: bool
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Draw the episode starts of sub-envs ``idx``, each from its generator in the single
-        env's order: the gust history (gusty sub-envs), then the start segment
-        (``start_segment_range``); unless the states are ``given``, their starts are the
-        trims of :meth:`~airship_gym.envs.airship_glide.AirshipGlideEnv.start_state` (in the
-        gust at the start). Returns the states and the start steps."""
+        """Draw the episode starts of sub-envs ``idx``, each from its generator
+        (:meth:`~airship_gym.tasks.glide_start.GlideStarts.begin`, as the single env); unless
+        the states are ``given``, their starts are the trims of :meth:`~airship_gym.tasks.
+        glide_start.GlideStarts.state` (in the gust at the start). Returns the states and the
+        start steps."""
         base = np.zeros(len(idx), dtype=np.int64)
         for j, i in enumerate(idx.tolist()):
             wind = self._winds[i]
@@ -249,14 +223,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 continue
             if self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(None)[0]
-            rng = self._rngs[i]
-            if wind is not None:
-                wind.reset(rng)  # type: ignore[arg-type]
-            config = self._configs[i]
-            segment, base[j] = config.draw_start(rng)  # type: ignore[arg-type]
+            starts = self._glide_starts[i]
+            segment, base[j] = starts.begin(self._rngs[i], wind)  # type: ignore[arg-type]
             if not given:
-                x0[j] = config.segment_start_state(
-                    segment, None if wind is None else wind.inertial(0.0))
+                x0[j] = starts.state(segment, wind)
         return x0, base
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
@@ -265,17 +235,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             return None
         return check_state_rows("options['state']", options["state"], self.state_names,
                                 self.num_envs, STATE_BOUND)
-
-    def _draw_stage_winds(self, rows: np.ndarray) -> None:
-        """The gusty sub-envs' (``rows``) inertial samples at the start, middle and end of
-        each RK4 substep of this step (from their own times)."""
-        h = self.dt / self.substeps
-        for i in rows.tolist():
-            wind, t0 = self._winds[i], float((self._k[i] - self._base[i]) * self.dt)
-            for j in range(self.substeps):
-                tj = t0 + j * h
-                for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
-                    self._stage_winds[i, j, stage] = wind.inertial(t)  # type: ignore[union-attr]
 
     def _advance(
         self, a: np.ndarray
@@ -298,8 +257,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             self._base[drawn] = start_step[drawn]
             self._n_steps[drawn], self._duration[drawn] = self._episode_ends(
                 drawn, start_step[drawn])
-        if gusty.size:
-            self._draw_stage_winds(gusty[~restart[gusty]])
+        for i in gusty[~restart[gusty]].tolist():  # their own times since their starts
+            draw_stage_winds(self._winds[i].inertial,  # type: ignore[union-attr]
+                             float((self._k[i] - self._base[i]) * self.dt), self.dt,
+                             self.substeps, self._stage_winds[i])
         t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
         wind = (self._inertial_wind(t_next, np.arange(n)) if gusty.size
                 else self._mean_wind)
@@ -307,12 +268,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
          seg_info, k) = self._outputs.take()
         self._run_rows(task.advance_rows, (
             np.ascontiguousarray(self._x), self._state_like, self._action_like, self._k, a,
-            self._scales, self.control_bounds, self._step_consts, self.dt, self.substeps,
-            self._mdot_q, self._obs, self._tables, self._gusty, self._stage_winds, wind,
-            self._has_wind_rows, self.params.m_y, self.segment_duration, self._limits,
-            self._n_steps, self._duration, self._tolerances, restart, starts, start_step, x,
-            k, mdot_q, obs, reward, terminated, truncated, control, diverged, seg, V_a, xi,
-            dev, seg_info,
+            self.task, self._step_consts, self._mdot_q, self._obs, self._tables, self._gusty,
+            self._stage_winds, wind, self._has_wind_rows, self._n_steps, self._duration,
+            restart, starts, start_step, x, k, mdot_q, obs, reward, terminated, truncated,
+            control, diverged, seg, V_a, xi, dev, seg_info,
         ))
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(k * self.dt, x, seg, V_a, xi, dev, control, diverged, seg_info,
