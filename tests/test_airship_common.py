@@ -139,8 +139,8 @@ def test_policy_pickles_without_its_env(env_id, name, kwargs):
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"max_ballast_acceleration": -1.0}, r"max_ballast_acceleration"),
     ({"max_balloonet_acceleration": 0.0}, r"max_balloonet_acceleration"),
-    ({"max_abs_theta_deg": 0.0}, r"max_abs_theta_deg must be in \(0\.0, 90\.0\]"),
-    ({"transition_time": 0.0}, r"transition_time must be in \(0\.0, 150\.0\]"),
+    ({"max_abs_theta_deg": 0.0}, r"max_abs_theta_deg must be in \(0, 90\]"),
+    ({"transition_time": 0.0}, r"transition_time must be in \(0, 100000\]"),
 ])
 def test_shared_arguments_are_validated_alike(cls, kwargs, message):
     with pytest.raises(ValueError, match=message):
