@@ -1,10 +1,11 @@
 """Element-wise scalar functions of the compiled task rules (one definition each).
 
-Two of them pin the rounding of what Python or numpy computes, where numba would round
+Some of them pin the rounding of what Python or numpy computes, where numba would round
 differently: :func:`power` (the C library's ``pow``, as Python's and numpy's ``**`` on floats;
 numba strength-reduces a constant exponent 2 to ``x * x``, which differs from ``pow`` in the
-last bit for ~0.1% of ``x``) and :func:`fused_multiply_add` (one rounding, as numpy's complex
-multiply on CPUs with FMA, :func:`complex_product`).
+last bit for ~0.1% of ``x``), :func:`fused_multiply_add` (one rounding, as numpy's complex
+multiply on CPUs with FMA, :func:`complex_product`) and :func:`norm2` / :func:`norm3` (the
+rounding of CPython's ``math.hypot``, which numba's ``math.hypot`` does not have).
 """
 
 from __future__ import annotations
@@ -48,6 +49,95 @@ def absolute(x: float) -> float:
 @jit(inline=True)
 def sqrt(x: float) -> float:
     return math.sqrt(x)
+
+
+_SPLIT = 134217729.0
+"""2**27 + 1: Veltkamp's split of a double into two 26-bit halves."""
+
+
+@jit(inline=True)
+def _split_square(csum: float, x: float, sign: float) -> tuple[float, float, float, float]:
+    """``csum + sign * x * x`` as CPython's ``vector_norm`` adds it: ``x`` split into halves
+    ``hi + lo``, ``sign * hi * hi`` and ``sign * 2 hi lo`` added with their rounding errors;
+    ``(new csum, error of the first sum, error of the second, sign * lo * lo)``."""
+    t = x * _SPLIT
+    hi = t - (t - x)
+    lo = x - hi
+    term = sign * hi * hi
+    old = csum
+    csum += term
+    err1 = (old - csum) + term
+    term = sign * 2.0 * hi * lo
+    old = csum
+    csum += term
+    err2 = (old - csum) + term
+    return csum, err1, err2, sign * lo * lo
+
+
+@jit(inline=True)
+def _vector_norm(values: tuple, largest: float) -> float:
+    """CPython 3.10-3.11's ``vector_norm`` (``Modules/mathmodule.c``) of the finite
+    magnitudes ``values`` with their maximum ``largest``: the sum of squares scaled by a power
+    of two and accumulated with its rounding errors, its square root with one differential
+    correction."""
+    if largest == 0.0:
+        return largest
+    _, exponent = math.frexp(largest)
+    if exponent < -1023:  # a subnormal maximum: ldexp(1, -exponent) would overflow
+        csum, frac1 = 1.0, 0.0
+        for v in values:
+            x = v / largest
+            x = x * x
+            old = csum
+            csum += x
+            frac1 += (old - csum) + x
+        return largest * math.sqrt(csum - 1.0 + frac1)
+    scale = math.ldexp(1.0, -exponent)
+    csum, frac1, frac2, frac3 = 1.0, 0.0, 0.0, 0.0
+    for v in values:
+        csum, e1, e2, e3 = _split_square(csum, v * scale, 1.0)
+        frac1 += e1
+        frac2 += e2
+        frac3 += e3
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
+    csum, e1, e2, e3 = _split_square(csum, h, -1.0)
+    frac1 += e1
+    frac2 += e2
+    # the last term enters as an addition to csum with its error, unlike the loop's lo * lo
+    old = csum
+    csum += e3
+    frac3 += (old - csum) + e3
+    x = csum - 1.0 + (frac1 + frac2 + frac3)
+    return (h + x / (2.0 * h)) / scale
+
+
+@jit(inline=True)
+def _norm(values: tuple) -> float:
+    """``math.hypot(*values)`` of CPython 3.10-3.11, bit for bit (inf before NaN)."""
+    largest = 0.0
+    nan = False
+    for v in values:
+        if v > largest:
+            largest = v
+        nan = nan or v != v
+    if math.isinf(largest):
+        return largest
+    if nan:
+        return math.nan
+    return _vector_norm(values, largest)
+
+
+@jit(inline=True)
+def norm2(x: float, y: float) -> float:
+    """``math.hypot(x, y)`` with CPython 3.10-3.11's rounding (its own algorithm, not the C
+    library's ``hypot``), compiled or not."""
+    return _norm((abs(x), abs(y)))
+
+
+@jit(inline=True)
+def norm3(x: float, y: float, z: float) -> float:
+    """``math.hypot(x, y, z)`` with CPython 3.10-3.11's rounding, compiled or not."""
+    return _norm((abs(x), abs(y), abs(z)))
 
 
 OBS_BOUND = 100.0

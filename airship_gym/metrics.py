@@ -293,11 +293,13 @@ SIXDOF_HEADING_SCALE_DEG = 20.0
 """Heading error [deg] at which the heading cost term saturates."""
 
 
+@jit(inline=True)
 def sixdof_loss_cost_rate(action_dim: int) -> float:
     """Largest possible 6-DOF cost per second: four saturated terms plus full deflection."""
     return 4.0 + GLIDE_EFFORT_WEIGHT * action_dim
 
 
+@jit(inline=True)
 def sixdof_step_reward(
     glide_angle_error_deg: float,
     speed_error: float,
@@ -307,13 +309,14 @@ def sixdof_step_reward(
     dt: float,
 ) -> float:
     """6-DOF per-step reward: :func:`glide_step_reward` (with the 3-D path distance) minus
-    ``dt * min(|e_psi| / 20 deg, 1)``. Pure Python (called every step)."""
+    ``dt * min(|e_psi| / 20 deg, 1)``. Compiled into the 6-DOF step."""
     return glide_step_reward(glide_angle_error_deg, speed_error, path_distance, action, dt,
                              0.0, 0.0) - (
         dt * min(abs(heading_error_deg) / SIXDOF_HEADING_SCALE_DEG, 1.0)
     )
 
 
+@jit(inline=True)
 def sixdof_termination_penalty(time_left: float, action_dim: int) -> float:
     """Worst 6-DOF cost for the time left (as :func:`glide_termination_penalty`)."""
     return termination_penalty(time_left, sixdof_loss_cost_rate(action_dim))

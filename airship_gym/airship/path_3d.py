@@ -34,13 +34,20 @@ import numpy as np
 
 from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, planned_transition
 from airship_gym.airship.parameters import AirshipParameters
+from airship_gym.elementwise import norm2
+from airship_gym.jit import jit, python_function
 
 Leg = tuple[float, float, float, float, float, float]  # (b1_0, b2_0, b3_0, db1, db2, db3)
 
 
 def wrap_angle(a: float) -> float:
-    """Angle ``a`` [rad] wrapped to [-pi, pi)."""
+    """Angle ``a`` [rad] wrapped to [-pi, pi) (Python's float ``%``; the compiled steps call
+    :data:`compiled_wrap_angle`, the same function)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+compiled_wrap_angle = jit(inline=True)(wrap_angle)
+""":func:`wrap_angle` compiled (numba's float ``%`` is Python's)."""
 
 
 def ground_velocity_3d(
@@ -66,28 +73,66 @@ class PathDeviation:
     leg: int
 
 
-def path_deviation_3d(b1: float, b2: float, b3: float, legs: Sequence[Leg]) -> PathDeviation:
-    """Deviation of (b1, b2, b3) from the polyline of ``legs`` (pure Python: called every step)."""
-    best = (math.inf, 0.0, 0.0, 0.0, 0)
-    for i, (x0, y0, z0, dx, dy, dz) in enumerate(legs):
-        px, py, pz = b1 - x0, b2 - y0, b3 - z0
-        length2 = dx * dx + dy * dy + dz * dz
-        along = px * dx + py * dy + pz * dz
-        s = 0.0 if (along <= 0.0 or length2 == 0.0) else min(along / length2, 1.0)
-        ex, ey, ez = px - s * dx, py - s * dy, pz - s * dz
-        d2 = ex * ex + ey * ey + ez * ez
-        if d2 < best[0]:
-            best = (d2, ex, ey, ez, i)
-    d2, ex, ey, ez, i = best
-    dx, dy, dz = legs[i][3:]
-    h = math.hypot(dx, dy)
+@jit(inline=True)
+def leg_offset_3d(
+    b1: float, b2: float, b3: float, x0: float, y0: float, z0: float, dx: float, dy: float,
+    dz: float,
+) -> tuple[float, float, float, float]:
+    """Squared distance and offset ``(d2, ex, ey, ez)`` from (b1, b2, b3) to the nearest
+    point of the leg from (x0, y0, z0) along (dx, dy, dz)."""
+    px, py, pz = b1 - x0, b2 - y0, b3 - z0
+    length2 = dx * dx + dy * dy + dz * dz
+    along = px * dx + py * dy + pz * dz
+    s = 0.0
+    if not (along <= 0.0 or length2 == 0.0):
+        s = along / length2
+        if s > 1.0:
+            s = 1.0
+    ex, ey, ez = px - s * dx, py - s * dy, pz - s * dz
+    return ex * ex + ey * ey + ez * ez, ex, ey, ez
+
+
+@jit(inline=True)
+def leg_frame_components(
+    d2: float, ex: float, ey: float, ez: float, dx: float, dy: float, dz: float
+) -> tuple[float, float, float]:
+    """``(distance, lateral, vertical)`` of the offset (ex, ey, ez) (squared length d2) from
+    the leg along (dx, dy, dz) (module doc)."""
+    h = norm2(dx, dy)
     if h > 0.0:
         nx, ny = -dy / h, dx / h  # horizontal right-hand normal of the leg
         L = math.sqrt(dx * dx + dy * dy + dz * dz)
         # up-normal m = n x d / |d| (perpendicular to the leg and to n, m3 < 0: up)
         mx, my, mz = ny * dz / L, -nx * dz / L, (nx * dy - ny * dx) / L
-        return PathDeviation(math.sqrt(d2), ex * nx + ey * ny, ex * mx + ey * my + ez * mz, i)
-    return PathDeviation(math.sqrt(d2), 0.0, -ez, i)  # vertical leg: only "above" is defined
+        return math.sqrt(d2), ex * nx + ey * ny, ex * mx + ey * my + ez * mz
+    return math.sqrt(d2), 0.0, -ez  # vertical leg: only "above" is defined
+
+
+@jit(inline=True)
+def nearest_leg_deviation(
+    b1: float, b2: float, b3: float, legs: np.ndarray, i: int
+) -> tuple[float, float, float, int]:
+    """``(distance, lateral, vertical, leg)`` of (b1, b2, b3) from path ``i`` of ``legs``
+    (paths, legs, 6) (rows ``(b1_0, b2_0, b3_0, db1, db2, db3)``): the first nearest leg
+    wins (a path padded with repeats of its last leg is the same path)."""
+    best, bx, by, bz, leg = math.inf, 0.0, 0.0, 0.0, 0
+    for j in range(legs.shape[1]):
+        d2, ex, ey, ez = leg_offset_3d(b1, b2, b3, legs[i, j, 0], legs[i, j, 1],
+                                       legs[i, j, 2], legs[i, j, 3], legs[i, j, 4],
+                                       legs[i, j, 5])
+        if d2 < best:
+            best, bx, by, bz, leg = d2, ex, ey, ez, j
+    distance, lateral, vertical = leg_frame_components(
+        best, bx, by, bz, legs[i, leg, 3], legs[i, leg, 4], legs[i, leg, 5])
+    return distance, lateral, vertical, leg
+
+
+def path_deviation_3d(b1: float, b2: float, b3: float, legs: Sequence[Leg]) -> PathDeviation:
+    """Deviation of (b1, b2, b3) from the polyline of ``legs``: :func:`nearest_leg_deviation`
+    (the compiled steps' rule) run as Python."""
+    distance, lateral, vertical, leg = python_function(nearest_leg_deviation)(
+        float(b1), float(b2), float(b3), np.array([legs], dtype=float), 0)
+    return PathDeviation(float(distance), float(lateral), float(vertical), int(leg))
 
 
 @dataclass(frozen=True)
