@@ -33,6 +33,7 @@ into the 6-DOF rhs's body-frame sample.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -102,6 +103,26 @@ def _dryden_filters(T: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, 
     return filters
 
 
+@functools.lru_cache(maxsize=256)
+def _discrete_filters(
+    model: type, time_constant: float, sample_time: float, intensity: float
+) -> tuple[tuple[np.ndarray, ...], ...]:
+    """``(Phi, L, C, L_P)`` of each Dryden filter of ``model`` (its ``_gust_filters``) on the
+    sample grid: the exact discretization ``x_{k+1} = Phi x_k + L n_k`` (L L^T = P - Phi P
+    Phi^T), the output row scaled to ``intensity`` and ``L_P`` (L_P L_P^T = P, the
+    stationary law of the first state). A reset's design, the same for every episode of a
+    wind: computed once (read-only arrays)."""
+    out = []
+    for A, _, C, P in model._gust_filters(time_constant):
+        Phi = scipy.linalg.expm(A * sample_time)
+        Qd = P - Phi @ P @ Phi.T  # exact discretization of the stationary process
+        arrays = (Phi, _psd_sqrt(Qd), C * intensity, _psd_sqrt(P))
+        for a in arrays:
+            a.setflags(write=False)
+        out.append(arrays)
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class WindModel:
     """Constant wind plus seeded gusts in the longitudinal plane (see the module doc).
@@ -158,14 +179,12 @@ class WindModel:
         shape = () if num_envs is None else (int(check_positive("num_envs", num_envs)),)
         st: dict = {"rng": rng, "shape": shape}
         if self.kind == "dryden":
-            h = self.gust_sample_time
             st["filters"], st["x"] = [], []
-            for A, _, C, P in self._gust_filters():
-                Phi = scipy.linalg.expm(A * h)
-                Qd = P - Phi @ P @ Phi.T  # exact discretization of the stationary process
-                st["filters"].append((Phi, _psd_sqrt(Qd), C * self.gust_intensity))
+            for Phi, L, C, L_P in _discrete_filters(type(self), self.time_constant,
+                                                    self.gust_sample_time, self.gust_intensity):
+                st["filters"].append((Phi, L, C))
                 # first state from the stationary law: the gust is stationary from t = 0
-                st["x"].append(rng.standard_normal((*shape, len(A))) @ _psd_sqrt(P).T)
+                st["x"].append(rng.standard_normal((*shape, len(Phi))) @ L_P.T)
             st["samples"] = [self._dryden_output(st)]
         else:
             st["gusts"] = []  # (t0, amplitude (…, 2)) per gust, in time order
@@ -173,9 +192,10 @@ class WindModel:
         self._state.clear()
         self._state.update(st)
 
-    def _gust_filters(self) -> list[tuple[np.ndarray, ...]]:
+    @staticmethod
+    def _gust_filters(time_constant: float) -> list[tuple[np.ndarray, ...]]:
         """Dryden filters, one per gust component (longitudinal i, vertical k)."""
-        return _dryden_filters(self.time_constant)
+        return _dryden_filters(time_constant)
 
     @staticmethod
     def _dryden_output(st: dict) -> np.ndarray:
@@ -297,9 +317,10 @@ class WindModel3D(WindModel):
         """Inertial components ``(W1, W2, W3)`` of the constant wind [m/s]."""
         return wind_vector_3d(self.speed, self.angle_deg, self.heading_deg)
 
-    def _gust_filters(self) -> list[tuple[np.ndarray, ...]]:
+    @staticmethod
+    def _gust_filters(time_constant: float) -> list[tuple[np.ndarray, ...]]:
         """Dryden filters along (i, j, k): longitudinal, lateral (vertical form), vertical."""
-        lon, ver = _dryden_filters(self.time_constant)
+        lon, ver = _dryden_filters(time_constant)
         return [lon, ver, ver]
 
     def inertial(self, t: float) -> np.ndarray:
