@@ -1,11 +1,12 @@
 """Airship 3-D path following on the full 6-DOF model (Liu, Wu & Hu 2010, sections 2-4).
 
-A thin Gymnasium layer over the feedback-transformed 6-DOF model
-(:mod:`airship_gym.airship.sixdof_rates`, eqs 24-30, the one definition of the rhs, stepped
-by its compiled RK4), the equilibrium design
-(:mod:`airship_gym.airship.equilibrium`, eqs 39-49), the 3-D glide path
-(:mod:`airship_gym.airship.path_3d`) and the 3-D wind (:class:`airship_gym.wind.WindModel3D`);
-the reward comes from :mod:`airship_gym.metrics`. Conventions follow the glide env
+A thin Gymnasium layer over the task of :mod:`airship_gym.tasks.sixdof` (every rule of the
+episode, compiled once: the RK4 of the feedback-transformed 6-DOF model,
+:mod:`airship_gym.airship.sixdof_rates`, eqs 24-30, the observation, reward, termination and
+info): this module holds the arguments and their validation, the equilibrium design
+(:mod:`airship_gym.airship.equilibrium`, eqs 39-49) of the 3-D glide path
+(:mod:`airship_gym.airship.path_3d`), the 3-D wind (:class:`airship_gym.wind.WindModel3D`), the
+spaces, the episode bookkeeping and the rendering. Conventions follow the glide env
 (:mod:`airship_gym.envs.airship_glide`) wherever both apply.
 """
 
@@ -23,7 +24,7 @@ from airship_gym.airship import sixdof as sd
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
 from airship_gym.airship.glide_path import PAPER_PATH_DEG
 from airship_gym.airship.path_3d import Path3D, build_path_3d
-from airship_gym.airship.sixdof_rates import sixdof_constants, transformed_rk4_step
+from airship_gym.airship.sixdof_rates import sixdof_constants
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     check_episode_length,
@@ -32,10 +33,10 @@ from airship_gym.envs.airship_common import (
     check_path,
     check_segments_fit,
     check_timing,
-    checked_action,
     observation_box,
     resolve_params,
 )
+from airship_gym.envs.step_info import StepInfo
 from airship_gym.tasks import sixdof as task
 from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, for baselines)
     ANGLE_SCALE,
@@ -46,6 +47,7 @@ from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, f
     RATE_SCALE,
 )
 from airship_gym.validation import (
+    check_action,
     check_bool,
     check_choice,
     check_range,
@@ -328,21 +330,28 @@ class Airship6DOFEnv(AirshipPathEnv):
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._consts = sixdof_constants(self.params)
-        self._segments = tuple(
-            (math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi)
-            for s, psi in zip(self.schedule.segments, self.schedule.headings, strict=True)
-        )
-        self._legs = self.schedule.legs
         self._mean_wind = (*self.wind.mean, 0.0, 0.0, 0.0)
-        # the RK4 stage winds (substeps, 3, 6): the mean wind, or gusts drawn each step
-        self._stage_winds = np.zeros((self.substeps, 3, 6))
+        # the RK4 stage winds (1, substeps, 3, 6): the mean wind, or gusts drawn each step
+        self._stage_winds = np.zeros((1, self.substeps, 3, task.WIND_SIZE))
         self._stage_winds[...] = self._mean_wind
+        k = len(bounds)
         self.task = task.SixdofTask(
-            self.airspeed, self.segment_duration, self.ballast_axes, self.thrust,
-            self.ballast_travel, self.ballast_lateral_travel, self.ballast_vertical_travel,
-            float(self.params.r_y3), (lo, hi), self.max_abs_theta_deg, self.max_abs_roll_deg,
+            self.segment_duration, self.ballast_axes, self.thrust, self.ballast_travel,
+            self.ballast_lateral_travel, self.ballast_vertical_travel, float(self.params.r_y3),
+            lo, hi, 0.5 * (lo + hi), 0.5 * (hi - lo), self.max_abs_theta_deg,
+            self.max_abs_roll_deg, self.dt, self.substeps, k,
+            (*bounds, *(0.0,) * (task.MAX_ACTION_DIM - k)),
         )
-        self._state: list[float] = []
+        # plain tuples for the compiled calls (numba types them in C, a NamedTuple in Python)
+        self._task_fields, self._consts_fields = tuple(self.task), tuple(self._consts)
+        self._tables = task.task_tables([self])
+        self._action_padding = (0.0,) * (task.MAX_ACTION_DIM - k)
+        self._read_info = task.INFO.reader({"control": k}, into=StepInfo)
+        # the start: the first segment's trim, designed once; in the mean wind, the state
+        self._start_design = task.start_design(self.schedule.segments[0],
+                                               self.schedule.headings[0], self.params)
+        self._mean_wind_start = task.start_state(self._start_design, self._mean_wind)
+        self._state: tuple[float, ...] = ()
         self._wind_memo: dict[float, tuple[float, ...]] = {}
         self._step_count = 0
         self._last_obs = np.zeros(OBS_DIM, dtype=np.float32)
@@ -357,7 +366,7 @@ class Airship6DOFEnv(AirshipPathEnv):
 
     def model_inputs(self, control: Sequence[float]) -> tuple[float, ...]:
         """Physical control -> the 11 inputs of ``transformed_sixdof_rhs`` (action table)."""
-        return task.model_inputs(control, self.task)
+        return task.python_model_inputs(control, self.task)
 
     def wind_sample(self, t: float) -> tuple[float, ...]:
         """Inertial wind ``(W1, W2, W3, dW1, dW2, dW3)`` at time ``t``."""
@@ -375,89 +384,81 @@ class Airship6DOFEnv(AirshipPathEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=check_seed("seed", seed))
-        self.wind.reset(self.np_random)
         self._wind_memo.clear()
+        if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
+            self.wind.reset(self.np_random)
         z = self._state_option(options)
-        if z is None:
-            z = self.trim_state(self.wind_sample(0.0))
-        self._state = [float(v) for v in z]
+        if z is not None:
+            self._state = tuple(float(v) for v in z)
+        elif self.wind.has_gusts:  # the trim's body velocity in the gust at the start
+            self._state = task.start_state(self._start_design, self.wind_sample(0.0))
+        else:
+            self._state = self._mean_wind_start
         self._start_episode()
         self._flown = [tuple(self._state[9:12])]
-        obs, info = self._observe((0.0,) * len(self.control_bounds), diverged=False)
+        obs, info = self._observe(self._state)
         self._last_obs = obs
         return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One control period (:func:`airship_gym.tasks.sixdof.single_step`)."""
         self._check_can_step()
-        a = checked_action(action, len(self.control_bounds))
-        control = tuple([ai * b for ai, b in zip(a, self.control_bounds, strict=True)])
-        new = self._integrate(self._step_count * self.dt, self.model_inputs(control))
-        self._step_count += 1
-        info = None if task.diverged(new, self.task) else self._info(new, control, False)
-        if info is None or task.off_path(info):
-            return self._diverged_step(
-                self._info(self._state, control, diverged=True), len(a),
-                metrics.sixdof_loss_cost_rate, metrics.sixdof_termination_penalty,
-            )
-        self._state = new
-        self._flown.append((new[9], new[10], new[11]))
-        obs = self._observation(info)
-        self._last_obs = obs
-        reward = task.step_reward(info, a, self.dt)
-        terminated = task.left_envelope(new, info, self.task)
-        truncated = (not terminated) and self._step_count >= self._n_steps
-        if terminated:
-            reward += metrics.sixdof_termination_penalty(self.schedule.duration - self.time,
-                                                         len(a))
+        a = check_action(action, self.task.action_dim)  # clipped in the step
+        if self.wind.has_gusts:
+            self._draw_stage_winds(self._step_count * self.dt)
+        step = self._step_count + 1
+        state = self._state if type(self._state) is tuple else tuple(self._state)
+        obs = np.empty((1, OBS_DIM), dtype=np.float32)
+        row = np.empty((1, task.INFO.size))
+        reward, terminated, truncated, finite = task.single_step(
+            state, a + self._action_padding, step, self._task_fields, self._consts_fields,
+            self._tables, self._stage_winds, self.wind_sample(step * self.dt), self._n_steps,
+            self.schedule.duration, obs, row)
+        self._step_count = step
+        info = self._read_info(row[0])
+        reward = float(reward)  # (numpy scalars uncompiled)
+        if not finite:
+            self._episode_over = True
+            return self._last_obs.copy(), reward, True, False, info
+        self._state = tuple(info["state"].tolist())
+        self._flown.append(info["position"])
+        self._last_obs = obs = obs[0]
+        terminated, truncated = bool(terminated), bool(truncated)
         self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
     def trim_state(self, wind: Sequence[float] = (0.0,) * 6) -> np.ndarray:
         """Transformed state of the first segment's air-relative trim in inertial wind
-        ``(W1, W2, W3, ...)``: the Table-2 equilibrium yawed to psi_0, V = V_a + R^T W."""
-        seg, psi = self.schedule.segments[0], self.schedule.headings[0]
-        eq = seg.equilibrium
-        R = sd.rotation_from_rpy(0.0, eq.theta, psi)
-        V = np.array([eq.u, 0.0, eq.w]) + R.T @ np.asarray(wind[:3], dtype=float)
-        x = sd.make_state(self.params, rpy=(0.0, eq.theta, psi), b=(0.0, 0.0, 0.0), V=V,
-                          r_y=(eq.r_y1, 0.0, eq.r_y3), m_q=eq.m_q)
-        return sd.to_transformed_state(x, self.params)
+        ``(W1, W2, W3, ...)``: the Table-2 equilibrium yawed to psi_0, V = V_a + R^T W
+        (:func:`airship_gym.tasks.sixdof.start_state`)."""
+        return np.array(task.start_state(self._start_design, wind))
 
-    def _integrate(self, t0: float, inputs: tuple[float, ...]) -> list[float]:
-        """One control period of RK4 (inputs held) and the SO(3) projection, compiled
-        (:func:`airship_gym.airship.sixdof_rates.transformed_rk4_step`); a gusty wind's
-        samples at the stages are drawn here."""
-        if self.wind.has_gusts:
-            h = self.dt / self.substeps
-            for j in range(self.substeps):
-                tj = t0 + j * h
-                for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
-                    self._stage_winds[j, stage] = self.wind_sample(t)
-        z = transformed_rk4_step(np.array(self._state), tuple(inputs), self._consts,
-                                 self._stage_winds, self.dt, self.substeps)
-        return z.tolist()
+    def _draw_stage_winds(self, t0: float) -> None:
+        """A gusty wind's samples at the start, middle and end of each RK4 substep of the
+        control period from ``t0``."""
+        h = self.dt / self.substeps
+        for j in range(self.substeps):
+            tj = t0 + j * h
+            for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
+                self._stage_winds[0, j, stage] = self.wind_sample(t)
 
-    def _observe(
-        self, control: tuple[float, ...], diverged: bool
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        info = self._info(self._state, control, diverged)
-        return self._observation(info), info
-
-    def _observation(self, info: dict[str, Any]) -> np.ndarray:
-        """The observation of the current state, whose step info is ``info``."""
-        idx, last = info["segment"], len(self._segments) - 1
-        values = task.observation(self._state, info, self._segments[idx],
-                                  self._segments[min(idx + 1, last)], idx == last, self.task)
-        return np.array(values, dtype=np.float32)
+    def _observe(self, s: Sequence[float]) -> tuple[np.ndarray, dict[str, Any]]:
+        """Observation and info of state ``s`` at the current step, zero control
+        (:func:`airship_gym.tasks.sixdof.single_observe`)."""
+        obs = np.empty((1, OBS_DIM), dtype=np.float32)
+        row = np.empty((1, task.INFO.size))
+        task.single_observe(tuple(s), self._step_count, self._task_fields, self._tables,
+                            self.wind_sample(self.time), obs, row)
+        return obs[0], self._read_info(row[0])
 
     def _info(
         self, s: Sequence[float], control: tuple[float, ...], diverged: bool
     ) -> dict[str, Any]:
-        t = self._step_count * self.dt
-        idx = self.schedule.segment_index(t)
-        return task.step_info(t, s, idx, self.schedule.segments[idx], self._segments[idx][5],
-                              self.wind_sample(t), self._legs, control, diverged)
+        """The info of state ``s`` at the current step with ``control`` and ``diverged``."""
+        info = self._observe(s)[1]
+        info["control"], info["diverged"] = control, diverged
+        return info
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

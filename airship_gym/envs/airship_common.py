@@ -3,15 +3,15 @@
 :class:`~airship_gym.envs.airship_glide.AirshipGlideEnv` (longitudinal, eq 31 / 35-38) and
 :class:`~airship_gym.envs.airship_6dof.Airship6DOFEnv` (eq 23 / 30) fly the same glide-path
 schedule with the same internal masses, so they validate the same arguments the same way,
-map actions to controls by the same symmetric bounds, check ``options["state"]`` and an
-ended episode the same way, and end a diverged step the same way. Those parts live here,
-once; the env modules keep their physics, observation and info.
+map actions to controls by the same symmetric bounds and check ``options["state"]`` and an
+ended episode the same way. Those parts live here, once; the env modules keep their
+physics, observation and info.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any, ClassVar
 
@@ -238,17 +238,6 @@ class AirshipPathEnv(gym.Env):
         if terminated or truncated:
             self._episode_over = True
 
-    def _diverged_step(
-        self, info: dict[str, Any], n_actions: int, loss_cost_rate: Callable[[int], float],
-        termination_penalty: Callable[[float, int], float],
-    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """The step result of a diverged integration: the last finite observation, the worst
-        per-step cost plus the termination penalty, terminated (``info`` says diverged)."""
-        reward = -self.dt * loss_cost_rate(n_actions)
-        reward += termination_penalty(self.schedule.duration - self.time, n_actions)
-        self._episode_over = True
-        return self._last_obs.copy(), reward, True, False, info
-
     def _wind_arguments(
         self, wind_speed: float, wind_angle_deg: float, gust_intensity: float,
         gust_length_scale: float, gust_kind: str,
@@ -294,3 +283,4 @@ class AirshipPathEnv(gym.Env):
         state = self.__dict__.copy()
         state["_figure"] = None  # matplotlib figures are rebuilt on demand
         return state
+

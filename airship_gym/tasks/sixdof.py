@@ -1,12 +1,32 @@
 """The 6-DOF airship's 3-D path task (Liu, Wu & Hu 2010), every rule written once.
 
-A frozen parameter record (:class:`SixdofTask`, built by the env from its validated
-arguments) and plain functions: the input map (:func:`model_inputs`), the air data and the
-step's info (:func:`step_info`), the observation (:func:`observation`), the envelope test
-(:func:`left_envelope`) and the reward (:func:`step_reward`, the scoring rule of
-:mod:`airship_gym.metrics`). The physics step is the compiled RK4 of the one 6-DOF
-right-hand side, :func:`airship_gym.airship.sixdof_rates.transformed_rk4_step`; the rest runs
-in Python (the env has no vector env: one step costs ~0.1 ms, the RK4 ~10 us of it).
+A frozen record of the shared constants (:class:`SixdofTask`), the per-condition tables
+(:data:`Tables`, built by :func:`task_tables` from validated single envs: each segment's
+targets and heading, its info entries, the path legs, the airspeed), the start-state design
+(:func:`start_design` / :func:`start_state`: the first segment's trim yawed to its heading,
+designed once per configuration) and plain scalar functions: the input map
+(:func:`model_inputs`), the divergence rule (:func:`within_limits`), the air data, info and
+observation of a state (:func:`observe_row`), the envelope test (:func:`left_envelope`) and
+the step (:func:`step_row`: the compiled RK4 of the one 6-DOF right-hand side,
+:func:`airship_gym.airship.sixdof_rates.transformed_rk4_step`, with its SO(3) projection,
+then the divergence rule, the observation, the reward of :mod:`airship_gym.metrics` with its
+termination penalty and divergence cost, termination and truncation). Every runtime is a
+call or a loop around :func:`step_row`: :func:`single_step` / :func:`single_observe` for
+:class:`~airship_gym.envs.airship_6dof.Airship6DOFEnv`, :func:`advance_rows` (with next-step
+autoresets) / :func:`observe_rows` for :class:`~airship_gym.envs.airship_6dof_vector.
+Airship6DOFVectorEnv`.
+
+The step writes its ``info`` as one row of floats, :data:`INFO` (an
+:class:`~airship_gym.tasks.info_layout.InfoLayout`: the single env reads it with
+:meth:`~airship_gym.tasks.info_layout.InfoLayout.reader`, the vector env with
+:meth:`~airship_gym.tasks.info_layout.InfoLayout.read_rows`). Actions are padded to
+:data:`MAX_ACTION_DIM` entries with zeros (one compiled step for every action layout; a zero
+adds nothing to the effort term), ``p.action_dim`` of them real.
+
+Wind: the RK4 stage winds ``(W1, W2, W3, dW1, dW2, dW3)`` at the start, middle and end of
+every substep, (substeps, 3, 6) per env, are the mean wind or a gusty wind's samples drawn
+in Python (:meth:`~airship_gym.wind.WindModel3D.inertial`) before the step, as the inertial
+wind after the step (the air data's).
 """
 
 from __future__ import annotations
@@ -18,7 +38,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from airship_gym import metrics
-from airship_gym.airship.path_3d import path_deviation_3d, wrap_angle
+from airship_gym.airship import sixdof as sd
+from airship_gym.airship.path_3d import compiled_wrap_angle, nearest_leg_deviation
+from airship_gym.airship.sixdof_rates import SixdofConstants, transformed_rk4_step
 from airship_gym.divergence import (
     ANGULAR_RATE_LIMIT,
     ATTITUDE_LIMIT,
@@ -29,8 +51,15 @@ from airship_gym.divergence import (
     SPEED_LIMIT,
     within,
 )
-from airship_gym.elementwise import clip_observation
-from airship_gym.jit import python_function
+from airship_gym.elementwise import clip, norm2, norm3, obs_entry
+from airship_gym.jit import borrowed, jit, python_function
+from airship_gym.metrics import (
+    sixdof_loss_cost_rate,
+    sixdof_step_reward,
+    sixdof_termination_penalty,
+)
+from airship_gym.tasks.glide import segment_of, time_to_switch
+from airship_gym.tasks.info_layout import InfoField, InfoLayout
 
 # Observation scales (the observation table of Airship6DOFEnv divides by these); the shared
 # ones have the glide env's values.
@@ -40,20 +69,49 @@ BALLAST_RATE_SCALE = 0.5  # m/s
 BALLOONET_RATE_SCALE = 10.0  # kg/s
 PATH_SCALE = metrics.GLIDE_PATH_SCALE  # m
 OBS_DIM = 30
-_within = python_function(within)  # the rule as Python: the 6-DOF step runs in Python
+STATE_DIM = 26
+MAX_ACTION_DIM = 7
+"""Actions: 2 or 3 ballast axes, balloonet, elevator, rudder, optional thrust."""
+WIND_SIZE = 6
+"""An inertial wind sample ``(W1, W2, W3, dW1, dW2, dW3)``."""
+SEGMENT_SIZE = 6
+"""A segment's entries of :data:`Tables` ``targets``: ``(xi_e [rad], V_e, r_y1e, m_qe,
+end time, psi_e [rad])``."""
+SEGMENT_INFO = ("target_glide_angle_deg", "target_airspeed", "target_r_y1", "target_m_q",
+                "target_theta", "target_u", "target_w", "target_heading_deg")
+"""A segment's entries of ``info`` (:data:`Tables` ``segment_info``)."""
+
+INFO = InfoLayout((
+    InfoField("time"), InfoField("state", STATE_DIM, "array"), InfoField("segment", 1, "int"),
+    *(InfoField(name) for name in SEGMENT_INFO),
+    InfoField("glide_angle_deg"), InfoField("glide_angle_rad"), InfoField("airspeed"),
+    InfoField("glide_angle_error_deg"), InfoField("airspeed_error"), InfoField("roll_deg"),
+    InfoField("pitch_deg"), InfoField("heading_deg"), InfoField("heading_error_deg"),
+    InfoField("sideslip_deg"), InfoField("position", 3, "tuple"),
+    InfoField("path_deviation"), InfoField("lateral_deviation"),
+    InfoField("vertical_deviation"), InfoField("control", MAX_ACTION_DIM, "tuple"),
+    InfoField("diverged", 1, "bool"),
+))
+"""The step's ``info`` row, in the env's key order (its manual's Info section)."""
+_AT = INFO.offsets  # where the compiled writes go (module constants of the compiled code)
+
 DIVERGENCE_LIMITS = (
     (ATTITUDE_LIMIT,) * 12 + (SPEED_LIMIT,) * 3 + (ANGULAR_RATE_LIMIT,) * 3
     + (BALLAST_OFFSET_LIMIT,) * 3 + (SPEED_LIMIT,) * 3 + (MASS_LIMIT, MASS_RATE_LIMIT)
 )
-"""Bounds of :func:`diverged`'s quantities: the state (26) with ``r_y3`` taken from its
+"""Bounds of :func:`within_limits`'s quantities: the state (26) with ``r_y3`` taken from its
 nominal value, the position b only finite (it is measured by the path distance,
 :data:`~airship_gym.divergence.PATH_DISTANCE_LIMIT`) (:mod:`airship_gym.divergence`)."""
+_STATE_LIMITS = (*DIVERGENCE_LIMITS[:20], ATTITUDE_LIMIT, *DIVERGENCE_LIMITS[21:])
+""":data:`DIVERGENCE_LIMITS` on the state itself: ``r_y3`` only finite there (its offset from
+the nominal value has the bound)."""
 
 
 class SixdofTask(NamedTuple):
-    """The task's constants, built from an env's validated arguments."""
+    """The step's constants shared by every sub-env, built from an env's validated arguments
+    (``m_mid``, ``m_half``: centre and half-width of the balloonet mass range; ``bounds``:
+    the action bounds, padded with zeros to :data:`MAX_ACTION_DIM`)."""
 
-    airspeed: float
     segment_duration: float
     ballast_axes: int
     thrust: bool
@@ -61,139 +119,407 @@ class SixdofTask(NamedTuple):
     ballast_lateral_travel: float
     ballast_vertical_travel: float
     r_y3: float  # the parameters' nominal vertical ballast offset
-    balloonet_mass_range: tuple[float, float]
+    m_low: float
+    m_high: float
+    m_mid: float
+    m_half: float
     max_abs_theta_deg: float
     max_abs_roll_deg: float
-
-    @property
-    def m_mid(self) -> float:
-        return 0.5 * (self.balloonet_mass_range[0] + self.balloonet_mass_range[1])
-
-    @property
-    def m_half(self) -> float:
-        return 0.5 * (self.balloonet_mass_range[1] - self.balloonet_mass_range[0])
+    dt: float
+    substeps: int
+    action_dim: int
+    bounds: tuple[float, ...]
 
 
-def model_inputs(control: Sequence[float], p: SixdofTask) -> tuple[float, ...]:
-    """Physical control -> the 11 inputs of eq (30) (the env's action table)."""
+Tables = tuple[np.ndarray, ...]
+"""``(targets (C, S, 6), segment_info (C, S, 8), legs (C, S, 6), last (C,), airspeed (C,),
+thresholds (T,), config_of (N,))``: the per-segment tables of the C distinct conditions,
+padded to S segments (repeats of the last: the first nearest leg and the clamped segment
+index are unchanged), each one's airspeed argument (the observation's scale V), the switch
+thresholds of the longest schedule and each sub-env's condition."""
+
+
+def task_tables(envs: Sequence[Any]) -> Tables:
+    """:data:`Tables` of single 6-DOF envs, one per sub-env (equal objects share a
+    condition)."""
+    distinct = list({id(e): e for e in envs}.values())
+    index = {id(e): j for j, e in enumerate(distinct)}
+    width = max(len(e.schedule.segments) for e in distinct)
+
+    def padded(rows: Sequence[Any]) -> list[Any]:
+        return [*rows, *[rows[-1]] * (width - len(rows))]
+
+    def targets(e: Any) -> list[tuple[float, ...]]:
+        return [(math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi)
+                for s, psi in zip(e.schedule.segments, e.schedule.headings, strict=True)]
+
+    def segment_info(e: Any) -> list[tuple[float, ...]]:
+        return [(s.glide_angle_deg, s.airspeed, s.r_y1, s.m_q, float(s.equilibrium.theta),
+                 float(s.equilibrium.u), float(s.equilibrium.w), math.degrees(psi))
+                for s, psi in zip(e.schedule.segments, e.schedule.headings, strict=True)]
+
+    longest = max(distinct, key=lambda e: len(e.schedule.segments)).schedule
+    return (
+        np.array([padded(targets(e)) for e in distinct], dtype=float),
+        np.array([padded(segment_info(e)) for e in distinct], dtype=float),
+        np.array([padded(e.schedule.legs) for e in distinct], dtype=float),
+        np.array([len(e.schedule.segments) - 1 for e in distinct], dtype=np.int64),
+        np.array([e.airspeed for e in distinct], dtype=float),
+        np.array(longest.glide.switch_thresholds, dtype=float).reshape(-1),
+        np.array([index[id(e)] for e in envs], dtype=np.int64),
+    )
+
+
+# ------------------------------------------------------------------------------ start state
+class StartDesign(NamedTuple):
+    """The first segment's air-relative trim yawed to its heading (Table 2's equilibrium):
+    what :func:`start_state` needs besides the wind, designed once per configuration."""
+
+    R: np.ndarray  # (3, 3), body -> inertial
+    V_air: np.ndarray  # (u_e, 0, w_e), body frame
+    r_y: np.ndarray  # (r_y1e, 0, r_y3e)
+    m_q: float
+    params: Any
+
+
+_ZERO3 = np.zeros(3)
+
+
+def start_design(segment: Any, heading: float, params: Any) -> StartDesign:
+    """:class:`StartDesign` of ``segment`` (a glide segment: its equilibrium) on ``heading``
+    [rad]."""
+    eq = segment.equilibrium
+    return StartDesign(sd.rotation_from_rpy(0.0, eq.theta, heading),
+                       np.array([eq.u, 0.0, eq.w], dtype=float),
+                       np.array([eq.r_y1, 0.0, eq.r_y3], dtype=float), float(eq.m_q), params)
+
+
+def start_state(design: StartDesign, wind: Sequence[float]) -> tuple[float, ...]:
+    """The transformed start state (26) of ``design`` in the inertial wind ``(W1, W2, W3,
+    ...)``: the trim at b = 0 with the same airspeed, V = V_a + R^T W, Omega = 0, the ballast
+    at rest (:func:`airship_gym.airship.sixdof.make_state` then
+    :func:`~airship_gym.airship.sixdof.to_transformed_state` of those pieces)."""
+    V = design.V_air + design.R.T @ np.asarray(wind[:3], dtype=float)
+    G_y = sd.ballast_momentum(V, _ZERO3, design.r_y, _ZERO3, design.params)
+    x = np.concatenate([design.R.reshape(9), _ZERO3, V, _ZERO3, design.r_y, G_y,
+                        [design.m_q]])
+    return tuple(sd.to_transformed_state(x, design.params).tolist())
+
+
+# ------------------------------------------------------------------------------ task rules
+@jit(inline=True)
+def model_inputs(control: tuple, p: SixdofTask) -> tuple[float, ...]:
+    """Physical control (the env's action table, padded) -> the 11 inputs of eq (30)."""
     n = p.ballast_axes
-    U_y = (control[0], control[1], control[2] if n == 3 else 0.0)
+    U_y3 = control[2] if n == 3 else 0.0
     U_b, d_e, d_r = control[n], control[n + 1], control[n + 2]
     u_p1 = control[n + 3] if p.thrust else 0.0
     # section 2.2: u_dea = d_el + d_er = 2 d_e, u_dra = d_rb + d_rt = 2 d_r
-    return (2.0 * d_e, 0.0, 2.0 * d_r, 0.0, u_p1, 0.0, 0.0, *U_y, U_b)
+    return (2.0 * d_e, 0.0, 2.0 * d_r, 0.0, u_p1, 0.0, 0.0, control[0], control[1], U_y3,
+            U_b)
+
+
+def python_model_inputs(control: Sequence[float], p: SixdofTask) -> tuple[float, ...]:
+    """:func:`model_inputs` run as Python (the env's public helper)."""
+    return python_function(model_inputs)(tuple(control), p)
+
+
+@jit(inline=True)
+def clipped_action(a: tuple) -> tuple:
+    """A padded action (:data:`MAX_ACTION_DIM` floats) clipped to [-1, 1]."""
+    return (clip(a[0], -1.0, 1.0), clip(a[1], -1.0, 1.0), clip(a[2], -1.0, 1.0),
+            clip(a[3], -1.0, 1.0), clip(a[4], -1.0, 1.0), clip(a[5], -1.0, 1.0),
+            clip(a[6], -1.0, 1.0))
+
+
+@jit(inline=True)
+def within_limits(z: Any, r_y3: float) -> bool:
+    """The divergence rule (:func:`airship_gym.divergence.within`) on the state ``z``'s
+    quantities (:data:`DIVERGENCE_LIMITS`; ``r_y3`` the nominal vertical ballast offset)."""
+    return within(z, _STATE_LIMITS) and within((z[20] - r_y3,), (DIVERGENCE_LIMITS[20],))
 
 
 def diverged(state: Sequence[float], p: SixdofTask) -> bool:
-    """The divergence rule (:func:`airship_gym.divergence.within`) broken by ``state``'s
-    quantities (:data:`DIVERGENCE_LIMITS`); its path distance is :func:`off_path`'s."""
-    s = list(state)
-    s[20] -= p.r_y3
-    return not _within(tuple(s), DIVERGENCE_LIMITS)
+    """Whether ``state``'s quantities break the divergence rule (:func:`within_limits`); its
+    path distance is :func:`off_path`'s."""
+    return not python_function(within_limits)(tuple(float(v) for v in state), p.r_y3)
 
 
 def off_path(info: dict[str, Any]) -> bool:
     """The divergence rule on a step's path distance (``info["path_deviation"]``, of a state
-    that passed :func:`diverged`)."""
-    return not info["path_deviation"] < PATH_DISTANCE_LIMIT
+    within :func:`within_limits`)."""
+    return not within((info["path_deviation"],), (PATH_DISTANCE_LIMIT,))
 
 
-def step_info(
-    t: float, s: Sequence[float], idx: int, segment: Any, psi_e: float, W: Sequence[float],
-    legs: Any, control: tuple[float, ...], is_diverged: bool,
-) -> dict[str, Any]:
-    """The step's info at time ``t`` and state ``s`` in segment ``idx`` (``segment`` its
-    schedule entry, ``psi_e`` its heading), inertial wind ``W``: air data, attitude, errors,
-    path deviation."""
-    R = s[0:9]
-    # V_a = V - R^T W (section 2.2), body frame; its inertial direction gives xi
-    Va = [s[12 + i] - (R[i] * W[0] + R[3 + i] * W[1] + R[6 + i] * W[2]) for i in range(3)]
-    V_a = math.hypot(Va[0], Va[1], Va[2])
-    down = R[6] * Va[0] + R[7] * Va[1] + R[8] * Va[2]
-    xi = math.asin(max(-1.0, min(1.0, -down / V_a))) if V_a > 0.0 else 0.0
-    beta = math.atan2(Va[1], math.hypot(Va[0], Va[2]))  # aero_6dof.wind_axes
-    phi = math.atan2(R[7], R[8])  # rotations.rpy_from_rotation
-    theta = math.asin(max(-1.0, min(1.0, -R[6])))
-    psi = math.atan2(R[3], R[0])
-    dev = path_deviation_3d(s[9], s[10], s[11], legs)
-    xi_deg = math.degrees(xi)
-    return {
-        "time": t,
-        "state": np.array(s),
-        "segment": idx,
-        "target_glide_angle_deg": segment.glide_angle_deg,
-        "target_airspeed": segment.airspeed,
-        "target_r_y1": segment.r_y1,
-        "target_m_q": segment.m_q,
-        "target_theta": float(segment.equilibrium.theta),
-        "target_u": float(segment.equilibrium.u),
-        "target_w": float(segment.equilibrium.w),
-        "target_heading_deg": math.degrees(psi_e),
-        "glide_angle_deg": xi_deg,
-        "glide_angle_rad": xi,
-        "airspeed": V_a,
-        "glide_angle_error_deg": xi_deg - segment.glide_angle_deg,
-        "airspeed_error": V_a - segment.airspeed,
-        "roll_deg": math.degrees(phi),
-        "pitch_deg": math.degrees(theta),
-        "heading_deg": math.degrees(psi),
-        "heading_error_deg": math.degrees(wrap_angle(psi - psi_e)),
-        "sideslip_deg": math.degrees(beta),
-        "position": (s[9], s[10], s[11]),
-        "path_deviation": dev.distance,
-        "lateral_deviation": dev.lateral,
-        "vertical_deviation": dev.vertical,
-        "control": control,
-        "diverged": is_diverged,
-    }
+@jit(inline=True)
+def unit_clamp(v: float) -> float:
+    """``max(-1.0, min(1.0, v))`` as Python evaluates it (an asin's argument)."""
+    m = v if v < 1.0 else 1.0
+    return m if m > -1.0 else -1.0
 
 
-def observation(
-    s: Sequence[float], info: dict[str, Any], target: Sequence[float],
-    following: Sequence[float], is_last: bool, p: SixdofTask,
-) -> Sequence[float]:
-    """The 30 observation components (the env's docstring table), clipped; ``target`` /
-    ``following`` the current / next segment's ``(xi_e, V_e, r_y1e, m_qe, end, psi_e)``."""
-    V = p.airspeed
-    xi_e, v_e, r1_e, mq_e, end, psi_e = target
-    to_switch = 0.0 if is_last else min(max((end - info["time"]) / p.segment_duration, 0.0),
-                                        1.0)
-    rad = math.radians
-    values = [
-        rad(info["roll_deg"]) / ANGLE_SCALE, rad(info["pitch_deg"]) / ANGLE_SCALE,
-        rad(info["heading_error_deg"]) / ANGLE_SCALE,
-        s[12] / V, s[13] / V, s[14] / V,
-        s[15] / RATE_SCALE, s[16] / RATE_SCALE, s[17] / RATE_SCALE,
-        info["airspeed"] / V, info["glide_angle_rad"] / ANGLE_SCALE,
-        rad(info["sideslip_deg"]) / ANGLE_SCALE,
-        s[18] / p.ballast_travel, s[19] / p.ballast_lateral_travel,
-        (s[20] - p.r_y3) / p.ballast_vertical_travel,
-        s[21] / BALLAST_RATE_SCALE, s[22] / BALLAST_RATE_SCALE, s[23] / BALLAST_RATE_SCALE,
-        (s[24] - p.m_mid) / p.m_half, s[25] / BALLOONET_RATE_SCALE,
-        xi_e / ANGLE_SCALE, v_e / V, following[0] / ANGLE_SCALE, following[1] / V,
-        wrap_angle(following[5] - psi_e) / ANGLE_SCALE, to_switch,
-        (s[18] - r1_e) / p.ballast_travel, (s[24] - mq_e) / p.m_half,
-        info["lateral_deviation"] / PATH_SCALE, info["vertical_deviation"] / PATH_SCALE,
-    ]
-    return clip_observation(values)
-
-
-def left_envelope(s: Sequence[float], info: dict[str, Any], p: SixdofTask) -> bool:
+@jit(inline=True)
+def left_envelope(s: Any, pitch_deg: float, roll_deg: float, p: SixdofTask) -> bool:
     """Termination: attitude, ballast travel or balloonet mass outside the envelope."""
-    lo, hi = p.balloonet_mass_range
     return (
-        abs(info["pitch_deg"]) > p.max_abs_theta_deg
-        or abs(info["roll_deg"]) > p.max_abs_roll_deg
+        abs(pitch_deg) > p.max_abs_theta_deg
+        or abs(roll_deg) > p.max_abs_roll_deg
         or abs(s[18]) > p.ballast_travel
         or abs(s[19]) > p.ballast_lateral_travel
         or abs(s[20] - p.r_y3) > p.ballast_vertical_travel
-        or not lo <= s[24] <= hi
+        or not p.m_low <= s[24] <= p.m_high
     )
 
 
-def step_reward(info: dict[str, Any], action: tuple[float, ...], dt: float) -> float:
-    """The step's reward: :func:`airship_gym.metrics.sixdof_step_reward` of its errors."""
-    return metrics.sixdof_step_reward(
-        info["glide_angle_error_deg"], info["airspeed_error"], info["path_deviation"],
-        info["heading_error_deg"], action, dt,
-    )
+@jit(inline=True)
+def observe_row(
+    s: Any, step: int, p: SixdofTask, tables: Tables, ci: int, W: Any,
+    dev: tuple[float, float, float], obs: np.ndarray, info: np.ndarray, i: int,
+    write_obs: bool,
+) -> tuple[float, float, float, float, float]:
+    """The info of state ``s`` (26) at step ``step`` of condition ``ci`` in the inertial wind
+    ``W`` then, at path deviation ``dev`` (distance, lateral, vertical), into ``info[i]``
+    (every field but ``control`` and ``diverged``), and its observation (the env's docstring
+    table, clipped) into ``obs[i]`` when ``write_obs``. Returns the reward's and the
+    envelope's inputs ``(glide-angle error [deg], airspeed error, heading error [deg], pitch
+    [deg], roll [deg])``."""
+    targets, seg_info, _, last, airspeed, thresholds, _ = tables
+    t = step * p.dt
+    seg = segment_of(thresholds, t, last[ci])
+    # V_a = V - R^T W (section 2.2), body frame; its inertial direction gives xi
+    va0 = s[12] - (s[0] * W[0] + s[3] * W[1] + s[6] * W[2])
+    va1 = s[13] - (s[1] * W[0] + s[4] * W[1] + s[7] * W[2])
+    va2 = s[14] - (s[2] * W[0] + s[5] * W[1] + s[8] * W[2])
+    V_a = norm3(va0, va1, va2)
+    down = s[6] * va0 + s[7] * va1 + s[8] * va2
+    xi = math.asin(unit_clamp(-down / V_a)) if V_a > 0.0 else 0.0
+    beta = math.atan2(va1, norm2(va0, va2))  # aero_6dof.wind_axes
+    phi = math.atan2(s[7], s[8])  # rotations.rpy_from_rotation
+    theta = math.asin(unit_clamp(-s[6]))
+    psi = math.atan2(s[3], s[0])
+    distance, lateral, vertical = dev
+    xi_e, v_e, r1_e, mq_e, end, psi_e = (targets[ci, seg, 0], targets[ci, seg, 1],
+                                         targets[ci, seg, 2], targets[ci, seg, 3],
+                                         targets[ci, seg, 4], targets[ci, seg, 5])
+    xi_deg = math.degrees(xi)
+    glide_error = xi_deg - seg_info[ci, seg, 0]
+    speed_error = V_a - seg_info[ci, seg, 1]
+    roll_deg, pitch_deg = math.degrees(phi), math.degrees(theta)
+    heading_error_deg = math.degrees(compiled_wrap_angle(psi - psi_e))
+    sideslip_deg = math.degrees(beta)
+    info[i, _AT.time] = t
+    for m in range(STATE_DIM):
+        info[i, _AT.state + m] = s[m]
+    info[i, _AT.segment] = seg
+    for m in range(len(SEGMENT_INFO)):
+        info[i, _AT.target_glide_angle_deg + m] = seg_info[ci, seg, m]
+    info[i, _AT.glide_angle_deg] = xi_deg
+    info[i, _AT.glide_angle_rad] = xi
+    info[i, _AT.airspeed] = V_a
+    info[i, _AT.glide_angle_error_deg] = glide_error
+    info[i, _AT.airspeed_error] = speed_error
+    info[i, _AT.roll_deg] = roll_deg
+    info[i, _AT.pitch_deg] = pitch_deg
+    info[i, _AT.heading_deg] = math.degrees(psi)
+    info[i, _AT.heading_error_deg] = heading_error_deg
+    info[i, _AT.sideslip_deg] = sideslip_deg
+    info[i, _AT.position] = s[9]
+    info[i, _AT.position + 1] = s[10]
+    info[i, _AT.position + 2] = s[11]
+    info[i, _AT.path_deviation] = distance
+    info[i, _AT.lateral_deviation] = lateral
+    info[i, _AT.vertical_deviation] = vertical
+    if write_obs:
+        V = airspeed[ci]
+        nxt = min(seg + 1, last[ci])
+        rad = math.radians
+        values = (
+            rad(roll_deg) / ANGLE_SCALE, rad(pitch_deg) / ANGLE_SCALE,
+            rad(heading_error_deg) / ANGLE_SCALE,
+            s[12] / V, s[13] / V, s[14] / V,
+            s[15] / RATE_SCALE, s[16] / RATE_SCALE, s[17] / RATE_SCALE,
+            V_a / V, xi / ANGLE_SCALE, rad(sideslip_deg) / ANGLE_SCALE,
+            s[18] / p.ballast_travel, s[19] / p.ballast_lateral_travel,
+            (s[20] - p.r_y3) / p.ballast_vertical_travel,
+            s[21] / BALLAST_RATE_SCALE, s[22] / BALLAST_RATE_SCALE, s[23] / BALLAST_RATE_SCALE,
+            (s[24] - p.m_mid) / p.m_half, s[25] / BALLOONET_RATE_SCALE,
+            xi_e / ANGLE_SCALE, v_e / V, targets[ci, nxt, 0] / ANGLE_SCALE,
+            targets[ci, nxt, 1] / V,
+            compiled_wrap_angle(targets[ci, nxt, 5] - psi_e) / ANGLE_SCALE,
+            time_to_switch(t, end, seg == last[ci], p.segment_duration),
+            (s[18] - r1_e) / p.ballast_travel, (s[24] - mq_e) / p.m_half,
+            lateral / PATH_SCALE, vertical / PATH_SCALE,
+        )
+        for c in range(OBS_DIM):
+            obs[i, c] = obs_entry(values[c])
+    return glide_error, speed_error, heading_error_deg, pitch_deg, roll_deg
+
+
+@jit(inline=True)
+def path_deviation_row(s: Any, legs: np.ndarray, ci: int) -> tuple[float, float, float]:
+    """``(distance, lateral, vertical)`` of state ``s``'s position from condition ``ci``'s
+    path (:func:`~airship_gym.airship.path_3d.nearest_leg_deviation`)."""
+    distance, lateral, vertical, _ = nearest_leg_deviation(s[9], s[10], s[11], legs, ci)
+    return distance, lateral, vertical
+
+
+@jit(inline=True)
+def start_row(
+    s: Any, step: int, p: SixdofTask, tables: Tables, ci: int, W: Any, obs: np.ndarray,
+    info: np.ndarray, i: int,
+) -> None:
+    """State ``s`` at step ``step`` with zero control, not diverged (an episode start at step
+    0): its observation into ``obs[i]``, its info into ``info[i]``."""
+    observe_row(s, step, p, tables, ci, W, path_deviation_row(s, tables[2], ci), obs, info,
+                i, True)
+    for c in range(MAX_ACTION_DIM):
+        info[i, _AT.control + c] = 0.0
+    info[i, _AT.diverged] = 0.0
+
+
+@jit(inline=True)
+def step_row(
+    z: np.ndarray, action: tuple, step: int, p: SixdofTask, consts: SixdofConstants,
+    tables: Tables, ci: int, winds: np.ndarray, W: Any, n_steps: int, duration: float,
+    obs: np.ndarray, info: np.ndarray, i: int,
+) -> tuple[np.ndarray, float, bool, bool, bool]:
+    """One env's control period from state ``z`` (26) with the padded action ``action`` (not
+    yet clipped) to step ``step`` (time ``step * dt``): the RK4 with the inputs held in the
+    stage winds ``winds`` (substeps, 3, 6) and the SO(3) projection, the divergence rule on
+    the state reached and its path distance, then the info of the state kept (the new one,
+    or ``z`` when the step diverged) in the wind ``W`` after the step into ``info[i]``, its
+    observation into ``obs[i]`` (not when diverged: the caller keeps the last one), the
+    reward with the termination penalty (a diverged step costs the worst rate), termination
+    (envelope, divergence) and truncation (at ``n_steps``; ``duration`` is the episode's end
+    time). Returns ``(state kept, reward, terminated, truncated, within the limits)``."""
+    act = clipped_action(action)
+    b = p.bounds
+    control = (act[0] * b[0], act[1] * b[1], act[2] * b[2], act[3] * b[3], act[4] * b[4],
+               act[5] * b[5], act[6] * b[6])
+    new = transformed_rk4_step(z, model_inputs(control, p), consts, winds, p.dt, p.substeps)
+    legs = tables[2]
+    ok = within_limits(new, p.r_y3)
+    dev = (0.0, 0.0, 0.0)
+    if ok:
+        dev = path_deviation_row(new, legs, ci)
+        ok = within((dev[0],), (PATH_DISTANCE_LIMIT,))
+    kept = new
+    if not ok:
+        kept = z
+        dev = path_deviation_row(z, legs, ci)
+    glide_error, speed_error, heading_error, pitch, roll = observe_row(
+        kept, step, p, tables, ci, W, dev, obs, info, i, ok)
+    for c in range(MAX_ACTION_DIM):
+        info[i, _AT.control + c] = control[c]
+    info[i, _AT.diverged] = 0.0 if ok else 1.0
+    k = p.action_dim
+    time_left = duration - step * p.dt
+    if ok:
+        reward = sixdof_step_reward(glide_error, speed_error, dev[0], heading_error, act, p.dt)
+        terminated = left_envelope(kept, pitch, roll, p)
+        if terminated:
+            reward += sixdof_termination_penalty(time_left, k)
+    else:  # a diverged step costs the worst rate
+        reward = -p.dt * sixdof_loss_cost_rate(k) + sixdof_termination_penalty(time_left, k)
+        terminated = True
+    return kept, reward, terminated, not terminated and step >= n_steps, ok
+
+
+# ------------------------------------------------------------------------------ runtimes
+@jit
+def single_observe(
+    state: tuple, step: int, fields: tuple, tables: Tables, W: tuple, obs: np.ndarray,
+    info: np.ndarray,
+) -> None:
+    """:func:`start_row` of the single env (condition 0, row 0 of ``obs`` (1, 30) and
+    ``info`` (1, :data:`INFO` size)); ``fields`` is ``tuple(SixdofTask)``: numba types a
+    plain tuple argument in C, a NamedTuple in Python (~3 us per call)."""
+    start_row(state, step, SixdofTask(*fields), tables, 0, W, obs, info, 0)
+
+
+@jit
+def single_step(
+    state: tuple, action: tuple, step: int, fields: tuple, consts: tuple, tables: Tables,
+    winds: np.ndarray, W: tuple, n_steps: int, duration: float, obs: np.ndarray,
+    info: np.ndarray,
+) -> tuple[float, bool, bool, bool]:
+    """:func:`step_row` of the single env (condition 0, ``winds[0]``, row 0 of ``obs`` and
+    ``info``; the state kept is ``info``'s ``state``); ``fields`` / ``consts`` are
+    ``tuple(SixdofTask)`` / ``tuple(SixdofConstants)``. Returns ``(reward, terminated,
+    truncated, within the limits)``."""
+    z = np.empty(STATE_DIM)
+    for m in range(STATE_DIM):
+        z[m] = state[m]
+    _, reward, terminated, truncated, ok = step_row(
+        z, action, step, SixdofTask(*fields), SixdofConstants(*consts), tables, 0, winds[0], W,
+        n_steps, duration, obs, info, 0)
+    return reward, terminated, truncated, ok
+
+
+@jit(inline=True)
+def wind_row(wind: np.ndarray, i: int) -> tuple[float, float, float]:
+    """``(W1, W2, W3)`` of row ``i`` of an (N, 3) inertial wind array (the air data's)."""
+    return (wind[i, 0], wind[i, 1], wind[i, 2])
+
+
+@jit
+def observe_rows(
+    x: np.ndarray, idx: np.ndarray, fields: tuple, tables: Tables, wind: np.ndarray,
+    obs: np.ndarray, info: np.ndarray,
+) -> None:
+    """Episode starts of sub-envs ``idx``: :func:`start_row` of state ``x[j]`` in the wind
+    ``wind[j]`` into output row ``j``."""
+    p = SixdofTask(*fields)
+    config_of = tables[6]
+    for j in range(idx.shape[0]):
+        start_row(x[j], 0, p, tables, config_of[idx[j]], wind_row(wind, j), obs, info, j)
+
+
+@jit(nogil=True)
+def advance_rows(
+    lo: int, hi: int, x: np.ndarray, k: np.ndarray, a: np.ndarray, fields: tuple,
+    consts: tuple, tables: Tables, winds: np.ndarray, wind: np.ndarray, n_steps: np.ndarray,
+    duration: np.ndarray, obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
+    x_out: np.ndarray, k_out: np.ndarray, obs: np.ndarray, reward: np.ndarray,
+    terminated: np.ndarray, truncated: np.ndarray, info: np.ndarray,
+) -> None:
+    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, 26) with action ``a[i]`` (N,
+    :data:`MAX_ACTION_DIM`, padded) from step ``k[i]``, in the stage winds ``winds[i]`` (N,
+    substeps, 3, 6) and the wind after the step ``wind[i]`` (N, 3), into the output rows;
+    ``n_steps`` / ``duration`` the step and time each row's episode ends at, ``obs_prev`` the
+    observations diverged rows keep. Rows with ``restart[i]`` start an episode from
+    ``starts[i]`` instead (a next-step autoreset: step 0, reward 0, not done, zero control;
+    ``wind[i]`` then the wind at the start). Without the GIL: threads may run disjoint row
+    ranges at once."""
+    # owner-less views (jit.borrowed): no reference counting in the loop
+    x, k, a, winds, wind = borrowed(x), borrowed(k), borrowed(a), borrowed(winds), borrowed(wind)
+    n_steps, duration, obs_prev = borrowed(n_steps), borrowed(duration), borrowed(obs_prev)
+    restart, starts, x_out = borrowed(restart), borrowed(starts), borrowed(x_out)
+    k_out, obs, reward = borrowed(k_out), borrowed(obs), borrowed(reward)
+    terminated, truncated, info = borrowed(terminated), borrowed(truncated), borrowed(info)
+    tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
+              borrowed(tables[3]), borrowed(tables[4]), borrowed(tables[5]),
+              borrowed(tables[6]))
+    p = SixdofTask(*fields)
+    c = SixdofConstants(*consts)
+    config_of = tables[6]
+    for i in range(lo, hi):
+        ci = config_of[i]
+        if restart[i]:
+            start_row(starts[i], 0, p, tables, ci, wind_row(wind, i), obs, info, i)
+            for m in range(STATE_DIM):
+                x_out[i, m] = starts[i, m]
+            k_out[i] = 0
+            reward[i] = 0.0
+            terminated[i] = truncated[i] = False
+            continue
+        step = k[i] + 1
+        action = (a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5], a[i, 6])
+        s, reward[i], terminated[i], truncated[i], ok = step_row(
+            x[i], action, step, p, c, tables, ci, winds[i], wind_row(wind, i), n_steps[i],
+            duration[i], obs, info, i)
+        if not ok:
+            obs[i] = obs_prev[i]
+        for m in range(STATE_DIM):
+            x_out[i, m] = s[m]
+        k_out[i] = step
