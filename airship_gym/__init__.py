@@ -59,6 +59,7 @@ for _record in (
     EnvRecord(
         id="airship_gym/Airship6DOF-v0",
         entry_point="airship_gym.envs.airship_6dof:Airship6DOFEnv",
+        vector_entry_point="airship_gym.envs.airship_6dof_vector:Airship6DOFVectorEnv",
         suite="airship_gym.suites:sixdof_suite", suite_durations=(60.0, 5.0),
         headline=("rms_path_deviation", True),
         baselines={"pd-heading": "baselines.sixdof_pd_heading:PDHeadingPolicy"},

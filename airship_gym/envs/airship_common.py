@@ -4,8 +4,9 @@
 :class:`~airship_gym.envs.airship_6dof.Airship6DOFEnv` (eq 23 / 30) fly the same glide-path
 schedule with the same internal masses, so they validate the same arguments the same way,
 map actions to controls by the same symmetric bounds and check ``options["state"]`` and an
-ended episode the same way. Those parts live here, once; the env modules keep their
-physics, observation and info.
+ended episode the same way; their vector envs (:class:`AirshipVectorEnv`) build their
+conditions, sample their sub-envs' gusts and take a start state the same way. Those parts
+live here, once; the env modules keep their physics, observation and info.
 """
 
 from __future__ import annotations
@@ -18,15 +19,19 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode
 
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
+from airship_gym.envs.batched_vector import BatchedVectorEnv
 from airship_gym.validation import (
     EPISODE_OVER,
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
     ArgumentTypeError,
     check_action,
+    check_allocation,
     check_choice,
     check_episode_steps,
     check_finite,
@@ -36,6 +41,7 @@ from airship_gym.validation import (
     check_range,
     check_sequence,
     check_state,
+    check_state_rows,
     check_vector,
 )
 
@@ -284,3 +290,92 @@ class AirshipPathEnv(gym.Env):
         state["_figure"] = None  # matplotlib figures are rebuilt on demand
         return state
 
+
+# ---------------------------------------------------------------------- the vector env base
+class AirshipVectorEnv(BatchedVectorEnv):
+    """Base of the airship vector envs: conditions, gusty sub-envs, the state option.
+
+    :meth:`_build_conditions` builds the template single env (the shared kwargs'), bounds the
+    RK4 stage winds, and makes one single env per distinct condition (``_configs``, one per
+    sub-env) and the wind rows: each sub-env's mean wind ``_mean_wind`` (N, 2 or 3),
+    ``_gusty`` flags, a copy of each gusty sub-env's wind model (its own gust history, drawn
+    from the sub-env's generator as the single env draws it) and the RK4 stage winds
+    ``_stage_winds`` (N, substeps, 3, sample size; the mean-wind rows hold their mean wind).
+    The subclass keeps ``_k`` (steps on the schedule's clock) and ``_base`` (each episode's
+    start step).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+    _trace_attr = "_flown"
+    _reset_options = ("state",)
+    state_names: tuple[str, ...]
+    dt: float
+    substeps: int
+    _k: np.ndarray
+    _base: np.ndarray
+
+    def _build_conditions(self, sample_size: int) -> tuple[Any, list[Any]]:
+        """The template single env and the sub-envs' condition envs (class doc); the stage
+        winds hold ``sample_size`` floats each (the inertial sample of the env's wind)."""
+        n = self.num_envs
+        template = self.single_env_class(**self._shared_kwargs)
+        # the RK4 stage winds, bounded before anything else is built
+        check_allocation("RK4 stage winds (num_envs x substeps)",
+                         24.0 * sample_size * n * template.substeps)
+        configs = self._condition_envs(template)
+        self._configs = configs
+        self.dt, self.substeps, self.params = template.dt, template.substeps, template.params
+        self.state_names = template.state_names
+        self._mean_wind = np.array([c.wind.mean for c in configs], dtype=float)
+        self._gusty = np.array([c.wind.has_gusts for c in configs])
+        self._winds = [replace(c.wind) if c.wind.has_gusts else None for c in configs]
+        self._stage_winds = np.zeros((n, self.substeps, 3, sample_size))
+        self._stage_winds[..., : self._mean_wind.shape[1]] = self._mean_wind[:, None, None, :]
+        return template, configs
+
+    def _generator(self, i: int) -> np.random.Generator:
+        """Sub-env ``i``'s generator (a fresh unseeded one before its first seed)."""
+        if self._rngs[i] is None:
+            self._rngs[i] = seeding.np_random(None)[0]
+        return self._rngs[i]  # type: ignore[return-value]
+
+    def _inertial_wind(self, t: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """The inertial wind (the mean wind's components) of sub-envs ``idx`` at their times
+        ``t`` since their episode starts (the observations' wind)."""
+        out = np.array(self._mean_wind[idx], dtype=float)
+        width = out.shape[1]
+        for j in np.flatnonzero(self._gusty[idx]).tolist():
+            out[j] = self._winds[idx[j]].inertial(float(t[j]))[:width]  # type: ignore[union-attr]
+        return out
+
+    def _draw_stage_winds(self, rows: np.ndarray) -> None:
+        """The gusty sub-envs' (``rows``) inertial samples at the start, middle and end of
+        each RK4 substep of this step (from their own times)."""
+        h = self.dt / self.substeps
+        for i in rows.tolist():
+            wind, t0 = self._winds[i], float((self._k[i] - self._base[i]) * self.dt)
+            for j in range(self.substeps):
+                tj = t0 + j * h
+                for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
+                    self._stage_winds[i, j, stage] = wind.inertial(t)  # type: ignore[union-attr]
+
+    def _step_winds(self, restart: np.ndarray) -> np.ndarray:
+        """Before a step: the stage winds of the gusty sub-envs that do not restart, and the
+        inertial wind of every sub-env after the step (a restarting one's at its start)."""
+        gusty = np.flatnonzero(self._gusty)
+        if not gusty.size:
+            return self._mean_wind
+        self._draw_stage_winds(gusty[~restart[gusty]])
+        t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
+        return self._inertial_wind(t_next, np.arange(self.num_envs))
+
+    def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
+        """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
+        if "state" not in options:
+            return None
+        return check_state_rows("options['state']", options["state"], self.state_names,
+                                self.num_envs, STATE_BOUND)

@@ -17,22 +17,18 @@ more than the mean wind. SB3 training keeps ``make_vec_env`` + ``DummyVecEnv`` (
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
-from gymnasium.utils import seeding
-from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.airship.longitudinal import longitudinal_constants
-from airship_gym.envs.airship_common import STATE_BOUND
+from airship_gym.envs.airship_common import AirshipVectorEnv
 from airship_gym.envs.airship_glide import AirshipGlideEnv
-from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
+from airship_gym.envs.batched_vector import OutputBuffers, read_only_view
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.glide import OBS_DIM
-from airship_gym.validation import check_allocation, check_state_rows
 
 PER_ENV_OPTIONS: dict[str, int] = {
     # option name: length of one value (0: a scalar, -1: a sequence of any length)
@@ -51,7 +47,7 @@ INFO_KEYS = (
 ``control``: (N, k))."""
 
 
-class AirshipGlideVectorEnv(BatchedVectorEnv):
+class AirshipGlideVectorEnv(AirshipVectorEnv):
     """``num_envs`` airship glide envs stepped together; see :class:`AirshipGlideEnv`.
 
     Observation, action, reward, termination and truncation of sub-env ``i`` are those of
@@ -77,39 +73,19 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         obs, info = envs.reset(seed=0)                    # obs: (256, 20) float32
     """
 
-    metadata: ClassVar[dict[str, Any]] = {
-        "render_modes": ["rgb_array"],
-        "render_fps": 10,
-        "autoreset_mode": AutoresetMode.NEXT_STEP,
-    }
     single_env_class = AirshipGlideEnv
     per_env_options = PER_ENV_OPTIONS
     _info_keys = INFO_KEYS
-    _trace_attr = "_flown"
     _info_rows_writable = False
-    _reset_options = ("state",)
 
     def _build(self) -> None:
         """The sub-envs' conditions, spaces and state arrays."""
-        n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
-        if shared.get("wind_speed_range") is not None:
+        n = self.num_envs
+        if self._shared_kwargs.get("wind_speed_range") is not None:
             raise ValueError("wind_speed_range is the single env's only: randomize wind_speed "
                              "per sub-env with domain_randomization={'wind_speed': (low, high)}")
-        # one validated single env per distinct condition: the single source of parameters
-        template = AirshipGlideEnv(**shared)
-        # the RK4 stage winds of the gusty rows (below), bounded before anything is built
-        check_allocation("RK4 stage winds (num_envs x substeps)", 96.0 * n * template.substeps)
-        distinct: dict[str, AirshipGlideEnv] = {}
-        configs = []
-        for i in range(n if per_env else 0):
-            kw = self.env_kwargs(i)
-            key = repr(sorted(kw.items()))
-            if key not in distinct:
-                distinct[key] = AirshipGlideEnv(**kw)
-            configs.append(distinct[key])
-        self._configs = configs or [template] * n
-        configs = self._configs
-        self.dt, self.substeps, self.params = template.dt, template.substeps, template.params
+        # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
+        template, configs = self._build_conditions(4)
         self.action_mode, self._accel = template.action_mode, template._accel
         self.segment_duration = template.segment_duration
         self.control_bounds = np.asarray(template.control_bounds)
@@ -122,10 +98,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._base = np.zeros(n, dtype=np.int64)
         self._n_steps = np.array([c._episode_end(0)[0] for c in configs])
         self._duration = np.array([c._episode_end(0)[1] for c in configs])
-        self._mean_wind = np.array([c.wind.mean for c in configs])  # (N, 2) inertial
         self._has_wind = any(c._has_wind for c in configs)
-        self._gusty = np.array([c.wind.has_gusts for c in configs])
-        self._winds = [dataclasses.replace(c.wind) if c.wind.has_gusts else None for c in configs]
         self._starts = np.array([
             c.start_state() if not c.wind.has_gusts else (math.nan,) * len(c.state_names)
             for c in configs
@@ -136,15 +109,12 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = template.observation_space
         self.observation_space = batch_space(self.single_observation_space, n)
-        self.state_names = template.state_names
 
         self._tables = task.task_tables(configs)
         self._no_restart = np.zeros(n, dtype=bool)
         self._has_wind_rows = np.array([c._has_wind for c in configs])
         self._state_like = (0.0,) * len(self.state_names)
         self._action_like = (0.0,) * len(self.control_bounds)
-        # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
-        self._stage_winds = np.zeros((n, self.substeps, 3, 4))
 
         self._x = self._starts.copy()
         self._k = np.zeros(n, dtype=np.int64)
@@ -167,13 +137,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         return super().sub_env(i)
 
     # ------------------------------------------------------------------ core
-    def _inertial_wind(self, t: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """``(W1, W3)`` of sub-envs ``idx`` at their times ``t`` (the observations' wind)."""
-        out = np.array(self._mean_wind[idx], dtype=float)
-        for j in np.flatnonzero(self._gusty[idx]).tolist():
-            out[j] = self._winds[idx[j]].inertial(float(t[j]))[:2]  # type: ignore[union-attr]
-        return out
-
     def _info(
         self, t: np.ndarray, x: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
         dev: np.ndarray, control: np.ndarray, diverged: np.ndarray, seg_info: np.ndarray,
@@ -249,9 +212,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             wind = self._winds[i]
             if wind is None and not self._random_starts:
                 continue
-            if self._rngs[i] is None:
-                self._rngs[i] = seeding.np_random(None)[0]
-            rng = self._rngs[i]
+            rng = self._generator(i)
             if wind is not None:
                 wind.reset(rng)  # type: ignore[arg-type]
             config = self._configs[i]
@@ -260,24 +221,6 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 x0[j] = config.segment_start_state(
                     segment, None if wind is None else wind.inertial(0.0))
         return x0, base
-
-    def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
-        """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
-        if "state" not in options:
-            return None
-        return check_state_rows("options['state']", options["state"], self.state_names,
-                                self.num_envs, STATE_BOUND)
-
-    def _draw_stage_winds(self, rows: np.ndarray) -> None:
-        """The gusty sub-envs' (``rows``) inertial samples at the start, middle and end of
-        each RK4 substep of this step (from their own times)."""
-        h = self.dt / self.substeps
-        for i in rows.tolist():
-            wind, t0 = self._winds[i], float((self._k[i] - self._base[i]) * self.dt)
-            for j in range(self.substeps):
-                tj = t0 + j * h
-                for stage, t in enumerate((tj, tj + 0.5 * h, tj + h)):
-                    self._stage_winds[i, j, stage] = wind.inertial(t)  # type: ignore[union-attr]
 
     def _advance(
         self, a: np.ndarray
@@ -300,11 +243,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             self._base[drawn] = start_step[drawn]
             self._n_steps[drawn], self._duration[drawn] = self._episode_ends(
                 drawn, start_step[drawn])
-        if gusty.size:
-            self._draw_stage_winds(gusty[~restart[gusty]])
-        t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
-        wind = (self._inertial_wind(t_next, np.arange(n)) if gusty.size
-                else self._mean_wind)
+        wind = self._step_winds(restart)
         (x, mdot_q, reward, obs, terminated, truncated, control, diverged, seg, V_a, xi, dev,
          seg_info, k) = self._outputs.take()
         self._run_rows(task.advance_rows, (

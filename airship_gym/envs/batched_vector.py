@@ -113,6 +113,15 @@ class OutputBuffers:
         return list(arrays)
 
 
+def with_masks(info: dict[str, Any], keys: Sequence[str], m: int) -> dict[str, Any]:
+    """``info`` with the ``_key`` mask of every key (all ``m`` rows set), gymnasium's
+    convention for a batched info."""
+    mask = np.ones(m, dtype=bool)
+    for key in keys:
+        info["_" + key] = mask
+    return info
+
+
 def reset_indices(options: dict[str, Any], n: int, started: bool) -> np.ndarray | None:
     """Indices of ``options.pop("reset_mask")`` (None: all envs), validated."""
     mask = options.pop("reset_mask", None)
@@ -274,6 +283,23 @@ class BatchedVectorEnv(VectorEnv):
     def sub_env(self, i: int) -> Any:
         """A single env with sub-env ``i``'s conditions (e.g. to build a baseline from)."""
         return self.single_env_class(**self.env_kwargs(i))
+
+    def _condition_envs(self, template: gym.Env) -> list[gym.Env]:
+        """A validated single env per sub-env, the single source of its parameters:
+        ``template`` (built from the shared kwargs) for all when no option differs, else one
+        per distinct kwargs (sub-envs of equal kwargs share one object: one condition of the
+        task tables)."""
+        if not self._per_env_kwargs:
+            return [template] * self.num_envs
+        distinct: dict[str, gym.Env] = {}
+        configs = []
+        for i in range(self.num_envs):
+            kw = self.env_kwargs(i)
+            key = repr(sorted(kw.items()))
+            if key not in distinct:
+                distinct[key] = self.single_env_class(**kw)
+            configs.append(distinct[key])
+        return configs
 
     # ------------------------------------------------------------------ hooks
     def _build(self) -> None:
