@@ -33,6 +33,10 @@ VECTOR_CASES: dict[str, tuple[str, dict, int]] = {
         "initial_state_noise": [0.2] * 6, "episode_duration": 1.0}, 250),
     "pvtol-vec-plain": ("airship_gym/PVTOLTrack-v0", {"episode_duration": 1.0}, 250),
     "glide-vec": ("airship_gym/AirshipGlide-v0", {"wind_speed": 0.5}, 100),
+    "sixdof-vec": ("airship_gym/Airship6DOF-v0", {
+        "wind_speed": 0.3, "gust_intensity": [0.0, 0.2, 0.0, 0.0],
+        "domain_randomization": {"wind_heading_deg": (-90.0, 90.0)},
+        "segment_duration": 10.0, "transition_time": 5.0}, 100),
 }
 
 

@@ -22,6 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from airship_gym.envs.airship_6dof import Airship6DOFEnv
+from airship_gym.envs.airship_6dof_vector import Airship6DOFVectorEnv
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.airship_glide_vector import AirshipGlideVectorEnv
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
@@ -212,6 +213,7 @@ CASES = {
 VECTOR_CASES = {
     "pvtol": (PVTOLTrackVectorEnv, PVTOL_FIELDS, "initial_state"),
     "glide": (AirshipGlideVectorEnv, GLIDE_FIELDS, "state"),
+    "sixdof": (Airship6DOFVectorEnv, SIXDOF_FIELDS, "state"),
 }
 
 

@@ -178,7 +178,8 @@ class Airship6DOFEnv(AirshipPathEnv):
     Table-2 trim in body axes, v = 0) plus ``target_heading_deg``, ``roll_deg``,
     ``pitch_deg``, ``heading_deg``, ``heading_error_deg``, ``sideslip_deg``, ``position``
     (b1, b2, b3), ``path_deviation`` (3-D distance), ``lateral_deviation``,
-    ``vertical_deviation``.
+    ``vertical_deviation``; in the order of :data:`airship_gym.tasks.sixdof.INFO`, the row the
+    compiled step writes.
 
     ## Arguments
 
@@ -241,7 +242,13 @@ class Airship6DOFEnv(AirshipPathEnv):
 
     ## Vectorized environment
 
-    ``gym.make_vec("airship_gym/Airship6DOF-v0", num_envs=4, vectorization_mode="sync")``.
+    ``gym.make_vec("airship_gym/Airship6DOF-v0", num_envs=256,
+    vectorization_mode="vector_entry_point", domain_randomization={"wind_speed": (0.0, 0.8)})``
+    steps all envs in one compiled pass over the same task step
+    (:class:`~airship_gym.envs.airship_6dof_vector.Airship6DOFVectorEnv`: per-env path,
+    headings, airspeed and wind, domain randomization, ``num_threads``; each row bit for bit
+    the single env's); ``vectorization_mode="sync"`` / ``"async"`` also work (the env
+    pickles).
 
     ## Version History
 
