@@ -64,6 +64,7 @@ for _record in (
         headline=("rms_path_deviation", True),
         baselines={"pd-heading": "baselines.sixdof_pd_heading:PDHeadingPolicy"},
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
+        speed_targets={"single_env": 0.5},
     ),
 ):
     register_env(_record)

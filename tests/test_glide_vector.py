@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 from vector_checks import (
+    check_diverged_row,
+    check_matches_single_envs,
     check_render_first_or_all,
     check_reset_mask,
     check_threads_match,
-    single_envs,
-    step_both,
+    info_checker,
 )
 
 import airship_gym  # noqa: F401  (registers the env)
@@ -54,12 +55,7 @@ def _actions(steps: int, k: int) -> np.ndarray:
         0.0, 1.0, (steps, N, 1)).astype(np.float32) ** 3
 
 
-def _check_info(info_v: dict, info_s: dict) -> None:
-    for key in INFO_KEYS:
-        v = np.asarray(info_v[key], dtype=float)
-        s = np.array([np.asarray(e, dtype=float) for e in info_s[key]]).reshape(v.shape)
-        np.testing.assert_array_equal(v, s, err_msg=key)
-        np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
+_check_info = info_checker(INFO_KEYS)
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
@@ -67,16 +63,9 @@ def _check_info(info_v: dict, info_s: dict) -> None:
 def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
     """The same task step (tasks.glide.step_row) looped over rows: the single envs' bits,
     gusts included."""
-    vec = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point",
-                       autoreset_mode=mode, **SHORT, **kwargs)
-    assert isinstance(vec, AirshipGlideVectorEnv)
-    ref = single_envs(ENV_ID, vec, mode)
-    obs_v, info_v = vec.reset(seed=11)
-    obs_s, info_s = ref.reset(seed=11)
-    np.testing.assert_array_equal(obs_v, obs_s)
-    _check_info(info_v, info_s)
-    ends, early = step_both(vec, ref, _actions(STEPS, vec.single_action_space.shape[0]), mode,
-                            obs_tol=(0.0, 0.0), reward_tol=(0.0, 0.0), check_info=_check_info)
+    ends, early = check_matches_single_envs(
+        ENV_ID, AirshipGlideVectorEnv, N, {**SHORT, **kwargs}, mode,
+        lambda k: _actions(STEPS, k), _check_info)
     assert ends >= N and early > 0  # autoresets happened, some after an early termination
 
 
@@ -122,19 +111,7 @@ def test_reset_mask_and_state_option() -> None:
 
 
 def test_divergence_terminates_like_the_single_env() -> None:
-    vec = AirshipGlideVectorEnv(2)
-    single = gym.make(ENV_ID).unwrapped
-    x = np.array(single.reset(seed=0)[1]["state"])
-    x[2] = 1e200  # beyond what options["state"] accepts: set directly
-    vec.reset(seed=0)
-    vec._x[0] = x
-    single.reset(seed=0)
-    single._state = tuple(x)
-    obs, reward, term, _, info = vec.step(np.zeros((2, 2), np.float32))
-    obs1, reward1, term1, *_ = single.step(np.zeros(2, np.float32))
-    assert term[0] and term1 and info["diverged"][0] and not info["diverged"][1]
-    assert reward[0] == pytest.approx(reward1) and np.all(np.isfinite(obs))
-    np.testing.assert_array_equal(obs[0], obs1)
+    check_diverged_row(AirshipGlideVectorEnv(2), gym.make(ENV_ID).unwrapped, 2)
 
 
 def test_baseline_acts_on_the_batched_observations() -> None:

@@ -99,8 +99,8 @@ def test_the_compiled_step_writes_every_entry_of_the_row() -> None:
     """Rows full of NaN before the step and the episode start: none left after either."""
     env = Airship6DOFEnv()
     env.reset(seed=0)
-    obs = np.full((1, task.OBS_DIM), np.nan, np.float32)
-    row = np.full((1, task.INFO.size), np.nan)
+    obs = np.full(task.OBS_DIM, np.nan, np.float32)
+    row = np.full(task.INFO.size, np.nan)
     task.single_observe(
         env._state, 0, env._task_fields, env._tables, env.wind_sample(0.0), obs, row
     )

@@ -5,14 +5,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import vector_checks as checks
 from gymnasium.vector import AutoresetMode
-from vector_checks import (
-    check_render_first_or_all,
-    check_reset_mask,
-    check_threads_match,
-    single_envs,
-    step_both,
-)
 
 import airship_gym  # noqa: F401  (registers the env)
 from airship_gym.envs.airship_6dof_vector import INFO_KEYS, Airship6DOFVectorEnv
@@ -59,12 +53,7 @@ def _actions(steps: int, k: int, scale: float = 0.3) -> np.ndarray:
     )
 
 
-def _check_info(info_v: dict, info_s: dict) -> None:
-    for key in INFO_KEYS:
-        v = np.asarray(info_v[key], dtype=float)
-        s = np.array([np.asarray(e, dtype=float) for e in info_s[key]]).reshape(v.shape)
-        np.testing.assert_array_equal(v, s, err_msg=key)
-        np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
+_check_info = checks.info_checker(INFO_KEYS)
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
@@ -72,28 +61,14 @@ def _check_info(info_v: dict, info_s: dict) -> None:
 def test_vector_env_matches_single_envs(kwargs: dict, mode: AutoresetMode) -> None:
     """The same task step (tasks.sixdof.step_row) looped over rows: the single envs' bits,
     gusts, per-env paths and autoresets included."""
-    vec = gym.make_vec(
+    ends, early = checks.check_matches_single_envs(
         ENV_ID,
-        num_envs=N,
-        vectorization_mode="vector_entry_point",
-        autoreset_mode=mode,
-        **SHORT,
-        **kwargs,
-    )
-    assert isinstance(vec, Airship6DOFVectorEnv)
-    ref = single_envs(ENV_ID, vec, mode)
-    obs_v, info_v = vec.reset(seed=11)
-    obs_s, info_s = ref.reset(seed=11)
-    np.testing.assert_array_equal(obs_v, obs_s)
-    _check_info(info_v, info_s)
-    ends, early = step_both(
-        vec,
-        ref,
-        _actions(STEPS, vec.single_action_space.shape[0]),
+        Airship6DOFVectorEnv,
+        N,
+        {**SHORT, **kwargs},
         mode,
-        obs_tol=(0.0, 0.0),
-        reward_tol=(0.0, 0.0),
-        check_info=_check_info,
+        lambda k: _actions(STEPS, k),
+        _check_info,
     )
     assert ends >= N and early > 0  # autoresets happened, some after an early termination
 
@@ -112,17 +87,18 @@ def test_info_types_are_the_single_envs() -> None:
 
 def test_reset_seeds_and_spaces_and_randomization() -> None:
     kw = {"gust_intensity": 0.2, **SHORT}
-    a, b = Airship6DOFVectorEnv(3, **kw), Airship6DOFVectorEnv(3, **kw)
-    obs_a, _ = a.reset(seed=3)
-    obs_b, _ = b.reset(seed=[3, 4, 5])
-    np.testing.assert_array_equal(obs_a, obs_b)
-    single, _ = gym.make(ENV_ID, **a.env_kwargs(1)).reset(seed=4)
-    np.testing.assert_array_equal(obs_a[1], single)
-    assert a.single_observation_space == gym.make(ENV_ID).observation_space
-    obs, reward, *_ = a.step(a.action_space.sample())
-    assert a.observation_space.contains(obs) and reward.shape == (3,)
-    r = Airship6DOFVectorEnv(4, domain_randomization={"wind_heading_deg": (0.0, 90.0)})
-    assert len({r.env_kwargs(i)["wind_heading_deg"] for i in range(4)}) == 4
+    vec = Airship6DOFVectorEnv(3, **kw)
+    obs, _ = vec.reset(seed=3)
+    for i, seed in enumerate((3, 4, 5)):  # sub-env i: seed + i (SyncVectorEnv's rule)
+        single = gym.make(ENV_ID, **vec.env_kwargs(i))
+        np.testing.assert_array_equal(obs[i], single.reset(seed=seed)[0])
+    np.testing.assert_array_equal(Airship6DOFVectorEnv(3, **kw).reset(seed=[3, 4, 5])[0], obs)
+    assert vec.single_observation_space == gym.make(ENV_ID).observation_space
+    for _ in range(3):
+        out = vec.step(vec.action_space.sample())
+        assert vec.observation_space.contains(out[0]) and out[1].shape == (3,)
+    drawn = Airship6DOFVectorEnv(4, domain_randomization={"wind_heading_deg": (0.0, 90.0)})
+    assert len({drawn.env_kwargs(i)["wind_heading_deg"] for i in range(4)}) == 4
 
 
 def test_reset_mask_and_state_option() -> None:
@@ -134,7 +110,7 @@ def test_reset_mask_and_state_option() -> None:
         segment_duration=1.0,
         transition_time=0.5,
     )
-    obs, info = check_reset_mask(_Padded(vec), 4)
+    obs, info = checks.check_reset_mask(_Padded(vec), 4)
     assert obs[0, 25] == 0.0 and info["time"][1] == 0.0
     x = np.array(vec.sub_env(0).trim_state())
     x[16] += 0.01
@@ -159,19 +135,7 @@ class _Padded:
 
 
 def test_divergence_terminates_like_the_single_env() -> None:
-    vec = Airship6DOFVectorEnv(2)
-    single = gym.make(ENV_ID).unwrapped
-    x = np.array(single.reset(seed=0)[1]["state"])
-    x[12] = 1e200  # beyond what options["state"] accepts: set directly
-    vec.reset(seed=0)
-    vec._x[0] = x
-    single._state = tuple(x)
-    obs, reward, term, _, info = vec.step(np.zeros((2, 5), np.float32))
-    obs1, reward1, term1, _, info1 = single.step(np.zeros(5, np.float32))
-    assert term[0] and term1 and info["diverged"][0] and not info["diverged"][1]
-    assert reward[0] == reward1 and np.all(np.isfinite(obs))
-    np.testing.assert_array_equal(obs[0], obs1)
-    np.testing.assert_array_equal(info["state"][0], info1["state"])
+    checks.check_diverged_row(Airship6DOFVectorEnv(2), gym.make(ENV_ID).unwrapped, 12)
 
 
 def test_baseline_acts_on_the_batched_observations() -> None:
@@ -193,7 +157,9 @@ def test_baseline_acts_on_the_batched_observations() -> None:
 
 
 def test_render_returns_first_or_all_frames() -> None:
-    check_render_first_or_all(lambda n, **kw: _Padded(Airship6DOFVectorEnv(n, **SHORT, **kw)))
+    checks.check_render_first_or_all(
+        lambda n, **kw: _Padded(Airship6DOFVectorEnv(n, **SHORT, **kw))
+    )
 
 
 @pytest.mark.parametrize(
@@ -214,5 +180,5 @@ def test_bad_vector_options_raise_naming_the_option(kwargs: dict) -> None:
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_two_threads_step_the_same_bits_as_one_and_as_the_single_envs(mode):
     kwargs = {**SHORT, **CONDITIONS[2]}  # gusts in some sub-envs, early ends
-    ends = check_threads_match(ENV_ID, N, kwargs, _actions(STEPS, 5, 1.0), mode, _check_info)
+    ends = checks.check_threads_match(ENV_ID, N, kwargs, _actions(STEPS, 5, 1.0), mode, _check_info)
     assert ends >= N

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -103,3 +103,56 @@ def check_threads_match(
         ends += int(np.sum(r[2] | r[3]))
     parallel.close()
     return ends
+
+
+def info_checker(keys: Sequence[str]) -> Callable[[dict, dict], None]:
+    """A ``check_info`` of :func:`step_both`: the vector env's info arrays of ``keys`` equal
+    the single envs' entries (tuples and scalars as floats) bit for bit, masks too."""
+
+    def check(info_v: dict, info_s: dict) -> None:
+        for key in keys:
+            v = np.asarray(info_v[key], dtype=float)
+            s = np.array([np.asarray(e, dtype=float) for e in info_s[key]]).reshape(v.shape)
+            np.testing.assert_array_equal(v, s, err_msg=key)
+            np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
+
+    return check
+
+
+def check_matches_single_envs(
+    env_id: str, vec_class: type, num_envs: int, kwargs: dict[str, Any], mode: AutoresetMode,
+    actions: Callable[[int], np.ndarray], check_info: Callable[[dict, dict], None],
+) -> tuple[int, int]:
+    """``gym.make_vec`` of ``env_id`` (a ``vec_class``) against the ``SyncVectorEnv`` of its
+    sub-envs' single envs, reset with the same seeds and stepped with ``actions(k)`` (k the
+    action size): equal observations, rewards, flags and info (``check_info``) bit for bit,
+    the reset's too. Returns :func:`step_both`'s episode ends and early ends."""
+    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                       autoreset_mode=mode, **kwargs)
+    assert isinstance(vec, vec_class)
+    ref = single_envs(env_id, vec, mode)
+    obs_v, info_v = vec.reset(seed=11)
+    obs_s, info_s = ref.reset(seed=11)
+    np.testing.assert_array_equal(obs_v, obs_s)
+    check_info(info_v, info_s)
+    return step_both(vec, ref, actions(vec.single_action_space.shape[0]), mode,
+                     obs_tol=(0.0, 0.0), reward_tol=(0.0, 0.0), check_info=check_info)
+
+
+def check_diverged_row(vec: Any, single: gym.Env, quantity: int) -> None:
+    """Sub-env 0 of ``vec`` (2 sub-envs) and ``single`` (its single env), both reset with
+    seed 0, their state's ``quantity`` set to 1e200 (beyond what ``options["state"]``
+    accepts), one zero step: both terminate diverged with the same reward, the same last
+    observation and state; sub-env 1 flies on."""
+    x = np.array(single.reset(seed=0)[1]["state"])
+    x[quantity] = 1e200
+    vec.reset(seed=0)
+    vec._x[0] = x
+    single._state = tuple(x)
+    zero = np.zeros(single.action_space.shape, np.float32)
+    obs, reward, term, _, info = vec.step(np.stack([zero, zero]))
+    obs1, reward1, term1, _, info1 = single.step(zero)
+    assert term[0] and term1 and info["diverged"][0] and not info["diverged"][1]
+    assert reward[0] == reward1 and np.all(np.isfinite(obs))
+    np.testing.assert_array_equal(obs[0], obs1)
+    np.testing.assert_array_equal(info["state"][0], info1["state"])

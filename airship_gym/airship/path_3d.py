@@ -110,20 +110,20 @@ def leg_frame_components(
 
 @jit(inline=True)
 def nearest_leg_deviation(
-    b1: float, b2: float, b3: float, legs: np.ndarray, i: int
+    b1: float, b2: float, b3: float, legs: np.ndarray, i: int, c: int = 0
 ) -> tuple[float, float, float, int]:
     """``(distance, lateral, vertical, leg)`` of (b1, b2, b3) from path ``i`` of ``legs``
-    (paths, legs, 6) (rows ``(b1_0, b2_0, b3_0, db1, db2, db3)``): the first nearest leg
-    wins (a path padded with repeats of its last leg is the same path)."""
+    (paths, legs, columns; a leg ``(b1_0, b2_0, b3_0, db1, db2, db3)`` from column ``c``): the
+    first nearest leg wins (a path padded with repeats of its last leg is the same path)."""
     best, bx, by, bz, leg = math.inf, 0.0, 0.0, 0.0, 0
     for j in range(legs.shape[1]):
-        d2, ex, ey, ez = leg_offset_3d(b1, b2, b3, legs[i, j, 0], legs[i, j, 1],
-                                       legs[i, j, 2], legs[i, j, 3], legs[i, j, 4],
-                                       legs[i, j, 5])
+        d2, ex, ey, ez = leg_offset_3d(b1, b2, b3, legs[i, j, c], legs[i, j, c + 1],
+                                       legs[i, j, c + 2], legs[i, j, c + 3],
+                                       legs[i, j, c + 4], legs[i, j, c + 5])
         if d2 < best:
             best, bx, by, bz, leg = d2, ex, ey, ez, j
     distance, lateral, vertical = leg_frame_components(
-        best, bx, by, bz, legs[i, leg, 3], legs[i, leg, 4], legs[i, leg, 5])
+        best, bx, by, bz, legs[i, leg, c + 3], legs[i, leg, c + 4], legs[i, leg, c + 5])
     return distance, lateral, vertical, leg
 
 

@@ -325,7 +325,6 @@ class Airship6DOFEnv(AirshipPathEnv):
             self.transition_time, self.params, wind_velocity=self.wind.mean,
         )
         self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
-        lo, hi = self.balloonet_mass_range
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
                            self.max_abs_theta_deg)
         check_episode_length(self.schedule.duration, self.dt)
@@ -336,23 +335,33 @@ class Airship6DOFEnv(AirshipPathEnv):
         self.observation_space = observation_box(OBS_DIM, (21, 23, 25), 25)
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
+        self._setup_task()
+
+    def _setup_task(self) -> None:
+        """The task's record and tables, the start design and the episode bookkeeping, from
+        the validated arguments."""
+        k, (lo, hi) = len(self.control_bounds), self.balloonet_mass_range
         self._consts = sixdof_constants(self.params)
+        self._gusty = self.wind.has_gusts
         self._mean_wind = (*self.wind.mean, 0.0, 0.0, 0.0)
         # the RK4 stage winds (1, substeps, 3, 6): the mean wind, or gusts drawn each step
         self._stage_winds = np.zeros((1, self.substeps, 3, task.WIND_SIZE))
         self._stage_winds[...] = self._mean_wind
-        k = len(bounds)
         self.task = task.SixdofTask(
             self.segment_duration, self.ballast_axes, self.thrust, self.ballast_travel,
             self.ballast_lateral_travel, self.ballast_vertical_travel, float(self.params.r_y3),
             lo, hi, 0.5 * (lo + hi), 0.5 * (hi - lo), self.max_abs_theta_deg,
             self.max_abs_roll_deg, self.dt, self.substeps, k,
-            (*bounds, *(0.0,) * (task.MAX_ACTION_DIM - k)),
+            (*self.control_bounds, *(0.0,) * (task.MAX_ACTION_DIM - k)),
         )
-        # plain tuples for the compiled calls (numba types them in C, a NamedTuple in Python)
-        self._task_fields, self._consts_fields = tuple(self.task), tuple(self._consts)
-        self._tables = task.task_tables([self])
-        self._action_padding = (0.0,) * (task.MAX_ACTION_DIM - k)
+        # plain tuples for the compiled calls (numba types them in C, a NamedTuple in Python);
+        # Table 1's constants are the compiled step's own (None)
+        self._task_fields = tuple(self.task)
+        self._consts_fields = (None if self._consts == task.TABLE1_CONSTANTS
+                               else tuple(self._consts))
+        self._tables = task.task_tables([self])[0]
+        self._action_dim, self._action_padding = k, (0.0,) * (task.MAX_ACTION_DIM - k)
+        self._duration = self.schedule.duration
         self._read_info = task.INFO.reader({"control": k}, into=StepInfo)
         # the start: the first segment's trim, designed once; in the mean wind, the state
         self._start_design = task.start_design(self.schedule.segments[0],
@@ -377,7 +386,7 @@ class Airship6DOFEnv(AirshipPathEnv):
 
     def wind_sample(self, t: float) -> tuple[float, ...]:
         """Inertial wind ``(W1, W2, W3, dW1, dW2, dW3)`` at time ``t``."""
-        if not self.wind.has_gusts:
+        if not self._gusty:
             return self._mean_wind
         memo = self._wind_memo  # the gust is a fixed function of t: RK4 stages repeat times
         if t not in memo:
@@ -392,12 +401,12 @@ class Airship6DOFEnv(AirshipPathEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=check_seed("seed", seed))
         self._wind_memo.clear()
-        if self.wind.has_gusts:  # without gusts the wind draws nothing and needs no reset
+        if self._gusty:  # without gusts the wind draws nothing and needs no reset
             self.wind.reset(self.np_random)
         z = self._state_option(options)
         if z is not None:
             self._state = tuple(float(v) for v in z)
-        elif self.wind.has_gusts:  # the trim's body velocity in the gust at the start
+        elif self._gusty:  # the trim's body velocity in the gust at the start
             self._state = task.start_state(self._start_design, self.wind_sample(0.0))
         else:
             self._state = self._mean_wind_start
@@ -410,26 +419,26 @@ class Airship6DOFEnv(AirshipPathEnv):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control period (:func:`airship_gym.tasks.sixdof.single_step`)."""
         self._check_can_step()
-        a = check_action(action, self.task.action_dim)  # clipped in the step
-        if self.wind.has_gusts:
+        a = check_action(action, self._action_dim)  # clipped in the step
+        if self._gusty:
             self._draw_stage_winds(self._step_count * self.dt)
         step = self._step_count + 1
         state = self._state if type(self._state) is tuple else tuple(self._state)
-        obs = np.empty((1, OBS_DIM), dtype=np.float32)
-        row = np.empty((1, task.INFO.size))
+        obs = np.empty(OBS_DIM, dtype=np.float32)
+        row = np.empty(task.INFO_SIZE)
         reward, terminated, truncated, finite = task.single_step(
             state, a + self._action_padding, step, self._task_fields, self._consts_fields,
             self._tables, self._stage_winds, self.wind_sample(step * self.dt), self._n_steps,
-            self.schedule.duration, obs, row)
+            self._duration, obs, row)
         self._step_count = step
-        info = self._read_info(row[0])
+        info = self._read_info(row)
         reward = float(reward)  # (numpy scalars uncompiled)
         if not finite:
             self._episode_over = True
             return self._last_obs.copy(), reward, True, False, info
         self._state = tuple(info["state"].tolist())
         self._flown.append(info["position"])
-        self._last_obs = obs = obs[0]
+        self._last_obs = obs
         terminated, truncated = bool(terminated), bool(truncated)
         self._end_if_done(terminated, truncated)
         return obs, reward, terminated, truncated, info
@@ -453,11 +462,11 @@ class Airship6DOFEnv(AirshipPathEnv):
     def _observe(self, s: Sequence[float]) -> tuple[np.ndarray, dict[str, Any]]:
         """Observation and info of state ``s`` at the current step, zero control
         (:func:`airship_gym.tasks.sixdof.single_observe`)."""
-        obs = np.empty((1, OBS_DIM), dtype=np.float32)
-        row = np.empty((1, task.INFO.size))
+        obs = np.empty(OBS_DIM, dtype=np.float32)
+        row = np.empty(task.INFO_SIZE)
         task.single_observe(tuple(s), self._step_count, self._task_fields, self._tables,
-                            self.wind_sample(self.time), obs, row)
-        return obs[0], self._read_info(row[0])
+                            self.wind_sample(self._step_count * self.dt), obs, row)
+        return obs, self._read_info(row)
 
     def _info(
         self, s: Sequence[float], control: tuple[float, ...], diverged: bool

@@ -87,7 +87,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         self.control_bounds = np.asarray(template.control_bounds)
         self._action_dim = len(template.control_bounds)
         self._task_fields, self._consts_fields = template._task_fields, template._consts_fields
-        self._tables = task.task_tables(configs)
+        self._tables, self._config_of = task.task_tables(configs)
         self._n_steps = np.array([c._n_steps for c in configs], dtype=np.int64)
         self._duration = np.array([c.schedule.duration for c in configs])
         self._starts = np.array(
@@ -133,11 +133,13 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         """The batched info of the (m, :data:`INFO` size) rows the task wrote."""
         return with_masks(INFO.read_rows(rows, self._widths), INFO_KEYS, len(rows))
 
-    def _episode_starts(self, idx: np.ndarray, x0: np.ndarray, given: bool) -> np.ndarray:
+    def _episode_starts(
+        self, idx: np.ndarray, x0: np.ndarray, given: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Draw the gust histories of the gusty sub-envs among ``idx`` (each from its
         generator, as the single env's reset); unless the states are ``given``, their starts
         are the trim in the gust at the start (:func:`~airship_gym.tasks.sixdof.
-        start_state`)."""
+        start_state`). Returns the states and the start steps (0)."""
         for j, i in enumerate(idx.tolist()):
             wind = self._winds[i]
             if wind is None:
@@ -145,15 +147,14 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
             wind.reset(self._generator(i))
             if not given:
                 x0[j] = task.start_state(self._configs[i]._start_design, wind.inertial(0.0))
-        return x0
+        return x0, np.zeros(len(idx), dtype=np.int64)
 
     def _start(
         self, idx: np.ndarray, states: np.ndarray | None, copy: bool = True
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset sub-envs ``idx`` (fresh state arrays, whatever ``copy``); their observations
         and info (:func:`~airship_gym.tasks.sixdof.observe_rows`)."""
-        x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
-        x0 = np.ascontiguousarray(self._episode_starts(idx, x0, given=states is not None))
+        x0 = np.ascontiguousarray(self._start_states(idx, states)[0])
         self._x, self._k, self._obs = self._x.copy(), self._k.copy(), self._obs.copy()
         self._x[idx] = x0
         self._k[idx] = 0
@@ -165,6 +166,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
             idx,
             self._task_fields,
             self._tables,
+            self._config_of,
             self._inertial_wind(np.zeros(m), idx),
             obs,
             rows,
@@ -183,7 +185,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         drawn = np.flatnonzero(restart & self._gusty)  # the restarts that draw their gusts
         if drawn.size:
             starts = starts.copy()
-            starts[drawn] = self._episode_starts(drawn, starts[drawn], False)
+            starts[drawn] = self._episode_starts(drawn, starts[drawn], False)[0]
         wind = self._step_winds(restart)
         if a.shape[1] < MAX_ACTION_DIM:  # the task's padded layout
             a = np.concatenate([a, np.zeros((len(a), MAX_ACTION_DIM - a.shape[1]))], axis=1)
@@ -197,6 +199,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
                 self._task_fields,
                 self._consts_fields,
                 self._tables,
+                self._config_of,
                 self._stage_winds,
                 wind,
                 self._n_steps,

@@ -301,8 +301,9 @@ class AirshipVectorEnv(BatchedVectorEnv):
     ``_gusty`` flags, a copy of each gusty sub-env's wind model (its own gust history, drawn
     from the sub-env's generator as the single env draws it) and the RK4 stage winds
     ``_stage_winds`` (N, substeps, 3, sample size; the mean-wind rows hold their mean wind).
-    The subclass keeps ``_k`` (steps on the schedule's clock) and ``_base`` (each episode's
-    start step).
+    The subclass keeps ``_k`` (steps on the schedule's clock), ``_base`` (each episode's
+    start step) and ``_starts`` (each sub-env's start state without gusts) and draws its
+    episode starts (:meth:`_episode_starts`).
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -317,6 +318,7 @@ class AirshipVectorEnv(BatchedVectorEnv):
     substeps: int
     _k: np.ndarray
     _base: np.ndarray
+    _starts: np.ndarray
 
     def _build_conditions(self, sample_size: int) -> tuple[Any, list[Any]]:
         """The template single env and the sub-envs' condition envs (class doc); the stage
@@ -372,6 +374,23 @@ class AirshipVectorEnv(BatchedVectorEnv):
         self._draw_stage_winds(gusty[~restart[gusty]])
         t_next = np.where(restart, 0, self._k + 1 - self._base) * self.dt  # since the start
         return self._inertial_wind(t_next, np.arange(self.num_envs))
+
+    def _episode_starts(
+        self, idx: np.ndarray, x0: np.ndarray, given: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Draw the episode starts of sub-envs ``idx`` from their generators, as their single
+        envs' resets do, from the start states ``x0`` (unless ``given``, the ones drawn):
+        the states and the start steps."""
+        raise NotImplementedError
+
+    def _start_states(
+        self, idx: np.ndarray, states: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The episode starts (states, start steps) of sub-envs ``idx``: from the given
+        ``states`` (rows of all sub-envs) or their conditions' starts
+        (:meth:`_episode_starts`)."""
+        x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
+        return self._episode_starts(idx, x0, given=states is not None)
 
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""

@@ -168,8 +168,7 @@ class AirshipGlideVectorEnv(AirshipVectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset sub-envs ``idx`` (fresh state arrays, whatever ``copy``); their observations
         and info (:func:`~airship_gym.tasks.glide.observe_rows`)."""
-        x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
-        x0, base = self._episode_starts(idx, x0, given=states is not None)
+        x0, base = self._start_states(idx, states)
         self._x, self._k = self._x.copy(), self._k.copy()
         self._mdot_q = self._mdot_q.copy()
         self._obs = self._obs.copy()

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import collections
 from collections.abc import Callable, Mapping, Sequence
-from operator import itemgetter
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -63,15 +62,10 @@ class InfoLayout:
     def reader(
         self, widths: Mapping[str, int] | None = None, into: Callable[..., dict] = dict
     ) -> InfoReader:
-        """:meth:`read` with the tuple ``widths`` and the dict type ``into`` bound, its index
-        lists built once (the single env's per-step call)."""
-        widths = dict(widths or {})
-        special = [
-            (f.name, f.kind, self.field_slice(f.name, widths.get(f.name)))
-            for f in self.fields
-            if f.kind != "float"
-        ]
-        return InfoReader([f.name for f in self.fields], list(self.offsets), special, into)
+        """:meth:`read` with the tuple ``widths`` and the dict type ``into`` bound, as one
+        function made once (the single env's per-step call: a dict display of the row's
+        values, no loop over the fields)."""
+        return InfoReader(self.fields, dict(widths or {}), into)
 
     def read(
         self,
@@ -104,38 +98,51 @@ class InfoLayout:
 
 
 class InfoReader:
-    """A row's ``info`` dict (:meth:`InfoLayout.reader`; picklable, as the env holding it)."""
+    """A row's ``info`` dict (:meth:`InfoLayout.reader`): a function of the row written for the
+    layout (``v = row.tolist()``, then one dict display); picklable, as the env holding it (the
+    function is made again from the fields)."""
 
-    __slots__ = ("_floats", "_into", "_names", "_special")
+    __slots__ = ("_read", "_spec")
 
     def __init__(
-        self,
-        names: list[str],
-        offsets: list[int],
-        special: list[tuple[str, str, slice]],
-        into: Callable[..., dict],
+        self, fields: Sequence[InfoField], widths: dict[str, int], into: Callable[..., dict]
     ) -> None:
-        self._names = names
-        self._floats = itemgetter(*offsets)  # every field's first float, in key order
-        self._special = special
-        self._into = into
+        self._spec = (tuple(fields), widths, into)
+        self._read = _reader_function(*self._spec)
 
     def __call__(self, row: np.ndarray) -> dict[str, Any]:
-        values = row.tolist()
-        info = self._into(zip(self._names, self._floats(values), strict=True))
-        for name, kind, part in self._special:  # (a known key keeps its place)
-            if kind == "array":
-                info[name] = row[part]
-            elif kind == "tuple":
-                info[name] = tuple(values[part])
-            elif kind == "int":
-                info[name] = int(values[part.start])
-            else:
-                info[name] = values[part.start] != 0.0
-        return info
+        return self._read(row)
 
     def __getstate__(self) -> tuple:
-        return self._names, self._floats, self._special, self._into
+        return self._spec
 
-    def __setstate__(self, state: tuple) -> None:
-        self._names, self._floats, self._special, self._into = state
+    def __setstate__(self, spec: tuple) -> None:
+        self._spec = spec
+        self._read = _reader_function(*spec)
+
+
+def _reader_function(
+    fields: Sequence[InfoField], widths: Mapping[str, int], into: Callable[..., dict]
+) -> Callable[[np.ndarray], dict[str, Any]]:
+    """The function of :class:`InfoReader`, its source generated from the fields."""
+    entries, offset = [], 0
+    for f in fields:
+        width = widths.get(f.name, f.size)
+        if not 1 <= width <= f.size:
+            raise ValueError(f"info field {f.name!r}: width {width} outside [1, {f.size}]")
+        if f.kind == "array":
+            value = f"row[{offset}:{offset + width}]"
+        elif f.kind == "tuple":
+            value = "(" + "".join(f"v[{offset + j}], " for j in range(width)) + ")"
+        elif f.kind == "int":
+            value = f"int(v[{offset}])"
+        elif f.kind == "bool":
+            value = f"v[{offset}] != 0.0"
+        else:
+            value = f"v[{offset}]"
+        entries.append(f"{f.name!r}: {value}")
+        offset += f.size
+    source = "def read(row):\n    v = row.tolist()\n    return into({" + ", ".join(entries) + "})\n"
+    namespace: dict[str, Any] = {"into": into}
+    exec(source, namespace)
+    return namespace["read"]

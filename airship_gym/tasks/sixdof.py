@@ -2,7 +2,7 @@
 
 A frozen record of the shared constants (:class:`SixdofTask`), the per-condition tables
 (:data:`Tables`, built by :func:`task_tables` from validated single envs: each segment's
-targets and heading, its info entries, the path legs, the airspeed), the start-state design
+targets and heading, its info entries and path leg, the airspeed), the start-state design
 (:func:`start_design` / :func:`start_state`: the first segment's trim yawed to its heading,
 designed once per configuration) and plain scalar functions: the input map
 (:func:`model_inputs`), the divergence rule (:func:`within_limits`), the air data, info and
@@ -39,8 +39,13 @@ import numpy as np
 
 from airship_gym import metrics
 from airship_gym.airship import sixdof as sd
+from airship_gym.airship.parameters import TABLE1
 from airship_gym.airship.path_3d import compiled_wrap_angle, nearest_leg_deviation
-from airship_gym.airship.sixdof_rates import SixdofConstants, transformed_rk4_step
+from airship_gym.airship.sixdof_rates import (
+    SixdofConstants,
+    sixdof_constants,
+    transformed_rk4_step,
+)
 from airship_gym.divergence import (
     ANGULAR_RATE_LIMIT,
     ATTITUDE_LIMIT,
@@ -74,12 +79,13 @@ MAX_ACTION_DIM = 7
 """Actions: 2 or 3 ballast axes, balloonet, elevator, rudder, optional thrust."""
 WIND_SIZE = 6
 """An inertial wind sample ``(W1, W2, W3, dW1, dW2, dW3)``."""
-SEGMENT_SIZE = 6
-"""A segment's entries of :data:`Tables` ``targets``: ``(xi_e [rad], V_e, r_y1e, m_qe,
-end time, psi_e [rad])``."""
 SEGMENT_INFO = ("target_glide_angle_deg", "target_airspeed", "target_r_y1", "target_m_q",
                 "target_theta", "target_u", "target_w", "target_heading_deg")
-"""A segment's entries of ``info`` (:data:`Tables` ``segment_info``)."""
+"""A segment's entries of ``info``."""
+INFO_COLUMN, LEG_COLUMN, SEGMENT_SIZE = 6, 14, 20
+"""A segment's row of :data:`Tables` ``segments``: its targets ``(xi_e [rad], V_e, r_y1e,
+m_qe, end time, psi_e [rad])``, its :data:`SEGMENT_INFO` from ``INFO_COLUMN``, its path leg
+``(b1_0, b2_0, b3_0, db1, db2, db3)`` from ``LEG_COLUMN``."""
 
 INFO = InfoLayout((
     InfoField("time"), InfoField("state", STATE_DIM, "array"), InfoField("segment", 1, "int"),
@@ -94,6 +100,7 @@ INFO = InfoLayout((
 ))
 """The step's ``info`` row, in the env's key order (its manual's Info section)."""
 _AT = INFO.offsets  # where the compiled writes go (module constants of the compiled code)
+INFO_SIZE = INFO.size
 
 DIVERGENCE_LIMITS = (
     (ATTITUDE_LIMIT,) * 12 + (SPEED_LIMIT,) * 3 + (ANGULAR_RATE_LIMIT,) * 3
@@ -105,6 +112,11 @@ nominal value, the position b only finite (it is measured by the path distance,
 _STATE_LIMITS = (*DIVERGENCE_LIMITS[:20], ATTITUDE_LIMIT, *DIVERGENCE_LIMITS[21:])
 """:data:`DIVERGENCE_LIMITS` on the state itself: ``r_y3`` only finite there (its offset from
 the nominal value has the bound)."""
+
+
+TABLE1_CONSTANTS = sixdof_constants(TABLE1)
+"""The model constants of Table 1: a compiled step's module constant (``consts=None``: no
+per-call typing of a nested tuple, ~2 us of a single step's call)."""
 
 
 class SixdofTask(NamedTuple):
@@ -131,17 +143,17 @@ class SixdofTask(NamedTuple):
     bounds: tuple[float, ...]
 
 
-Tables = tuple[np.ndarray, ...]
-"""``(targets (C, S, 6), segment_info (C, S, 8), legs (C, S, 6), last (C,), airspeed (C,),
-thresholds (T,), config_of (N,))``: the per-segment tables of the C distinct conditions,
-padded to S segments (repeats of the last: the first nearest leg and the clamped segment
-index are unchanged), each one's airspeed argument (the observation's scale V), the switch
-thresholds of the longest schedule and each sub-env's condition."""
+Tables = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""``(segments (C, S, SEGMENT_SIZE), conditions (C, 2), thresholds (T,))``: the segments of
+the C distinct conditions padded to S (repeats of the last: the first nearest leg and the
+clamped segment index are unchanged), each condition's ``(airspeed argument (the
+observation's scale V), last segment)`` and the switch thresholds of the longest schedule
+(three arrays: each argument of a call from Python is typed on every call)."""
 
 
-def task_tables(envs: Sequence[Any]) -> Tables:
+def task_tables(envs: Sequence[Any]) -> tuple[Tables, np.ndarray]:
     """:data:`Tables` of single 6-DOF envs, one per sub-env (equal objects share a
-    condition)."""
+    condition), and each sub-env's condition (N,)."""
     distinct = list({id(e): e for e in envs}.values())
     index = {id(e): j for j, e in enumerate(distinct)}
     width = max(len(e.schedule.segments) for e in distinct)
@@ -149,25 +161,20 @@ def task_tables(envs: Sequence[Any]) -> Tables:
     def padded(rows: Sequence[Any]) -> list[Any]:
         return [*rows, *[rows[-1]] * (width - len(rows))]
 
-    def targets(e: Any) -> list[tuple[float, ...]]:
-        return [(math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi)
-                for s, psi in zip(e.schedule.segments, e.schedule.headings, strict=True)]
-
-    def segment_info(e: Any) -> list[tuple[float, ...]]:
-        return [(s.glide_angle_deg, s.airspeed, s.r_y1, s.m_q, float(s.equilibrium.theta),
-                 float(s.equilibrium.u), float(s.equilibrium.w), math.degrees(psi))
-                for s, psi in zip(e.schedule.segments, e.schedule.headings, strict=True)]
+    def segments(e: Any) -> list[tuple[float, ...]]:
+        return [(math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi,
+                 s.glide_angle_deg, s.airspeed, s.r_y1, s.m_q, float(s.equilibrium.theta),
+                 float(s.equilibrium.u), float(s.equilibrium.w), math.degrees(psi), *leg)
+                for s, psi, leg in zip(e.schedule.segments, e.schedule.headings,
+                                       e.schedule.legs, strict=True)]
 
     longest = max(distinct, key=lambda e: len(e.schedule.segments)).schedule
-    return (
-        np.array([padded(targets(e)) for e in distinct], dtype=float),
-        np.array([padded(segment_info(e)) for e in distinct], dtype=float),
-        np.array([padded(e.schedule.legs) for e in distinct], dtype=float),
-        np.array([len(e.schedule.segments) - 1 for e in distinct], dtype=np.int64),
-        np.array([e.airspeed for e in distinct], dtype=float),
+    tables = (
+        np.array([padded(segments(e)) for e in distinct], dtype=float),
+        np.array([(e.airspeed, len(e.schedule.segments) - 1) for e in distinct], dtype=float),
         np.array(longest.glide.switch_thresholds, dtype=float).reshape(-1),
-        np.array([index[id(e)] for e in envs], dtype=np.int64),
     )
+    return tables, np.array([index[id(e)] for e in envs], dtype=np.int64)
 
 
 # ------------------------------------------------------------------------------ start state
@@ -283,9 +290,10 @@ def observe_row(
     table, clipped) into ``obs[i]`` when ``write_obs``. Returns the reward's and the
     envelope's inputs ``(glide-angle error [deg], airspeed error, heading error [deg], pitch
     [deg], roll [deg])``."""
-    targets, seg_info, _, last, airspeed, thresholds, _ = tables
+    segments, conditions, thresholds = tables
+    last = int(conditions[ci, 1])
     t = step * p.dt
-    seg = segment_of(thresholds, t, last[ci])
+    seg = segment_of(thresholds, t, last)
     # V_a = V - R^T W (section 2.2), body frame; its inertial direction gives xi
     va0 = s[12] - (s[0] * W[0] + s[3] * W[1] + s[6] * W[2])
     va1 = s[13] - (s[1] * W[0] + s[4] * W[1] + s[7] * W[2])
@@ -298,12 +306,12 @@ def observe_row(
     theta = math.asin(unit_clamp(-s[6]))
     psi = math.atan2(s[3], s[0])
     distance, lateral, vertical = dev
-    xi_e, v_e, r1_e, mq_e, end, psi_e = (targets[ci, seg, 0], targets[ci, seg, 1],
-                                         targets[ci, seg, 2], targets[ci, seg, 3],
-                                         targets[ci, seg, 4], targets[ci, seg, 5])
+    xi_e, v_e, r1_e, mq_e, end, psi_e = (segments[ci, seg, 0], segments[ci, seg, 1],
+                                         segments[ci, seg, 2], segments[ci, seg, 3],
+                                         segments[ci, seg, 4], segments[ci, seg, 5])
     xi_deg = math.degrees(xi)
-    glide_error = xi_deg - seg_info[ci, seg, 0]
-    speed_error = V_a - seg_info[ci, seg, 1]
+    glide_error = xi_deg - segments[ci, seg, INFO_COLUMN]
+    speed_error = V_a - segments[ci, seg, INFO_COLUMN + 1]
     roll_deg, pitch_deg = math.degrees(phi), math.degrees(theta)
     heading_error_deg = math.degrees(compiled_wrap_angle(psi - psi_e))
     sideslip_deg = math.degrees(beta)
@@ -312,7 +320,7 @@ def observe_row(
         info[i, _AT.state + m] = s[m]
     info[i, _AT.segment] = seg
     for m in range(len(SEGMENT_INFO)):
-        info[i, _AT.target_glide_angle_deg + m] = seg_info[ci, seg, m]
+        info[i, _AT.target_glide_angle_deg + m] = segments[ci, seg, INFO_COLUMN + m]
     info[i, _AT.glide_angle_deg] = xi_deg
     info[i, _AT.glide_angle_rad] = xi
     info[i, _AT.airspeed] = V_a
@@ -330,8 +338,8 @@ def observe_row(
     info[i, _AT.lateral_deviation] = lateral
     info[i, _AT.vertical_deviation] = vertical
     if write_obs:
-        V = airspeed[ci]
-        nxt = min(seg + 1, last[ci])
+        V = conditions[ci, 0]
+        nxt = min(seg + 1, last)
         rad = math.radians
         values = (
             rad(roll_deg) / ANGLE_SCALE, rad(pitch_deg) / ANGLE_SCALE,
@@ -343,10 +351,10 @@ def observe_row(
             (s[20] - p.r_y3) / p.ballast_vertical_travel,
             s[21] / BALLAST_RATE_SCALE, s[22] / BALLAST_RATE_SCALE, s[23] / BALLAST_RATE_SCALE,
             (s[24] - p.m_mid) / p.m_half, s[25] / BALLOONET_RATE_SCALE,
-            xi_e / ANGLE_SCALE, v_e / V, targets[ci, nxt, 0] / ANGLE_SCALE,
-            targets[ci, nxt, 1] / V,
-            compiled_wrap_angle(targets[ci, nxt, 5] - psi_e) / ANGLE_SCALE,
-            time_to_switch(t, end, seg == last[ci], p.segment_duration),
+            xi_e / ANGLE_SCALE, v_e / V, segments[ci, nxt, 0] / ANGLE_SCALE,
+            segments[ci, nxt, 1] / V,
+            compiled_wrap_angle(segments[ci, nxt, 5] - psi_e) / ANGLE_SCALE,
+            time_to_switch(t, end, seg == last, p.segment_duration),
             (s[18] - r1_e) / p.ballast_travel, (s[24] - mq_e) / p.m_half,
             lateral / PATH_SCALE, vertical / PATH_SCALE,
         )
@@ -356,10 +364,12 @@ def observe_row(
 
 
 @jit(inline=True)
-def path_deviation_row(s: Any, legs: np.ndarray, ci: int) -> tuple[float, float, float]:
+def path_deviation_row(s: Any, segments: np.ndarray, ci: int) -> tuple[float, float, float]:
     """``(distance, lateral, vertical)`` of state ``s``'s position from condition ``ci``'s
-    path (:func:`~airship_gym.airship.path_3d.nearest_leg_deviation`)."""
-    distance, lateral, vertical, _ = nearest_leg_deviation(s[9], s[10], s[11], legs, ci)
+    path (:func:`~airship_gym.airship.path_3d.nearest_leg_deviation` on the segments'
+    legs)."""
+    distance, lateral, vertical, _ = nearest_leg_deviation(s[9], s[10], s[11], segments, ci,
+                                                           LEG_COLUMN)
     return distance, lateral, vertical
 
 
@@ -370,7 +380,7 @@ def start_row(
 ) -> None:
     """State ``s`` at step ``step`` with zero control, not diverged (an episode start at step
     0): its observation into ``obs[i]``, its info into ``info[i]``."""
-    observe_row(s, step, p, tables, ci, W, path_deviation_row(s, tables[2], ci), obs, info,
+    observe_row(s, step, p, tables, ci, W, path_deviation_row(s, tables[0], ci), obs, info,
                 i, True)
     for c in range(MAX_ACTION_DIM):
         info[i, _AT.control + c] = 0.0
@@ -397,7 +407,7 @@ def step_row(
     control = (act[0] * b[0], act[1] * b[1], act[2] * b[2], act[3] * b[3], act[4] * b[4],
                act[5] * b[5], act[6] * b[6])
     new = transformed_rk4_step(z, model_inputs(control, p), consts, winds, p.dt, p.substeps)
-    legs = tables[2]
+    legs = tables[0]
     ok = within_limits(new, p.r_y3)
     dev = (0.0, 0.0, 0.0)
     if ok:
@@ -431,28 +441,30 @@ def single_observe(
     state: tuple, step: int, fields: tuple, tables: Tables, W: tuple, obs: np.ndarray,
     info: np.ndarray,
 ) -> None:
-    """:func:`start_row` of the single env (condition 0, row 0 of ``obs`` (1, 30) and
-    ``info`` (1, :data:`INFO` size)); ``fields`` is ``tuple(SixdofTask)``: numba types a
-    plain tuple argument in C, a NamedTuple in Python (~3 us per call)."""
-    start_row(state, step, SixdofTask(*fields), tables, 0, W, obs, info, 0)
+    """:func:`start_row` of the single env (condition 0) into ``obs`` (30,) and ``info``
+    (:data:`INFO` size,); ``fields`` is ``tuple(SixdofTask)``: numba types a plain tuple
+    argument in C, a NamedTuple in Python (~3 us per call)."""
+    start_row(state, step, SixdofTask(*fields), tables, 0, W, obs.reshape((1, OBS_DIM)),
+              info.reshape((1, INFO_SIZE)), 0)
 
 
 @jit
 def single_step(
-    state: tuple, action: tuple, step: int, fields: tuple, consts: tuple, tables: Tables,
+    state: tuple, action: tuple, step: int, fields: tuple, consts: tuple | None, tables: Tables,
     winds: np.ndarray, W: tuple, n_steps: int, duration: float, obs: np.ndarray,
     info: np.ndarray,
 ) -> tuple[float, bool, bool, bool]:
-    """:func:`step_row` of the single env (condition 0, ``winds[0]``, row 0 of ``obs`` and
-    ``info``; the state kept is ``info``'s ``state``); ``fields`` / ``consts`` are
-    ``tuple(SixdofTask)`` / ``tuple(SixdofConstants)``. Returns ``(reward, terminated,
-    truncated, within the limits)``."""
+    """:func:`step_row` of the single env (condition 0, ``winds[0]``) into ``obs`` (30,) and
+    ``info`` (:data:`INFO` size,; the state kept is its ``state``); ``fields`` / ``consts`` are
+    ``tuple(SixdofTask)`` / ``tuple(SixdofConstants)`` (``None``: :data:`TABLE1_CONSTANTS`).
+    Returns ``(reward, terminated, truncated, within the limits)``."""
+    c = TABLE1_CONSTANTS if consts is None else SixdofConstants(*consts)
     z = np.empty(STATE_DIM)
     for m in range(STATE_DIM):
         z[m] = state[m]
     _, reward, terminated, truncated, ok = step_row(
-        z, action, step, SixdofTask(*fields), SixdofConstants(*consts), tables, 0, winds[0], W,
-        n_steps, duration, obs, info, 0)
+        z, action, step, SixdofTask(*fields), c, tables, 0, winds[0], W, n_steps, duration,
+        obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0)
     return reward, terminated, truncated, ok
 
 
@@ -464,13 +476,12 @@ def wind_row(wind: np.ndarray, i: int) -> tuple[float, float, float]:
 
 @jit
 def observe_rows(
-    x: np.ndarray, idx: np.ndarray, fields: tuple, tables: Tables, wind: np.ndarray,
-    obs: np.ndarray, info: np.ndarray,
+    x: np.ndarray, idx: np.ndarray, fields: tuple, tables: Tables, config_of: np.ndarray,
+    wind: np.ndarray, obs: np.ndarray, info: np.ndarray,
 ) -> None:
-    """Episode starts of sub-envs ``idx``: :func:`start_row` of state ``x[j]`` in the wind
-    ``wind[j]`` into output row ``j``."""
+    """Episode starts of sub-envs ``idx`` (of conditions ``config_of``): :func:`start_row` of
+    state ``x[j]`` in the wind ``wind[j]`` into output row ``j``."""
     p = SixdofTask(*fields)
-    config_of = tables[6]
     for j in range(idx.shape[0]):
         start_row(x[j], 0, p, tables, config_of[idx[j]], wind_row(wind, j), obs, info, j)
 
@@ -478,7 +489,8 @@ def observe_rows(
 @jit(nogil=True)
 def advance_rows(
     lo: int, hi: int, x: np.ndarray, k: np.ndarray, a: np.ndarray, fields: tuple,
-    consts: tuple, tables: Tables, winds: np.ndarray, wind: np.ndarray, n_steps: np.ndarray,
+    consts: tuple | None, tables: Tables, config_of: np.ndarray, winds: np.ndarray,
+    wind: np.ndarray, n_steps: np.ndarray,
     duration: np.ndarray, obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
     x_out: np.ndarray, k_out: np.ndarray, obs: np.ndarray, reward: np.ndarray,
     terminated: np.ndarray, truncated: np.ndarray, info: np.ndarray,
@@ -490,19 +502,17 @@ def advance_rows(
     observations diverged rows keep. Rows with ``restart[i]`` start an episode from
     ``starts[i]`` instead (a next-step autoreset: step 0, reward 0, not done, zero control;
     ``wind[i]`` then the wind at the start). Without the GIL: threads may run disjoint row
-    ranges at once."""
+    ranges at once. ``consts`` as :func:`single_step`'s."""
     # owner-less views (jit.borrowed): no reference counting in the loop
     x, k, a, winds, wind = borrowed(x), borrowed(k), borrowed(a), borrowed(winds), borrowed(wind)
     n_steps, duration, obs_prev = borrowed(n_steps), borrowed(duration), borrowed(obs_prev)
     restart, starts, x_out = borrowed(restart), borrowed(starts), borrowed(x_out)
     k_out, obs, reward = borrowed(k_out), borrowed(obs), borrowed(reward)
     terminated, truncated, info = borrowed(terminated), borrowed(truncated), borrowed(info)
-    tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
-              borrowed(tables[3]), borrowed(tables[4]), borrowed(tables[5]),
-              borrowed(tables[6]))
+    tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]))
+    config_of = borrowed(config_of)
     p = SixdofTask(*fields)
-    c = SixdofConstants(*consts)
-    config_of = tables[6]
+    c = TABLE1_CONSTANTS if consts is None else SixdofConstants(*consts)
     for i in range(lo, hi):
         ci = config_of[i]
         if restart[i]:
