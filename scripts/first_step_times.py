@@ -1,4 +1,4 @@
-"""First-step time of every registered env (and both native vector envs) in fresh processes.
+"""First-step time of every registered env (and its native vector env) in fresh processes.
 
 For each case a new Python process measures ``import airship_gym`` and then, from after the
 import, ``make + reset + step`` (the first step of a process). ``cold``: an empty numba cache
@@ -21,7 +21,7 @@ import tempfile
 CASES = [
     ("airship_gym/PVTOLTrack-v0", 0), ("airship_gym/AirshipGlide-v0", 0),
     ("airship_gym/Airship6DOF-v0", 0), ("airship_gym/PVTOLTrack-v0", 16),
-    ("airship_gym/AirshipGlide-v0", 16),
+    ("airship_gym/AirshipGlide-v0", 16), ("airship_gym/Airship6DOF-v0", 16),
 ]
 PROBE = """
 import sys, time

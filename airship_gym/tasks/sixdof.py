@@ -278,18 +278,20 @@ def left_envelope(s: Any, pitch_deg: float, roll_deg: float, p: SixdofTask) -> b
     )
 
 
-@jit(inline=True)
+@jit
 def observe_row(
     s: Any, step: int, p: SixdofTask, tables: Tables, ci: int, W: Any,
     dev: tuple[float, float, float], obs: np.ndarray, info: np.ndarray, i: int,
     write_obs: bool,
 ) -> tuple[float, float, float, float, float]:
-    """The info of state ``s`` (26) at step ``step`` of condition ``ci`` in the inertial wind
-    ``W`` then, at path deviation ``dev`` (distance, lateral, vertical), into ``info[i]``
+    """The info of state ``s`` (26,) at step ``step`` of condition ``ci`` in the inertial wind
+    ``W = (W1, W2, W3)`` then, at path deviation ``dev`` (distance, lateral, vertical), into
+    ``info[i]``
     (every field but ``control`` and ``diverged``), and its observation (the env's docstring
     table, clipped) into ``obs[i]`` when ``write_obs``. Returns the reward's and the
     envelope's inputs ``(glide-angle error [deg], airspeed error, heading error [deg], pitch
-    [deg], roll [deg])``."""
+    [deg], roll [deg])``. A compiled call of its own (as :func:`path_deviation_row`): inlined
+    into each step and start it took most of their compile time."""
     segments, conditions, thresholds = tables
     last = int(conditions[ci, 1])
     t = step * p.dt
@@ -363,7 +365,7 @@ def observe_row(
     return glide_error, speed_error, heading_error_deg, pitch_deg, roll_deg
 
 
-@jit(inline=True)
+@jit
 def path_deviation_row(s: Any, segments: np.ndarray, ci: int) -> tuple[float, float, float]:
     """``(distance, lateral, vertical)`` of state ``s``'s position from condition ``ci``'s
     path (:func:`~airship_gym.airship.path_3d.nearest_leg_deviation` on the segments'
@@ -444,8 +446,11 @@ def single_observe(
     """:func:`start_row` of the single env (condition 0) into ``obs`` (30,) and ``info``
     (:data:`INFO` size,); ``fields`` is ``tuple(SixdofTask)``: numba types a plain tuple
     argument in C, a NamedTuple in Python (~3 us per call)."""
-    start_row(state, step, SixdofTask(*fields), tables, 0, W, obs.reshape((1, OBS_DIM)),
-              info.reshape((1, INFO_SIZE)), 0)
+    z = np.empty(STATE_DIM)
+    for m in range(STATE_DIM):
+        z[m] = state[m]
+    start_row(z, step, SixdofTask(*fields), tables, 0, (W[0], W[1], W[2]),
+              obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0)
 
 
 @jit
@@ -463,8 +468,8 @@ def single_step(
     for m in range(STATE_DIM):
         z[m] = state[m]
     _, reward, terminated, truncated, ok = step_row(
-        z, action, step, SixdofTask(*fields), c, tables, 0, winds[0], W, n_steps, duration,
-        obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0)
+        z, action, step, SixdofTask(*fields), c, tables, 0, winds[0], (W[0], W[1], W[2]),
+        n_steps, duration, obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0)
     return reward, terminated, truncated, ok
 
 
