@@ -34,6 +34,7 @@ from airship_gym.arguments import (
     Vector,
 )
 from airship_gym.envs.airship_6dof import Airship6DOFEnv
+from airship_gym.envs.airship_6dof_vector import Airship6DOFVectorEnv
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.airship_glide_vector import AirshipGlideVectorEnv
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
@@ -263,6 +264,7 @@ CASES = {
 VECTOR_CASES = {
     "pvtol": (PVTOLTrackVectorEnv, PVTOL_FIELDS, "initial_state"),
     "glide": (AirshipGlideVectorEnv, GLIDE_FIELDS, "state"),
+    "sixdof": (Airship6DOFVectorEnv, SIXDOF_FIELDS, "state"),
 }
 
 

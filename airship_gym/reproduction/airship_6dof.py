@@ -82,7 +82,7 @@ def planar_consistency(segment_duration: float) -> dict[str, Any]:
 
 
 def _figures(rec: Any, env: Any, out_dir: Path, tag: str) -> list[str]:
-    from airship_gym.rendering import agg_figure
+    from airship_gym.render.figures import agg_figure
 
     infos = rec.infos
     t = np.array([i["time"] for i in infos])

@@ -1,13 +1,20 @@
 """The airship glide task (Liu, Wu & Hu 2010, secs 3-4), every rule written once.
 
-The per-segment tables (:data:`Tables`, built by :func:`task_tables` from validated single
-envs: the equilibrium targets of eqs 42-49, the path legs, the observation gains) and plain
-scalar functions: airspeed and glide angle (:func:`air_relative_glide`), the observation
-(:func:`glide_observation`), the time to the switch, the envelope test, the segment index,
-the path deviation and the step (:func:`step_row`: RK4 of :mod:`airship_gym.airship.glide_rk4`
-on the shared rates of eqs 31 / 35-38, observation, reward of :mod:`airship_gym.metrics`,
-termination). Every runtime is a call or a loop around :func:`step_row`: :func:`single_step`
-for :class:`~airship_gym.envs.airship_glide.AirshipGlideEnv`, :func:`advance_rows` (with
+Two frozen parameter records, built from the parsed arguments
+(:data:`~airship_gym.tasks.airship_arguments.GLIDE_ARGUMENTS`): :class:`GlideTask` (the
+step's constants: the action map's scales and bounds, the envelope, the reward's
+tolerances) and :class:`GlideCondition` (one condition's schedule and wind, the rows of the
+per-segment :data:`Tables` that :func:`task_tables` stacks: the equilibrium targets of eqs
+42-49, the path legs, the observation gains, the info's targets); the episode starts are
+:mod:`airship_gym.tasks.glide_start`'s. Plain scalar functions: the action map
+(:func:`control_from_action`), airspeed and glide angle (:func:`air_relative_glide`), the
+observation (:func:`glide_observation`), the time to the switch, the envelope test, the
+segment index, the path deviation, the truncation (:func:`is_truncated`) and the step
+(:func:`step_row`: RK4 of :mod:`airship_gym.airship.glide_rk4` on the shared rates of eqs
+31 / 35-38, observation, reward of :mod:`airship_gym.metrics`, termination); the info of a
+step, one env's or batched (:func:`step_info`, keys :data:`INFO_KEYS`). Every runtime is a
+call or a loop around :func:`step_row`: :func:`single_step` for
+:class:`~airship_gym.envs.airship_glide.AirshipGlideEnv`, :func:`advance_rows` (with
 next-step autoresets) for :class:`~airship_gym.envs.airship_glide_vector.
 AirshipGlideVectorEnv`; :func:`observe_rows` observes episode starts.
 
@@ -18,7 +25,7 @@ The physics runs with :data:`~airship_gym.airship.aerodynamics.COMPILED_MATH`.
 
 Wind: a gusty env's inertial samples ``(W1, W3, dW1, dW3)`` at the start, middle and end of
 every RK4 substep, (substeps, 3, 4) per env, are drawn in Python
-(:meth:`~airship_gym.wind.WindModel.inertial`) before the step; the other envs fly in their
+(:func:`~airship_gym.wind.draw_stage_winds`) before the step; the other envs fly in their
 mean wind ``(W1, W3, 0, 0)``, or in still air the rates' ``None`` wind.
 
 Model constants: ``consts`` is a :class:`~airship_gym.airship.longitudinal.
@@ -30,17 +37,17 @@ constants passed in).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba.extending import overload
 
 from airship_gym.airship.aerodynamics import COMPILED_MATH
-from airship_gym.airship.glide_path import leg_offset
+from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
-from airship_gym.airship.longitudinal import longitudinal_constants
-from airship_gym.airship.parameters import TABLE1
+from airship_gym.airship.longitudinal import LongitudinalConstants, longitudinal_constants
+from airship_gym.airship.parameters import TABLE1, AirshipParameters
 from airship_gym.divergence import (
     ANGULAR_RATE_LIMIT,
     ATTITUDE_LIMIT,
@@ -59,11 +66,18 @@ from airship_gym.metrics import (
     glide_termination_penalty,
     glide_trim_cost,
 )
+from airship_gym.wind import WindModel
 
 OBS_DIM = 22
-SEGMENT_INFO_SIZE = 7
-"""Target entries of a segment in ``info``: glide angle [deg], airspeed, r_y1e, m_qe, theta_e,
-u_e, w_e."""
+TARGET_INFO_KEYS = ("target_glide_angle_deg", "target_airspeed", "target_r_y1", "target_m_q",
+                    "target_theta", "target_u", "target_w")
+"""The info's entries of the segment's target equilibrium: glide angle [deg], airspeed,
+r_y1e, m_qe, theta_e, u_e, w_e (a row of the tables' ``segment_info``)."""
+SEGMENT_INFO_SIZE = len(TARGET_INFO_KEYS)
+INFO_KEYS = ("time", "state", "segment", *TARGET_INFO_KEYS, "glide_angle_deg",
+             "glide_angle_rad", "airspeed", "glide_angle_error_deg", "airspeed_error",
+             "position", "path_deviation", "control", "diverged")
+"""The keys of a step's info (:func:`step_info`), in order."""
 
 # Observation scales (the observation table of AirshipGlideEnv divides by these; the step
 # multiplies by their reciprocals).
@@ -92,6 +106,14 @@ r_y1', r_y3', m_q, m_q', path deviation)`` (:mod:`airship_gym.divergence`)."""
 TABLE1_CONSTANTS = longitudinal_constants(TABLE1)
 """The model constants of Table 1 (``consts=None``)."""
 
+
+def step_constants(params: AirshipParameters) -> LongitudinalConstants | None:
+    """The compiled step's model constants of ``params``: ``None`` for Table 1's
+    (:data:`TABLE1_CONSTANTS`, folded into the compiled code)."""
+    consts = longitudinal_constants(params)
+    return None if consts == TABLE1_CONSTANTS else consts
+
+
 Tables = tuple[np.ndarray, ...]
 """``(targets (C, S, 5), last (C,), thresholds (T,), legs (C, S, 4), gains (C, 6),
 segment_info (C, S, 7), config_of (N,))``: the per-segment tables of the C distinct
@@ -100,28 +122,142 @@ per-env copies were ~2 MB at N = 4096). ``targets`` rows are ``(xi_e [rad], V_e,
 m_qe, end time)``."""
 
 
-def task_tables(envs: Sequence[Any]) -> Tables:
-    """:data:`Tables` of single glide envs, one per sub-env (equal objects share a condition;
-    schedules padded with repeats of their last segment: the first nearest leg and the
-    clamped segment index are unchanged)."""
-    distinct = list({id(e): e for e in envs}.values())
-    index = {id(e): j for j, e in enumerate(distinct)}
-    width = max(len(e._targets) for e in distinct)
+class GlideTask(NamedTuple):
+    """The step's constants, shared by the sub-envs of a vector env (frozen;
+    :func:`glide_task`)."""
+
+    dt: float
+    substeps: int
+    segment_duration: float
+    m_y: float
+    """The ballast mass (:func:`internal_motion`)."""
+    limits: tuple[float, ...]
+    """:func:`left_envelope`'s ``(max_abs_theta_deg, ballast_travel, m_q low, m_q high,
+    params.r_y3, ballast_vertical_travel)``."""
+    tolerances: tuple[float, float, float]
+    """The reward's ``(angle kernel [deg], speed kernel [m/s], trim weight)``."""
+    scales: tuple[float, ...]
+    """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
+    bounds: tuple[float, ...]
+    """The action mode's input bounds (:func:`control_from_action`)."""
+
+
+def glide_task(a: Mapping[str, Any]) -> GlideTask:
+    """The :class:`GlideTask` of parsed arguments ``a`` (:data:`~airship_gym.tasks.
+    airship_arguments.GLIDE_ARGUMENTS`); ``ValueError`` unless ``action_scale`` holds one
+    entry per input of the action mode."""
+    if a["action_mode"] == "acceleration":
+        bounds = (a["max_ballast_acceleration"], a["max_balloonet_acceleration"])
+    else:
+        bounds = (a["max_ballast_force"], a["max_ballast_force"], a["max_balloonet_rate"])
+    scale, params = a["action_scale"], a["params"]
+    if scale is not None and len(scale) != len(bounds):
+        raise ValueError(f"action_scale must have {len(bounds)} entries (one per input of "
+                         f"action_mode={a['action_mode']!r}), got {len(scale)}")
+    return GlideTask(
+        a["dt"], a["substeps"], a["segment_duration"], params.m_y,
+        (a["max_abs_theta_deg"], a["ballast_travel"], *a["balloonet_mass_range"], params.r_y3,
+         a["ballast_vertical_travel"]),
+        (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"], a["reward_trim_weight"]),
+        scale or bounds, bounds)
+
+
+class GlideCondition(NamedTuple):
+    """One condition's task parameters (frozen; :func:`glide_condition`): what its rows of
+    the :data:`Tables` and its episode starts (:mod:`airship_gym.tasks.glide_start`) are
+    built from."""
+
+    schedule: GlideSchedule
+    """The path's schedule in the mean wind (the desired inertial path)."""
+    wind: WindModel
+    has_wind: bool
+    """Whether the airspeed is measured against a wind (any mean wind, gusts or wind speed
+    range; else the still-air form)."""
+    targets: tuple[tuple[float, ...], ...]
+    """Per segment ``(xi_e [rad], V_e, r_y1e, m_qe, end time)``."""
+    segment_info: tuple[tuple[float, ...], ...]
+    """Per segment, the info's :data:`TARGET_INFO_KEYS` entries."""
+    obs_gains: tuple[float, ...]
+    """:func:`observation_gains`."""
+
+
+def glide_condition(a: Mapping[str, Any], wind: WindModel) -> GlideCondition:
+    """The condition of parsed arguments ``a`` (:data:`~airship_gym.tasks.airship_arguments.
+    GLIDE_ARGUMENTS`) flown in ``wind``: the schedule of its path (``ValueError`` naming
+    ``path[i]`` for an infeasible glide angle) and its targets, which are the air-relative
+    equilibria, the same in every wind (section 4.1)."""
+    schedule = build_glide_schedule(a["path"], a["airspeed"], a["segment_duration"],
+                                    a["transition_time"], a["params"], wind_velocity=wind.mean)
+    segs, (lo, hi), speeds = schedule.segments, a["balloonet_mass_range"], a["wind_speed_range"]
+    return GlideCondition(
+        schedule, wind,
+        a["gust_intensity"] > 0.0 or a["wind_speed"] > 0.0 or (
+            speeds is not None and speeds[1] > 0.0),
+        tuple((math.radians(g.glide_angle_deg), g.airspeed, g.r_y1, g.m_q, g.end_time)
+              for g in segs),
+        tuple((g.glide_angle_deg, g.airspeed, g.r_y1, g.m_q, float(g.equilibrium.theta),
+               float(g.equilibrium.u), float(g.equilibrium.w)) for g in segs),
+        observation_gains(a["airspeed"], a["ballast_travel"], 0.5 * (lo + hi),
+                          0.5 * (hi - lo), a["params"].r_y3, a["ballast_vertical_travel"]),
+    )
+
+
+def task_tables(conditions: Sequence[GlideCondition]) -> Tables:
+    """:data:`Tables` of the conditions of the sub-envs, one each (the same object: one
+    condition; schedules padded with repeats of their last segment: the first nearest leg
+    and the clamped segment index are unchanged)."""
+    distinct = list({id(c): c for c in conditions}.values())
+    index = {id(c): j for j, c in enumerate(distinct)}
+    width = max(len(c.targets) for c in distinct)
 
     def padded(rows: Sequence[Any]) -> list[Any]:
         return [*rows, *[rows[-1]] * (width - len(rows))]
 
-    longest = max(distinct, key=lambda e: len(e._targets)).schedule
+    longest = max(distinct, key=lambda c: len(c.targets)).schedule
     return (
-        np.array([padded(e._targets) for e in distinct], dtype=float),
-        np.array([len(e._targets) - 1 for e in distinct], dtype=np.int64),
+        np.array([padded(c.targets) for c in distinct], dtype=float),
+        np.array([len(c.targets) - 1 for c in distinct], dtype=np.int64),
         np.array(longest.switch_thresholds, dtype=float),
-        np.array([padded(e._legs) for e in distinct], dtype=float),
-        np.array([e._obs_gains for e in distinct], dtype=float),
-        np.array([padded([tuple(d.values()) for d in e._segment_info]) for e in distinct],
-                 dtype=float),
-        np.array([index[id(e)] for e in envs], dtype=np.int64),
+        np.array([padded(c.schedule.legs) for c in distinct], dtype=float),
+        np.array([c.obs_gains for c in distinct], dtype=float),
+        np.array([padded(c.segment_info) for c in distinct], dtype=float),
+        np.array([index[id(c)] for c in conditions], dtype=np.int64),
     )
+
+
+def observed_wind(wind: WindModel, t: float) -> tuple[float, float]:
+    """The inertial wind ``(W1, W3)`` an observation at time ``t`` (since the episode start)
+    sees: the mean wind, or the gusty wind's sample."""
+    if not wind.has_gusts:
+        return wind.mean
+    sample = wind.inertial(t)
+    return float(sample[0]), float(sample[1])
+
+
+def observation_buffers(m: int) -> tuple[np.ndarray, ...]:
+    """The outputs of :func:`observe_rows` for ``m`` rows: the observations (m, 22) float32,
+    the segments (int64), V_a, xi, the path deviations and the :data:`TARGET_INFO_KEYS`
+    entries (m, 7)."""
+    return (np.empty((m, OBS_DIM), dtype=np.float32), np.empty(m, dtype=np.int64),
+            np.empty(m), np.empty(m), np.empty(m), np.empty((m, SEGMENT_INFO_SIZE)))
+
+
+def step_info(
+    time: Any, state: Any, segment: Any, targets: Sequence[Any], V_a: Any, xi: Any, dev: Any,
+    position: Any, control: Any, diverged: Any,
+) -> dict[str, Any]:
+    """A step's info (:data:`INFO_KEYS`; the env manual's Info) of one env, or of many
+    batched along the first axis (then every argument an array, ``targets`` its columns):
+    ``targets`` the :data:`TARGET_INFO_KEYS` entries of the segment in force, ``V_a`` the
+    airspeed, ``xi`` the glide angle [rad], ``dev`` the path deviation."""
+    xi_deg = np.degrees(xi) if isinstance(xi, np.ndarray) else math.degrees(xi)
+    return {
+        "time": time, "state": state, "segment": segment,
+        **dict(zip(TARGET_INFO_KEYS, targets, strict=True)),
+        "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
+        "glide_angle_error_deg": xi_deg - targets[0], "airspeed_error": V_a - targets[1],
+        "position": position, "path_deviation": dev, "control": control, "diverged": diverged,
+    }
 
 
 # ------------------------------------------------------------------------ state layouts
@@ -179,6 +315,14 @@ def _action_row_of_layout(a, i, like):
 
 
 # ------------------------------------------------------------------------------ task rules
+@jit(inline=True)
+def control_from_action(a: float, scale: float, bound: float) -> float:
+    """The action map of one input: the normalized action ``a`` clipped to [-1, 1], times the
+    input's ``scale`` (the env's ``action_scales``), saturated at ``+-bound`` (its
+    ``control_bounds``)."""
+    return min(max(min(max(a, -1.0), 1.0) * scale, -bound), bound)
+
+
 @jit(inline=True)
 def internal_motion(s: tuple, m_y: float, mdot_q: float) -> tuple[float, ...]:
     """``(r_y1, r_y1', m_q, m_q', r_y3, r_y3')`` from either state layout (``mdot_q``: the
@@ -332,26 +476,25 @@ def stage_wind(winds: np.ndarray, i: int, j: int, stage: int) -> tuple[float, ..
 # ------------------------------------------------------------------------------ the step
 @jit(inline=True)
 def step_row(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
-    consts: Any, tables: tuple, legs: np.ndarray, ci: int, gusty: bool, winds: np.ndarray,
-    i: int, W1: float, W3: float, has_wind: bool, m_y: float, segment_duration: float,
-    limits: tuple, duration: float, tolerances: tuple,
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, p: GlideTask, consts: Any,
+    tables: tuple, legs: np.ndarray, ci: int, gusty: bool, winds: np.ndarray, i: int,
+    W1: float, W3: float, has_wind: bool, duration: float,
 ) -> tuple[Any, ...]:
     """One env's step from its clipped action ``act`` and inputs ``U`` to the absolute step
-    count ``step`` (time ``step * dt`` on the schedule's clock; ``duration`` is the time the
-    episode ends at, ``tolerances`` the reward's ``(angle kernel [deg], speed kernel [m/s],
-    trim weight)``);
-    ``tables`` are :func:`row_tables` at that step's segment, ``legs[ci]`` its path,
-    ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty`` (else its mean wind ``(W1,
-    W3)``), ``(W1, W3)`` the inertial wind after the step (the observation's). RK4, observation,
-    reward (the termination penalty included) and envelope test; the step diverged when the
-    state it reached breaks :func:`within_limits`. Returns ``(state kept, m_q' kept,
-    observation values (of the kept state when the step diverged: the caller keeps the last
-    observation), V_a, xi, path deviation, reward, terminated, within the limits)``."""
-    h = dt / substeps
+    count ``step`` (time ``step * p.dt`` on the schedule's clock; ``duration`` is the time
+    the episode ends at); ``tables`` are :func:`row_tables` at that step's segment,
+    ``legs[ci]`` its path, ``winds[i]`` (substeps, 3, 4) its RK4 stage winds if ``gusty``
+    (else its mean wind ``(W1, W3)``), ``(W1, W3)`` the inertial wind after the step (the
+    observation's). RK4, observation, reward (the termination penalty included) and
+    envelope test; the step diverged when the state it reached breaks :func:`within_limits`.
+    Returns ``(state kept, m_q' kept, observation values (of the kept state when the step
+    diverged: the caller keeps the last observation), V_a, xi, path deviation, reward,
+    terminated, within the limits)``."""
+    dt, m_y, limits, tolerances = p.dt, p.m_y, p.limits, p.tolerances
+    h = dt / p.substeps
     new = s
     still = not gusty and W1 == 0.0 and W3 == 0.0
-    for j in range(substeps):
+    for j in range(p.substeps):
         if still:  # the rates' still-air form (~10 % faster compiled than a zero sample)
             new = rk4_substep(new, U, consts, None, None, None, h)
             continue
@@ -369,7 +512,7 @@ def step_row(
     else:
         dev = path_deviation_row(s[-2], s[-1], legs, ci)
     values, V_a, xi = observe_values(s, step * dt, mdot_q, tables, dev, W1, W3, has_wind, m_y,
-                                     segment_duration)
+                                     p.segment_duration)
     target_deg, target_speed = tables[3]
     reward = glide_step_reward(math.degrees(xi) - target_deg, V_a - target_speed, dev, act,
                                dt, tolerances[0], tolerances[1])
@@ -386,6 +529,13 @@ def step_row(
 
 
 @jit(inline=True)
+def is_truncated(lost: bool, step: int, end_step: int) -> bool:
+    """The episode's time limit: the absolute step ``end_step`` (the episode's end on the
+    schedule's clock) reached and not lost."""
+    return not lost and step >= end_step
+
+
+@jit(inline=True)
 def inputs_of(control: np.ndarray, i: int, k: int) -> tuple[float, float, float]:
     """The model inputs of row ``i``'s control: ``(U_y1, 0, U_b)`` in acceleration mode
     (``k = 2``: U_y3 = 0, r_y3 fixed), ``(u_y1, u_y3, u_b)`` in force mode."""
@@ -394,87 +544,99 @@ def inputs_of(control: np.ndarray, i: int, k: int) -> tuple[float, float, float]
     return control[i, 0], control[i, 1], control[i, 2]
 
 
+@jit(inline=True)
+def write_observation(obs: np.ndarray, j: int, values: tuple) -> None:
+    """Row ``j`` of ``obs``: the observation of ``values`` (each clipped,
+    :func:`~airship_gym.elementwise.obs_entry`)."""
+    for c in range(len(values)):
+        obs[j, c] = obs_entry(values[c])
+
+
+@jit(inline=True)
+def observe_row(
+    s: tuple, t: float, mdot_q: float, j: int, ci: int, tables: Tables, wind: np.ndarray,
+    has_wind: bool, p: GlideTask, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
+) -> None:
+    """The observation and the info columns of state ``s`` at time ``t`` (condition ``ci``,
+    in the inertial wind ``wind[j]``) into output row ``j``."""
+    _, last, thresholds, legs, _, info, _ = tables
+    seg[j] = segment_of(thresholds, t, last[ci])
+    dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
+    values, V_a[j], xi[j] = observe_values(
+        s, t, mdot_q, row_tables(tables, ci, seg[j]), dev[j], wind[j, 0], wind[j, 1],
+        has_wind, p.m_y, p.segment_duration)
+    write_observation(obs, j, values)
+    segment_info[j] = info[ci, seg[j]]
+
+
 @jit
 def observe_rows(
-    x: np.ndarray, like: tuple, idx: np.ndarray, steps: np.ndarray, dt: float,
-    mdot_q: np.ndarray,
-    tables: Tables, wind: np.ndarray, has_wind: np.ndarray, m_y: float,
-    segment_duration: float, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
-    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
+    x: np.ndarray, like: tuple, idx: np.ndarray, steps: np.ndarray, mdot_q: np.ndarray,
+    tables: Tables, wind: np.ndarray, has_wind: np.ndarray, p: GlideTask, obs: np.ndarray,
+    seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray, dev: np.ndarray,
+    segment_info: np.ndarray,
 ) -> None:
     """Observations (and info columns) of sub-envs ``idx`` at absolute steps ``steps``:
     output row ``j`` and ``x[j]``, ``steps[j]``, ``mdot_q[j]``, ``wind[j]`` (the inertial wind
     then) are sub-env ``idx[j]``'s; ``like`` a state tuple of the layout."""
-    _, last, thresholds, legs, _, info, config_of = tables
     for j in range(idx.shape[0]):
-        t = steps[j] * dt
         i = idx[j]
-        ci = config_of[i]
-        s = state_row(x, j, like)
-        seg[j] = segment_of(thresholds, t, last[ci])
-        dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
-        values, V_a[j], xi[j] = observe_values(
-            s, t, mdot_q[j], row_tables(tables, ci, seg[j]), dev[j], wind[j, 0], wind[j, 1],
-            has_wind[i], m_y, segment_duration)
-        for c in range(len(values)):
-            obs[j, c] = obs_entry(values[c])
-        for c in range(SEGMENT_INFO_SIZE):
-            segment_info[j, c] = info[ci, seg[j], c]
+        observe_row(state_row(x, j, like), steps[j] * p.dt, mdot_q[j], j, tables[6][i], tables,
+                    wind, has_wind[i], p, obs, seg, V_a, xi, dev, segment_info)
 
 
 @jit
 def single_step(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, dt: float, substeps: int,
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, m_y: float, segment_duration: float, limits: tuple, duration: float,
-    tolerances: tuple, obs: np.ndarray,
+    has_wind: bool, duration: float, end_step: int,
 ) -> tuple[Any, ...]:
-    """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``):
-    writes the observation into ``obs`` (22; unless the step diverged); returns ``(state
-    kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated, within the
-    limits)``."""
+    """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``; the
+    episode ends at step ``end_step``, time ``duration``); returns ``(state kept, m_q' kept,
+    segment, V_a, xi, path deviation, reward, terminated, truncated, within the limits,
+    observation)`` (the observation (22,) float32 is unset when the step diverged).
+    ``task_fields`` is ``tuple(GlideTask)`` (numba types a plain tuple faster than a
+    NamedTuple; the record is rebuilt here)."""
+    p = GlideTask(*task_fields)
+    obs = np.empty((1, OBS_DIM), dtype=np.float32)
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
-    seg = segment_of(thresholds, step * dt, last[0])
+    seg = segment_of(thresholds, step * p.dt, last[0])
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
-        s, act, U, mdot_q, step, dt, substeps, k, row_tables(tables, 0, seg), legs, 0,
-        gusty, winds, 0, W1, W3, has_wind, m_y, segment_duration, limits, duration,
-        tolerances)
+        s, act, U, mdot_q, step, p, k, row_tables(tables, 0, seg), legs, 0, gusty, winds, 0,
+        W1, W3, has_wind, duration)
     if ok:
-        for c in range(len(values)):
-            obs[c] = obs_entry(values[c])
-    return s, mdot_q, seg, V_a, xi, dev, reward, lost, ok
+        write_observation(obs, 0, values)
+    return (s, mdot_q, seg, V_a, xi, dev, reward, lost, is_truncated(lost, step, end_step),
+            ok, obs[0])
 
 
 @jit(nogil=True)
 def advance_rows(
     lo: int, hi: int, x: np.ndarray, like: tuple, act_like: tuple, k: np.ndarray, a: np.ndarray,
-    scales: np.ndarray, bounds: np.ndarray, consts: Any, dt: float, substeps: int,
-    mdot_q: np.ndarray,
-    obs_prev: np.ndarray, tables: Tables, gusty: np.ndarray, winds: np.ndarray,
-    wind: np.ndarray,
-    has_wind: np.ndarray, m_y: float, segment_duration: float, limits: tuple,
-    n_steps: np.ndarray, duration: np.ndarray, tolerances: tuple, restart: np.ndarray,
-    starts: np.ndarray, start_step: np.ndarray, x_out: np.ndarray, k_out: np.ndarray,
-    mdot_q_out: np.ndarray, obs: np.ndarray,
-    reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, control: np.ndarray,
-    diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
-    dev: np.ndarray, segment_info: np.ndarray,
+    p: GlideTask, consts: Any, mdot_q: np.ndarray, obs_prev: np.ndarray, tables: Tables,
+    gusty: np.ndarray, winds: np.ndarray, wind: np.ndarray, has_wind: np.ndarray,
+    n_steps: np.ndarray, duration: np.ndarray, restart: np.ndarray, starts: np.ndarray,
+    start_step: np.ndarray, x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray,
+    obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
+    control: np.ndarray, diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
-    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into the
-    output rows (``segment_info``: the info's 7 target entries of the row's segment). ``k`` are the
-    rows' absolute step counts (time ``k * dt`` on the schedule's clock), ``n_steps`` /
-    ``duration`` the step and time their episodes end at; the command is ``a * scales``
-    saturated at ``+-bounds``. ``like`` / ``act_like`` are a state / action tuple of the
-    layout, ``winds`` (N, substeps, 3, 4) the stage winds of the ``gusty`` rows, ``wind``
-    (N, 2) the inertial wind after the step (the observation's; the mean wind of the others),
-    ``obs_prev`` the observations diverged rows keep. Rows with ``restart[i]`` start an
-    episode from ``starts[i]`` at step ``start_step[i]`` instead (a next-step autoreset:
-    reward 0, not done, zero control; ``wind[i]`` then the wind at the start). Without the GIL:
-    threads may run disjoint row ranges at once."""
+    """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into
+    the output rows (``segment_info``: the info's 7 target entries of the row's segment).
+    ``k`` are the rows' absolute step counts (time ``k * p.dt`` on the schedule's clock),
+    ``n_steps`` / ``duration`` the step and time their episodes end at; the command is
+    :func:`control_from_action` of ``a`` and ``p``'s scales and bounds. ``like`` /
+    ``act_like`` are a state / action tuple of the layout, ``winds`` (N, substeps, 3, 4) the
+    stage winds of the ``gusty`` rows, ``wind`` (N, 2) the inertial wind after the step (the
+    observation's; the mean wind of the others), ``obs_prev`` the observations diverged rows
+    keep. Rows with ``restart[i]`` start an episode from ``starts[i]`` at step
+    ``start_step[i]`` instead (a next-step autoreset: reward 0, not done, zero control;
+    ``wind[i]`` then the wind at the start). Without the GIL: threads may run disjoint row
+    ranges at once."""
     # every other array argument too: no reference count (atomic, shared by the threads)
-    x, k, a, scales = borrowed(x), borrowed(k), borrowed(a), borrowed(scales)
-    bounds, mdot_q = borrowed(bounds), borrowed(mdot_q)
+    x, k, a, mdot_q = borrowed(x), borrowed(k), borrowed(a), borrowed(mdot_q)
     gusty, wind = borrowed(gusty), borrowed(wind)
     has_wind, n_steps = borrowed(has_wind), borrowed(n_steps)
     duration, restart = borrowed(duration), borrowed(restart)
@@ -496,14 +658,8 @@ def advance_rows(
         ci = config_of[i]
         if restart[i]:
             s = state_row(starts, i, like)
-            t0 = start_step[i] * dt
-            seg[i] = segment_of(thresholds, t0, last[ci])
-            dev[i] = path_deviation_row(s[-2], s[-1], legs, ci)
-            values, V_a[i], xi[i] = observe_values(
-                s, t0, 0.0, row_tables(tables, ci, seg[i]), dev[i], wind[i, 0], wind[i, 1],
-                has_wind[i], m_y, segment_duration)
-            for c in range(len(values)):
-                obs[i, c] = obs_entry(values[c])
+            observe_row(s, start_step[i] * p.dt, 0.0, i, ci, tables, wind, has_wind[i], p, obs,
+                        seg, V_a, xi, dev, segment_info)
             for c in range(len(s)):
                 x_out[i, c] = s[c]
             for c in range(n_act):
@@ -511,29 +667,24 @@ def advance_rows(
             k_out[i] = start_step[i]
             mdot_q_out[i] = reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
-            for c in range(SEGMENT_INFO_SIZE):
-                segment_info[i, c] = info[ci, seg[i], c]
             continue
         act = action_row(a, i, act_like)
         for c in range(len(act)):
-            control[i, c] = min(max(act[c] * scales[c], -bounds[c]), bounds[c])
+            control[i, c] = control_from_action(act[c], p.scales[c], p.bounds[c])
         step = k[i] + 1
         k_out[i] = step
-        seg[i] = segment_of(thresholds, step * dt, last[ci])
+        seg[i] = segment_of(thresholds, step * p.dt, last[ci])
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
-            state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, dt,
-            substeps, k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i,
-            wind[i, 0], wind[i, 1], has_wind[i], m_y, segment_duration, limits, duration[i],
-            tolerances)
+            state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, p,
+            k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i, wind[i, 0],
+            wind[i, 1], has_wind[i], duration[i])
         if ok:
-            for c in range(len(values)):
-                obs[i, c] = obs_entry(values[c])
+            write_observation(obs, i, values)
         else:
             obs[i] = obs_prev[i]
         for c in range(len(s)):
             x_out[i, c] = s[c]
         terminated[i] = lost
-        truncated[i] = not lost and step >= n_steps[i]
+        truncated[i] = is_truncated(lost, step, n_steps[i])
         diverged[i] = not ok
-        for c in range(SEGMENT_INFO_SIZE):
-            segment_info[i, c] = info[ci, seg[i], c]
+        segment_info[i] = info[ci, seg[i]]
