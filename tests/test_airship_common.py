@@ -159,8 +159,8 @@ def test_glide_validates_the_bounds_of_the_other_action_mode(kwargs, field):
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    ({"max_elevator_deg": 0.0}, r"max_elevator_deg must be in \(0\.0, 45\.0\], got 0\.0"),
-    ({"max_rudder_deg": 0.0}, r"max_rudder_deg must be in \(0\.0, 45\.0\], got 0\.0"),
+    ({"max_elevator_deg": 0.0}, r"max_elevator_deg must be in \(0, 45\], got 0\.0"),
+    ({"max_rudder_deg": 0.0}, r"max_rudder_deg must be in \(0, 45\], got 0\.0"),
     ({"max_rudder_deg": -5.0}, r"max_rudder_deg"),
     ({"max_thrust": -1.0}, r"max_thrust"),  # validated without thrust too
 ])

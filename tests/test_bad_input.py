@@ -160,14 +160,14 @@ GLIDE_FIELDS = table_fields(AirshipGlideEnv.ARGUMENTS, {
     "episode_duration": Field(st.one_of(st.none(), st.floats(0.25, 100.0)),
                               real(0, 1).beyond),
 })
-SIXDOF_FIELDS = {
+SIXDOF_FIELDS = table_fields(Airship6DOFEnv.ARGUMENTS, {
     **AIRSHIP_FIELDS,
     "headings_deg": Field(st.just([0.0, 30.0, 60.0, 90.0]), vector(2, -180.0, 180.0).beyond),
     "wind_heading_deg": real(-180.0, 180.0), "ballast_axes": choice(2, 3),
     "thrust": choice(True, False), "max_elevator_deg": real(1.0, 45.0),
     "max_rudder_deg": real(1.0, 45.0), "max_thrust": real(1.0, 200.0),
     "ballast_lateral_travel": real(0.1, 2.0), "max_abs_roll_deg": real(5.0, 90.0),
-}
+})
 VECTOR_FIELDS = {
     "num_envs": integer(1, 3), "autoreset_mode": choice("next_step", "same_step", "disabled"),
     "domain_randomization_seed": integer(0, 10),

@@ -12,32 +12,31 @@ spaces, the episode bookkeeping and the rendering. Conventions follow the glide 
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
 from airship_gym.airship import sixdof as sd
-from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
-from airship_gym.airship.glide_path import PAPER_PATH_DEG
+from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.path_3d import Path3D, build_path_3d
 from airship_gym.airship.sixdof_rates import sixdof_constants
+from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     check_episode_length,
-    check_mass_range,
-    check_open_range,
-    check_path,
     check_segments_fit,
-    check_timing,
+    check_timing_arguments,
     observation_box,
-    resolve_params,
+    wind_arguments,
 )
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.tasks import sixdof as task
+from airship_gym.tasks.airship_arguments import SIXDOF_ARGUMENTS
 from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, for baselines)
     ANGLE_SCALE,
     BALLAST_RATE_SCALE,
@@ -48,17 +47,10 @@ from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, f
 )
 from airship_gym.validation import (
     check_action,
-    check_bool,
     check_choice,
-    check_range,
     check_seed,
-    check_vector,
 )
 from airship_gym.wind import WindModel3D
-
-PAPER_HEADINGS_DEG = (0.0, 30.0, 60.0, 90.0)
-"""Default headings of the four segments: a +30 deg turn at every switch."""
-
 
 
 class Airship6DOFEnv(AirshipPathEnv):
@@ -183,59 +175,25 @@ class Airship6DOFEnv(AirshipPathEnv):
 
     ## Arguments
 
-    | parameter                     | type        | default         | description             |
-    |-------------------------------|-------------|-----------------|-------------------------|
-    | ``path``                      | floats      | (20,-20,30,-30) | glide angles [deg] (1)  |
-    | ``headings_deg``              | floats      | (0,30,60,90)    | one per segment [deg]   |
-    | ``airspeed``                  | float       | 2.0             | target V_a [m/s]        |
-    | ``segment_duration``          | float       | 150.0           | per segment [s]         |
-    | ``transition_time``           | float       | 10.0            | t_z [s], <= segment     |
-    | ``wind_speed``                | float       | 0.0             | mean wind [m/s]         |
-    | ``wind_angle_deg``            | float       | 155.0           | inclination (2)         |
-    | ``wind_heading_deg``          | float       | 0.0             | azimuth (2)             |
-    | ``gust_intensity``            | float       | 0.0             | gust sigma [m/s]        |
-    | ``gust_length_scale``         | float       | 50.0            | gust length L [m]       |
-    | ``gust_kind``                 | str         | "dryden"        | or "one-minus-cosine"   |
-    | ``dt``                        | float       | 0.25            | control period [s]      |
-    | ``substeps``                  | int         | 1               | RK4 steps per period    |
-    | ``ballast_axes``              | int         | 2               | 2 or 3 (U_y3 action)    |
-    | ``thrust``                    | bool        | False           | add the u_p1 action     |
-    | ``max_ballast_acceleration``  | float       | 5.0             | [m/s^2]                 |
-    | ``max_balloonet_acceleration``| float       | 50.0            | [kg/s^2]                |
-    | ``max_elevator_deg``          | float       | 20.0            | per surface [deg]       |
-    | ``max_rudder_deg``            | float       | 20.0            | per surface [deg]       |
-    | ``max_thrust``                | float       | 50.0            | [N]                     |
-    | ``ballast_travel``            | float       | 3.0             | r_y1 limit [m]          |
-    | ``ballast_lateral_travel``    | float       | 1.0             | r_y2 limit [m]          |
-    | ``ballast_vertical_travel``   | float       | 0.5             | r_y3 - r_y3e limit [m]  |
-    | ``balloonet_mass_range``      | (low, high) | (0, 150)        | allowed m_q [kg]        |
-    | ``max_abs_theta_deg``         | float       | 60.0            | pitch limit [deg]       |
-    | ``max_abs_roll_deg``          | float       | 45.0            | roll limit [deg]        |
-    | ``params``                    | params/dict | Table 1         | or overrides of Table 1 |
-    | ``render_mode``               | str or None | None            | "rgb_array"             |
+    {arguments}
 
-    (1) each feasible (eq 44) with its trim inside the ballast travel and balloonet range, as
-    in the glide env; (2) :mod:`airship_gym.wind` (155 deg with azimuth 0 = Table 3's wind,
-    blowing backward and down along the first segment).
+    Notes. ``path``: each glide angle feasible (eq 44) with its trim inside the ballast
+    travel and balloonet range, as in the glide env. ``wind_angle_deg``,
+    ``wind_heading_deg``: :mod:`airship_gym.wind` (155 deg with heading 0 is Table 3's wind,
+    blowing backward and down along the first segment). ``ballast_axes = 3`` adds the U_y3
+    action, ``thrust`` the u_p1 action; the elevator and rudder bounds hold per surface.
 
-    Every argument is checked at construction (:mod:`airship_gym.validation`, the same rules
-    in every env): numbers are int/float (a bool or a string raises ``TypeError``), int fields
-    take ints only (``substeps=2.0`` raises), sequences are lists/tuples/arrays (never a
-    string); a non-finite or out-of-range value raises ``ValueError`` naming the field and its
-    range. Ranges: ``path`` 1..100 angles in [-90, 90]; ``airspeed`` [0.05, 20] m/s;
-    ``segment_duration`` (0, 1e5]; ``dt`` (0, min(10, transition_time)]; ``substeps``
-    1..1000; at most 1e6 steps of ``dt`` per episode; ``wind_speed`` [0, 20];
-    ``wind_angle_deg``, ``wind_heading_deg`` and ``headings_deg`` (one per segment)
-    [-360, 360]; ``gust_intensity`` [0, 5]; ``gust_length_scale`` [1, 1e4]; ``ballast_axes``
-    the int 2 or 3; ``thrust`` a bool; ``max_ballast_acceleration`` (0, 100];
-    ``max_balloonet_acceleration`` (0, 1000]; ``max_elevator_deg``, ``max_rudder_deg``
-    (0, 45]; ``max_thrust`` (0, 1e4]; ``ballast_travel`` (0, 10]; ``ballast_lateral_travel``,
-    ``ballast_vertical_travel`` (0, 3]; ``max_abs_roll_deg`` (0, 90];
-    ``balloonet_mass_range`` 0 <= low < high <= 1e4; ``max_abs_theta_deg`` (0, 90]. Every
-    segment's trim must lie inside the envelope (ballast travel, balloonet range,
-    ``|theta_e| < max_abs_theta_deg``): an episode never starts outside it. ``reset``
-    refuses option keys other than ``state`` and a state with an entry beyond 1e6; ``step``
-    takes an action of shape ``(k,)`` only (``(1, k)`` raises).
+    Every argument is checked at construction against the table above (its declaration,
+    :data:`airship_gym.tasks.airship_arguments.SIXDOF_ARGUMENTS`; the rules of
+    :mod:`airship_gym.validation`): a wrong type raises ``TypeError``, a non-finite or
+    out-of-range value ``ValueError``, each naming the field and its range; an unknown name
+    raises ``TypeError``. Besides: ``transition_time <= segment_duration``,
+    ``dt <= transition_time``, at most 1e6 steps of ``dt`` per episode, one entry of
+    ``headings_deg`` per segment of ``path``. Every segment's trim must lie inside the
+    envelope (ballast travel, balloonet range, ``|theta_e| < max_abs_theta_deg``): an
+    episode never starts outside it. ``reset`` refuses option keys other than ``state`` and
+    a state with an entry beyond 1e6; ``step`` takes an action of shape ``(k,)`` only
+    (``(1, k)`` raises).
 
     Gusts change only the body velocity of the start (V = V_a + R^T W), never its
     feasibility: ``reset`` never raises for a valid configuration.
@@ -256,72 +214,33 @@ class Airship6DOFEnv(AirshipPathEnv):
     """
 
 
-    def __init__(
-        self,
-        path: Sequence[float] = PAPER_PATH_DEG,
-        headings_deg: Sequence[float] = PAPER_HEADINGS_DEG,
-        airspeed: float = 2.0,
-        segment_duration: float = 150.0,
-        transition_time: float = 10.0,
-        wind_speed: float = 0.0,
-        wind_angle_deg: float = TABLE3_WIND_ANGLE_DEG,
-        wind_heading_deg: float = 0.0,
-        gust_intensity: float = 0.0,
-        gust_length_scale: float = 50.0,
-        gust_kind: str = "dryden",
-        dt: float = 0.25,
-        substeps: int = 1,
-        ballast_axes: int = 2,
-        thrust: bool = False,
-        max_ballast_acceleration: float = 5.0,
-        max_balloonet_acceleration: float = 50.0,
-        max_elevator_deg: float = 20.0,
-        max_rudder_deg: float = 20.0,
-        max_thrust: float = 50.0,
-        ballast_travel: float = 3.0,
-        ballast_lateral_travel: float = 1.0,
-        ballast_vertical_travel: float = 0.5,
-        balloonet_mass_range: Sequence[float] = (0.0, 150.0),
-        max_abs_theta_deg: float = 60.0,
-        max_abs_roll_deg: float = 45.0,
-        params: Any = None,
-        render_mode: str | None = None,
-    ) -> None:
+    ARGUMENTS: ClassVar[ArgumentTable] = SIXDOF_ARGUMENTS
+
+    def __init__(self, *, render_mode: str | None = None, **arguments: Any) -> None:
+        """See the Arguments table (:data:`~airship_gym.tasks.airship_arguments.
+        SIXDOF_ARGUMENTS`)."""
         super().__init__()
-        self.params = resolve_params(params)
+        a = SIXDOF_ARGUMENTS.parse(arguments, type(self).__name__)
+        self.params: AirshipParameters = a["params"]
         (self.airspeed, self.segment_duration, self.transition_time, self.dt,
-         self.substeps) = check_timing(airspeed, segment_duration, transition_time, dt, substeps)
-        self.ballast_axes = check_choice("ballast_axes", ballast_axes, (2, 3))
-        self.thrust = check_bool("thrust", thrust)
-        for name, value, high in (("ballast_travel", ballast_travel, 10.0),
-                                  ("ballast_lateral_travel", ballast_lateral_travel, 3.0),
-                                  ("ballast_vertical_travel", ballast_vertical_travel, 3.0)):
-            setattr(self, name, check_open_range(name, value, 0.0, high))
-        self.balloonet_mass_range = check_mass_range(balloonet_mass_range)
-        self.max_abs_theta_deg = check_open_range(
-            "max_abs_theta_deg", max_abs_theta_deg, 0.0, 90.0
-        )
-        self.max_abs_roll_deg = check_open_range("max_abs_roll_deg", max_abs_roll_deg, 0.0, 90.0)
-        a_y = check_open_range("max_ballast_acceleration", max_ballast_acceleration, 0.0, 100.0)
-        bounds = [a_y] * self.ballast_axes + [
-            check_open_range("max_balloonet_acceleration", max_balloonet_acceleration, 0.0,
-                             1000.0),
-            math.radians(check_open_range("max_elevator_deg", max_elevator_deg, 0.0, 45.0)),
-            math.radians(check_open_range("max_rudder_deg", max_rudder_deg, 0.0, 45.0)),
-        ]
-        max_thrust = check_open_range("max_thrust", max_thrust, 0.0, 1e4)  # even when unused
+         self.substeps) = check_timing_arguments(a)
+        self.ballast_axes, self.thrust = a["ballast_axes"], a["thrust"]
+        for name in ("ballast_travel", "ballast_lateral_travel", "ballast_vertical_travel",
+                     "balloonet_mass_range", "max_abs_theta_deg", "max_abs_roll_deg"):
+            setattr(self, name, a[name])
+        bounds = [a["max_ballast_acceleration"]] * self.ballast_axes + [
+            a["max_balloonet_acceleration"], math.radians(a["max_elevator_deg"]),
+            math.radians(a["max_rudder_deg"])]
         if self.thrust:
-            bounds.append(max_thrust)
+            bounds.append(a["max_thrust"])
         self.control_bounds = tuple(bounds)
-        self.wind = WindModel3D(
-            heading_deg=check_range("wind_heading_deg", wind_heading_deg, -360.0, 360.0),
-            **self._wind_arguments(wind_speed, wind_angle_deg, gust_intensity,
-                                   gust_length_scale, gust_kind),
-        )
-        self.path = check_path(path)
-        headings_deg = check_vector("headings_deg", headings_deg, len(self.path), 360.0)
+        self.wind = WindModel3D(heading_deg=a["wind_heading_deg"], **wind_arguments(a))
+        self.path = a["path"]
+        if len(a["headings_deg"]) != len(self.path):
+            raise ValueError(f"headings_deg must have {len(self.path)} entries (one per "
+                             f"segment of path), got {len(a['headings_deg'])}")
         self.schedule: Path3D = build_path_3d(
-            self.path, headings_deg, self.airspeed, self.segment_duration,
+            self.path, a["headings_deg"], self.airspeed, self.segment_duration,
             self.transition_time, self.params, wind_velocity=self.wind.mean,
         )
         self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
@@ -538,3 +457,9 @@ class Airship6DOFEnv(AirshipPathEnv):
         fig.tight_layout()
         return figure_to_rgb_array(fig)
 
+
+Airship6DOFEnv.__doc__ = with_arguments_table(
+    Airship6DOFEnv.__doc__ or "", SIXDOF_ARGUMENTS,
+    ("``render_mode``", "str or None", "None", "-", '"rgb_array"', "gymnasium"))
+Airship6DOFEnv.__init__.__signature__ = SIXDOF_ARGUMENTS.signature(  # type: ignore[attr-defined]
+    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None))

@@ -25,19 +25,10 @@ from airship_gym.envs.airship_6dof import Airship6DOFEnv
 from airship_gym.envs.airship_common import AirshipVectorEnv
 from airship_gym.envs.batched_vector import OutputBuffers, with_masks
 from airship_gym.tasks import sixdof as task
+from airship_gym.tasks.airship_arguments import SIXDOF_ARGUMENTS
 from airship_gym.tasks.sixdof import INFO, MAX_ACTION_DIM, OBS_DIM, STATE_DIM
 
-PER_ENV_OPTIONS: dict[str, int] = {
-    # option name: length of one value (0: a scalar, -1: a sequence of any length)
-    "path": -1,
-    "headings_deg": -1,
-    "airspeed": 0,
-    "wind_speed": 0,
-    "wind_angle_deg": 0,
-    "wind_heading_deg": 0,
-    "gust_intensity": 0,
-    "gust_length_scale": 0,
-}
+PER_ENV_OPTIONS: dict[str, int] = SIXDOF_ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
 INFO_KEYS = tuple(f.name for f in INFO.fields)

@@ -22,77 +22,25 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 
-from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.elementwise import OBS_BOUND
 from airship_gym.envs.batched_vector import BatchedVectorEnv
-from airship_gym.tasks.airship_arguments import BALLOONET
-from airship_gym.tasks.airship_arguments import resolve_params as resolve_airship_params
 from airship_gym.validation import (
     EPISODE_OVER,
-    MAX_PATH_SEGMENTS,
-    MAX_SUBSTEPS,
     check_action,
     check_allocation,
     check_choice,
     check_episode_steps,
-    check_int,
     check_options,
     check_range,
-    check_sequence,
     check_state,
     check_state_rows,
 )
 
-AIRSPEED_RANGE = (0.05, 20.0)
-"""Target airspeed [m/s]: above ~4.5 m/s Table 1's airship cannot trim any feasible glide
-(it would need a negative balloonet mass)."""
 STATE_BOUND = 1e6
 """Bound on every entry of a start state given to ``reset(options={"state": ...})``."""
 
 
 # ---------------------------------------------------------------------- argument checks
-def resolve_params(params: AirshipParameters | dict | None) -> AirshipParameters:
-    """Table 1 (None), the given parameters, or Table 1 with a dict of overrides
-    (:func:`airship_gym.tasks.airship_arguments.resolve_params`)."""
-    return resolve_airship_params("params", params)
-
-
-def check_path(path: Sequence[float]) -> tuple[float, ...]:
-    """Glide angles [deg], each in [-90, 90], at least one."""
-    items = check_sequence("path", path)
-    if not 1 <= len(items) <= MAX_PATH_SEGMENTS:
-        raise ValueError(
-            f"path must hold 1 to {MAX_PATH_SEGMENTS} glide angles, got {len(items)}"
-        )
-    return tuple(check_range(f"path[{i}]", a, -90.0, 90.0) for i, a in enumerate(items))
-
-
-def check_open_range(name: str, value: float, low: float, high: float) -> float:
-    """``value`` in (low, high], else ValueError naming ``name`` and the range."""
-    v = check_range(name, value, low, high)
-    if v == low:
-        raise ValueError(f"{name} must be in ({low}, {high}], got {value!r}")
-    return v
-
-
-def check_substeps(substeps: Any) -> int:
-    """RK4 steps per control period: an int in [1, MAX_SUBSTEPS]."""
-    return check_int("substeps", substeps, 1, MAX_SUBSTEPS)
-
-
-def check_timing(
-    airspeed: float, segment_duration: float, transition_time: float, dt: float, substeps: Any
-) -> tuple[float, float, float, float, int]:
-    """``(airspeed, segment_duration, transition_time, dt, substeps)``, validated."""
-    V = check_range("airspeed", airspeed, *AIRSPEED_RANGE)
-    D = check_open_range("segment_duration", segment_duration, 0.0, 1e5)
-    tz = check_open_range("transition_time", transition_time, 0.0, D)
-    h = check_open_range("dt", dt, 0.0, 10.0)
-    if h > tz:
-        raise ValueError(f"dt must be <= transition_time ({tz}), got {dt}")
-    return V, D, tz, h, check_substeps(substeps)
-
-
 def check_timing_arguments(a: Mapping[str, Any]) -> tuple[float, float, float, float, int]:
     """``(airspeed, segment_duration, transition_time, dt, substeps)`` of parsed arguments
     (an argument table's), with ``dt <= transition_time <= segment_duration``."""
@@ -110,11 +58,6 @@ def wind_arguments(a: Mapping[str, Any]) -> dict[str, Any]:
     return {"speed": a["wind_speed"], "angle_deg": a["wind_angle_deg"],
             "gust_intensity": a["gust_intensity"], "gust_length_scale": a["gust_length_scale"],
             "airspeed_for_gusts": a["airspeed"], "kind": a["gust_kind"]}
-
-
-def check_mass_range(balloonet_mass_range: Sequence[float]) -> tuple[float, float]:
-    """The allowed balloonet mass [kg]: an interval with low >= 0."""
-    return BALLOONET.check(balloonet_mass_range)
 
 
 def check_segments_fit(

@@ -146,9 +146,11 @@ GLIDE_ARGUMENTS = ArgumentTable((
 SIXDOF_ARGUMENTS = ArgumentTable((
     PATH,
     Argument("headings_deg", Vector((1, MAX_PATH_SEGMENTS), Real(-360.0, 360.0)),
-         PAPER_HEADINGS_DEG, "heading psi of each segment, one per ``path`` entry", "deg"),
+         PAPER_HEADINGS_DEG, "heading psi of each segment, one per ``path`` entry", "deg",
+             per_env=True),
     *TIMING, *WIND,
-    Argument("wind_heading_deg", Real(-360.0, 360.0), 0.0, "wind heading", "deg"),
+    Argument("wind_heading_deg", Real(-360.0, 360.0), 0.0, "wind heading", "deg",
+             per_env=True),
     *GUSTS, *STEPPING,
     Argument("ballast_axes", Choice((2, 3), type_name="int"), 2,
          "ballast on a 2-D (x, y) or 3-D track"),
