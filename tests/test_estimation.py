@@ -276,7 +276,7 @@ def test_sensors_and_measurements_are_checked() -> None:
     env = gym.make(GLIDE, action_mode="force")
     with pytest.raises(ValueError, match="input u_b"):
         glide_design(env.unwrapped.params, 0.25, action_mode="force", channels=("mdot_q",),
-                     prior=env.unwrapped.mean_wind_start(0))  # fmt: skip
+                     prior=env.unwrapped.starts.mean_wind(0))  # fmt: skip
     policy = EstimatedPolicy.from_env("iid-lqr", gym.make(PVTOL))
     with pytest.raises(ValueError, match="measurement must have shape"):
         policy.predict(np.zeros(3))

@@ -187,7 +187,7 @@ def design_for(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
     parameters (``policy.params``), the env's control period, substeps, action mode and
     mean wind, and its start trim in the mean wind as the prior."""
     u = env.unwrapped
-    options.setdefault("prior", u.mean_wind_start(0))
+    options.setdefault("prior", u.starts.mean_wind(0))
     return glide_design(policy.params, u.dt, u.substeps, u.action_mode, tuple(u.wind.mean),
                         **options)  # fmt: skip
 
@@ -200,19 +200,17 @@ class Observation:
 
     def __init__(self, env: Any) -> None:
         u = env.unwrapped
-        self.tables = task.task_tables([u])
+        self.tables = task.task_tables([u.condition])
         self.like = (0.0,) * len(u.state_names)
-        self.dt, self.m_y, self.segment_duration = u.dt, u.params.m_y, u.segment_duration
+        self.task = u.task
         self.wind = np.array([u.wind.mean], dtype=float)
         self.force = u.action_mode == "force"
 
     def __call__(self, x: np.ndarray, step: int, control: Any = None) -> np.ndarray:
         mdot_q = float(control[2]) if self.force and control is not None else 0.0
-        obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
-        one = np.empty(1)
+        out = task.observation_buffers(1)
         task.observe_rows(
             np.array([x], dtype=float), self.like, np.zeros(1, np.int64), np.array([step]),
-            self.dt, np.array([mdot_q]), self.tables, self.wind, np.ones(1, dtype=bool),
-            self.m_y, self.segment_duration, obs, np.empty(1, np.int64), one.copy(),
-            one.copy(), one.copy(), np.empty((1, task.SEGMENT_INFO_SIZE)))  # fmt: skip
-        return obs[0]
+            np.array([mdot_q]), self.tables, self.wind, np.ones(1, dtype=bool), self.task,
+            *out)  # fmt: skip
+        return out[0][0]

@@ -220,25 +220,16 @@ def design_for(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
 
 class Observation:
     """The env's observation of a state estimate (:func:`airship_gym.tasks.sixdof.
-    step_info` and :func:`~airship_gym.tasks.sixdof.observation`, the env's own functions,
-    in the declared mean wind): ``obs(x, step, control)`` at control step ``step``."""
+    single_observe`, the env's own compiled function, in the declared mean wind):
+    ``obs(x, step, control)`` at control step ``step``."""
 
     def __init__(self, env: Any) -> None:
         u = env.unwrapped
-        self.schedule, self.task, self.dt = u.schedule, u.task, u.dt
-        self.wind = (*u.wind.mean, 0.0, 0.0, 0.0)
-        # the env's segment records: (xi_e, V_e, r_y1e, m_qe, end time, heading)
-        self.segments = tuple(
-            (math.radians(s.glide_angle_deg), s.airspeed, s.r_y1, s.m_q, s.end_time, psi)
-            for s, psi in zip(u.schedule.segments, u.schedule.headings, strict=True)
-        )
+        self.fields, self.tables = u._task_fields, u._tables
+        self.wind = tuple(float(v) for v in u.wind.mean[:3])
 
     def __call__(self, x: np.ndarray, step: int, control: Any = None) -> np.ndarray:
-        s = [float(v) for v in x]
-        t = step * self.dt
-        idx, last = self.schedule.segment_index(t), len(self.segments) - 1
-        info = task.step_info(t, s, idx, self.schedule.segments[idx], self.segments[idx][5],
-                              self.wind, self.schedule.legs, (), False)  # fmt: skip
-        return np.array(task.observation(s, info, self.segments[idx],
-                                         self.segments[min(idx + 1, last)], idx == last,
-                                         self.task), dtype=np.float32)  # fmt: skip
+        obs = np.empty(task.OBS_DIM, dtype=np.float32)
+        task.single_observe(tuple(float(v) for v in x), int(step), self.fields, self.tables,
+                            self.wind, obs, np.empty(task.INFO_SIZE))  # fmt: skip
+        return obs
