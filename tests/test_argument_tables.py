@@ -56,7 +56,8 @@ def test_manual_shows_every_argument_with_its_range(env_id: str) -> None:
 def test_signature_and_defaults_are_the_table(env_id: str) -> None:
     cls, table = env_class(env_id), TABLES[env_id]
     params = inspect.signature(cls).parameters
-    assert [p for p in params if p != "render_mode"] == list(table.names)
+    render_keywords = ("render_mode", "render_every")  # gymnasium's, beside the table
+    assert [p for p in params if p not in render_keywords] == list(table.names)
     env = cls()
     for a in table:
         assert params[a.name].default == a.default
