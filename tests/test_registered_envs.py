@@ -79,6 +79,25 @@ def test_every_registered_baseline_flies_a_short_episode(env_id: str, name: str)
     env.close()
 
 
+@pytest.mark.parametrize("env_id", [e for e in IDS if ENVS[e].trajectory])
+def test_trajectory_of_the_record_plots_a_short_episode(env_id: str) -> None:
+    """The comparison's trajectory plot (the record's ``"module:function"``) on the infos of
+    a short episode: the flown and the reference curve, one point per step."""
+    from airship_gym.registry import load
+
+    env = gym.make(env_id, **SHORT[env_id])
+    infos = [env.reset(seed=0)[1]]
+    for a in _actions(env, 10):
+        _, _, terminated, truncated, info = env.step(a)
+        infos.append(info)
+        if terminated or truncated:
+            break
+    actual, reference, labels, equal = load(ENVS[env_id].trajectory)(infos)
+    assert np.shape(actual) == np.shape(reference) == (len(infos), 2)
+    assert np.isfinite(actual).all() and len(labels) == 2 and isinstance(equal, bool)
+    env.close()
+
+
 @pytest.mark.parametrize("env_id", IDS)
 def test_same_seed_and_actions_give_the_same_episode(env_id: str) -> None:
     env_a, env_b = gym.make(env_id, **SHORT[env_id]), gym.make(env_id, **SHORT[env_id])

@@ -43,6 +43,17 @@ State = Sequence[float]
 _control_from_action = python_function(task.control_from_action)
 
 
+def glide_angle_trajectory(
+    infos: Sequence[dict[str, Any]],
+) -> tuple[np.ndarray, np.ndarray, tuple[str, str], bool]:
+    """The comparison plot of an episode (the glide and the 6-DOF env's records): the flown
+    glide angle over its target, vs time."""
+    t = np.array([i["time"] for i in infos], dtype=float)
+    actual = np.stack([t, [i["glide_angle_deg"] for i in infos]], axis=1)
+    ref = np.stack([t, [i["target_glide_angle_deg"] for i in infos]], axis=1)
+    return actual, ref, ("t [s]", "glide angle [deg]"), False
+
+
 class AirshipGlideEnv(AirshipPathEnv):
     """Airship following a glide-path schedule with ballast motion and balloonet mass only.
 
