@@ -191,6 +191,8 @@ def test_documented_command_runs(command: DocCommand, scratch_dirs) -> None:
               f"{result.stderr[-3000:]}"
     assert result.returncode == 0, context
     assert "Traceback" not in result.stderr, context
+    if command.kind == "python":  # a script, not a command line (shlex would refuse a "'")
+        return
     for path in promised_outputs(shown, scratch.path):
         assert path.exists(), f"{path} not written\n{context}"
 
