@@ -70,8 +70,8 @@ def test_a_new_argument_is_one_table_entry() -> None:
 
     table = TABLES["airship_gym/PVTOLTrack-v0"]
     extended = ArgumentTable((*table.arguments, Argument(
-        "sensor_noise", Real(0.0, 1.0), 0.0, "measurement noise std", "m")))
-    assert extended.parse({"sensor_noise": 0.25})["sensor_noise"] == 0.25
-    with pytest.raises(ValueError, match=r"sensor_noise must be in \[0, 1\]"):
-        extended.parse({"sensor_noise": 2.0})
-    assert "``sensor_noise``" in extended.markdown()
+        "reward_scale", Real(0.0, 1.0), 0.0, "reward factor")))
+    assert extended.parse({"reward_scale": 0.25})["reward_scale"] == 0.25
+    with pytest.raises(ValueError, match=r"reward_scale must be in \[0, 1\]"):
+        extended.parse({"reward_scale": 2.0})
+    assert "``reward_scale``" in extended.markdown()

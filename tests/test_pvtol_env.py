@@ -152,8 +152,8 @@ def test_step_after_the_episode_ended_raises_until_reset(action) -> None:
 def test_info_keys_and_physical_values() -> None:
     env = PVTOLTrackEnv()
     obs, info = env.reset(seed=0)
-    keys = {"time", "state", "reference", "tracking_error", "control", "phi", "diverged",
-            "plant_path"}
+    keys = {"time", "state", "reference", "tracking_error", "control", "measured_state",
+            "applied_control", "phi", "diverged", "plant_path"}
     assert set(info) == keys
     np.testing.assert_array_equal(info["state"], (1.5, 0.0, -0.5, 0.2, 0.28, 0.0))
     obs, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))

@@ -34,6 +34,10 @@ CONDITIONS = [
                               "initial_state": ((1.0, -0.1, -0.6, 0, -0.2, -0.3),
                                                 (1.6, 0.1, 0.4, 0.3, 0.6, 0.3))},
      "gust_intensity": [0.0, 0.2, 0.0, 0.5, 0.1, 0.0]},
+    {"sensor_noise": (0.01,) * 6, "sensor_bias": (0.01,) * 6, "sensor_delay": 0.03,
+     "sensor_period": 0.02, "actuator_time_constant": (0.03, 0.05),
+     "actuator_rate_limit": (30.0, 300.0), "actuator_delay_range": (0.0, 0.04),
+     "model_error": 0.2, "initial_state_noise": (0.1,) * 6},
 ]
 
 
@@ -42,7 +46,8 @@ def _actions(steps: int) -> np.ndarray:
 
 
 def _check_info(info_v: dict, info_s: dict) -> None:
-    for key in ("time", "state", "reference", "tracking_error", "control", "phi", "diverged"):
+    for key in ("time", "state", "reference", "tracking_error", "control", "measured_state",
+                "applied_control", "phi", "diverged"):
         np.testing.assert_array_equal(info_v[key], info_s[key])
         np.testing.assert_array_equal(info_v["_" + key], info_s["_" + key])
 

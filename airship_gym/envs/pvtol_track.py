@@ -23,8 +23,15 @@ from airship_gym.jit import python_function
 from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.pvtol.references import make_reference
+from airship_gym.realism.plant import NO_NOISE, RealisticPlant
 from airship_gym.tasks import pvtol as task
-from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_BOUND, STATE_NAMES
+from airship_gym.tasks.pvtol_arguments import (
+    ARGUMENTS,
+    INPUT_NAMES,
+    MODEL_PARAMETERS,
+    STATE_BOUND,
+    STATE_NAMES,
+)
 from airship_gym.tasks.pvtol_episode import (
     NO_DISTURBANCE,
     NO_TABLE,
@@ -190,6 +197,33 @@ class PVTOLTrackEnv(gym.Env):
     (2) ``start_time_range`` (training: many short episodes from different parts of the
     reference) is described under Starting State.
 
+    (3) Realistic plant (:mod:`airship_gym.realism`; every argument off by default, the
+    plant then is the ideal one bit for bit). Sensors: the policy's observation is built
+    from the measured state (``info["measured_state"]``): the true state of
+    ``sensor_delay`` ago, sampled every ``sensor_period``, plus a bias drawn each reset
+    (std ``sensor_bias``) and white noise (std ``sensor_noise``), per channel
+    ``(y, y', z, z', phi, phi')`` in the normalized units (a length unit is ``g (1 s)^2 =
+    9.81 m``, a speed unit 9.81 m/s). Reward, termination, ``info["state"]`` and every
+    metric use the true state. Actuators: each command passes a transport delay
+    (``actuator_delay``), a rate limit (``actuator_rate_limit``) and a first-order lag
+    (``actuator_time_constant``) before the saturation-free plant receives it
+    (``info["applied_control"]``, the input's mean over the last plant step). Model error:
+    each reset draws the plant's eps and the effectiveness of ``u1`` and ``u2`` as nominal
+    times ``1 + model_error U(-1, 1)`` (:attr:`model_factors`, :attr:`plant_epsilon`);
+    :attr:`epsilon` and :attr:`task` stay nominal, and they are what a baseline reads.
+    The ``*_range`` forms draw per episode. Draws come after the ones above, from the
+    reset's generator (sensor noise from a generator seeded by it): the same seed gives the
+    same episode, and without sensor noise the noise draws change nothing.
+    :data:`~airship_gym.tasks.pvtol_arguments.REALISTIC` is the realistic preset of the
+    ``realistic`` suite: a motion-capture system at 100 Hz (position 1 mm, attitude
+    0.3 deg, 20 ms latency: Vicon and OptiTrack specify sub-millimetre position noise and
+    2-10 ms system latency; velocities by differencing, 1 cm/s), a MEMS rate gyro
+    (InvenSense MPU-6000: rate noise density 0.005 deg/s/sqrt(Hz), 0.1 deg/s at 100 Hz;
+    bias 0.3 deg/s per flight), electric rotors (20-50 ms time constant of small
+    multirotor motors, 10 ms command latency, thrust-to-weight rate 50 /s, roll
+    acceleration rate 1000 rad/s^3) and +-10 % on eps and on the thrust and roll-moment
+    effectiveness (the spread of identified multirotor thrust and drag coefficients).
+
     ## Vectorized environment
 
     ``gym.make_vec("airship_gym/PVTOLTrack-v0", num_envs=1024,
@@ -287,6 +321,12 @@ class PVTOLTrackEnv(gym.Env):
                         + [self.preview_bound] * (2 * self.preview_steps), dtype=np.float32)
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self.reference_parameters = task.reference_parameters(self.reference)
+        self.plant = RealisticPlant.from_arguments(a, self.dt, len(STATE_NAMES),
+                                                   len(INPUT_NAMES), len(MODEL_PARAMETERS))
+        """The realistic plant (sensors, actuators, model error; off by default)."""
+        self._plant_row, self.model_factors = self.plant.nominal()
+        self._plant_state = self.plant.start(self._plant_row, self.initial_state, HOVER_CONTROL)
+        self._noise_rng: np.random.Generator | None = None
         self.task = self._make_task(self.epsilon)
 
         self.state: tuple[float, ...] = self.initial_state
@@ -321,8 +361,17 @@ class PVTOLTrackEnv(gym.Env):
 
     @task.setter
     def task(self, value: task.PVTOLTask) -> None:
+        """The nominal record (what a baseline may read); the compiled step receives it
+        with the episode's plant eps (``model_error``)."""
         self._task = value
-        self._task_fields = tuple(value)  # what the compiled step receives (single_step)
+        eps = value.epsilon * self.model_factors[0]
+        self._task_fields = tuple(value if eps == value.epsilon else value._replace(epsilon=eps))
+
+    @property
+    def plant_epsilon(self) -> float:
+        """The eps the episode's plant flies with (``epsilon`` times its model-error
+        factor)."""
+        return self._task_fields[task.PVTOLTask._fields.index("epsilon")]
 
     @property
     def table_rows(self) -> int:
@@ -353,7 +402,7 @@ class PVTOLTrackEnv(gym.Env):
 
     # ---------------------------------------------------------------- core loop
     def _info(self, buf: np.ndarray, diverged: bool, path: np.ndarray) -> StepInfo:
-        """The step's info from the 12 floats the task step wrote (fresh views each step) and
+        """The step's info from the 20 floats the task step wrote (fresh views each step) and
         the ``(e_y, e_z, phi)`` rows of its plant steps (``path`` (hold, 3), the metrics'
         samples; NaN rows for the plant steps after a loss)."""
         info = {key: buf[lo:hi] for key, lo, hi in task.INFO_LAYOUT}
@@ -386,6 +435,8 @@ class PVTOLTrackEnv(gym.Env):
             self.task = self._make_task(self.epsilon, scale)
         elif self.epsilon_range is not None:
             self.task = self._make_task(self.epsilon)
+        if self.plant.active:  # after every draw above: their streams stay as is
+            self._start_plant()
         self.time = self._base * self.dt
         self._step_count = 0
         self._table = shared_reference_table(self.table_rows, self.dt, self.reference_parameters)
@@ -393,7 +444,8 @@ class PVTOLTrackEnv(gym.Env):
         sin_cos = np.empty((2, 1))
         buf = np.empty((1, task.INFO_SIZE))
         task.observe_rows(np.array([self.state]), np.array([self._base]), self.task,
-                          self._table, self._refs, obs, sin_cos, buf)
+                          self._table, self._refs, obs, sin_cos, buf, self._plant_row[None],
+                          self._plant_state[None], self._noise()[None])
         self._phi_trig = (self.state[4], sin_cos[0, 0], sin_cos[1, 0])
         self._last_obs = obs = obs[0]
         self._episode_over = False
@@ -420,7 +472,7 @@ class PVTOLTrackEnv(gym.Env):
             s, c = math.sin(x[4]), math.cos(x[4])
         x, s, c, reward, terminated, truncated, finite, taken, obs, buf, path = task.single_step(
             x, s, c, a1, a2, k, self._base, self._task_fields, self._disturbance_path, self._table,
-            self._refs)
+            self._refs, self._plant_row, self._plant_state, self._noise())
         self.time = (self._base + k * self.hold + taken) * self.dt
         k += 1
         self._step_count = k
@@ -436,6 +488,23 @@ class PVTOLTrackEnv(gym.Env):
             if self.render_mode == "human":
                 self.render()
         return obs, reward, terminated, truncated, self._info(buf, not finite, path)
+
+    def _start_plant(self) -> None:
+        """The episode's realistic plant: its draws (:meth:`RealisticPlant.draw`, from the
+        reset's generator), the plant eps and input gains of the model error, fresh rings
+        and, with sensor noise, the noise generator (seeded from the reset's generator)."""
+        self._plant_row, self.model_factors = self.plant.draw(self.np_random)
+        self.plant.set_input_gains(self._plant_row, self.model_factors[1:])
+        self.task = self._task  # the plant eps of the new factors
+        self._plant_state = self.plant.start(self._plant_row, self.state, HOVER_CONTROL)
+        if self.plant.noisy:
+            self._noise_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+
+    def _noise(self) -> np.ndarray:
+        """Standard normals for one measurement (none without sensor noise)."""
+        if self._noise_rng is None:
+            return NO_NOISE
+        return self._noise_rng.standard_normal(len(STATE_NAMES))
 
     # ----------------------------------------------------------------- metrics
     def episode_metrics(

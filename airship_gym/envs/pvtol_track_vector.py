@@ -27,6 +27,7 @@ from gymnasium.vector.utils import batch_space
 
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
+from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.tasks import pvtol as task
 from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_BOUND, STATE_NAMES
 from airship_gym.tasks.pvtol_episode import check_start, shared_reference_table
@@ -40,7 +41,7 @@ _INFO_KEYS = ("time", *(key for key, _, _ in task.INFO_LAYOUT), "phi", "diverged
 
 
 def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
-    """The (m, 12) info rows of the task's steps as views per key (:data:`~airship_gym.tasks.
+    """The (m, 20) info rows of the task's steps as views per key (:data:`~airship_gym.tasks.
     pvtol.INFO_LAYOUT`)."""
     return {key: rows[:, lo:hi] for key, lo, hi in task.INFO_LAYOUT}
 
@@ -152,7 +153,17 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         for i, c in enumerate(configs):
             if length:
                 self._dist[i, :] = c.disturbance.constant
-        self._epsilon_column = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
+        self._nominal_epsilon = np.broadcast_to(np.asarray(self.epsilon, float), (n,)).copy()
+        self._epsilon_column = self._nominal_epsilon.copy()  # the plants' (model error)
+        self.plant = template.plant
+        """The realistic plant (the same arguments for every sub-env; per-episode draws
+        from each sub-env's generator, as the single env's)."""
+        row = self.plant.nominal()[0]
+        self._plant_rows = np.tile(row, (n, 1))
+        self._plant_states = np.tile(self.plant.start(row, template.initial_state,
+                                                      HOVER_CONTROL), (n, 1))
+        self._noise_rngs: list[np.random.Generator | None] = [None] * n
+        self._no_noise = np.empty((n, 0))
         self._base = np.zeros(n, dtype=np.int64)
 
         self.single_action_space = template.action_space
@@ -185,7 +196,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
     # ------------------------------------------------------------------ core
     @staticmethod
     def _info(t: np.ndarray, rows: np.ndarray, diverged: np.ndarray) -> dict[str, Any]:
-        """Batched info from the (m, 12) rows the task wrote."""
+        """Batched info from the (m, 20) rows the task wrote."""
         info: dict[str, Any] = {"time": t, **info_columns(rows), "phi": rows[:, 4].copy(),
                                 "diverged": diverged}
         mask = np.ones(len(t), dtype=bool)
@@ -204,6 +215,7 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         x0 = self._initial_states[idx] if initial_state is None else initial_state[idx]
         x0, base = self._drawn_starts(idx, x0)
         x0 = np.ascontiguousarray(x0, dtype=float)
+        self._start_plants(idx, x0)
         if copy:  # earlier steps returned these arrays
             self._x = self._x.copy()
             self._obs, self._k, self._base = self._obs.copy(), self._k.copy(), self._base.copy()
@@ -214,8 +226,11 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         obs = np.empty((m, self._obs.shape[1]), dtype=np.float32)
         sc = np.empty((2, m))
         rows = np.empty((m, task.INFO_SIZE))
+        rs = self._plant_states[idx]
         task.observe_rows(x0, base, self._task, self._table,
-                          np.ascontiguousarray(self._refs[idx]), obs, sc, rows)
+                          np.ascontiguousarray(self._refs[idx]), obs, sc, rows,
+                          self._plant_rows[idx], rs, self._noise(idx))
+        self._plant_states[idx] = rs
         self._obs[idx] = obs
         self._sin_cos_phi[:, idx] = sc
         return obs, self._info(base * self.dt, rows, np.zeros(m, bool))
@@ -243,6 +258,31 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
                 self._dist[i] = path
         return x0, base
 
+    def _start_plants(self, idx: np.ndarray, x0: np.ndarray) -> None:
+        """The realistic plants of sub-envs ``idx`` starting from ``x0``: as the single env's
+        (:meth:`PVTOLTrackEnv._start_plant`), from each one's generator."""
+        if not self.plant.active:
+            return
+        for j, i in enumerate(idx.tolist()):
+            if self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(None)[0]
+            rng = self._rngs[i]
+            row, factors = self.plant.draw(rng)
+            self.plant.set_input_gains(row, factors[1:])
+            self._plant_rows[i] = row
+            self._epsilon_column[i] = self._nominal_epsilon[i] * factors[0]
+            self._plant_states[i] = self.plant.start(row, x0[j], HOVER_CONTROL)
+            if self.plant.noisy:
+                self._noise_rngs[i] = np.random.default_rng(int(rng.integers(2**63)))
+
+    def _noise(self, idx: np.ndarray | None = None) -> np.ndarray:
+        """Standard normals for one measurement of sub-envs ``idx`` (all: None), (m, 6), from
+        each one's noise generator; (m, 0) without sensor noise."""
+        rows = range(self.num_envs) if idx is None else idx.tolist()
+        if not self.plant.noisy:
+            return self._no_noise[:len(rows)]
+        return np.array([self._noise_rngs[i].standard_normal(6) for i in rows])
+
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["initial_state"]`` as (num_envs, 6), checked for sub-envs ``idx``."""
         if "initial_state" not in options:
@@ -266,16 +306,18 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         start_base = self._base
         if self._restarts_in_advance():  # the next-step autoresets, in the same pass
             restart = self._autoreset
-            idx = np.flatnonzero(restart) if self._any_random_start else restart[:0]
+            random_start = self._any_random_start or self.plant.active
+            idx = np.flatnonzero(restart) if random_start else restart[:0]
             if idx.size:
                 starts, start_base = starts.copy(), self._base.copy()
                 starts[idx], start_base[idx] = self._drawn_starts(idx, starts[idx])
+                self._start_plants(idx, starts[idx])
         x, sc, k, base, obs, reward, terminated, truncated, rows, diverged, t, phi = (
             self._outputs.take())
         args = (self._x, self._sin_cos_phi, self._k, self._base, a, self._task,
                 self._epsilon_column, self._dist, self._table, self._refs, self._obs, restart,
                 starts, start_base, x, sc, k, base, obs, reward, terminated, truncated, rows,
-                diverged)
+                diverged, self._plant_rows, self._plant_states, self._noise())
         self._run_rows(task.advance_rows, args)
         self._x, self._k, self._base, self._obs, self._sin_cos_phi = x, k, base, obs, sc
         mask = np.ones(n, dtype=bool)

@@ -28,15 +28,19 @@ from airship_gym.elementwise import clip
 from airship_gym.jit import borrowed, jit
 from airship_gym.metrics import pvtol_step_reward, pvtol_termination_penalty
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_substeps
+from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
 
 STATE_OBSERVATION_SIZE = 9
 """Observation entries before the preview: errors (4), sin/cos of the roll, roll rate and the
 reference's feedforward accelerations ``y_d'', z_d''``."""
 
 INFO_LAYOUT = (("state", 0, 6), ("reference", 6, 8), ("tracking_error", 8, 10),
-               ("control", 10, 12))
+               ("control", 10, 12), ("measured_state", 12, 18), ("applied_control", 18, 20))
 """The info row a step writes (:func:`write_info`) and the envs read: key, first and end
-column."""
+column. ``state`` is the true state, ``measured_state`` what the sensors report (the
+observation is built from it; the true state without a sensor model), ``control`` the
+commanded and ``applied_control`` the input the dynamics received over the last plant step
+(after the actuator model)."""
 INFO_SIZE = INFO_LAYOUT[-1][2]
 """Floats per step of the info row."""
 
@@ -293,10 +297,25 @@ def draw_episode_start(
 
 # ------------------------------------------------------------------------------ the step
 @jit(inline=True)
+def observed(
+    x: tuple[float, ...], sin_phi: float, cos_phi: float, rp: np.ndarray, rs: np.ndarray,
+    j: int, base: int, z: np.ndarray,
+) -> tuple[Any, ...]:
+    """What the policy's observation is built from at plant step ``j``: the true state ``x``
+    (with sin/cos of its roll), or, with a sensor model in the realistic-plant row ``rp``,
+    the measurement (:func:`airship_gym.realism.kernels.measure`, noise ``z``)."""
+    if not sensing(rp):
+        return x, sin_phi, cos_phi
+    o = measure(rp, rs, j, base, z)
+    xm = (rs[o], rs[o + 1], rs[o + 2], rs[o + 3], rs[o + 4], rs[o + 5])
+    return xm, math.sin(xm[4]), math.cos(xm[4])
+
+
+@jit(inline=True)
 def step_row(
     x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
     base: int, p: PVTOLTask, epsilon: float, dist: np.ndarray, table: np.ndarray,
-    refs: np.ndarray, i: int, path: np.ndarray,
+    refs: np.ndarray, i: int, path: np.ndarray, rp: np.ndarray, rs: np.ndarray,
 ) -> tuple[Any, ...]:
     """One env's control step ``k -> k + 1``: the clipped action held for ``p.hold`` plant
     steps, each an RK4 of :mod:`airship_gym.pvtol.dynamics` under the disturbance
@@ -305,10 +324,14 @@ def step_row(
     the loss checked after each. ``x`` the state, ``sin_phi, cos_phi`` of its roll,
     ``epsilon`` the plant's; the reference of row ``i`` at absolute plant step
     ``base + j``; ``path`` (hold, 3) receives ``(e_y, e_z, phi)`` of each plant step taken.
+    ``rp`` / ``rs`` the realistic-plant parameter and state rows
+    (:mod:`airship_gym.realism`): the commands pass through the actuator model and each
+    plant step's true state enters the sensor ring when they are on.
 
     Returns ``(state kept, sin, cos of its roll, u1, u2, e_y, e_z, reward, terminated,
-    finite, plant steps taken)``; a diverged plant step keeps the last finite state, a lost
-    one ends the control step there, and the termination penalty is included.
+    finite, plant steps taken, applied u1, applied u2)``; a diverged plant step keeps the
+    last finite state, a lost one ends the control step there, and the termination penalty
+    is included.
     """
     a1 = clip(a1, -1.0, 1.0)
     a2 = clip(a2, -1.0, 1.0)
@@ -321,12 +344,16 @@ def step_row(
     lost = False
     e_y = e_z = 0.0
     taken = 0
+    v1, v2 = u1, u2
     for h in range(p.hold):
         j = j0 + h
         d_y = d_z = 0.0
         if n_dist:
             d_y, d_z = dist[min(j, n_dist - 1), 0], dist[min(j, n_dist - 1), 1]
-        xn, sn, cn = rk4_substeps(x, u1, u2, epsilon, d_y, d_z, p.dt, p.substeps, sin_phi,
+        if actuating(rp):
+            v1 = actuate(rp, rs, base + j, 0, u1)
+            v2 = actuate(rp, rs, base + j, 1, u2)
+        xn, sn, cn = rk4_substeps(x, v1, v2, epsilon, d_y, d_z, p.dt, p.substeps, sin_phi,
                                   cos_phi)
         r = reference_at(table, refs, i, base + j + 1, p.dt)
         if not within_limits(xn, r[0], r[3]):
@@ -335,6 +362,8 @@ def step_row(
             break
         x, sin_phi, cos_phi = xn, sn, cn
         taken = h + 1
+        if sensing(rp):
+            record_state(rp, rs, base + j + 1, x)
         e_y = x[0] - r[0]
         e_z = x[2] - r[3]
         path[h, 0], path[h, 1], path[h, 2] = e_y, e_z, x[4]
@@ -348,7 +377,7 @@ def step_row(
         e_z = x[2] - r[3]
     if lost:
         reward += pvtol_termination_penalty(p.episode_duration - (j0 + taken) * p.dt, lim)
-    return x, sin_phi, cos_phi, u1, u2, e_y, e_z, reward, lost, ok, taken
+    return x, sin_phi, cos_phi, u1, u2, e_y, e_z, reward, lost, ok, taken, v1, v2
 
 
 @jit(inline=True)
@@ -360,14 +389,17 @@ def state_row(x: np.ndarray, i: int) -> tuple[float, float, float, float, float,
 @jit(inline=True)
 def write_info(
     info: np.ndarray, i: int, x: tuple[float, ...], r: tuple[float, ...], e_y: float,
-    e_z: float, u1: float, u2: float,
+    e_z: float, u1: float, u2: float, xm: tuple[float, ...], v1: float, v2: float,
 ) -> None:
     """Row ``i`` of ``info`` in the layout :data:`INFO_LAYOUT`: the state, the reference
-    position ``(y_d, z_d)`` of ``r`` (:func:`reference_at`), the errors and the control."""
+    position ``(y_d, z_d)`` of ``r`` (:func:`reference_at`), the errors, the control, the
+    measured state ``xm`` and the applied control ``(v1, v2)``."""
     for m in range(6):
         info[i, m] = x[m]
+        info[i, 12 + m] = xm[m]
     info[i, 6], info[i, 7], info[i, 8], info[i, 9] = r[0], r[3], e_y, e_z
     info[i, 10], info[i, 11] = u1, u2
+    info[i, 18], info[i, 19] = v1, v2
 
 
 @jit(inline=True)
@@ -379,35 +411,42 @@ def is_truncated(lost: bool, steps: int, p: PVTOLTask) -> bool:
 @jit(inline=True)
 def start_row(
     x: tuple[float, ...], base: int, p: PVTOLTask, table: np.ndarray, refs: np.ndarray,
-    i: int, obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray,
+    i: int, obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray, rp: np.ndarray,
+    rs: np.ndarray, z: np.ndarray,
 ) -> None:
-    """An episode start at plant step ``base`` in state ``x``: its observation into
-    ``obs[i]``, sin/cos of its roll into ``sin_cos[:, i]`` and the info row of
-    :func:`single_step` (hover control) into ``info[i]``."""
+    """An episode start at plant step ``base`` in state ``x``: its observation (of the
+    measurement, :func:`observed`) into ``obs[i]``, sin/cos of its roll into
+    ``sin_cos[:, i]`` and the info row of :func:`single_step` (hover control) into
+    ``info[i]``. ``rs`` is the episode's fresh realistic-plant state row."""
     s, c = math.sin(x[4]), math.cos(x[4])
-    write_observation(obs, i, x, s, c, base, p, table, refs, i)
+    xm, sm, cm = observed(x, s, c, rp, rs, base, base, z)
+    write_observation(obs, i, xm, sm, cm, base, p, table, refs, i)
     sin_cos[0, i] = s
     sin_cos[1, i] = c
     r = reference_at(table, refs, i, base, p.dt)
-    write_info(info, i, x, r, x[0] - r[0], x[2] - r[3], HOVER_CONTROL[0], HOVER_CONTROL[1])
+    u1, u2 = HOVER_CONTROL
+    write_info(info, i, x, r, x[0] - r[0], x[2] - r[3], u1, u2, xm, u1, u2)
 
 
 @jit
 def observe_rows(
     x: np.ndarray, base: np.ndarray, p: PVTOLTask, table: np.ndarray, refs: np.ndarray,
-    obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray,
+    obs: np.ndarray, sin_cos: np.ndarray, info: np.ndarray, rp: np.ndarray, rs: np.ndarray,
+    z: np.ndarray,
 ) -> None:
     """Episode starts of the states ``x`` (m, 6) at plant steps ``base`` (m,) (references as
-    :func:`reference_at`, row ``j`` of ``refs``): :func:`start_row` of each."""
+    :func:`reference_at`, row ``j`` of ``refs``; realistic-plant rows ``rp`` (m, P), fresh
+    state rows ``rs`` (m, S), noise ``z`` (m, 6) or (m, 0)): :func:`start_row` of each."""
     for j in range(x.shape[0]):
-        start_row(state_row(x, j), base[j], p, table, refs, j, obs, sin_cos, info)
+        start_row(state_row(x, j), base[j], p, table, refs, j, obs, sin_cos, info, rp[j],
+                  rs[j], z[j])
 
 
 @jit
 def single_step(
     x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
     base: int, task_fields: tuple[Any, ...], dist: np.ndarray, table: np.ndarray,
-    refs: np.ndarray,
+    refs: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env, with its outputs allocated here (fresh arrays each
     step, no Python-side allocation).
@@ -416,19 +455,22 @@ def single_step(
     every call (~3.5 us, a fifth of a step), a plain tuple in C (~0.8 us); the record is
     rebuilt inside the compiled code. Returns ``(state kept, sin, cos, reward, terminated,
     truncated, finite, plant steps taken, obs, info, path)``: ``obs`` the observation (n,)
-    float32 (unset when the state is not finite), ``info`` (12) the row of
+    float32 (unset when the state is not finite), ``info`` (20) the row of
     :data:`INFO_LAYOUT`, ``path`` (hold, 3) the plant steps' ``(e_y, e_z, phi)``, NaN after a
-    loss."""
+    loss. ``rp`` / ``rs`` / ``z``: the realistic-plant rows and this step's sensor noise
+    (:func:`observed`)."""
     p = PVTOLTask(*task_fields)
     obs = np.empty((1, STATE_OBSERVATION_SIZE + 2 * p.preview_steps), dtype=np.float32)
     info = np.empty((1, INFO_SIZE))
     path = np.full((p.hold, PATH_SIZE), np.nan)
-    x, s, c, u1, u2, e_y, e_z, reward, lost, ok, taken = step_row(
-        x, sin_phi, cos_phi, a1, a2, k, base, p, p.epsilon, dist, table, refs, 0, path)
+    x, s, c, u1, u2, e_y, e_z, reward, lost, ok, taken, v1, v2 = step_row(
+        x, sin_phi, cos_phi, a1, a2, k, base, p, p.epsilon, dist, table, refs, 0, path, rp, rs)
     j = base + k * p.hold + taken
+    xm, sm, cm = observed(x, s, c, rp, rs, j, base, z)
     if ok:
-        write_observation(obs, 0, x, s, c, j, p, table, refs, 0)
-    write_info(info, 0, x, reference_at(table, refs, 0, j, p.dt), e_y, e_z, u1, u2)
+        write_observation(obs, 0, xm, sm, cm, j, p, table, refs, 0)
+    write_info(info, 0, x, reference_at(table, refs, 0, j, p.dt), e_y, e_z, u1, u2, xm, v1,
+               v2)
     return (x, s, c, reward, lost, is_truncated(lost, k + 1, p), ok, taken, obs[0], info[0],
             path)
 
@@ -441,7 +483,7 @@ def advance_rows(
     obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray, start_base: np.ndarray,
     x_out: np.ndarray, sin_cos_out: np.ndarray, k_out: np.ndarray, base_out: np.ndarray,
     obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
-    info: np.ndarray, diverged: np.ndarray,
+    info: np.ndarray, diverged: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
 ) -> None:
     """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, 6) with action ``a[i]`` and
     plant ``epsilon[i]``, into the ``*_out`` rows; rows with ``restart[i]`` start an episode
@@ -451,8 +493,10 @@ def advance_rows(
     ``sin_cos`` (2, N): sin/cos of each row's roll; ``k`` the control step counts before the
     step and ``base`` the rows' episode-start plant steps; ``dist`` (N, L, 2) the rows'
     disturbance paths (L = 0: none); ``table`` / ``refs`` as :func:`reference_at`;
-    ``obs_prev`` the observations a diverged row keeps; ``info`` (N, 12) as
-    :func:`single_step`'s. Without the GIL: threads may run disjoint row ranges at once.
+    ``obs_prev`` the observations a diverged row keeps; ``info`` (N, 20) as
+    :func:`single_step`'s; ``rp`` (N, P) / ``rs`` (N, S) the rows' realistic-plant rows (a
+    restarted row's ``rs`` already fresh) and ``z`` (N, 6) or (N, 0) their sensor noise.
+    Without the GIL: threads may run disjoint row ranges at once.
     """
     # owner-less views (jit.borrowed): no reference counting in the loop
     dist, table, refs, obs, obs_prev = (borrowed(dist), borrowed(table), borrowed(refs),
@@ -466,11 +510,13 @@ def advance_rows(
     k_out, base_out = borrowed(k_out), borrowed(base_out)
     reward, terminated = borrowed(reward), borrowed(terminated)
     truncated, diverged = borrowed(truncated), borrowed(diverged)
+    rp, rs, z = borrowed(rp), borrowed(rs), borrowed(z)
     path = np.empty((p.hold, PATH_SIZE))
     for i in range(lo, hi):
         if restart[i]:
             xs = state_row(starts, i)
-            start_row(xs, start_base[i], p, table, refs, i, obs, sin_cos_out, info)
+            start_row(xs, start_base[i], p, table, refs, i, obs, sin_cos_out, info, rp[i],
+                      rs[i], z[i])
             for m in range(6):
                 x_out[i, m] = xs[m]
             k_out[i] = 0
@@ -478,20 +524,22 @@ def advance_rows(
             reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
             continue
-        xi, s, c, u1, u2, e_y, e_z, rew, lost, ok, taken = step_row(
+        xi, s, c, u1, u2, e_y, e_z, rew, lost, ok, taken, v1, v2 = step_row(
             state_row(x, i), sin_cos[0, i], sin_cos[1, i], a[i, 0], a[i, 1], k[i], base[i],
-            p, epsilon[i], dist[i], table, refs, i, path)
+            p, epsilon[i], dist[i], table, refs, i, path, rp[i], rs[i])
         step = k[i] + 1
         k_out[i] = step
         base_out[i] = base[i]
         j = base[i] + k[i] * p.hold + taken
+        xm, sm, cm = observed(xi, s, c, rp[i], rs[i], j, base[i], z[i])
         if ok:
-            write_observation(obs, i, xi, s, c, j, p, table, refs, i)
+            write_observation(obs, i, xm, sm, cm, j, p, table, refs, i)
         else:
             obs[i] = obs_prev[i]
         for m in range(6):
             x_out[i, m] = xi[m]
-        write_info(info, i, xi, reference_at(table, refs, i, j, p.dt), e_y, e_z, u1, u2)
+        write_info(info, i, xi, reference_at(table, refs, i, j, p.dt), e_y, e_z, u1, u2, xm,
+                   v1, v2)
         sin_cos_out[0, i] = s
         sin_cos_out[1, i] = c
         reward[i] = rew

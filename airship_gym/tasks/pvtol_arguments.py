@@ -21,6 +21,7 @@ from airship_gym.arguments import (
     Vector,
 )
 from airship_gym.pvtol.references import REFERENCES
+from airship_gym.realism.arguments import realism_arguments
 from airship_gym.tasks.pvtol import DIVERGENCE_LIMIT
 from airship_gym.validation import MAX_SUBSTEPS
 
@@ -31,6 +32,11 @@ STATE_BOUND = DIVERGENCE_LIMIT
 """Bound on |x_i| of a start state (``initial_state`` plus the worst ``initial_state_noise``,
 or ``options["initial_state"]``): a start is not diverged already (1e6, normalized units)."""
 MAX_PREVIEW_STEPS = 100
+INPUT_NAMES = ("u1", "u2")
+MODEL_PARAMETERS = ("epsilon", "u1 gain", "u2 gain")
+"""What ``model_error`` draws each episode, in the order of the factors: the plant's eps
+and the effectiveness of the thrust and of the roll moment (the plant applies
+``gain * u``)."""
 
 ARGUMENTS = ArgumentTable((
     Argument("epsilon", Real(0.0, 10.0, open_low=True), 0.5,
@@ -82,4 +88,25 @@ ARGUMENTS = ArgumentTable((
              "loss limit on ``||e||``"),
     Argument("max_abs_phi", Real(0.0, math.pi, open_low=True), math.pi / 2,
              "loss limit on ``|phi|``", "rad"),
+    *realism_arguments(STATE_NAMES, INPUT_NAMES, "eps and the u1, u2 gains",
+                       "normalized (3)", "u"),
 ), default_texts={"initial_state": "paper x(0)"})
+
+G = 9.81
+"""m/s^2: one normalized length unit of eq (5) is ``g * (1 s)^2`` (``y = -Y/g``)."""
+
+REALISTIC = {
+    "sensor_noise": (1e-3 / G, 1e-2 / G, 1e-3 / G, 1e-2 / G, 0.005, 0.002),
+    "sensor_bias": (0.0, 0.0, 0.0, 0.0, 0.002, 0.005),
+    "sensor_delay": 0.02,
+    "actuator_time_constant": (0.03, 0.03),
+    "actuator_rate_limit": (50.0, 1000.0),
+    "actuator_delay": 0.01,
+    "model_error": 0.1,
+}
+"""The realistic PVTOL plant (the ``realistic`` suite's values; sources in the manual, note
+(3)): a motion-capture system at the 100 Hz control rate (position 1 mm, velocity by
+differencing 1 cm/s, attitude 0.3 deg white noise, 20 ms latency), a MEMS rate gyro (0.1 deg/s
+noise, 0.3 deg/s bias per flight, and a 0.1 deg attitude-alignment bias), electric rotors
+(30 ms time constant, 10 ms command latency, thrust-to-weight rate 50 /s, roll-acceleration
+rate 1000 rad/s^3) and +-10 % on eps and on the thrust and roll-moment effectiveness."""
