@@ -171,3 +171,17 @@ def test_delays_off_the_plant_grid_are_refused_naming_the_field(name: str, value
                                                                 ) -> None:
     with pytest.raises(ValueError, match=name):
         gym.make(PVTOL, **{name: value})
+
+
+def test_airship_parameter_draws_scale_their_groups() -> None:
+    from airship_gym.airship.parameters import AirshipParameters
+    from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
+
+    p = AirshipParameters()
+    assert perturbed(p, np.ones(len(UNCERTAIN))) is p
+    f = np.ones(len(UNCERTAIN))
+    f[3] = 1.1  # buoyancy, spread 0.1: +1 %
+    f[4] = 0.8  # force coefficients: -20 %
+    q = perturbed(p, f)
+    assert q.m_w == pytest.approx(p.m_w * 1.01) and q.C_X1 == pytest.approx(p.C_X1 * 0.8)
+    assert q.m_j == p.m_j and q.C_m1 == p.C_m1
