@@ -41,6 +41,7 @@ for _record in (
         suite="airship_gym.suites:pvtol_suite", suite_durations=(40.0, 2.0),
         headline=("rms_tracking_error", True), baselines=_PVTOL_BASELINES,
         trajectory="airship_gym.tasks.pvtol_episode:plane_trajectory",
+        realistic_preset="airship_gym.tasks.pvtol_arguments:REALISTIC",
         policy_interface=("control_period", "preview_steps", "preview_period", "action_scale"),
         speed_targets={"single_env": 1.0, "vector_env 4096": 0.5,
                        "vector_env 4096 parallel": 1.0, "ppo": 0.9},

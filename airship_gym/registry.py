@@ -50,6 +50,9 @@ class EnvRecord:
     """Env arguments that set what a policy observes and how often it acts (e.g. the
     control period): a learned policy is scored with the values it was trained with, on
     every condition (:func:`airship_gym.models.policy_env_kwargs`)."""
+    realistic_preset: str | None = None
+    """``"module:NAME"`` of the dict of realistic-plant arguments (sensors, actuators, model
+    error; :mod:`airship_gym.realism`) the ``realistic`` suite splits into its conditions."""
     speed_targets: Mapping[str, float] = field(default_factory=dict)
     """``airship-gym bench`` targets: row name (``single_env``, ``vector_env 4096``,
     ``vector_env 4096 parallel`` (on all cores, by the wall clock), ``ppo``) to the minimum

@@ -8,8 +8,10 @@ nominal plant while the plant's ε differs). Learned models get no options: they
 they observe. Deterministic conditions have one seed (policies are deterministic, so more
 seeds would repeat the same episode); randomized ones (gusts, random starts) have ten.
 
-Suites per env: ``full`` (the benchmark), ``demo`` (short episodes, the README's main job)
-and ``smoke`` (seconds, for tests). Under ``AIRSHIP_GYM_BUDGET_SCALE`` < 1
+Suites per env: ``full`` (the benchmark), ``demo`` (short episodes, the README's main job),
+``smoke`` (seconds, for tests) and ``realistic`` (:func:`realistic_conditions`: the env's
+realistic plant of its registry record, split into sensing, timing and model error, and all
+of it with gusts; ten seeds each, full episodes). Under ``AIRSHIP_GYM_BUDGET_SCALE`` < 1
 (:mod:`airship_gym.budget`) every suite keeps its conditions at the ``smoke`` episode length
 with at most two seeds each.
 """
@@ -137,9 +139,41 @@ def sixdof_suite(duration: float | None, seeds: tuple[int, ...], names: set[str]
     return [c for c in conditions if names is None or c.name in names]
 
 
+SENSING_KEYS = ("sensor_noise", "sensor_bias")
+TIMING_KEYS = ("sensor_delay", "sensor_period", "actuator_time_constant", "actuator_rate_limit",
+               "actuator_delay")
+MODEL_KEYS = ("model_error",)
+
+
+def realistic_conditions(conditions: list[Condition], preset: dict[str, Any],
+                         seeds: tuple[int, ...]) -> list[Condition]:
+    """The ``realistic`` suite from an env's suite ``conditions`` (its ``nominal`` and
+    ``gusts``: episode kwargs, window) and its realistic ``preset``: ``sensor-noise`` (noise
+    and bias), ``delay-lag`` (sensor delay and rate, actuator lag, rate limit and delay),
+    ``model-error`` and ``combined`` (all of them, with the ``gusts`` condition's gusts),
+    each on ``seeds``."""
+    by_name = {c.name: c for c in conditions}
+    nominal, gusts = by_name["nominal"], by_name["gusts"]
+
+    def part(keys: tuple[str, ...]) -> dict[str, Any]:
+        return {k: v for k, v in preset.items() if k in keys}
+
+    def text(kwargs: dict[str, Any]) -> str:
+        return ", ".join(f"{k}={v}" for k, v in kwargs.items())
+
+    made = []
+    for name, kwargs in (("sensor-noise", part(SENSING_KEYS)), ("delay-lag", part(TIMING_KEYS)),
+                         ("model-error", part(MODEL_KEYS)),
+                         ("combined", {**preset, **{k: v for k, v in gusts.env_kwargs.items()
+                                                   if k not in nominal.env_kwargs}})):
+        made.append(Condition(name, {**nominal.env_kwargs, **kwargs}, seeds=seeds,
+                              window=nominal.window, description=text(kwargs)))
+    return made
+
+
 def suite(env_id: str, name: str = "full") -> list[Condition]:
-    """The conditions of suite ``name`` (``full``, ``demo``, ``smoke``) for ``env_id``
-    (its registry record's builder and durations)."""
+    """The conditions of suite ``name`` (``full``, ``demo``, ``smoke``, ``realistic``) for
+    ``env_id`` (its registry record's builder, durations and realistic preset)."""
     ids = suite_env_ids()
     if env_id not in ids:
         raise ValueError(f"no evaluation suite for {env_id!r}; suites exist for {sorted(ids)}")
@@ -155,10 +189,18 @@ def suite(env_id: str, name: str = "full") -> list[Condition]:
                      {"nominal", "eps-0.8", "actuator-limits", "random-start"})
     if name == "smoke":
         return build(smoke_duration, (0, 1), {"nominal", "gusts"})
+    if name == "realistic":
+        if record.realistic_preset is None:
+            raise ValueError(f"{env_id} declares no realistic plant (registry "
+                             "realistic_preset) yet")
+        seeds = RANDOM_SEEDS[:2] if short else RANDOM_SEEDS
+        return realistic_conditions(build(smoke_duration if short else None, seeds,
+                                          {"nominal", "gusts"}),
+                                    dict(load(record.realistic_preset)), seeds)
     raise ValueError(f"suite must be one of {list(SUITE_NAMES)}, got {name!r}")
 
 
-SUITE_NAMES = ("full", "demo", "smoke")
+SUITE_NAMES = ("full", "demo", "smoke", "realistic")
 
 
 def suite_env_ids() -> tuple[str, ...]:

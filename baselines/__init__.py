@@ -68,8 +68,49 @@ def _env_record_of(env: Any) -> Any:
     return next((r for r in ENVS.values() if r.entry_point == entry), None)
 
 
-def make_baseline(name: str, env: Any, **options: Any) -> Any:
-    """Build baseline ``name`` for ``env`` (a gymnasium env, possibly wrapped)."""
+ESTIMATOR_SUFFIX = "+ekf"
+"""A baseline name with this suffix is the baseline behind its estimator (``estimator="ekf"``)."""
+
+
+def estimated_baseline_names(env_id: str) -> list[str]:
+    """``NAME+ekf`` of every baseline of ``env_id`` that an estimator on the env's own sensors
+    can front (the analytic baselines and MPCs of the env families with one)."""
+    from airship_gym.registry import env_record
+    from baselines.estimation import pvtol
+
+    families = {"airship_gym.envs.pvtol_track:PVTOLTrackEnv": pvtol}
+    family = families.get(env_record(env_id).entry_point)
+    if family is None or not hasattr(family, "MeasurementOfObservation"):
+        return []
+    return [n + ESTIMATOR_SUFFIX for n in baseline_names(env_id)]
+
+
+def suite_baseline_names(env_id: str, suite_name: str) -> list[str]:
+    """The baselines a comparison on suite ``suite_name`` scores: every available one, and on
+    ``realistic`` each also behind its estimator (:func:`estimated_baseline_names`)."""
+    names = baseline_names(env_id)
+    return [*names, *estimated_baseline_names(env_id)] if suite_name == "realistic" else names
+
+
+def make_baseline(name: str, env: Any, estimator: str | dict[str, Any] | None = None,
+                  **options: Any) -> Any:
+    """Build baseline ``name`` for ``env`` (a gymnasium env, possibly wrapped).
+
+    ``estimator="ekf"`` (or a dict of the design's options, or the name suffix ``+ekf``)
+    puts the env family's (extended) Kalman filter of the nominal model on the env's own
+    sensors in front of it (:meth:`baselines.estimation.policy.EstimatedPolicy.on_env_sensors`);
+    None: the baseline reads the observation as it is.
+    """
+    if name.endswith(ESTIMATOR_SUFFIX):
+        name, estimator = name[: -len(ESTIMATOR_SUFFIX)], estimator or "ekf"
+    if estimator is not None:
+        if not (estimator == "ekf" or isinstance(estimator, dict)):
+            raise ValueError(f'estimator must be None, "ekf" or a dict of design options, '
+                             f"got {estimator!r}")
+        from baselines.estimation.policy import EstimatedPolicy
+
+        return EstimatedPolicy.on_env_sensors(make_baseline(name, env, **options), env,
+                                              None if estimator == "ekf" else estimator)
     targets = baseline_targets()
     if name not in targets:
         raise ValueError(f"policy must be one of {sorted(targets)}, got {name!r}")

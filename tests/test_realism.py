@@ -185,3 +185,88 @@ def test_airship_parameter_draws_scale_their_groups() -> None:
     q = perturbed(p, f)
     assert q.m_w == pytest.approx(p.m_w * 1.01) and q.C_X1 == pytest.approx(p.C_X1 * 0.8)
     assert q.m_j == p.m_j and q.C_m1 == p.C_m1
+
+
+def test_the_realistic_suite_splits_the_preset_and_adds_gusts_to_combined() -> None:
+    from airship_gym import suites
+    from airship_gym.tasks.pvtol_arguments import REALISTIC
+
+    conditions = {c.name: c for c in suites.suite(PVTOL, "realistic")}
+    assert list(conditions) == ["sensor-noise", "delay-lag", "model-error", "combined"]
+    assert all(c.seeds == suites.RANDOM_SEEDS for c in conditions.values())
+    assert conditions["sensor-noise"].env_kwargs == {
+        k: REALISTIC[k] for k in ("sensor_noise", "sensor_bias")}
+    assert conditions["model-error"].env_kwargs == {"model_error": REALISTIC["model_error"]}
+    assert conditions["combined"].env_kwargs == {**REALISTIC, "gust_intensity": 0.1}
+    for c in conditions.values():
+        gym.make(PVTOL, **c.env_kwargs)  # every condition is a valid env
+
+
+def test_baselines_keep_the_nominal_model_under_model_error() -> None:
+    from airship_gym.evaluation import run_episode
+    from baselines import baseline_names, make_baseline
+
+    env = gym.make(PVTOL, model_error=0.3, episode_duration=0.2)
+    for name in baseline_names(PVTOL):
+        policy = make_baseline(name, env)
+        for seed in (0, 1):
+            run_episode(env, policy, seed)
+            assert env.unwrapped.plant_epsilon != 0.5
+            assert policy.epsilon == 0.5, name
+
+
+def test_the_estimator_on_the_env_sensors_is_exact_without_noise_and_filters_noise() -> None:
+    from baselines import make_baseline
+
+    def run(name: str, **kw: Any) -> tuple[np.ndarray, np.ndarray, list]:
+        env = gym.make(PVTOL, episode_duration=20.0, **kw)
+        policy = make_baseline(name, env)
+        obs, info = env.reset(seed=0)
+        state, start, est, raw, actions = None, np.array([True]), [], [], []
+        for _ in range(2000):
+            a, state = policy.predict(obs, state=state, episode_start=start)
+            start = np.array([False])
+            if hasattr(state, "filter"):
+                est.append(state.filter.estimate - info["state"])
+            raw.append(info["measured_state"] - info["state"])
+            actions.append(a)
+            obs, _, term, trunc, info = env.step(a)
+            assert not term
+        assert trunc
+        return np.array(est), np.array(raw), actions
+
+    _, _, bare = run("iid-lqr")
+    est, _, filtered = run("iid-lqr+ekf")
+    np.testing.assert_allclose(np.array(filtered), np.array(bare), atol=1e-4)
+    assert np.abs(est).max() < 1e-5
+    noise = (1e-3, 1e-2, 1e-3, 1e-2, 5e-3, 2e-3)
+    est, raw, _ = run("iid-lqr+ekf", sensor_noise=noise)
+    rms_est, rms_raw = np.sqrt((est[200:] ** 2).mean(0)), np.sqrt((raw[200:] ** 2).mean(0))
+    assert np.all(rms_est < rms_raw), (rms_est, rms_raw)
+
+
+def test_the_estimator_compensates_a_declared_sensor_delay() -> None:
+    from airship_gym.evaluation import episode_metrics, run_episode
+    from baselines import make_baseline
+
+    errors = {}
+    for name in ("iid-lqr", "iid-lqr+ekf"):
+        env = gym.make(PVTOL, episode_duration=30.0, sensor_delay=0.03)
+        rec = run_episode(env, make_baseline(name, env), 0)
+        errors[name] = episode_metrics(env, rec, (20.0, 30.0))["rms_tracking_error"]
+    assert errors["iid-lqr+ekf"] < 0.1 * errors["iid-lqr"]
+
+
+def test_compare_runs_the_realistic_suite_with_and_without_estimator(tmp_path: Any,
+                                                                     monkeypatch: Any) -> None:
+    from airship_gym.cli import main
+
+    monkeypatch.setenv("AIRSHIP_GYM_BUDGET_SCALE", "0.01")
+    code = main(["compare", "--env", PVTOL, "--suite", "realistic", "--episodes", "1",
+                 "--baselines", "iid-lqr", "iid-lqr+ekf", "--no-progress", "--json",
+                 "--no-plots", "--out", str(tmp_path)])
+    assert code == 0
+    rows = (tmp_path / "episodes.csv").read_text()
+    for label in ("iid-lqr", "iid-lqr+ekf"):
+        for condition in ("sensor-noise", "delay-lag", "model-error", "combined"):
+            assert f"{label},{condition}" in rows or f"{condition},{label}" in rows

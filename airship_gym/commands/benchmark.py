@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--jobs", type=int_in(1, MAX_TRAINING_PROCESSES), default=2,
                    help="runs at a time (one core each)")
     p.add_argument("--envs", nargs="*", default=None, help="env ids (default: all registered)")
-    p.add_argument("--suite", default="full", choices=("full", "demo", "smoke"),
+    p.add_argument("--suite", default="full", choices=("full", "demo", "smoke", "realistic"),
                    help="evaluation suite of the comparison")
     p.add_argument("--episodes", type=int_in(1, MAX_EPISODES), default=None,
                    help=f"at most N seeds per condition (N <= {MAX_EPISODES})")

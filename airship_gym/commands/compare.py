@@ -20,7 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="model zips or run directories")
     p.add_argument("--baselines", nargs="*", default=None, metavar="NAME",
                    help="baseline names (default: every baseline of the env; none: --baselines)")
-    p.add_argument("--suite", default="full", help="full | demo | smoke (airship_gym.suites)")
+    p.add_argument("--suite", default="full",
+                   help="full | demo | smoke | realistic (airship_gym.suites); on realistic the "
+                        "baselines run with and without their estimator (NAME+ekf)")
     p.add_argument("--conditions", nargs="*", default=None, help="subset of the suite")
     p.add_argument("--episodes", type=int_in(1, MAX_EPISODES), default=None,
                    help=f"at most N seeds per condition (N <= {MAX_EPISODES})")
@@ -40,12 +42,12 @@ def run(args: argparse.Namespace) -> int:
     from airship_gym import suites
     from airship_gym.comparison import PolicySpec, compare, markdown_tables, write_outputs
     from airship_gym.output import print_json
-    from baselines import baseline_names
+    from baselines import ESTIMATOR_SUFFIX, baseline_names, suite_baseline_names
 
     check_env_ids("--env", [args.env])
     known = baseline_names(args.env)
-    names = known if args.baselines is None else args.baselines
-    unknown = [n for n in names if n not in known]
+    names = suite_baseline_names(args.env, args.suite) if args.baselines is None else args.baselines
+    unknown = [n for n in names if n.removesuffix(ESTIMATOR_SUFFIX) not in known]
     if unknown:
         raise ValueError(f"--baselines: {unknown} serve no policy for {args.env}; known: {known}")
     specs = [PolicySpec.baseline(n) for n in names] + [PolicySpec.model(m) for m in args.models]

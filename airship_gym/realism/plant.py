@@ -207,3 +207,9 @@ def _mean_factor(tau: float, dt: float, alpha: float) -> float:
     """Mean over a plant step of the lag's output change, per unit of its change over the
     step: ``(1 - (tau / dt) alpha) / alpha`` with ``alpha = 1 - exp(-dt / tau)``."""
     return (1.0 - tau / dt * alpha) / alpha
+
+
+def ideal_rows(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Parameter, state and noise rows of ``m`` ideal plants (sensors and actuators off):
+    what a task function that takes realistic-plant rows gets to observe a state exactly."""
+    return np.zeros((m, L.HEADER)), np.zeros((m, 1)), np.empty((m, 0))

@@ -47,7 +47,9 @@ class EstimatedPolicy(AnalyticPolicy):
     baseline's control step ``step`` (``control`` the last physical control);
     ``action_to_control`` is the env's action map (the plant's physical control);
     ``plant_steps`` the plant steps per control period (the filter's steps between two
-    calls).
+    calls). ``measurement_of(obs, step)``, when given, recovers the measurement from the
+    env's observation at the baseline's control step ``step`` (the env's own sensors:
+    ``predict`` then takes the env's observation, as every policy's).
     """
 
     def __init__(
@@ -57,21 +59,24 @@ class EstimatedPolicy(AnalyticPolicy):
         observe: Callable[[np.ndarray, int, Any], np.ndarray],
         action_to_control: Callable[[np.ndarray], np.ndarray],
         plant_steps: int = 1,
+        measurement_of: Callable[[np.ndarray, int], np.ndarray] | None = None,
     ) -> None:
         self.policy = policy
+        self.measurement_of = measurement_of
         self.design = design
         self.observe = observe
         self.action_to_control = action_to_control
         self.plant_steps = int(plant_steps)
         self.measurement_size = len(design.sensors.channels)
-        self.obs_shape = (self.measurement_size,)
+        self.obs_shape = (self.measurement_size,) if measurement_of is None else policy.obs_shape
 
     @classmethod
     def from_env(
         cls, name: str, env: Any, estimator: dict[str, Any] | None = None, **options: Any
     ) -> EstimatedPolicy:
         """Baseline ``name`` of ``env`` (``make_baseline(name, env, **options)``) behind the
-        env's estimator (``design_for`` of its module, options ``estimator``)."""
+        env's estimator (``design_for`` of its module, options ``estimator``), fed
+        simulated measurements."""
         from baselines import make_baseline
 
         policy = make_baseline(name, env, **options)
@@ -80,6 +85,22 @@ class EstimatedPolicy(AnalyticPolicy):
         return cls(policy, family.design_for(policy, env, **(estimator or {})),
                    family.Observation(env), u.action_to_control,
                    getattr(u, "hold", 1))  # fmt: skip
+
+    @classmethod
+    def on_env_sensors(
+        cls, policy: Any, env: Any, estimator: dict[str, Any] | None = None
+    ) -> EstimatedPolicy:
+        """``policy`` (a baseline of ``env``) behind the filter of the env's own sensors
+        (``env_sensor_design`` of its module, options ``estimator``): ``predict`` takes the
+        env's observation, built from its measurement."""
+        family = estimator_module(env)
+        if not hasattr(family, "MeasurementOfObservation"):
+            raise ValueError(f"estimator: no estimator on the env's sensors for "
+                             f"{type(env.unwrapped).__name__} yet (PVTOL only)")
+        u = env.unwrapped
+        return cls(policy, family.env_sensor_design(policy, env, **(estimator or {})),
+                   family.Observation(env), u.action_to_control, getattr(u, "hold", 1),
+                   family.MeasurementOfObservation(env))
 
     def start_state(self, info: dict[str, Any] | None = None) -> EstimatedState:
         """An episode start (``info`` the reset's: the baseline's clock starts there)."""
@@ -114,6 +135,8 @@ class EstimatedPolicy(AnalyticPolicy):
         elif not isinstance(state, EstimatedState):
             raise TypeError(f"state must be None or the EstimatedState this policy returned, "
                             f"got {type(state).__name__}")  # fmt: skip
+        if self.measurement_of is not None:  # the env's observation of its measurement
+            measurement = self.measurement_of(measurement, state.policy_state.step)
         x = self.estimate(measurement, state)
         obs = self.observe(x, state.policy_state.step, state.control)
         action, policy_state = self.policy.predict(obs, state.policy_state)

@@ -29,6 +29,7 @@ import numpy as np
 
 from airship_gym.jit import jit
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_substeps
+from airship_gym.realism.plant import ideal_rows
 from airship_gym.tasks import pvtol as task
 from baselines.estimation.design import EstimatorDesign, Sensors, white_noise_covariance
 
@@ -154,5 +155,42 @@ class Observation:
             obs,
             np.empty((2, 1)),
             np.empty((1, task.INFO_SIZE)),
+            *ideal_rows(1),
         )
         return obs[0]
+
+
+def env_sensor_design(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
+    """:func:`design_for` of the env's own sensors: every channel measured (the env's
+    measured state, recovered from its observation by :class:`MeasurementOfObservation`),
+    with the env's declared noise std per channel (a floor of 1e-6 where it declares none)
+    and its declared sensor and actuator delays (the filter's ``delay`` and
+    ``input_delay``), all the sensor and actuator datasheet values a practitioner has;
+    never an episode's draw (bias, ranges, model error)."""
+    plant = env.unwrapped.plant
+    options.setdefault("channels", CHANNELS)
+    options.setdefault("std", tuple(max(s, 1e-6) for s in plant.noise))
+    options.setdefault("delay", plant.sensor_delay)
+    options.setdefault("input_delay", plant.actuator_delay)
+    return design_for(policy, env, **options)
+
+
+class MeasurementOfObservation:
+    """The env's measured state from its observation (the inverse of
+    :func:`airship_gym.tasks.pvtol.write_observation` on indices 0-6): ``y = e_y + y_d``,
+    ``z = e_z + z_d``, the velocities likewise, ``phi = atan2(sin, cos)``, ``phi'``; the
+    reference at control step ``step`` of the baselines' clock."""
+
+    def __init__(self, env: Any) -> None:
+        from airship_gym.envs.pvtol_track import reference_rows, shared_reference_table
+
+        u = env.unwrapped
+        self.hold, self.dt = u.hold, u.dt
+        self.table = shared_reference_table(u.table_rows, u.dt, u.reference_parameters)
+        self.refs = reference_rows(u.reference_parameters)
+
+    def __call__(self, obs: np.ndarray, step: int) -> np.ndarray:
+        r = task.reference_at(self.table, self.refs, 0, step * self.hold, self.dt)
+        o = np.asarray(obs, dtype=float)
+        return np.array([o[0] + r[0], o[2] + r[1], o[1] + r[3], o[3] + r[4],
+                         math.atan2(o[4], o[5]), o[6]])

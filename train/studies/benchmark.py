@@ -118,7 +118,7 @@ def run_benchmark(
     import airship_gym
     from airship_gym import suites
     from airship_gym.comparison import PolicySpec, compare, write_outputs
-    from baselines import baseline_names
+    from baselines import suite_baseline_names
 
     if not budget_scale > 0:
         raise ValueError(f"--budget-scale must be > 0, got {budget_scale}")
@@ -179,7 +179,7 @@ def run_benchmark(
             for env_id in env_ids:
                 short = env_short(env_id)
                 env_runs = [r for r in runs if r.env_id == env_id]
-                specs = [PolicySpec.baseline(n) for n in baseline_names(env_id)]
+                specs = [PolicySpec.baseline(n) for n in suite_baseline_names(env_id, suite_name)]
                 specs += [PolicySpec.model(f"{r.name}={out / short / r.name}") for r in env_runs]
                 conditions = suites.suite(env_id, suite_name)
                 if ray is not None:
