@@ -270,3 +270,15 @@ def test_compare_runs_the_realistic_suite_with_and_without_estimator(tmp_path: A
     for label in ("iid-lqr", "iid-lqr+ekf"):
         for condition in ("sensor-noise", "delay-lag", "model-error", "combined"):
             assert f"{label},{condition}" in rows or f"{condition},{label}" in rows
+
+
+def test_check_env_passes_on_the_realistic_plant() -> None:
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    from airship_gym.tasks.pvtol_arguments import REALISTIC
+
+    env = gym.make(PVTOL, **REALISTIC, sensor_delay_range=(0.0, 0.05),
+                   sensor_noise_range=(0.5, 1.5))
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped)
