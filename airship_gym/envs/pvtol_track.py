@@ -51,6 +51,8 @@ from airship_gym.validation import (
     multiple_of,
 )
 
+_IDEAL_INFO_LAYOUT = tuple(row for row in task.INFO_LAYOUT
+                           if row[0] not in dict(task.IDEAL_INFO_ALIASES))
 _action_from_control = python_function(task.action_from_control)
 """The action map's inverse as Python (the baselines' one control a step: no dispatch)."""
 
@@ -327,6 +329,7 @@ class PVTOLTrackEnv(gym.Env):
         self._plant_row, self.model_factors = self.plant.nominal()
         self._plant_state = self.plant.start(self._plant_row, self.initial_state, HOVER_CONTROL)
         self._noise_rng: np.random.Generator | None = None
+        self._plant_active = self.plant.active
         self.task = self._make_task(self.epsilon)
 
         self.state: tuple[float, ...] = self.initial_state
@@ -404,8 +407,14 @@ class PVTOLTrackEnv(gym.Env):
     def _info(self, buf: np.ndarray, diverged: bool, path: np.ndarray) -> StepInfo:
         """The step's info from the 20 floats the task step wrote (fresh views each step) and
         the ``(e_y, e_z, phi)`` rows of its plant steps (``path`` (hold, 3), the metrics'
-        samples; NaN rows for the plant steps after a loss)."""
-        info = {key: buf[lo:hi] for key, lo, hi in task.INFO_LAYOUT}
+        samples; NaN rows for the plant steps after a loss). On the ideal plant the measured
+        state is the state and the applied control the control (the same views)."""
+        if self._plant_active:
+            info = {key: buf[lo:hi] for key, lo, hi in task.INFO_LAYOUT}
+        else:
+            info = {key: buf[lo:hi] for key, lo, hi in _IDEAL_INFO_LAYOUT}
+            for alias, key in task.IDEAL_INFO_ALIASES:
+                info[alias] = info[key]
         return StepInfo({"time": self.time, **info, "phi": self.state[4],
                          "diverged": diverged, "plant_path": path})
 
@@ -470,9 +479,15 @@ class PVTOLTrackEnv(gym.Env):
         if type(x) is not tuple or phi_kept != x[4]:  # a state set from outside
             x = tuple(map(float, x))  # (the step is compiled for a tuple of floats)
             s, c = math.sin(x[4]), math.cos(x[4])
-        x, s, c, reward, terminated, truncated, finite, taken, obs, buf, path = task.single_step(
-            x, s, c, a1, a2, k, self._base, self._task_fields, self._disturbance_path, self._table,
-            self._refs, self._plant_row, self._plant_state, self._noise())
+        if self._plant_active:
+            x, s, c, reward, terminated, truncated, finite, taken, obs, buf, path = (
+                task.realistic_single_step(
+                    x, s, c, a1, a2, k, self._base, self._task_fields, self._disturbance_path,
+                    self._table, self._refs, self._plant_row, self._plant_state, self._noise()))
+        else:
+            x, s, c, reward, terminated, truncated, finite, taken, obs, buf, path = (
+                task.single_step(x, s, c, a1, a2, k, self._base, self._task_fields,
+                                 self._disturbance_path, self._table, self._refs))
         self.time = (self._base + k * self.hold + taken) * self.dt
         k += 1
         self._step_count = k

@@ -29,6 +29,7 @@ from airship_gym.jit import borrowed, jit
 from airship_gym.metrics import pvtol_step_reward, pvtol_termination_penalty
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_substeps
 from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
+from airship_gym.realism.layout import HEADER as REALISM_HEADER
 
 STATE_OBSERVATION_SIZE = 9
 """Observation entries before the preview: errors (4), sin/cos of the roll, roll rate and the
@@ -41,6 +42,8 @@ column. ``state`` is the true state, ``measured_state`` what the sensors report 
 observation is built from it; the true state without a sensor model), ``control`` the
 commanded and ``applied_control`` the input the dynamics received over the last plant step
 (after the actuator model)."""
+IDEAL_INFO_ALIASES = (("measured_state", "state"), ("applied_control", "control"))
+"""On the ideal plant these info entries equal those (the env hands out the same views)."""
 INFO_SIZE = INFO_LAYOUT[-1][2]
 """Floats per step of the info row."""
 
@@ -444,6 +447,30 @@ def observe_rows(
 
 @jit
 def single_step(
+    x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
+    base: int, task_fields: tuple[Any, ...], dist: np.ndarray, table: np.ndarray,
+    refs: np.ndarray,
+) -> tuple[Any, ...]:
+    """:func:`realistic_single_step` of the ideal plant (sensors and actuators off: the
+    rows are made here, three arguments fewer to unbox per call, ~1 us of a ~9 us step)."""
+    rp = np.zeros(REALISM_HEADER)
+    return single_step_rows(x, sin_phi, cos_phi, a1, a2, k, base, task_fields, dist, table,
+                            refs, rp, rp[:1], rp[:0])
+
+
+@jit
+def realistic_single_step(
+    x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
+    base: int, task_fields: tuple[Any, ...], dist: np.ndarray, table: np.ndarray,
+    refs: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
+) -> tuple[Any, ...]:
+    """:func:`single_step_rows` of a realistic plant (rows ``rp``, ``rs``, noise ``z``)."""
+    return single_step_rows(x, sin_phi, cos_phi, a1, a2, k, base, task_fields, dist, table,
+                            refs, rp, rs, z)
+
+
+@jit(inline=True)
+def single_step_rows(
     x: tuple[float, ...], sin_phi: float, cos_phi: float, a1: float, a2: float, k: int,
     base: int, task_fields: tuple[Any, ...], dist: np.ndarray, table: np.ndarray,
     refs: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
