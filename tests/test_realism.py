@@ -282,3 +282,14 @@ def test_check_env_passes_on_the_realistic_plant() -> None:
                    sensor_noise_range=(0.5, 1.5))
     check_env(env.unwrapped, skip_render_check=True)
     sb3_check_env(env.unwrapped)
+
+
+def test_an_mpc_behind_its_estimator_reports_its_solve_times() -> None:
+    pytest.importorskip("casadi")
+    from airship_gym.evaluation import run_episode
+    from baselines import make_baseline
+
+    env = gym.make(PVTOL, episode_duration=0.1, sensor_noise=(1e-3,) * 6)
+    record = run_episode(env, make_baseline("mpc+ekf", env), 0)
+    assert record.diagnostics, "no solver record"
+    assert any("solve" in key for key in record.diagnostics)

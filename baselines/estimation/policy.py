@@ -112,6 +112,14 @@ class EstimatedPolicy(AnalyticPolicy):
         if sync is not None:
             sync(env)
 
+    def episode_diagnostics(self, state: Any) -> dict[str, Any]:
+        """The baseline's own report on the episode that ended in ``state`` (an MPC's solve
+        times; empty for a baseline without one)."""
+        report = getattr(self.policy, "episode_diagnostics", None)
+        if report is None or not isinstance(state, EstimatedState):
+            return {}
+        return report(state.policy_state)
+
     def estimate(self, measurement: np.ndarray, state: EstimatedState) -> np.ndarray:
         """The filter's current estimate after ``measurement`` (module docstring)."""
         z = np.asarray(measurement, dtype=float)
