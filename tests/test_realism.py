@@ -227,7 +227,7 @@ def test_the_estimator_on_the_env_sensors_is_exact_without_noise_and_filters_noi
             a, state = policy.predict(obs, state=state, episode_start=start)
             start = np.array([False])
             if hasattr(state, "filter"):
-                est.append(state.filter.estimate - info["state"])
+                est.append(state.filter.estimate[:6] - info["state"])
             raw.append(info["measured_state"] - info["state"])
             actions.append(a)
             obs, _, term, trunc, info = env.step(a)
@@ -241,6 +241,12 @@ def test_the_estimator_on_the_env_sensors_is_exact_without_noise_and_filters_noi
     assert np.abs(est).max() < 1e-5
     noise = (1e-3, 1e-2, 1e-3, 1e-2, 5e-3, 2e-3)
     est, raw, _ = run("iid-lqr+ekf", sensor_noise=noise)
+    rms_est, rms_raw = np.sqrt((est[200:] ** 2).mean(0)), np.sqrt((raw[200:] ** 2).mean(0))
+    assert np.all(rms_est < rms_raw), (rms_est, rms_raw)
+    from airship_gym import suites
+
+    sensing = next(c for c in suites.suite(PVTOL, "realistic") if c.name == "sensor-noise")
+    est, raw, _ = run("iid-lqr+ekf", **sensing.env_kwargs)  # noise and a bias per episode
     rms_est, rms_raw = np.sqrt((est[200:] ** 2).mean(0)), np.sqrt((raw[200:] ** 2).mean(0))
     assert np.all(rms_est < rms_raw), (rms_est, rms_raw)
 

@@ -21,6 +21,7 @@ model error of ``epsilon`` and the actuators' lag.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from typing import Any, NamedTuple
@@ -86,6 +87,36 @@ PVTOLModel.STEP = pvtol_step
 PVTOLModel.CHANNELS = pvtol_channels
 
 
+class PVTOLBiasModel(NamedTuple):
+    """:class:`PVTOLModel` with a constant bias per channel: state ``(x, b)`` (12), the
+    channels ``x + b``; the biases' error states start at the declared bias stds (a zero std:
+    a channel without bias, its state stays 0)."""
+
+    epsilon: float
+    dt: float
+    substeps: int
+    fd_steps: np.ndarray
+
+
+@jit
+def pvtol_bias_step(x: np.ndarray, u: np.ndarray, model: PVTOLBiasModel) -> np.ndarray:
+    """:func:`pvtol_step` of the state, the biases held."""
+    out = x.copy()
+    out[:6] = pvtol_step(x[:6].copy(), u, PVTOLModel(model.epsilon, model.dt, model.substeps,
+                                                     model.fd_steps[:6]))
+    return out
+
+
+@jit
+def pvtol_bias_channels(x: np.ndarray, model: PVTOLBiasModel) -> np.ndarray:
+    """:data:`CHANNELS` as biased sensors report them: state plus bias."""
+    return x[:6] + x[6:]
+
+
+PVTOLBiasModel.STEP = pvtol_bias_step
+PVTOLBiasModel.CHANNELS = pvtol_bias_channels
+
+
 def pvtol_model(epsilon: float, dt: float, substeps: int = 1) -> PVTOLModel:
     """The nominal model record (finite-difference steps 1e-6 per state)."""
     return PVTOLModel(float(epsilon), float(dt), int(substeps), np.full(6, 1e-6))
@@ -147,7 +178,7 @@ class Observation:
     def __call__(self, x: np.ndarray, step: int, control: Any = None) -> np.ndarray:
         obs = np.empty((1, self.size), dtype=np.float32)
         task.observe_rows(
-            np.array([x], dtype=float),
+            np.array([x[:6]], dtype=float),  # (a bias model's estimate: the state part)
             np.array([step * self.hold]),
             self.task,
             self.table,
@@ -166,13 +197,26 @@ def env_sensor_design(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
     with the env's declared noise std per channel (a floor of 1e-6 where it declares none)
     and its declared sensor and actuator delays (the filter's ``delay`` and
     ``input_delay``), all the sensor and actuator datasheet values a practitioner has;
-    never an episode's draw (bias, ranges, model error)."""
+    never an episode's draw (bias, ranges, model error). A declared ``sensor_bias`` adds a
+    bias state per channel (:class:`PVTOLBiasModel`, prior std the declared one): the filter
+    estimates the episode's bias."""
     plant = env.unwrapped.plant
     options.setdefault("channels", CHANNELS)
     options.setdefault("std", tuple(max(s, 1e-6) for s in plant.noise))
     options.setdefault("delay", plant.sensor_delay)
     options.setdefault("input_delay", plant.actuator_delay)
-    return design_for(policy, env, **options)
+    design = design_for(policy, env, **options)
+    if not any(plant.bias):
+        return design
+    # a declared bias: estimate it (a constant of the declared std per channel, a slow walk)
+    bias_std = np.array(plant.bias, dtype=float)
+    Q = np.zeros((12, 12))
+    Q[:6, :6] = design.process_noise
+    Q[6:, 6:] = np.diag((1e-4 * bias_std) ** 2 * design.model.dt)
+    return dataclasses.replace(
+        design, model=PVTOLBiasModel(*design.model[:3], np.full(12, 1e-6)),
+        process_noise=Q, prior=np.concatenate([design.prior, np.zeros(6)]),
+        prior_std=np.concatenate([design.prior_std, bias_std]))
 
 
 class MeasurementOfObservation:
