@@ -8,9 +8,12 @@ estimate (the env's own observation functions, :mod:`baselines.estimation.pvtol`
 returns the baseline's action. The nominal model is the baseline's own (its ``epsilon`` or
 ``params``), never an episode's draw.
 
-Until the envs produce measurements themselves, ``design.measure(env.unwrapped.state, rng)``
-(:meth:`~baselines.estimation.design.Sensors.measure`) simulates them from the true state;
-the envs' measurement path will hand the same vector to :meth:`EstimatedPolicy.predict`.
+Two sources of measurements: :meth:`EstimatedPolicy.on_env_sensors` (``make_baseline(name,
+env, estimator="ekf")``) takes the env's observation, built from the env's own measurement
+(a realistic plant, :mod:`airship_gym.realism`), and recovers the measurement from it;
+:meth:`EstimatedPolicy.from_env` takes a measurement vector, e.g. simulated from the true
+state by ``design.measure(env.unwrapped.state, rng)``
+(:meth:`~baselines.estimation.design.Sensors.measure`), as the filter's tests do.
 """
 
 from __future__ import annotations
