@@ -45,6 +45,14 @@ CONDITIONS = [
      "path": [(20.0, -20.0), (30.0, -30.0), (20.0, -20.0), (25.0, -15.0), (20.0, -30.0)],
      "gust_intensity": [0.0, 0.2, 0.0, 0.1, 0.0], "reward_angle_tolerance_deg": 2.0,
      "reward_trim_weight": 1.0},
+    # the realistic plant: sensors, actuators, model error (per-row plants)
+    {"sensor_noise": (0.01,) * 14, "sensor_bias": (0.01,) * 14, "sensor_delay": 0.5,
+     "sensor_period": 0.5, "actuator_time_constant": (0.3, 0.0, 1.0),
+     "actuator_rate_limit": (20.0, 20.0, 100.0), "actuator_delay_range": (0.0, 0.75),
+     "model_error": 0.2, "wind_speed": 0.5, "gust_intensity": [0.0, 0.2, 0.0, 0.0, 0.1]},
+    {"action_mode": "force", "sensor_noise": (0.01,) * 14, "actuator_delay": 0.25,
+     "actuator_time_constant": (0.3, 0.3, 1.0), "model_error_range": (0.0, 0.2),
+     "start_segment_range": (0, 2), "episode_duration": 8.0},
 ]
 STEPS = 2 * 80 + 7
 

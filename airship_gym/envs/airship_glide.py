@@ -20,6 +20,7 @@ from gymnasium import spaces
 from airship_gym import metrics
 from airship_gym.airship.longitudinal import STATE_NAMES
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES
+from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
 from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
@@ -33,9 +34,10 @@ from airship_gym.envs.airship_common import (
 )
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.jit import python_function
+from airship_gym.realism.plant import NO_NOISE, RealisticPlant
 from airship_gym.tasks import glide as task
-from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
-from airship_gym.tasks.glide_start import GlideStarts
+from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS, GLIDE_CHANNELS, GLIDE_INPUTS
+from airship_gym.tasks.glide_start import GlideStarts, with_ballast_mass
 from airship_gym.validation import check_choice, check_seed
 from airship_gym.wind import WindModel, body_wind, draw_stage_winds
 
@@ -194,7 +196,11 @@ class AirshipGlideEnv(AirshipPathEnv):
     ``target_glide_angle_deg``, ``target_airspeed``, ``target_r_y1``, ``target_m_q``,
     ``target_theta`` [rad], ``target_u``, ``target_w`` [m/s] (still-air body velocity,
     Table 2); the flown ``glide_angle_deg`` / ``glide_angle_rad``, ``airspeed`` and their
-    errors, ``position`` (b1, b3), ``path_deviation``, the applied ``control``, ``diverged``.
+    errors, ``position`` (b1, b3), ``path_deviation``, the commanded ``control``, the
+    ``measured_state`` (the sensors' channels :data:`~airship_gym.tasks.airship_arguments.
+    GLIDE_CHANNELS`, the true ones without a sensor model) and the ``applied_control`` (the
+    inputs the dynamics received, ``control`` without an actuator model; 0 after reset),
+    ``diverged``. Every entry but these two is of the true state.
 
     ## Arguments
 
@@ -215,6 +221,44 @@ class AirshipGlideEnv(AirshipPathEnv):
     ``policy_interface``), as with ``dt`` and ``substeps``: ``dt = 1.0, substeps = 4`` holds
     the action for 1 s over the suites' RK4 step of 0.25 s (the segment ends are multiples
     of 1 s; the rms metrics are then sampled every 1 s instead of every 0.25 s).
+
+    Realistic plant (:mod:`airship_gym.realism`; every argument off by default, the plant
+    then is the ideal one bit for bit). The plant step is ``dt`` (delays and the sensor
+    period are multiples of it). Sensors: the observation is built from the measured
+    channels ``(theta, q, u, w, V_a, alpha, r_y1, r_y1', m_q, m_q', r_y3, r_y3', b1, b3)``
+    [rad, rad/s, m/s, m/s, m/s, rad, m, m/s, kg, kg/s, m, m/s, m, m]
+    (``info["measured_state"]``): the true channels of ``sensor_delay`` ago, sampled every
+    ``sensor_period``, plus a bias drawn each reset (std ``sensor_bias``) and white noise
+    (std ``sensor_noise``); the glide angle is ``theta - alpha`` and the path deviation that
+    of the measured position; in acceleration mode r_y3 is fixed and not measured (its
+    channels stay exact). Reward, termination, ``info["state"]`` and every metric use the
+    true state. Actuators: each of the model inputs ``(U_y1, U_y3, U_b)`` (acceleration
+    mode, U_y3 = 0) or ``(u_y1, u_y3, u_b)`` (force mode) passes a transport delay
+    (``actuator_delay``), a rate limit (``actuator_rate_limit``, the mode's input units per
+    second) and a first-order lag (``actuator_time_constant``), starting each episode at the
+    nominal model's trim inputs (zero; force mode: eq 34's ballast force of the start).
+    Model error: each reset draws one factor ``1 + model_error U(-1, 1)`` per group of
+    :data:`~airship_gym.airship.uncertain_parameters.UNCERTAIN` (hull mass, added masses and
+    inertias, buoyancy at a tenth of the spread, force and moment coefficients, ballast mass;
+    :attr:`model_factors`) and flies :attr:`plant_params`; :attr:`params`, :attr:`task`,
+    the targets and the starts stay nominal (what a baseline reads and designs from; in force
+    mode the start's ballast momenta are the plant's, at the same velocities). The ``*_range``
+    forms draw per episode. Draws come after the ones above, from the reset's generator
+    (sensor noise from a generator seeded by it): the same seed gives the same episode.
+    :data:`~airship_gym.tasks.airship_arguments.GLIDE_REALISTIC` (``GLIDE_REALISTIC_FORCE``
+    in force mode) is a realistic 500 m^3 airship: a GNSS receiver (u-blox NEO-M8: 2.5 m
+    CEP horizontal, 0.05 m/s velocity, 5-10 Hz, faster than the 4 Hz control: position noise
+    2 m along b1, 1 m in altitude with a barometric altimeter, 1 m biases per flight), a MEMS
+    AHRS (Xsens MTi-30 class: pitch 0.2 deg noise, 0.3 deg alignment bias; gyro 0.1 deg/s
+    noise and bias), an ultrasonic anemometer for the low airspeeds (a pitot is useless at
+    2 m/s: 2.4 Pa; Trisonica Mini class: 0.1 m/s, 1 deg; here 0.2 m/s with a 0.1 m/s bias
+    and 1 deg flow angle with a 0.5 deg mounting bias), ballast encoders (1 mm, rates by
+    differencing 5 mm/s), the balloonet mass from its pressure and volume (0.5 kg noise, 1 kg
+    bias) and a flow meter (0.05 kg/s), a sensor latency of 0.1-0.2 s rounded up to one
+    control period (0.25 s); a ballast drive of 0.3 s time constant and 20 m/s^3 (force mode
+    2000 N/s) rate limit, a balloonet blower of 1 s and 100 kg/s^3 (20 kg/s^2); the command
+    latency (tens of ms) is below the plant step and left out; +-10 % on the parameters (the
+    spread of identified airship added masses and aerodynamic derivatives).
 
     Every argument is checked at construction against the table above (its declaration,
     :data:`airship_gym.tasks.airship_arguments.GLIDE_ARGUMENTS`; the rules of
@@ -272,6 +316,17 @@ class AirshipGlideEnv(AirshipPathEnv):
         self.observation_space = observation_box(task.OBS_DIM, (13, 15, 16), 16)
         self._step_consts = task.step_constants(self.params)
         self._task_fields = tuple(self.task)  # (single_step takes a plain tuple)
+        self.plant = RealisticPlant.from_arguments(a, self.dt, len(GLIDE_CHANNELS),
+                                                   len(GLIDE_INPUTS), len(UNCERTAIN))
+        """The realistic plant (sensors, actuators, model error; off by default)."""
+        self._plant_row, self.model_factors = self.plant.nominal()
+        self._plant_state = self.plant.start(self._plant_row, (0.0,) * len(GLIDE_CHANNELS),
+                                             (0.0,) * len(GLIDE_INPUTS))
+        self._noise_rng: np.random.Generator | None = None
+        self.plant_params = self.params
+        """The parameters the episode's plant flies with (:attr:`params`, the nominal ones a
+        baseline reads, times the model-error factors :attr:`model_factors`)."""
+        self._nominal_consts = self._step_consts
         self._stage_winds = np.zeros((1, self.substeps, 3, 4))  # a gusty wind's, each step
         # the state, control steps since the episode start, its start step on the schedule's
         # clock, the last u_b (force mode), the last observation, the flown path
@@ -336,17 +391,22 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._end_step, self._end_time = self.starts.end(self._base)
         state = self._state_option(options)
         state = self.starts.state(segment, self.wind) if state is None else state
+        if self.plant.active:  # after every draw above: their streams stay as is
+            state = self._start_plant(state)
         self._state, self._mdot_q, self._flown = state, 0.0, [(state[-2], state[-1])]
         self._start_episode()
         obs, seg, V_a, xi, dev, _ = out = task.observation_buffers(1)
-        task.observe_rows(
+        measured = np.empty((1, len(GLIDE_CHANNELS)))
+        task.start_rows(
             np.array([state]), (0.0,) * len(state), np.zeros(1, np.int64),
-            np.array([self._base]), np.zeros(1), self._tables,
+            np.array([self._base]), self._tables,
             np.array([task.observed_wind(self.wind, 0.0)]), np.array([self.condition.has_wind]),
-            self.task, *out)
+            task.GlideTask(*self._task_fields), None, *out, self._plant_row[None],
+            self._plant_state[None], self._noise()[None], measured)
         self._last_obs = obs[0]
+        zeros = (0.0,) * len(self.control_bounds)
         return obs[0], self._info(self.time, state, int(seg[0]), float(V_a[0]), float(xi[0]),
-                                  float(dev[0]), (0.0,) * len(self.control_bounds), False)
+                                  float(dev[0]), zeros, False, measured[0], zeros)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control period (:func:`airship_gym.tasks.glide.single_step`)."""
@@ -360,18 +420,49 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._step_count += 1
         now = self._base + self._step_count  # the schedule's clock
         (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
-         obs) = task.single_step(
+         obs, channels) = task.single_step(
             self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
             self._tables, self.wind.has_gusts, self._stage_winds,
             *task.observed_wind(self.wind, self._step_count * self.dt), self.condition.has_wind,
-            self._end_time, self._end_step)
+            self._end_time, self._end_step, self._base, self._plant_row, self._plant_state,
+            self._noise())
         reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)  # numpy
         self._end_if_done(terminated, truncated)
         if finite:
             self._state, self._mdot_q, self._last_obs = s, mdot_q, obs
             self._flown.append((s[-2], s[-1]))
-        info = self._info(now * self.dt, s, idx, V_a, xi, dev, control, not finite)
+        n = len(GLIDE_CHANNELS)
+        applied = channels[n:] if len(a) == 3 else channels[n::2]  # accel: (U_y1, U_b)
+        info = self._info(now * self.dt, s, idx, V_a, xi, dev, control, not finite,
+                          channels[:n], tuple(applied.tolist()))
         return (obs if finite else self._last_obs.copy()), reward, terminated, truncated, info
+
+    def _start_plant(self, state: State) -> State:
+        """The episode's realistic plant from the start ``state``: its draws
+        (:meth:`RealisticPlant.draw`, from the reset's generator), the plant's parameters
+        (:attr:`plant_params`, the step's model constants and ballast mass), fresh rings (the
+        actuators at the trim inputs of the nominal model) and, with sensor noise, the noise
+        generator (seeded from the reset's generator). Returns the start state of the plant
+        (force mode: the ballast momenta of its ballast mass, the same velocities)."""
+        self._plant_row, self.model_factors = self.plant.draw(self.np_random)
+        self.plant_params = perturbed(self.params, self.model_factors)
+        self._step_consts = (self._nominal_consts if self.plant_params is self.params
+                             else task.step_constants(self.plant_params))
+        self._task_fields = tuple(self.task._replace(m_y=self.plant_params.m_y))
+        trim = self.starts.trim_inputs(state, self.wind.inertial(0.0))
+        state = with_ballast_mass(state, self.action_mode == "force",
+                                  self.plant_params.m_y / self.params.m_y)
+        self._plant_state = self.plant.start(self._plant_row, (0.0,) * len(GLIDE_CHANNELS),
+                                             trim)
+        if self.plant.noisy:
+            self._noise_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+        return state
+
+    def _noise(self) -> np.ndarray:
+        """Standard normals for one measurement (none without sensor noise)."""
+        if self._noise_rng is None:
+            return NO_NOISE
+        return self._noise_rng.standard_normal(len(GLIDE_CHANNELS))
 
     # ------------------------------------------------------------------ internals
     def _internal(self, s: State) -> tuple[float, float, float, float, float, float]:
@@ -380,11 +471,13 @@ class AirshipGlideEnv(AirshipPathEnv):
 
     def _info(
         self, t: float, s: State, idx: int, V_a: float, xi: float, dev: float,
-        control: tuple[float, ...], diverged: bool,
+        control: tuple[float, ...], diverged: bool, measured: np.ndarray,
+        applied: tuple[float, ...],
     ) -> dict[str, Any]:
         """The step's info (:func:`~airship_gym.tasks.glide.step_info`)."""
         return StepInfo(task.step_info(t, np.array(s), idx, self.condition.segment_info[idx],
-                                       V_a, xi, dev, (s[-2], s[-1]), control, diverged))
+                                       V_a, xi, dev, (s[-2], s[-1]), control, diverged,
+                                       measured, applied))
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

@@ -26,12 +26,14 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
+from airship_gym.airship.uncertain_parameters import perturbed
 from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
-from airship_gym.tasks.glide import OBS_DIM
+from airship_gym.tasks.glide import MEASURED_SIZE, OBS_DIM
+from airship_gym.tasks.glide_start import with_ballast_mass
 from airship_gym.validation import check_allocation, check_state_rows
 from airship_gym.wind import draw_stage_winds
 
@@ -131,6 +133,23 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         # the gusty rows' RK4 stage winds (N, substeps, 3, 4), drawn before each step
         self._stage_winds = np.zeros((n, self.substeps, 3, 4))
 
+        self.plant = template.plant
+        """The realistic plant (the same arguments for every sub-env; per-episode draws
+        from each sub-env's generator, as the single env's)."""
+        row = self.plant.nominal()[0]
+        self._plant_rows = np.tile(row, (n, 1))
+        self._plant_states = np.tile(self.plant.start(row, (0.0,) * MEASURED_SIZE,
+                                                      (0.0,) * task.INPUT_SIZE), (n, 1))
+        self._noise_rngs: list[np.random.Generator | None] = [None] * n
+        self._no_noise = np.empty((n, 0))
+        self._params = [e.params for e in envs]  # each sub-env's nominal parameters
+        self._plant_consts = (  # each sub-env's plant model (model error), else shared
+            np.tile(task.constants_row(task.longitudinal_constants(template.params)), (n, 1))
+            if self.plant.model_errors else self._step_consts)
+        self.model_factors = np.ones((n, self.plant.n_parameters))
+        """Each sub-env's model-error factors of its episode (the single env's
+        :attr:`~airship_gym.envs.airship_glide.AirshipGlideEnv.model_factors`)."""
+
         self._x = self._starts.copy()
         self._k = np.zeros(n, dtype=np.int64)
         self._mdot_q = np.zeros(n)
@@ -139,7 +158,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             (self._x.shape, float), (n, float), (n, float), ((n, OBS_DIM), np.float32),
             (n, bool), (n, bool), ((n, len(self.control_bounds)), float), (n, bool),
             (n, np.int64), (n, float), (n, float), (n, float),
-            ((n, task.SEGMENT_INFO_SIZE), float), (n, np.int64),
+            ((n, task.SEGMENT_INFO_SIZE), float), (n, np.int64), ((n, MEASURED_SIZE), float),
+            ((n, len(self.control_bounds)), float),
         ])
 
     # ------------------------------------------------------------------ conditions
@@ -162,7 +182,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _info(
         self, t: np.ndarray, x: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
         dev: np.ndarray, control: np.ndarray, diverged: np.ndarray, seg_info: np.ndarray,
-        keep: bool = False,
+        measured: np.ndarray, applied: np.ndarray, keep: bool = False,
     ) -> dict[str, Any]:
         """The batched info (:func:`~airship_gym.tasks.glide.step_info`); ``keep``: ``x`` is
         the env's state array, returned (and its position columns) as read-only views
@@ -170,7 +190,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         state, position = ((read_only_view(x), read_only_view(x[:, -2:])) if keep
                            else (x.copy(), x[:, -2:].copy()))
         info = task.step_info(t, state, seg, seg_info.T, V_a, xi, dev, position, control,
-                              diverged)
+                              diverged, measured, applied)
         mask = np.ones(len(t), dtype=bool)
         for key in INFO_KEYS:
             info["_" + key] = mask
@@ -183,6 +203,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         and info (:func:`~airship_gym.tasks.glide.observe_rows`)."""
         x0 = self._starts[idx] if states is None else np.array(states[idx], dtype=float)
         x0, base = self._episode_starts(idx, x0, given=states is not None)
+        self._start_plants(idx, x0)
         self._x, self._k = self._x.copy(), self._k.copy()
         self._mdot_q = self._mdot_q.copy()
         self._obs = self._obs.copy()
@@ -194,13 +215,17 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._k[idx] = self._base[idx] = base
         self._n_steps[idx], self._duration[idx] = self._episode_ends(idx, base)
         obs, seg, V_a, xi, dev, seg_info = out = task.observation_buffers(m)
-        task.observe_rows(
-            np.ascontiguousarray(x0), self._state_like, idx, base, np.zeros(m), self._tables,
-            self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task, *out)
+        measured = np.empty((m, MEASURED_SIZE))
+        rs = self._plant_states[idx]
+        task.start_rows(
+            np.ascontiguousarray(x0), self._state_like, idx, base, self._tables,
+            self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task,
+            self._plant_consts, *out, self._plant_rows[idx], rs, self._noise(idx), measured)
+        self._plant_states[idx] = rs
         self._obs[idx] = obs
         control = np.zeros((m, len(self.control_bounds)))
         return obs, self._info(base * self.dt, x0, seg, V_a, xi, dev, control,
-                               np.zeros(m, bool), seg_info)
+                               np.zeros(m, bool), seg_info, measured, control.copy())
 
     def _episode_ends(self, idx: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The end steps and times of episodes of sub-envs ``idx`` starting at steps ``base``."""
@@ -229,6 +254,39 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
                 x0[j] = starts.state(segment, wind)
         return x0, base
 
+    def _start_plants(self, idx: np.ndarray, x0: np.ndarray) -> None:
+        """The realistic plants of sub-envs ``idx`` starting from ``x0`` (their rows updated
+        in place to the plants' starts): as the single env's (:meth:`~airship_gym.envs.
+        airship_glide.AirshipGlideEnv._start_plant`), from each one's generator."""
+        if not self.plant.active:
+            return
+        force = self.action_mode == "force"
+        for j, i in enumerate(idx.tolist()):
+            if self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(None)[0]
+            rng = self._rngs[i]
+            row, factors = self.plant.draw(rng)
+            self._plant_rows[i], self.model_factors[i] = row, factors
+            wind, nominal = self._winds[i], self._params[i]
+            sample = (wind.inertial(0.0) if wind is not None
+                      else (*self._mean_wind[i], 0.0, 0.0))
+            trim = self._glide_starts[i].trim_inputs(x0[j], sample)
+            if self.plant.model_errors:  # the plant's model; its ballast momenta (force mode)
+                plant = perturbed(nominal, factors)
+                self._plant_consts[i] = task.constants_row(task.longitudinal_constants(plant))
+                x0[j] = with_ballast_mass(x0[j], force, plant.m_y / nominal.m_y)
+            self._plant_states[i] = self.plant.start(row, (0.0,) * MEASURED_SIZE, trim)
+            if self.plant.noisy:
+                self._noise_rngs[i] = np.random.default_rng(int(rng.integers(2**63)))
+
+    def _noise(self, idx: np.ndarray | None = None) -> np.ndarray:
+        """Standard normals for one measurement of sub-envs ``idx`` (all: None), (m, 14),
+        from each one's noise generator; (m, 0) without sensor noise."""
+        rows = range(self.num_envs) if idx is None else idx.tolist()
+        if not self.plant.noisy:
+            return self._no_noise[:len(rows)]
+        return np.array([self._noise_rngs[i].standard_normal(MEASURED_SIZE) for i in rows])
+
     def _reset_states(self, options: dict[str, Any], idx: np.ndarray) -> np.ndarray | None:
         """``options["state"]`` (one state or (num_envs, dim)) as (num_envs, dim)."""
         if "state" not in options:
@@ -247,11 +305,13 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         starts = self._starts
         start_step = self._base  # (read for the restarting rows only)
         gusty = np.flatnonzero(self._gusty)
-        drawn = (np.flatnonzero(restart) if self._random_starts
+        drawn = (np.flatnonzero(restart) if self._random_starts or self.plant.active
                  else gusty[restart[gusty]])  # the restarts that draw (winds, start segments)
         if drawn.size:
             starts, start_step = starts.copy(), np.zeros(n, dtype=np.int64)
-            starts[drawn], start_step[drawn] = self._episode_starts(drawn, starts[drawn], False)
+            x0, start_step[drawn] = self._episode_starts(drawn, starts[drawn], False)
+            self._start_plants(drawn, x0)
+            starts[drawn] = x0
             self._base, self._n_steps = self._base.copy(), self._n_steps.copy()
             self._duration = self._duration.copy()
             self._base[drawn] = start_step[drawn]
@@ -265,17 +325,18 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         wind = (self._inertial_wind(t_next, np.arange(n)) if gusty.size
                 else self._mean_wind)
         (x, mdot_q, reward, obs, terminated, truncated, control, diverged, seg, V_a, xi, dev,
-         seg_info, k) = self._outputs.take()
+         seg_info, k, measured, applied) = self._outputs.take()
         self._run_rows(task.advance_rows, (
             np.ascontiguousarray(self._x), self._state_like, self._action_like, self._k, a,
-            self.task, self._step_consts, self._mdot_q, self._obs, self._tables, self._gusty,
+            self.task, self._plant_consts, self._mdot_q, self._obs, self._tables, self._gusty,
             self._stage_winds, wind, self._has_wind_rows, self._n_steps, self._duration,
             restart, starts, start_step, x, k, mdot_q, obs, reward, terminated, truncated,
-            control, diverged, seg, V_a, xi, dev, seg_info,
+            control, diverged, seg, V_a, xi, dev, seg_info, self._base, self._plant_rows,
+            self._plant_states, self._noise(), measured, applied,
         ))
         self._x, self._k, self._mdot_q, self._obs = x, k, mdot_q, obs
         info = self._info(k * self.dt, x, seg, V_a, xi, dev, control, diverged, seg_info,
-                          keep=True)
+                          measured, applied, keep=True)
         return obs, reward, terminated, truncated, info
 
     def _trace_point(self, i: int) -> tuple[Any, Any]:

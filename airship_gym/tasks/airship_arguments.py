@@ -26,6 +26,7 @@ from airship_gym.arguments import (
     Real,
     Vector,
 )
+from airship_gym.realism.arguments import realism_arguments
 from airship_gym.validation import (
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
@@ -110,6 +111,18 @@ PARAMS = Argument("params", Custom(resolve_params, "None (Table 1), AirshipParam
               None, "the airship's parameters")
 
 
+GLIDE_CHANNELS = ("theta", "q", "u", "w", "V_a", "alpha", "r_y1", "rdot_y1", "m_q",
+                  "mdot_q", "r_y3", "rdot_y3", "b1", "b3")
+"""The glide's measured physical channels (the order of ``sensor_noise``): pitch and pitch
+rate (IMU), ground-relative body velocity (GNSS), airspeed and flow angle of attack (air
+data), ballast position and rate (encoders), balloonet mass and rate, position (GNSS,
+altitude ``-b3``). The observation is built from them (:func:`~airship_gym.tasks.glide.
+measured_observation`)."""
+GLIDE_INPUTS = ("U_y1 | u_y1", "U_y3 | u_y3", "U_b | u_b")
+"""The actuated inputs (the order of ``actuator_time_constant``): the mode's physical
+commands, acceleration mode's (U_y1, U_y3 = 0, U_b) or force mode's (u_y1, u_y3, u_b)."""
+
+
 def travel(name: str, high: float, default: float, meaning: str) -> Argument:
     """A ballast travel limit [m] in (0, high]."""
     return Argument(name, Real(0.0, high, **OPEN), default, meaning, "m")
@@ -141,7 +154,34 @@ GLIDE_ARGUMENTS = ArgumentTable((
     Argument("wind_speed_range", Interval(0.0, 20.0), None, "wind speed drawn each reset", "m/s",
          optional=True),
     PARAMS,
+    *realism_arguments(GLIDE_CHANNELS, GLIDE_INPUTS,
+                       "the airship parameters (Realistic plant, below)", "SI, rad",
+                       "input units"),
 ), default_texts={"path": "(20, -20, 30, -30)", "params": "None"})
+
+GLIDE_REALISTIC = {
+    "sensor_noise": (math.radians(0.2), math.radians(0.1), 0.05, 0.05, 0.2, math.radians(1.0),
+                     0.001, 0.005, 0.5, 0.05, 0.001, 0.005, 2.0, 1.0),
+    "sensor_bias": (math.radians(0.3), math.radians(0.1), 0.0, 0.0, 0.1, math.radians(0.5),
+                    0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0),
+    "sensor_delay": 0.25,
+    "actuator_time_constant": (0.3, 0.3, 1.0),
+    "actuator_rate_limit": (20.0, 20.0, 100.0),
+    "model_error": 0.1,
+}
+"""The realistic glide plant in the default ``"acceleration"`` mode (sources in the glide
+manual's Realistic plant note): GNSS position 2 m horizontal, 1 m vertical (barometric
+altitude) with 1 m biases, GNSS velocity 0.05 m/s, AHRS pitch 0.2 deg (0.3 deg alignment
+bias), MEMS gyro 0.1 deg/s (0.1 deg/s bias), an ultrasonic anemometer's airspeed 0.2 m/s
+(0.1 m/s bias) and flow angle 1 deg (0.5 deg mounting bias), ballast encoders 1 mm (rates by
+differencing 5 mm/s), balloonet mass 0.5 kg (1 kg bias) and flow 0.05 kg/s; one control
+period (0.25 s) of sensor latency; ballast drive and balloonet blower lags of 0.3 s and 1 s,
+jerk limits of 20 m/s^3 and 100 kg/s^3; +-10 % on the airship parameters
+(:mod:`~airship_gym.airship.uncertain_parameters`)."""
+GLIDE_REALISTIC_FORCE = {**GLIDE_REALISTIC, "action_mode": "force",
+                         "actuator_rate_limit": (2000.0, 2000.0, 20.0)}
+""":data:`GLIDE_REALISTIC` in ``"force"`` mode: the rate limits of the ballast force
+(2000 N/s) and of the balloonet rate (20 kg/s^2)."""
 
 SIXDOF_ARGUMENTS = ArgumentTable((
     PATH,

@@ -41,9 +41,10 @@ from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
+from numba.core import types
 from numba.extending import overload
 
-from airship_gym.airship.aerodynamics import COMPILED_MATH
+from airship_gym.airship.aerodynamics import COMPILED_MATH, AeroConstants
 from airship_gym.airship.glide_path import GlideSchedule, build_glide_schedule, leg_offset
 from airship_gym.airship.glide_rk4 import rk4_substep_accel, rk4_substep_force
 from airship_gym.airship.longitudinal import LongitudinalConstants, longitudinal_constants
@@ -66,6 +67,7 @@ from airship_gym.metrics import (
     glide_termination_penalty,
     glide_trim_cost,
 )
+from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
 from airship_gym.wind import WindModel
 
 OBS_DIM = 22
@@ -76,8 +78,18 @@ r_y1e, m_qe, theta_e, u_e, w_e (a row of the tables' ``segment_info``)."""
 SEGMENT_INFO_SIZE = len(TARGET_INFO_KEYS)
 INFO_KEYS = ("time", "state", "segment", *TARGET_INFO_KEYS, "glide_angle_deg",
              "glide_angle_rad", "airspeed", "glide_angle_error_deg", "airspeed_error",
-             "position", "path_deviation", "control", "diverged")
-"""The keys of a step's info (:func:`step_info`), in order."""
+             "position", "path_deviation", "control", "measured_state", "applied_control",
+             "diverged")
+"""The keys of a step's info (:func:`step_info`), in order. ``state`` is the true state,
+``measured_state`` the sensors' channels (:func:`measured_channels`; the observation is built
+from them, the true channels without a sensor model), ``control`` the commanded and
+``applied_control`` the input the dynamics received over the step (after the actuator
+model)."""
+MEASURED_SIZE = 14
+"""Channels of :func:`measured_channels` (:data:`~airship_gym.tasks.airship_arguments.
+GLIDE_CHANNELS`)."""
+INPUT_SIZE = 3
+"""The actuated inputs: the model's ``(U_y1, U_y3, U_b)`` or ``(u_y1, u_y3, u_b)``."""
 
 # Observation scales (the observation table of AirshipGlideEnv divides by these; the step
 # multiplies by their reciprocals).
@@ -244,19 +256,21 @@ def observation_buffers(m: int) -> tuple[np.ndarray, ...]:
 
 def step_info(
     time: Any, state: Any, segment: Any, targets: Sequence[Any], V_a: Any, xi: Any, dev: Any,
-    position: Any, control: Any, diverged: Any,
+    position: Any, control: Any, diverged: Any, measured: Any, applied: Any,
 ) -> dict[str, Any]:
     """A step's info (:data:`INFO_KEYS`; the env manual's Info) of one env, or of many
     batched along the first axis (then every argument an array, ``targets`` its columns):
     ``targets`` the :data:`TARGET_INFO_KEYS` entries of the segment in force, ``V_a`` the
-    airspeed, ``xi`` the glide angle [rad], ``dev`` the path deviation."""
+    airspeed, ``xi`` the glide angle [rad], ``dev`` the path deviation, ``measured`` the
+    measured channels, ``applied`` the applied control (the action mode's inputs)."""
     xi_deg = np.degrees(xi) if isinstance(xi, np.ndarray) else math.degrees(xi)
     return {
         "time": time, "state": state, "segment": segment,
         **dict(zip(TARGET_INFO_KEYS, targets, strict=True)),
         "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
         "glide_angle_error_deg": xi_deg - targets[0], "airspeed_error": V_a - targets[1],
-        "position": position, "path_deviation": dev, "control": control, "diverged": diverged,
+        "position": position, "path_deviation": dev, "control": control,
+        "measured_state": measured, "applied_control": applied, "diverged": diverged,
     }
 
 
@@ -335,15 +349,24 @@ def internal_motion(s: tuple, m_y: float, mdot_q: float) -> tuple[float, ...]:
 
 
 @jit(inline=True)
-def air_relative_glide(theta: float, u: float, w: float, W1: float, W3: float,
-                       has_wind: bool) -> tuple[float, float]:
-    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
-    inertial wind ``(W1, W3)`` (ignored unless ``has_wind``)."""
+def air_data(theta: float, u: float, w: float, W1: float, W3: float,
+             has_wind: bool) -> tuple[float, float]:
+    """Airspeed V_a [m/s] and angle of attack alpha [rad] in the inertial wind ``(W1, W3)``
+    (ignored unless ``has_wind``)."""
     if has_wind:
         c, sn = math.cos(theta), math.sin(theta)
         u = u - (c * W1 - sn * W3)  # V_a = V - R^T W (section 2.2)
         w = w - (sn * W1 + c * W3)
-    return COMPILED_MATH.hypot(u, w), theta - math.atan2(w, u)
+    return COMPILED_MATH.hypot(u, w), math.atan2(w, u)
+
+
+@jit(inline=True)
+def air_relative_glide(theta: float, u: float, w: float, W1: float, W3: float,
+                       has_wind: bool) -> tuple[float, float]:
+    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
+    inertial wind ``(W1, W3)`` (ignored unless ``has_wind``; :func:`air_data`)."""
+    V_a, alpha = air_data(theta, u, w, W1, W3, has_wind)
+    return V_a, theta - alpha
 
 
 @jit(inline=True)
@@ -473,6 +496,111 @@ def stage_wind(winds: np.ndarray, i: int, j: int, stage: int) -> tuple[float, ..
             winds[i, j, stage, 3])
 
 
+# ------------------------------------------------------------------- the realistic plant
+@jit(inline=True)
+def measured_channels(s: tuple, mdot_q: float, m_y: float, W1: float, W3: float,
+                      has_wind: bool) -> tuple[float, ...]:
+    """The physical channels the sensors measure (:data:`~airship_gym.tasks.
+    airship_arguments.GLIDE_CHANNELS`) of state ``s`` in the inertial wind ``(W1, W3)``:
+    ``(theta, q, u, w, V_a, alpha, r_y1, r_y1', m_q, m_q', r_y3, r_y3', b1, b3)``."""
+    r1, dr1, mq, dmq, r3, dr3 = internal_motion(s, m_y, mdot_q)
+    V_a, alpha = air_data(s[0], s[2], s[3], W1, W3, has_wind)
+    return (s[0], s[1], s[2], s[3], V_a, alpha, r1, dr1, mq, dmq, r3, dr3, s[-2], s[-1])
+
+
+@jit(inline=True)
+def sense(ch: tuple, s: tuple, rp: np.ndarray, rs: np.ndarray, j: int, base: int,
+          z: np.ndarray) -> tuple[float, ...]:
+    """The true channels ``ch`` of state ``s`` after plant step ``j`` into the sensor ring,
+    and the measurement then (:func:`airship_gym.realism.kernels.measure`; the episode
+    started at ``base``, noise ``z``). In acceleration mode r_y3 is fixed (not measured):
+    its channels stay the true ones."""
+    record_state(rp, rs, j, ch)
+    o = measure(rp, rs, j, base, z)
+    if len(s) == 12:
+        return (rs[o], rs[o + 1], rs[o + 2], rs[o + 3], rs[o + 4], rs[o + 5], rs[o + 6],
+                rs[o + 7], rs[o + 8], rs[o + 9], ch[10], ch[11], rs[o + 12], rs[o + 13])
+    return (rs[o], rs[o + 1], rs[o + 2], rs[o + 3], rs[o + 4], rs[o + 5], rs[o + 6],
+            rs[o + 7], rs[o + 8], rs[o + 9], rs[o + 10], rs[o + 11], rs[o + 12], rs[o + 13])
+
+
+@jit(inline=True)
+def measured_observation(
+    ch: tuple, t: float, tables: tuple, legs: np.ndarray, ci: int, segment_duration: float,
+) -> tuple[float, ...]:
+    """The observation values (:func:`glide_observation`) of the measured channels ``ch``
+    at time ``t`` (``tables`` from :func:`row_tables`): the glide angle ``theta - alpha``
+    and the path deviation of the measured position."""
+    target, following, gains, _, is_last = tables
+    return glide_observation(
+        ch, (ch[6], ch[7], ch[8], ch[9], ch[10], ch[11]), ch[4], ch[0] - ch[5],
+        (target[0], target[1], target[2], target[3]), following,
+        time_to_switch(t, target[4], is_last, segment_duration),
+        path_deviation_row(ch[12], ch[13], legs, ci), gains,
+    )
+
+
+@jit(inline=True)
+def applied_inputs(U: tuple, rp: np.ndarray, rs: np.ndarray, j: int) -> tuple:
+    """The model inputs ``U`` (3) commanded over plant step ``j`` through the actuator model
+    of the realistic-plant rows ``rp`` / ``rs`` (:func:`airship_gym.realism.kernels.actuate`;
+    ``U`` itself without one)."""
+    if not actuating(rp):
+        return U
+    return (actuate(rp, rs, j, 0, U[0]), actuate(rp, rs, j, 1, U[1]),
+            actuate(rp, rs, j, 2, U[2]))
+
+
+CONSTANTS_SIZE = 29
+"""Floats of a :class:`~airship_gym.airship.longitudinal.LongitudinalConstants` row
+(:func:`constants_row`)."""
+
+
+def constants_row(k: LongitudinalConstants) -> np.ndarray:
+    """``k`` as a float row (its :class:`~airship_gym.airship.aerodynamics.AeroConstants`
+    inline, the Munk flag 0 / 1): a vector env's per-row plant model
+    (:func:`constants_of_row`)."""
+    return np.array([*k[:14], *k.aero, *k[15:]], dtype=float)
+
+
+@jit(inline=True)
+def constants_of_row(c: np.ndarray, i: int) -> LongitudinalConstants:
+    """Row ``i`` of :func:`constants_row` rows ``c`` as the record."""
+    aero = AeroConstants(c[i, 14], c[i, 15], c[i, 16], c[i, 17], c[i, 18], c[i, 19],
+                         c[i, 20], c[i, 21], c[i, 22], c[i, 23], c[i, 24])
+    return LongitudinalConstants(
+        c[i, 0], c[i, 1], c[i, 2], c[i, 3], c[i, 4], c[i, 5], c[i, 6], c[i, 7], c[i, 8],
+        c[i, 9], c[i, 10], c[i, 11] != 0.0, c[i, 12], c[i, 13], aero, c[i, 25], c[i, 26],
+        c[i, 27], c[i, 28])
+
+
+def row_model(consts: Any, k: Any, p: GlideTask, i: int) -> tuple[Any, GlideTask]:
+    """Sub-env ``i``'s plant model and step record: ``(k, p)`` itself, or with per-row
+    model rows ``consts`` (an array: each episode's model error) row ``i``'s constants and
+    ``p`` with their ballast mass."""
+    if not isinstance(consts, np.ndarray):
+        return k, p
+    k = LongitudinalConstants(*constants_row_values(consts[i]))
+    return k, p._replace(m_y=k.m_y)
+
+
+def constants_row_values(row: np.ndarray) -> tuple[Any, ...]:
+    """:func:`constants_of_row` in Python (the record's fields of one row)."""
+    v = [float(x) for x in row]
+    return (*v[:11], v[11] != 0.0, v[12], v[13], AeroConstants(*v[14:25]), *v[25:])
+
+
+@overload(row_model, inline="always")
+def _row_model_of_type(consts, k, p, i):
+    if isinstance(consts, types.Array):
+        def per_row(consts, k, p, i):
+            c = constants_of_row(consts, i)
+            return c, GlideTask(p.dt, p.substeps, p.segment_duration, c.m_y, p.limits,
+                                p.tolerances, p.scales, p.bounds)
+        return per_row
+    return lambda consts, k, p, i: (k, p)
+
+
 # ------------------------------------------------------------------------------ the step
 @jit(inline=True)
 def step_row(
@@ -586,30 +714,101 @@ def observe_rows(
                     wind, has_wind[i], p, obs, seg, V_a, xi, dev, segment_info)
 
 
+@jit(inline=True)
+def start_row(
+    s: tuple, step: int, j: int, ci: int, tables: Tables, wind: np.ndarray, has_wind: bool,
+    p: GlideTask, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
+    dev: np.ndarray, segment_info: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
+    measured: np.ndarray,
+) -> None:
+    """An episode start in state ``s`` at step ``step``: :func:`observe_row` into output row
+    ``j``, the measured channels into ``measured[j]`` and, with a sensor model in the
+    realistic-plant rows ``rp`` / ``rs`` (the episode's fresh rows), the observation of the
+    measurement (noise ``z``)."""
+    observe_row(s, step * p.dt, 0.0, j, ci, tables, wind, has_wind, p, obs, seg, V_a, xi,
+                dev, segment_info)
+    ch = measured_channels(s, 0.0, p.m_y, wind[j, 0], wind[j, 1], has_wind)
+    if sensing(rp):
+        ch = sense(ch, s, rp, rs, step, step, z)
+        write_observation(obs, j, measured_observation(
+            ch, step * p.dt, row_tables(tables, ci, seg[j]), tables[3], ci,
+            p.segment_duration))
+    for c in range(MEASURED_SIZE):
+        measured[j, c] = ch[c]
+
+
+@jit
+def start_rows(
+    x: np.ndarray, like: tuple, idx: np.ndarray, steps: np.ndarray, tables: Tables,
+    wind: np.ndarray, has_wind: np.ndarray, p: GlideTask, consts: Any, obs: np.ndarray,
+    seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray, dev: np.ndarray,
+    segment_info: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
+    measured: np.ndarray,
+) -> None:
+    """The episode starts of sub-envs ``idx`` (:func:`start_row` of each; rows ``j`` as
+    :func:`observe_rows`, ``rp`` / ``rs`` / ``z`` / ``measured`` (m, .) theirs too;
+    ``consts`` as :func:`advance_rows`'s, for the ballast mass of each row's plant)."""
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        pi = row_model(consts, None, p, i)[1]
+        start_row(state_row(x, j, like), steps[j], j, tables[6][i], tables, wind,
+                  has_wind[i], pi, obs, seg, V_a, xi, dev, segment_info, rp[j], rs[j], z[j],
+                  measured)
+
+
+@jit(inline=True)
+def sensed_row(
+    s: tuple, mdot_q: float, values: tuple, step: int, base: int, p: GlideTask, rt: tuple,
+    legs: np.ndarray, ci: int, W1: float, W3: float, has_wind: bool, rp: np.ndarray,
+    rs: np.ndarray, z: np.ndarray,
+) -> tuple[Any, Any]:
+    """After a step to ``step`` (the episode started at ``base``; ``rt`` the
+    :func:`row_tables` then): ``(observation values, measured channels)``, the step's true
+    ``values`` and channels without a sensor model, else those of the measurement
+    (:func:`sense`, :func:`measured_observation`)."""
+    ch = measured_channels(s, mdot_q, p.m_y, W1, W3, has_wind)
+    if not sensing(rp):
+        return values, ch
+    ch = sense(ch, s, rp, rs, step, base, z)
+    return measured_observation(ch, step * p.dt, rt, legs, ci, p.segment_duration), ch
+
+
 @jit
 def single_step(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, duration: float, end_step: int,
+    has_wind: bool, duration: float, end_step: int, base: int, rp: np.ndarray,
+    rs: np.ndarray, z: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``; the
-    episode ends at step ``end_step``, time ``duration``); returns ``(state kept, m_q' kept,
-    segment, V_a, xi, path deviation, reward, terminated, truncated, within the limits,
-    observation)`` (the observation (22,) float32 is unset when the step diverged).
-    ``task_fields`` is ``tuple(GlideTask)`` (numba types a plain tuple faster than a
-    NamedTuple; the record is rebuilt here)."""
+    episode started at step ``base`` and ends at step ``end_step``, time ``duration``);
+    returns ``(state kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated,
+    truncated, within the limits, observation, channels)`` (the observation (22,) float32
+    is unset when the step diverged; ``channels`` (17,): the measured channels, then the
+    applied inputs (3), :func:`applied_inputs`). ``task_fields`` is ``tuple(GlideTask)``
+    (numba types a plain tuple faster than a NamedTuple; the record is rebuilt here);
+    ``rp`` / ``rs`` / ``z``: the realistic-plant rows and this step's sensor noise."""
     p = GlideTask(*task_fields)
     obs = np.empty((1, OBS_DIM), dtype=np.float32)
+    out = np.empty(MEASURED_SIZE + INPUT_SIZE)
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
     seg = segment_of(thresholds, step * p.dt, last[0])
+    rt = row_tables(tables, 0, seg)
+    V = applied_inputs(U, rp, rs, step - 1)
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
-        s, act, U, mdot_q, step, p, k, row_tables(tables, 0, seg), legs, 0, gusty, winds, 0,
-        W1, W3, has_wind, duration)
+        s, act, V, mdot_q, step, p, k, rt, legs, 0, gusty, winds, 0, W1, W3, has_wind,
+        duration)
+    values, ch = sensed_row(s, mdot_q, values, step, base, p, rt, legs, 0, W1, W3, has_wind,
+                            rp, rs, z)
     if ok:
         write_observation(obs, 0, values)
+    for c in range(MEASURED_SIZE):
+        out[c] = ch[c]
+    for c in range(INPUT_SIZE):
+        out[MEASURED_SIZE + c] = V[c]
     return (s, mdot_q, seg, V_a, xi, dev, reward, lost, is_truncated(lost, step, end_step),
-            ok, obs[0])
+            ok, obs[0], out)
 
 
 @jit(nogil=True)
@@ -621,7 +820,9 @@ def advance_rows(
     start_step: np.ndarray, x_out: np.ndarray, k_out: np.ndarray, mdot_q_out: np.ndarray,
     obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray,
     control: np.ndarray, diverged: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
-    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
+    xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray, base: np.ndarray,
+    rp: np.ndarray, rs: np.ndarray, z: np.ndarray, measured: np.ndarray,
+    applied: np.ndarray,
 ) -> None:
     """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, dim) with action ``a[i]``, into
     the output rows (``segment_info``: the info's 7 target entries of the row's segment).
@@ -633,8 +834,13 @@ def advance_rows(
     observation's; the mean wind of the others), ``obs_prev`` the observations diverged rows
     keep. Rows with ``restart[i]`` start an episode from ``starts[i]`` at step
     ``start_step[i]`` instead (a next-step autoreset: reward 0, not done, zero control;
-    ``wind[i]`` then the wind at the start). Without the GIL: threads may run disjoint row
-    ranges at once."""
+    ``wind[i]`` then the wind at the start). ``consts``: the model constants (None: Table
+    1's), or with model error (N, :data:`CONSTANTS_SIZE`) rows of each sub-env's plant
+    (:func:`row_model`). ``base`` the rows' episode-start steps (the restarting rows':
+    ``start_step``), ``rp`` (N, P) / ``rs`` (N, S) their realistic-plant rows (a restarting
+    row's ``rs`` already fresh), ``z`` (N, 14) or (N, 0) their sensor noise; ``measured``
+    (N, 14) / ``applied`` (N, k) receive the measured channels and the applied control.
+    Without the GIL: threads may run disjoint row ranges at once."""
     # every other array argument too: no reference count (atomic, shared by the threads)
     x, k, a, mdot_q = borrowed(x), borrowed(k), borrowed(a), borrowed(mdot_q)
     gusty, wind = borrowed(gusty), borrowed(wind)
@@ -647,6 +853,8 @@ def advance_rows(
     control, diverged = borrowed(control), borrowed(diverged)
     seg, V_a = borrowed(seg), borrowed(V_a)
     xi, dev, segment_info = borrowed(xi), borrowed(dev), borrowed(segment_info)
+    base, rp, rs, z = borrowed(base), borrowed(rp), borrowed(rs), borrowed(z)
+    measured, applied = borrowed(measured), borrowed(applied)
     k_model = TABLE1_CONSTANTS if consts is None else consts
     tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
               borrowed(tables[3]), borrowed(tables[4]), borrowed(tables[5]),
@@ -656,14 +864,15 @@ def advance_rows(
     n_act = a.shape[1]
     for i in range(lo, hi):
         ci = config_of[i]
+        k_i, p_i = row_model(consts, k_model, p, i)
         if restart[i]:
             s = state_row(starts, i, like)
-            observe_row(s, start_step[i] * p.dt, 0.0, i, ci, tables, wind, has_wind[i], p, obs,
-                        seg, V_a, xi, dev, segment_info)
+            start_row(s, start_step[i], i, ci, tables, wind, has_wind[i], p_i, obs, seg, V_a,
+                      xi, dev, segment_info, rp[i], rs[i], z[i], measured)
             for c in range(len(s)):
                 x_out[i, c] = s[c]
             for c in range(n_act):
-                control[i, c] = 0.0
+                control[i, c] = applied[i, c] = 0.0
             k_out[i] = start_step[i]
             mdot_q_out[i] = reward[i] = 0.0
             terminated[i] = truncated[i] = diverged[i] = False
@@ -674,10 +883,20 @@ def advance_rows(
         step = k[i] + 1
         k_out[i] = step
         seg[i] = segment_of(thresholds, step * p.dt, last[ci])
+        rt = row_tables(tables, ci, seg[i])
+        U = applied_inputs(inputs_of(control, i, n_act), rp[i], rs[i], step - 1)
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
-            state_row(x, i, like), act, inputs_of(control, i, n_act), mdot_q[i], step, p,
-            k_model, row_tables(tables, ci, seg[i]), legs, ci, gusty[i], winds, i, wind[i, 0],
-            wind[i, 1], has_wind[i], duration[i])
+            state_row(x, i, like), act, U, mdot_q[i], step, p_i, k_i, rt, legs, ci, gusty[i],
+            winds, i, wind[i, 0], wind[i, 1], has_wind[i], duration[i])
+        values, ch = sensed_row(s, mdot_q_out[i], values, step, base[i], p_i, rt, legs, ci,
+                                wind[i, 0], wind[i, 1], has_wind[i], rp[i], rs[i], z[i])
+        for c in range(MEASURED_SIZE):
+            measured[i, c] = ch[c]
+        applied[i, 0] = U[0]
+        if n_act == 2:  # acceleration mode: (U_y1, U_b)
+            applied[i, 1] = U[2]
+        else:
+            applied[i, 1], applied[i, 2] = U[1], U[2]
         if ok:
             write_observation(obs, i, values)
         else:
