@@ -43,6 +43,9 @@ from airship_gym.wind import WindModel, body_wind, draw_stage_winds
 
 State = Sequence[float]
 _control_from_action = python_function(task.control_from_action)
+TRIM_INPUTS = (0.0,) * len(GLIDE_INPUTS)
+"""The actuators' outputs before an episode: the trim inputs, zero in both action modes (at
+an equilibrium the ballast and balloonet are at rest, and eq 34's ballast force vanishes)."""
 
 
 class AirshipGlideEnv(AirshipPathEnv):
@@ -236,7 +239,7 @@ class AirshipGlideEnv(AirshipPathEnv):
     mode, U_y3 = 0) or ``(u_y1, u_y3, u_b)`` (force mode) passes a transport delay
     (``actuator_delay``), a rate limit (``actuator_rate_limit``, the mode's input units per
     second) and a first-order lag (``actuator_time_constant``), starting each episode at the
-    nominal model's trim inputs (zero; force mode: eq 34's ballast force of the start).
+    trim inputs (zero in both modes).
     Model error: each reset draws one factor ``1 + model_error U(-1, 1)`` per group of
     :data:`~airship_gym.airship.uncertain_parameters.UNCERTAIN` (hull mass, added masses and
     inertias, buoyancy at a tenth of the spread, force and moment coefficients, ballast mass;
@@ -321,7 +324,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         """The realistic plant (sensors, actuators, model error; off by default)."""
         self._plant_row, self.model_factors = self.plant.nominal()
         self._plant_state = self.plant.start(self._plant_row, (0.0,) * len(GLIDE_CHANNELS),
-                                             (0.0,) * len(GLIDE_INPUTS))
+                                             TRIM_INPUTS)
         self._noise_rng: np.random.Generator | None = None
         self.plant_params = self.params
         """The parameters the episode's plant flies with (:attr:`params`, the nominal ones a
@@ -441,19 +444,20 @@ class AirshipGlideEnv(AirshipPathEnv):
         """The episode's realistic plant from the start ``state``: its draws
         (:meth:`RealisticPlant.draw`, from the reset's generator), the plant's parameters
         (:attr:`plant_params`, the step's model constants and ballast mass), fresh rings (the
-        actuators at the trim inputs of the nominal model) and, with sensor noise, the noise
+        actuators at the trim inputs) and, with sensor noise, the noise
         generator (seeded from the reset's generator). Returns the start state of the plant
-        (force mode: the ballast momenta of its ballast mass, the same velocities)."""
+        (force mode: the ballast momenta of its ballast mass, the same velocities). The ring
+        of the true channels is filled at the start's observation (:func:`~airship_gym.
+        tasks.glide.start_row`)."""
         self._plant_row, self.model_factors = self.plant.draw(self.np_random)
         self.plant_params = perturbed(self.params, self.model_factors)
         self._step_consts = (self._nominal_consts if self.plant_params is self.params
                              else task.step_constants(self.plant_params))
         self._task_fields = tuple(self.task._replace(m_y=self.plant_params.m_y))
-        trim = self.starts.trim_inputs(state, self.wind.inertial(0.0))
         state = with_ballast_mass(state, self.action_mode == "force",
                                   self.plant_params.m_y / self.params.m_y)
         self._plant_state = self.plant.start(self._plant_row, (0.0,) * len(GLIDE_CHANNELS),
-                                             trim)
+                                             TRIM_INPUTS)
         if self.plant.noisy:
             self._noise_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
         return state

@@ -28,7 +28,7 @@ from gymnasium.vector.utils import batch_space
 
 from airship_gym.airship.uncertain_parameters import perturbed
 from airship_gym.envs.airship_common import STATE_BOUND
-from airship_gym.envs.airship_glide import AirshipGlideEnv
+from airship_gym.envs.airship_glide import TRIM_INPUTS, AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
@@ -139,7 +139,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         row = self.plant.nominal()[0]
         self._plant_rows = np.tile(row, (n, 1))
         self._plant_states = np.tile(self.plant.start(row, (0.0,) * MEASURED_SIZE,
-                                                      (0.0,) * task.INPUT_SIZE), (n, 1))
+                                                      TRIM_INPUTS), (n, 1))
         self._noise_rngs: list[np.random.Generator | None] = [None] * n
         self._no_noise = np.empty((n, 0))
         self._params = [e.params for e in envs]  # each sub-env's nominal parameters
@@ -267,15 +267,12 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             rng = self._rngs[i]
             row, factors = self.plant.draw(rng)
             self._plant_rows[i], self.model_factors[i] = row, factors
-            wind, nominal = self._winds[i], self._params[i]
-            sample = (wind.inertial(0.0) if wind is not None
-                      else (*self._mean_wind[i], 0.0, 0.0))
-            trim = self._glide_starts[i].trim_inputs(x0[j], sample)
+            nominal = self._params[i]
             if self.plant.model_errors:  # the plant's model; its ballast momenta (force mode)
                 plant = perturbed(nominal, factors)
                 self._plant_consts[i] = task.constants_row(task.longitudinal_constants(plant))
                 x0[j] = with_ballast_mass(x0[j], force, plant.m_y / nominal.m_y)
-            self._plant_states[i] = self.plant.start(row, (0.0,) * MEASURED_SIZE, trim)
+            self._plant_states[i] = self.plant.start(row, (0.0,) * MEASURED_SIZE, TRIM_INPUTS)
             if self.plant.noisy:
                 self._noise_rngs[i] = np.random.default_rng(int(rng.integers(2**63)))
 

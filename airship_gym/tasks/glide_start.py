@@ -20,10 +20,10 @@ import numpy as np
 
 from airship_gym.airship.equilibrium import glide_equilibrium_in_wind
 from airship_gym.airship.glide_path import GlideSchedule, ground_velocity
-from airship_gym.airship.transformed import force_from_acceleration, to_transformed_state
+from airship_gym.airship.transformed import to_transformed_state
 from airship_gym.jit import python_function
 from airship_gym.tasks.glide import GlideCondition, internal_motion
-from airship_gym.wind import WindModel, body_wind
+from airship_gym.wind import WindModel
 
 State = tuple[float, ...]
 _internal_motion = python_function(internal_motion)
@@ -128,20 +128,6 @@ class GlideStarts:
         if self.accel:
             x = to_transformed_state(x, params)
         return tuple(float(v) for v in x)
-
-    def trim_inputs(self, x: Sequence[float], inertial_wind: Sequence[float]
-                    ) -> tuple[float, float, float]:
-        """The model inputs holding the start ``x`` in trim, in the wind sample
-        ``(W1, W3, dW1, dW3)`` (the nominal model's: what the actuators deliver before the
-        episode): zero accelerations in acceleration mode; in force mode the ballast force
-        of zero ballast acceleration (eq 34) and no balloonet flow."""
-        if self.accel:
-            return 0.0, 0.0, 0.0
-        xa = np.asarray(x, dtype=float)
-        u_y1, u_y3 = force_from_acceleration(
-            xa, np.zeros(2), self.params, body_wind(np.asarray(inertial_wind, float), xa[0],
-                                                   xa[1]))
-        return float(np.ravel(u_y1)[0]), float(np.ravel(u_y3)[0]), 0.0
 
     def mean_wind(self, segment: int) -> State:
         """:meth:`trim` of ``segment`` in the mean wind (cached; checked feasible and
