@@ -601,6 +601,23 @@ def _row_model_of_type(consts, k, p, i):
     return lambda consts, k, p, i: (k, p)
 
 
+def shared_constants(consts: Any) -> Any:
+    """The model constants every row shares: Table 1's (``consts`` None), ``consts``, or
+    none (0) with per-row model rows (an array, :func:`row_model`)."""
+    if consts is None:
+        return TABLE1_CONSTANTS
+    return 0 if isinstance(consts, np.ndarray) else consts
+
+
+@overload(shared_constants, inline="always")
+def _shared_constants_of_type(consts):
+    if consts is None or isinstance(consts, types.NoneType):
+        return lambda consts: TABLE1_CONSTANTS
+    if isinstance(consts, types.Array):
+        return lambda consts: 0
+    return lambda consts: consts
+
+
 # ------------------------------------------------------------------------------ the step
 @jit(inline=True)
 def step_row(
@@ -855,7 +872,7 @@ def advance_rows(
     xi, dev, segment_info = borrowed(xi), borrowed(dev), borrowed(segment_info)
     base, rp, rs, z = borrowed(base), borrowed(rp), borrowed(rs), borrowed(z)
     measured, applied = borrowed(measured), borrowed(applied)
-    k_model = TABLE1_CONSTANTS if consts is None else consts
+    k_model = shared_constants(consts)
     tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]),
               borrowed(tables[3]), borrowed(tables[4]), borrowed(tables[5]),
               borrowed(tables[6]))
