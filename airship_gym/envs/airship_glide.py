@@ -326,6 +326,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._plant_state = self.plant.start(self._plant_row, (0.0,) * len(GLIDE_CHANNELS),
                                              TRIM_INPUTS)
         self._noise_rng: np.random.Generator | None = None
+        self._actuating = self.plant.actuating
         self.plant_params = self.params
         """The parameters the episode's plant flies with (:attr:`params`, the nominal ones a
         baseline reads, times the model-error factors :attr:`model_factors`)."""
@@ -435,9 +436,11 @@ class AirshipGlideEnv(AirshipPathEnv):
             self._state, self._mdot_q, self._last_obs = s, mdot_q, obs
             self._flown.append((s[-2], s[-1]))
         n = len(GLIDE_CHANNELS)
-        applied = channels[n:] if len(a) == 3 else channels[n::2]  # accel: (U_y1, U_b)
+        applied = control  # without an actuator model (and its effectiveness gains: none)
+        if self._actuating:
+            applied = tuple((channels[n:] if len(a) == 3 else channels[n::2]).tolist())
         info = self._info(now * self.dt, s, idx, V_a, xi, dev, control, not finite,
-                          channels[:n], tuple(applied.tolist()))
+                          channels[:n], applied)
         return (obs if finite else self._last_obs.copy()), reward, terminated, truncated, info
 
     def _start_plant(self, state: State) -> State:

@@ -349,24 +349,15 @@ def internal_motion(s: tuple, m_y: float, mdot_q: float) -> tuple[float, ...]:
 
 
 @jit(inline=True)
-def air_data(theta: float, u: float, w: float, W1: float, W3: float,
-             has_wind: bool) -> tuple[float, float]:
-    """Airspeed V_a [m/s] and angle of attack alpha [rad] in the inertial wind ``(W1, W3)``
-    (ignored unless ``has_wind``)."""
+def air_relative_glide(theta: float, u: float, w: float, W1: float, W3: float,
+                       has_wind: bool) -> tuple[float, float]:
+    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
+    inertial wind ``(W1, W3)`` (ignored unless ``has_wind``)."""
     if has_wind:
         c, sn = math.cos(theta), math.sin(theta)
         u = u - (c * W1 - sn * W3)  # V_a = V - R^T W (section 2.2)
         w = w - (sn * W1 + c * W3)
-    return COMPILED_MATH.hypot(u, w), math.atan2(w, u)
-
-
-@jit(inline=True)
-def air_relative_glide(theta: float, u: float, w: float, W1: float, W3: float,
-                       has_wind: bool) -> tuple[float, float]:
-    """Airspeed V_a [m/s] and air-relative glide angle xi = theta - alpha [rad] in the
-    inertial wind ``(W1, W3)`` (ignored unless ``has_wind``; :func:`air_data`)."""
-    V_a, alpha = air_data(theta, u, w, W1, W3, has_wind)
-    return V_a, theta - alpha
+    return COMPILED_MATH.hypot(u, w), theta - math.atan2(w, u)
 
 
 @jit(inline=True)
@@ -498,14 +489,14 @@ def stage_wind(winds: np.ndarray, i: int, j: int, stage: int) -> tuple[float, ..
 
 # ------------------------------------------------------------------- the realistic plant
 @jit(inline=True)
-def measured_channels(s: tuple, mdot_q: float, m_y: float, W1: float, W3: float,
-                      has_wind: bool) -> tuple[float, ...]:
+def measured_channels(s: tuple, mdot_q: float, m_y: float, V_a: float, xi: float
+                      ) -> tuple[float, ...]:
     """The physical channels the sensors measure (:data:`~airship_gym.tasks.
-    airship_arguments.GLIDE_CHANNELS`) of state ``s`` in the inertial wind ``(W1, W3)``:
-    ``(theta, q, u, w, V_a, alpha, r_y1, r_y1', m_q, m_q', r_y3, r_y3', b1, b3)``."""
+    airship_arguments.GLIDE_CHANNELS`) of state ``s`` with airspeed ``V_a`` and glide angle
+    ``xi`` (:func:`air_relative_glide`): ``(theta, q, u, w, V_a, alpha = theta - xi, r_y1,
+    r_y1', m_q, m_q', r_y3, r_y3', b1, b3)``."""
     r1, dr1, mq, dmq, r3, dr3 = internal_motion(s, m_y, mdot_q)
-    V_a, alpha = air_data(s[0], s[2], s[3], W1, W3, has_wind)
-    return (s[0], s[1], s[2], s[3], V_a, alpha, r1, dr1, mq, dmq, r3, dr3, s[-2], s[-1])
+    return (s[0], s[1], s[2], s[3], V_a, s[0] - xi, r1, dr1, mq, dmq, r3, dr3, s[-2], s[-1])
 
 
 @jit(inline=True)
@@ -744,7 +735,7 @@ def start_row(
     measurement (noise ``z``)."""
     observe_row(s, step * p.dt, 0.0, j, ci, tables, wind, has_wind, p, obs, seg, V_a, xi,
                 dev, segment_info)
-    ch = measured_channels(s, 0.0, p.m_y, wind[j, 0], wind[j, 1], has_wind)
+    ch = measured_channels(s, 0.0, p.m_y, V_a[j], xi[j])
     if sensing(rp):
         ch = sense(ch, s, rp, rs, step, step, z)
         write_observation(obs, j, measured_observation(
@@ -776,14 +767,15 @@ def start_rows(
 @jit(inline=True)
 def sensed_row(
     s: tuple, mdot_q: float, values: tuple, step: int, base: int, p: GlideTask, rt: tuple,
-    legs: np.ndarray, ci: int, W1: float, W3: float, has_wind: bool, rp: np.ndarray,
-    rs: np.ndarray, z: np.ndarray,
+    legs: np.ndarray, ci: int, V_a: float, xi: float, rp: np.ndarray, rs: np.ndarray,
+    z: np.ndarray,
 ) -> tuple[Any, Any]:
     """After a step to ``step`` (the episode started at ``base``; ``rt`` the
-    :func:`row_tables` then): ``(observation values, measured channels)``, the step's true
-    ``values`` and channels without a sensor model, else those of the measurement
+    :func:`row_tables` then; ``V_a``, ``xi`` of the state ``s`` reached): ``(observation
+    values, measured channels)``, the step's true ``values`` and channels without a sensor
+    model, else those of the measurement
     (:func:`sense`, :func:`measured_observation`)."""
-    ch = measured_channels(s, mdot_q, p.m_y, W1, W3, has_wind)
+    ch = measured_channels(s, mdot_q, p.m_y, V_a, xi)
     if not sensing(rp):
         return values, ch
     ch = sense(ch, s, rp, rs, step, base, z)
@@ -816,8 +808,8 @@ def single_step(
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
         s, act, V, mdot_q, step, p, k, rt, legs, 0, gusty, winds, 0, W1, W3, has_wind,
         duration)
-    values, ch = sensed_row(s, mdot_q, values, step, base, p, rt, legs, 0, W1, W3, has_wind,
-                            rp, rs, z)
+    values, ch = sensed_row(s, mdot_q, values, step, base, p, rt, legs, 0, V_a, xi, rp, rs,
+                            z)
     if ok:
         write_observation(obs, 0, values)
     for c in range(MEASURED_SIZE):
@@ -906,7 +898,7 @@ def advance_rows(
             state_row(x, i, like), act, U, mdot_q[i], step, p_i, k_i, rt, legs, ci, gusty[i],
             winds, i, wind[i, 0], wind[i, 1], has_wind[i], duration[i])
         values, ch = sensed_row(s, mdot_q_out[i], values, step, base[i], p_i, rt, legs, ci,
-                                wind[i, 0], wind[i, 1], has_wind[i], rp[i], rs[i], z[i])
+                                V_a[i], xi[i], rp[i], rs[i], z[i])
         for c in range(MEASURED_SIZE):
             measured[i, c] = ch[c]
         applied[i, 0] = U[0]
