@@ -241,3 +241,15 @@ def test_the_realistic_preset_passes_the_env_checker(preset: dict) -> None:
     ideal = _rollout(len(r["reward"]), amplitude=0.005,
                      action_mode=preset.get("action_mode", "acceleration"))
     assert not np.array_equal(r["measured"], ideal["measured"])
+
+
+@pytest.mark.parametrize("name", ["mpc", "linear-mpc"])
+def test_the_glide_mpc_designs_from_the_nominal_model(name: str) -> None:
+    pytest.importorskip("casadi")
+    from baselines import make_baseline
+
+    env = gym.make(GLIDE, model_error=0.3)
+    env.reset(seed=3)
+    policy = make_baseline(name, env)
+    assert env.unwrapped.plant_params != TABLE1
+    assert policy.params is TABLE1
