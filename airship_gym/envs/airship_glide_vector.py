@@ -64,6 +64,10 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     (or ``seed[i]``); ``reset(options={"state": x})`` takes one state or (num_envs, dim),
     ``options={"reset_mask": mask}`` resets only some envs.
 
+    The realistic plant (the single env's manual, Realistic plant) runs per sub-env: each
+    draws its episode's plant (delays, bias, model-error factors: :attr:`model_factors`) and
+    its sensor noise from its own generator, as the single env with its seed.
+
     Example::
 
         envs = gym.make_vec("airship_gym/AirshipGlide-v0", num_envs=256,
