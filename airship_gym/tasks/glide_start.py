@@ -42,6 +42,16 @@ def segment_start_steps(schedule: GlideSchedule, dt: float) -> tuple[int, ...]:
     return tuple(steps)
 
 
+def with_ballast_mass(x: Sequence[float], force: bool, ratio: float) -> State:
+    """Start state ``x`` of a plant whose ballast mass is ``ratio`` times the nominal one
+    (model error): in force mode the ballast momenta ``Gamma_y = m_y (V + r_y' + Omega x
+    r_y)`` scaled by ``ratio`` (the same velocities); the acceleration mode's state holds
+    the velocities themselves."""
+    if not force or ratio == 1.0:
+        return tuple(x)
+    return (*x[:6], x[6] * ratio, x[7] * ratio, *x[8:])
+
+
 class GlideStarts:
     """The episode starts of one condition, from the parsed arguments ``a`` (its
     ``start_segment_range`` and ``episode_duration`` checked here: ``ValueError`` naming
