@@ -327,6 +327,7 @@ class AirshipGlideEnv(AirshipPathEnv):
                                              TRIM_INPUTS)
         self._noise_rng: np.random.Generator | None = None
         self._actuating = self.plant.actuating
+        self._plant_active = self.plant.active
         self.plant_params = self.params
         """The parameters the episode's plant flies with (:attr:`params`, the nominal ones a
         baseline reads, times the model-error factors :attr:`model_factors`)."""
@@ -423,13 +424,20 @@ class AirshipGlideEnv(AirshipPathEnv):
                              self.substeps, self._stage_winds[0])
         self._step_count += 1
         now = self._base + self._step_count  # the schedule's clock
-        (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
-         obs, channels) = task.single_step(
-            self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
-            self._tables, self.wind.has_gusts, self._stage_winds,
-            *task.observed_wind(self.wind, self._step_count * self.dt), self.condition.has_wind,
-            self._end_time, self._end_step, self._base, self._plant_row, self._plant_state,
-            self._noise())
+        W1, W3 = task.observed_wind(self.wind, self._step_count * self.dt)
+        if self._plant_active:
+            (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
+             obs, channels) = task.realistic_single_step(
+                self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
+                self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
+                self.condition.has_wind, self._end_time, self._end_step, self._base,
+                self._plant_row, self._plant_state, self._noise())
+        else:
+            (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
+             obs, channels) = task.single_step(
+                self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
+                self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
+                self.condition.has_wind, self._end_time, self._end_step, self._base)
         reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)  # numpy
         self._end_if_done(terminated, truncated)
         if finite:

@@ -68,6 +68,7 @@ from airship_gym.metrics import (
     glide_trim_cost,
 )
 from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
+from airship_gym.realism.layout import HEADER as REALISM_HEADER
 from airship_gym.wind import WindModel
 
 OBS_DIM = 22
@@ -784,6 +785,31 @@ def sensed_row(
 
 @jit
 def single_step(
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
+    consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
+    has_wind: bool, duration: float, end_step: int, base: int,
+) -> tuple[Any, ...]:
+    """:func:`realistic_single_step` of the ideal plant (sensors and actuators off: the
+    rows are made here, three arguments fewer to unbox per call)."""
+    rp = np.zeros(REALISM_HEADER)
+    return single_step_rows(s, act, U, mdot_q, step, task_fields, consts, tables, gusty, winds,
+                            W1, W3, has_wind, duration, end_step, base, rp, rp[:1], rp[:0])
+
+
+@jit
+def realistic_single_step(
+    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
+    consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
+    has_wind: bool, duration: float, end_step: int, base: int, rp: np.ndarray,
+    rs: np.ndarray, z: np.ndarray,
+) -> tuple[Any, ...]:
+    """:func:`single_step_rows` of a realistic plant (rows ``rp``, ``rs``, noise ``z``)."""
+    return single_step_rows(s, act, U, mdot_q, step, task_fields, consts, tables, gusty, winds,
+                            W1, W3, has_wind, duration, end_step, base, rp, rs, z)
+
+
+@jit(inline=True)
+def single_step_rows(
     s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
     consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
     has_wind: bool, duration: float, end_step: int, base: int, rp: np.ndarray,
