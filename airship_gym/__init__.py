@@ -65,6 +65,7 @@ for _record in (
         headline=("rms_path_deviation", True),
         baselines={"pd-heading": "baselines.sixdof_pd_heading:PDHeadingPolicy"},
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
+        realistic_preset="airship_gym.tasks.airship_arguments:SIXDOF_REALISTIC",
         speed_targets={"single_env": 0.5},
     ),
 ):

@@ -40,6 +40,17 @@ CONDITIONS = [
             "wind_heading_deg": (-180.0, 180.0),
         },
     },
+    {  # a realistic plant: per-sub-env draws, noise, rings and model-error constants
+        "sensor_noise": (0.1,) * 23,
+        "sensor_bias": (0.05,) * 23,
+        "sensor_delay": 0.5,
+        "sensor_period": 0.5,
+        "actuator_time_constant": (0.2, 0.2, 0.2, 1.0, 0.1, 0.1, 0.2),
+        "actuator_rate_limit": (20.0, 20.0, 20.0, 100.0, 1.0, 1.0, 100.0),
+        "actuator_delay_range": (0.0, 0.5),
+        "model_error": 0.2,
+        "gust_intensity": [0.0, 0.2, 0.0, 0.1, 0.0],
+    },
 ]
 STEPS = 2 * 80 + 7
 

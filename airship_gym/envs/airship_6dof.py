@@ -25,6 +25,7 @@ from airship_gym.airship import sixdof as sd
 from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.path_3d import Path3D, build_path_3d
 from airship_gym.airship.sixdof_rates import sixdof_constants
+from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
 from airship_gym.arguments import ArgumentTable, with_arguments_table
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
@@ -35,6 +36,7 @@ from airship_gym.envs.airship_common import (
     wind_arguments,
 )
 from airship_gym.envs.step_info import StepInfo
+from airship_gym.realism.plant import RealisticPlant
 from airship_gym.tasks import sixdof as task
 from airship_gym.tasks.airship_arguments import SIXDOF_ARGUMENTS
 from airship_gym.tasks.sixdof import (  # noqa: F401  (the observation scales, for baselines)
@@ -170,8 +172,10 @@ class Airship6DOFEnv(AirshipPathEnv):
     Table-2 trim in body axes, v = 0) plus ``target_heading_deg``, ``roll_deg``,
     ``pitch_deg``, ``heading_deg``, ``heading_error_deg``, ``sideslip_deg``, ``position``
     (b1, b2, b3), ``path_deviation`` (3-D distance), ``lateral_deviation``,
-    ``vertical_deviation``; in the order of :data:`airship_gym.tasks.sixdof.INFO`, the row the
-    compiled step writes.
+    ``vertical_deviation``, ``applied_control`` (the control the plant received, note (4);
+    ``control`` without an actuator model), ``measured_state`` (the measured channels, note
+    (4); the true ones without a sensor model); in the order of
+    :data:`airship_gym.tasks.sixdof.INFO`, the row the compiled step writes.
 
     ## Arguments
 
@@ -182,6 +186,58 @@ class Airship6DOFEnv(AirshipPathEnv):
     ``wind_heading_deg``: :mod:`airship_gym.wind` (155 deg with heading 0 is Table 3's wind,
     blowing backward and down along the first segment). ``ballast_axes = 3`` adds the U_y3
     action, ``thrust`` the u_p1 action; the elevator and rudder bounds hold per surface.
+
+    (4) Realistic plant (:mod:`airship_gym.realism`; every argument off by default, the
+    plant then is the ideal one bit for bit). The plant step is the control period ``dt``:
+    delays and ``sensor_period`` are multiples of it, the actuators act once per step (their
+    mean output over the step held in the RK4 substeps). Sensors: the policy's observation
+    is built from the measured channels (``info["measured_state"]``,
+    :data:`~airship_gym.tasks.airship_arguments.SIXDOF_CHANNELS`: GNSS position b [m], AHRS
+    attitude as Euler angles (phi, theta, psi) [rad], the air-relative body velocity V_a of
+    an air-data probe [m/s], the body velocity V [m/s], gyro rates [rad/s], ballast position
+    [m] and velocity [m/s], balloonet mass [kg] and rate [kg/s]): the true channels of
+    ``sensor_delay`` ago, sampled every ``sensor_period``, plus a bias drawn each reset
+    (std ``sensor_bias``) and white noise (std ``sensor_noise``). Noise and bias perturb the
+    Euler angles, so the measured attitude is always a rotation; roll, pitch, the heading
+    error and the flight-path angle (V_a's direction through the measured attitude) use
+    them, airspeed and sideslip the measured V_a, the path deviations the measured position,
+    the schedule's entries the clock. Without a sensor model ``measured_state`` holds the
+    true channels. Reward, termination, ``info["state"]``, every other info entry and every
+    metric use the true state. Actuators: each physical input
+    (:data:`~airship_gym.tasks.airship_arguments.SIXDOF_INPUTS`: U_y1, U_y2, U_y3, U_b,
+    delta_e, delta_r, u_p1; the entries of inputs the action lacks are ignored) passes a
+    transport delay (``actuator_delay``), a rate limit (``actuator_rate_limit``) and a
+    first-order lag (``actuator_time_constant``) from the zero control of the start
+    (``info["applied_control"]``: the input's mean over the step, in the action's layout).
+    Model error: each reset draws one factor per parameter group of
+    :data:`~airship_gym.airship.uncertain_parameters.UNCERTAIN` (:attr:`model_factors`, ``1
+    + model_error U(-1, 1)``); the plant flies with :attr:`plant_params` (``perturbed(params,
+    factors)``) while :attr:`params`, the schedule's trims and the start stay nominal: what a
+    baseline reads. The ``*_range`` forms draw per episode. Draws come after the gust
+    history, from the reset's generator (sensor noise from a generator seeded by it): the
+    same seed gives the same episode, and without sensor noise the noise draws change
+    nothing. :data:`~airship_gym.tasks.airship_arguments.SIXDOF_REALISTIC` is the realistic
+    preset of a 500 m^3 airship at the default ``dt = 0.25 s``: a standalone multi-band GNSS
+    receiver (u-blox ZED-F9P class: 1.5 m CEP horizontal, 0.05 m/s velocity; 0.5 m white
+    noise and a 1 m horizontal, 2 m vertical bias per episode, the slowly varying part of
+    the error over a flight; body velocity 0.08 m/s, the GNSS velocity rotated by the AHRS
+    attitude at 2 m/s); an AHRS (Xsens MTi-630 / VectorNav VN-100 class: roll and pitch
+    0.2-0.5 deg, magnetic heading 1-2 deg; 0.2 deg noise and 0.3 deg bias on roll and pitch,
+    0.5 deg and 1 deg on heading); MEMS gyros (rate noise density ~0.007 deg/s/sqrt(Hz): 0.01
+    deg/s at the 4 Hz sample rate; 0.05 deg/s bias per episode); a 3-axis ultrasonic
+    anemometer or multi-hole probe on a boom (Gill WindMaster class: 0.01 m/s resolution,
+    1.5 % RMS; at 2 m/s the hull's flow distortion dominates: 0.2 m/s noise, 0.1 m/s bias per
+    axis); ballast track encoders (1 mm noise, 5 mm bias; speed by differencing 5 mm/s); the
+    balloonet air mass from its pressure difference, temperature and volume (0.5 kg noise, 2
+    kg bias; rate from the blower flow, 0.2 kg/s); a 50-100 ms GNSS and AHRS latency, which
+    in the 4 Hz loop delivers the previous period's sample (``sensor_delay = dt``);
+    tail-surface servos (0.08 s lag, 60 deg/s: loaded fins through linkages, slower than the
+    0.1-0.2 s per 60 deg of unloaded servos), ballast drives (0.2 s lag, 20 m/s^3: the 5
+    m/s^2 bound in 0.25 s), the balloonet blower (0.3 s, a small brushless blower's
+    spin-up; 100 kg/s^3), the thrust motor (0.2 s, 100 N/s), the ~20 ms command latency
+    inside a step (``actuator_delay = 0``);
+    ``model_error = 0.1`` (+-10 % masses, added masses and inertias, aerodynamic
+    coefficients and ballast mass, +-1 % buoyancy).
 
     Every argument is checked at construction against the table above (its declaration,
     :data:`airship_gym.tasks.airship_arguments.SIXDOF_ARGUMENTS`; the rules of
@@ -255,6 +311,17 @@ class Airship6DOFEnv(AirshipPathEnv):
 
         self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
         self._setup_task()
+        self.plant = RealisticPlant.from_arguments(a, self.dt, task.N_CHANNELS, task.N_INPUTS,
+                                                   len(UNCERTAIN))
+        """The realistic plant (sensors, actuators, model error; off by default; note (4))."""
+        self._plant_row, self.model_factors = self.plant.nominal()
+        self._plant_state = self.plant.start(self._plant_row, _NO_CHANNELS, _TRIM_INPUTS)
+        self._noise_rng: np.random.Generator | None = None
+        self.plant_params: AirshipParameters = self.params
+        """The parameters the episode's plant flies with (:attr:`params` perturbed by the
+        model error's :attr:`model_factors`); :attr:`params` stays nominal."""
+        self._plant_constants = task.NO_CONSTANTS
+        self._plant_active = self.plant.active  # (a property: any() over its tuples)
 
     def _setup_task(self) -> None:
         """The task's record and tables, the start design and the episode bookkeeping, from
@@ -281,7 +348,7 @@ class Airship6DOFEnv(AirshipPathEnv):
         self._tables = task.task_tables([self])[0]
         self._action_dim, self._action_padding = k, (0.0,) * (task.MAX_ACTION_DIM - k)
         self._duration = self.schedule.duration
-        self._read_info = task.INFO.reader({"control": k}, into=StepInfo)
+        self._read_info = task.INFO.reader({"control": k, "applied_control": k}, into=StepInfo)
         # the start: the first segment's trim, designed once; in the mean wind, the state
         self._start_design = task.start_design(self.schedule.segments[0],
                                                self.schedule.headings[0], self.params)
@@ -329,11 +396,21 @@ class Airship6DOFEnv(AirshipPathEnv):
             self._state = task.start_state(self._start_design, self.wind_sample(0.0))
         else:
             self._state = self._mean_wind_start
+        if self._plant_active:  # after every draw above: their streams stay as is
+            self._start_plant()
         self._start_episode()
         self._flown = [tuple(self._state[9:12])]
-        obs, info = self._observe(self._state)
+        if not self._plant_active:
+            obs, info = self._observe(self._state)
+            self._last_obs = obs
+            return obs, info
+        obs = np.empty(OBS_DIM, dtype=np.float32)
+        row = np.empty(task.INFO_SIZE)
+        task.single_start(self._state, 0, self._task_fields, self._tables,
+                          self.wind_sample(0.0), obs, row, self._plant_row, self._plant_state,
+                          self._noise())
         self._last_obs = obs
-        return obs, info
+        return obs, self._read_info(row)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control period (:func:`airship_gym.tasks.sixdof.single_step`)."""
@@ -345,10 +422,17 @@ class Airship6DOFEnv(AirshipPathEnv):
         state = self._state if type(self._state) is tuple else tuple(self._state)
         obs = np.empty(OBS_DIM, dtype=np.float32)
         row = np.empty(task.INFO_SIZE)
-        reward, terminated, truncated, finite = task.single_step(
-            state, a + self._action_padding, step, self._task_fields, self._consts_fields,
-            self._tables, self._stage_winds, self.wind_sample(step * self.dt), self._n_steps,
-            self._duration, obs, row)
+        if self._plant_active:
+            reward, terminated, truncated, finite = task.single_step_plant(
+                state, a + self._action_padding, step, self._task_fields, self._consts_fields,
+                self._tables, self._stage_winds, self.wind_sample(step * self.dt),
+                self._n_steps, self._duration, obs, row, self._plant_row, self._plant_state,
+                self._noise(), self._plant_constants)
+        else:
+            reward, terminated, truncated, finite = task.single_step(
+                state, a + self._action_padding, step, self._task_fields, self._consts_fields,
+                self._tables, self._stage_winds, self.wind_sample(step * self.dt),
+                self._n_steps, self._duration, obs, row)
         self._step_count = step
         info = self._read_info(row)
         reward = float(reward)  # (numpy scalars uncompiled)
@@ -363,6 +447,25 @@ class Airship6DOFEnv(AirshipPathEnv):
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ internals
+    def _start_plant(self) -> None:
+        """The episode's realistic plant: its draws (:meth:`RealisticPlant.draw`, from the
+        reset's generator), the plant's parameters and constants of the model error, fresh
+        rings and, with sensor noise, the noise generator (seeded from the reset's
+        generator)."""
+        self._plant_row, self.model_factors = self.plant.draw(self.np_random)
+        self._plant_state = self.plant.start(self._plant_row, _NO_CHANNELS, _TRIM_INPUTS)
+        if self.plant.model_errors:
+            self.plant_params = perturbed(self.params, self.model_factors)
+            self._plant_constants = task.constants_row(sixdof_constants(self.plant_params))
+        if self.plant.noisy:
+            self._noise_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
+
+    def _noise(self) -> np.ndarray:
+        """Standard normals for one measurement (none without sensor noise)."""
+        if self._noise_rng is None:
+            return task.NO_NOISE
+        return self._noise_rng.standard_normal(task.N_CHANNELS)
+
     def trim_state(self, wind: Sequence[float] = (0.0,) * 6) -> np.ndarray:
         """Transformed state of the first segment's air-relative trim in inertial wind
         ``(W1, W2, W3, ...)``: the Table-2 equilibrium yawed to psi_0, V = V_a + R^T W
@@ -457,6 +560,9 @@ class Airship6DOFEnv(AirshipPathEnv):
         fig.tight_layout()
         return figure_to_rgb_array(fig)
 
+
+_NO_CHANNELS = np.zeros(task.N_CHANNELS)  # (the compiled start fills the sensor ring)
+_TRIM_INPUTS = np.zeros(task.N_INPUTS)  # zero control: the actuators' start
 
 Airship6DOFEnv.__doc__ = with_arguments_table(
     Airship6DOFEnv.__doc__ or "", SIXDOF_ARGUMENTS,

@@ -21,7 +21,9 @@ from typing import Any
 import numpy as np
 from gymnasium.vector.utils import batch_space
 
-from airship_gym.envs.airship_6dof import Airship6DOFEnv
+from airship_gym.airship.sixdof_rates import sixdof_constants
+from airship_gym.airship.uncertain_parameters import perturbed
+from airship_gym.envs.airship_6dof import _NO_CHANNELS, _TRIM_INPUTS, Airship6DOFEnv
 from airship_gym.envs.airship_common import AirshipVectorEnv
 from airship_gym.envs.batched_vector import OutputBuffers, with_masks
 from airship_gym.tasks import sixdof as task
@@ -91,8 +93,21 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         self.action_space = batch_space(self.single_action_space, n)
         self.single_observation_space = template.observation_space
         self.observation_space = batch_space(self.single_observation_space, n)
-        self._widths = {"control": self._action_dim}
+        self._widths = {"control": self._action_dim, "applied_control": self._action_dim}
         self._no_restart = np.zeros(n, dtype=bool)
+        self.plant = template.plant
+        """The realistic plant (the same arguments for every sub-env; per-episode draws
+        from each sub-env's generator, as the single env's)."""
+        row = self.plant.nominal()[0]
+        self._plant_rows = np.tile(row, (n, 1))
+        self._plant_states = np.tile(self.plant.start(row, _NO_CHANNELS, _TRIM_INPUTS), (n, 1))
+        self._noise_rngs: list[np.random.Generator | None] = [None] * n
+        self._no_noise = np.empty((n, 0))
+        self._plant_constants = np.empty(
+            (n, task.CONSTANTS_SIZE if self.plant.model_errors else 0))
+        self._plant_active = self.plant.active
+        self.model_factors = np.ones((n, self.plant.n_parameters))
+        """Each sub-env's model-error factors of its episode (the single env's)."""
 
         self._x = self._starts.copy()
         self._k = np.zeros(n, dtype=np.int64)
@@ -146,12 +161,14 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         """Reset sub-envs ``idx`` (fresh state arrays, whatever ``copy``); their observations
         and info (:func:`~airship_gym.tasks.sixdof.observe_rows`)."""
         x0 = np.ascontiguousarray(self._start_states(idx, states)[0])
+        self._start_plants(idx)
         self._x, self._k, self._obs = self._x.copy(), self._k.copy(), self._obs.copy()
         self._x[idx] = x0
         self._k[idx] = 0
         m = len(idx)
         obs = np.empty((m, OBS_DIM), dtype=np.float32)
         rows = np.empty((m, INFO.size))
+        rs = self._plant_states[idx]
         task.observe_rows(
             x0,
             idx,
@@ -161,7 +178,11 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
             self._inertial_wind(np.zeros(m), idx),
             obs,
             rows,
+            self._plant_rows[idx],
+            rs,
+            self._noise(idx),
         )
+        self._plant_states[idx] = rs
         self._obs[idx] = obs
         return obs, self._info(rows)
 
@@ -177,6 +198,8 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         if drawn.size:
             starts = starts.copy()
             starts[drawn] = self._episode_starts(drawn, starts[drawn], False)[0]
+        if self._plant_active and restart.any():  # after the gusts, as the single env
+            self._start_plants(np.flatnonzero(restart))
         wind = self._step_winds(restart)
         if a.shape[1] < MAX_ACTION_DIM:  # the task's padded layout
             a = np.concatenate([a, np.zeros((len(a), MAX_ACTION_DIM - a.shape[1]))], axis=1)
@@ -205,10 +228,40 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
                 terminated,
                 truncated,
                 rows,
+                self._plant_rows,
+                self._plant_states,
+                self._noise(),
+                self._plant_constants,
             ),
         )
         self._x, self._k, self._obs = x, k, obs
         return obs, reward, terminated, truncated, self._info(rows)
+
+    def _start_plants(self, idx: np.ndarray) -> None:
+        """The realistic plants of sub-envs ``idx``: as the single env's
+        (:meth:`Airship6DOFEnv._start_plant`), from each one's generator."""
+        if not self._plant_active:
+            return
+        for i in idx.tolist():
+            rng = self._generator(i)
+            row, factors = self.plant.draw(rng)
+            self._plant_rows[i] = row
+            self._plant_states[i] = self.plant.start(row, _NO_CHANNELS, _TRIM_INPUTS)
+            self.model_factors[i] = factors
+            if self.plant.model_errors:
+                self._plant_constants[i] = task.constants_row(
+                    sixdof_constants(perturbed(self.params, factors)))
+            if self.plant.noisy:
+                self._noise_rngs[i] = np.random.default_rng(int(rng.integers(2**63)))
+
+    def _noise(self, idx: np.ndarray | None = None) -> np.ndarray:
+        """Standard normals for one measurement of sub-envs ``idx`` (all: None), (m,
+        N_CHANNELS), from each one's noise generator; (m, 0) without sensor noise."""
+        rows = range(self.num_envs) if idx is None else idx.tolist()
+        if not self.plant.noisy:
+            return self._no_noise[:len(rows)]
+        return np.array([self._noise_rngs[i].standard_normal(task.N_CHANNELS)  # type: ignore[union-attr]
+                         for i in rows])
 
     # ------------------------------------------------------------------ rendering
     def _trace_point(self, i: int) -> tuple[Any, ...]:

@@ -51,6 +51,9 @@ def actuate(rp: np.ndarray, rs: np.ndarray, j: int, i: int, command: float) -> f
     u = rs[output + i]
     free = rp[alpha + i] * (target - u)
     step = clip(free, -rp[max_step + i], rp[max_step + i])
+    if step == free and rp[alpha + i] == 1.0 and rp[mean + i] == 1.0:
+        rs[output + i] = target  # no lag, within the rate limit: the command itself, exactly
+        return target * rp[gain + i]
     rs[output + i] = u + step
     applied = u + 0.5 * step if step != free else u + rp[mean + i] * free
     return applied * rp[gain + i]

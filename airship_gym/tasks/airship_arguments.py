@@ -15,6 +15,7 @@ from typing import Any
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
 from airship_gym.airship.glide_path import PAPER_PATH_DEG
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.uncertain_parameters import UNCERTAIN_NAMES
 from airship_gym.arguments import (
     Argument,
     ArgumentTable,
@@ -26,6 +27,7 @@ from airship_gym.arguments import (
     Real,
     Vector,
 )
+from airship_gym.realism.arguments import realism_arguments
 from airship_gym.validation import (
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
@@ -143,6 +145,22 @@ GLIDE_ARGUMENTS = ArgumentTable((
     PARAMS,
 ), default_texts={"path": "(20, -20, 30, -30)", "params": "None"})
 
+SIXDOF_CHANNELS = (
+    "b1", "b2", "b3", "phi", "theta", "psi", "u_a", "v_a", "w_a", "u", "v", "w", "p", "q",
+    "r", "r_y1", "r_y2", "r_y3", "rdot_y1", "rdot_y2", "rdot_y3", "m_q", "mdot_q",
+)
+"""The 6-DOF env's measured channels (``sensor_noise`` order, ``info["measured_state"]``):
+GNSS position b [m], AHRS attitude (roll, pitch, heading) [rad], air-relative body velocity
+V_a = V - R^T W (3-axis air-data probe) [m/s], body velocity V (GNSS velocity in body axes)
+[m/s], gyro rates Omega [rad/s], ballast position r_y [m] and velocity [m/s], balloonet mass
+m_q [kg] and rate [kg/s]. Attitude is measured as Euler angles (an AHRS's outputs): noise and
+bias perturb the angles, so the measured attitude is always a rotation."""
+SIXDOF_INPUTS = ("U_y1", "U_y2", "U_y3", "U_b", "delta_e", "delta_r", "u_p1")
+"""The 6-DOF env's actuated inputs (``actuator_time_constant`` order), the physical inputs
+of the action table: ballast accelerations [m/s^2], balloonet acceleration [kg/s^2],
+elevator and rudder deflections (per surface) [rad], thrust [N]. An input the action layout
+lacks (U_y3 with ``ballast_axes=2``, u_p1 without ``thrust``) ignores its entries."""
+
 SIXDOF_ARGUMENTS = ArgumentTable((
     PATH,
     Argument("headings_deg", Vector((1, MAX_PATH_SEGMENTS), Real(-360.0, 360.0)),
@@ -165,5 +183,32 @@ SIXDOF_ARGUMENTS = ArgumentTable((
     BALLOONET, PITCH_LIMIT,
     Argument("max_abs_roll_deg", Real(0.0, 90.0, **OPEN), 45.0, "loss limit on the roll", "deg"),
     PARAMS,
+    *realism_arguments(SIXDOF_CHANNELS, SIXDOF_INPUTS,
+                       "the uncertain parameter groups (" + ", ".join(UNCERTAIN_NAMES) + ")",
+                       "SI (4)", "SI"),
 ), default_texts={"path": "(20, -20, 30, -30)", "headings_deg": "(0, 30, 60, 90)",
                   "params": "None"})
+
+_DEG = math.pi / 180.0
+SIXDOF_REALISTIC = {
+    "sensor_noise": (0.5, 0.5, 1.0, 0.2 * _DEG, 0.2 * _DEG, 0.5 * _DEG, 0.2, 0.2, 0.2,
+                     0.08, 0.08, 0.08, 0.01 * _DEG, 0.01 * _DEG, 0.01 * _DEG,
+                     0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 0.5, 0.2),
+    "sensor_bias": (1.0, 1.0, 2.0, 0.3 * _DEG, 0.3 * _DEG, 1.0 * _DEG, 0.1, 0.1, 0.1,
+                    0.0, 0.0, 0.0, 0.05 * _DEG, 0.05 * _DEG, 0.05 * _DEG,
+                    0.005, 0.005, 0.005, 0.0, 0.0, 0.0, 2.0, 0.0),
+    "sensor_delay": 0.25,
+    "actuator_time_constant": (0.2, 0.2, 0.2, 0.3, 0.08, 0.08, 0.2),
+    "actuator_rate_limit": (20.0, 20.0, 20.0, 100.0, 60.0 * _DEG, 60.0 * _DEG, 100.0),
+    "actuator_delay": 0.0,
+    "model_error": 0.1,
+}
+"""The realistic 6-DOF plant of a 500 m^3 airship at the default ``dt = 0.25 s`` (its delays
+are multiples of it; sources in the env manual, note (4)): GNSS position (0.5 m noise, 1 m
+horizontal / 2 m vertical bias per episode) and velocity (0.08 m/s in body axes), an AHRS
+(roll and pitch 0.2 deg noise and 0.3 deg bias, heading 0.5 deg and 1 deg; gyro 0.01 deg/s
+noise, 0.05 deg/s bias), a 3-axis air-data probe (0.2 m/s noise, 0.1 m/s bias per axis),
+ballast encoders (1 mm, 5 mm bias; 5 mm/s) and the balloonet mass from its pressure and
+volume (0.5 kg noise, 2 kg bias; 0.2 kg/s), measured one control period late; ballast drives
+(0.2 s lag, 20 m/s^3), the balloonet blower (0.3 s, 100 kg/s^3), tail-surface servos (0.08 s,
+60 deg/s), the thrust motor (0.2 s, 100 N/s); +-10 % model error."""

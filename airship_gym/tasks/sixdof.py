@@ -11,7 +11,8 @@ the step (:func:`step_row`: the compiled RK4 of the one 6-DOF right-hand side,
 :func:`airship_gym.airship.sixdof_rates.transformed_rk4_step`, with its SO(3) projection,
 then the divergence rule, the observation, the reward of :mod:`airship_gym.metrics` with its
 termination penalty and divergence cost, termination and truncation). Every runtime is a
-call or a loop around :func:`step_row`: :func:`single_step` / :func:`single_observe` for
+call or a loop around :func:`step_row`: :func:`single_step` / :func:`single_observe` (the
+ideal plant) and :func:`single_step_plant` / :func:`single_start` (a realistic plant) for
 :class:`~airship_gym.envs.airship_6dof.Airship6DOFEnv`, :func:`advance_rows` (with next-step
 autoresets) / :func:`observe_rows` for :class:`~airship_gym.envs.airship_6dof_vector.
 Airship6DOFVectorEnv`.
@@ -22,6 +23,14 @@ The step writes its ``info`` as one row of floats, :data:`INFO` (an
 :meth:`~airship_gym.tasks.info_layout.InfoLayout.read_rows`). Actions are padded to
 :data:`MAX_ACTION_DIM` entries with zeros (one compiled step for every action layout; a zero
 adds nothing to the effort term), ``p.action_dim`` of them real.
+
+Realistic plant (:mod:`airship_gym.realism`, rows ``rp`` / ``rs`` per env): the plant step is
+the control period; the physical control passes the actuator model before the RK4
+(:func:`applied_control`), the true channels (:data:`N_CHANNELS`, written by
+:func:`observe_row` into ``info["measured_state"]``) enter the sensor ring after the step and
+the observation is built from the measurement (:func:`measured`, :func:`observe_measured`);
+a model-error episode's constants are a :func:`constants_row`. Reward, termination and info
+stay on the true state.
 
 Wind: the RK4 stage winds ``(W1, W2, W3, dW1, dW2, dW3)`` at the start, middle and end of
 every substep, (substeps, 3, 6) per env, are the mean wind or a gusty wind's samples drawn
@@ -63,6 +72,9 @@ from airship_gym.metrics import (
     sixdof_step_reward,
     sixdof_termination_penalty,
 )
+from airship_gym.realism import layout as plant_layout
+from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
+from airship_gym.tasks.airship_arguments import SIXDOF_CHANNELS, SIXDOF_INPUTS
 from airship_gym.tasks.glide import segment_of, time_to_switch
 from airship_gym.tasks.info_layout import InfoField, InfoLayout
 
@@ -77,6 +89,14 @@ OBS_DIM = 30
 STATE_DIM = 26
 MAX_ACTION_DIM = 7
 """Actions: 2 or 3 ballast axes, balloonet, elevator, rudder, optional thrust."""
+N_CHANNELS = len(SIXDOF_CHANNELS)
+"""The measured channels (:data:`~airship_gym.tasks.airship_arguments.SIXDOF_CHANNELS`): b,
+(phi, theta, psi), V_a (body), then the state's entries 12-25 (V, Omega, r_y, rdot_y, m_q,
+mdot_q)."""
+N_INPUTS = len(SIXDOF_INPUTS)
+"""The actuated inputs (:data:`~airship_gym.tasks.airship_arguments.SIXDOF_INPUTS`)."""
+TAIL = 12
+"""The state's entries from ``TAIL`` on are channels ``TAIL - 3`` on."""
 WIND_SIZE = 6
 """An inertial wind sample ``(W1, W2, W3, dW1, dW2, dW3)``."""
 SEGMENT_INFO = ("target_glide_angle_deg", "target_airspeed", "target_r_y1", "target_m_q",
@@ -96,7 +116,8 @@ INFO = InfoLayout((
     InfoField("sideslip_deg"), InfoField("position", 3, "tuple"),
     InfoField("path_deviation"), InfoField("lateral_deviation"),
     InfoField("vertical_deviation"), InfoField("control", MAX_ACTION_DIM, "tuple"),
-    InfoField("diverged", 1, "bool"),
+    InfoField("applied_control", MAX_ACTION_DIM, "tuple"),
+    InfoField("measured_state", N_CHANNELS, "array"), InfoField("diverged", 1, "bool"),
 ))
 """The step's ``info`` row, in the env's key order (its manual's Info section)."""
 _AT = INFO.offsets  # where the compiled writes go (module constants of the compiled code)
@@ -117,6 +138,37 @@ the nominal value has the bound)."""
 TABLE1_CONSTANTS = sixdof_constants(TABLE1)
 """The model constants of Table 1: a compiled step's module constant (``consts=None``: no
 per-call typing of a nested tuple, ~2 us of a single step's call)."""
+
+
+CONSTANTS_SIZE = 48
+"""Floats of a :func:`constants_row`."""
+NO_CONSTANTS = np.empty(0)
+"""The plant-constants row of an env without model error (its task's constants)."""
+
+
+def constants_row(c: SixdofConstants) -> np.ndarray:
+    """``c`` as one float row (:func:`constants_from_row` rebuilds it in compiled code): a
+    model-error episode's plant constants, a row per sub-env in the vector env."""
+    row = np.array([*c.M, *c.J, *c.M_wf, *c.J_wf, *c.M_f, *c.K1, *c.K2, *c.r_p, c.m_y, c.g,
+                    c.m_rest, c.half_rho, c.area, c.volume, *c.coeffs, *c.deltas,
+                    float(c.paper_munk)], dtype=float)
+    assert row.shape == (CONSTANTS_SIZE,)
+    return row
+
+
+@jit(inline=True)
+def _triple(r: np.ndarray, k: int) -> tuple[float, float, float]:
+    return (r[k], r[k + 1], r[k + 2])
+
+
+@jit(inline=True)
+def constants_from_row(r: np.ndarray) -> SixdofConstants:
+    """The :class:`SixdofConstants` of a :func:`constants_row`."""
+    return SixdofConstants(
+        _triple(r, 0), _triple(r, 3), _triple(r, 6), _triple(r, 9), _triple(r, 12),
+        _triple(r, 15), _triple(r, 18), _triple(r, 21), r[24], r[25], r[26], r[27], r[28],
+        r[29], (r[30], r[31], r[32], r[33], r[34], r[35], r[36], r[37], r[38], r[39], r[40],
+                r[41]), (r[42], r[43], r[44], r[45], r[46]), r[47] != 0.0)
 
 
 class SixdofTask(NamedTuple):
@@ -232,6 +284,38 @@ def python_model_inputs(control: Sequence[float], p: SixdofTask) -> tuple[float,
 
 
 @jit(inline=True)
+def input_index(c: int, p: SixdofTask) -> int:
+    """The :data:`~airship_gym.tasks.airship_arguments.SIXDOF_INPUTS` index of action entry
+    ``c`` (with two ballast axes the action has no U_y3)."""
+    return c if p.ballast_axes == 3 or c < 2 else c + 1
+
+
+@jit(inline=True)
+def applied_entry(rp: np.ndarray, rs: np.ndarray, j: int, c: int, command: float,
+                  p: SixdofTask) -> float:
+    """Action entry ``c``'s physical command through its actuator at step ``j`` (a padding
+    entry stays as it is)."""
+    if c >= p.action_dim:
+        return command
+    return actuate(rp, rs, j, input_index(c, p), command)
+
+
+@jit(inline=True)
+def applied_control(control: tuple, p: SixdofTask, rp: np.ndarray, rs: np.ndarray,
+                    j: int) -> tuple:
+    """The padded physical control through the actuator model
+    (:func:`airship_gym.realism.kernels.actuate`, once per input at plant step ``j``): what
+    the dynamics receive over the step."""
+    return (applied_entry(rp, rs, j, 0, control[0], p),
+            applied_entry(rp, rs, j, 1, control[1], p),
+            applied_entry(rp, rs, j, 2, control[2], p),
+            applied_entry(rp, rs, j, 3, control[3], p),
+            applied_entry(rp, rs, j, 4, control[4], p),
+            applied_entry(rp, rs, j, 5, control[5], p),
+            applied_entry(rp, rs, j, 6, control[6], p))
+
+
+@jit(inline=True)
 def clipped_action(a: tuple) -> tuple:
     """A padded action (:data:`MAX_ACTION_DIM` floats) clipped to [-1, 1]."""
     return (clip(a[0], -1.0, 1.0), clip(a[1], -1.0, 1.0), clip(a[2], -1.0, 1.0),
@@ -278,6 +362,58 @@ def left_envelope(s: Any, pitch_deg: float, roll_deg: float, p: SixdofTask) -> b
     )
 
 
+@jit(inline=True)
+def air_data(
+    r31: float, r32: float, r33: float, va0: float, va1: float, va2: float,
+) -> tuple[float, float, float]:
+    """``(V_a, xi, beta)`` of the body-frame air-relative velocity ``va`` at an attitude whose
+    rotation has the third row ``(r31, r32, r33)`` (its inertial direction gives xi)."""
+    V_a = norm3(va0, va1, va2)
+    down = r31 * va0 + r32 * va1 + r33 * va2
+    xi = math.asin(unit_clamp(-down / V_a)) if V_a > 0.0 else 0.0
+    beta = math.atan2(va1, norm2(va0, va2))  # aero_6dof.wind_axes
+    return V_a, xi, beta
+
+
+@jit(inline=True)
+def write_observation(
+    obs: np.ndarray, i: int, tail: np.ndarray, roll_deg: float, pitch_deg: float,
+    heading_error_deg: float, V_a: float, xi: float, sideslip_deg: float, lateral: float,
+    vertical: float, t: float, seg: int, p: SixdofTask, tables: Tables, ci: int,
+) -> None:
+    """The observation (the env's docstring table, clipped) into ``obs[i]`` from the
+    attitude, air data and path deviation given and ``tail`` (14: V, Omega, r_y, rdot_y,
+    m_q, mdot_q), at time ``t`` in segment ``seg`` of condition ``ci``."""
+    segments, conditions, _ = tables
+    last = int(conditions[ci, 1])
+    V = conditions[ci, 0]
+    nxt = min(seg + 1, last)
+    xi_e, v_e, r1_e, mq_e, end, psi_e = (segments[ci, seg, 0], segments[ci, seg, 1],
+                                         segments[ci, seg, 2], segments[ci, seg, 3],
+                                         segments[ci, seg, 4], segments[ci, seg, 5])
+    rad = math.radians
+    values = (
+        rad(roll_deg) / ANGLE_SCALE, rad(pitch_deg) / ANGLE_SCALE,
+        rad(heading_error_deg) / ANGLE_SCALE,
+        tail[0] / V, tail[1] / V, tail[2] / V,
+        tail[3] / RATE_SCALE, tail[4] / RATE_SCALE, tail[5] / RATE_SCALE,
+        V_a / V, xi / ANGLE_SCALE, rad(sideslip_deg) / ANGLE_SCALE,
+        tail[6] / p.ballast_travel, tail[7] / p.ballast_lateral_travel,
+        (tail[8] - p.r_y3) / p.ballast_vertical_travel,
+        tail[9] / BALLAST_RATE_SCALE, tail[10] / BALLAST_RATE_SCALE,
+        tail[11] / BALLAST_RATE_SCALE,
+        (tail[12] - p.m_mid) / p.m_half, tail[13] / BALLOONET_RATE_SCALE,
+        xi_e / ANGLE_SCALE, v_e / V, segments[ci, nxt, 0] / ANGLE_SCALE,
+        segments[ci, nxt, 1] / V,
+        compiled_wrap_angle(segments[ci, nxt, 5] - psi_e) / ANGLE_SCALE,
+        time_to_switch(t, end, seg == last, p.segment_duration),
+        (tail[6] - r1_e) / p.ballast_travel, (tail[12] - mq_e) / p.m_half,
+        lateral / PATH_SCALE, vertical / PATH_SCALE,
+    )
+    for c in range(OBS_DIM):
+        obs[i, c] = obs_entry(values[c])
+
+
 @jit
 def observe_row(
     s: Any, step: int, p: SixdofTask, tables: Tables, ci: int, W: Any,
@@ -286,31 +422,26 @@ def observe_row(
 ) -> tuple[float, float, float, float, float]:
     """The info of state ``s`` (26,) at step ``step`` of condition ``ci`` in the inertial wind
     ``W = (W1, W2, W3)`` then, at path deviation ``dev`` (distance, lateral, vertical), into
-    ``info[i]``
-    (every field but ``control`` and ``diverged``), and its observation (the env's docstring
-    table, clipped) into ``obs[i]`` when ``write_obs``. Returns the reward's and the
-    envelope's inputs ``(glide-angle error [deg], airspeed error, heading error [deg], pitch
-    [deg], roll [deg])``. A compiled call of its own (as :func:`path_deviation_row`): inlined
-    into each step and start it took most of their compile time."""
+    ``info[i]`` (every field but ``control``, ``applied_control`` and ``diverged``;
+    ``measured_state`` the true channels), and its observation
+    (:func:`write_observation`) into ``obs[i]`` when ``write_obs``. Returns the reward's and
+    the envelope's inputs ``(glide-angle error [deg], airspeed error, heading error [deg],
+    pitch [deg], roll [deg])``. A compiled call of its own (as :func:`path_deviation_row`):
+    inlined into each step and start it took most of their compile time."""
     segments, conditions, thresholds = tables
     last = int(conditions[ci, 1])
     t = step * p.dt
     seg = segment_of(thresholds, t, last)
-    # V_a = V - R^T W (section 2.2), body frame; its inertial direction gives xi
+    # V_a = V - R^T W (section 2.2), body frame
     va0 = s[12] - (s[0] * W[0] + s[3] * W[1] + s[6] * W[2])
     va1 = s[13] - (s[1] * W[0] + s[4] * W[1] + s[7] * W[2])
     va2 = s[14] - (s[2] * W[0] + s[5] * W[1] + s[8] * W[2])
-    V_a = norm3(va0, va1, va2)
-    down = s[6] * va0 + s[7] * va1 + s[8] * va2
-    xi = math.asin(unit_clamp(-down / V_a)) if V_a > 0.0 else 0.0
-    beta = math.atan2(va1, norm2(va0, va2))  # aero_6dof.wind_axes
+    V_a, xi, beta = air_data(s[6], s[7], s[8], va0, va1, va2)
     phi = math.atan2(s[7], s[8])  # rotations.rpy_from_rotation
     theta = math.asin(unit_clamp(-s[6]))
     psi = math.atan2(s[3], s[0])
     distance, lateral, vertical = dev
-    xi_e, v_e, r1_e, mq_e, end, psi_e = (segments[ci, seg, 0], segments[ci, seg, 1],
-                                         segments[ci, seg, 2], segments[ci, seg, 3],
-                                         segments[ci, seg, 4], segments[ci, seg, 5])
+    psi_e = segments[ci, seg, 5]
     xi_deg = math.degrees(xi)
     glide_error = xi_deg - segments[ci, seg, INFO_COLUMN]
     speed_error = V_a - segments[ci, seg, INFO_COLUMN + 1]
@@ -339,30 +470,61 @@ def observe_row(
     info[i, _AT.path_deviation] = distance
     info[i, _AT.lateral_deviation] = lateral
     info[i, _AT.vertical_deviation] = vertical
+    ms = _AT.measured_state  # the true channels (SIXDOF_CHANNELS)
+    info[i, ms], info[i, ms + 1], info[i, ms + 2] = s[9], s[10], s[11]
+    info[i, ms + 3], info[i, ms + 4], info[i, ms + 5] = phi, theta, psi
+    info[i, ms + 6], info[i, ms + 7], info[i, ms + 8] = va0, va1, va2
+    for m in range(STATE_DIM - TAIL):
+        info[i, ms + TAIL - 3 + m] = s[TAIL + m]
     if write_obs:
-        V = conditions[ci, 0]
-        nxt = min(seg + 1, last)
-        rad = math.radians
-        values = (
-            rad(roll_deg) / ANGLE_SCALE, rad(pitch_deg) / ANGLE_SCALE,
-            rad(heading_error_deg) / ANGLE_SCALE,
-            s[12] / V, s[13] / V, s[14] / V,
-            s[15] / RATE_SCALE, s[16] / RATE_SCALE, s[17] / RATE_SCALE,
-            V_a / V, xi / ANGLE_SCALE, rad(sideslip_deg) / ANGLE_SCALE,
-            s[18] / p.ballast_travel, s[19] / p.ballast_lateral_travel,
-            (s[20] - p.r_y3) / p.ballast_vertical_travel,
-            s[21] / BALLAST_RATE_SCALE, s[22] / BALLAST_RATE_SCALE, s[23] / BALLAST_RATE_SCALE,
-            (s[24] - p.m_mid) / p.m_half, s[25] / BALLOONET_RATE_SCALE,
-            xi_e / ANGLE_SCALE, v_e / V, segments[ci, nxt, 0] / ANGLE_SCALE,
-            segments[ci, nxt, 1] / V,
-            compiled_wrap_angle(segments[ci, nxt, 5] - psi_e) / ANGLE_SCALE,
-            time_to_switch(t, end, seg == last, p.segment_duration),
-            (s[18] - r1_e) / p.ballast_travel, (s[24] - mq_e) / p.m_half,
-            lateral / PATH_SCALE, vertical / PATH_SCALE,
-        )
-        for c in range(OBS_DIM):
-            obs[i, c] = obs_entry(values[c])
+        write_observation(obs, i, s[TAIL:], roll_deg, pitch_deg, heading_error_deg, V_a, xi,
+                          sideslip_deg, lateral, vertical, t, seg, p, tables, ci)
     return glide_error, speed_error, heading_error_deg, pitch_deg, roll_deg
+
+
+@jit
+def observe_measured(
+    m: np.ndarray, step: int, p: SixdofTask, tables: Tables, ci: int, obs: np.ndarray, i: int,
+) -> None:
+    """The observation of the measured channels ``m`` (:data:`N_CHANNELS`) at step ``step``
+    into ``obs[i]`` (:func:`write_observation`): attitude from the measured Euler angles, air
+    data from the measured air-relative velocity, the path deviation of the measured
+    position; the schedule's entries from the clock."""
+    segments, conditions, thresholds = tables
+    last = int(conditions[ci, 1])
+    t = step * p.dt
+    seg = segment_of(thresholds, t, last)
+    phi, theta, psi = m[3], m[4], m[5]
+    ct = math.cos(theta)
+    V_a, xi, beta = air_data(-math.sin(theta), math.sin(phi) * ct, math.cos(phi) * ct, m[6],
+                             m[7], m[8])
+    _, lateral, vertical, _ = nearest_leg_deviation(m[0], m[1], m[2], segments, ci,
+                                                    LEG_COLUMN)
+    heading_error_deg = math.degrees(compiled_wrap_angle(psi - segments[ci, seg, 5]))
+    write_observation(obs, i, m[TAIL - 3:], math.degrees(phi), math.degrees(theta),
+                      heading_error_deg, V_a, xi, math.degrees(beta), lateral, vertical, t,
+                      seg, p, tables, ci)
+
+
+@jit(inline=True)
+def measured(
+    rp: np.ndarray, rs: np.ndarray, step: int, noise: np.ndarray, record: bool,
+    write_obs: bool, p: SixdofTask, tables: Tables, ci: int, obs: np.ndarray,
+    info: np.ndarray, i: int,
+) -> None:
+    """With a sensor model (``rp``): the true channels ``observe_row`` wrote into ``info[i]``
+    enter the sensor ring at step ``step`` (when ``record``), the measurement
+    (:func:`airship_gym.realism.kernels.measure`, standard normals ``noise``) replaces them
+    in ``info[i]`` and the observation is built from it (when ``write_obs``)."""
+    ms = _AT.measured_state
+    if record:
+        record_state(rp, rs, step, info[i, ms:ms + N_CHANNELS])
+    o = measure(rp, rs, step, 0, noise)
+    m = rs[o:o + N_CHANNELS]
+    if write_obs:
+        observe_measured(m, step, p, tables, ci, obs, i)
+    for c in range(N_CHANNELS):
+        info[i, ms + c] = m[c]
 
 
 @jit
@@ -378,37 +540,54 @@ def path_deviation_row(s: Any, segments: np.ndarray, ci: int) -> tuple[float, fl
 @jit(inline=True)
 def start_row(
     s: Any, step: int, p: SixdofTask, tables: Tables, ci: int, W: Any, obs: np.ndarray,
-    info: np.ndarray, i: int,
+    info: np.ndarray, i: int, rp: np.ndarray, rs: np.ndarray, noise: np.ndarray,
 ) -> None:
     """State ``s`` at step ``step`` with zero control, not diverged (an episode start at step
-    0): its observation into ``obs[i]``, its info into ``info[i]``."""
+    0): its observation into ``obs[i]``, its info into ``info[i]``. ``rp`` / ``rs`` the
+    episode's realistic-plant rows (``rs`` fresh: with a sensor model its ring is filled
+    with the start's channels), ``noise`` the measurement's standard normals."""
+    sensor = sensing(rp)
     observe_row(s, step, p, tables, ci, W, path_deviation_row(s, tables[0], ci), obs, info,
-                i, True)
+                i, not sensor)
     for c in range(MAX_ACTION_DIM):
         info[i, _AT.control + c] = 0.0
+        info[i, _AT.applied_control + c] = 0.0
     info[i, _AT.diverged] = 0.0
+    if sensor:
+        ms = _AT.measured_state
+        for j in range(1, int(rp[plant_layout.SENSOR_RING])):
+            record_state(rp, rs, step + j, info[i, ms:ms + N_CHANNELS])
+        measured(rp, rs, step, noise, True, True, p, tables, ci, obs, info, i)
 
 
 @jit(inline=True)
 def step_row(
     z: np.ndarray, action: tuple, step: int, p: SixdofTask, consts: SixdofConstants,
     tables: Tables, ci: int, winds: np.ndarray, W: Any, n_steps: int, duration: float,
-    obs: np.ndarray, info: np.ndarray, i: int,
+    obs: np.ndarray, info: np.ndarray, i: int, rp: np.ndarray, rs: np.ndarray,
+    noise: np.ndarray,
 ) -> tuple[np.ndarray, float, bool, bool, bool]:
     """One env's control period from state ``z`` (26) with the padded action ``action`` (not
-    yet clipped) to step ``step`` (time ``step * dt``): the RK4 with the inputs held in the
-    stage winds ``winds`` (substeps, 3, 6) and the SO(3) projection, the divergence rule on
-    the state reached and its path distance, then the info of the state kept (the new one,
-    or ``z`` when the step diverged) in the wind ``W`` after the step into ``info[i]``, its
-    observation into ``obs[i]`` (not when diverged: the caller keeps the last one), the
-    reward with the termination penalty (a diverged step costs the worst rate), termination
-    (envelope, divergence) and truncation (at ``n_steps``; ``duration`` is the episode's end
-    time). Returns ``(state kept, reward, terminated, truncated, within the limits)``."""
+    yet clipped) to step ``step`` (time ``step * dt``): the physical control through the
+    actuator model of ``rp`` / ``rs`` when it is on (:func:`applied_control`: the plant step
+    is the control period), the RK4 with the inputs held in the stage winds ``winds``
+    (substeps, 3, 6) and the SO(3) projection, the divergence rule on the state reached and
+    its path distance, then the info of the state kept (the new one, or ``z`` when the step
+    diverged) in the wind ``W`` after the step into ``info[i]``, its observation into
+    ``obs[i]`` (not when diverged: the caller keeps the last one; with a sensor model the
+    observation of the measurement, :func:`measured`, noise ``noise``), the reward with the
+    termination penalty (a diverged step costs the worst rate), termination (envelope,
+    divergence) and truncation (at ``n_steps``; ``duration`` is the episode's end time): all
+    of the true state. Returns ``(state kept, reward, terminated, truncated, within the
+    limits)``."""
     act = clipped_action(action)
     b = p.bounds
     control = (act[0] * b[0], act[1] * b[1], act[2] * b[2], act[3] * b[3], act[4] * b[4],
                act[5] * b[5], act[6] * b[6])
-    new = transformed_rk4_step(z, model_inputs(control, p), consts, winds, p.dt, p.substeps)
+    applied = control
+    if actuating(rp):
+        applied = applied_control(control, p, rp, rs, step - 1)
+    new = transformed_rk4_step(z, model_inputs(applied, p), consts, winds, p.dt, p.substeps)
     legs = tables[0]
     ok = within_limits(new, p.r_y3)
     dev = (0.0, 0.0, 0.0)
@@ -419,11 +598,15 @@ def step_row(
     if not ok:
         kept = z
         dev = path_deviation_row(z, legs, ci)
+    sensor = sensing(rp)
     glide_error, speed_error, heading_error, pitch, roll = observe_row(
-        kept, step, p, tables, ci, W, dev, obs, info, i, ok)
+        kept, step, p, tables, ci, W, dev, obs, info, i, ok and not sensor)
     for c in range(MAX_ACTION_DIM):
         info[i, _AT.control + c] = control[c]
+        info[i, _AT.applied_control + c] = applied[c]
     info[i, _AT.diverged] = 0.0 if ok else 1.0
+    if sensor:
+        measured(rp, rs, step, noise, ok, ok, p, tables, ci, obs, info, i)
     k = p.action_dim
     time_left = duration - step * p.dt
     if ok:
@@ -438,19 +621,54 @@ def step_row(
 
 
 # ------------------------------------------------------------------------------ runtimes
+NO_NOISE = np.empty(0)
+
+
+@jit(inline=True)
+def ideal_plant() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Realistic-plant rows with every model off and no noise (the ideal plant's: fresh
+    arrays, a compiled global would be read-only)."""
+    return np.zeros(plant_layout.HEADER), np.zeros(1), np.empty(0)
+
+
+@jit
+def single_start(
+    state: tuple, step: int, fields: tuple, tables: Tables, W: tuple, obs: np.ndarray,
+    info: np.ndarray, rp: np.ndarray, rs: np.ndarray, noise: np.ndarray,
+) -> None:
+    """:func:`start_row` of the single env (condition 0) into ``obs`` (30,) and ``info``
+    (:data:`INFO` size,), with the episode's realistic-plant rows ``rp`` / ``rs`` and the
+    measurement's standard normals ``noise``; ``fields`` is ``tuple(SixdofTask)``: numba
+    types a plain tuple argument in C, a NamedTuple in Python (~3 us per call)."""
+    z = np.empty(STATE_DIM)
+    for m in range(STATE_DIM):
+        z[m] = state[m]
+    start_row(z, step, SixdofTask(*fields), tables, 0, (W[0], W[1], W[2]),
+              obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0, rp, rs, noise)
+
+
 @jit
 def single_observe(
     state: tuple, step: int, fields: tuple, tables: Tables, W: tuple, obs: np.ndarray,
     info: np.ndarray,
 ) -> None:
-    """:func:`start_row` of the single env (condition 0) into ``obs`` (30,) and ``info``
-    (:data:`INFO` size,); ``fields`` is ``tuple(SixdofTask)``: numba types a plain tuple
-    argument in C, a NamedTuple in Python (~3 us per call)."""
+    """:func:`single_start` of the ideal plant: the env's observation and info of a state
+    (its resets without a realistic plant; the estimators' observation function)."""
+    rp, rs, noise = ideal_plant()
     z = np.empty(STATE_DIM)
     for m in range(STATE_DIM):
         z[m] = state[m]
     start_row(z, step, SixdofTask(*fields), tables, 0, (W[0], W[1], W[2]),
-              obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0)
+              obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0, rp, rs, noise)
+
+
+@jit(inline=True)
+def plant_constants(consts: tuple | None, plant: np.ndarray) -> SixdofConstants:
+    """The constants the plant flies with: the episode's row ``plant`` (model error), else
+    ``consts`` (``tuple(SixdofConstants)``; ``None``: :data:`TABLE1_CONSTANTS`)."""
+    if plant.shape[0] > 0:
+        return constants_from_row(plant)
+    return TABLE1_CONSTANTS if consts is None else SixdofConstants(*consts)
 
 
 @jit
@@ -460,16 +678,41 @@ def single_step(
     info: np.ndarray,
 ) -> tuple[float, bool, bool, bool]:
     """:func:`step_row` of the single env (condition 0, ``winds[0]``) into ``obs`` (30,) and
-    ``info`` (:data:`INFO` size,; the state kept is its ``state``); ``fields`` / ``consts`` are
-    ``tuple(SixdofTask)`` / ``tuple(SixdofConstants)`` (``None``: :data:`TABLE1_CONSTANTS`).
-    Returns ``(reward, terminated, truncated, within the limits)``."""
+    ``info`` (:data:`INFO` size,; the state kept is its ``state``) with the ideal plant;
+    ``fields`` / ``consts`` are ``tuple(SixdofTask)`` / ``tuple(SixdofConstants)``
+    (``None``: :data:`TABLE1_CONSTANTS`). Returns ``(reward, terminated, truncated, within
+    the limits)``. (Without the realistic plant's four array arguments: each costs a
+    call's unboxing.)"""
     c = TABLE1_CONSTANTS if consts is None else SixdofConstants(*consts)
+    rp, rs, noise = ideal_plant()
     z = np.empty(STATE_DIM)
     for m in range(STATE_DIM):
         z[m] = state[m]
     _, reward, terminated, truncated, ok = step_row(
         z, action, step, SixdofTask(*fields), c, tables, 0, winds[0], (W[0], W[1], W[2]),
-        n_steps, duration, obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0)
+        n_steps, duration, obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0, rp, rs,
+        noise)
+    return reward, terminated, truncated, ok
+
+
+@jit
+def single_step_plant(
+    state: tuple, action: tuple, step: int, fields: tuple, consts: tuple | None, tables: Tables,
+    winds: np.ndarray, W: tuple, n_steps: int, duration: float, obs: np.ndarray,
+    info: np.ndarray, rp: np.ndarray, rs: np.ndarray, noise: np.ndarray,
+    plant: np.ndarray,
+) -> tuple[float, bool, bool, bool]:
+    """:func:`single_step` with a realistic plant: ``rp`` / ``rs`` / ``noise`` its rows and
+    the step's standard normals, ``plant`` the episode's :func:`constants_row` (model error;
+    empty: ``consts``)."""
+    c = plant_constants(consts, plant)
+    z = np.empty(STATE_DIM)
+    for m in range(STATE_DIM):
+        z[m] = state[m]
+    _, reward, terminated, truncated, ok = step_row(
+        z, action, step, SixdofTask(*fields), c, tables, 0, winds[0], (W[0], W[1], W[2]),
+        n_steps, duration, obs.reshape((1, OBS_DIM)), info.reshape((1, INFO_SIZE)), 0, rp, rs,
+        noise)
     return reward, terminated, truncated, ok
 
 
@@ -482,13 +725,16 @@ def wind_row(wind: np.ndarray, i: int) -> tuple[float, float, float]:
 @jit
 def observe_rows(
     x: np.ndarray, idx: np.ndarray, fields: tuple, tables: Tables, config_of: np.ndarray,
-    wind: np.ndarray, obs: np.ndarray, info: np.ndarray,
+    wind: np.ndarray, obs: np.ndarray, info: np.ndarray, rp: np.ndarray, rs: np.ndarray,
+    noise: np.ndarray,
 ) -> None:
     """Episode starts of sub-envs ``idx`` (of conditions ``config_of``): :func:`start_row` of
-    state ``x[j]`` in the wind ``wind[j]`` into output row ``j``."""
+    state ``x[j]`` in the wind ``wind[j]`` with the plant rows ``rp[j]`` / ``rs[j]`` (fresh)
+    and the normals ``noise[j]`` ((m, N_CHANNELS) or (m, 0)) into output row ``j``."""
     p = SixdofTask(*fields)
     for j in range(idx.shape[0]):
-        start_row(x[j], 0, p, tables, config_of[idx[j]], wind_row(wind, j), obs, info, j)
+        start_row(x[j], 0, p, tables, config_of[idx[j]], wind_row(wind, j), obs, info, j,
+                  rp[j], rs[j], noise[j])
 
 
 @jit(nogil=True)
@@ -498,7 +744,8 @@ def advance_rows(
     wind: np.ndarray, n_steps: np.ndarray,
     duration: np.ndarray, obs_prev: np.ndarray, restart: np.ndarray, starts: np.ndarray,
     x_out: np.ndarray, k_out: np.ndarray, obs: np.ndarray, reward: np.ndarray,
-    terminated: np.ndarray, truncated: np.ndarray, info: np.ndarray,
+    terminated: np.ndarray, truncated: np.ndarray, info: np.ndarray, rp: np.ndarray,
+    rs: np.ndarray, noise: np.ndarray, plant: np.ndarray,
 ) -> None:
     """:func:`step_row` of rows ``lo <= i < hi`` of ``x`` (N, 26) with action ``a[i]`` (N,
     :data:`MAX_ACTION_DIM`, padded) from step ``k[i]``, in the stage winds ``winds[i]`` (N,
@@ -506,14 +753,18 @@ def advance_rows(
     ``n_steps`` / ``duration`` the step and time each row's episode ends at, ``obs_prev`` the
     observations diverged rows keep. Rows with ``restart[i]`` start an episode from
     ``starts[i]`` instead (a next-step autoreset: step 0, reward 0, not done, zero control;
-    ``wind[i]`` then the wind at the start). Without the GIL: threads may run disjoint row
-    ranges at once. ``consts`` as :func:`single_step`'s."""
+    ``wind[i]`` then the wind at the start; its plant rows already fresh). ``rp`` (N, P) /
+    ``rs`` (N, S) the rows' realistic plants, ``noise`` (N, N_CHANNELS) or (N, 0) their
+    measurements' normals, ``plant`` (N, CONSTANTS_SIZE) or (N, 0) their model-error
+    constants. Without the GIL: threads may run disjoint row ranges at once. ``consts`` as
+    :func:`single_step`'s."""
     # owner-less views (jit.borrowed): no reference counting in the loop
     x, k, a, winds, wind = borrowed(x), borrowed(k), borrowed(a), borrowed(winds), borrowed(wind)
     n_steps, duration, obs_prev = borrowed(n_steps), borrowed(duration), borrowed(obs_prev)
     restart, starts, x_out = borrowed(restart), borrowed(starts), borrowed(x_out)
     k_out, obs, reward = borrowed(k_out), borrowed(obs), borrowed(reward)
     terminated, truncated, info = borrowed(terminated), borrowed(truncated), borrowed(info)
+    rp, rs, noise, plant = borrowed(rp), borrowed(rs), borrowed(noise), borrowed(plant)
     tables = (borrowed(tables[0]), borrowed(tables[1]), borrowed(tables[2]))
     config_of = borrowed(config_of)
     p = SixdofTask(*fields)
@@ -521,7 +772,8 @@ def advance_rows(
     for i in range(lo, hi):
         ci = config_of[i]
         if restart[i]:
-            start_row(starts[i], 0, p, tables, ci, wind_row(wind, i), obs, info, i)
+            start_row(starts[i], 0, p, tables, ci, wind_row(wind, i), obs, info, i, rp[i],
+                      rs[i], noise[i])
             for m in range(STATE_DIM):
                 x_out[i, m] = starts[i, m]
             k_out[i] = 0
@@ -530,9 +782,10 @@ def advance_rows(
             continue
         step = k[i] + 1
         action = (a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5], a[i, 6])
+        ck = constants_from_row(plant[i]) if plant.shape[1] > 0 else c
         s, reward[i], terminated[i], truncated[i], ok = step_row(
-            x[i], action, step, p, c, tables, ci, winds[i], wind_row(wind, i), n_steps[i],
-            duration[i], obs, info, i)
+            x[i], action, step, p, ck, tables, ci, winds[i], wind_row(wind, i), n_steps[i],
+            duration[i], obs, info, i, rp[i], rs[i], noise[i])
         if not ok:
             obs[i] = obs_prev[i]
         for m in range(STATE_DIM):
