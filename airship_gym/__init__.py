@@ -53,6 +53,7 @@ for _record in (
         suite="airship_gym.suites:glide_suite", suite_durations=(60.0, 5.0),
         headline=("rms_glide_angle_error_deg", True), baselines=_GLIDE_BASELINES,
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
+        realistic_preset="airship_gym.tasks.airship_arguments:GLIDE_REALISTIC",
         policy_interface=("action_scale", "dt", "substeps"),
         speed_targets={"single_env": 0.6, "vector_env 4096": 0.2,
                        "vector_env 4096 parallel": 0.4, "ppo": 0.9},
@@ -65,6 +66,7 @@ for _record in (
         headline=("rms_path_deviation", True),
         baselines={"pd-heading": "baselines.sixdof_pd_heading:PDHeadingPolicy"},
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
+        realistic_preset="airship_gym.tasks.airship_arguments:SIXDOF_REALISTIC",
         speed_targets={"single_env": 0.5},
     ),
 ):
