@@ -15,6 +15,7 @@ from typing import Any
 from airship_gym.airship.equilibrium import TABLE3_WIND_ANGLE_DEG
 from airship_gym.airship.glide_path import PAPER_PATH_DEG
 from airship_gym.airship.parameters import TABLE1, AirshipParameters
+from airship_gym.airship.uncertain_parameters import UNCERTAIN_NAMES
 from airship_gym.arguments import (
     Argument,
     ArgumentTable,
@@ -26,6 +27,7 @@ from airship_gym.arguments import (
     Real,
     Vector,
 )
+from airship_gym.realism.arguments import realism_arguments
 from airship_gym.validation import (
     MAX_PATH_SEGMENTS,
     MAX_SUBSTEPS,
@@ -110,6 +112,18 @@ PARAMS = Argument("params", Custom(resolve_params, "None (Table 1), AirshipParam
               None, "the airship's parameters")
 
 
+GLIDE_CHANNELS = ("theta", "q", "u", "w", "V_a", "alpha", "r_y1", "rdot_y1", "m_q",
+                  "mdot_q", "r_y3", "rdot_y3", "b1", "b3")
+"""The glide's measured physical channels (the order of ``sensor_noise``): pitch and pitch
+rate (IMU), ground-relative body velocity (GNSS), airspeed and flow angle of attack (air
+data), ballast position and rate (encoders), balloonet mass and rate, position (GNSS,
+altitude ``-b3``). The observation is built from them (:func:`~airship_gym.tasks.glide.
+measured_observation`)."""
+GLIDE_INPUTS = ("U_y1 | u_y1", "U_y3 | u_y3", "U_b | u_b")
+"""The actuated inputs (the order of ``actuator_time_constant``): the mode's physical
+commands, acceleration mode's (U_y1, U_y3 = 0, U_b) or force mode's (u_y1, u_y3, u_b)."""
+
+
 def travel(name: str, high: float, default: float, meaning: str) -> Argument:
     """A ballast travel limit [m] in (0, high]."""
     return Argument(name, Real(0.0, high, **OPEN), default, meaning, "m")
@@ -141,7 +155,50 @@ GLIDE_ARGUMENTS = ArgumentTable((
     Argument("wind_speed_range", Interval(0.0, 20.0), None, "wind speed drawn each reset", "m/s",
          optional=True),
     PARAMS,
+    *realism_arguments(GLIDE_CHANNELS, GLIDE_INPUTS,
+                       "the airship parameters (Realistic plant, below)", "SI, rad",
+                       "input units"),
 ), default_texts={"path": "(20, -20, 30, -30)", "params": "None"})
+
+GLIDE_REALISTIC = {
+    "sensor_noise": (math.radians(0.2), math.radians(0.1), 0.05, 0.05, 0.2, math.radians(1.0),
+                     0.001, 0.005, 0.5, 0.05, 0.001, 0.005, 2.0, 1.0),
+    "sensor_bias": (math.radians(0.3), math.radians(0.1), 0.0, 0.0, 0.1, math.radians(0.5),
+                    0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0),
+    "sensor_delay": 0.25,
+    "actuator_time_constant": (0.3, 0.3, 1.0),
+    "actuator_rate_limit": (20.0, 20.0, 100.0),
+    "model_error": 0.1,
+}
+"""The realistic glide plant in the default ``"acceleration"`` mode (sources in the glide
+manual's Realistic plant note): GNSS position 2 m horizontal, 1 m vertical (barometric
+altitude) with 1 m biases, GNSS velocity 0.05 m/s, AHRS pitch 0.2 deg (0.3 deg alignment
+bias), MEMS gyro 0.1 deg/s (0.1 deg/s bias), an ultrasonic anemometer's airspeed 0.2 m/s
+(0.1 m/s bias) and flow angle 1 deg (0.5 deg mounting bias), ballast encoders 1 mm (rates by
+differencing 5 mm/s), balloonet mass 0.5 kg (1 kg bias) and flow 0.05 kg/s; one control
+period (0.25 s) of sensor latency; ballast drive and balloonet blower lags of 0.3 s and 1 s,
+jerk limits of 20 m/s^3 and 100 kg/s^3; +-10 % on the airship parameters
+(:mod:`~airship_gym.airship.uncertain_parameters`)."""
+GLIDE_REALISTIC_FORCE = {**GLIDE_REALISTIC, "action_mode": "force",
+                         "actuator_rate_limit": (2000.0, 2000.0, 20.0)}
+""":data:`GLIDE_REALISTIC` in ``"force"`` mode: the rate limits of the ballast force
+(2000 N/s) and of the balloonet rate (20 kg/s^2)."""
+
+SIXDOF_CHANNELS = (
+    "b1", "b2", "b3", "phi", "theta", "psi", "u_a", "v_a", "w_a", "u", "v", "w", "p", "q",
+    "r", "r_y1", "r_y2", "r_y3", "rdot_y1", "rdot_y2", "rdot_y3", "m_q", "mdot_q",
+)
+"""The 6-DOF env's measured channels (``sensor_noise`` order, ``info["measured_state"]``):
+GNSS position b [m], AHRS attitude (roll, pitch, heading) [rad], air-relative body velocity
+V_a = V - R^T W (3-axis air-data probe) [m/s], body velocity V (GNSS velocity in body axes)
+[m/s], gyro rates Omega [rad/s], ballast position r_y [m] and velocity [m/s], balloonet mass
+m_q [kg] and rate [kg/s]. Attitude is measured as Euler angles (an AHRS's outputs): noise and
+bias perturb the angles, so the measured attitude is always a rotation."""
+SIXDOF_INPUTS = ("U_y1", "U_y2", "U_y3", "U_b", "delta_e", "delta_r", "u_p1")
+"""The 6-DOF env's actuated inputs (``actuator_time_constant`` order), the physical inputs
+of the action table: ballast accelerations [m/s^2], balloonet acceleration [kg/s^2],
+elevator and rudder deflections (per surface) [rad], thrust [N]. An input the action layout
+lacks (U_y3 with ``ballast_axes=2``, u_p1 without ``thrust``) ignores its entries."""
 
 SIXDOF_ARGUMENTS = ArgumentTable((
     PATH,
@@ -165,5 +222,32 @@ SIXDOF_ARGUMENTS = ArgumentTable((
     BALLOONET, PITCH_LIMIT,
     Argument("max_abs_roll_deg", Real(0.0, 90.0, **OPEN), 45.0, "loss limit on the roll", "deg"),
     PARAMS,
+    *realism_arguments(SIXDOF_CHANNELS, SIXDOF_INPUTS,
+                       "the uncertain parameter groups (" + ", ".join(UNCERTAIN_NAMES) + ")",
+                       "SI (4)", "SI"),
 ), default_texts={"path": "(20, -20, 30, -30)", "headings_deg": "(0, 30, 60, 90)",
                   "params": "None"})
+
+_DEG = math.pi / 180.0
+SIXDOF_REALISTIC = {
+    "sensor_noise": (0.5, 0.5, 1.0, 0.2 * _DEG, 0.2 * _DEG, 0.5 * _DEG, 0.2, 0.2, 0.2,
+                     0.08, 0.08, 0.08, 0.01 * _DEG, 0.01 * _DEG, 0.01 * _DEG,
+                     0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 0.5, 0.2),
+    "sensor_bias": (1.0, 1.0, 2.0, 0.3 * _DEG, 0.3 * _DEG, 1.0 * _DEG, 0.1, 0.1, 0.1,
+                    0.0, 0.0, 0.0, 0.05 * _DEG, 0.05 * _DEG, 0.05 * _DEG,
+                    0.005, 0.005, 0.005, 0.0, 0.0, 0.0, 2.0, 0.0),
+    "sensor_delay": 0.25,
+    "actuator_time_constant": (0.2, 0.2, 0.2, 0.3, 0.08, 0.08, 0.2),
+    "actuator_rate_limit": (20.0, 20.0, 20.0, 100.0, 60.0 * _DEG, 60.0 * _DEG, 100.0),
+    "actuator_delay": 0.0,
+    "model_error": 0.1,
+}
+"""The realistic 6-DOF plant of a 500 m^3 airship at the default ``dt = 0.25 s`` (its delays
+are multiples of it; sources in the env manual, note (4)): GNSS position (0.5 m noise, 1 m
+horizontal / 2 m vertical bias per episode) and velocity (0.08 m/s in body axes), an AHRS
+(roll and pitch 0.2 deg noise and 0.3 deg bias, heading 0.5 deg and 1 deg; gyro 0.01 deg/s
+noise, 0.05 deg/s bias), a 3-axis air-data probe (0.2 m/s noise, 0.1 m/s bias per axis),
+ballast encoders (1 mm, 5 mm bias; 5 mm/s) and the balloonet mass from its pressure and
+volume (0.5 kg noise, 2 kg bias; 0.2 kg/s), measured one control period late; ballast drives
+(0.2 s lag, 20 m/s^3), the balloonet blower (0.3 s, 100 kg/s^3), tail-surface servos (0.08 s,
+60 deg/s), the thrust motor (0.2 s, 100 N/s); +-10 % model error."""
