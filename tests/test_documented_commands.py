@@ -148,6 +148,9 @@ def ensure_ray_cluster(scratch: Scratch) -> None:
     one, started as docs/ray.md starts it unless one runs already."""
     env = scratch.env()
     if subprocess.run(["ray", "status"], env=env, capture_output=True, timeout=120).returncode:
+        token = subprocess.run(["ray", "get-auth-token", "--generate"], env=env,
+                               capture_output=True, text=True, timeout=120)
+        assert token.returncode == 0, token.stderr  # Ray >= 2.59 starts no head without it
         started = subprocess.run(["ray", "start", "--head", "--port=6379", "--num-cpus=2",
                                   "--disable-usage-stats"], env=env, capture_output=True,
                                  text=True, timeout=300)
