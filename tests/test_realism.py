@@ -263,17 +263,22 @@ def test_the_estimator_compensates_a_declared_sensor_delay() -> None:
     assert errors["iid-lqr+ekf"] < 0.1 * errors["iid-lqr"]
 
 
-def test_compare_runs_the_realistic_suite_with_and_without_estimator(tmp_path: Any,
-                                                                     monkeypatch: Any) -> None:
+@pytest.mark.parametrize(("env_id", "baselines"), [
+    (PVTOL, ("iid-lqr", "iid-lqr+ekf")),
+    ("airship_gym/AirshipGlide-v0", ("pd", "planned-transition")),
+    ("airship_gym/Airship6DOF-v0", ("pd-heading",)),
+])
+def test_compare_runs_the_realistic_suite(env_id: str, baselines: tuple[str, ...],
+                                          tmp_path: Any, monkeypatch: Any) -> None:
     from airship_gym.cli import main
 
     monkeypatch.setenv("AIRSHIP_GYM_BUDGET_SCALE", "0.01")
-    code = main(["compare", "--env", PVTOL, "--suite", "realistic", "--episodes", "1",
-                 "--baselines", "iid-lqr", "iid-lqr+ekf", "--no-progress", "--json",
-                 "--no-plots", "--out", str(tmp_path)])
+    code = main(["compare", "--env", env_id, "--suite", "realistic", "--episodes", "1",
+                 "--baselines", *baselines, "--no-progress", "--json", "--no-plots",
+                 "--out", str(tmp_path)])
     assert code == 0
     rows = (tmp_path / "episodes.csv").read_text()
-    for label in ("iid-lqr", "iid-lqr+ekf"):
+    for label in baselines:
         for condition in ("sensor-noise", "delay-lag", "model-error", "combined"):
             assert f"{label},{condition}" in rows or f"{condition},{label}" in rows
 
