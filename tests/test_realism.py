@@ -11,6 +11,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+from realism_checks import realistic_rollout
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.realism.arguments import REALISM_NAMES, realism_arguments
@@ -20,24 +21,7 @@ PVTOL = "airship_gym/PVTOLTrack-v0"
 
 def _rollout(env_id: str, steps: int, seed: int = 4, action_seed: int = 1,
              **kwargs: Any) -> dict[str, np.ndarray]:
-    env = gym.make(env_id, **kwargs)
-    obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(action_seed)
-    out: dict[str, list] = {"obs": [obs], "state": [info["state"]],
-                            "measured": [info["measured_state"]], "control": [],
-                            "applied": [], "reward": []}
-    for _ in range(steps):
-        obs, reward, term, trunc, info = env.step(
-            rng.uniform(-0.2, 0.2, env.action_space.shape).astype(np.float32))
-        out["obs"].append(obs)
-        out["state"].append(np.array(info["state"]))
-        out["measured"].append(np.array(info["measured_state"]))
-        out["control"].append(np.array(info["control"]))
-        out["applied"].append(np.array(info["applied_control"]))
-        out["reward"].append(reward)
-        if term or trunc:
-            break
-    return {k: np.array(v) for k, v in out.items()}
+    return realistic_rollout(env_id, steps, seed, action_seed, 0.2, **kwargs)
 
 
 def test_every_env_declares_the_same_realistic_arguments() -> None:
@@ -164,13 +148,18 @@ def test_ranges_draw_per_episode() -> None:
     assert len({r.tobytes() for r in rows}) == 4
 
 
-@pytest.mark.parametrize(("name", "value"), [("sensor_delay", 0.015),
-                                             ("actuator_delay", 0.005),
-                                             ("sensor_period", 0.025)])
-def test_delays_off_the_plant_grid_are_refused_naming_the_field(name: str, value: float
-                                                                ) -> None:
+OFF_GRID = [(PVTOL, "sensor_delay", 0.015), (PVTOL, "actuator_delay", 0.005),
+            (PVTOL, "sensor_period", 0.025)] + [
+    (env_id, name, value) for env_id in ("airship_gym/AirshipGlide-v0",
+                                         "airship_gym/Airship6DOF-v0")
+    for name, value in (("sensor_delay", 0.1), ("actuator_delay", 0.3), ("sensor_period", 0.6))]
+
+
+@pytest.mark.parametrize(("env_id", "name", "value"), OFF_GRID)
+def test_delays_off_the_plant_grid_are_refused_naming_the_field(env_id: str, name: str,
+                                                                value: float) -> None:
     with pytest.raises(ValueError, match=name):
-        gym.make(PVTOL, **{name: value})
+        gym.make(env_id, **{name: value})
 
 
 def test_airship_parameter_draws_scale_their_groups() -> None:

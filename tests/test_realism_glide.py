@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from realism_checks import realistic_rollout
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship.parameters import TABLE1
@@ -30,24 +31,7 @@ N_CH = len(GLIDE_CHANNELS)
 
 def _rollout(steps: int, seed: int = 4, action_seed: int = 1, amplitude: float = 0.05,
              **kwargs: Any) -> dict[str, np.ndarray]:
-    env = gym.make(GLIDE, **kwargs)
-    obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(action_seed)
-    out: dict[str, list] = {"obs": [obs], "state": [info["state"]],
-                            "measured": [info["measured_state"]], "control": [],
-                            "applied": [], "reward": []}
-    for _ in range(steps):
-        a = amplitude * rng.uniform(-1.0, 1.0, env.action_space.shape)
-        obs, reward, term, trunc, info = env.step(a.astype(np.float32))
-        out["obs"].append(obs)
-        out["state"].append(np.array(info["state"]))
-        out["measured"].append(np.array(info["measured_state"]))
-        out["control"].append(np.array(info["control"]))
-        out["applied"].append(np.array(info["applied_control"]))
-        out["reward"].append(reward)
-        if term or trunc:
-            break
-    return {k: np.array(v) for k, v in out.items()}
+    return realistic_rollout(GLIDE, steps, seed, action_seed, amplitude, **kwargs)
 
 
 def test_the_glide_declares_the_realistic_arguments() -> None:
@@ -215,14 +199,6 @@ def test_ranges_draw_per_episode() -> None:
     np.testing.assert_array_equal(env.unwrapped.model_factors, factors[0])
     assert len({r.tobytes() for r in rows}) == 4
     assert len({f.tobytes() for f in factors}) == 4
-
-
-@pytest.mark.parametrize(("name", "value"), [("sensor_delay", 0.1), ("actuator_delay", 0.3),
-                                             ("sensor_period", 0.6)])
-def test_delays_off_the_plant_grid_are_refused_naming_the_field(name: str, value: float
-                                                                ) -> None:
-    with pytest.raises(ValueError, match=name):
-        gym.make(GLIDE, **{name: value})
 
 
 def test_vectors_of_the_wrong_length_are_refused_naming_the_field() -> None:

@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from realism_checks import realistic_rollout
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship.parameters import TABLE1
@@ -28,24 +29,7 @@ IDEAL_SENSOR = {"sensor_delay_range": (0.0, 0.0)}
 
 def _rollout(steps: int, seed: int = 4, action_seed: int = 1, scale: float = 0.05,
              **kwargs: Any) -> dict[str, np.ndarray]:
-    env = gym.make(SIXDOF, **kwargs)
-    obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(action_seed)
-    out: dict[str, list] = {"obs": [obs], "state": [info["state"].copy()],
-                            "measured": [info["measured_state"].copy()], "control": [],
-                            "applied": [], "reward": []}
-    for _ in range(steps):
-        obs, reward, term, trunc, info = env.step(
-            rng.uniform(-scale, scale, env.action_space.shape).astype(np.float32))
-        out["obs"].append(obs)
-        out["state"].append(info["state"].copy())
-        out["measured"].append(info["measured_state"].copy())
-        out["control"].append(np.array(info["control"]))
-        out["applied"].append(np.array(info["applied_control"]))
-        out["reward"].append(reward)
-        if term or trunc:
-            break
-    return {k: np.array(v) for k, v in out.items()}
+    return realistic_rollout(SIXDOF, steps, seed, action_seed, scale, **kwargs)
 
 
 def test_the_sixdof_env_declares_the_realistic_arguments() -> None:
@@ -216,14 +200,6 @@ def test_ranges_draw_per_episode() -> None:
     env.reset(seed=0)
     np.testing.assert_array_equal(env.unwrapped._plant_row, rows[0])
     assert len({r.tobytes() for r in rows}) == 4
-
-
-@pytest.mark.parametrize(("name", "value"), [("sensor_delay", 0.1), ("actuator_delay", 0.3),
-                                             ("sensor_period", 0.6)])
-def test_delays_off_the_plant_grid_are_refused_naming_the_field(name: str, value: float
-                                                                ) -> None:
-    with pytest.raises(ValueError, match=name):
-        gym.make(SIXDOF, **{name: value})
 
 
 def test_the_realistic_preset_passes_the_env_checker() -> None:
