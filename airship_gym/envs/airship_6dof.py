@@ -12,7 +12,6 @@ spaces, the episode bookkeeping and the rendering. Conventions follow the glide 
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Sequence
 from typing import Any, ClassVar
@@ -26,7 +25,7 @@ from airship_gym.airship.parameters import AirshipParameters
 from airship_gym.airship.path_3d import Path3D, build_path_3d
 from airship_gym.airship.sixdof_rates import sixdof_constants
 from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
-from airship_gym.arguments import ArgumentTable, with_arguments_table
+from airship_gym.arguments import ArgumentTable
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     check_episode_length,
@@ -37,6 +36,7 @@ from airship_gym.envs.airship_common import (
 )
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.realism.plant import RealisticPlant
+from airship_gym.render import declare_constructor
 from airship_gym.render.airship import SixdofScene
 from airship_gym.tasks import sixdof as task
 from airship_gym.tasks.airship_arguments import SIXDOF_ARGUMENTS
@@ -540,10 +540,4 @@ class Airship6DOFEnv(AirshipPathEnv):
 _NO_CHANNELS = np.zeros(task.N_CHANNELS)  # (the compiled start fills the sensor ring)
 _TRIM_INPUTS = np.zeros(task.N_INPUTS)  # zero control: the actuators' start
 
-Airship6DOFEnv.__doc__ = with_arguments_table(
-    Airship6DOFEnv.__doc__ or "", SIXDOF_ARGUMENTS,
-    ("``render_mode``", "str or None", "None", "-", '"rgb_array", "human"', "gymnasium"),
-    ("``render_every``", "int or None", "None", "steps", ">= 1", "a video frame every k steps"))
-Airship6DOFEnv.__init__.__signature__ = SIXDOF_ARGUMENTS.signature(  # type: ignore[attr-defined]
-    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None),
-    inspect.Parameter("render_every", inspect.Parameter.KEYWORD_ONLY, default=None))
+declare_constructor(Airship6DOFEnv, SIXDOF_ARGUMENTS)

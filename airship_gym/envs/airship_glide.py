@@ -9,7 +9,6 @@ beyond their table, the spaces, the episode bookkeeping and the rendering.
 from __future__ import annotations
 
 import dataclasses
-import inspect
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
@@ -20,7 +19,7 @@ from airship_gym import metrics
 from airship_gym.airship.longitudinal import STATE_NAMES
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES
 from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
-from airship_gym.arguments import ArgumentTable, with_arguments_table
+from airship_gym.arguments import ArgumentTable
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
     action_from_control,
@@ -34,6 +33,7 @@ from airship_gym.envs.airship_common import (
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.jit import python_function
 from airship_gym.realism.plant import NO_NOISE, RealisticPlant
+from airship_gym.render import declare_constructor
 from airship_gym.render.airship import GlideScene
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS, GLIDE_CHANNELS, GLIDE_INPUTS
@@ -534,10 +534,4 @@ class AirshipGlideEnv(AirshipPathEnv):
         return self.schedule.segment_index(self.time)
 
 
-AirshipGlideEnv.__doc__ = with_arguments_table(
-    AirshipGlideEnv.__doc__ or "", GLIDE_ARGUMENTS,
-    ("``render_mode``", "str or None", "None", "-", '"rgb_array", "human"', "gymnasium"),
-    ("``render_every``", "int or None", "None", "steps", ">= 1", "a video frame every k steps"))
-AirshipGlideEnv.__init__.__signature__ = GLIDE_ARGUMENTS.signature(  # type: ignore[attr-defined]
-    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None),
-    inspect.Parameter("render_every", inspect.Parameter.KEYWORD_ONLY, default=None))
+declare_constructor(AirshipGlideEnv, GLIDE_ARGUMENTS)

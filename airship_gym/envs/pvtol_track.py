@@ -7,7 +7,6 @@ the episode bookkeeping, the info dict and the rendering.
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Sequence
 from typing import Any, ClassVar
@@ -17,14 +16,20 @@ import numpy as np
 from gymnasium import spaces
 
 from airship_gym import metrics
-from airship_gym.arguments import ArgumentTable, with_arguments_table
+from airship_gym.arguments import ArgumentTable
 from airship_gym.envs.step_info import StepInfo
 from airship_gym.jit import python_function
 from airship_gym.pvtol.disturbance import ForceDisturbance
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
 from airship_gym.pvtol.references import make_reference
 from airship_gym.realism.plant import NO_NOISE, RealisticPlant
-from airship_gym.render import RENDER_MODES, Renderer, render_env, render_metadata
+from airship_gym.render import (
+    RENDER_MODES,
+    Renderer,
+    declare_constructor,
+    render_env,
+    render_metadata,
+)
 from airship_gym.render.pvtol import PVTOLScene
 from airship_gym.tasks import pvtol as task
 from airship_gym.tasks.pvtol_arguments import (
@@ -564,11 +569,4 @@ class PVTOLTrackEnv(gym.Env):
             self._renderer.close()
 
 
-PVTOLTrackEnv.__doc__ = with_arguments_table(
-    PVTOLTrackEnv.__doc__ or "", ARGUMENTS,
-    ("``render_mode``", "str or None", "None", "-", '"rgb_array", "human"', "gymnasium (2)"),
-    ("``render_every``", "int or None", "None", "steps", ">= 1", "a video frame every k "
-     "steps (2)"))
-PVTOLTrackEnv.__init__.__signature__ = ARGUMENTS.signature(  # type: ignore[attr-defined]
-    inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None),
-    inspect.Parameter("render_every", inspect.Parameter.KEYWORD_ONLY, default=None))
+declare_constructor(PVTOLTrackEnv, ARGUMENTS, " (2)")

@@ -110,3 +110,22 @@ def figure_frame(env: gym.Env) -> np.ndarray:
     from airship_gym.render import figures
 
     return figures.figure_frame(env.unwrapped)
+
+
+def declare_constructor(env_class: type, table: Any, note: str = "") -> None:
+    """``env_class``'s manual (its docstring's ``{arguments}`` table: ``table``'s rows and the
+    ``render_mode`` / ``render_every`` keywords, ``note`` appended to their meanings) and its
+    constructor's signature (the table's arguments, then the two keywords)."""
+    import inspect
+
+    from airship_gym.arguments import with_arguments_table
+
+    env_class.__doc__ = with_arguments_table(
+        env_class.__doc__ or "", table,
+        ("``render_mode``", "str or None", "None", "-", '"rgb_array", "human"',
+         "gymnasium" + note),
+        ("``render_every``", "int or None", "None", "steps", ">= 1",
+         "a video frame every k steps" + note))
+    env_class.__init__.__signature__ = table.signature(  # type: ignore[attr-defined]
+        inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None),
+        inspect.Parameter("render_every", inspect.Parameter.KEYWORD_ONLY, default=None))
