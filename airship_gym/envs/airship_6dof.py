@@ -333,7 +333,7 @@ class Airship6DOFEnv(AirshipPathEnv):
         """The parameters the episode's plant flies with (:attr:`params` perturbed by the
         model error's :attr:`model_factors`); :attr:`params` stays nominal."""
         self._plant_constants = task.NO_CONSTANTS
-        self._plant_active = self.plant.active  # (a property: any() over its tuples)
+        self._plant_active = self.plant.active
 
     def _setup_task(self) -> None:
         """The task's record and tables, the start design and the episode bookkeeping, from

@@ -26,6 +26,7 @@ from airship_gym.airship.uncertain_parameters import perturbed
 from airship_gym.envs.airship_6dof import _NO_CHANNELS, _TRIM_INPUTS, Airship6DOFEnv
 from airship_gym.envs.airship_common import AirshipVectorEnv
 from airship_gym.envs.batched_vector import OutputBuffers, with_masks
+from airship_gym.realism.plant import rows_of, store_rows, vector_rows
 from airship_gym.tasks import sixdof as task
 from airship_gym.tasks.airship_arguments import SIXDOF_ARGUMENTS
 from airship_gym.tasks.sixdof import INFO, MAX_ACTION_DIM, OBS_DIM, STATE_DIM
@@ -98,11 +99,9 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         self.plant = template.plant
         """The realistic plant (the same arguments for every sub-env; per-episode draws
         from each sub-env's generator, as the single env's)."""
-        row = self.plant.nominal()[0]
-        self._plant_rows = np.tile(row, (n, 1))
-        self._plant_states = np.tile(self.plant.start(row, _NO_CHANNELS, _TRIM_INPUTS), (n, 1))
+        self._plant_rows, self._plant_states, self._no_noise = vector_rows(
+            self.plant, n, _NO_CHANNELS, _TRIM_INPUTS)
         self._noise_rngs: list[np.random.Generator | None] = [None] * n
-        self._no_noise = np.empty((n, 0))
         self._plant_constants = np.empty(
             (n, task.CONSTANTS_SIZE if self.plant.model_errors else 0))
         self._plant_active = self.plant.active
@@ -168,7 +167,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         m = len(idx)
         obs = np.empty((m, OBS_DIM), dtype=np.float32)
         rows = np.empty((m, INFO.size))
-        rs = self._plant_states[idx]
+        rs = rows_of(self._plant_states, idx)
         task.observe_rows(
             x0,
             idx,
@@ -178,11 +177,11 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
             self._inertial_wind(np.zeros(m), idx),
             obs,
             rows,
-            self._plant_rows[idx],
+            rows_of(self._plant_rows, idx),
             rs,
             self._noise(idx),
         )
-        self._plant_states[idx] = rs
+        store_rows(self._plant_states, idx, rs)
         self._obs[idx] = obs
         return obs, self._info(rows)
 

@@ -350,12 +350,14 @@ class AirshipGlideEnv(AirshipPathEnv):
                                              TRIM_INPUTS)
         self._noise_rng: np.random.Generator | None = None
         self._actuating = self.plant.actuating
+        self._ideal_rows = (self._plant_row, self._plant_state, NO_NOISE)
         self._plant_active = self.plant.active
         self.plant_params = self.params
         """The parameters the episode's plant flies with (:attr:`params`, the nominal ones a
         baseline reads, times the model-error factors :attr:`model_factors`)."""
         self._nominal_consts = self._step_consts
         self._stage_winds = np.zeros((1, self.substeps, 3, 4))  # a gusty wind's, each step
+        self._channels_size = len(GLIDE_CHANNELS) + len(GLIDE_INPUTS)
         # the state, control steps since the episode start, its start step on the schedule's
         # clock, the last u_b (force mode), the last observation, the flown path
         self._state, self._step_count, self._base, self._mdot_q = (), 0, 0, 0.0
@@ -374,6 +376,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         self.wind, self.schedule = wind, self.condition.schedule
         self.starts = GlideStarts(self.condition, self._arguments)
         self._tables = task.task_tables([self.condition])
+        self._target_entries = [task.target_entries(t) for t in self.condition.segment_info]
 
     # ------------------------------------------------------------------ public helpers
     def start_state(self, inertial_wind: np.ndarray | None = None, segment: int = 0) -> State:
@@ -419,48 +422,47 @@ class AirshipGlideEnv(AirshipPathEnv):
         self._end_step, self._end_time = self.starts.end(self._base)
         state = self._state_option(options)
         state = self.starts.state(segment, self.wind) if state is None else state
-        if self.plant.active:  # after every draw above: their streams stay as is
+        if self._plant_active:  # after every draw above: their streams stay as is
             state = self._start_plant(state)
         self._state, self._mdot_q, self._flown = state, 0.0, [(state[-2], state[-1])]
         self._start_episode()
-        obs, seg, V_a, xi, dev, _ = out = task.observation_buffers(1)
-        measured = np.empty((1, len(GLIDE_CHANNELS)))
-        task.start_rows(
-            np.array([state]), (0.0,) * len(state), np.zeros(1, np.int64),
-            np.array([self._base]), self._tables,
-            np.array([task.observed_wind(self.wind, 0.0)]), np.array([self.condition.has_wind]),
-            task.GlideTask(*self._task_fields), None, *out, self._plant_row[None],
-            self._plant_state[None], self._noise()[None], measured)
-        self._last_obs = obs[0]
+        obs, measured = np.empty(task.OBS_DIM, np.float32), np.empty(len(GLIDE_CHANNELS))
+        rows = ((self._plant_row, self._plant_state, self._noise()) if self._plant_active
+                else self._ideal_rows)
+        W1, W3 = task.observed_wind(self.wind, 0.0)
+        seg, V_a, xi, dev = task.single_start(
+            state, self._base, self._task_fields, self._tables, W1, W3,
+            self.condition.has_wind, *rows, obs, measured)
+        self._last_obs = obs
         zeros = (0.0,) * len(self.control_bounds)
-        return obs[0], self._info(self.time, state, int(seg[0]), float(V_a[0]), float(xi[0]),
-                                  float(dev[0]), zeros, False, measured[0], zeros)
+        return obs, self._info(self.time, state, seg, V_a, xi, dev, zeros, False, measured,
+                               zeros)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control period (:func:`airship_gym.tasks.glide.single_step`)."""
         self._check_can_step()
         a = checked_action(action, len(self.control_bounds))
-        control = self._control(a)
-        inputs = (control[0], 0.0, control[1]) if len(a) == 2 else control  # accel: U_y3 = 0
         if self.wind.has_gusts:
             draw_stage_winds(self.wind.inertial, self._step_count * self.dt, self.dt,
                              self.substeps, self._stage_winds[0])
         self._step_count += 1
         now = self._base + self._step_count  # the schedule's clock
         W1, W3 = task.observed_wind(self.wind, self._step_count * self.dt)
+        obs, channels = np.empty(task.OBS_DIM, np.float32), np.empty(self._channels_size)
         if self._plant_active:
             (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
-             obs, channels) = task.realistic_single_step(
-                self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
+             control) = task.realistic_single_step(
+                self._state, a, self._mdot_q, now, self._task_fields, self._step_consts,
                 self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
                 self.condition.has_wind, self._end_time, self._end_step, self._base,
-                self._plant_row, self._plant_state, self._noise())
+                self._plant_row, self._plant_state, self._noise(), obs, channels)
         else:
             (s, mdot_q, idx, V_a, xi, dev, reward, terminated, truncated, finite,
-             obs, channels) = task.single_step(
-                self._state, a, inputs, self._mdot_q, now, self._task_fields, self._step_consts,
+             control) = task.single_step(
+                self._state, a, self._mdot_q, now, self._task_fields, self._step_consts,
                 self._tables, self.wind.has_gusts, self._stage_winds, W1, W3,
-                self.condition.has_wind, self._end_time, self._end_step, self._base)
+                self.condition.has_wind, self._end_time, self._end_step, self._base, obs,
+                channels)
         reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)  # numpy
         self._end_if_done(terminated, truncated)
         if finite:
@@ -513,9 +515,9 @@ class AirshipGlideEnv(AirshipPathEnv):
         applied: tuple[float, ...],
     ) -> dict[str, Any]:
         """The step's info (:func:`~airship_gym.tasks.glide.step_info`)."""
-        return StepInfo(task.step_info(t, np.array(s), idx, self.condition.segment_info[idx],
-                                       V_a, xi, dev, (s[-2], s[-1]), control, diverged,
-                                       measured, applied))
+        return StepInfo(task.step_info(t, np.array(s), idx, self._target_entries[idx], V_a,
+                                       xi, dev, (s[-2], s[-1]), control, diverged, measured,
+                                       applied))
 
     # ------------------------------------------------------------------ metrics
     def episode_metrics(

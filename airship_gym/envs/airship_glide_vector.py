@@ -30,6 +30,7 @@ from airship_gym.airship.uncertain_parameters import perturbed
 from airship_gym.envs.airship_common import STATE_BOUND
 from airship_gym.envs.airship_glide import TRIM_INPUTS, AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
+from airship_gym.realism.plant import rows_of, store_rows, vector_rows
 from airship_gym.tasks import glide as task
 from airship_gym.tasks.airship_arguments import GLIDE_ARGUMENTS
 from airship_gym.tasks.glide import MEASURED_SIZE, OBS_DIM
@@ -140,12 +141,9 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self.plant = template.plant
         """The realistic plant (the same arguments for every sub-env; per-episode draws
         from each sub-env's generator, as the single env's)."""
-        row = self.plant.nominal()[0]
-        self._plant_rows = np.tile(row, (n, 1))
-        self._plant_states = np.tile(self.plant.start(row, (0.0,) * MEASURED_SIZE,
-                                                      TRIM_INPUTS), (n, 1))
+        self._plant_rows, self._plant_states, self._no_noise = vector_rows(
+            self.plant, n, (0.0,) * MEASURED_SIZE, TRIM_INPUTS)
         self._noise_rngs: list[np.random.Generator | None] = [None] * n
-        self._no_noise = np.empty((n, 0))
         self._params = [e.params for e in envs]  # each sub-env's nominal parameters
         self._plant_consts = (  # each sub-env's plant model (model error), else shared
             np.tile(task.constants_row(task.longitudinal_constants(template.params)), (n, 1))
@@ -193,8 +191,8 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         instead of copies; ``seg_info``: the 7 target entries of each row's segment."""
         state, position = ((read_only_view(x), read_only_view(x[:, -2:])) if keep
                            else (x.copy(), x[:, -2:].copy()))
-        info = task.step_info(t, state, seg, seg_info.T, V_a, xi, dev, position, control,
-                              diverged, measured, applied)
+        info = task.step_info(t, state, seg, task.target_entries(seg_info.T), V_a, xi, dev,
+                              position, control, diverged, measured, applied)
         mask = np.ones(len(t), dtype=bool)
         for key in INFO_KEYS:
             info["_" + key] = mask
@@ -220,12 +218,13 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
         self._n_steps[idx], self._duration[idx] = self._episode_ends(idx, base)
         obs, seg, V_a, xi, dev, seg_info = out = task.observation_buffers(m)
         measured = np.empty((m, MEASURED_SIZE))
-        rs = self._plant_states[idx]
+        rs = rows_of(self._plant_states, idx)
         task.start_rows(
             np.ascontiguousarray(x0), self._state_like, idx, base, self._tables,
             self._inertial_wind(np.zeros(m), idx), self._has_wind_rows, self.task,
-            self._plant_consts, *out, self._plant_rows[idx], rs, self._noise(idx), measured)
-        self._plant_states[idx] = rs
+            self._plant_consts, *out, rows_of(self._plant_rows, idx), rs, self._noise(idx),
+            measured)
+        store_rows(self._plant_states, idx, rs)
         self._obs[idx] = obs
         control = np.zeros((m, len(self.control_bounds)))
         return obs, self._info(base * self.dt, x0, seg, V_a, xi, dev, control,

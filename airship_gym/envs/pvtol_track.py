@@ -58,8 +58,10 @@ from airship_gym.validation import (
     multiple_of,
 )
 
-_IDEAL_INFO_LAYOUT = tuple(row for row in task.INFO_LAYOUT
-                           if row[0] not in dict(task.IDEAL_INFO_ALIASES))
+_INFO_EXTRA = ("time", "phi", "diverged", "plant_path")
+_READ_INFO = task.INFO.reader(into=StepInfo, extra=_INFO_EXTRA).function
+_READ_IDEAL_INFO = task.INFO.reader(into=StepInfo, aliases=task.IDEAL_INFO_ALIASES,
+                                    extra=_INFO_EXTRA).function
 _action_from_control = python_function(task.action_from_control)
 """The action map's inverse as Python (the baselines' one control a step: no dispatch)."""
 
@@ -351,6 +353,7 @@ class PVTOLTrackEnv(gym.Env):
         self._plant_state = self.plant.start(self._plant_row, self.initial_state, HOVER_CONTROL)
         self._noise_rng: np.random.Generator | None = None
         self._plant_active = self.plant.active
+        self._ideal_start_rows = (self._plant_row[None], self._plant_state[None], NO_NOISE[None])
         self.task = self._make_task(self.epsilon)
 
         self.state: tuple[float, ...] = self.initial_state
@@ -428,14 +431,8 @@ class PVTOLTrackEnv(gym.Env):
         the ``(e_y, e_z, phi)`` rows of its plant steps (``path`` (hold, 3), the metrics'
         samples; NaN rows for the plant steps after a loss). On the ideal plant the measured
         state is the state and the applied control the control (the same views)."""
-        if self._plant_active:
-            info = {key: buf[lo:hi] for key, lo, hi in task.INFO_LAYOUT}
-        else:
-            info = {key: buf[lo:hi] for key, lo, hi in _IDEAL_INFO_LAYOUT}
-            for alias, key in task.IDEAL_INFO_ALIASES:
-                info[alias] = info[key]
-        return StepInfo({"time": self.time, **info, "phi": self.state[4],
-                         "diverged": diverged, "plant_path": path})
+        read = _READ_INFO if self._plant_active else _READ_IDEAL_INFO
+        return read(buf, self.time, self.state[4], diverged, path)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -463,7 +460,7 @@ class PVTOLTrackEnv(gym.Env):
             self.task = self._make_task(self.epsilon, scale)
         elif self.epsilon_range is not None:
             self.task = self._make_task(self.epsilon)
-        if self.plant.active:  # after every draw above: their streams stay as is
+        if self._plant_active:  # after every draw above: their streams stay as is
             self._start_plant()
         self.time = self._base * self.dt
         self._step_count = 0
@@ -471,9 +468,10 @@ class PVTOLTrackEnv(gym.Env):
         obs = np.empty((1, self.observation_size), dtype=np.float32)
         sin_cos = np.empty((2, 1))
         buf = np.empty((1, task.INFO_SIZE))
+        rows = ((self._plant_row[None], self._plant_state[None], self._noise()[None])
+                if self._plant_active else self._ideal_start_rows)
         task.observe_rows(np.array([self.state]), np.array([self._base]), self.task,
-                          self._table, self._refs, obs, sin_cos, buf, self._plant_row[None],
-                          self._plant_state[None], self._noise()[None])
+                          self._table, self._refs, obs, sin_cos, buf, *rows)
         self._phi_trig = (self.state[4], sin_cos[0, 0], sin_cos[1, 0])
         self._last_obs = obs = obs[0]
         self._episode_over = False

@@ -28,6 +28,7 @@ from gymnasium.vector.utils import batch_space
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.envs.pvtol_track import PVTOLTrackEnv
 from airship_gym.pvtol.dynamics import HOVER_CONTROL
+from airship_gym.realism.plant import rows_of, store_rows, vector_rows
 from airship_gym.tasks import pvtol as task
 from airship_gym.tasks.pvtol_arguments import ARGUMENTS, STATE_BOUND, STATE_NAMES
 from airship_gym.tasks.pvtol_episode import check_start, shared_reference_table
@@ -37,13 +38,13 @@ PER_ENV_OPTIONS: dict[str, int] = ARGUMENTS.per_env_options()
 """Single-env options that may differ between sub-envs (a value per env, or randomized)."""
 
 
-_INFO_KEYS = ("time", *(key for key, _, _ in task.INFO_LAYOUT), "phi", "diverged")
+_INFO_KEYS = ("time", *task.INFO.offsets._fields, "phi", "diverged")
 
 
 def info_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
     """The (m, 20) info rows of the task's steps as views per key (:data:`~airship_gym.tasks.
-    pvtol.INFO_LAYOUT`)."""
-    return {key: rows[:, lo:hi] for key, lo, hi in task.INFO_LAYOUT}
+    pvtol.INFO`)."""
+    return task.INFO.read_rows(rows)
 
 
 class PVTOLTrackVectorEnv(BatchedVectorEnv):
@@ -158,12 +159,9 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         self.plant = template.plant
         """The realistic plant (the same arguments for every sub-env; per-episode draws
         from each sub-env's generator, as the single env's)."""
-        row = self.plant.nominal()[0]
-        self._plant_rows = np.tile(row, (n, 1))
-        self._plant_states = np.tile(self.plant.start(row, template.initial_state,
-                                                      HOVER_CONTROL), (n, 1))
+        self._plant_rows, self._plant_states, self._no_noise = vector_rows(
+            self.plant, n, template.initial_state, HOVER_CONTROL)
         self._noise_rngs: list[np.random.Generator | None] = [None] * n
-        self._no_noise = np.empty((n, 0))
         self._base = np.zeros(n, dtype=np.int64)
 
         self.single_action_space = template.action_space
@@ -226,11 +224,11 @@ class PVTOLTrackVectorEnv(BatchedVectorEnv):
         obs = np.empty((m, self._obs.shape[1]), dtype=np.float32)
         sc = np.empty((2, m))
         rows = np.empty((m, task.INFO_SIZE))
-        rs = self._plant_states[idx]
+        rs = rows_of(self._plant_states, idx)
         task.observe_rows(x0, base, self._task, self._table,
                           np.ascontiguousarray(self._refs[idx]), obs, sc, rows,
-                          self._plant_rows[idx], rs, self._noise(idx))
-        self._plant_states[idx] = rs
+                          rows_of(self._plant_rows, idx), rs, self._noise(idx))
+        store_rows(self._plant_states, idx, rs)
         self._obs[idx] = obs
         self._sin_cos_phi[:, idx] = sc
         return obs, self._info(base * self.dt, rows, np.zeros(m, bool))

@@ -22,6 +22,14 @@ from airship_gym.realism import layout as L
 
 
 @jit(inline=True)
+def plant_row(rows: np.ndarray, i: int) -> np.ndarray:
+    """Row ``i`` of a vector env's realistic-plant rows, or their only row: the ideal plant
+    keeps one row that every sub-env shares (one cache line for all of them, where a row
+    per sub-env cost a load from memory per row and step)."""
+    return rows[i] if rows.shape[0] > 1 else rows[0]
+
+
+@jit(inline=True)
 def actuating(rp: np.ndarray) -> bool:
     return rp[L.ACTUATION] != 0.0
 

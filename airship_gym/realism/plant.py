@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -75,28 +76,29 @@ class RealisticPlant:
             a["model_error"], a["model_error_range"])
 
     # ------------------------------------------------------------------ what is on
-    @property
+    # (computed once: the arguments are frozen, and an env's reset asks)
+    @cached_property
     def noisy(self) -> bool:
         """White noise on some channel (a step draws standard normals)."""
         return any(self.noise)
 
-    @property
+    @cached_property
     def sensing(self) -> bool:
         return (self.noisy or any(self.bias) or self.sensor_delay > 0 or self.sensor_period > 1
                 or self.sensor_delay_range is not None)
 
-    @property
+    @cached_property
     def actuating(self) -> bool:
         """The actuator chain runs (an effectiveness error alone also switches it on, per
         episode: :meth:`draw`)."""
         return (any(self.time_constant) or any(math.isfinite(r) for r in self.rate_limit)
                 or self.actuator_delay > 0 or self.actuator_delay_range is not None)
 
-    @property
+    @cached_property
     def model_errors(self) -> bool:
         return self.model_error > 0.0 or self.model_error_range is not None
 
-    @property
+    @cached_property
     def active(self) -> bool:
         return self.sensing or self.actuating or self.model_errors
 
@@ -213,3 +215,27 @@ def ideal_rows(m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Parameter, state and noise rows of ``m`` ideal plants (sensors and actuators off):
     what a task function that takes realistic-plant rows gets to observe a state exactly."""
     return np.zeros((m, L.HEADER)), np.zeros((m, 1)), np.empty((m, 0))
+
+
+def vector_rows(plant: RealisticPlant, n: int, channels: Sequence[float],
+                inputs: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A vector env's realistic-plant rows of ``n`` sub-envs: parameter rows (the nominal
+    plant's), state rows (its start at the true ``channels`` and ``inputs``) and the noise of
+    no measurement, (n, 0). The ideal plant keeps one row of each that every sub-env shares
+    (:func:`~airship_gym.realism.kernels.plant_row`; nothing writes them)."""
+    row = plant.nominal()[0]
+    m = n if plant.active else 1
+    return (np.tile(row, (m, 1)), np.tile(plant.start(row, channels, inputs), (m, 1)),
+            np.empty((m, 0)))
+
+
+def rows_of(rows: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``rows[idx]`` of a vector env's plant rows (:func:`vector_rows`), or the shared row
+    itself."""
+    return rows if rows.shape[0] == 1 else rows[idx]
+
+
+def store_rows(rows: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
+    """``rows[idx] = values`` unless ``values`` are :func:`rows_of`'s ``rows`` themselves."""
+    if values is not rows:
+        rows[idx] = values

@@ -67,7 +67,14 @@ from airship_gym.metrics import (
     glide_termination_penalty,
     glide_trim_cost,
 )
-from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
+from airship_gym.realism.kernels import (
+    actuate,
+    actuating,
+    measure,
+    plant_row,
+    record_state,
+    sensing,
+)
 from airship_gym.realism.layout import HEADER as REALISM_HEADER
 from airship_gym.wind import WindModel
 
@@ -255,21 +262,27 @@ def observation_buffers(m: int) -> tuple[np.ndarray, ...]:
             np.empty(m), np.empty(m), np.empty(m), np.empty((m, SEGMENT_INFO_SIZE)))
 
 
+def target_entries(targets: Sequence[Any]) -> dict[str, Any]:
+    """The info's target entries (:data:`TARGET_INFO_KEYS`) of one segment's ``targets`` (a
+    row of the tables' ``segment_info``), or of many (its columns)."""
+    return dict(zip(TARGET_INFO_KEYS, targets, strict=True))
+
+
 def step_info(
-    time: Any, state: Any, segment: Any, targets: Sequence[Any], V_a: Any, xi: Any, dev: Any,
-    position: Any, control: Any, diverged: Any, measured: Any, applied: Any,
+    time: Any, state: Any, segment: Any, targets: Mapping[str, Any], V_a: Any, xi: Any,
+    dev: Any, position: Any, control: Any, diverged: Any, measured: Any, applied: Any,
 ) -> dict[str, Any]:
     """A step's info (:data:`INFO_KEYS`; the env manual's Info) of one env, or of many
-    batched along the first axis (then every argument an array, ``targets`` its columns):
-    ``targets`` the :data:`TARGET_INFO_KEYS` entries of the segment in force, ``V_a`` the
-    airspeed, ``xi`` the glide angle [rad], ``dev`` the path deviation, ``measured`` the
-    measured channels, ``applied`` the applied control (the action mode's inputs)."""
+    batched along the first axis (then every argument an array): ``targets`` the
+    :func:`target_entries` of the segment in force, ``V_a`` the airspeed, ``xi`` the glide
+    angle [rad], ``dev`` the path deviation, ``measured`` the measured channels, ``applied``
+    the applied control (the action mode's inputs)."""
     xi_deg = np.degrees(xi) if isinstance(xi, np.ndarray) else math.degrees(xi)
     return {
-        "time": time, "state": state, "segment": segment,
-        **dict(zip(TARGET_INFO_KEYS, targets, strict=True)),
+        "time": time, "state": state, "segment": segment, **targets,
         "glide_angle_deg": xi_deg, "glide_angle_rad": xi, "airspeed": V_a,
-        "glide_angle_error_deg": xi_deg - targets[0], "airspeed_error": V_a - targets[1],
+        "glide_angle_error_deg": xi_deg - targets["target_glide_angle_deg"],
+        "airspeed_error": V_a - targets["target_airspeed"],
         "position": position, "path_deviation": dev, "control": control,
         "measured_state": measured, "applied_control": applied, "diverged": diverged,
     }
@@ -384,6 +397,22 @@ def glide_observation(
         path_deviation * _INV_PATH, (xi - xi_e) * _INV_ANGLE_ERROR,
         (V_a - v_e) * _INV_SPEED_ERROR,
     )
+
+
+def channels_of_observation(obs: np.ndarray, gains: Sequence[float]) -> np.ndarray:
+    """The inverse of :func:`glide_observation` on entries 0-11: the channels ``(theta, q, u,
+    w, V_a, alpha, r_y1, r_y1', m_q, m_q', r_y3, r_y3')`` (:data:`~airship_gym.tasks.
+    airship_arguments.GLIDE_CHANNELS` but the position) an observation was built from
+    (float32-rounded; an entry clipped at the observation bound is not recovered)."""
+    inv_V, inv_travel, m_mid, inv_m_half, r_y3, inv_vtravel = gains
+    o = np.asarray(obs, dtype=float)
+    theta = o[0] / _INV_THETA
+    return np.array([
+        theta, o[1] / _INV_Q, o[2] / inv_V, o[3] / inv_V, o[4] / inv_V,
+        theta - o[5] / _INV_ANGLE, o[6] / inv_travel, o[7] / _INV_BALLAST_RATE,
+        o[8] / inv_m_half + m_mid, o[9] / _INV_BALLOONET_RATE, o[10] / inv_vtravel + r_y3,
+        o[11] / _INV_BALLAST_RATE,
+    ])
 
 
 def observation_gains(
@@ -690,21 +719,32 @@ def write_observation(obs: np.ndarray, j: int, values: tuple) -> None:
 
 
 @jit(inline=True)
+def observed_state(
+    s: tuple, t: float, mdot_q: float, ci: int, tables: Tables, W1: float, W3: float,
+    has_wind: bool, p: GlideTask,
+) -> tuple[Any, ...]:
+    """The observation of state ``s`` at time ``t`` (condition ``ci``, in the inertial wind
+    ``(W1, W3)``): ``(values, segment, V_a, xi, path deviation)``."""
+    _, last, thresholds, legs, _, _, _ = tables
+    seg = segment_of(thresholds, t, last[ci])
+    dev = path_deviation_row(s[-2], s[-1], legs, ci)
+    values, V_a, xi = observe_values(s, t, mdot_q, row_tables(tables, ci, seg), dev, W1, W3,
+                                     has_wind, p.m_y, p.segment_duration)
+    return values, seg, V_a, xi, dev
+
+
+@jit(inline=True)
 def observe_row(
     s: tuple, t: float, mdot_q: float, j: int, ci: int, tables: Tables, wind: np.ndarray,
     has_wind: bool, p: GlideTask, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray,
     xi: np.ndarray, dev: np.ndarray, segment_info: np.ndarray,
 ) -> None:
-    """The observation and the info columns of state ``s`` at time ``t`` (condition ``ci``,
-    in the inertial wind ``wind[j]``) into output row ``j``."""
-    _, last, thresholds, legs, _, info, _ = tables
-    seg[j] = segment_of(thresholds, t, last[ci])
-    dev[j] = path_deviation_row(s[-2], s[-1], legs, ci)
-    values, V_a[j], xi[j] = observe_values(
-        s, t, mdot_q, row_tables(tables, ci, seg[j]), dev[j], wind[j, 0], wind[j, 1],
-        has_wind, p.m_y, p.segment_duration)
+    """:func:`observed_state` into output row ``j`` (the inertial wind ``wind[j]``), with the
+    segment's info columns."""
+    values, seg[j], V_a[j], xi[j], dev[j] = observed_state(
+        s, t, mdot_q, ci, tables, wind[j, 0], wind[j, 1], has_wind, p)
     write_observation(obs, j, values)
-    segment_info[j] = info[ci, seg[j]]
+    segment_info[j] = tables[5][ci, seg[j]]
 
 
 @jit
@@ -724,24 +764,37 @@ def observe_rows(
 
 
 @jit(inline=True)
+def started_state(
+    s: tuple, step: int, ci: int, tables: Tables, W1: float, W3: float, has_wind: bool,
+    p: GlideTask, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
+) -> tuple[Any, ...]:
+    """An episode start in state ``s`` at step ``step``: :func:`observed_state` and the
+    measured channels; with a sensor model in the realistic-plant rows ``rp`` / ``rs`` (the
+    episode's fresh rows), the observation is the measurement's (noise ``z``). Returns
+    ``(values, segment, V_a, xi, path deviation, channels)``."""
+    t = step * p.dt
+    values, seg, V_a, xi, dev = observed_state(s, t, 0.0, ci, tables, W1, W3, has_wind, p)
+    ch = measured_channels(s, 0.0, p.m_y, V_a, xi)
+    if sensing(rp):
+        ch = sense(ch, s, rp, rs, step, step, z)
+        values = measured_observation(ch, t, row_tables(tables, ci, seg), tables[3], ci,
+                                      p.segment_duration)
+    return values, seg, V_a, xi, dev, ch
+
+
+@jit(inline=True)
 def start_row(
     s: tuple, step: int, j: int, ci: int, tables: Tables, wind: np.ndarray, has_wind: bool,
     p: GlideTask, obs: np.ndarray, seg: np.ndarray, V_a: np.ndarray, xi: np.ndarray,
     dev: np.ndarray, segment_info: np.ndarray, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
     measured: np.ndarray,
 ) -> None:
-    """An episode start in state ``s`` at step ``step``: :func:`observe_row` into output row
-    ``j``, the measured channels into ``measured[j]`` and, with a sensor model in the
-    realistic-plant rows ``rp`` / ``rs`` (the episode's fresh rows), the observation of the
-    measurement (noise ``z``)."""
-    observe_row(s, step * p.dt, 0.0, j, ci, tables, wind, has_wind, p, obs, seg, V_a, xi,
-                dev, segment_info)
-    ch = measured_channels(s, 0.0, p.m_y, V_a[j], xi[j])
-    if sensing(rp):
-        ch = sense(ch, s, rp, rs, step, step, z)
-        write_observation(obs, j, measured_observation(
-            ch, step * p.dt, row_tables(tables, ci, seg[j]), tables[3], ci,
-            p.segment_duration))
+    """:func:`started_state` into output row ``j`` (the inertial wind ``wind[j]``), the
+    measured channels into ``measured[j]``."""
+    values, seg[j], V_a[j], xi[j], dev[j], ch = started_state(
+        s, step, ci, tables, wind[j, 0], wind[j, 1], has_wind, p, rp, rs, z)
+    write_observation(obs, j, values)
+    segment_info[j] = tables[5][ci, seg[j]]
     for c in range(MEASURED_SIZE):
         measured[j, c] = ch[c]
 
@@ -761,8 +814,27 @@ def start_rows(
         i = idx[j]
         pi = row_model(consts, None, p, i)[1]
         start_row(state_row(x, j, like), steps[j], j, tables[6][i], tables, wind,
-                  has_wind[i], pi, obs, seg, V_a, xi, dev, segment_info, rp[j], rs[j], z[j],
+                  has_wind[i], pi, obs, seg, V_a, xi, dev, segment_info, plant_row(rp, j),
+                  plant_row(rs, j), plant_row(z, j),
                   measured)
+
+
+@jit
+def single_start(
+    s: tuple, step: int, task_fields: tuple, tables: Tables, W1: float, W3: float,
+    has_wind: bool, rp: np.ndarray, rs: np.ndarray, z: np.ndarray, obs: np.ndarray,
+    measured: np.ndarray,
+) -> tuple[int, float, float, float]:
+    """The single env's episode start (:func:`started_state` of condition 0): the
+    observation into ``obs`` (22,), the measured channels into ``measured`` (14,); returns
+    ``(segment, V_a, xi, path deviation)``."""
+    values, seg, V_a, xi, dev, ch = started_state(s, step, 0, tables, W1, W3, has_wind,
+                                                  GlideTask(*task_fields), rp, rs, z)
+    for c in range(len(values)):
+        obs[c] = obs_entry(values[c])
+    for c in range(MEASURED_SIZE):
+        measured[c] = ch[c]
+    return seg, V_a, xi, dev
 
 
 @jit(inline=True)
@@ -785,65 +857,96 @@ def sensed_row(
 
 @jit
 def single_step(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
-    consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, duration: float, end_step: int, base: int,
+    s: tuple, act: tuple, mdot_q: float, step: int, task_fields: tuple, consts: Any,
+    tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float, has_wind: bool,
+    duration: float, end_step: int, base: int, obs: np.ndarray, out: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`realistic_single_step` of the ideal plant (sensors and actuators off: the
     rows are made here, three arguments fewer to unbox per call)."""
     rp = np.zeros(REALISM_HEADER)
-    return single_step_rows(s, act, U, mdot_q, step, task_fields, consts, tables, gusty, winds,
-                            W1, W3, has_wind, duration, end_step, base, rp, rp[:1], rp[:0])
+    return single_step_rows(s, act, mdot_q, step, task_fields, consts, tables, gusty, winds,
+                            W1, W3, has_wind, duration, end_step, base, rp, rp[:1], rp[:0], obs,
+                            out)
 
 
 @jit
 def realistic_single_step(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
-    consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, duration: float, end_step: int, base: int, rp: np.ndarray,
-    rs: np.ndarray, z: np.ndarray,
+    s: tuple, act: tuple, mdot_q: float, step: int, task_fields: tuple, consts: Any,
+    tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float, has_wind: bool,
+    duration: float, end_step: int, base: int, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
+    obs: np.ndarray, out: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`single_step_rows` of a realistic plant (rows ``rp``, ``rs``, noise ``z``)."""
-    return single_step_rows(s, act, U, mdot_q, step, task_fields, consts, tables, gusty, winds,
-                            W1, W3, has_wind, duration, end_step, base, rp, rs, z)
+    return single_step_rows(s, act, mdot_q, step, task_fields, consts, tables, gusty, winds,
+                            W1, W3, has_wind, duration, end_step, base, rp, rs, z, obs, out)
+
+
+def action_control(act: tuple, p: GlideTask) -> tuple[float, ...]:
+    """The command of the clipped action ``act`` (:func:`control_from_action` per input)."""
+    return tuple(control_from_action(a, c, b) for a, c, b in
+                 zip(act, p.scales, p.bounds, strict=True))
+
+
+@overload(action_control)  # (not inlined: numba 0.68 lost the lag's writes of applied_inputs)
+def _action_control_of_layout(act, p):
+    if len(act) == 2:
+        return lambda act, p: (control_from_action(act[0], p.scales[0], p.bounds[0]),
+                               control_from_action(act[1], p.scales[1], p.bounds[1]))
+    return lambda act, p: (control_from_action(act[0], p.scales[0], p.bounds[0]),
+                           control_from_action(act[1], p.scales[1], p.bounds[1]),
+                           control_from_action(act[2], p.scales[2], p.bounds[2]))
+
+
+def model_inputs(control: tuple) -> tuple[float, float, float]:
+    """The model inputs of a command: ``(U_y1, 0, U_b)`` in acceleration mode (``control``
+    of 2: U_y3 = 0, r_y3 fixed), ``(u_y1, u_y3, u_b)`` in force mode."""
+    return (control[0], 0.0, control[1]) if len(control) == 2 else tuple(control)
+
+
+@overload(model_inputs)
+def _model_inputs_of_layout(control):
+    if len(control) == 2:
+        return lambda control: (control[0], 0.0, control[1])
+    return lambda control: control
 
 
 @jit(inline=True)
 def single_step_rows(
-    s: tuple, act: tuple, U: tuple, mdot_q: float, step: int, task_fields: tuple,
-    consts: Any, tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float,
-    has_wind: bool, duration: float, end_step: int, base: int, rp: np.ndarray,
-    rs: np.ndarray, z: np.ndarray,
+    s: tuple, act: tuple, mdot_q: float, step: int, task_fields: tuple, consts: Any,
+    tables: Tables, gusty: bool, winds: np.ndarray, W1: float, W3: float, has_wind: bool,
+    duration: float, end_step: int, base: int, rp: np.ndarray, rs: np.ndarray, z: np.ndarray,
+    obs: np.ndarray, out: np.ndarray,
 ) -> tuple[Any, ...]:
     """:func:`step_row` for the single env (condition 0 of ``tables``, ``winds[0]``; the
-    episode started at step ``base`` and ends at step ``end_step``, time ``duration``);
-    returns ``(state kept, m_q' kept, segment, V_a, xi, path deviation, reward, terminated,
-    truncated, within the limits, observation, channels)`` (the observation (22,) float32
-    is unset when the step diverged; ``channels`` (17,): the measured channels, then the
-    applied inputs (3), :func:`applied_inputs`). ``task_fields`` is ``tuple(GlideTask)``
-    (numba types a plain tuple faster than a NamedTuple; the record is rebuilt here);
-    ``rp`` / ``rs`` / ``z``: the realistic-plant rows and this step's sensor noise."""
+    clipped action ``act``; the episode started at step ``base`` and ends at step
+    ``end_step``, time ``duration``); returns ``(state kept, m_q' kept, segment, V_a, xi,
+    path deviation, reward, terminated, truncated, within the limits, command)`` and writes
+    the observation into ``obs`` (22,) float32 (unless the step diverged) and into ``out``
+    (17,) the measured channels, then the applied inputs (3, :func:`applied_inputs`).
+    ``task_fields`` is ``tuple(GlideTask)`` (numba types a plain tuple faster than a
+    NamedTuple; the record is rebuilt here); ``rp`` / ``rs`` / ``z``: the realistic-plant
+    rows and this step's sensor noise."""
     p = GlideTask(*task_fields)
-    obs = np.empty((1, OBS_DIM), dtype=np.float32)
-    out = np.empty(MEASURED_SIZE + INPUT_SIZE)
     k = TABLE1_CONSTANTS if consts is None else consts
     _, last, thresholds, legs, _, _, _ = tables
     seg = segment_of(thresholds, step * p.dt, last[0])
     rt = row_tables(tables, 0, seg)
-    V = applied_inputs(U, rp, rs, step - 1)
+    control = action_control(act, p)
+    V = applied_inputs(model_inputs(control), rp, rs, step - 1)
     s, mdot_q, values, V_a, xi, dev, reward, lost, ok = step_row(
         s, act, V, mdot_q, step, p, k, rt, legs, 0, gusty, winds, 0, W1, W3, has_wind,
         duration)
     values, ch = sensed_row(s, mdot_q, values, step, base, p, rt, legs, 0, V_a, xi, rp, rs,
                             z)
     if ok:
-        write_observation(obs, 0, values)
+        for c in range(len(values)):
+            obs[c] = obs_entry(values[c])
     for c in range(MEASURED_SIZE):
         out[c] = ch[c]
     for c in range(INPUT_SIZE):
         out[MEASURED_SIZE + c] = V[c]
     return (s, mdot_q, seg, V_a, xi, dev, reward, lost, is_truncated(lost, step, end_step),
-            ok, obs[0], out)
+            ok, control)
 
 
 @jit(nogil=True)
@@ -900,10 +1003,11 @@ def advance_rows(
     for i in range(lo, hi):
         ci = config_of[i]
         k_i, p_i = row_model(consts, k_model, p, i)
+        rpi, rsi, zi = plant_row(rp, i), plant_row(rs, i), plant_row(z, i)
         if restart[i]:
             s = state_row(starts, i, like)
             start_row(s, start_step[i], i, ci, tables, wind, has_wind[i], p_i, obs, seg, V_a,
-                      xi, dev, segment_info, rp[i], rs[i], z[i], measured)
+                      xi, dev, segment_info, rpi, rsi, zi, measured)
             for c in range(len(s)):
                 x_out[i, c] = s[c]
             for c in range(n_act):
@@ -919,12 +1023,12 @@ def advance_rows(
         k_out[i] = step
         seg[i] = segment_of(thresholds, step * p.dt, last[ci])
         rt = row_tables(tables, ci, seg[i])
-        U = applied_inputs(inputs_of(control, i, n_act), rp[i], rs[i], step - 1)
+        U = applied_inputs(inputs_of(control, i, n_act), rpi, rsi, step - 1)
         s, mdot_q_out[i], values, V_a[i], xi[i], dev[i], reward[i], lost, ok = step_row(
             state_row(x, i, like), act, U, mdot_q[i], step, p_i, k_i, rt, legs, ci, gusty[i],
             winds, i, wind[i, 0], wind[i, 1], has_wind[i], duration[i])
         values, ch = sensed_row(s, mdot_q_out[i], values, step, base[i], p_i, rt, legs, ci,
-                                V_a[i], xi[i], rp[i], rs[i], z[i])
+                                V_a[i], xi[i], rpi, rsi, zi)
         for c in range(MEASURED_SIZE):
             measured[i, c] = ch[c]
         applied[i, 0] = U[0]

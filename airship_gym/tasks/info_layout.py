@@ -14,6 +14,7 @@ width may be less than ``size``, given per env: an action of fewer entries).
 from __future__ import annotations
 
 import collections
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
@@ -60,12 +61,17 @@ class InfoLayout:
         return slice(start, start + (f.size if width is None else width))
 
     def reader(
-        self, widths: Mapping[str, int] | None = None, into: Callable[..., dict] = dict
+        self, widths: Mapping[str, int] | None = None, into: Callable[..., dict] = dict,
+        aliases: Mapping[str, str] | None = None, extra: Sequence[str] = (),
     ) -> InfoReader:
         """:meth:`read` with the tuple ``widths`` and the dict type ``into`` bound, as one
         function made once (the single env's per-step call: a dict display of the row's
-        values, no loop over the fields)."""
-        return InfoReader(self.fields, dict(widths or {}), into)
+        values, no loop over the fields). ``aliases`` maps a field to another one whose value
+        it hands out instead of its own columns' (the same object). ``extra`` names entries
+        that are not in the row: the function takes their values after the row, in that
+        order, and adds them after the fields."""
+        return InfoReader(self.fields, dict(widths or {}), into, dict(aliases or {}),
+                          tuple(extra))
 
     def read(
         self,
@@ -82,19 +88,31 @@ class InfoLayout:
     ) -> dict[str, np.ndarray]:
         """The batched info of (m, size) ``rows``: a float, array or tuple field as a view of
         its columns ((m,) or (m, width)), an int field as int64, a bool field as bool."""
-        widths = dict(widths or {})
         info: dict[str, np.ndarray] = {}
-        for f in self.fields:
-            part = self.field_slice(f.name, widths.get(f.name))
-            if f.kind in ("array", "tuple"):
-                info[f.name] = rows[:, part]
-            elif f.kind == "int":
-                info[f.name] = rows[:, part.start].astype(np.int64)
-            elif f.kind == "bool":
-                info[f.name] = rows[:, part.start] != 0.0
+        for name, kind, part in self._columns(tuple(sorted((widths or {}).items()))):
+            if kind == "array":
+                info[name] = rows[:, part]
+            elif kind == "int":
+                info[name] = rows[:, part].astype(np.int64)
+            elif kind == "bool":
+                info[name] = rows[:, part] != 0.0
             else:
-                info[f.name] = rows[:, part.start]
+                info[name] = rows[:, part]
         return info
+
+    @functools.lru_cache(maxsize=8)  # noqa: B019 (a few layouts, module constants)
+    def _columns(self, widths: tuple[tuple[str, int], ...]) -> tuple[tuple[str, str, Any], ...]:
+        """Each field's name, kind (``"array"`` for tuples too) and row index (a slice, or
+        one column) under ``widths``."""
+        given = dict(widths)
+        out = []
+        for f in self.fields:
+            part = self.field_slice(f.name, given.get(f.name))
+            if f.kind in ("array", "tuple"):
+                out.append((f.name, "array", part))
+            else:
+                out.append((f.name, f.kind, part.start))
+        return tuple(out)
 
 
 class InfoReader:
@@ -102,30 +120,38 @@ class InfoReader:
     layout (``v = row.tolist()``, then one dict display); picklable, as the env holding it (the
     function is made again from the fields)."""
 
-    __slots__ = ("_read", "_spec")
+    __slots__ = ("_spec", "function")
 
     def __init__(
-        self, fields: Sequence[InfoField], widths: dict[str, int], into: Callable[..., dict]
+        self, fields: Sequence[InfoField], widths: dict[str, int], into: Callable[..., dict],
+        aliases: dict[str, str], extra: tuple[str, ...],
     ) -> None:
-        self._spec = (tuple(fields), widths, into)
-        self._read = _reader_function(*self._spec)
+        self._spec = (tuple(fields), widths, into, aliases, extra)
+        self.function = _reader_function(*self._spec)
+        """The generated function itself (a per-step caller saves the forwarding call)."""
 
-    def __call__(self, row: np.ndarray) -> dict[str, Any]:
-        return self._read(row)
+    def __call__(self, row: np.ndarray, *extra: Any) -> dict[str, Any]:
+        return self.function(row, *extra)
 
     def __getstate__(self) -> tuple:
         return self._spec
 
     def __setstate__(self, spec: tuple) -> None:
         self._spec = spec
-        self._read = _reader_function(*spec)
+        self.function = _reader_function(*spec)
 
 
 def _reader_function(
-    fields: Sequence[InfoField], widths: Mapping[str, int], into: Callable[..., dict]
-) -> Callable[[np.ndarray], dict[str, Any]]:
+    fields: Sequence[InfoField], widths: Mapping[str, int], into: Callable[..., dict],
+    aliases: Mapping[str, str], extra: Sequence[str],
+) -> Callable[..., dict[str, Any]]:
     """The function of :class:`InfoReader`, its source generated from the fields."""
-    entries, offset = [], 0
+    names = [f.name for f in fields]
+    for alias, name in aliases.items():
+        if alias not in names or name not in names or name in aliases:
+            raise ValueError(f"info alias {alias!r} -> {name!r}: both must be fields, the "
+                             "second not an alias")
+    values, offset = {}, 0
     for f in fields:
         width = widths.get(f.name, f.size)
         if not 1 <= width <= f.size:
@@ -140,9 +166,20 @@ def _reader_function(
             value = f"v[{offset}] != 0.0"
         else:
             value = f"v[{offset}]"
-        entries.append(f"{f.name!r}: {value}")
+        values[f.name] = value
         offset += f.size
-    source = "def read(row):\n    v = row.tolist()\n    return into({" + ", ".join(entries) + "})\n"
+    shared = set(aliases.values())
+    parameters = [f"x{i}" for i in range(len(extra))]
+    lines = [f"def read({', '.join(['row', *parameters])}):"]
+    if any(f.kind != "array" and f.name not in aliases for f in fields):
+        lines.append("    v = row.tolist()")
+    for i, name in enumerate(names):
+        if name in shared:
+            lines.append(f"    f{i} = {values[name]}")
+            values[name] = f"f{i}"
+    entries = [f"{name!r}: {values[aliases.get(name, name)]}" for name in names]
+    entries += [f"{name!r}: {x}" for name, x in zip(extra, parameters, strict=True)]
+    lines.append("    return into({" + ", ".join(entries) + "})")
     namespace: dict[str, Any] = {"into": into}
-    exec(source, namespace)
+    exec("\n".join(lines) + "\n", namespace)
     return namespace["read"]

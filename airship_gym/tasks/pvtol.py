@@ -28,23 +28,33 @@ from airship_gym.elementwise import clip
 from airship_gym.jit import borrowed, jit
 from airship_gym.metrics import pvtol_step_reward, pvtol_termination_penalty
 from airship_gym.pvtol.dynamics import HOVER_CONTROL, rk4_substeps
-from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
+from airship_gym.realism.kernels import (
+    actuate,
+    actuating,
+    measure,
+    plant_row,
+    record_state,
+    sensing,
+)
 from airship_gym.realism.layout import HEADER as REALISM_HEADER
+from airship_gym.tasks.info_layout import InfoField, InfoLayout
 
 STATE_OBSERVATION_SIZE = 9
 """Observation entries before the preview: errors (4), sin/cos of the roll, roll rate and the
 reference's feedforward accelerations ``y_d'', z_d''``."""
 
-INFO_LAYOUT = (("state", 0, 6), ("reference", 6, 8), ("tracking_error", 8, 10),
-               ("control", 10, 12), ("measured_state", 12, 18), ("applied_control", 18, 20))
-"""The info row a step writes (:func:`write_info`) and the envs read: key, first and end
-column. ``state`` is the true state, ``measured_state`` what the sensors report (the
-observation is built from it; the true state without a sensor model), ``control`` the
-commanded and ``applied_control`` the input the dynamics received over the last plant step
-(after the actuator model)."""
-IDEAL_INFO_ALIASES = (("measured_state", "state"), ("applied_control", "control"))
+INFO = InfoLayout((
+    InfoField("state", 6, "array"), InfoField("reference", 2, "array"),
+    InfoField("tracking_error", 2, "array"), InfoField("control", 2, "array"),
+    InfoField("measured_state", 6, "array"), InfoField("applied_control", 2, "array"),
+))
+"""The info row a step writes (:func:`write_info`) and the envs read. ``state`` is the true
+state, ``measured_state`` what the sensors report (the observation is built from it; the
+true state without a sensor model), ``control`` the commanded and ``applied_control`` the
+input the dynamics received over the last plant step (after the actuator model)."""
+IDEAL_INFO_ALIASES = {"measured_state": "state", "applied_control": "control"}
 """On the ideal plant these info entries equal those (the env hands out the same views)."""
-INFO_SIZE = INFO_LAYOUT[-1][2]
+INFO_SIZE = INFO.size
 """Floats per step of the info row."""
 
 PATH_SIZE = 3
@@ -394,7 +404,7 @@ def write_info(
     info: np.ndarray, i: int, x: tuple[float, ...], r: tuple[float, ...], e_y: float,
     e_z: float, u1: float, u2: float, xm: tuple[float, ...], v1: float, v2: float,
 ) -> None:
-    """Row ``i`` of ``info`` in the layout :data:`INFO_LAYOUT`: the state, the reference
+    """Row ``i`` of ``info`` in the layout :data:`INFO`: the state, the reference
     position ``(y_d, z_d)`` of ``r`` (:func:`reference_at`), the errors, the control, the
     measured state ``xm`` and the applied control ``(v1, v2)``."""
     for m in range(6):
@@ -441,8 +451,8 @@ def observe_rows(
     :func:`reference_at`, row ``j`` of ``refs``; realistic-plant rows ``rp`` (m, P), fresh
     state rows ``rs`` (m, S), noise ``z`` (m, 6) or (m, 0)): :func:`start_row` of each."""
     for j in range(x.shape[0]):
-        start_row(state_row(x, j), base[j], p, table, refs, j, obs, sin_cos, info, rp[j],
-                  rs[j], z[j])
+        start_row(state_row(x, j), base[j], p, table, refs, j, obs, sin_cos, info,
+                  plant_row(rp, j), plant_row(rs, j), plant_row(z, j))
 
 
 @jit
@@ -483,7 +493,7 @@ def single_step_rows(
     rebuilt inside the compiled code. Returns ``(state kept, sin, cos, reward, terminated,
     truncated, finite, plant steps taken, obs, info, path)``: ``obs`` the observation (n,)
     float32 (unset when the state is not finite), ``info`` (20) the row of
-    :data:`INFO_LAYOUT`, ``path`` (hold, 3) the plant steps' ``(e_y, e_z, phi)``, NaN after a
+    :data:`INFO`, ``path`` (hold, 3) the plant steps' ``(e_y, e_z, phi)``, NaN after a
     loss. ``rp`` / ``rs`` / ``z``: the realistic-plant rows and this step's sensor noise
     (:func:`observed`)."""
     p = PVTOLTask(*task_fields)
@@ -540,10 +550,11 @@ def advance_rows(
     rp, rs, z = borrowed(rp), borrowed(rs), borrowed(z)
     path = np.empty((p.hold, PATH_SIZE))
     for i in range(lo, hi):
+        rpi, rsi, zi = plant_row(rp, i), plant_row(rs, i), plant_row(z, i)
         if restart[i]:
             xs = state_row(starts, i)
-            start_row(xs, start_base[i], p, table, refs, i, obs, sin_cos_out, info, rp[i],
-                      rs[i], z[i])
+            start_row(xs, start_base[i], p, table, refs, i, obs, sin_cos_out, info, rpi, rsi,
+                      zi)
             for m in range(6):
                 x_out[i, m] = xs[m]
             k_out[i] = 0
@@ -553,12 +564,12 @@ def advance_rows(
             continue
         xi, s, c, u1, u2, e_y, e_z, rew, lost, ok, taken, v1, v2 = step_row(
             state_row(x, i), sin_cos[0, i], sin_cos[1, i], a[i, 0], a[i, 1], k[i], base[i],
-            p, epsilon[i], dist[i], table, refs, i, path, rp[i], rs[i])
+            p, epsilon[i], dist[i], table, refs, i, path, rpi, rsi)
         step = k[i] + 1
         k_out[i] = step
         base_out[i] = base[i]
         j = base[i] + k[i] * p.hold + taken
-        xm, sm, cm = observed(xi, s, c, rp[i], rs[i], j, base[i], z[i])
+        xm, sm, cm = observed(xi, s, c, rpi, rsi, j, base[i], zi)
         if ok:
             write_observation(obs, i, xm, sm, cm, j, p, table, refs, i)
         else:

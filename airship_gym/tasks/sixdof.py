@@ -73,7 +73,14 @@ from airship_gym.metrics import (
     sixdof_termination_penalty,
 )
 from airship_gym.realism import layout as plant_layout
-from airship_gym.realism.kernels import actuate, actuating, measure, record_state, sensing
+from airship_gym.realism.kernels import (
+    actuate,
+    actuating,
+    measure,
+    plant_row,
+    record_state,
+    sensing,
+)
 from airship_gym.tasks.airship_arguments import SIXDOF_CHANNELS, SIXDOF_INPUTS
 from airship_gym.tasks.glide import segment_of, time_to_switch
 from airship_gym.tasks.info_layout import InfoField, InfoLayout
@@ -414,6 +421,30 @@ def write_observation(
         obs[i, c] = obs_entry(values[c])
 
 
+def channels_of_observation(
+    obs: np.ndarray, step: int, p: SixdofTask, tables: Tables, ci: int = 0,
+) -> np.ndarray:
+    """The inverse of :func:`write_observation` on its physical entries: the channels
+    (:data:`~airship_gym.tasks.airship_arguments.SIXDOF_CHANNELS`) an observation at step
+    ``step`` of condition ``ci`` was built from: the Euler angles (the heading from its error
+    and the segment's heading then), the body velocity and rates, the ballast and balloonet
+    channels; NaN for the position and the air-relative velocity, which the observation
+    holds only as path deviations and air data (float32-rounded; an entry clipped at the
+    observation bound is not recovered)."""
+    segments, conditions, thresholds = tables
+    seg = segment_of(thresholds, step * p.dt, int(conditions[ci, 1]))
+    o = np.asarray(obs, dtype=float)
+    V = conditions[ci, 0]
+    psi = compiled_wrap_angle(o[2] * ANGLE_SCALE + segments[ci, seg, 5])
+    return np.array([
+        *(math.nan,) * 3, o[0] * ANGLE_SCALE, o[1] * ANGLE_SCALE, psi, *(math.nan,) * 3,
+        *(o[3:6] * V), *(o[6:9] * RATE_SCALE), o[12] * p.ballast_travel,
+        o[13] * p.ballast_lateral_travel, o[14] * p.ballast_vertical_travel + p.r_y3,
+        *(o[15:18] * BALLAST_RATE_SCALE), o[18] * p.m_half + p.m_mid,
+        o[19] * BALLOONET_RATE_SCALE,
+    ])
+
+
 @jit
 def observe_row(
     s: Any, step: int, p: SixdofTask, tables: Tables, ci: int, W: Any,
@@ -730,11 +761,12 @@ def observe_rows(
 ) -> None:
     """Episode starts of sub-envs ``idx`` (of conditions ``config_of``): :func:`start_row` of
     state ``x[j]`` in the wind ``wind[j]`` with the plant rows ``rp[j]`` / ``rs[j]`` (fresh)
-    and the normals ``noise[j]`` ((m, N_CHANNELS) or (m, 0)) into output row ``j``."""
+    and the normals ``noise[j]`` ((m, N_CHANNELS) or (m, 0)) into output row ``j``
+    (:func:`~airship_gym.realism.kernels.plant_row`: one row shared by every row too)."""
     p = SixdofTask(*fields)
     for j in range(idx.shape[0]):
         start_row(x[j], 0, p, tables, config_of[idx[j]], wind_row(wind, j), obs, info, j,
-                  rp[j], rs[j], noise[j])
+                  plant_row(rp, j), plant_row(rs, j), plant_row(noise, j))
 
 
 @jit(nogil=True)
@@ -772,8 +804,8 @@ def advance_rows(
     for i in range(lo, hi):
         ci = config_of[i]
         if restart[i]:
-            start_row(starts[i], 0, p, tables, ci, wind_row(wind, i), obs, info, i, rp[i],
-                      rs[i], noise[i])
+            start_row(starts[i], 0, p, tables, ci, wind_row(wind, i), obs, info, i,
+                      plant_row(rp, i), plant_row(rs, i), plant_row(noise, i))
             for m in range(STATE_DIM):
                 x_out[i, m] = starts[i, m]
             k_out[i] = 0
@@ -785,7 +817,8 @@ def advance_rows(
         ck = constants_from_row(plant[i]) if plant.shape[1] > 0 else c
         s, reward[i], terminated[i], truncated[i], ok = step_row(
             x[i], action, step, p, ck, tables, ci, winds[i], wind_row(wind, i), n_steps[i],
-            duration[i], obs, info, i, rp[i], rs[i], noise[i])
+            duration[i], obs, info, i, plant_row(rp, i), plant_row(rs, i),
+            plant_row(noise, i))
         if not ok:
             obs[i] = obs_prev[i]
         for m in range(STATE_DIM):
