@@ -76,11 +76,12 @@ def estimated_baseline_names(env_id: str) -> list[str]:
     """``NAME+ekf`` of every baseline of ``env_id`` that an estimator on the env's own sensors
     can front (the analytic baselines and MPCs of the env families with one)."""
     from airship_gym.registry import env_record
-    from baselines.estimation import pvtol
+    from baselines.estimation.policy import ESTIMATOR_MODULES, estimator_module
 
-    families = {"airship_gym.envs.pvtol_track:PVTOLTrackEnv": pvtol}
-    family = families.get(env_record(env_id).entry_point)
-    if family is None or not hasattr(family, "MeasurementOfObservation"):
+    entry_point = env_record(env_id).entry_point
+    if entry_point not in ESTIMATOR_MODULES:
+        return []
+    if not hasattr(estimator_module(entry_point), "MeasurementOfObservation"):
         return []
     return [n + ESTIMATOR_SUFFIX for n in baseline_names(env_id)]
 

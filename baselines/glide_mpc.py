@@ -32,7 +32,8 @@ Options: ``horizon`` [s], ``prediction_step`` [s], ``substeps``, ``weights`` (ke
 segment's targets), ``warm_start``, ``solver`` (``mpc``: ``"sqpmethod"`` default or
 ``"ipopt"``; ``linear-mpc``: ``"qrqp"`` or ``"osqp"``), ``max_iterations``, ``fallback``
 (``mpc`` with SQP: a failed solve is re-solved by IPOPT from the cold guess, counted in the
-episode's ``fallback_solves``; ``False``: the failure stands).
+episode's ``fallback_solves``; ``False``: the failure stands), ``codegen`` (``mpc``: the
+transcription's functions compiled to C, :data:`~baselines.mpc_common.CODEGEN_OPTIONS`).
 
 Ranges, checked at construction by the package's validation rules (a number is an int, float
 or numpy scalar, never a bool or a string; a bad value raises ``ValueError`` naming the
@@ -73,10 +74,9 @@ from baselines.mpc_common import (
     casadi,
     casadi_math,
     check_horizon,
-    check_max_iterations,
-    check_solver,
     check_weights,
     positive_weights,
+    solver_options,
 )
 
 REQUIRES = ("casadi",)
@@ -122,6 +122,7 @@ class GlideMPCBase(RecedingHorizon, GlideController):
         solver: str = "sqpmethod",
         max_iterations: int = 100,
         fallback: bool = True,
+        codegen: bool = False,
     ) -> None:
         super().__init__(env)
         d = self.declared
@@ -154,11 +155,8 @@ class GlideMPCBase(RecedingHorizon, GlideController):
             d.ballast_vertical_travel])
         self.trims = [self.segment_trim(i) for i in range(len(self.schedule.segments))]
         self.bounds = self.state_bounds(float(max_abs_theta_deg), float(margin))
-        self.solver_options = {"solver": check_solver(solver, self.qp),
-                               "max_iterations": check_max_iterations(max_iterations)}
-        fallback = check_bool("fallback", fallback)
-        if not self.qp:
-            self.solver_options["fallback"] = fallback
+        self.solver_options = solver_options(solver, max_iterations, fallback, codegen,
+                                             self.qp)
 
     def build_problem(self) -> ShootingProblem:
         return ShootingProblem(

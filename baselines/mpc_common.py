@@ -32,6 +32,7 @@ import numpy as np
 
 from airship_gym.airship.aerodynamics import MathOps
 from airship_gym.validation import (
+    check_bool,
     check_choice,
     check_finite,
     check_int,
@@ -112,6 +113,20 @@ def check_max_iterations(value: Any) -> int:
 def check_solver(solver: str, qp: bool) -> str:
     """``solver`` if it is one of :data:`QP_SOLVERS` (``qp``) or :data:`SOLVERS`."""
     return check_choice("solver", solver, QP_SOLVERS if qp else SOLVERS)
+
+
+def solver_options(solver: str, max_iterations: int, fallback: bool, codegen: bool,
+                   qp: bool) -> dict[str, Any]:
+    """The checked solver keywords of a :class:`ShootingProblem` (``fallback`` and
+    ``codegen`` for the nonlinear solvers only)."""
+    options: dict[str, Any] = {"solver": check_solver(solver, qp),
+                               "max_iterations": check_max_iterations(max_iterations)}
+    fallback, codegen = check_bool("fallback", fallback), check_bool("codegen", codegen)
+    if not qp:
+        options.update(fallback=fallback, codegen=codegen)
+    elif codegen:
+        raise ValueError("codegen: the QP solvers take no code generation (nonlinear MPC only)")
+    return options
 
 
 def check_weights(values: Any, known: Mapping[str, Any]) -> dict[str, Any]:
@@ -217,24 +232,33 @@ class MPCState:
     """Solves that started from the shifted previous solution."""
 
 
+CODEGEN_OPTIONS = {"jit": True, "compiler": "shell",
+                   "jit_options": {"flags": ["-O1"], "verbose": False}}
+"""CasADi's code generation of the problem's functions (the cost, constraints, their
+derivatives), compiled by the system C compiler at the solver's construction (``-O1``: a
+fraction of ``-O2``'s compile time for these long straight-line functions)."""
+
+
 def nlp_solver(name: str, problem: dict[str, Any], max_iterations: int, tolerance: float,
-               warm: bool = True) -> Any:
+               warm: bool = True, codegen: bool = False) -> Any:
     """CasADi ``nlpsol`` ``name`` (one of :data:`SOLVERS`) on ``problem``, quiet, returning
     on failure (``error_on_fail`` off) so the caller logs the status; ``warm=False``: IPOPT
-    with its default (cold) start, for solves without multipliers."""
+    with its default (cold) start, for solves without multipliers; ``codegen``: the
+    problem's functions compiled to C (:data:`CODEGEN_OPTIONS`)."""
     ca = casadi()
+    compiled = CODEGEN_OPTIONS if codegen else {}
     if name == "ipopt":
         start = ({"warm_start_init_point": "yes", "mu_init": 1e-3,
                   "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
                  if warm else {})
         return ca.nlpsol("mpc", "ipopt", problem, {
-            "print_time": False, "error_on_fail": False,
+            **compiled, "print_time": False, "error_on_fail": False,
             "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iterations,
                       "tol": tolerance, "acceptable_tol": 1e3 * tolerance, **start,
                       "linear_solver": "mumps", "hessian_approximation": "exact"}})
     if name == "sqpmethod":
         return ca.nlpsol("mpc", "sqpmethod", problem, {
-            "print_time": False, "print_header": False, "print_iteration": False,
+            **compiled, "print_time": False, "print_header": False, "print_iteration": False,
             "print_status": False, "error_on_fail": False, "max_iter": max_iterations,
             "tol_pr": tolerance, "tol_du": 1e2 * tolerance, "qpsol": "qrqp",
             "qpsol_options": {"print_iter": False, "print_header": False,
@@ -278,7 +302,7 @@ class ShootingProblem:
         input_bounds: tuple[np.ndarray, np.ndarray],
         state_bounds: tuple[np.ndarray, np.ndarray],
         solver: str = "ipopt", qp: bool = False, max_iterations: int = 100,
-        tolerance: float = 1e-8, fallback: bool = True,
+        tolerance: float = 1e-8, fallback: bool = True, codegen: bool = False,
     ) -> None:
         ca = casadi()
         self.n_x, self.n_u, self.n_p, self.N = n_x, n_u, n_p, intervals
@@ -309,7 +333,8 @@ class ShootingProblem:
                                                           "eps_rel": 1e-9, "polish": True}})
             self.solver = ca.qpsol("mpc", solver, problem, opts)
         else:
-            self.solver = nlp_solver(solver, problem, max_iterations, tolerance)
+            self.solver = nlp_solver(solver, problem, max_iterations, tolerance,
+                                     codegen=codegen)
         self._fallback_setup = (None if qp or solver == "ipopt" or not fallback
                                 else (problem, max(max_iterations, 100), tolerance))
         self._fallback: Any = None

@@ -38,8 +38,11 @@ the exact Hessian, warm-started it needs 1-2 iterations and measured ~5x faster 
 IPOPT from the cold guess, :mod:`baselines.mpc_common`, unless ``fallback=False``: counted
 in the episode's ``fallback_solves``, the input is still the MPC's own), ``max_iterations``
 (default 25
-for SQP, whose cold start takes 4-6 and a failing one ~0.3 s per iteration; 100 for IPOPT);
-``linear-mpc``:
+for SQP, whose cold start takes 4-6 and a failing one ~0.3 s per iteration; 100 for IPOPT),
+``codegen`` (default False: the transcription's functions compiled to C by the system
+compiler when the solver is built, :data:`~baselines.mpc_common.CODEGEN_OPTIONS`: 12 s of
+compilation, then each solve 1.2 times faster on the benchmark machine, docs/benchmarks.md
+"Realistic plants"); ``linear-mpc``:
 ``solver`` (``"qrqp"`` or ``"osqp"``).
 
 Ranges, checked at construction by the package's validation rules (a number is an int, float
@@ -69,10 +72,9 @@ from baselines.mpc_common import (
     ShootingProblem,
     casadi,
     check_horizon,
-    check_max_iterations,
-    check_solver,
     check_weights,
     positive_weights,
+    solver_options,
 )
 from baselines.pvtol_coordinates import PVTOLBaseline
 
@@ -142,6 +144,7 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
         solver: str = "sqpmethod",
         max_iterations: int | None = None,
         fallback: bool = True,
+        codegen: bool = False,
         **params: Any,
     ) -> None:
         super().__init__(**params)
@@ -166,14 +169,10 @@ class PVTOLMPCBase(RecedingHorizon, PVTOLBaseline):
             "roll_margin", roll_margin, 0.0, float(max_abs_phi), open_high=True)
         self.warm_start = check_bool("warm_start", warm_start)
         self.shift = self.dt / self.h
-        solver = check_solver(solver, self.qp)
         if max_iterations is None:  # a cold SQP start takes 4-6 (measured); IPOPT more
             max_iterations = 25 if solver == "sqpmethod" else 100
-        self.solver_options = {"solver": solver,
-                               "max_iterations": check_max_iterations(max_iterations)}
-        fallback = check_bool("fallback", fallback)
-        if not self.qp:
-            self.solver_options["fallback"] = fallback
+        self.solver_options = solver_options(solver, max_iterations, fallback, codegen,
+                                             self.qp)
 
     def build_problem(self) -> ShootingProblem:
         x_low = np.full(N_X, -np.inf)

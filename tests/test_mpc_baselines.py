@@ -203,6 +203,7 @@ BAD_OPTIONS = [
     ({"warm_start": "no"}, "warm_start must be True or False"),
     ({"fallback": 1}, "fallback"),
     ({"solver": 3}, "solver must be one of"),
+    ({"codegen": "yes"}, "codegen"),
     ({"weights": [1.0]}, "weights must be a dict"),
     ({"weights": {"input": "1"}}, "weights['input']"),
     ({"weights": {"input": True}}, "weights['input']"),
@@ -254,3 +255,16 @@ def test_numpy_scalars_are_numbers_for_the_mpc_options(name, env_id, options):
     policy = make_baseline(name, gym.make(env_id, **ENV_KWARGS[env_id]), **options)
     assert policy.intervals == round(float(options["horizon"]) / float(
         options.get("prediction_step", 0.05 if env_id == PVTOL else 1.0)))
+
+
+def test_linear_mpc_refuses_code_generation():
+    with pytest.raises(ValueError, match="codegen"):
+        make_baseline("linear-mpc", gym.make(PVTOL, episode_duration=1.0), codegen=True)
+
+
+@pytest.mark.slow  # compiles the transcription with the system C compiler (~1 min)
+def test_the_compiled_mpc_flies_as_the_interpreted_one():
+    _, _, plain, _ = play(PVTOL, "mpc", {"episode_duration": 0.1})
+    _, _, compiled, _ = play(PVTOL, "mpc", {"episode_duration": 0.1}, {"codegen": True})
+    np.testing.assert_allclose(applied_inputs(None, compiled), applied_inputs(None, plain),
+                               rtol=1e-8, atol=1e-10)

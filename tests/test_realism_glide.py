@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from realism_checks import realistic_rollout
+from realism_checks import check_the_estimator_on_the_env_sensors, realistic_rollout
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship.parameters import TABLE1
@@ -229,3 +229,9 @@ def test_the_glide_mpc_designs_from_the_nominal_model(name: str) -> None:
     policy = make_baseline(name, env)
     assert env.unwrapped.plant_params != TABLE1
     assert policy.params is TABLE1
+
+
+def test_the_estimator_on_the_env_sensors_is_exact_without_noise_and_filters_noise() -> None:
+    check_the_estimator_on_the_env_sensors(
+        GLIDE, "pd", ("theta", "q", "u", "w", "r_y1", "rdot_y1", "m_q", "mdot_q"),
+        GLIDE_CHANNELS, GLIDE_REALISTIC["sensor_noise"])

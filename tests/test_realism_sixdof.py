@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from realism_checks import realistic_rollout
+from realism_checks import check_the_estimator_on_the_env_sensors, realistic_rollout
 
 import airship_gym  # noqa: F401  (registers the envs)
 from airship_gym.airship.parameters import TABLE1
@@ -215,3 +215,10 @@ def test_the_realistic_preset_passes_the_env_checker() -> None:
         assert not (term or trunc) and np.isfinite(obs).all()
     assert info["applied_control"] != info["control"]
     assert not np.array_equal(info["measured_state"][9:], info["state"][12:])
+
+
+def test_the_estimator_on_the_env_sensors_is_exact_without_noise_and_filters_noise() -> None:
+    check_the_estimator_on_the_env_sensors(
+        SIXDOF, "pd-heading",
+        ("u", "v", "w", "p", "q", "r", "r_y1", "r_y2", "rdot_y1", "m_q", "mdot_q"),
+        SIXDOF_CHANNELS, SIXDOF_REALISTIC["sensor_noise"])

@@ -10,7 +10,7 @@ realistic envs model; the tests use it).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -156,3 +156,19 @@ class EstimatorDesign:
     def measure(self, x: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
         """:meth:`Sensors.measure` of this design's model."""
         return self.sensors.measure(self.model, x, rng)
+
+
+def env_sensor_options(plant: Any, env_catalogue: Sequence[str], names: Sequence[str],
+                       rename: Mapping[str, str], options: Mapping[str, Any]) -> dict[str, Any]:
+    """``options`` with the defaults of a filter on an env's own sensors: the env's channels
+    ``names`` (of its measured catalogue ``env_catalogue``; the filter's name of each is
+    ``rename[name]``) with the std the env declares for each (a floor of 1e-6 where it
+    declares none), and the env's declared sensor and actuator delays (the filter's
+    ``delay`` and ``input_delay``), never an episode's draw."""
+    std = dict(zip(env_catalogue, plant.noise, strict=True))
+    out = dict(options)
+    out.setdefault("channels", tuple(rename[n] for n in names))
+    out.setdefault("std", {rename[n]: max(std[n], 1e-6) for n in names})
+    out.setdefault("delay", plant.sensor_delay)
+    out.setdefault("input_delay", plant.actuator_delay)
+    return out

@@ -43,7 +43,12 @@ from airship_gym.airship.longitudinal import longitudinal_constants as constants
 from airship_gym.airship.transformed import TRANSFORMED_STATE_NAMES
 from airship_gym.jit import jit
 from airship_gym.tasks import glide as task
-from baselines.estimation.design import EstimatorDesign, Sensors, white_noise_covariance
+from baselines.estimation.design import (
+    EstimatorDesign,
+    Sensors,
+    env_sensor_options,
+    white_noise_covariance,
+)
 
 CHANNELS = (
     "theta", "q", "u", "w", "v1", "v3", "b1", "b3", "airspeed",
@@ -214,3 +219,51 @@ class Observation:
             np.array([mdot_q]), self.tables, self.wind, np.ones(1, dtype=bool), self.task,
             *out)  # fmt: skip
         return out[0][0]
+
+
+ENV_CHANNELS = {"theta": "theta", "q": "q", "u": "u", "w": "w", "V_a": "airspeed",
+                "r_y1": "r_y1", "rdot_y1": "rdot_y1", "m_q": "m_q", "mdot_q": "mdot_q",
+                "r_y3": "r_y3", "rdot_y3": "rdot_y3"}  # fmt: skip
+"""The env's measured channels (:data:`~airship_gym.tasks.airship_arguments.GLIDE_CHANNELS`)
+its observation gives back (:func:`~airship_gym.tasks.glide.channels_of_observation`), by
+their names in :data:`CHANNELS`. The flow angle ``alpha`` is left out (the filter's airspeed
+and body velocity carry it), and so is the position (the observation holds only its path
+deviation, which no glide baseline reads)."""
+
+
+def env_channels(action_mode: str) -> tuple[str, ...]:
+    """The env's channels a filter measures (:data:`ENV_CHANNELS`, env names): in
+    acceleration mode the vertical ballast is fixed (not measured), in force mode the
+    balloonet rate is the input ``u_b`` (not a channel)."""
+    skip = ("r_y3", "rdot_y3") if action_mode == "acceleration" else ("mdot_q",)
+    return tuple(name for name in ENV_CHANNELS if name not in skip)
+
+
+def env_sensor_design(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
+    """:func:`design_for` of the env's own sensors (:func:`env_channels`, recovered from its
+    observation by :class:`MeasurementOfObservation`) with the env's declared noise std per
+    channel (a floor of 1e-6 where it declares none) and its declared sensor and actuator
+    delays (the filter's ``delay`` and ``input_delay``, in control periods: the glide's plant
+    step); never an episode's draw. A declared ``sensor_bias`` is not estimated here (no
+    bias states): it stays an error of the estimate."""
+    from airship_gym.tasks.airship_arguments import GLIDE_CHANNELS
+
+    u = env.unwrapped
+    return design_for(policy, env, **env_sensor_options(
+        u.plant, GLIDE_CHANNELS, env_channels(u.action_mode), ENV_CHANNELS, options))
+
+
+class MeasurementOfObservation:
+    """The env's measured channels (:func:`env_channels`) from its observation
+    (:func:`airship_gym.tasks.glide.channels_of_observation` with the env's observation
+    gains); ``step`` is not needed (no entry depends on the clock)."""
+
+    def __init__(self, env: Any) -> None:
+        from airship_gym.tasks.airship_arguments import GLIDE_CHANNELS
+
+        u = env.unwrapped
+        self.gains = u.condition.obs_gains
+        self.index = [GLIDE_CHANNELS.index(n) for n in env_channels(u.action_mode)]
+
+    def __call__(self, obs: np.ndarray, step: int) -> np.ndarray:
+        return task.channels_of_observation(obs, self.gains)[self.index]

@@ -99,7 +99,7 @@ class EstimatedPolicy(AnalyticPolicy):
         family = estimator_module(env)
         if not hasattr(family, "MeasurementOfObservation"):
             raise ValueError(f"estimator: no estimator on the env's sensors for "
-                             f"{type(env.unwrapped).__name__} yet (PVTOL only)")
+                             f"{type(env.unwrapped).__name__}")
         u = env.unwrapped
         return cls(policy, family.env_sensor_design(policy, env, **(estimator or {})),
                    family.Observation(env), u.action_to_control, getattr(u, "hold", 1),
@@ -155,16 +155,24 @@ class EstimatedPolicy(AnalyticPolicy):
         return np.asarray(action), EstimatedState(state.filter, policy_state, control)
 
 
-def estimator_module(env: Any) -> Any:
-    """The estimation module of ``env``'s family (PVTOL, glide or 6-DOF)."""
-    from airship_gym.envs.airship_6dof import Airship6DOFEnv
-    from airship_gym.envs.airship_glide import AirshipGlideEnv
-    from airship_gym.envs.pvtol_track import PVTOLTrackEnv
-    from baselines.estimation import glide, pvtol, sixdof
+ESTIMATOR_MODULES = {
+    "airship_gym.envs.pvtol_track:PVTOLTrackEnv": "baselines.estimation.pvtol",
+    "airship_gym.envs.airship_glide:AirshipGlideEnv": "baselines.estimation.glide",
+    "airship_gym.envs.airship_6dof:Airship6DOFEnv": "baselines.estimation.sixdof",
+}
+"""The estimation module of each env class (by its registry entry point)."""
 
-    u = getattr(env, "unwrapped", env)
-    for cls, module in ((PVTOLTrackEnv, pvtol), (AirshipGlideEnv, glide),
-                        (Airship6DOFEnv, sixdof)):  # fmt: skip
-        if isinstance(u, cls):
-            return module
-    raise ValueError(f"no estimator for {type(u).__name__}: PVTOL, glide and 6-DOF envs only")
+
+def estimator_module(env: Any) -> Any:
+    """The estimation module of ``env``'s family (PVTOL, glide or 6-DOF), or of the env class
+    of an entry point ``"module:Class"``."""
+    import importlib
+
+    if isinstance(env, str):
+        key = env
+    else:
+        u = getattr(env, "unwrapped", env)
+        key = f"{type(u).__module__}:{type(u).__name__}"
+    if key not in ESTIMATOR_MODULES:
+        raise ValueError(f"no estimator for {key}: PVTOL, glide and 6-DOF envs only")
+    return importlib.import_module(ESTIMATOR_MODULES[key])

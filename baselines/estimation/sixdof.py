@@ -37,12 +37,17 @@ import numpy as np
 from airship_gym.airship.sixdof_rates import SixdofConstants, sixdof_constants, transformed_rk4_step
 from airship_gym.jit import jit
 from airship_gym.tasks import sixdof as task
-from baselines.estimation.design import EstimatorDesign, Sensors, white_noise_covariance
+from baselines.estimation.design import (
+    EstimatorDesign,
+    Sensors,
+    env_sensor_options,
+    white_noise_covariance,
+)
 from baselines.estimation.glide import DEFAULT_NOISE
 
 CHANNELS = (
     "roll", "pitch", "yaw", "p", "q", "r", "b1", "b2", "b3", "v1", "v2", "v3",
-    "r_y1", "r_y2", "r_y3", "rdot_y1", "rdot_y2", "rdot_y3", "m_q", "mdot_q",
+    "r_y1", "r_y2", "r_y3", "rdot_y1", "rdot_y2", "rdot_y3", "m_q", "mdot_q", "u", "v", "w",
 )  # fmt: skip
 """The 6-DOF channel catalogue (module docstring)."""
 ANGLES = ("roll", "pitch", "yaw")
@@ -56,6 +61,7 @@ DEFAULT_STD = {
     "p": 0.002, "q": 0.002, "r": 0.002, "b1": 0.5, "b2": 0.5, "b3": 1.0,
     "v1": 0.05, "v2": 0.05, "v3": 0.05, "r_y1": 0.005, "r_y2": 0.005, "r_y3": 0.005,
     "rdot_y1": 0.01, "rdot_y2": 0.01, "rdot_y3": 0.01, "m_q": 0.5, "mdot_q": 0.1,
+    "u": 0.05, "v": 0.05, "w": 0.05,
 }  # fmt: skip
 """Noise std per channel [rad, rad/s, m, m/s, kg, kg/s]."""
 PRIOR_STD = (
@@ -145,7 +151,8 @@ def sixdof_channels(x: np.ndarray, model: SixdofModel) -> np.ndarray:
     v = (x[0] * x[12] + x[1] * x[13] + x[2] * x[14], x[3] * x[12] + x[4] * x[13] + x[5] * x[14],
          x[6] * x[12] + x[7] * x[13] + x[8] * x[14])  # fmt: skip
     return np.array([roll, pitch, yaw, x[15], x[16], x[17], x[9], x[10], x[11], v[0], v[1],
-                     v[2], x[18], x[19], x[20], x[21], x[22], x[23], x[24], x[25]])  # fmt: skip
+                     v[2], x[18], x[19], x[20], x[21], x[22], x[23], x[24], x[25], x[12],
+                     x[13], x[14]])  # fmt: skip
 
 
 SixdofModel.STEP = sixdof_step
@@ -233,3 +240,50 @@ class Observation:
         task.single_observe(tuple(float(v) for v in x), int(step), self.fields, self.tables,
                             self.wind, obs, np.empty(task.INFO_SIZE))  # fmt: skip
         return obs
+
+
+ENV_CHANNELS = {"phi": "roll", "theta": "pitch", "psi": "yaw", "u": "u", "v": "v", "w": "w",
+                "p": "p", "q": "q", "r": "r", "r_y1": "r_y1", "r_y2": "r_y2", "r_y3": "r_y3",
+                "rdot_y1": "rdot_y1", "rdot_y2": "rdot_y2", "rdot_y3": "rdot_y3",
+                "m_q": "m_q", "mdot_q": "mdot_q"}  # fmt: skip
+"""The env's measured channels (:data:`~airship_gym.tasks.airship_arguments.SIXDOF_CHANNELS`)
+its observation gives back (:func:`~airship_gym.tasks.sixdof.channels_of_observation`), by
+their names in :data:`CHANNELS`; the position and the air-relative velocity are left out
+(the observation holds them only as path deviations and air data)."""
+
+
+def env_channels(ballast_axes: int) -> tuple[str, ...]:
+    """The env's channels a filter measures (:data:`ENV_CHANNELS`, env names); with
+    ``ballast_axes=2`` the vertical ballast is fixed (not measured)."""
+    skip = ("r_y3", "rdot_y3") if ballast_axes == 2 else ()
+    return tuple(name for name in ENV_CHANNELS if name not in skip)
+
+
+def env_sensor_design(policy: Any, env: Any, **options: Any) -> EstimatorDesign:
+    """:func:`design_for` of the env's own sensors (:func:`env_channels`, recovered from its
+    observation by :class:`MeasurementOfObservation`) with the env's declared noise std per
+    channel (a floor of 1e-6 where it declares none) and its declared sensor and actuator
+    delays, in control periods (the 6-DOF's plant step); never an episode's draw. A
+    declared ``sensor_bias`` is not estimated (no bias states): it stays an error of the
+    estimate."""
+    from airship_gym.tasks.airship_arguments import SIXDOF_CHANNELS
+
+    u = env.unwrapped
+    return design_for(policy, env, **env_sensor_options(
+        u.plant, SIXDOF_CHANNELS, env_channels(u.ballast_axes), ENV_CHANNELS, options))
+
+
+class MeasurementOfObservation:
+    """The env's measured channels (:func:`env_channels`) from its observation at control
+    step ``step`` (:func:`airship_gym.tasks.sixdof.channels_of_observation`: the heading
+    from its error and the segment's heading on the clock)."""
+
+    def __init__(self, env: Any) -> None:
+        from airship_gym.tasks.airship_arguments import SIXDOF_CHANNELS
+
+        u = env.unwrapped
+        self.task, self.tables = u.task, u._tables
+        self.index = [SIXDOF_CHANNELS.index(n) for n in env_channels(u.ballast_axes)]
+
+    def __call__(self, obs: np.ndarray, step: int) -> np.ndarray:
+        return task.channels_of_observation(obs, step, self.task, self.tables)[self.index]
