@@ -200,6 +200,33 @@ def suite(env_id: str, name: str = "full") -> list[Condition]:
     raise ValueError(f"suite must be one of {list(SUITE_NAMES)}, got {name!r}")
 
 
+TRAINING_SPREAD = 1.5
+"""The realistic training distribution reaches this factor beyond the preset's values."""
+
+
+def realistic_training_kwargs(env_id: str) -> dict[str, Any]:
+    """The env kwargs of training for the ``realistic`` suite: the env's realistic preset
+    with every part drawn per episode from zero to :data:`TRAINING_SPREAD` times its value
+    (``sensor_noise_range``, ``sensor_delay_range``, ``actuator_time_constant_range``,
+    ``actuator_delay_range``, ``model_error_range``), so each condition of the suite (one
+    part on, the others off, or all of them) lies inside it; the biases and rate limits as
+    the preset (a bias std draws its bias per episode)."""
+    record = env_record(env_id)
+    if record.realistic_preset is None:
+        raise ValueError(f"{env_id} declares no realistic plant (registry realistic_preset)")
+    preset = dict(load(record.realistic_preset))
+    out = {k: v for k, v in preset.items() if k not in ("sensor_delay", "actuator_delay",
+                                                       "model_error")}
+    if "sensor_noise" in preset:
+        out["sensor_noise_range"] = (0.0, TRAINING_SPREAD)
+    if "actuator_time_constant" in preset:
+        out["actuator_time_constant_range"] = (0.0, TRAINING_SPREAD)
+    for key in ("sensor_delay", "actuator_delay", "model_error"):
+        if preset.get(key):
+            out[f"{key}_range"] = (0.0, TRAINING_SPREAD * preset[key])
+    return out
+
+
 SUITE_NAMES = ("full", "demo", "smoke", "realistic")
 
 

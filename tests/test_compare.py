@@ -129,6 +129,41 @@ def test_benchmark_dry_run_lists_the_plan(tmp_path, capsys):
     assert sum("--residual-on" in line for line in lines) == 6
 
 
+def test_benchmark_trains_on_the_realistic_plant_drawn_per_episode(tmp_path, capsys):
+    import json
+    import shlex
+
+    from airship_gym.suites import realistic_training_kwargs
+
+    assert main(["benchmark", "--dry-run", "--envs", PVTOL, "--train-plant", "realistic",
+                 "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 7 and all("-realistic-s" in line for line in lines)
+    argv = shlex.split(lines[0].split("] ", 1)[1])
+    kwargs = json.loads(argv[argv.index("--env-kwargs") + 1])
+    assert kwargs == json.loads(json.dumps(realistic_training_kwargs(PVTOL)))
+    assert kwargs["model_error_range"] == pytest.approx([0.0, 0.15])
+    # each condition of the suite lies inside the training distribution
+    for condition in suites.suite(PVTOL, "realistic"):
+        for key in ("sensor_delay", "actuator_delay", "model_error"):
+            if key in condition.env_kwargs:
+                assert condition.env_kwargs[key] <= kwargs[f"{key}_range"][1]
+
+
+def test_benchmark_refuses_unknown_conditions_before_training(tmp_path, capsys):
+    rc = main(["benchmark", "--envs", PVTOL, "--runs", "ppo-s0", "--suite", "realistic",
+               "--conditions", "nope", "--out", str(tmp_path)])
+    assert rc == 2 and "nope" in capsys.readouterr().err
+    assert not (tmp_path / "pvtoltrack").exists()
+
+
+def test_benchmark_refuses_unknown_baselines_before_training(tmp_path, capsys):
+    rc = main(["benchmark", "--envs", PVTOL, "--runs", "ppo-s0", "--baselines", "nope",
+               "--out", str(tmp_path)])
+    assert rc == 2 and "nope" in capsys.readouterr().err
+    assert not (tmp_path / "pvtoltrack").exists()
+
+
 def test_benchmark_ctrl_c_stops_its_comparison(tmp_path, monkeypatch):
     """The trainings' signal handler (forward to the children, finish scheduling) is gone
     once the comparison starts: Ctrl-C interrupts it (the comparison cache resumes)."""
@@ -143,7 +178,7 @@ def test_benchmark_ctrl_c_stops_its_comparison(tmp_path, monkeypatch):
         seen.append(signal.getsignal(signal.SIGINT))
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(train.studies.benchmark, "plan", lambda env_ids, every_seed=True: [])
+    monkeypatch.setattr(train.studies.benchmark, "plan", lambda *args, **kwargs: [])
     monkeypatch.setattr(airship_gym.comparison, "compare", fake_compare)
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):

@@ -47,6 +47,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                    help="each run and comparison shard a Ray task: a local Ray instance "
                         "(--jobs CPUs), or join ADDRESS (auto, ray://host:port)")
+    p.add_argument("--train-plant", default="ideal", choices=("ideal", "realistic"),
+                   help="train on the recipe's plant, or on the realistic plant drawn per "
+                        "episode (airship_gym.suites.realistic_training_kwargs; run names "
+                        "NAME-realistic-sN)")
+    p.add_argument("--baselines", nargs="*", default=None, metavar="NAME",
+                   help="baselines compared (default: every one of the suite, on realistic "
+                        "each also behind its estimator)")
+    p.add_argument("--conditions", nargs="*", default=None, metavar="NAME",
+                   help="compare on these conditions of the suite only (default: all)")
     p.add_argument("--dry-run", action="store_true", help="print each run's status and command")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -72,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
         budget_scale=args.budget_scale, jobs=args.jobs, env_ids=env_ids,
         suite_name=args.suite, episodes=args.episodes, params=args.param,
         dry_run=args.dry_run, progress=not args.no_progress, only=args.runs, ray=args.ray,
+        plant=args.train_plant, baselines=args.baselines, conditions=args.conditions,
     )
     if status == 0 and args.write_docs and not args.dry_run:
         from train.studies.benchmark_report import write_reports

@@ -51,22 +51,30 @@ class BenchmarkRun:
     algo: str
     seed: int
     residual_on: str | None = None
+    plant: str = "ideal"
+    """The training plant: ``"ideal"`` (the recipe's env kwargs) or ``"realistic"`` (with
+    :func:`airship_gym.suites.realistic_training_kwargs` on top)."""
 
     @property
     def name(self) -> str:
         tag = f"-res-{self.residual_on}" if self.residual_on else ""
-        return f"{self.algo}{tag}-s{self.seed}"
+        plant = "" if self.plant == "ideal" else f"-{self.plant}"
+        return f"{self.algo}{tag}{plant}-s{self.seed}"
 
 
-def plan(env_ids: list[str], every_seed: bool = True) -> list[BenchmarkRun]:
+PLANTS = ("ideal", "realistic")
+
+
+def plan(env_ids: list[str], every_seed: bool = True, plant: str = "ideal"
+         ) -> list[BenchmarkRun]:
     """The runs of the benchmark for ``env_ids``, longest first within each env (without
-    ``every_seed``: the first seed of each variant)."""
+    ``every_seed``: the first seed of each variant), trained on ``plant``."""
     seeds = {k: v if every_seed else v[:1] for k, v in SEEDS.items()}
     runs = []
     for env_id in env_ids:
-        runs += [BenchmarkRun(env_id, "sac", s) for s in seeds["sac"]]
-        runs += [BenchmarkRun(env_id, "ppo", s) for s in seeds["ppo"]]
-        runs += [BenchmarkRun(env_id, "ppo", s, RESIDUAL_BASE[env_id])
+        runs += [BenchmarkRun(env_id, "sac", s, plant=plant) for s in seeds["sac"]]
+        runs += [BenchmarkRun(env_id, "ppo", s, plant=plant) for s in seeds["ppo"]]
+        runs += [BenchmarkRun(env_id, "ppo", s, RESIDUAL_BASE[env_id], plant)
                  for s in seeds["ppo-residual"]]
     return runs
 
@@ -89,6 +97,10 @@ def training(run: BenchmarkRun, scale: float, params: list[str],
     """``run`` at its scaled budget (:func:`budget`) with the plan's ``-p`` and env kwargs."""
     b = budget(run, scale, params)
     flags = ["--residual-on", run.residual_on] if run.residual_on else []
+    if run.plant == "realistic":
+        from airship_gym.suites import realistic_training_kwargs
+
+        env_kwargs = {**realistic_training_kwargs(run.env_id), **(env_kwargs or {})}
     if env_kwargs:
         flags += ["--env-kwargs", json.dumps(env_kwargs)]
     flags += [x for p in b["params"] for x in ("-p", p)]
@@ -110,10 +122,16 @@ def run_benchmark(
     progress: bool = True,
     only: list[str] | None = None,
     ray: str | None = None,
+    plant: str = "ideal",
+    baselines: list[str] | None = None,
+    conditions: list[str] | None = None,
 ) -> int:
     """Run (or continue) the benchmark; returns an exit code (``128 + signum`` if cut).
 
-    ``only``: run names of the plan to keep (e.g. ``["ppo-s0"]``); ``ray``: run on Ray.
+    ``only``: run names of the plan to keep (e.g. ``["ppo-s0"]``); ``ray``: run on Ray;
+    ``plant``: the training plant (:data:`PLANTS`, :class:`BenchmarkRun`); ``baselines``: the
+    baselines compared (default: the suite's, :func:`baselines.suite_baseline_names`);
+    ``conditions``: the suite's conditions compared (default: all).
     """
     import airship_gym
     from airship_gym import suites
@@ -127,7 +145,18 @@ def run_benchmark(
     env_ids = env_ids or [e for e in (PVTOL_ID, GLIDE_ID, SIXDOF_ID) if e in airship_gym.ENV_IDS]
     params = list(params or [])
     out, results = Path(out), Path(results)
-    runs = plan(env_ids, every_seed=bool(only) or not is_short_run())  # --runs: as named
+    if plant not in PLANTS:
+        raise ValueError(f"--train-plant must be one of {list(PLANTS)}, got {plant!r}")
+    for env_id in env_ids:
+        suites.select(suites.suite(env_id, suite_name), conditions)  # unknown names: refused
+    for env_id in env_ids if baselines is not None else ():
+        known = suite_baseline_names(env_id, "realistic")
+        unknown = sorted(set(baselines) - set(known))
+        if unknown:
+            raise ValueError(f"--baselines: {unknown} are not baselines of {env_id} "
+                             f"({known})")
+    runs = plan(env_ids, every_seed=bool(only) or not is_short_run(),  # --runs: as named
+                plant=plant)
     if only:
         unknown = set(only) - {r.name for r in runs}
         if unknown:
@@ -179,13 +208,15 @@ def run_benchmark(
             for env_id in env_ids:
                 short = env_short(env_id)
                 env_runs = [r for r in runs if r.env_id == env_id]
-                specs = [PolicySpec.baseline(n) for n in suite_baseline_names(env_id, suite_name)]
+                names = (suite_baseline_names(env_id, suite_name) if baselines is None
+                         else baselines)
+                specs = [PolicySpec.baseline(n) for n in names]
                 specs += [PolicySpec.model(f"{r.name}={out / short / r.name}") for r in env_runs]
-                conditions = suites.suite(env_id, suite_name)
+                chosen = suites.select(suites.suite(env_id, suite_name), conditions)
                 if ray is not None:
-                    fill_compare_cache(session, env_id, specs, conditions, episodes,
+                    fill_compare_cache(session, env_id, specs, chosen, episodes,
                                        out / short / "compare-cache")
-                result = compare(env_id, specs, conditions, episodes=episodes,
+                result = compare(env_id, specs, chosen, episodes=episodes,
                                  jobs=jobs if ray is None else 1, progress=progress,
                                  suite_name=suite_name, cache_dir=out / short / "compare-cache")
                 write_outputs(result, results / short)
