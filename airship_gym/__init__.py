@@ -67,6 +67,7 @@ for _record in (
         baselines={"pd-heading": "baselines.sixdof_pd_heading:PDHeadingPolicy"},
         trajectory="airship_gym.envs.airship_glide:glide_angle_trajectory",
         realistic_preset="airship_gym.tasks.airship_arguments:SIXDOF_REALISTIC",
+        policy_interface=("action_scale", "dt", "substeps"),
         speed_targets={"single_env": 0.5},
     ),
 ):

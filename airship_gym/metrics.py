@@ -307,19 +307,39 @@ def sixdof_step_reward(
     heading_error_deg: float,
     action: tuple[float, ...],
     dt: float,
+    angle_tolerance_deg: float = 0.0,
+    speed_tolerance: float = 0.0,
 ) -> float:
-    """6-DOF per-step reward: :func:`glide_step_reward` (with the 3-D path distance) minus
-    ``dt * min(|e_psi| / 20 deg, 1)``. Compiled into the 6-DOF step."""
+    """6-DOF per-step reward: :func:`glide_step_reward` (with the 3-D path distance and the
+    reward kernels of its tolerances) minus ``dt * min(|e_psi| / 20 deg, 1)``. Compiled into
+    the 6-DOF step."""
     return glide_step_reward(glide_angle_error_deg, speed_error, path_distance, action, dt,
-                             0.0, 0.0) - (
+                             angle_tolerance_deg, speed_tolerance) - (
         dt * min(abs(heading_error_deg) / SIXDOF_HEADING_SCALE_DEG, 1.0)
     )
 
 
+SIXDOF_TRIM_HEADING_SCALE_DEG = 180.0
+"""Heading error of the 6-DOF trim cost's saturation: linear over every heading error, so
+a turn of any size has a signal (the step reward's heading term is flat beyond 20 deg)."""
+
+
 @jit(inline=True)
-def sixdof_termination_penalty(time_left: float, action_dim: int) -> float:
-    """Worst 6-DOF cost for the time left (as :func:`glide_termination_penalty`)."""
-    return termination_penalty(time_left, sixdof_loss_cost_rate(action_dim))
+def sixdof_trim_cost(ballast_error: float, balloonet_error: float,
+                     heading_error_deg: float) -> float:
+    """The 6-DOF trim cost rate: :func:`glide_trim_cost` plus ``min(|e_psi| / 180 deg, 1)``,
+    the distance to the segment's trim yawed to its heading; at most 3 per second."""
+    return glide_trim_cost(ballast_error, balloonet_error) + min(
+        abs(heading_error_deg) / SIXDOF_TRIM_HEADING_SCALE_DEG, 1.0)
+
+
+@jit(inline=True)
+def sixdof_termination_penalty(time_left: float, action_dim: int,
+                               trim_weight: float = 0.0) -> float:
+    """Worst 6-DOF cost for the time left, the weighted :func:`sixdof_trim_cost`'s included
+    (as :func:`glide_termination_penalty`)."""
+    return termination_penalty(time_left,
+                               sixdof_loss_cost_rate(action_dim) + 3.0 * trim_weight)
 
 
 def summarize_sixdof_episode(

@@ -140,7 +140,7 @@ class SixDOFDeclaration:
         return cls(
             path=env.schedule, params=env.params, dt=env.dt, airspeed=env.airspeed,
             ballast_axes=env.ballast_axes, thrust=env.thrust,
-            control_bounds=tuple(env.control_bounds), ballast_travel=env.ballast_travel,
+            control_bounds=tuple(env.action_scales), ballast_travel=env.ballast_travel,
             ballast_lateral_travel=env.ballast_lateral_travel,
             ballast_vertical_travel=env.ballast_vertical_travel,
             balloonet_mass_range=tuple(env.balloonet_mass_range),

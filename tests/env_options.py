@@ -23,6 +23,9 @@ OPTIONS: dict[str, list[dict[str, Any]]] = {
         {"wind_speed": 0.5, "wind_heading_deg": 70.0},
         {"wind_speed": 0.3, "gust_intensity": 0.1},
         {"gust_intensity": 0.1, "gust_kind": "one-minus-cosine", "headings_deg": (0, -45, 0, 45)},
+        {"action_scale": (0.2, 0.05, 2.0, 0.35, 0.17), "dt": 1.0, "substeps": 4,
+         "reward_angle_tolerance_deg": 1.0, "reward_speed_tolerance": 0.05,
+         "reward_trim_weight": 1.0, "episode_duration": 120.0},
     ],
 }
 

@@ -151,6 +151,33 @@ def test_a_start_segment_starts_at_its_switch_in_the_previous_equilibrium():
     assert seen == {0, 1, 2, 3}
 
 
+def test_a_lead_start_flies_the_previous_equilibrium_into_the_switch():
+    """With ``start_lead_range`` an episode at segment k starts a drawn lead before k's
+    switch, in the previous segment's equilibrium on its own path (zero deviation), and
+    meets the switch inside the episode; segment 0 has no switch before it."""
+    env = AirshipGlideEnv(**SHORT, start_segment_range=(0, 3), start_lead_range=(1.0, 3.0),
+                          episode_duration=5.0, wind_speed=0.5)
+    leads = set()
+    for seed in range(30):
+        _, info = env.reset(seed=seed)
+        k = info["segment"] + (info["time"] % 5.0 > 0)  # the segment whose switch comes
+        lead = k * 5.0 - info["time"] if k else 0.0
+        leads.add(round(lead, 6))
+        assert (lead == 0.0) if k == 0 else (1.0 <= lead <= 3.0)
+        assert info["path_deviation"] == pytest.approx(0.0, abs=1e-9)
+        assert info["glide_angle_error_deg"] == pytest.approx(0.0, abs=1e-6)
+        for _ in range(round(lead / 0.25)):
+            *_, info = env.step(np.zeros(2, np.float32))
+            assert info["path_deviation"] == pytest.approx(0.0, abs=1e-6)
+        assert info["time"] == pytest.approx(k * 5.0)
+    assert len(leads) > 4
+    for kwargs, match in (({"start_lead_range": (0.0, 1.0)}, "needs start_segment_range"),
+                          ({"start_segment_range": (1, 2), "start_lead_range": (0.0, 6.0)},
+                           "within segment_duration")):
+        with pytest.raises(ValueError, match=match):
+            AirshipGlideEnv(**SHORT, **kwargs)
+
+
 def test_a_later_start_is_the_situation_a_whole_episode_meets_there():
     """From the whole episode's state at the first switch, an episode that starts at
     segment 1 observes, steps and is rewarded bit for bit as the whole episode does."""

@@ -41,7 +41,7 @@ CONDITIONS = [
      "reward_angle_tolerance_deg": 1.0, "reward_speed_tolerance": 0.05,
      "start_segment_range": (0, 3), "episode_duration": 12.5, "wind_speed": 0.5},
     {"action_mode": "force", "action_scale": (100.0, 100.0, 5.0),
-     "start_segment_range": (1, 1), "episode_duration": 6.0,
+     "start_segment_range": (1, 1), "start_lead_range": (0.0, 3.0), "episode_duration": 6.0,
      "path": [(20.0, -20.0), (30.0, -30.0), (20.0, -20.0), (25.0, -15.0), (20.0, -30.0)],
      "gust_intensity": [0.0, 0.2, 0.0, 0.1, 0.0], "reward_angle_tolerance_deg": 2.0,
      "reward_trim_weight": 1.0},

@@ -173,6 +173,108 @@ def test_action_map_and_clipping():
                                [[0.3, -0.5] * 3 + [0.1]], rtol=1e-6)
 
 
+LEARNING_SCALES = (0.2, 0.05, 2.0, math.radians(20.0), math.radians(10.0))
+
+
+def test_action_scale_sets_the_command_of_a_unit_action_saturated_at_the_bounds():
+    env = Airship6DOFEnv(action_scale=(*LEARNING_SCALES[:4], 1.0))  # rudder scale > bound
+    env.reset(seed=0)
+    info = env.step(np.array([1.0, -0.5, 1.0, -1.0, 1.0], np.float32))[-1]
+    expected = (0.2, -0.025, 2.0, -math.radians(20.0), env.control_bounds[4])
+    np.testing.assert_allclose(info["control"], expected, rtol=1e-7)
+    np.testing.assert_allclose(env.action_to_control([1.0, -0.5, 1.0, -1.0, 1.0]), expected,
+                               rtol=1e-7)
+    np.testing.assert_allclose(env.control_to_action([0.1, 0.0, -1.0, 0.0, 0.0]),
+                               [0.5, 0.0, -0.5, 0.0, 0.0], rtol=1e-6)
+    with pytest.raises(ValueError, match="action_scale must have 5 entries"):
+        Airship6DOFEnv(action_scale=(1.0,) * 6)
+
+
+def test_action_scale_lets_random_exploration_survive():
+    """Uniform random actions leave the ballast travel within seconds at the bounds' scale
+    (5 m/s^2); at the learning scales the airship flies on ten times as long."""
+
+    def mean_length(**kwargs):
+        env, rng, lengths = Airship6DOFEnv(**kwargs), np.random.default_rng(0), []
+        for seed in range(5):
+            env.reset(seed=seed)
+            n, done = 0, False
+            while not done:
+                a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+                done = any(env.step(a)[2:4])
+                n += 1
+            lengths.append(n)
+        return float(np.mean(lengths))
+
+    assert mean_length(action_scale=LEARNING_SCALES) > 5.0 * mean_length()
+
+
+def test_episode_duration_truncates_and_charges_the_time_left_to_its_end():
+    env = Airship6DOFEnv(episode_duration=10.1)
+    env.reset(seed=0)
+    zero = np.zeros(5, np.float32)
+    for _ in range(40):
+        assert not any(env.step(zero)[2:4])
+    *_, terminated, truncated, info = env.step(zero)
+    assert truncated and not terminated and info["time"] == pytest.approx(10.25)
+    with pytest.raises(ValueError, match="episode_duration must be >= dt"):
+        Airship6DOFEnv(episode_duration=0.1)
+    assert Airship6DOFEnv(episode_duration=1e5)._n_steps == Airship6DOFEnv()._n_steps
+
+
+def test_reward_kernels_and_trim_cost_are_the_glide_terms():
+    """From one off-trim state and action: the kernels add ``dt (exp(-|e_xi|/tol) +
+    exp(-|e_V|/tol))`` and the trim cost takes ``dt w sixdof_trim_cost``: the glide's of
+    observations 26-27 plus the heading error over 180 deg."""
+    z = Airship6DOFEnv(headings_deg=(10.0, 30.0, 60.0, 90.0)).trim_state()  # 10 deg off
+    z[18] += 0.3  # ballast off its trim
+    a = np.array([0.1, 0.0, -0.2, 0.0, 0.0], np.float32)
+    shaped = {"reward_angle_tolerance_deg": 1.0, "reward_speed_tolerance": 0.05,
+              "reward_trim_weight": 2.0}
+    rewards, infos = {}, {}
+    for name, kw in (("plain", {}), ("shaped", shaped)):
+        env = Airship6DOFEnv(**kw)
+        env.reset(seed=0, options={"state": z})
+        _, rewards[name], *_, infos[name] = env.step(a)
+    info, dt, m_half = infos["shaped"], 0.25, 75.0
+    kernels = (math.exp(-abs(info["glide_angle_error_deg"]) / 1.0)
+               + math.exp(-abs(info["airspeed_error"]) / 0.05))
+    trim = (min(abs(info["state"][18] - info["target_r_y1"]) / 3.0, 1.0)
+            + min(abs(info["state"][24] - info["target_m_q"]) / m_half, 1.0)
+            + abs(info["heading_error_deg"]) / 180.0)
+    assert trim > 0.05 and abs(info["heading_error_deg"]) > 5.0
+    assert rewards["shaped"] - rewards["plain"] == pytest.approx(dt * (kernels - 2.0 * trim),
+                                                                 rel=1e-9, abs=1e-12)
+
+
+WIND_RANGES = {"wind_speed_range": (0.1, 0.5), "wind_angle_range_deg": (0.0, 90.0),
+               "wind_heading_range_deg": (-180.0, 180.0)}
+
+
+def test_wind_ranges_fly_each_episode_in_a_mean_wind_drawn_from_the_seed():
+    """An episode of the ranges is, bit for bit, the episode of the env built in the wind
+    it drew (path, start trim and all); the draws repeat with the seed and lie in the
+    ranges."""
+    env = Airship6DOFEnv(**WIND_RANGES, **SHORT)
+    winds = []
+    for seed in (3, 3, 4):
+        obs, _ = env.reset(seed=seed)
+        w = env.wind
+        winds.append((w.speed, w.angle_deg, w.heading_deg))
+        fixed = Airship6DOFEnv(wind_speed=w.speed, wind_angle_deg=w.angle_deg,
+                               wind_heading_deg=w.heading_deg, **SHORT)
+        np.testing.assert_array_equal(fixed.reset(seed=seed)[0], obs)
+        action = np.array([0.05, 0.0, -0.05, 0.0, 0.1], np.float32)
+        for _ in range(20):
+            np.testing.assert_array_equal(fixed.step(action)[0], env.step(action)[0])
+    assert winds[0] == winds[1] != winds[2]
+    for speed, angle, heading in winds:
+        assert 0.1 <= speed <= 0.5 and 0.0 <= angle <= 90.0 and -180.0 <= heading <= 180.0
+    with pytest.raises(ValueError, match="wind_heading_range_deg is the single env's only"):
+        gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point",
+                     wind_heading_range_deg=(0.0, 90.0))
+
+
 def test_divergence_terminates_with_diverged_flag():
     env = Airship6DOFEnv()
     env.reset(seed=0)

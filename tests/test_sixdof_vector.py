@@ -51,6 +51,16 @@ CONDITIONS = [
         "model_error": 0.2,
         "gust_intensity": [0.0, 0.2, 0.0, 0.1, 0.0],
     },
+    {  # the learning arguments: action scales, a 1 s control period, shaping, short episodes
+        "action_scale": (0.2, 2.0, 2.0, 0.35, 0.17),  # the lateral ballast leaves its travel
+        "dt": 1.0,
+        "substeps": 4,
+        "reward_angle_tolerance_deg": 1.0,
+        "reward_speed_tolerance": 0.05,
+        "reward_trim_weight": 1.0,
+        "episode_duration": 30.0,
+        "wind_speed": [0.0, 0.5, 0.3, 0.0, 0.2],
+    },
 ]
 STEPS = 2 * 80 + 7
 

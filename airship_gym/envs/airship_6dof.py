@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -28,9 +29,11 @@ from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
 from airship_gym.arguments import ArgumentTable
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
+    check_action_scale,
     check_episode_length,
     check_segments_fit,
     check_timing_arguments,
+    episode_end,
     observation_box,
     wind_arguments,
 )
@@ -53,6 +56,9 @@ from airship_gym.validation import (
     check_seed,
 )
 from airship_gym.wind import WindModel3D
+
+WIND_RANGES = (("speed", ""), ("angle", "_deg"), ("heading", "_deg"))
+"""The mean wind's per-episode draws: ``wind_{name}_range{unit}`` sets ``{name}{unit}``."""
 
 
 class Airship6DOFEnv(AirshipPathEnv):
@@ -82,7 +88,8 @@ class Airship6DOFEnv(AirshipPathEnv):
 
     ## Action Space
 
-    ``Box(-1, 1, (k,), float32)``, mapped linearly to symmetric bounds, in this order:
+    ``Box(-1, 1, (k,), float32)``: entry j commands ``a_j * action_scale[j]`` (by default
+    the bound: the map is linear onto the bounds), saturated at the bound, in this order:
 
     | entry            | physical input                               | bound                    |
     |------------------|----------------------------------------------|--------------------------|
@@ -99,6 +106,12 @@ class Airship6DOFEnv(AirshipPathEnv):
     positive delta_r yaws nose-left; (3) only with ``thrust=True``.
     :meth:`action_to_control` / :meth:`control_to_action` implement the map; actions outside
     [-1, 1] are clipped (the effort term uses the clipped action); NaN/inf raises ValueError.
+    ``action_scale`` (one entry per action entry, in its units) is a learning argument, as in
+    the glide env: the default bounds let uniform random actions drive the ballast out of its
+    travel in about 7 control steps, scales of (0.2, 0.05) m/s^2, 2 kg/s^2 and 20, 10 deg
+    keep them flying about 14 times as long (``tests/test_sixdof_env.py``); a learned policy
+    is scored with the scales it was trained with (the registry's ``policy_interface``, with
+    ``dt`` and ``substeps``).
 
     ## Observation Space
 
@@ -142,14 +155,26 @@ class Airship6DOFEnv(AirshipPathEnv):
     the glide-angle, airspeed and heading errors against the segment in force and d the 3-D
     distance to the desired path. On termination
     :func:`airship_gym.metrics.sixdof_termination_penalty` charges the worst per-second cost
-    for the time left, so ending early never pays.
+    for the time left, so ending early never pays. The glide env's learning terms, off by
+    default: exponential kernels ``+dt (exp(-|e_xi| / reward_angle_tolerance_deg) +
+    exp(-|e_V| / reward_speed_tolerance))`` and the trim cost ``-dt reward_trim_weight
+    sixdof_trim_cost``: the ballast and balloonet distances to the segment's trim
+    (observations 26-27, :func:`airship_gym.metrics.glide_trim_cost`) plus the heading error
+    over 180 deg (:func:`airship_gym.metrics.sixdof_trim_cost`: the heading term above is
+    flat beyond 20 deg, so a 30 deg turn has no signal without it; 3 ``reward_trim_weight``
+    in the termination penalty).
 
     ## Starting State
 
     The first segment's equilibrium yawed to its heading, at b = 0, exactly (in wind: the
     air-relative trim, V = V_a + R^T W). ``reset`` is deterministic except for the gust
-    history, drawn from the seed; ``options={"state": z}`` starts from ``z`` instead (26
-    numbers, :data:`airship_gym.airship.sixdof.TRANSFORMED_STATE_NAMES`).
+    history, drawn from the seed, and (training) the mean wind: ``wind_speed_range``,
+    ``wind_angle_range_deg`` and ``wind_heading_range_deg`` draw its speed, angle and
+    heading uniformly each reset, in that order and before the gust history, and the
+    episode is then the one of the env built in that wind (its desired path and start;
+    a vector env refuses them: ``domain_randomization`` draws per sub-env);
+    ``options={"state": z}`` starts from ``z`` instead (26 numbers,
+    :data:`airship_gym.airship.sixdof.TRANSFORMED_STATE_NAMES`).
 
     ## Episode End
 
@@ -161,7 +186,8 @@ class Airship6DOFEnv(AirshipPathEnv):
       non-finite or beyond its bound, e.g. an RK4 step too long for the dynamics;
       ``info["diverged"] = True``, the last finite observation and ``info`` numbers are
       returned).
-    * Truncation: at the end of the last segment (``len(path) * segment_duration``).
+    * Truncation: at the end of the last segment (``len(path) * segment_duration``), or
+      after ``episode_duration`` (rounded up to a control step) when it is shorter.
 
     Stepping after either raises ``RuntimeError`` (call ``reset``); the segment in force at
     step k is ``schedule.segment_index(k * dt)``, as in the glide env.
@@ -302,16 +328,19 @@ class Airship6DOFEnv(AirshipPathEnv):
         if self.thrust:
             bounds.append(a["max_thrust"])
         self.control_bounds = tuple(bounds)
-        self.wind = WindModel3D(heading_deg=a["wind_heading_deg"], **wind_arguments(a))
-        self.path = a["path"]
-        if len(a["headings_deg"]) != len(self.path):
+        self.action_scales = check_action_scale(a["action_scale"], self.control_bounds)
+        self.reward_tolerances = (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"],
+                                  a["reward_trim_weight"])
+        self.path, self._headings_argument = a["path"], a["headings_deg"]
+        if len(self._headings_argument) != len(self.path):
             raise ValueError(f"headings_deg must have {len(self.path)} entries (one per "
-                             f"segment of path), got {len(a['headings_deg'])}")
-        self.schedule: Path3D = build_path_3d(
-            self.path, a["headings_deg"], self.airspeed, self.segment_duration,
-            self.transition_time, self.params, wind_velocity=self.wind.mean,
-        )
-        self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
+                             f"segment of path), got {len(self._headings_argument)}")
+        self.wind_ranges = {name + unit: a[f"wind_{name}_range{unit}"]
+                            for name, unit in WIND_RANGES
+                            if a[f"wind_{name}_range{unit}"] is not None}
+        """The mean wind's parts drawn each reset (``speed``, ``angle_deg``, ``heading_deg``
+        of :class:`~airship_gym.wind.WindModel3D`: uniform in the given ranges)."""
+        self._fly_in(WindModel3D(heading_deg=a["wind_heading_deg"], **wind_arguments(a)))
         check_segments_fit(self.schedule.segments, self.ballast_travel, self.balloonet_mass_range,
                            self.max_abs_theta_deg)
         check_episode_length(self.schedule.duration, self.dt)
@@ -321,7 +350,7 @@ class Airship6DOFEnv(AirshipPathEnv):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(len(bounds),), dtype=np.float32)
         self.observation_space = observation_box(OBS_DIM, (21, 23, 25), 25)
 
-        self._n_steps = max(1, math.ceil(self.schedule.duration / self.dt - 1e-9))
+        self._episode_duration = a["episode_duration"]
         self._setup_task()
         self.plant = RealisticPlant.from_arguments(a, self.dt, task.N_CHANNELS, task.N_INPUTS,
                                                    len(UNCERTAIN))
@@ -335,9 +364,31 @@ class Airship6DOFEnv(AirshipPathEnv):
         self._plant_constants = task.NO_CONSTANTS
         self._plant_active = self.plant.active
 
+    def _fly_in(self, wind: WindModel3D) -> None:
+        """Fly the next episodes in ``wind``: the desired path (the glides plus its mean
+        wind) and, once the task is set up, the task's tables and start
+        (:meth:`_setup_task`)."""
+        self.wind = wind
+        self.schedule: Path3D = build_path_3d(
+            self.path, self._headings_argument, self.airspeed, self.segment_duration,
+            self.transition_time, self.params, wind_velocity=wind.mean,
+        )
+        self.headings_deg = tuple(math.degrees(h) for h in self.schedule.headings)
+        if hasattr(self, "task"):
+            self._setup_task()
+
+    def _draw_wind(self) -> None:
+        """This episode's mean wind: each part of :attr:`wind_ranges` drawn from the reset's
+        generator (speed, angle, heading: their order)."""
+        drawn = {name: float(self.np_random.uniform(*self.wind_ranges[name]))
+                 for name in ("speed", "angle_deg", "heading_deg") if name in self.wind_ranges}
+        self._fly_in(replace(self.wind, **drawn))
+
     def _setup_task(self) -> None:
         """The task's record and tables, the start design and the episode bookkeeping, from
-        the validated arguments."""
+        the validated arguments and the wind flown in."""
+        self._n_steps, self._duration = episode_end(self.schedule.duration, self.dt,
+                                                    self._episode_duration)
         k, (lo, hi) = len(self.control_bounds), self.balloonet_mass_range
         self._consts = sixdof_constants(self.params)
         self._gusty = self.wind.has_gusts
@@ -351,6 +402,7 @@ class Airship6DOFEnv(AirshipPathEnv):
             lo, hi, 0.5 * (lo + hi), 0.5 * (hi - lo), self.max_abs_theta_deg,
             self.max_abs_roll_deg, self.dt, self.substeps, k,
             (*self.control_bounds, *(0.0,) * (task.MAX_ACTION_DIM - k)),
+            (*self.action_scales, *(0.0,) * (task.MAX_ACTION_DIM - k)), self.reward_tolerances,
         )
         # plain tuples for the compiled calls (numba types them in C, a NamedTuple in Python);
         # Table 1's constants are the compiled step's own (None)
@@ -359,7 +411,6 @@ class Airship6DOFEnv(AirshipPathEnv):
                                else tuple(self._consts))
         self._tables = task.task_tables([self])[0]
         self._action_dim, self._action_padding = k, (0.0,) * (task.MAX_ACTION_DIM - k)
-        self._duration = self.schedule.duration
         self._read_info = task.INFO.reader({"control": k, "applied_control": k}, into=StepInfo)
         # the start: the first segment's trim, designed once; in the mean wind, the state
         self._start_design = task.start_design(self.schedule.segments[0],
@@ -397,6 +448,8 @@ class Airship6DOFEnv(AirshipPathEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=check_seed("seed", seed))
+        if self.wind_ranges:
+            self._draw_wind()
         self._wind_memo.clear()
         if self._gusty:  # without gusts the wind draws nothing and needs no reset
             self.wind.reset(self.np_random)

@@ -71,6 +71,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
 
     single_env_class = Airship6DOFEnv
     per_env_options = PER_ENV_OPTIONS
+    single_env_only = ("wind_speed_range", "wind_angle_range_deg", "wind_heading_range_deg")
     _info_keys = INFO_KEYS
 
     def _build(self) -> None:
@@ -83,7 +84,7 @@ class Airship6DOFVectorEnv(AirshipVectorEnv):
         self._task_fields, self._consts_fields = template._task_fields, template._consts_fields
         self._tables, self._config_of = task.task_tables(configs)
         self._n_steps = np.array([c._n_steps for c in configs], dtype=np.int64)
-        self._duration = np.array([c.schedule.duration for c in configs])
+        self._duration = np.array([c._duration for c in configs])
         self._starts = np.array(
             [
                 c._mean_wind_start if not c.wind.has_gusts else (math.nan,) * STATE_DIM

@@ -100,16 +100,50 @@ def check_episode_length(duration: float, dt: float) -> None:
 
 
 # ---------------------------------------------------------------------- action map
-def control_from_action(action: np.ndarray, bounds: Sequence[float]) -> np.ndarray:
-    """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
-    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-    return a * np.asarray(bounds)
+def control_from_action(action: np.ndarray, scales: Sequence[float],
+                        bounds: Sequence[float] | None = None) -> np.ndarray:
+    """Normalized action(s) -> physical control, last axis k: the action clipped to [-1, 1]
+    times ``scales``, saturated at ``+-bounds`` (None: the scales are the bounds)."""
+    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * np.asarray(scales)
+    if bounds is None:
+        return a
+    b = np.asarray(bounds, dtype=float)
+    return np.minimum(np.maximum(a, -b), b)
 
 
-def action_from_control(control: np.ndarray, bounds: Sequence[float]) -> np.ndarray:
-    """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
-    u = np.asarray(control, dtype=float) / np.asarray(bounds)
+def action_from_control(control: np.ndarray, scales: Sequence[float]) -> np.ndarray:
+    """Physical control(s) -> normalized action ``control / scales``, clipped to [-1, 1]
+    (float32)."""
+    u = np.asarray(control, dtype=float) / np.asarray(scales)
     return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+
+def check_action_scale(scale: Sequence[float] | None,
+                       bounds: Sequence[float]) -> tuple[float, ...]:
+    """The command of ``a = +-1`` per input: ``action_scale`` (one entry per input, else
+    ``ValueError`` naming it) or, when None, the bounds."""
+    if scale is None:
+        return tuple(bounds)
+    if len(scale) != len(bounds):
+        raise ValueError(f"action_scale must have {len(bounds)} entries (one per action "
+                         f"entry), got {len(scale)}")
+    return tuple(float(v) for v in scale)
+
+
+def episode_end(schedule_duration: float, dt: float,
+                episode_duration: float | None) -> tuple[int, float]:
+    """The control step and time an episode from t = 0 ends at (truncation): after
+    ``episode_duration`` (``ValueError`` when shorter than ``dt``), at the end of the
+    schedule at the latest."""
+    n_steps = max(1, math.ceil(schedule_duration / dt - 1e-9))
+    if episode_duration is None:
+        return n_steps, schedule_duration
+    if episode_duration < dt:
+        raise ValueError(f"episode_duration must be >= dt ({dt}), got {episode_duration!r}")
+    end = max(1, math.ceil(episode_duration / dt - 1e-9))
+    if end >= n_steps:
+        return n_steps, schedule_duration
+    return end, end * dt
 
 
 def observation_box(dim: int, nonnegative: Sequence[int], unit: int) -> spaces.Box:
@@ -120,6 +154,17 @@ def observation_box(dim: int, nonnegative: Sequence[int], unit: int) -> spaces.B
     low[list(nonnegative)] = 0.0
     high[unit] = 1.0
     return spaces.Box(low, high, dtype=np.float32)
+
+
+def refuse_single_env_draws(kwargs: Mapping[str, Any], names: Sequence[str]) -> None:
+    """``ValueError`` when ``kwargs`` sets one of the single env's per-episode draws
+    ``names`` (``wind_speed_range``, ...): a vector env randomizes the quantity per sub-env
+    with ``domain_randomization`` instead."""
+    for name in names:
+        if kwargs.get(name) is not None:
+            option = name.replace("_range", "")
+            raise ValueError(f"{name} is the single env's only: randomize {option} per "
+                             f"sub-env with domain_randomization={{{option!r}: (low, high)}}")
 
 
 # ---------------------------------------------------------------------- the env base
@@ -138,6 +183,7 @@ class AirshipPathEnv(gym.Env):
 
     dt: float
     control_bounds: tuple[float, ...]
+    action_scales: tuple[float, ...]
     state_names: tuple[str, ...]
     _state: Sequence[float]
     _step_count: int
@@ -156,12 +202,14 @@ class AirshipPathEnv(gym.Env):
         return np.array(self._state)
 
     def action_to_control(self, action: np.ndarray) -> np.ndarray:
-        """Normalized action(s) -> physical control (clipped to [-1, 1] first), last axis k."""
-        return control_from_action(action, self.control_bounds)
+        """Normalized action(s) -> physical command, last axis k: ``clip(a, -1, 1) *
+        action_scales`` saturated at the bounds (:func:`control_from_action`)."""
+        return control_from_action(action, self.action_scales, self.control_bounds)
 
     def control_to_action(self, control: np.ndarray) -> np.ndarray:
-        """Physical control(s) -> normalized action, clipped to [-1, 1] (float32)."""
-        return action_from_control(control, self.control_bounds)
+        """Physical command(s) -> normalized action ``control / action_scales``, clipped to
+        [-1, 1] (float32)."""
+        return action_from_control(control, self.action_scales)
 
     def _state_option(self, options: dict[str, Any] | None) -> tuple[float, ...] | None:
         """``options["state"]`` as a validated tuple (None when not given); other keys
@@ -257,6 +305,9 @@ class AirshipVectorEnv(BatchedVectorEnv):
     }
     _trace_attr = "_flown"
     _reset_options = ("state",)
+    single_env_only: ClassVar[tuple[str, ...]] = ()
+    """The single env's per-episode draws the vector env refuses
+    (:func:`refuse_single_env_draws`)."""
     state_names: tuple[str, ...]
     dt: float
     substeps: int
@@ -268,6 +319,7 @@ class AirshipVectorEnv(BatchedVectorEnv):
         """The template single env and the sub-envs' condition envs (class doc); the stage
         winds hold ``sample_size`` floats each (the inertial sample of the env's wind)."""
         n = self.num_envs
+        refuse_single_env_draws(self._shared_kwargs, self.single_env_only)
         template = self.single_env_class(**self._shared_kwargs)
         # the RK4 stage winds, bounded before anything else is built
         check_allocation("RK4 stage winds (num_envs x substeps)",

@@ -22,7 +22,6 @@ from airship_gym.airship.uncertain_parameters import UNCERTAIN, perturbed
 from airship_gym.arguments import ArgumentTable
 from airship_gym.envs.airship_common import (
     AirshipPathEnv,
-    action_from_control,
     check_episode_length,
     check_segments_fit,
     check_timing_arguments,
@@ -31,7 +30,6 @@ from airship_gym.envs.airship_common import (
     wind_arguments,
 )
 from airship_gym.envs.step_info import StepInfo
-from airship_gym.jit import python_function
 from airship_gym.realism.plant import NO_NOISE, RealisticPlant
 from airship_gym.render import declare_constructor
 from airship_gym.render.airship import GlideScene
@@ -42,7 +40,6 @@ from airship_gym.validation import check_seed
 from airship_gym.wind import WindModel, body_wind, draw_stage_winds
 
 State = Sequence[float]
-_control_from_action = python_function(task.control_from_action)
 TRIM_INPUTS = (0.0,) * len(GLIDE_INPUTS)
 """The actuators' outputs before an episode: the trim inputs, zero in both action modes (at
 an equilibrium the ballast and balloonet are at rest, and eq 34's ballast force vanishes)."""
@@ -178,7 +175,12 @@ class AirshipGlideEnv(AirshipPathEnv):
     control step in which ``k``'s targets are in force (its switch), in the previous
     segment's equilibrium (in the mean wind, or the gust then) at ``k``'s path vertex: the
     beginning of ``k``'s transition as a whole episode would meet it from a perfect
-    equilibrium (``k = 0``: the default start). ``episode_duration`` [s] shortens the episode
+    equilibrium (``k = 0``: the default start). ``start_lead_range = (low, high)`` [s] (with
+    ``start_segment_range``, ``high <= segment_duration``) starts the episode of a segment
+    ``k >= 1`` a lead drawn uniformly from it (after ``k``, rounded to control steps, within
+    the previous segment) before ``k``'s switch, in the previous segment's equilibrium on
+    the previous segment's path: the episode meets the switch, so a policy can learn to
+    start a transition before it. ``episode_duration`` [s] shortens the episode
     (it ends at the schedule's end at the latest). ``info["time"]`` and the segment rule use
     the schedule's clock (absolute time); the gusts are stationary and drawn from the
     episode's start. ``wind_speed_range`` (training) draws each episode's mean wind speed
@@ -384,23 +386,6 @@ class AirshipGlideEnv(AirshipPathEnv):
         :attr:`state_names`)."""
         return self.starts.trim(inertial_wind, segment)
 
-    def action_to_control(self, action: np.ndarray) -> np.ndarray:
-        """Normalized action(s) -> physical command, last axis k: ``clip(a, -1, 1) *
-        action_scales`` saturated at the bounds (:func:`~airship_gym.tasks.glide.
-        control_from_action` per input)."""
-        a = np.asarray(action, dtype=float)
-        rows = [self._control(row) for row in a.reshape(-1, a.shape[-1]).tolist()]
-        return np.array(rows, dtype=float).reshape(a.shape)
-
-    def _control(self, action: Sequence[float]) -> tuple[float, ...]:
-        return tuple([_control_from_action(a, c, b) for a, c, b in
-                      zip(action, self.action_scales, self.control_bounds, strict=True)])
-
-    def control_to_action(self, control: np.ndarray) -> np.ndarray:
-        """Physical command(s) -> normalized action ``control / action_scales``, clipped to
-        [-1, 1] (float32)."""
-        return action_from_control(control, self.action_scales)
-
     def wind_sample(self, t: float, theta: float, q: float) -> np.ndarray:
         """The rhs's body-frame wind ``(u_w, w_w, q_w, du_w, dw_w, dq_w)`` at time ``t``."""
         return body_wind(self.wind.inertial(t), theta, q)
@@ -421,7 +406,7 @@ class AirshipGlideEnv(AirshipPathEnv):
         segment, self._base = self.starts.begin(self.np_random, self.wind)
         self._end_step, self._end_time = self.starts.end(self._base)
         state = self._state_option(options)
-        state = self.starts.state(segment, self.wind) if state is None else state
+        state = self.starts.state(segment, self.wind, self._base) if state is None else state
         if self._plant_active:  # after every draw above: their streams stay as is
             state = self._start_plant(state)
         self._state, self._mdot_q, self._flown = state, 0.0, [(state[-2], state[-1])]

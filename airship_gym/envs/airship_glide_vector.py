@@ -27,7 +27,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from airship_gym.airship.uncertain_parameters import perturbed
-from airship_gym.envs.airship_common import STATE_BOUND
+from airship_gym.envs.airship_common import STATE_BOUND, refuse_single_env_draws
 from airship_gym.envs.airship_glide import TRIM_INPUTS, AirshipGlideEnv
 from airship_gym.envs.batched_vector import BatchedVectorEnv, OutputBuffers, read_only_view
 from airship_gym.realism.plant import rows_of, store_rows, vector_rows
@@ -92,9 +92,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
     def _build(self) -> None:
         """The sub-envs' conditions, spaces and state arrays."""
         n, shared, per_env = self.num_envs, self._shared_kwargs, self._per_env_kwargs
-        if shared.get("wind_speed_range") is not None:
-            raise ValueError("wind_speed_range is the single env's only: randomize wind_speed "
-                             "per sub-env with domain_randomization={'wind_speed': (low, high)}")
+        refuse_single_env_draws(shared, ("wind_speed_range",))
         # one validated single env per distinct condition: its condition record and starts
         template = AirshipGlideEnv(**shared)
         # the RK4 stage winds of the gusty rows (below), bounded before anything is built
@@ -254,7 +252,7 @@ class AirshipGlideVectorEnv(BatchedVectorEnv):
             starts = self._glide_starts[i]
             segment, base[j] = starts.begin(self._rngs[i], wind)  # type: ignore[arg-type]
             if not given:
-                x0[j] = starts.state(segment, wind)
+                x0[j] = starts.state(segment, wind, int(base[j]))
         return x0, base
 
     def _start_plants(self, idx: np.ndarray, x0: np.ndarray) -> None:

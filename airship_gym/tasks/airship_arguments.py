@@ -112,6 +112,27 @@ PARAMS = Argument("params", Custom(resolve_params, "None (Table 1), AirshipParam
               None, "the airship's parameters")
 
 
+
+def action_scale(sizes: tuple[int, int]) -> Argument:
+    """The learning argument ``action_scale``: one command per input, ``sizes`` entries."""
+    return Argument("action_scale", Vector(sizes, Real(0.0, math.inf, **OPEN)), None,
+                    "command at ``a = +-1`` per input (None: the bounds)", optional=True)
+
+
+REWARD_SHAPING = (
+    Argument("reward_angle_tolerance_deg", Real(0.0, math.inf), 0.0,
+             "glide-angle reward kernel width (0: none)", "deg"),
+    Argument("reward_speed_tolerance", Real(0.0, math.inf), 0.0,
+             "airspeed reward kernel width (0: none)", "m/s"),
+    Argument("reward_trim_weight", Real(0.0, math.inf), 0.0, "weight of the trim cost"),
+)
+"""The learning arguments of the reward (defaults: the suites' reward, no shaping)."""
+WIND_SPEED_RANGE = Argument("wind_speed_range", Interval(0.0, 20.0), None,
+                            "wind speed drawn each reset", "m/s", optional=True)
+EPISODE_DURATION = Argument("episode_duration", Real(0.0, math.inf, **OPEN), None,
+                            "episode length, >= ``dt`` (None: the whole path)", "s",
+                            optional=True)
+
 GLIDE_CHANNELS = ("theta", "q", "u", "w", "V_a", "alpha", "r_y1", "rdot_y1", "m_q",
                   "mdot_q", "r_y3", "rdot_y3", "b1", "b3")
 """The glide's measured physical channels (the order of ``sensor_noise``): pitch and pitch
@@ -141,19 +162,13 @@ GLIDE_ARGUMENTS = ArgumentTable((
     travel("ballast_travel", 10.0, 3.0, "ballast travel |r_y1|"),
     travel("ballast_vertical_travel", 3.0, 0.5, "ballast vertical travel (force mode)"),
     BALLOONET, PITCH_LIMIT,
-    Argument("action_scale", Vector((2, 3), Real(0.0, math.inf, **OPEN)), None,
-         "command at ``a = +-1`` per input (None: the bounds)", optional=True),
-    Argument("reward_angle_tolerance_deg", Real(0.0, math.inf), 0.0,
-         "glide-angle reward kernel width (0: none)", "deg"),
-    Argument("reward_speed_tolerance", Real(0.0, math.inf), 0.0,
-         "airspeed reward kernel width (0: none)", "m/s"),
-    Argument("reward_trim_weight", Real(0.0, math.inf), 0.0, "weight of the trim cost"),
+    action_scale((2, 3)), *REWARD_SHAPING,
     Argument("start_segment_range", Interval(0, MAX_PATH_SEGMENTS - 1, integer=True), None,
          "random start segment, indices <= ``len(path) - 1``", optional=True),
-    Argument("episode_duration", Real(0.0, math.inf, **OPEN), None,
-         "episode length, >= ``dt`` (None: the whole path)", "s", optional=True),
-    Argument("wind_speed_range", Interval(0.0, 20.0), None, "wind speed drawn each reset", "m/s",
-         optional=True),
+    Argument("start_lead_range", Interval(0.0, 1e5), None,
+             "random start before the segment's switch, <= ``segment_duration``", "s",
+             optional=True),
+    EPISODE_DURATION, WIND_SPEED_RANGE,
     PARAMS,
     *realism_arguments(GLIDE_CHANNELS, GLIDE_INPUTS,
                        "the airship parameters (Realistic plant, below)", "SI, rad",
@@ -200,6 +215,9 @@ of the action table: ballast accelerations [m/s^2], balloonet acceleration [kg/s
 elevator and rudder deflections (per surface) [rad], thrust [N]. An input the action layout
 lacks (U_y3 with ``ballast_axes=2``, u_p1 without ``thrust``) ignores its entries."""
 
+MAX_SIXDOF_ACTIONS = 7
+"""The longest 6-DOF action: three ballast axes, balloonet, elevator, rudder, thrust."""
+
 SIXDOF_ARGUMENTS = ArgumentTable((
     PATH,
     Argument("headings_deg", Vector((1, MAX_PATH_SEGMENTS), Real(-360.0, 360.0)),
@@ -221,6 +239,11 @@ SIXDOF_ARGUMENTS = ArgumentTable((
     travel("ballast_vertical_travel", 3.0, 0.5, "ballast vertical travel |r_y3|"),
     BALLOONET, PITCH_LIMIT,
     Argument("max_abs_roll_deg", Real(0.0, 90.0, **OPEN), 45.0, "loss limit on the roll", "deg"),
+    action_scale((5, MAX_SIXDOF_ACTIONS)), *REWARD_SHAPING, EPISODE_DURATION, WIND_SPEED_RANGE,
+    Argument("wind_angle_range_deg", Interval(-360.0, 360.0), None,
+             "wind angle below the horizontal drawn each reset", "deg", optional=True),
+    Argument("wind_heading_range_deg", Interval(-360.0, 360.0), None,
+             "wind heading drawn each reset", "deg", optional=True),
     PARAMS,
     *realism_arguments(SIXDOF_CHANNELS, SIXDOF_INPUTS,
                        "the uncertain parameter groups (" + ", ".join(UNCERTAIN_NAMES) + ")",

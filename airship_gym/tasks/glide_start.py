@@ -75,7 +75,15 @@ class GlideStarts:
         self.episode_steps = self.n_steps if duration is None else max(
             1, math.ceil(duration / self.dt - 1e-9))
         self.segment_steps = segment_start_steps(schedule, self.dt)
-        self._mean_wind_trims: dict[int, State] = {}
+        self.lead_range: tuple[float, float] | None = a["start_lead_range"]
+        if self.lead_range is not None:
+            if self.segment_range is None:
+                raise ValueError("start_lead_range needs start_segment_range (the segment "
+                                 "whose switch the episode starts before)")
+            if self.lead_range[1] > a["segment_duration"]:
+                raise ValueError(f"start_lead_range must lie within segment_duration "
+                                 f"({a['segment_duration']}), got {self.lead_range}")
+        self._mean_wind_trims: dict[tuple[int, int], State] = {}
 
     def begin(self, rng: np.random.Generator, wind: WindModel | None) -> tuple[int, int]:
         """Draw an episode's start from ``rng`` in the one order of the envs' streams: the
@@ -87,12 +95,22 @@ class GlideStarts:
 
     def draw(self, rng: np.random.Generator) -> tuple[int, int]:
         """An episode's start segment and start step (``(0, 0)`` without
-        ``start_segment_range``: nothing drawn)."""
+        ``start_segment_range``: nothing drawn): the segment's switch or, with
+        ``start_lead_range`` and a segment after the first, a lead drawn from it (after the
+        segment) before the switch, in whole control steps, within the previous segment."""
         if self.segment_range is None:
             return 0, 0
         low, high = self.segment_range
         k = int(rng.integers(low, high + 1))
-        return k, self.segment_steps[k]
+        step = self.segment_steps[k]
+        if self.lead_range is not None and k > 0:
+            lead = round(float(rng.uniform(*self.lead_range)) / self.dt)
+            step = max(step - lead, self.segment_steps[k - 1])
+        return k, step
+
+    def lead_steps(self, segment: int, start_step: int | None) -> int:
+        """Control steps from ``start_step`` to ``segment``'s switch (0: at the switch)."""
+        return 0 if start_step is None else self.segment_steps[segment] - start_step
 
     def end(self, base: int) -> tuple[int, float]:
         """The step and time an episode starting at step ``base`` ends at (truncation): at
@@ -102,11 +120,13 @@ class GlideStarts:
             return self.n_steps, self.condition.schedule.duration
         return end, end * self.dt
 
-    def trim(self, inertial_wind: Sequence[float] | None = None, segment: int = 0) -> State:
+    def trim(self, inertial_wind: Sequence[float] | None = None, segment: int = 0,
+             lead_steps: int = 0) -> State:
         """The start (the state layout of the action mode) of an episode starting at
         ``segment``: the previous segment's air-relative trim (the first's for segment 0)
-        at ``segment``'s path vertex, in the wind sample ``(W1, W3, ..)`` at the start
-        (default: the mean wind, which a gusty wind has not: ``ValueError``)."""
+        at ``segment``'s path vertex, or ``lead_steps`` control steps before it on the
+        previous segment's path, in the wind sample ``(W1, W3, ..)`` at the start (default:
+        the mean wind, which a gusty wind has not: ``ValueError``)."""
         wind = self.condition.wind
         if inertial_wind is None:
             if wind.has_gusts:
@@ -124,30 +144,36 @@ class GlideStarts:
                 math.degrees(math.atan2(W3, W1)), params,
             )
         x = eq.to_state(params)
-        x[9:11] = schedule.segments[segment].start_position
+        lead = lead_steps * self.dt
+        (b1, b3), (v1, v3) = schedule.segments[segment].start_position, seg.ground_velocity
+        x[9:11] = (b1 - lead * v1, b3 - lead * v3)
         if self.accel:
             x = to_transformed_state(x, params)
         return tuple(float(v) for v in x)
 
-    def mean_wind(self, segment: int) -> State:
+    def mean_wind(self, segment: int, lead_steps: int = 0) -> State:
         """:meth:`trim` of ``segment`` in the mean wind (cached; checked feasible and
         inside the envelope by :meth:`check`)."""
-        if segment not in self._mean_wind_trims:
-            self._mean_wind_trims[segment] = self.trim((*self.condition.wind.mean, 0.0, 0.0),
-                                                       segment)
-        return self._mean_wind_trims[segment]
+        key = (segment, lead_steps)
+        if key not in self._mean_wind_trims:
+            self._mean_wind_trims[key] = self.trim((*self.condition.wind.mean, 0.0, 0.0),
+                                                   segment, lead_steps)
+        return self._mean_wind_trims[key]
 
-    def state(self, segment: int, wind: WindModel | None = None) -> State:
-        """The start state of an episode at ``segment``: the trim in the mean wind, or in a
-        gusty ``wind`` (reset: :meth:`begin`) the trim in its sample at the start, unless that
-        gust makes it infeasible or puts it outside the envelope (then the mean wind's)."""
+    def state(self, segment: int, wind: WindModel | None = None,
+              start_step: int | None = None) -> State:
+        """The start state of an episode at ``segment`` from ``start_step`` (None: its
+        switch; :meth:`draw`): the trim in the mean wind, or in a gusty ``wind`` (reset:
+        :meth:`begin`) the trim in its sample at the start, unless that gust makes it
+        infeasible or puts it outside the envelope (then the mean wind's)."""
+        lead = self.lead_steps(segment, start_step)
         if wind is None or not wind.has_gusts:
-            return self.mean_wind(segment)
+            return self.mean_wind(segment, lead)
         try:
-            x = self.trim(wind.inertial(0.0), segment)
+            x = self.trim(wind.inertial(0.0), segment, lead)
         except (ValueError, ArithmeticError):
-            return self.mean_wind(segment)
-        return x if self.inside_envelope(x) else self.mean_wind(segment)
+            return self.mean_wind(segment, lead)
+        return x if self.inside_envelope(x) else self.mean_wind(segment, lead)
 
     def inside_envelope(self, x: Sequence[float]) -> bool:
         """Whether state ``x`` is inside the termination limits (an episode may start

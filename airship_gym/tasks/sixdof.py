@@ -71,6 +71,7 @@ from airship_gym.metrics import (
     sixdof_loss_cost_rate,
     sixdof_step_reward,
     sixdof_termination_penalty,
+    sixdof_trim_cost,
 )
 from airship_gym.realism import layout as plant_layout
 from airship_gym.realism.kernels import (
@@ -81,8 +82,12 @@ from airship_gym.realism.kernels import (
     record_state,
     sensing,
 )
-from airship_gym.tasks.airship_arguments import SIXDOF_CHANNELS, SIXDOF_INPUTS
-from airship_gym.tasks.glide import segment_of, time_to_switch
+from airship_gym.tasks.airship_arguments import (
+    MAX_SIXDOF_ACTIONS,
+    SIXDOF_CHANNELS,
+    SIXDOF_INPUTS,
+)
+from airship_gym.tasks.glide import control_from_action, segment_of, time_to_switch
 from airship_gym.tasks.info_layout import InfoField, InfoLayout
 
 # Observation scales (the observation table of Airship6DOFEnv divides by these); the shared
@@ -94,7 +99,7 @@ BALLOONET_RATE_SCALE = 10.0  # kg/s
 PATH_SCALE = metrics.GLIDE_PATH_SCALE  # m
 OBS_DIM = 30
 STATE_DIM = 26
-MAX_ACTION_DIM = 7
+MAX_ACTION_DIM = MAX_SIXDOF_ACTIONS
 """Actions: 2 or 3 ballast axes, balloonet, elevator, rudder, optional thrust."""
 N_CHANNELS = len(SIXDOF_CHANNELS)
 """The measured channels (:data:`~airship_gym.tasks.airship_arguments.SIXDOF_CHANNELS`): b,
@@ -181,7 +186,8 @@ def constants_from_row(r: np.ndarray) -> SixdofConstants:
 class SixdofTask(NamedTuple):
     """The step's constants shared by every sub-env, built from an env's validated arguments
     (``m_mid``, ``m_half``: centre and half-width of the balloonet mass range; ``bounds``:
-    the action bounds, padded with zeros to :data:`MAX_ACTION_DIM`)."""
+    the action bounds, padded with zeros to :data:`MAX_ACTION_DIM`; the action map of an
+    entry is :func:`~airship_gym.tasks.glide.control_from_action` of its scale and bound)."""
 
     segment_duration: float
     ballast_axes: int
@@ -200,6 +206,11 @@ class SixdofTask(NamedTuple):
     substeps: int
     action_dim: int
     bounds: tuple[float, ...]
+    scales: tuple[float, ...]
+    """The command of ``a = +-1`` per input (``action_scale``, by default the bounds;
+    padded with zeros as ``bounds``)."""
+    tolerances: tuple[float, float, float]
+    """The reward's ``(angle kernel [deg], speed kernel [m/s], trim weight)``."""
 
 
 Tables = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -592,6 +603,16 @@ def start_row(
 
 
 @jit(inline=True)
+def trim_cost(s: Any, seg: int, heading_error_deg: float, p: SixdofTask,
+              segments: np.ndarray, ci: int) -> float:
+    """:func:`~airship_gym.metrics.sixdof_trim_cost` of state ``s`` against segment
+    ``seg``'s trim (observations 26-27: the ballast ``r_y1`` and the balloonet mass ``m_q``;
+    the heading error)."""
+    return sixdof_trim_cost((s[18] - segments[ci, seg, 2]) / p.ballast_travel,
+                            (s[24] - segments[ci, seg, 3]) / p.m_half, heading_error_deg)
+
+
+@jit(inline=True)
 def step_row(
     z: np.ndarray, action: tuple, step: int, p: SixdofTask, consts: SixdofConstants,
     tables: Tables, ci: int, winds: np.ndarray, W: Any, n_steps: int, duration: float,
@@ -612,9 +633,14 @@ def step_row(
     of the true state. Returns ``(state kept, reward, terminated, truncated, within the
     limits)``."""
     act = clipped_action(action)
-    b = p.bounds
-    control = (act[0] * b[0], act[1] * b[1], act[2] * b[2], act[3] * b[3], act[4] * b[4],
-               act[5] * b[5], act[6] * b[6])
+    b, sc = p.bounds, p.scales
+    control = (control_from_action(act[0], sc[0], b[0]),
+               control_from_action(act[1], sc[1], b[1]),
+               control_from_action(act[2], sc[2], b[2]),
+               control_from_action(act[3], sc[3], b[3]),
+               control_from_action(act[4], sc[4], b[4]),
+               control_from_action(act[5], sc[5], b[5]),
+               control_from_action(act[6], sc[6], b[6]))
     applied = control
     if actuating(rp):
         applied = applied_control(control, p, rp, rs, step - 1)
@@ -639,14 +665,20 @@ def step_row(
     if sensor:
         measured(rp, rs, step, noise, ok, ok, p, tables, ci, obs, info, i)
     k = p.action_dim
+    angle_tolerance, speed_tolerance, trim_weight = p.tolerances
     time_left = duration - step * p.dt
     if ok:
-        reward = sixdof_step_reward(glide_error, speed_error, dev[0], heading_error, act, p.dt)
+        reward = sixdof_step_reward(glide_error, speed_error, dev[0], heading_error, act, p.dt,
+                                    angle_tolerance, speed_tolerance)
+        if trim_weight > 0.0:
+            reward -= p.dt * trim_weight * trim_cost(kept, int(info[i, _AT.segment]),
+                                                     heading_error, p, legs, ci)
         terminated = left_envelope(kept, pitch, roll, p)
         if terminated:
-            reward += sixdof_termination_penalty(time_left, k)
+            reward += sixdof_termination_penalty(time_left, k, trim_weight)
     else:  # a diverged step costs the worst rate
-        reward = -p.dt * sixdof_loss_cost_rate(k) + sixdof_termination_penalty(time_left, k)
+        reward = (-p.dt * (sixdof_loss_cost_rate(k) + 3.0 * trim_weight)
+                  + sixdof_termination_penalty(time_left, k, trim_weight))
         terminated = True
     return kept, reward, terminated, not terminated and step >= n_steps, ok
 
