@@ -214,15 +214,31 @@ def glide_trim_cost(ballast_error: float, balloonet_error: float) -> float:
     return min(abs(ballast_error), 1.0) + min(abs(balloonet_error), 1.0)
 
 
+GLIDE_QUADRATIC_CAP = 36.0
+"""Cap of the quadratic glide-angle cost ``(e_xi / 10 deg)^2``: 60 deg of error, the largest
+transition of a feasible path."""
+
+
 @jit(inline=True)
-def glide_termination_penalty(time_left: float, action_dim: int, trim_weight: float) -> float:
+def glide_quadratic_cost(glide_angle_error_deg: float) -> float:
+    """The glide reward's optional quadratic term ``min((e_xi / 10 deg)^2, 36)`` (weight
+    ``reward_angle_quadratic_weight``): unlike the linear term, flat beyond 10 deg, it keeps
+    the rms metric's trade-off, so an early transition that halves the error at the switch
+    pays."""
+    return min((glide_angle_error_deg / GLIDE_ANGLE_SCALE_DEG) ** 2, GLIDE_QUADRATIC_CAP)
+
+
+@jit(inline=True)
+def glide_termination_penalty(time_left: float, action_dim: int, trim_weight: float,
+                              quadratic_weight: float = 0.0) -> float:
     """Reward charged once when the airship leaves its envelope: the worst cost for the time left.
 
     Each step costs at most :func:`glide_loss_cost_rate` per second, plus ``2 trim_weight``
     for the weighted :func:`glide_trim_cost`, so with this penalty ending an episode early is
     never better than flying on, however badly.
     """
-    return termination_penalty(time_left, glide_loss_cost_rate(action_dim) + 2.0 * trim_weight)
+    return termination_penalty(time_left, glide_loss_cost_rate(action_dim) + 2.0 * trim_weight
+                               + GLIDE_QUADRATIC_CAP * quadratic_weight)
 
 
 def segment_end_errors(

@@ -118,6 +118,24 @@ def test_ending_early_still_never_pays():
         assert reward == pytest.approx(step - time_left * (rate + 2 * trim), rel=1e-6)
 
 
+def test_the_quadratic_glide_angle_cost_is_the_rms_metric_s_trade_off():
+    """``reward_angle_quadratic_weight`` charges ``dt w min((e_xi / 10 deg)^2, 36)`` per
+    step (the transition at a switch: 40 deg, 16 per second) and joins the worst rate of
+    the termination penalty."""
+    rewards = {}
+    for w in (0.0, 0.5):
+        env = AirshipGlideEnv(**SHORT, start_segment_range=(1, 1),
+                              reward_angle_quadratic_weight=w)
+        env.reset(seed=0)
+        *_, rewards[w], _, _, info = env.step(np.zeros(2, np.float32))
+    e = info["glide_angle_error_deg"]
+    assert abs(e) > 30.0
+    assert rewards[0.0] - rewards[0.5] == pytest.approx(0.25 * 0.5 * (e / 10.0) ** 2, rel=1e-9)
+    assert metrics.glide_quadratic_cost(90.0) == 36.0
+    assert (metrics.glide_termination_penalty(10.0, 2, 0.0, 0.5)
+            == pytest.approx(metrics.glide_termination_penalty(10.0, 2, 0.0) - 180.0))
+
+
 # ---------------------------------------------------------------------- random starts
 def test_a_start_segment_starts_at_its_switch_in_the_previous_equilibrium():
     env = AirshipGlideEnv(**SHORT, start_segment_range=(0, 3), episode_duration=7.5,

@@ -154,9 +154,12 @@ class AirshipGlideEnv(AirshipPathEnv):
     (:func:`airship_gym.metrics.glide_trim_cost`: the ballast and balloonet distances to the
     segment's equilibrium, observations 17-18; the glide angle and above all the airspeed
     follow the masses slowly, ~37 s, and the linear glide-angle term is flat beyond 10 deg,
-    so this dense term says at once which way a transition goes; 0, the default: off). On
-    termination :func:`airship_gym.metrics.glide_termination_penalty` charges the worst
-    per-second cost (the trim term's included) for the time left in the episode, so ending
+    so this dense term says at once which way a transition goes; 0, the default: off),
+    minus ``dt * reward_angle_quadratic_weight * min((e_xi / 10 deg)^2, 36)``
+    (:func:`airship_gym.metrics.glide_quadratic_cost`: the rms metric's trade-off, which the
+    saturated linear term lacks; 0, the default: off). On termination
+    :func:`airship_gym.metrics.glide_termination_penalty` charges the worst per-second cost
+    (the trim and quadratic terms' included) for the time left in the episode, so ending
     early never pays (the kernels are >= 0).
 
     ## Starting State

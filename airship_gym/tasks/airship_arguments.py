@@ -163,6 +163,8 @@ GLIDE_ARGUMENTS = ArgumentTable((
     travel("ballast_vertical_travel", 3.0, 0.5, "ballast vertical travel (force mode)"),
     BALLOONET, PITCH_LIMIT,
     action_scale((2, 3)), *REWARD_SHAPING,
+    Argument("reward_angle_quadratic_weight", Real(0.0, math.inf), 0.0,
+             "weight of the quadratic glide-angle cost (0: none)"),
     Argument("start_segment_range", Interval(0, MAX_PATH_SEGMENTS - 1, integer=True), None,
          "random start segment, indices <= ``len(path) - 1``", optional=True),
     Argument("start_lead_range", Interval(0.0, 1e5), None,

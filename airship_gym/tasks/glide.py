@@ -62,7 +62,9 @@ from airship_gym.divergence import (
 from airship_gym.elementwise import obs_entry
 from airship_gym.jit import borrowed, jit
 from airship_gym.metrics import (
+    GLIDE_QUADRATIC_CAP,
     glide_loss_cost_rate,
+    glide_quadratic_cost,
     glide_step_reward,
     glide_termination_penalty,
     glide_trim_cost,
@@ -154,8 +156,9 @@ class GlideTask(NamedTuple):
     limits: tuple[float, ...]
     """:func:`left_envelope`'s ``(max_abs_theta_deg, ballast_travel, m_q low, m_q high,
     params.r_y3, ballast_vertical_travel)``."""
-    tolerances: tuple[float, float, float]
-    """The reward's ``(angle kernel [deg], speed kernel [m/s], trim weight)``."""
+    tolerances: tuple[float, float, float, float]
+    """The reward's ``(angle kernel [deg], speed kernel [m/s], trim weight, quadratic
+    glide-angle weight)``."""
     scales: tuple[float, ...]
     """The command of ``a = +-1`` per input (``action_scale``, by default the bounds)."""
     bounds: tuple[float, ...]
@@ -178,7 +181,8 @@ def glide_task(a: Mapping[str, Any]) -> GlideTask:
         a["dt"], a["substeps"], a["segment_duration"], params.m_y,
         (a["max_abs_theta_deg"], a["ballast_travel"], *a["balloonet_mass_range"], params.r_y3,
          a["ballast_vertical_travel"]),
-        (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"], a["reward_trim_weight"]),
+        (a["reward_angle_tolerance_deg"], a["reward_speed_tolerance"], a["reward_trim_weight"],
+         a["reward_angle_quadratic_weight"]),
         scale or bounds, bounds)
 
 
@@ -682,15 +686,19 @@ def step_row(
     target_deg, target_speed = tables[3]
     reward = glide_step_reward(math.degrees(xi) - target_deg, V_a - target_speed, dev, act,
                                dt, tolerances[0], tolerances[1])
-    trim_weight = tolerances[2]
+    trim_weight, quadratic_weight = tolerances[2], tolerances[3]
     if trim_weight > 0.0:  # the masses' distance to the equilibrium (observations 17-18)
         reward -= dt * trim_weight * glide_trim_cost(values[17], values[18])
+    if quadratic_weight > 0.0:
+        reward -= dt * quadratic_weight * glide_quadratic_cost(math.degrees(xi) - target_deg)
     r1, _, mq, _, r3, _ = internal_motion(s, m_y, mdot_q)
     lost = not ok or left_envelope(s[0], r1, mq, r3, limits)
     if lost:
         if not ok:  # a diverged step costs the worst rate
-            reward = -dt * (glide_loss_cost_rate(len(act)) + 2.0 * trim_weight)
-        reward += glide_termination_penalty(duration - step * dt, len(act), trim_weight)
+            reward = -dt * (glide_loss_cost_rate(len(act)) + 2.0 * trim_weight
+                            + GLIDE_QUADRATIC_CAP * quadratic_weight)
+        reward += glide_termination_penalty(duration - step * dt, len(act), trim_weight,
+                                            quadratic_weight)
     return s, mdot_q, values, V_a, xi, dev, reward, lost, ok
 
 
