@@ -115,3 +115,17 @@ def test_a_section_with_a_heading_is_appended_once_then_replaced(tmp_path) -> No
     assert doc.read_text() == "# Benchmarks\n\n## S\n\n<!-- s:begin -->\n\none\n\n<!-- s:end -->\n"
     section.write(doc, "two")
     assert doc.read_text() == "# Benchmarks\n\n## S\n\n<!-- s:begin -->\n\ntwo\n\n<!-- s:end -->\n"
+
+
+def test_a_benchmark_of_one_env_rewrites_its_section_and_keeps_the_others():
+    from train.studies.benchmark import merged_sections
+
+    glide, sixdof = "airship_gym/AirshipGlide-v0", "airship_gym/Airship6DOF-v0"
+    pvtol = "airship_gym/PVTOLTrack-v0"
+    existing = (f"### {glide}\n\nold glide\n\n### {pvtol}\n\nold pvtol\n\n"
+                "> budget scale 0.01: a smoke run, not the benchmark.")
+    merged = merged_sections(existing, {sixdof: f"### {sixdof}\n\nnew 6-DOF", glide:
+                                        f"### {glide}\n\nnew glide"})
+    assert merged == (f"### {pvtol}\n\nold pvtol\n\n### {glide}\n\nnew glide\n\n"
+                      f"### {sixdof}\n\nnew 6-DOF")
+    assert merged_sections(None, {pvtol: f"### {pvtol}\n\nx"}) == f"### {pvtol}\n\nx"

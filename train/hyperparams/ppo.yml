@@ -133,23 +133,45 @@ airship_gym/AirshipGlide-v0:
 
 airship_gym/Airship6DOF-v0:
   n_envs: 8
-  n_timesteps: !!float 3.0e5            # the 6-DOF step is Python + a compiled RK4: ~1k steps/s with PPO
+  n_timesteps: !!float 2.0e6
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
-  # the glide block's settings on the 6-DOF env (same control period 0.25 s, same glide
-  # schedule, plus heading changes); trained and scored in the suite's `wind` condition.
-  # The glide block's task arguments (action_scale, reward kernels and trim cost, random
-  # start segments) are the glide env's only: the 6-DOF env does not take them (yet).
-  env_kwargs: {wind_speed: 0.5}
+  # The glide block's task on the 6-DOF env (the env manual's learning arguments), trained
+  # and scored in the suite's `wind` condition:
+  # * action_scale: a = +-1 is U_y1 = +-0.2 m/s^2, U_y2 = +-0.05 m/s^2, U_b = +-2 kg/s^2,
+  #   elevator +-5 deg, rudder +-20 deg (of the bounds +-5, +-5, +-50, +-20, +-20; pd-heading
+  #   needs |U_y1| <= 0.12, |U_y2| <= 0.04, |U_b| <= 1, no elevator and the whole rudder in
+  #   the turns): at the bounds uniform random actions leave the ballast travel in ~7
+  #   steps (policy_interface: scored with the scales);
+  # * the glide's reward kernels (1 deg, 0.05 m/s) and the trim cost (weight 1) with the
+  #   heading: the step reward's heading term is flat beyond 20 deg, the turns are 30 deg;
+  # * a control period of 1 s over the plant step 0.25 s (dt 1, 4 RK4 substeps: the same
+  #   plant; policy_interface: scored with it).
+  # * each episode in a mean wind of 0-0.5 m/s from any heading (at the suite's 155 deg
+  #   below the forward horizontal): trained in the suite's `wind` alone, seed 0 flew it
+  #   at 11 m and nominal at 94 m; with the wind's angle drawn too (0-90 deg), at 150-190 m
+  #   after 2M steps (seeds 0, 1).
+  env_kwargs:
+    wind_speed: 0.5
+    wind_speed_range: [0.0, 0.5]
+    wind_heading_range_deg: [-180.0, 180.0]
+    dt: 1.0
+    substeps: 4
+    action_scale: [0.2, 0.05, 2.0, 0.0873, 0.349]
+    reward_angle_tolerance_deg: 1.0
+    reward_speed_tolerance: 0.05
+    reward_trim_weight: 1.0
   callback:
     - train.run.callbacks.SharedMetricsZooCallback:
-        eval_freq: 50000
-        eval_episodes: 1
-  n_steps: 1024
-  batch_size: 512
+        # learning curve = the suite's `wind` condition
+        eval_env_kwargs: {wind_speed_range: null, wind_heading_range_deg: null}
+        eval_freq: 100000
+        eval_episodes: 1            # wind is deterministic: one episode is the whole story
+  n_steps: 256                  # x 8 envs = 2048 samples per update
+  batch_size: 256
   n_epochs: 10
   learning_rate: lin_1e-3
-  gamma: 0.995                  # dt 0.25: horizon ~50 s, the slowest glide mode's ~37 s
+  gamma: 0.96                   # control period 1 s: horizon ~25 s, as the glide block
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0

@@ -43,6 +43,13 @@ ppo:
     # its design rate (the plain recipe's 1 s control period is untested with pd); the
     # residual with the plain recipe's other task arguments is untested
     residual_env_kwargs: {action_scale: null, dt: 0.25, substeps: 1}
+  airship_gym/Airship6DOF-v0:
+    checkpoint_freq: 100000
+    # --residual-on pd-heading: the baseline keeps the full input range and its design rate
+    # (the plain recipe's action_scale clips no pd-heading command but its 1 s control
+    # period is untested with pd-heading, as the glide's with pd); the plain recipe's reward
+    # shaping and per-episode winds stay
+    residual_env_kwargs: {action_scale: null, dt: 0.25, substeps: 1}
 
 sac:
   default:

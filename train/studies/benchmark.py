@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -204,7 +205,7 @@ def run_benchmark(
                 print(f"benchmark: runs failed: {failed} (see their train.log)", file=sys.stderr)
                 return 1
             launches.restore_signals()  # the comparison: Ctrl-C stops it, its cache resumes
-            sections = []
+            sections: dict[str, str] = {}
             for env_id in env_ids:
                 short = env_short(env_id)
                 env_runs = [r for r in runs if r.env_id == env_id]
@@ -220,10 +221,10 @@ def run_benchmark(
                                  jobs=jobs if ray is None else 1, progress=progress,
                                  suite_name=suite_name, cache_dir=out / short / "compare-cache")
                 write_outputs(result, results / short)
-                sections.append(_section(env_id, result, {r: trainings[r] for r in env_runs},
-                                         out, results, suite_name, episodes))
+                sections[env_id] = _section(env_id, result, {r: trainings[r] for r in env_runs},
+                                            out, results, suite_name, episodes)
             if doc is not None:
-                write_doc_section(Path(doc), "\n\n".join(sections), budget_scale)
+                write_doc_section(Path(doc), sections, budget_scale)
             return 0
     finally:
         launches.restore_signals()
@@ -261,8 +262,31 @@ def _section(env_id: str, result: dict[str, Any], runs: dict[BenchmarkRun, Train
     ])
 
 
-def write_doc_section(doc: Path, body: str, scale: float) -> None:
-    """Replace the generated benchmark section of ``doc`` (created with a header if absent)."""
-    note = "" if scale == 1 else f"\n\n> budget scale {scale:g}: a smoke run, not the benchmark."
-    BENCHMARK.write(doc, body.strip() + note)
+SMOKE_NOTE = "> budget scale"
+
+
+def merged_sections(existing: str | None, sections: dict[str, str]) -> str:
+    """The generated section's per-env subsections (``### ENV_ID``): ``sections`` (env id ->
+    its subsection) in place of those envs' and the other envs' of ``existing`` kept, in
+    the registry's order (a benchmark of some envs leaves the others' results as they
+    are)."""
+    from airship_gym.registry import ENVS
+
+    kept: dict[str, str] = {}
+    for part in re.split(r"(?m)^(?=### )", existing or ""):
+        head = re.match(r"### (\S+)", part)
+        if head:
+            lines = [ln for ln in part.strip().splitlines() if not ln.startswith(SMOKE_NOTE)]
+            kept[head.group(1)] = "\n".join(lines).strip()
+    kept.update({env_id: body.strip() for env_id, body in sections.items()})
+    order = [e for e in ENVS if e in kept] + [e for e in kept if e not in ENVS]
+    return "\n\n".join(kept[e] for e in order)
+
+
+def write_doc_section(doc: Path, sections: dict[str, str], scale: float) -> None:
+    """Replace the given envs' subsections of the generated benchmark section of ``doc``
+    (:func:`merged_sections`; the section is created with a header if absent)."""
+    note = "" if scale == 1 else f"\n\n{SMOKE_NOTE} {scale:g}: a smoke run, not the benchmark."
+    existing = BENCHMARK.content(doc.read_text(encoding="utf-8")) if doc.is_file() else None
+    BENCHMARK.write(doc, merged_sections(existing, sections) + note)
 

@@ -34,6 +34,12 @@ class Section:
             raise ValueError(f"markers {self.begin!r} ... {self.end!r} not found")
         return text.rstrip() + f"\n\n{self.heading}\n\n" + block + "\n"
 
+    def content(self, text: str) -> str | None:
+        """The block's content in ``text`` (None without the markers)."""
+        if self.begin in text and self.end in text:
+            return text.split(self.begin, 1)[1].split(self.end, 1)[0].strip()
+        return None
+
     def write(self, doc: Path, body: str) -> None:
         """Rewrite the block of ``doc`` (created when absent and the section has a heading)."""
         absent = self.heading is not None and not doc.is_file()
